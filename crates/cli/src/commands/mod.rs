@@ -1,0 +1,4 @@
+//! One module per subcommand.
+
+pub mod gen_urdf;
+pub mod model;

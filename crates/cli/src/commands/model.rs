@@ -1,0 +1,132 @@
+//! `run-scenario model`: a frame's pose, Jacobian, g(q) and M(q) at a configuration.
+
+use nalgebra::Matrix6xX;
+use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity};
+use serde::Serialize;
+
+use crate::CliError;
+use crate::models::resolve_urdf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// `smart3s_6ax`, `smart3s_7ax`, or a path to a URDF file.
+    pub robot: String,
+    /// Joint positions, comma-separated, in chain order (rad; m for the slide), e.g. `0,0.5,0,0,0,0`.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_delimiter = ',',
+        required = true
+    )]
+    pub q: Vec<f64>,
+    /// Frame whose pose and Jacobian are printed.
+    #[arg(long, default_value = "ee")]
+    pub frame: String,
+    /// Machine-readable output: {joint_names, frame, q, pose, jacobian, gravity, mass_matrix}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What the command prints. `pose` is the 4×4 homogeneous transform of the frame in the base
+/// frame, row-major; `jacobian` the 6×n geometric Jacobian (world-aligned, linear rows first).
+#[derive(Debug, Serialize)]
+pub struct Report {
+    pub robot: String,
+    pub joint_names: Vec<String>,
+    pub frame: String,
+    pub q: Vec<f64>,
+    pub pose: Vec<Vec<f64>>,
+    pub jacobian: Vec<Vec<f64>>,
+    pub gravity: Vec<f64>,
+    pub mass_matrix: Vec<Vec<f64>>,
+}
+
+pub fn report(args: &Args) -> Result<Report, CliError> {
+    let path = resolve_urdf(&args.robot)?;
+    let model = Model::from_urdf_file(&path)?;
+    let n = model.dof();
+    if args.q.len() != n {
+        return Err(CliError::BadInput(format!(
+            "--q: {} values given, `{}` has {n} joints ({})",
+            args.q.len(),
+            model.name,
+            model.joint_names().join(", ")
+        )));
+    }
+    if let Some(v) = args.q.iter().find(|v| !v.is_finite()) {
+        return Err(CliError::BadInput(format!(
+            "--q: {v} is not a finite number"
+        )));
+    }
+    let frame = model.frame_index(&args.frame).ok_or_else(|| {
+        let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
+        CliError::BadInput(format!(
+            "--frame: `{}` is not a frame of `{}` (frames: {})",
+            args.frame,
+            model.name,
+            names.join(", ")
+        ))
+    })?;
+    let mut ws = Workspace::new(&model);
+    forward_kinematics(&model, &mut ws, &args.q);
+    let pose = ws.frame_placements[frame].to_homogeneous();
+    let mut j = Matrix6xX::zeros(n);
+    frame_jacobian(&model, &ws, frame, &mut j);
+    let g = gravity(&model, &mut ws, &args.q).iter().copied().collect();
+    let m = crba(&model, &mut ws, &args.q);
+    let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| {
+        (0..r).map(|i| (0..c).map(|k| f(i, k)).collect()).collect()
+    };
+    Ok(Report {
+        robot: model.name.clone(),
+        joint_names: model.joint_names().iter().map(|s| s.to_string()).collect(),
+        frame: args.frame.clone(),
+        q: args.q.clone(),
+        pose: rows(4, 4, &|i, k| pose[(i, k)]),
+        jacobian: rows(6, n, &|i, k| j[(i, k)]),
+        gravity: g,
+        mass_matrix: rows(n, n, &|i, k| m[(i, k)]),
+    })
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let r = report(args)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain numbers and strings serialise")
+        );
+        return Ok(());
+    }
+    let line = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:>11.6}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "robot {}  frame {}  joints {}",
+        r.robot,
+        r.frame,
+        r.joint_names.join(" ")
+    );
+    println!("q        {}", line(&r.q));
+    println!("\npose (4×4, base frame):");
+    r.pose.iter().for_each(|row| println!("  {}", line(row)));
+    println!(
+        "\njacobian (6×{}, world-aligned; rows vx vy vz wx wy wz):",
+        r.q.len()
+    );
+    r.jacobian
+        .iter()
+        .for_each(|row| println!("  {}", line(row)));
+    println!(
+        "\ngravity g(q) (N·m; N for a slide):\n  {}",
+        line(&r.gravity)
+    );
+    println!("\nmass matrix M(q) (reflected motor inertia included):");
+    r.mass_matrix
+        .iter()
+        .for_each(|row| println!("  {}", line(row)));
+    Ok(())
+}

@@ -1,0 +1,96 @@
+//! The `run-scenario` command line: argument parsing, exit codes and the commands.
+//!
+//! Exit codes: 0 success, 2 bad input (arguments, model or scenario files), 3 the simulation
+//! diverged. Errors go to stderr as one line naming the file, the field and the reason.
+
+pub mod commands;
+pub mod models;
+
+use std::ffi::OsString;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// A failure of a command, mapped to an exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: exit code 2.
+    #[error("{0}")]
+    BadInput(String),
+    /// Output could not be written: exit code 1.
+    #[error("{0}")]
+    Io(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::BadInput(_) => 2,
+            CliError::Io(_) => 1,
+        }
+    }
+}
+
+impl From<robot::ModelError> for CliError {
+    fn from(e: robot::ModelError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+impl From<robot::RobotError> for CliError {
+    fn from(e: robot::RobotError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "run-scenario",
+    version,
+    about = "Simulation testbed for two cooperating COMAU SMART-3 S arms (Caccavale, 1997)",
+    long_about = "Simulation testbed for two cooperating COMAU SMART-3 S arms holding one object.\n\n\
+        Robot models are generated from the DH tables of the thesis (models/*.toml → models/*.urdf)\n\
+        and can be inspected at any configuration.\n\n\
+        Examples:\n  \
+        run-scenario gen-urdf                          regenerate models/*.urdf from models/*.toml\n  \
+        run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
+        run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Write models/<name>.urdf for every models/<name>.toml (or check that they are current).
+    GenUrdf(commands::gen_urdf::Args),
+    /// Print a frame's pose, its 6×n Jacobian, g(q) and M(q) for a robot at a configuration.
+    Model(commands::model::Args),
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn run<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::GenUrdf(a) => commands::gen_urdf::run(&a),
+        Command::Model(a) => commands::model::run(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

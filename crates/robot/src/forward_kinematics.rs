@@ -1,0 +1,33 @@
+//! Forward kinematics of every body and frame.
+
+use nalgebra::Isometry3;
+
+use crate::{Model, Workspace};
+
+/// World poses of all bodies and frames at configuration `q` (stored in the workspace).
+pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64]) {
+    debug_assert_eq!(q.len(), model.dof());
+    let mut parent = Isometry3::identity();
+    for (i, joint) in model.joints.iter().enumerate() {
+        ws.local[i] = joint.local_placement(q[i]);
+        parent *= ws.local[i];
+        ws.body_placements[i] = parent;
+    }
+    for (k, frame) in model.frames.iter().enumerate() {
+        ws.frame_placements[k] = match frame.body {
+            Some(b) => ws.body_placements[b] * frame.placement,
+            None => frame.placement,
+        };
+    }
+}
+
+/// World pose of one frame at `q` (runs [`forward_kinematics`]).
+pub fn frame_placement(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    frame: usize,
+) -> Isometry3<f64> {
+    forward_kinematics(model, ws, q);
+    ws.frame_placements[frame]
+}

@@ -1,0 +1,55 @@
+//! Kinematic and dynamic model of a serial arm (the two COMAU SMART-3 S of the thesis), on
+//! nalgebra in f64.
+//!
+//! The [`Model`] holds constant data loaded from a URDF; a [`Workspace`] holds scratch buffers.
+//! Each algorithm is a plain function in its own module, Pinocchio style:
+//! [`forward_kinematics`], [`frame_jacobian`], [`rnea`], [`gravity`], [`bias`], [`crba`],
+//! [`coriolis_matrix`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
+//! [`planar::PlanarArm`] solves the planar 3R inverse kinematics. `spec` and `urdf_gen` turn
+//! the TOML description of `models/` into URDF.
+
+mod coriolis;
+mod crba;
+pub mod dh;
+mod energy;
+pub mod error;
+mod forward_kinematics;
+pub mod inertia;
+mod jacobian;
+mod lock;
+pub mod model;
+pub mod planar;
+mod rnea;
+pub mod spatial;
+pub mod spec;
+mod urdf_gen;
+mod urdf_load;
+mod workspace;
+
+pub use coriolis::coriolis_matrix;
+pub use crba::crba;
+pub use energy::{kinetic_energy, manipulability, potential_energy};
+pub use error::{ModelError, RobotError};
+pub use forward_kinematics::{forward_kinematics, frame_placement};
+pub use jacobian::frame_jacobian;
+pub use lock::lock_joints;
+pub use model::{Frame, Friction, Joint, JointKind, Limits, Model};
+pub use rnea::{bias, gravity, rnea};
+pub use urdf_gen::generate_urdf;
+pub use urdf_load::{DRAKE_NS, TESTBED_NS};
+pub use workspace::Workspace;
+
+/// Unit motion of a joint in its own frame (the motion subspace `S`).
+pub(crate) fn joint_motion_subspace(joint: &Joint) -> spatial::Motion {
+    let z = joint.axis.into_inner();
+    match joint.kind {
+        JointKind::Revolute => spatial::Motion {
+            lin: nalgebra::Vector3::zeros(),
+            ang: z,
+        },
+        JointKind::Prismatic => spatial::Motion {
+            lin: z,
+            ang: nalgebra::Vector3::zeros(),
+        },
+    }
+}

@@ -1,0 +1,113 @@
+//! Minimal spatial (6-D) algebra for the recursive algorithms, Featherstone/Pinocchio style.
+//!
+//! A [`Motion`] is a twist `(v, ω)`: the linear velocity of the point at the frame origin and the
+//! angular velocity. A [`Force`] is a wrench `(f, n)`: force and moment about the frame origin.
+//! Both are expressed in the axes of one frame; the transforms below change that frame.
+//! Written by hand: the algorithms need only these few fixed-size operations on nalgebra types.
+
+use nalgebra::{Isometry3, Vector3};
+
+use crate::inertia::Inertia;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    pub lin: Vector3<f64>,
+    pub ang: Vector3<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Force {
+    pub lin: Vector3<f64>,
+    pub ang: Vector3<f64>,
+}
+
+impl Motion {
+    pub fn zero() -> Self {
+        Self {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            lin: self.lin * k,
+            ang: self.ang * k,
+        }
+    }
+    pub fn add(&self, o: &Self) -> Self {
+        Self {
+            lin: self.lin + o.lin,
+            ang: self.ang + o.ang,
+        }
+    }
+    /// Spatial cross product `self × m` (derivative of a motion vector fixed in a moving frame).
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+            ang: self.ang.cross(&m.ang),
+        }
+    }
+    /// Dual cross product `self ×* f`.
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            lin: self.ang.cross(&f.lin),
+            ang: self.lin.cross(&f.lin) + self.ang.cross(&f.ang),
+        }
+    }
+    /// Power `self · f`.
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
+    }
+}
+
+impl Force {
+    pub fn zero() -> Self {
+        Self {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+    pub fn add(&self, o: &Self) -> Self {
+        Self {
+            lin: self.lin + o.lin,
+            ang: self.ang + o.ang,
+        }
+    }
+}
+
+/// A motion in child coordinates, expressed in the parent frame; `m` is the child's pose in
+/// the parent.
+pub fn act_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
+    let ang = m.rotation * x.ang;
+    Motion {
+        lin: m.rotation * x.lin + m.translation.vector.cross(&ang),
+        ang,
+    }
+}
+
+/// A motion in parent coordinates, expressed in the child frame (inverse of [`act_motion`]).
+pub fn act_inv_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
+    let inv = m.rotation.inverse();
+    Motion {
+        lin: inv * (x.lin - m.translation.vector.cross(&x.ang)),
+        ang: inv * x.ang,
+    }
+}
+
+/// A force in child coordinates, expressed in the parent frame.
+pub fn act_force(m: &Isometry3<f64>, f: &Force) -> Force {
+    let lin = m.rotation * f.lin;
+    Force {
+        lin,
+        ang: m.rotation * f.ang + m.translation.vector.cross(&lin),
+    }
+}
+
+/// Momentum `I v` of a body with inertia `i` (expressed in the same frame as `v`).
+pub fn inertia_times(i: &Inertia, v: &Motion) -> Force {
+    let lin = (v.lin + v.ang.cross(&i.com)) * i.mass;
+    Force {
+        lin,
+        ang: i.inertia * v.ang + i.com.cross(&lin),
+    }
+}
