@@ -69,7 +69,7 @@ pub fn check_rotational_inertia(i: &Matrix3<f64>) -> Result<(), String> {
     }
     let eig = i.symmetric_eigenvalues();
     let (lo, hi) = (eig.min(), eig.max());
-    if !(lo > 0.0) {
+    if lo.is_nan() || lo <= 0.0 {
         return Err(format!(
             "not positive definite (principal moments {:.6e}, {:.6e}, {:.6e} kg·m²)",
             eig[0], eig[1], eig[2]

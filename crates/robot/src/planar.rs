@@ -147,7 +147,7 @@ impl PlanarArm {
         let (l1, l2) = (a.norm(), b.norm());
         let d = wrist - p1;
         let c = (d.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
-        if !(c.abs() <= 1.0 + 1e-12) {
+        if c.is_nan() || c.abs() > 1.0 + 1e-12 {
             return Err(RobotError::Unreachable(format!(
                 "wrist at distance {:.6} m from the shoulder, reach is [{:.6}, {:.6}] m",
                 d.norm(),

@@ -187,7 +187,7 @@ fn urdf_inertial(b: &Inertia) -> urdf_rs::Inertial {
     let i = &b.inertia;
     urdf_rs::Inertial {
         origin: urdf_rs::Pose {
-            xyz: urdf_rs::Vec3(clean3(b.com.into())),
+            xyz: urdf_rs::Vec3(clean3(b.com)),
             rpy: urdf_rs::Vec3([0.0; 3]),
         },
         mass: urdf_rs::Mass {

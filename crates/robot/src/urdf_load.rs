@@ -74,6 +74,24 @@ fn prevalidate(text: &str, file: &Path) -> Result<HashMap<String, Drive>, ModelE
                 "missing attribute `name`".into(),
             ));
         };
+        if tag == "link"
+            && let Some(inertial) = el.children().find(|c| c.has_tag_name("inertial"))
+        {
+            let at = |f: &str| format!("link `{name}` inertial/{f}");
+            let mass = inertial.children().find(|c| c.has_tag_name("mass"));
+            if mass.and_then(|m| m.attribute("value")).is_none() {
+                return Err(err(at("mass"), "missing <mass value=…/>".into()));
+            }
+            let Some(inertia) = inertial.children().find(|c| c.has_tag_name("inertia")) else {
+                return Err(err(at("inertia"), "missing <inertia …/>".into()));
+            };
+            if let Some(a) = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+                .into_iter()
+                .find(|a| inertia.attribute(*a).is_none())
+            {
+                return Err(err(at("inertia"), format!("missing attribute `{a}`")));
+            }
+        }
         if tag == "joint" {
             let at = |f: &str| format!("joint `{name}` {f}");
             let Some(ty) = el.attribute("type") else {
@@ -316,11 +334,10 @@ fn build(
                     effort: l.effort,
                 }
             };
-            if !continuous
-                && !(limits.lower.is_finite()
-                    && limits.upper.is_finite()
-                    && limits.lower <= limits.upper)
-            {
+            let bounded = limits.lower.is_finite()
+                && limits.upper.is_finite()
+                && limits.lower <= limits.upper;
+            if !continuous && !bounded {
                 return Err(err(
                     at("limit"),
                     format!(
