@@ -234,3 +234,26 @@ fn specification_with_an_unknown_joint_type_is_rejected() {
     let e = spec_error(|t| t.replacen("type = \"revolute\"", "type = \"helical\"", 1));
     assert_names(&e, "bad.toml", "line", "unknown variant `helical`");
 }
+
+#[test]
+fn torque_limits_hold_the_arm_against_gravity_with_room_to_spare() {
+    // Anywhere in the joint range, holding the arm still takes less than the effort limit, with
+    // 25 % left for payload and control; otherwise the limits or the masses are implausible.
+    for name in ROBOTS {
+        let model = common::model(name);
+        let mut ws = robot::Workspace::new(&model);
+        let mut rng = common::Rng::new(31);
+        let mut worst = vec![0.0f64; model.dof()];
+        for _ in 0..500 {
+            let q = rng.config(&model);
+            let g = robot::gravity(&model, &mut ws, &q);
+            for (w, gi) in worst.iter_mut().zip(g.iter()) {
+                *w = w.max(gi.abs());
+            }
+        }
+        for (j, w) in model.joints.iter().zip(&worst) {
+            println!("{name} {}: max |g| {w:.1}, effort limit {}", j.name, j.limits.effort);
+            assert!(1.25 * w < j.limits.effort, "{name} {}: {w} vs {}", j.name, j.limits.effort);
+        }
+    }
+}
