@@ -9,7 +9,10 @@ use nalgebra::Matrix6xX;
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity, rnea};
 
 fn load() -> Model {
-    Model::from_urdf_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/smart3s_7ax.urdf")).expect("committed model")
+    Model::from_urdf_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/smart3s_7ax.urdf"),
+    )
+    .expect("committed model")
 }
 
 fn benches(c: &mut Criterion) {
@@ -27,9 +30,15 @@ fn benches(c: &mut Criterion) {
             black_box(j[(0, 0)])
         })
     });
-    c.bench_function("smart3s_7ax rnea", |b| b.iter(|| black_box(rnea(&model, &mut ws, black_box(&q), &qd, &qdd)[0])));
-    c.bench_function("smart3s_7ax gravity", |b| b.iter(|| black_box(gravity(&model, &mut ws, black_box(&q))[0])));
-    c.bench_function("smart3s_7ax crba", |b| b.iter(|| black_box(crba(&model, &mut ws, black_box(&q))[(0, 0)])));
+    c.bench_function("smart3s_7ax rnea", |b| {
+        b.iter(|| black_box(rnea(&model, &mut ws, black_box(&q), &qd, &qdd)[0]))
+    });
+    c.bench_function("smart3s_7ax gravity", |b| {
+        b.iter(|| black_box(gravity(&model, &mut ws, black_box(&q))[0]))
+    });
+    c.bench_function("smart3s_7ax crba", |b| {
+        b.iter(|| black_box(crba(&model, &mut ws, black_box(&q))[(0, 0)]))
+    });
 }
 
 criterion_group!(name = dynamics; config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2)); targets = benches);

@@ -6,7 +6,8 @@ mod common;
 use common::{ROBOTS, Rng, model};
 use nalgebra::DMatrix;
 use robot::{
-    Workspace, bias, coriolis_matrix, crba, gravity, kinetic_energy, potential_energy, rnea,
+    Frame, Workspace, bias, coriolis_matrix, crba, forward_kinematics, frame_jacobian, gravity,
+    kinetic_energy, potential_energy, rnea,
 };
 
 #[test]
@@ -163,5 +164,49 @@ fn power_balance_without_gravity_kinetic_energy_rate_equals_qd_dot_tau() {
             (rate - power).abs() < 1e-6 * power.abs().max(1.0),
             "{rate} vs {power}"
         );
+    }
+}
+
+#[test]
+fn mass_matrix_equals_the_lagrangian_sum_over_bodies() {
+    // Independent of CRBA and RNEA: M = Σ_i (m_i J_v,iᵀ J_v,i + J_ω,iᵀ R_i I_i R_iᵀ J_ω,i) + diag(armature),
+    // with J_i the geometric Jacobian of a frame at body i's centre of mass.
+    for name in ROBOTS {
+        let mut model = model(name);
+        let n = model.dof();
+        let first_com_frame = model.frames.len();
+        for i in 0..n {
+            let placement = nalgebra::Isometry3::translation(
+                model.joints[i].body.com.x,
+                model.joints[i].body.com.y,
+                model.joints[i].body.com.z,
+            );
+            model.frames.push(Frame {
+                name: format!("com{i}"),
+                body: Some(i),
+                placement,
+            });
+        }
+        let mut ws = Workspace::new(&model);
+        let mut rng = Rng::new(16);
+        for _ in 0..20 {
+            let q = rng.config(&model);
+            forward_kinematics(&model, &mut ws, &q);
+            let mut m = DMatrix::<f64>::zeros(n, n);
+            let mut j = nalgebra::Matrix6xX::zeros(n);
+            for i in 0..n {
+                frame_jacobian(&model, &ws, first_com_frame + i, &mut j);
+                let (jv, jw) = (j.fixed_rows::<3>(0), j.fixed_rows::<3>(3));
+                let r = ws.body_placements[i].rotation.to_rotation_matrix();
+                let inertia = r.matrix() * model.joints[i].body.inertia * r.matrix().transpose();
+                m +=
+                    jv.transpose() * jv * model.joints[i].body.mass + jw.transpose() * inertia * jw;
+            }
+            for i in 0..n {
+                m[(i, i)] += model.joints[i].armature;
+            }
+            let crba_m = crba(&model, &mut ws, &q);
+            assert!((&m - crba_m).abs().max() < 1e-11 * m.abs().max(), "{name}");
+        }
     }
 }

@@ -252,8 +252,16 @@ fn torque_limits_hold_the_arm_against_gravity_with_room_to_spare() {
             }
         }
         for (j, w) in model.joints.iter().zip(&worst) {
-            println!("{name} {}: max |g| {w:.1}, effort limit {}", j.name, j.limits.effort);
-            assert!(1.25 * w < j.limits.effort, "{name} {}: {w} vs {}", j.name, j.limits.effort);
+            println!(
+                "{name} {}: max |g| {w:.1}, effort limit {}",
+                j.name, j.limits.effort
+            );
+            assert!(
+                1.25 * w < j.limits.effort,
+                "{name} {}: {w} vs {}",
+                j.name,
+                j.limits.effort
+            );
         }
     }
 }

@@ -6,7 +6,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::Matrix6xX;
-use robot::{Workspace, bias, coriolis_matrix, crba, forward_kinematics, frame_jacobian, gravity, manipulability, rnea};
+use robot::{
+    Workspace, bias, coriolis_matrix, crba, forward_kinematics, frame_jacobian, gravity,
+    manipulability, rnea,
+};
 
 struct Counting;
 
@@ -47,5 +50,10 @@ fn kinematics_and_dynamics_calls_do_not_allocate() {
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());
-    assert_eq!(after - before, 0, "hot calls allocated {} times", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "hot calls allocated {} times",
+        after - before
+    );
 }
