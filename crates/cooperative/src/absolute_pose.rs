@@ -53,9 +53,10 @@ pub fn absolute_rotation(r1: &Matrix3<f64>, r2: &Matrix3<f64>) -> Matrix3<f64> {
 /// Eq. (2.33) states `ω_a = ½ (ω_1 + ω_2)`. Differentiating `R_a = R_1 R_h` with
 /// `R_h² = R_1ᵀ R_2` gives instead `ω_a = ω_1 + R_1 ω_h`, where `(I + R_h) ω_h = ω_r¹` and
 /// `ω_r¹ = R_1ᵀ (ω_2 − ω_1)`. The two agree when `ω_r¹` is parallel to the relative
-/// rotation axis (planar motions, constant relative orientation); in general they differ
-/// at second order in `ϑ_21`. `v_a` of eq. (2.37) keeps the thesis' definition; this
-/// function is for checking how far it is from the derivative of `R_a`.
+/// rotation axis (planar motions, constant relative orientation); in general the exact
+/// value exceeds (2.33) by `−½ R_1 (g × ω_r¹)`, `g = tan(ϑ_21/4) r²¹`, first order in
+/// `ϑ_21` and in the relative angular velocity. `v_a` of eq. (2.37) keeps the thesis'
+/// definition; this function is for checking how far it is from the derivative of `R_a`.
 pub fn absolute_angular_velocity(
     q1: &UnitQuaternion<f64>,
     q2: &UnitQuaternion<f64>,

@@ -8,9 +8,10 @@
 //!
 //! # Conventions (stated once, used everywhere)
 //!
-//! * Every vector is expressed in the **common base frame** unless its name carries a
-//!   superscript-1 suffix (`_1`, "in frame 1": `p_r1`, `r_r1`), which means the
-//!   end-effector frame of arm 1.
+//! * Every vector is expressed in the **common base frame**, except relative quantities
+//!   whose name ends in `1` (`p_r1`, `q_r1`, `omega_r1`, `r_int1`): the superscript 1 of
+//!   the thesis, "expressed in the end-effector frame `T_1` of arm 1". Elsewhere `1` and
+//!   `2` index the arms (`x1`, `r1`, `omega2`).
 //! * 6-vectors are `[linear; angular]`: twists `v = [ṗ; ω]`, wrenches `h = [f; μ]`.
 //!   12-vectors stack arm 1 over arm 2: `v = [v1; v2]`, `h = [h1; h2]`.
 //! * `h_i` is the wrench that end-effector `i` exerts **on the object**, with the moment

@@ -20,6 +20,25 @@ pub fn quaternion_error(q: &UnitQuaternion<f64>, q_d: &UnitQuaternion<f64>) -> V
     eps_d * eta - eps * eta_d - eps_d.cross(&eps)
 }
 
+/// [`quaternion_error`] along the shorter way: the sign of `Q_d ⊗ Q*` is chosen with
+/// `η̃ = η η_d + εᵀε_d ≥ 0`, so the result does not depend on the signs of `q`, `q_d`.
+///
+/// Use it when the two quaternions come from independent sources (a trajectory
+/// generator and forward kinematics) and may lie in opposite hemispheres; there the
+/// plain error would point the long way round. It equals `r̃ sin(ϑ̃/2)` with
+/// `R_d Rᵀ = Rot(r̃, ϑ̃)`, `ϑ̃ ∈ [0, π]`.
+pub fn quaternion_error_shortest(
+    q: &UnitQuaternion<f64>,
+    q_d: &UnitQuaternion<f64>,
+) -> Vector3<f64> {
+    let e = quaternion_error(q, q_d);
+    if q.coords.dot(&q_d.coords) < 0.0 {
+        -e
+    } else {
+        e
+    }
+}
+
 /// Relative quaternion error `ε̃_r` of eq. (5.15) (⚠ textbook sign), with the relative
 /// orientations given in frame 1 and the vector parts mapped to the base frame,
 /// `ε_r = R_1 ε_r¹`, `ε_r,d = R_1 ε_r,d¹`, eq. (5.8). Equals `R_1 ε̃(R_r¹, R_r,d¹)`.

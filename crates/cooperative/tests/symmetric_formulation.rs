@@ -126,6 +126,7 @@ fn v_pinv_is_not_moore_penrose() {
 /// `F` and no moment: `f_1 = +F x̂`, `f_2 = −F x̂`.
 /// * `f_ext = f_1 + f_2 = 0`; `μ_ext = r_1 × f_1 + r_2 × f_2 = 0` (forces along `r_i`).
 /// * `f_int = ½ (f_2 − f_1) = −F x̂`: compression is negative; `μ_int = ½ (0 − 0) = 0`.
+///
 /// Pulling instead (`f_1 = −F x̂`, `f_2 = +F x̂`) gives the tension `f_int = +F x̂`.
 #[test]
 fn pure_squeeze_is_negative_internal_force() {

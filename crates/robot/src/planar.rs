@@ -1,45 +1,17 @@
 //! The planar 3R arm of the regulation experiments (joints 2, 3, 5 free, their axes parallel):
 //! planar forward kinematics and analytic inverse kinematics, elbow up and down.
 //!
-//! A [`PlanarFrame`] names the plane: origin, planar `x` and `y` axes in the world; angles are
-//! counter-clockwise about the normal `x × y`. The planar angle of the end effector is the angle
-//! of a chosen axis of the end-effector frame (the approach axis `z` in the thesis' cell).
+//! The plane, planar poses and angles are those of [`cooperative::planar`]: a
+//! [`PlanarFrame`] (origin, planar `x` and `y` in the world, angles counter-clockwise about the
+//! normal `x × y`) and the angle of a chosen end-effector axis ([`EeAxis`]; the approach axis `z`
+//! in the thesis' cell).
 
-use nalgebra::{Isometry3, Vector2, Vector3};
+use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose, unwrap_angle};
+use nalgebra::{Isometry3, Vector2};
 
 use crate::error::RobotError;
 use crate::model::{JointKind, Model};
 use crate::{Workspace, forward_kinematics};
-
-/// A plane in the world: origin and two orthonormal in-plane axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarFrame {
-    pub origin: Vector3<f64>,
-    pub x: Vector3<f64>,
-    pub y: Vector3<f64>,
-}
-
-impl PlanarFrame {
-    pub fn normal(&self) -> Vector3<f64> {
-        self.x.cross(&self.y)
-    }
-    /// Planar coordinates of a world point (its component along the normal dropped).
-    pub fn project(&self, p: &Vector3<f64>) -> Vector2<f64> {
-        let d = p - self.origin;
-        Vector2::new(d.dot(&self.x), d.dot(&self.y))
-    }
-    /// Planar angle of a world direction.
-    pub fn angle(&self, v: &Vector3<f64>) -> f64 {
-        v.dot(&self.y).atan2(v.dot(&self.x))
-    }
-}
-
-/// Planar pose `(x, y, ϑ)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarPose {
-    pub position: Vector2<f64>,
-    pub angle: f64,
-}
 
 /// Which of the two inverse-kinematics branches: the middle joint above (`Up`) or below
 /// (`Down`) the line from the first to the third joint axis, "above" meaning larger planar `y`.
@@ -69,7 +41,7 @@ impl PlanarArm {
         model: &Model,
         base: &Isometry3<f64>,
         frame: &str,
-        tip_axis: Vector3<f64>,
+        tip_axis: EeAxis,
         plane: PlanarFrame,
     ) -> Result<Self, RobotError> {
         if model.dof() != 3 || model.joints.iter().any(|j| j.kind != JointKind::Revolute) {
@@ -83,11 +55,6 @@ impl PlanarArm {
             .frame_index(frame)
             .ok_or_else(|| RobotError::UnknownFrame(frame.to_string()))?;
         let n = plane.normal();
-        if (n.norm() - 1.0).abs() > 1e-9 || plane.x.dot(&plane.y).abs() > 1e-9 {
-            return Err(RobotError::NotPlanar(
-                "planar axes must be orthonormal".into(),
-            ));
-        }
         let mut ws = Workspace::new(model);
         forward_kinematics(model, &mut ws, &[0.0; 3]);
         let mut signs = [0.0; 3];
@@ -105,7 +72,7 @@ impl PlanarArm {
             axes[k] = plane.project(&m.translation.vector);
         }
         let tip = base * ws.frame_placements[f];
-        let dir = tip.rotation * tip_axis;
+        let dir = tip.rotation * tip_axis.local();
         if dir.dot(&n).abs() > 1e-9 {
             return Err(RobotError::NotPlanar(
                 "the tip axis is not in the plane".into(),
@@ -116,7 +83,7 @@ impl PlanarArm {
             signs,
             axes,
             tip: plane.project(&tip.translation.vector),
-            tip_angle: plane.angle(&dir),
+            tip_angle: plane.angle_of(&dir),
         })
     }
 
@@ -133,16 +100,17 @@ impl PlanarArm {
             + rot(u[0] + u[1]) * (p3 - p2)
             + rot(u[0] + u[1] + u[2]) * (self.tip - p3);
         PlanarPose {
-            position,
-            angle: wrap(self.tip_angle + u[0] + u[1] + u[2]),
+            x: position.x,
+            y: position.y,
+            theta: wrap(self.tip_angle + u[0] + u[1] + u[2]),
         }
     }
 
-    /// Joint positions reaching `pose` on the chosen branch (angles wrapped to (−π, π]).
+    /// Joint positions reaching `pose` on the chosen branch (angles wrapped to [−π, π)).
     pub fn inverse(&self, pose: &PlanarPose, elbow: Elbow) -> Result<[f64; 3], RobotError> {
         let [p1, p2, p3] = self.axes;
-        let total = pose.angle - self.tip_angle;
-        let wrist = pose.position - rot(total) * (self.tip - p3);
+        let total = pose.theta - self.tip_angle;
+        let wrist = pose.position() - rot(total) * (self.tip - p3);
         let (a, b) = (p2 - p1, p3 - p2);
         let (l1, l2) = (a.norm(), b.norm());
         let d = wrist - p1;
@@ -197,12 +165,7 @@ fn rot(a: f64) -> nalgebra::Matrix2<f64> {
     nalgebra::Matrix2::new(c, -s, s, c)
 }
 
-/// Angle wrapped to (−π, π].
+/// Angle wrapped to [−π, π).
 pub fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * std::f64::consts::PI);
-    if w > std::f64::consts::PI {
-        w - 2.0 * std::f64::consts::PI
-    } else {
-        w
-    }
+    unwrap_angle(a, 0.0)
 }

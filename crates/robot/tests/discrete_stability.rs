@@ -13,8 +13,9 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use common::model;
-use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
-use robot::planar::{Elbow, PlanarArm, PlanarFrame, PlanarPose, wrap};
+use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose};
+use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3};
+use robot::planar::{Elbow, PlanarArm, wrap};
 use robot::{Model, Workspace, crba, lock_joints};
 
 const T: f64 = 0.002;
@@ -30,11 +31,7 @@ struct PlanarCell {
 }
 
 fn cell() -> PlanarCell {
-    let plane = PlanarFrame {
-        origin: Vector3::zeros(),
-        x: Vector3::y(),
-        y: Vector3::z(),
-    };
+    let plane = PlanarFrame::new(Vector3::zeros(), Vector3::y(), Vector3::z()).unwrap();
     let arm2_base = Isometry3::from_parts(
         Translation3::new(0.226, 2.2064, -0.85),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
@@ -49,13 +46,14 @@ fn cell() -> PlanarCell {
         &[(0, 0.4), (1, FRAC_PI_2), (4, 0.0), (6, -FRAC_PI_2)],
     )
     .unwrap();
-    let a1 = PlanarArm::new(&m1, &Isometry3::identity(), "ee", Vector3::z(), plane).unwrap();
-    let a2 = PlanarArm::new(&m2, &arm2_base, "ee", Vector3::z(), plane).unwrap();
+    let a1 = PlanarArm::new(&m1, &Isometry3::identity(), "ee", EeAxis::Z, plane).unwrap();
+    let a2 = PlanarArm::new(&m2, &arm2_base, "ee", EeAxis::Z, plane).unwrap();
     let q1 = a1
         .inverse(
             &PlanarPose {
-                position: Vector2::new(1.254, 0.0717),
-                angle: 0.0,
+                x: 1.254,
+                y: 0.0717,
+                theta: 0.0,
             },
             Elbow::Up,
         )
@@ -63,8 +61,9 @@ fn cell() -> PlanarCell {
     let q2 = a2
         .inverse(
             &PlanarPose {
-                position: Vector2::new(1.3524, 0.0717),
-                angle: PI,
+                x: 1.3524,
+                y: 0.0717,
+                theta: PI,
             },
             Elbow::Up,
         )
@@ -181,10 +180,10 @@ fn operational_space_gains_are_stable_at_2ms() {
             qp[k] += h;
             qm[k] -= h;
             let (p, m) = (arm.forward(&qp), arm.forward(&qm));
-            let d = (p.position - m.position) / (2.0 * h);
+            let d = (p.position() - m.position()) / (2.0 * h);
             j[(3 * i, 3 * i + k)] = d.x;
             j[(3 * i + 1, 3 * i + k)] = d.y;
-            j[(3 * i + 2, 3 * i + k)] = wrap(p.angle - m.angle) / (2.0 * h);
+            j[(3 * i + 2, 3 * i + k)] = wrap(p.theta - m.theta) / (2.0 * h);
         }
     }
     let jt = &t * &j;

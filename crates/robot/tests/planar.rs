@@ -7,8 +7,9 @@ mod common;
 use std::f64::consts::FRAC_PI_2;
 
 use common::{Rng, model};
+use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
-use robot::planar::{Elbow, PlanarArm, PlanarFrame, PlanarPose, wrap};
+use robot::planar::{Elbow, PlanarArm, wrap};
 use robot::{Model, Workspace, crba, forward_kinematics, gravity, lock_joints, rnea};
 
 /// One arm of the cell of design notes §4, braked for the planar experiments.
@@ -42,11 +43,7 @@ fn arms() -> [Arm; 2] {
 
 /// The thesis' planar frame: planar x = +y_W, planar y = +z_W.
 fn thesis_plane() -> PlanarFrame {
-    PlanarFrame {
-        origin: Vector3::zeros(),
-        x: Vector3::y(),
-        y: Vector3::z(),
-    }
+    PlanarFrame::new(Vector3::zeros(), Vector3::y(), Vector3::z()).unwrap()
 }
 
 fn full_config(arm: &Arm, free_q: &[f64; 3]) -> Vec<f64> {
@@ -118,7 +115,7 @@ fn locked_sub_model_equals_full_model_with_joints_held() {
 fn planar_forward_kinematics_is_the_projection_of_the_spatial_one() {
     for arm in arms() {
         let sub = lock_joints(&arm.full, &arm.locked).unwrap();
-        let planar = PlanarArm::new(&sub, &arm.base, "ee", Vector3::z(), thesis_plane()).unwrap();
+        let planar = PlanarArm::new(&sub, &arm.base, "ee", EeAxis::Z, thesis_plane()).unwrap();
         let mut ws = Workspace::new(&sub);
         let ee = sub.frame_index("ee").unwrap();
         let mut rng = Rng::new(22);
@@ -128,13 +125,13 @@ fn planar_forward_kinematics_is_the_projection_of_the_spatial_one() {
             let t = arm.base * ws.frame_placements[ee];
             let pose = planar.forward(&q);
             let plane = thesis_plane();
-            assert!((pose.position - plane.project(&t.translation.vector)).norm() < 1e-12);
+            assert!((pose.position() - plane.project(&t.translation.vector)).norm() < 1e-12);
             let z = t.rotation * Vector3::z();
             assert!(
                 z.dot(&plane.normal()).abs() < 1e-12,
                 "the approach axis stays in the plane"
             );
-            assert!(wrap(pose.angle - plane.angle(&z)).abs() < 1e-12);
+            assert!(wrap(pose.theta - plane.angle_of(&z)).abs() < 1e-12);
         }
     }
 }
@@ -143,7 +140,7 @@ fn planar_forward_kinematics_is_the_projection_of_the_spatial_one() {
 fn planar_inverse_kinematics_inverts_forward_kinematics_on_both_branches() {
     for arm in arms() {
         let sub = lock_joints(&arm.full, &arm.locked).unwrap();
-        let planar = PlanarArm::new(&sub, &arm.base, "ee", Vector3::z(), thesis_plane()).unwrap();
+        let planar = PlanarArm::new(&sub, &arm.base, "ee", EeAxis::Z, thesis_plane()).unwrap();
         let mut rng = Rng::new(23);
         for _ in 0..200 {
             let q = random_free(&mut rng, &arm);
@@ -153,8 +150,8 @@ fn planar_inverse_kinematics_inverts_forward_kinematics_on_both_branches() {
                 let sol = planar.inverse(&pose, elbow).unwrap();
                 let back = planar.forward(&sol);
                 assert!(
-                    (back.position - pose.position).norm() < 1e-10
-                        && wrap(back.angle - pose.angle).abs() < 1e-10
+                    (back.position() - pose.position()).norm() < 1e-10
+                        && wrap(back.theta - pose.theta).abs() < 1e-10
                 );
                 // The branch is what it says: elbow above (Up) or below the shoulder–wrist line.
                 let (s, w, e) = (
@@ -178,8 +175,9 @@ fn planar_inverse_kinematics_inverts_forward_kinematics_on_both_branches() {
             );
         }
         let far = PlanarPose {
-            position: Vector2::new(10.0, 0.0),
-            angle: 0.0,
+            x: 10.0,
+            y: 0.0,
+            theta: 0.0,
         };
         assert!(planar.inverse(&far, Elbow::Up).is_err());
     }
@@ -197,9 +195,16 @@ fn compress_5mm_start_configuration_of_the_design_notes() {
     ];
     for (arm, (p, angle)) in arms().iter().zip(targets) {
         let sub = lock_joints(&arm.full, &arm.locked).unwrap();
-        let planar = PlanarArm::new(&sub, &arm.base, "ee", Vector3::z(), thesis_plane()).unwrap();
+        let planar = PlanarArm::new(&sub, &arm.base, "ee", EeAxis::Z, thesis_plane()).unwrap();
         let q = planar
-            .inverse(&PlanarPose { position: p, angle }, Elbow::Up)
+            .inverse(
+                &PlanarPose {
+                    x: p.x,
+                    y: p.y,
+                    theta: angle,
+                },
+                Elbow::Up,
+            )
             .unwrap();
         let err = q
             .iter()

@@ -33,7 +33,7 @@ pub fn vec12(scale: f64) -> impl Strategy<Value = Vector12> {
 
 /// A rotation with angle up to about 5 rad about a random axis.
 pub fn rotation() -> impl Strategy<Value = UnitQuaternion<f64>> {
-    vec3(3.0).prop_map(|a| UnitQuaternion::from_scaled_axis(a))
+    vec3(3.0).prop_map(UnitQuaternion::from_scaled_axis)
 }
 
 pub fn pose() -> impl Strategy<Value = Isometry3<f64>> {
