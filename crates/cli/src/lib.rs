@@ -54,7 +54,8 @@ impl From<robot::RobotError> for CliError {
         Examples:\n  \
         run-scenario gen-urdf                          regenerate models/*.urdf from models/*.toml\n  \
         run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
-        run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json"
+        run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
+        run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -67,6 +68,8 @@ pub enum Command {
     GenUrdf(commands::gen_urdf::Args),
     /// Print a frame's pose, its 6×n Jacobian, g(q) and M(q) for a robot at a configuration.
     Model(commands::model::Args),
+    /// Print a scenario's initial configuration: p_a, R_a, p_r, R_r¹, the planar variables, W, V†, Φ.
+    Cell(commands::cell::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -85,6 +88,7 @@ where
     let result = match cli.command {
         Command::GenUrdf(a) => commands::gen_urdf::run(&a),
         Command::Model(a) => commands::model::run(&a),
+        Command::Cell(a) => commands::cell::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

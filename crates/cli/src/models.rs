@@ -4,6 +4,33 @@ use std::path::{Path, PathBuf};
 
 use crate::CliError;
 
+/// The `scenarios/` folder, found like [`models_dir`].
+pub fn scenarios_dir() -> PathBuf {
+    let local = PathBuf::from("scenarios");
+    if local.join("cell.toml").is_file() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+    }
+}
+
+/// A scenario given as a name in `scenarios/` or as a path to a `.toml` file.
+pub fn resolve_scenario(name: &str) -> Result<PathBuf, CliError> {
+    let as_path = PathBuf::from(name);
+    if name.ends_with(".toml") || as_path.components().count() > 1 {
+        return Ok(as_path);
+    }
+    let p = scenarios_dir().join(format!("{name}.toml"));
+    if p.is_file() {
+        Ok(p)
+    } else {
+        let known = model_names(&scenarios_dir()).join(", ");
+        Err(CliError::BadInput(format!(
+            "scenario `{name}`: no scenarios/{name}.toml (known: {known})"
+        )))
+    }
+}
+
 /// The `models/` folder: `./models` when run from a checkout, else the one this binary was
 /// built from.
 pub fn models_dir() -> PathBuf {

@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-/// A model file (TOML specification or URDF) that cannot be used, with the place and the reason.
+/// An input file (model specification, URDF, scenario) that cannot be used, with the place and
+/// the reason.
 ///
 /// `Display` reads `file: field: reason`, e.g.
 /// `models/x.urdf: link `link3` inertial/mass: negative mass -1 kg`.

@@ -1,4 +1,5 @@
 //! One module per subcommand.
 
+pub mod cell;
 pub mod gen_urdf;
 pub mod model;

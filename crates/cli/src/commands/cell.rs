@@ -1,0 +1,165 @@
+//! `run-scenario cell`: the kinetostatic picture of a scenario's initial configuration.
+
+use cooperative::Grasp;
+use cooperative::absolute_pose::absolute_pose;
+use cooperative::grasp_matrix::grasp_matrix;
+use cooperative::internal_wrench::internal_basis_pinv;
+use cooperative::planar::{PlanarCooperative, planar_cooperative, planar_pose, unwrap_angle};
+use cooperative::relative_pose::{relative_pose, relative_position};
+use cooperative::task_space::phi_matrix;
+use nalgebra::{Dim, Matrix, RawStorage};
+use scenario::Cell;
+use serde::Serialize;
+
+use crate::CliError;
+use crate::models::{models_dir, resolve_scenario};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A scenario name in scenarios/ (`cell` for the bare layout) or a path to a .toml file.
+    pub scenario: String,
+    /// Machine-readable output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The planar cooperative variables (6.1), planar frame; angles in rad.
+#[derive(Debug, Serialize)]
+pub struct Planar {
+    pub p_a: [f64; 2],
+    pub theta_a: f64,
+    pub p_r: [f64; 2],
+    pub theta_r: f64,
+}
+
+/// What the command prints. Poses and matrices in W; `R_r1` = R1ᵀR2 and `p_r1` in frame 1;
+/// `W`, `V_pinv`, `Phi` for the object point C at the midpoint of the two end-effector frames.
+#[derive(Debug, Serialize)]
+#[allow(non_snake_case)]
+pub struct Report {
+    pub scenario: String,
+    pub arms: Vec<String>,
+    pub q: Vec<Vec<f64>>,
+    pub p_a: [f64; 3],
+    pub R_a: Vec<Vec<f64>>,
+    pub p_r: [f64; 3],
+    pub R_r1: Vec<Vec<f64>>,
+    pub p_r1: [f64; 3],
+    pub planar: Planar,
+    /// Largest difference between `planar` and the scenario's start pose.
+    pub start_residual: f64,
+    pub W: Vec<Vec<f64>>,
+    pub V_pinv: Vec<Vec<f64>>,
+    pub Phi: Vec<Vec<f64>>,
+}
+
+fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
+        .collect()
+}
+
+/// The planar cooperative variables of the end-effector poses, angles unwrapped next to the
+/// target's so that ϑ_r = π stays π (the two frames face each other).
+pub fn planar_of(
+    cell: &Cell,
+    ee: &[nalgebra::Isometry3<f64>; 2],
+    target: &PlanarCooperative,
+) -> PlanarCooperative {
+    let reference = [
+        target.theta_a - 0.5 * target.theta_r,
+        target.theta_a + 0.5 * target.theta_r,
+    ];
+    let poses = [0, 1].map(|k| {
+        let mut p = planar_pose(&ee[k], &cell.plane, cell.ee_axis);
+        p.theta = unwrap_angle(p.theta, reference[k]);
+        p
+    });
+    planar_cooperative(&poses[0], &poses[1])
+}
+
+pub fn report(args: &Args) -> Result<Report, CliError> {
+    let path = resolve_scenario(&args.scenario)?;
+    let cell = Cell::from_file(&path, &models_dir())?;
+    let start = cell
+        .start_pose(&cell.start)
+        .map_err(|e| CliError::BadInput(format!("{}: start: {e}", path.display())))?;
+    let [x1, x2] = start.ee;
+    let xa = absolute_pose(&x1, &x2);
+    let rel = relative_pose(&x1, &x2);
+    let pr = relative_position(&x1, &x2);
+    let c = xa.translation.vector;
+    let grasp = Grasp::from_positions(&x1.translation.vector, &x2.translation.vector, &c);
+    let planar = planar_of(&cell, &start.ee, &cell.start);
+    let t = &cell.start;
+    let start_residual = [
+        (planar.p_a - t.p_a).amax(),
+        (planar.theta_a - t.theta_a).abs(),
+        (planar.p_r - t.p_r).amax(),
+        (planar.theta_r - t.theta_r).abs(),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    Ok(Report {
+        scenario: args.scenario.clone(),
+        arms: cell.arms.iter().map(|a| a.name.clone()).collect(),
+        q: start.q_full.to_vec(),
+        p_a: c.into(),
+        R_a: rows(xa.rotation.to_rotation_matrix().matrix()),
+        p_r: pr.into(),
+        R_r1: rows(rel.rotation.to_rotation_matrix().matrix()),
+        p_r1: rel.translation.vector.into(),
+        planar: Planar {
+            p_a: planar.p_a.into(),
+            theta_a: planar.theta_a,
+            p_r: planar.p_r.into(),
+            theta_r: planar.theta_r,
+        },
+        start_residual,
+        W: rows(&grasp_matrix(&grasp)),
+        V_pinv: rows(&internal_basis_pinv(&grasp)),
+        Phi: rows(&phi_matrix(&grasp)),
+    })
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let r = report(args)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain numbers and strings serialise")
+        );
+        return Ok(());
+    }
+    let line = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:>10.6}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!("scenario {}: initial configuration", r.scenario);
+    for (name, q) in r.arms.iter().zip(&r.q) {
+        println!("  q {name}: {}", line(q));
+    }
+    println!("\nabsolute  p_a = {}   R_a =", line(&r.p_a));
+    r.R_a.iter().for_each(|row| println!("    {}", line(row)));
+    println!(
+        "relative  p_r = {} (W)   p_r¹ = {} (frame 1)   R_r¹ =",
+        line(&r.p_r),
+        line(&r.p_r1)
+    );
+    r.R_r1.iter().for_each(|row| println!("    {}", line(row)));
+    let p = &r.planar;
+    println!(
+        "\nplanar (6.1): p_a = [{:.6}, {:.6}]  ϑ_a = {:.6}  p_r = [{:.6}, {:.6}]  ϑ_r = {:.6}   (residual vs start {:.1e})",
+        p.p_a[0], p.p_a[1], p.theta_a, p.p_r[0], p.p_r[1], p.theta_r, r.start_residual
+    );
+    println!("\ngrasp matrix W (6×12):");
+    r.W.iter().for_each(|row| println!("    {}", line(row)));
+    println!("V† (6×12, internal wrench h_int = V† h):");
+    r.V_pinv
+        .iter()
+        .for_each(|row| println!("    {}", line(row)));
+    println!("Φ = U T⁻¹ (12×12): see --json");
+    Ok(())
+}

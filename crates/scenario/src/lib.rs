@@ -1,0 +1,8 @@
+//! The cell and the thesis experiments as data. `cell` reads the shared layout of both arms
+//! (`scenarios/cell.toml`) and solves the start configuration it implies.
+
+pub mod cell;
+
+pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
+/// Errors name the file, the field and the reason, like the model files'.
+pub use robot::ModelError as InputError;

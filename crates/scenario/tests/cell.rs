@@ -1,0 +1,104 @@
+//! The cell of design notes §4: the compress-5mm start reproduces eq. (6.6).
+
+use std::path::{Path, PathBuf};
+
+use cooperative::planar::{planar_cooperative, planar_pose, unwrap_angle};
+use scenario::Cell;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn cell() -> Cell {
+    Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
+        .expect("the committed cell loads")
+}
+
+#[test]
+fn compress_5mm_start_reproduces_eq_6_6() {
+    let cell = cell();
+    let start = cell.start_pose(&cell.start).unwrap();
+    // Planar variables of the spatial end-effector poses (3-D forward kinematics of the full
+    // models, braked joints included), angles unwrapped next to ϑ_a ∓ ϑ_r/2 = 0 and π.
+    let t = cell.start;
+    let refs = [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r];
+    let poses = [0, 1].map(|k| {
+        let mut p = planar_pose(&start.ee[k], &cell.plane, cell.ee_axis);
+        p.theta = unwrap_angle(p.theta, refs[k]);
+        p
+    });
+    let c = planar_cooperative(&poses[0], &poses[1]);
+    let residual = [
+        (c.p_a - t.p_a).amax(),
+        (c.theta_a - t.theta_a).abs(),
+        (c.p_r - t.p_r).amax(),
+        (c.theta_r - t.theta_r).abs(),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    println!(
+        "eq. (6.6) residual: {residual:.3e} (p_a {:?}, ϑ_a {}, p_r {:?}, ϑ_r {})",
+        c.p_a, c.theta_a, c.p_r, c.theta_r
+    );
+    assert!(residual < 1e-9);
+    // Both end effectors move in one plane parallel to the planar frame (the wrist offset
+    // d5 = −0.113 m puts it at x_W = 0.113 m for both arms).
+    let n = cell.plane.normal();
+    let offsets = start.ee.map(|x| x.translation.vector.dot(&n));
+    assert!((offsets[0] - offsets[1]).abs() < 1e-12, "{offsets:?}");
+    // Design notes §4: q2, q3, q5 = −0.832052, 0.098132, −0.836876 rad on both arms.
+    for q in start.q_planar {
+        for (a, b) in q.iter().zip([-0.832052, 0.098132, -0.836876]) {
+            assert!((a - b).abs() < 5e-7, "{q:?}");
+        }
+    }
+}
+
+#[test]
+fn bad_cell_files_name_the_field() {
+    let text = std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("testbed-cell-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases: [(&str, &str, &str, &str); 5] = [
+        (
+            "ee_axis = \"z\"",
+            "ee_axis = \"w\"",
+            "planar.ee_axis",
+            "not one of",
+        ),
+        (
+            "joint4 = 0.0\njoint6 = 1.5707963267948966",
+            "joint4 = 0.0\njoint9 = 1.5707963267948966",
+            "planar.braked.arm1.joint9",
+            "no joint",
+        ),
+        (
+            "p_r = [0.0984, 0.0]",
+            "p_r = [6.0, 0.0]",
+            "start",
+            "unreachable",
+        ),
+        (
+            "elbow = \"up\"",
+            "elbow = \"sideways\"",
+            "planar.elbow",
+            "not `up`",
+        ),
+        (
+            "ee_frame = \"ee\"",
+            "ee_frame = \"tcp\"",
+            "arms[0] (`arm1`).ee_frame",
+            "not a frame",
+        ),
+    ];
+    for (k, (from, to, field, reason)) in cases.iter().enumerate() {
+        assert!(text.contains(from), "{from}");
+        let path = dir.join(format!("cell{k}.toml"));
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let e = Cell::from_file(&path, &root().join("models")).expect_err("must be rejected");
+        println!("{e}");
+        assert_eq!(e.file, path);
+        assert!(e.field.contains(field), "{e}");
+        assert!(e.reason.contains(reason), "{e}");
+    }
+}
