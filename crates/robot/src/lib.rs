@@ -4,7 +4,7 @@
 //! The [`Model`] holds constant data loaded from a URDF; a [`Workspace`] holds scratch buffers.
 //! Each algorithm is a plain function in its own module, Pinocchio style:
 //! [`forward_kinematics`], [`frame_jacobian`], [`rnea`], [`gravity`], [`bias`], [`crba`],
-//! [`coriolis_matrix`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
+//! [`coriolis_matrix`], [`frame_acceleration`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
 //! [`planar::PlanarArm`] solves the planar 3R inverse kinematics. `spec` and `urdf_gen` turn
 //! the TOML description of `models/` into URDF.
 
@@ -14,6 +14,7 @@ pub mod dh;
 mod energy;
 pub mod error;
 mod forward_kinematics;
+mod frame_acceleration;
 pub mod inertia;
 mod jacobian;
 mod lock;
@@ -31,6 +32,7 @@ pub use crba::crba;
 pub use energy::{kinetic_energy, manipulability, potential_energy};
 pub use error::{ModelError, RobotError};
 pub use forward_kinematics::{forward_kinematics, frame_placement};
+pub use frame_acceleration::frame_acceleration;
 pub use jacobian::frame_jacobian;
 pub use lock::lock_joints;
 pub use model::{Frame, Friction, Joint, JointKind, Limits, Model};

@@ -124,3 +124,35 @@ fn manipulability_is_the_product_of_singular_values() {
         assert!((manipulability(&j, &[0, 1, 2]) - product3).abs() <= 1e-10 * product3.max(1e-3));
     }
 }
+
+#[test]
+fn frame_acceleration_is_the_time_derivative_of_the_frame_twist() {
+    // Along q(t) = q + t q̇ + ½ t² q̈: d/dt (J(q(t)) q̇(t)) at t = 0, by central differences.
+    let h = 1e-6;
+    for name in ROBOTS {
+        let model = model(name);
+        let n = model.dof();
+        let mut ws = Workspace::new(&model);
+        let f = model.frame_index("ee").unwrap();
+        let mut rng = Rng::new(99);
+        for _ in 0..20 {
+            let (q, qd, qdd) = (rng.config(&model), rng.vector(n, 1.5), rng.vector(n, 3.0));
+            let (lin, ang) = robot::frame_acceleration(&model, &mut ws, &q, &qd, &qdd, f);
+            let twist = |s: f64, ws: &mut Workspace| {
+                let qs: Vec<f64> = (0..n)
+                    .map(|k| q[k] + s * qd[k] + 0.5 * s * s * qdd[k])
+                    .collect();
+                let qds = nalgebra::DVector::from_iterator(n, (0..n).map(|k| qd[k] + s * qdd[k]));
+                forward_kinematics(&model, ws, &qs);
+                let mut j = Matrix6xX::zeros(n);
+                frame_jacobian(&model, ws, f, &mut j);
+                j * qds
+            };
+            let d = (twist(h, &mut ws) - twist(-h, &mut ws)) / (2.0 * h);
+            let err = (d.fixed_rows::<3>(0) - lin)
+                .norm()
+                .max((d.fixed_rows::<3>(3) - ang).norm());
+            assert!(err < 1e-6 * d.norm().max(1.0), "{name}: {err:e}");
+        }
+    }
+}

@@ -1,0 +1,80 @@
+//! Joint-space regulation with kinetostatic filtering, ch. 4.
+//!
+//! `τ = Jᵀ (W†W + α V V†) J⁻ᵀ K_p q̃ − K_d q̇ + ĝ + Jᵀ W† ĝ_e [+ Jᵀ V (h_int,d + K_f (h_int,d − h_int))]`
+//! with `q̃ = q_d − q`: (4.1) for α = 1, (4.5) for any α ∈ [0, 1], with imperfect object gravity
+//! (4.17) through `ĝ_e`, imperfect arm gravity through `ĝ` (4.24), and the internal-force loop
+//! (4.26). The gains are decentralised (block diagonal per arm), as in the thesis.
+
+use nalgebra::SMatrix;
+
+use crate::error::ControlError;
+use crate::gains::{check_alpha, check_positive_definite};
+use crate::grasp::{BlockPair, Pair};
+use crate::regulation::{InternalForceLoop, RegulationInputs, map_to_joints, solve_transpose};
+
+/// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinetostaticFiltering<const M: usize> {
+    /// `K_p` per arm (symmetric positive definite).
+    pub kp: BlockPair<M, M>,
+    /// `K_d` per arm (symmetric positive definite).
+    pub kd: BlockPair<M, M>,
+    /// Filtering constant α ∈ [0, 1]: 1 is (4.1), 0 removes the internal part entirely.
+    pub alpha: f64,
+    /// The internal-force loop of (4.26), if any.
+    pub force_loop: Option<InternalForceLoop<M>>,
+}
+
+impl<const M: usize> KinetostaticFiltering<M> {
+    /// The law (4.5); rejects non-positive-definite gains and α outside [0, 1].
+    pub fn new(kp: BlockPair<M, M>, kd: BlockPair<M, M>, alpha: f64) -> Result<Self, ControlError> {
+        for k in &kp {
+            check_positive_definite("K_p", k)?;
+        }
+        for k in &kd {
+            check_positive_definite("K_d", k)?;
+        }
+        check_alpha(alpha)?;
+        Ok(Self {
+            kp,
+            kd,
+            alpha,
+            force_loop: None,
+        })
+    }
+
+    /// Adds the internal-force loop, eq. (4.26).
+    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M>) -> Self {
+        self.force_loop = Some(force_loop);
+        self
+    }
+
+    /// Joint torques at `s` for the joint references `q_d`. Fails (no panic) if a `J_i` is
+    /// singular, since the law needs `J⁻ᵀ`.
+    pub fn torque(&self, s: &RegulationInputs<M>, q_d: &Pair<M>) -> Result<Pair<M>, ControlError> {
+        let mut y = [nalgebra::SVector::<f64, M>::zeros(); 2];
+        for i in 0..2 {
+            let kq = self.kp[i] * (q_d[i] - s.q[i]);
+            y[i] = solve_transpose(i, &s.jacobian[i], &s.q[i], &kq)?;
+        }
+        let mut x = s.grasp.filter(self.alpha, &y);
+        let share = s.grasp.share_external(&s.object_gravity);
+        x[0] += share[0];
+        x[1] += share[1];
+        if let Some(fl) = &self.force_loop {
+            let f = fl.wrench(&s.grasp, &s.wrench);
+            x[0] += f[0];
+            x[1] += f[1];
+        }
+        let extra = [
+            s.gravity[0] - self.kd[0] * s.qd[0],
+            s.gravity[1] - self.kd[1] * s.qd[1],
+        ];
+        Ok(map_to_joints(&s.jacobian, &x, &extra))
+    }
+}
+
+/// Diagonal gain blocks, the same for both arms.
+pub fn same_for_both<const M: usize>(k: SMatrix<f64, M, M>) -> BlockPair<M, M> {
+    [k, k]
+}

@@ -1,0 +1,52 @@
+//! Controllers of the two-arm cell (F. Caccavale's thesis, ch. 3–5) and the steady-state
+//! predictor the regression tests compare the plant against. No physics engine here.
+//!
+//! # Conventions (stated once)
+//! * 6-vectors `[linear; angular]`; planar 3-vectors `[x, y, ϑ]` (twists) or `[f_x, f_y, μ_z]`
+//!   (wrenches) in the planar frame of [`planar`] (`x = +y_W`, `y = +z_W`, normal `+x_W`).
+//! * Jacobians are world-aligned, linear rows first; `h_i` is the wrench end effector `i`
+//!   exerts **on the object**, moment about the EE origin; `r_i` goes from the object point `C`
+//!   to EE `i`; `h_int = V† h = ½ (h_s,2 − h_s,1)`: **compression negative**.
+//! * Arm statics (2.50): `τ_i − g_i − J_iᵀ h_i = 0`; object statics (2.52): `W h = g_e`,
+//!   `g_e = [−m_e g; 0]` (the arms hold the weight up).
+//! * Two-arm quantities are [`Pair`]s `[arm 1, arm 2]`; gains of the regulation laws are per-arm
+//!   blocks (decentralised), `K_p,t = blockdiag(K_p,a, K_p,r)` in the task space.
+//! * Orientation errors use the textbook quaternion sign (⚠ digest §8): planar `sin(ϑ̃/2)`.
+//!
+//! # Map
+//! * [`Controller`] / [`Telemetry`]: the 2 ms interface.
+//! * [`kinetostatic_filtering`]: (4.1), (4.5), (4.17), (4.24), (4.26).
+//! * [`task_space_filtering`]: (5.10), (5.20), (5.38), (5.39), (5.46).
+//! * [`planar`], [`planar_regulator`]: the planar cell and the regulators of §6.4.
+//! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
+//! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
+//!   [`position_loop`]: kinematic control of ch. 3 (spatial, 13 DOF) and the C3G axis loops.
+
+pub mod clik;
+pub mod closed_forms;
+pub mod controller;
+pub mod damped_least_squares;
+pub mod error;
+pub mod gains;
+pub mod grasp;
+pub mod kinetostatic_filtering;
+pub mod linalg;
+pub mod manipulability_gradient;
+pub mod planar;
+pub mod planar_regulator;
+pub mod position_loop;
+pub mod regulation;
+pub mod singular_values;
+pub mod steady_state;
+pub mod task_space_filtering;
+
+pub use controller::{Controller, Telemetry};
+pub use error::ControlError;
+pub use gains::ThesisGains;
+pub use grasp::{GraspMaps, Pair};
+pub use kinetostatic_filtering::KinetostaticFiltering;
+pub use planar::{PlanarCell, PlanarGrasp};
+pub use planar_regulator::{PlanarLaw, PlanarRegulator};
+pub use regulation::{InternalForceLoop, RegulationInputs};
+pub use steady_state::{PlanarObject, SteadyState, predict_planar};
+pub use task_space_filtering::{Damping, TaskSpaceFiltering};

@@ -1,0 +1,346 @@
+//! The planar cell of the regulation experiments (thesis §6.4, design notes §4): two braked
+//! 3R arms moving in the `y–z` plane of the world frame W, and the planar reductions the laws
+//! use.
+//!
+//! Planar frame: origin 0, planar `x = +y_W`, planar `y = +z_W`, normal `+x_W`; angles are
+//! counter-clockwise about the normal; the planar angle `ϑ_i` of an end effector is that of its
+//! frame's `z` axis ([`EeAxis::Z`]), kept continuous within ±π of a per-arm reference
+//! (0 for arm 1, π for arm 2 at the compress-5mm start). Planar vectors and wrenches
+//! `[f_x, f_y, μ_z]` are world-aligned (planar frame), moments about the EE origin.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::path::Path;
+
+use cooperative::planar::{
+    EeAxis, PlanarCooperative, PlanarFrame, PlanarPose, planar_cooperative,
+    planar_orientation_error, planar_poses_from_cooperative, unwrap_angle,
+};
+use nalgebra::{
+    Isometry3, Matrix2, Matrix6xX, SMatrix, Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
+};
+use robot::planar::{Elbow, PlanarArm};
+use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
+
+use crate::error::ControlError;
+use crate::grasp::{BlockPair, GraspMaps, Pair};
+
+/// Pose of arm 2's `base_link` in W (design notes §4).
+pub fn arm2_base() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(0.226, 2.2064, -0.85),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
+    )
+}
+
+/// Braked joints of the planar experiments (index, value): arm 1 joints 1, 4, 6; arm 2 the
+/// slide and joints 1, 4, 6.
+pub const PLANAR_BRAKES: [&[(usize, f64)]; 2] = [
+    &[(0, FRAC_PI_2), (3, 0.0), (5, FRAC_PI_2)],
+    &[(0, 0.4), (1, FRAC_PI_2), (4, 0.0), (6, -FRAC_PI_2)],
+];
+
+/// Standard gravity in W, m/s².
+pub const GRAVITY_W: Vector3<f64> = Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
+
+/// One braked arm of the planar cell.
+#[derive(Debug, Clone)]
+pub struct PlanarArmModel {
+    /// The 3-DOF braked model; its `gravity` is W's gravity in the arm's base frame.
+    pub model: Model,
+    /// Pose of the model's base in W.
+    pub base: Isometry3<f64>,
+    /// Index of the `ee` frame.
+    pub ee: usize,
+    /// Analytic inverse kinematics.
+    pub ik: PlanarArm,
+    /// Planar angles are reported within ±π of this.
+    pub angle_reference: f64,
+    /// Planar `x`, `y` and the normal, in the arm's base frame.
+    axes: [Vector3<f64>; 3],
+}
+
+/// The two planar arms and the plane.
+#[derive(Debug, Clone)]
+pub struct PlanarCell {
+    pub arms: [PlanarArmModel; 2],
+    pub plane: PlanarFrame,
+    /// Gravity acceleration in W.
+    pub gravity: Vector3<f64>,
+}
+
+/// Scratch buffers of [`PlanarCell::kinematics`].
+#[derive(Debug, Clone)]
+pub struct PlanarWorkspace {
+    ws: [Workspace; 2],
+    j: [Matrix6xX<f64>; 2],
+}
+
+/// Planar kinematics and gravity of both arms at one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarKinematics {
+    /// End-effector planar poses (continuous angles).
+    pub pose: [PlanarPose; 2],
+    /// End-effector orientations in W (to rotate sensor wrenches).
+    pub rotation: [UnitQuaternion<f64>; 2],
+    /// Planar Jacobians: rows `ẋ, ẏ, ϑ̇`.
+    pub jacobian: BlockPair<3, 3>,
+    /// Gravity torques `g_i(q_i)` of the cell's models.
+    pub gravity: Pair<3>,
+}
+
+impl PlanarKinematics {
+    fn zeros() -> Self {
+        let pose = PlanarPose {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        Self {
+            pose: [pose; 2],
+            rotation: [UnitQuaternion::identity(); 2],
+            jacobian: [SMatrix::identity(); 2],
+            gravity: [Vector3::zeros(); 2],
+        }
+    }
+
+    /// Planar cooperative variables (6.1).
+    pub fn cooperative(&self) -> PlanarCooperative {
+        planar_cooperative(&self.pose[0], &self.pose[1])
+    }
+}
+
+impl PlanarCell {
+    /// A planar cell from two full models, their base poses in W, the braked joints, and the
+    /// reference angles of the planar angles. The plane is the thesis' (`x = y_W`, `y = z_W`).
+    pub fn new(
+        full: [&Model; 2],
+        bases: [Isometry3<f64>; 2],
+        brakes: [&[(usize, f64)]; 2],
+        angle_reference: [f64; 2],
+    ) -> Result<Self, ControlError> {
+        let plane = PlanarFrame::new(Vector3::zeros(), Vector3::y(), Vector3::z())
+            .expect("the thesis plane is orthonormal");
+        let mut arms = Vec::with_capacity(2);
+        for i in 0..2 {
+            let mut model = lock_joints(full[i], brakes[i])?;
+            model.gravity = bases[i].rotation.inverse() * GRAVITY_W;
+            let ee = model
+                .frame_index("ee")
+                .ok_or_else(|| robot::RobotError::UnknownFrame("ee".into()))?;
+            let ik = PlanarArm::new(&model, &bases[i], "ee", EeAxis::Z, plane)?;
+            let inv = bases[i].rotation.inverse();
+            let axes = [
+                inv * plane.x_axis(),
+                inv * plane.y_axis(),
+                inv * plane.normal(),
+            ];
+            arms.push(PlanarArmModel {
+                model,
+                base: bases[i],
+                ee,
+                ik,
+                angle_reference: angle_reference[i],
+                axes,
+            });
+        }
+        let arms: [PlanarArmModel; 2] = arms.try_into().expect("two arms");
+        Ok(Self {
+            arms,
+            plane,
+            gravity: GRAVITY_W,
+        })
+    }
+
+    /// The cell of design notes §4 from `models/smart3s_6ax.urdf` and `models/smart3s_7ax.urdf`.
+    pub fn thesis(models_dir: &Path) -> Result<Self, ControlError> {
+        let load = |name: &str| {
+            Model::from_urdf_file(&models_dir.join(format!("{name}.urdf")))
+                .map_err(robot::RobotError::from)
+        };
+        let (m1, m2) = (load("smart3s_6ax")?, load("smart3s_7ax")?);
+        Self::new(
+            [&m1, &m2],
+            [Isometry3::identity(), arm2_base()],
+            PLANAR_BRAKES,
+            [0.0, PI],
+        )
+    }
+
+    /// The same cell with every link's mass and inertia scaled by `factor[i]` (an estimate of
+    /// the dynamic parameters, for the imperfect arm-gravity compensation of (4.24)).
+    pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
+        let mut out = self.clone();
+        for (arm, f) in out.arms.iter_mut().zip(factor) {
+            for j in &mut arm.model.joints {
+                j.body.mass *= f;
+                j.body.inertia *= f;
+            }
+        }
+        out
+    }
+
+    /// Scratch buffers for this cell.
+    pub fn workspace(&self) -> PlanarWorkspace {
+        PlanarWorkspace {
+            ws: [
+                Workspace::new(&self.arms[0].model),
+                Workspace::new(&self.arms[1].model),
+            ],
+            j: [Matrix6xX::zeros(3), Matrix6xX::zeros(3)],
+        }
+    }
+
+    /// A zeroed result buffer.
+    pub fn kinematics_buffer(&self) -> PlanarKinematics {
+        PlanarKinematics::zeros()
+    }
+
+    /// Poses, Jacobians and gravity torques at `q` (allocation-free).
+    pub fn kinematics(&self, ws: &mut PlanarWorkspace, q: &Pair<3>, out: &mut PlanarKinematics) {
+        for i in 0..2 {
+            let arm = &self.arms[i];
+            let qi = q[i].as_slice();
+            forward_kinematics(&arm.model, &mut ws.ws[i], qi);
+            frame_jacobian(&arm.model, &ws.ws[i], arm.ee, &mut ws.j[i]);
+            let x = arm.base * ws.ws[i].frame_placements[arm.ee];
+            let p = self.plane.project(&x.translation.vector);
+            let theta = unwrap_angle(
+                self.plane.angle_of(&(x.rotation * Vector3::z())),
+                arm.angle_reference,
+            );
+            out.pose[i] = PlanarPose {
+                x: p.x,
+                y: p.y,
+                theta,
+            };
+            out.rotation[i] = x.rotation;
+            let j = &ws.j[i];
+            let [ax, ay, an] = &arm.axes;
+            for k in 0..3 {
+                let lin = j.fixed_view::<3, 1>(0, k);
+                let ang = j.fixed_view::<3, 1>(3, k);
+                out.jacobian[i][(0, k)] = ax.dot(&lin);
+                out.jacobian[i][(1, k)] = ay.dot(&lin);
+                out.jacobian[i][(2, k)] = an.dot(&ang);
+            }
+            let g = gravity(&arm.model, &mut ws.ws[i], qi);
+            out.gravity[i] = Vector3::new(g[0], g[1], g[2]);
+        }
+    }
+
+    /// A sensor wrench `[f; μ]` in the EE frame of `arm` as a planar wrench `[f_x, f_y, μ_z]`.
+    pub fn planar_wrench(
+        &self,
+        kin: &PlanarKinematics,
+        arm: usize,
+        w: &Vector6<f64>,
+    ) -> Vector3<f64> {
+        let f = kin.rotation[arm] * w.fixed_rows::<3>(0).into_owned();
+        let mu = kin.rotation[arm] * w.fixed_rows::<3>(3).into_owned();
+        Vector3::new(
+            f.dot(self.plane.x_axis()),
+            f.dot(self.plane.y_axis()),
+            mu.dot(&self.plane.normal()),
+        )
+    }
+
+    /// The planar object-gravity wrench `g_e = [−m_e g; 0]` at `C` (it holds the weight up).
+    pub fn object_gravity(&self, mass: f64) -> Vector3<f64> {
+        let f = -self.gravity * mass;
+        Vector3::new(f.dot(self.plane.x_axis()), f.dot(self.plane.y_axis()), 0.0)
+    }
+
+    /// Joint positions reaching the cooperative variables `c` (on-line analytic inverse
+    /// kinematics of both arms, branch `elbow`).
+    pub fn inverse_kinematics(
+        &self,
+        c: &PlanarCooperative,
+        elbow: Elbow,
+    ) -> Result<Pair<3>, ControlError> {
+        let (p1, p2) = planar_poses_from_cooperative(c);
+        let mut q = [Vector3::zeros(); 2];
+        for (i, pose) in [p1, p2].iter().enumerate() {
+            let s =
+                self.arms[i]
+                    .ik
+                    .inverse(pose, elbow)
+                    .map_err(|e| ControlError::Unreachable {
+                        arm: i,
+                        reason: e.to_string(),
+                    })?;
+            q[i] = Vector3::from(s);
+        }
+        Ok(q)
+    }
+}
+
+fn rot(a: f64) -> Matrix2<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix2::new(c, -s, s, c)
+}
+
+/// Virtual sticks fixed in the end-effector frames (thesis §2.1.2): `stick[i]` goes from EE `i`
+/// to the object point `C`, in the frame turned by the EE's planar angle. So
+/// `r_i = −Rot(ϑ_i) stick_i`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarGrasp {
+    pub stick: [Vector2<f64>; 2],
+}
+
+impl PlanarGrasp {
+    /// `C` at the midpoint of the two EE frames of `kin` (the cell of design notes §4).
+    pub fn midpoint(kin: &PlanarKinematics) -> Self {
+        let c = (kin.pose[0].position() + kin.pose[1].position()) * 0.5;
+        Self {
+            stick: [0, 1].map(|i| rot(-kin.pose[i].theta) * (c - kin.pose[i].position())),
+        }
+    }
+
+    /// Kinematics at the virtual sticks: `r_i = 0`.
+    pub fn at_sticks() -> Self {
+        Self {
+            stick: [Vector2::zeros(); 2],
+        }
+    }
+
+    /// `r_i` (from `C` to EE `i`, planar frame) at `kin`.
+    pub fn vectors(&self, kin: &PlanarKinematics) -> [Vector2<f64>; 2] {
+        [0, 1].map(|i| -(rot(kin.pose[i].theta) * self.stick[i]))
+    }
+
+    /// Grasp maps at `kin`.
+    pub fn maps(&self, kin: &PlanarKinematics) -> GraspMaps<3> {
+        let [r1, r2] = self.vectors(kin);
+        GraspMaps::planar(&r1, &r2)
+    }
+}
+
+/// Planar task error (6.1)–(6.3): `e_a = [p_a,d − p_a; sin(ϑ̃_a/2)]`,
+/// `e_r = [p_r,d − p_r; sin(ϑ̃_r/2)]`, `ϑ̃ = ϑ_d − ϑ`, `p_r` in the planar frame.
+pub fn planar_task_error(actual: &PlanarCooperative, desired: &PlanarCooperative) -> Pair<3> {
+    let e = |p_d: &Vector2<f64>, p: &Vector2<f64>, th_d: f64, th: f64| {
+        let d = p_d - p;
+        Vector3::new(d.x, d.y, planar_orientation_error(th, th_d))
+    };
+    [
+        e(&desired.p_a, &actual.p_a, desired.theta_a, actual.theta_a),
+        e(&desired.p_r, &actual.p_r, desired.theta_r, actual.theta_r),
+    ]
+}
+
+/// Relative pose of EE 2 in the planar frame of EE 1: `[Rot(−ϑ_1)(p_2 − p_1); ϑ_2 − ϑ_1]`
+/// (the closure constraint of a rigid object keeps it constant).
+pub fn relative_in_frame1(kin: &PlanarKinematics) -> Vector3<f64> {
+    let d = rot(-kin.pose[0].theta) * (kin.pose[1].position() - kin.pose[0].position());
+    Vector3::new(d.x, d.y, kin.pose[1].theta - kin.pose[0].theta)
+}
+
+/// The start of compress-5mm and abs-move, eq. (6.6).
+pub fn compress_5mm_start() -> PlanarCooperative {
+    PlanarCooperative {
+        p_a: Vector2::new(1.3032, 0.0717),
+        theta_a: FRAC_PI_2,
+        p_r: Vector2::new(0.0984, 0.0),
+        theta_r: PI,
+    }
+}

@@ -1,0 +1,207 @@
+//! The planar regulators of the experiments (thesis §6.4) as [`Controller`]s: joint-space
+//! (4.5)/(4.26) with on-line analytic inverse kinematics of the desired cooperative variables,
+//! or operational-space (5.20)/(5.46) with the planar errors (6.1)–(6.3), joint damping (5.38).
+
+use cooperative::planar::PlanarCooperative;
+use nalgebra::Vector3;
+use ports::{Command, Measurement};
+use robot::planar::Elbow;
+
+use crate::controller::{Controller, Telemetry, check_arm, write_torque};
+use crate::error::ControlError;
+use crate::grasp::Pair;
+use crate::kinetostatic_filtering::KinetostaticFiltering;
+use crate::planar::{
+    PlanarCell, PlanarGrasp, PlanarKinematics, PlanarWorkspace, planar_task_error,
+};
+use crate::regulation::{RegulationInputs, sigma_min};
+use crate::task_space_filtering::TaskSpaceFiltering;
+
+/// Which regulation law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlanarLaw {
+    /// (4.1), (4.5), (4.17), (4.26).
+    JointSpace(KinetostaticFiltering<3>),
+    /// (5.10), (5.20), (5.39), (5.46).
+    TaskSpace(TaskSpaceFiltering<3>),
+}
+
+/// A planar regulator: law, the controller's model of the cell (its dynamics are the
+/// controller's *estimate*: use [`PlanarCell::with_scaled_dynamics`] for (4.24)), the grasp,
+/// the estimated object mass and the desired cooperative variables.
+#[derive(Debug, Clone)]
+pub struct PlanarRegulator {
+    cell: PlanarCell,
+    grasp: PlanarGrasp,
+    law: PlanarLaw,
+    object_gravity: Vector3<f64>,
+    elbow: Elbow,
+    reference: PlanarCooperative,
+    ws: PlanarWorkspace,
+    kin: PlanarKinematics,
+    inputs: RegulationInputs<3>,
+    q_d: Pair<3>,
+    telemetry: Telemetry,
+}
+
+impl PlanarRegulator {
+    /// `q0` is the grasp configuration: `C` is the midpoint of the EE frames there and the
+    /// virtual sticks stay fixed in the EE frames. The reference starts at the cooperative
+    /// variables of `q0`. `object_mass_estimate` gives `ĝ_e`.
+    pub fn new(
+        cell: PlanarCell,
+        law: PlanarLaw,
+        q0: &Pair<3>,
+        object_mass_estimate: f64,
+    ) -> Result<Self, ControlError> {
+        crate::gains::check_positive("object mass estimate + 1", object_mass_estimate + 1.0)?;
+        let mut ws = cell.workspace();
+        let mut kin = cell.kinematics_buffer();
+        cell.kinematics(&mut ws, q0, &mut kin);
+        let grasp = PlanarGrasp::midpoint(&kin);
+        let reference = kin.cooperative();
+        let object_gravity = cell.object_gravity(object_mass_estimate);
+        let telemetry = Telemetry {
+            task_error_len: 6,
+            wrench_len: 3,
+            dofs: [3, 3],
+            ..Telemetry::default()
+        };
+        Ok(Self {
+            cell,
+            grasp,
+            law,
+            object_gravity,
+            elbow: Elbow::Up,
+            reference,
+            ws,
+            kin,
+            inputs: RegulationInputs::zeros(),
+            q_d: *q0,
+            telemetry,
+        })
+    }
+
+    /// Replaces the grasp (e.g. [`PlanarGrasp::at_sticks`]).
+    pub fn with_grasp(mut self, grasp: PlanarGrasp) -> Self {
+        self.grasp = grasp;
+        self
+    }
+
+    /// Desired cooperative variables `{p_a,d, ϑ_a,d, p_r,d, ϑ_r,d}` (planar frame).
+    pub fn set_reference(&mut self, reference: PlanarCooperative) {
+        self.reference = reference;
+    }
+
+    pub fn reference(&self) -> &PlanarCooperative {
+        &self.reference
+    }
+
+    pub fn law(&self) -> &PlanarLaw {
+        &self.law
+    }
+
+    pub fn cell(&self) -> &PlanarCell {
+        &self.cell
+    }
+
+    pub fn grasp(&self) -> &PlanarGrasp {
+        &self.grasp
+    }
+
+    /// Planar kinematics of the last evaluation.
+    pub fn kinematics(&self) -> &PlanarKinematics {
+        &self.kin
+    }
+
+    /// Joint references of the last joint-space evaluation (IK of the reference).
+    pub fn joint_references(&self) -> &Pair<3> {
+        &self.q_d
+    }
+
+    /// Desired joint positions: analytic IK of the current reference.
+    pub fn solve_references(&self) -> Result<Pair<3>, ControlError> {
+        self.cell.inverse_kinematics(&self.reference, self.elbow)
+    }
+
+    fn prepare(&mut self, q: &Pair<3>, qd: &Pair<3>) {
+        self.cell.kinematics(&mut self.ws, q, &mut self.kin);
+        self.inputs.q = *q;
+        self.inputs.qd = *qd;
+        self.inputs.jacobian = self.kin.jacobian;
+        self.inputs.gravity = self.kin.gravity;
+        self.inputs.grasp = self.grasp.maps(&self.kin);
+        self.inputs.object_gravity = self.object_gravity;
+    }
+
+    fn finish(&mut self, h: &Pair<3>) -> Result<Pair<3>, ControlError> {
+        self.inputs.wrench = *h;
+        let e_t = planar_task_error(&self.kin.cooperative(), &self.reference);
+        let tau = match &self.law {
+            PlanarLaw::JointSpace(law) => {
+                self.q_d = self.solve_references()?;
+                law.torque(&self.inputs, &self.q_d)?
+            }
+            PlanarLaw::TaskSpace(law) => law.torque(&self.inputs, &e_t)?,
+        };
+        let t = &mut self.telemetry;
+        t.task_error[..3].copy_from_slice(e_t[0].as_slice());
+        t.task_error[3..6].copy_from_slice(e_t[1].as_slice());
+        for i in 0..2 {
+            let e = self.q_d[i] - self.inputs.q[i];
+            t.joint_error[i][..3].copy_from_slice(e.as_slice());
+            t.sigma_min[i] = sigma_min(&self.inputs.jacobian[i]);
+        }
+        let h_int = self.inputs.grasp.internal(h);
+        let h_ext = self.inputs.grasp.external(h);
+        t.internal_wrench[..3].copy_from_slice(h_int.as_slice());
+        t.external_wrench[..3].copy_from_slice(h_ext.as_slice());
+        t.manipulability =
+            (self.inputs.jacobian[0].determinant() * self.inputs.jacobian[1].determinant()).abs();
+        Ok(tau)
+    }
+
+    /// The law's torques at `(q, q̇)` with the end-effector wrenches `h` already planar
+    /// (what the steady-state predictor evaluates). Updates the telemetry.
+    pub fn torque_at(
+        &mut self,
+        q: &Pair<3>,
+        qd: &Pair<3>,
+        h: &Pair<3>,
+    ) -> Result<Pair<3>, ControlError> {
+        self.prepare(q, qd);
+        self.finish(h)
+    }
+}
+
+impl Controller for PlanarRegulator {
+    fn dofs(&self) -> [usize; 2] {
+        [3, 3]
+    }
+
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
+        let mut q = [Vector3::zeros(); 2];
+        let mut qd = [Vector3::zeros(); 2];
+        for i in 0..2 {
+            check_arm(m, i, 3)?;
+            q[i].copy_from_slice(m.arms[i].q.as_slice());
+            qd[i].copy_from_slice(m.arms[i].qd.as_slice());
+            self.telemetry.wrench_saturated[i] = m.arms[i].wrench_saturated;
+        }
+        self.prepare(&q, &qd);
+        let h = [
+            self.cell.planar_wrench(&self.kin, 0, &m.arms[0].wrench),
+            self.cell.planar_wrench(&self.kin, 1, &m.arms[1].wrench),
+        ];
+        let tau = self.finish(&h)?;
+        self.telemetry.time = m.time;
+        for (i, t) in tau.iter().enumerate() {
+            write_torque(cmd, i, t.as_slice());
+        }
+        Ok(())
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+}

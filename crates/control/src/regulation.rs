@@ -1,0 +1,122 @@
+//! What a regulation law sees at one instant, in the wrench space of dimension `M`
+//! (6 spatial, 3 planar), and the inversion `J_i⁻ᵀ` the joint-space laws need.
+//!
+//! Regulation laws (ch. 4–5) assume non-redundant arms: `n_i = M` joints per arm, `J_i` square.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::error::ControlError;
+use crate::grasp::{BlockPair, GraspMaps, Pair};
+
+/// A Jacobian whose smallest singular value is below this is treated as singular where a law
+/// needs `J⁻¹` (units of the Jacobian: m/rad and 1 in the planar case).
+pub const SINGULAR_TOLERANCE: f64 = 1e-6;
+
+/// The state of both arms, as a regulation law uses it. Jacobians and wrenches are
+/// world-aligned (planar frame in the planar case), linear rows first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegulationInputs<const M: usize> {
+    /// Joint positions `q_i`.
+    pub q: Pair<M>,
+    /// Joint velocities `q̇_i`.
+    pub qd: Pair<M>,
+    /// Geometric Jacobians `J_i` of the end-effector frames.
+    pub jacobian: BlockPair<M, M>,
+    /// The controller's estimate `ĝ_i(q_i)` of the arm gravity torques.
+    pub gravity: Pair<M>,
+    /// Grasp maps at the current configuration.
+    pub grasp: GraspMaps<M>,
+    /// The controller's estimate `ĝ_e = [−m̂_e g; 0]` of the object gravity wrench at `C`.
+    pub object_gravity: SVector<f64, M>,
+    /// Measured wrenches `h_i` the end effectors exert on the object (about the EE origins).
+    pub wrench: Pair<M>,
+}
+
+impl<const M: usize> RegulationInputs<M> {
+    /// All zero, identity Jacobians, grasp at the virtual sticks.
+    pub fn zeros() -> Self {
+        let id = SMatrix::<f64, M, M>::identity();
+        Self {
+            q: [SVector::zeros(); 2],
+            qd: [SVector::zeros(); 2],
+            jacobian: [id; 2],
+            gravity: [SVector::zeros(); 2],
+            grasp: GraspMaps {
+                w: [id; 2],
+                w_inv: [id; 2],
+            },
+            object_gravity: SVector::zeros(),
+            wrench: [SVector::zeros(); 2],
+        }
+    }
+}
+
+/// Smallest singular value of a square Jacobian (exact SVD; fixed size, no allocation).
+pub fn sigma_min<const M: usize>(j: &SMatrix<f64, M, M>) -> f64 {
+    crate::linalg::sigma_min(j)
+}
+
+/// `J_i⁻ᵀ x`, or [`ControlError::SingularJacobian`] with the configuration and `σ_min`.
+pub fn solve_transpose<const M: usize>(
+    arm: usize,
+    j: &SMatrix<f64, M, M>,
+    q: &SVector<f64, M>,
+    x: &SVector<f64, M>,
+) -> Result<SVector<f64, M>, ControlError> {
+    let s = sigma_min(j);
+    let singular = || ControlError::SingularJacobian {
+        arm,
+        q: q.iter().copied().collect(),
+        sigma_min: s,
+        tolerance: SINGULAR_TOLERANCE,
+    };
+    if s.is_nan() || s < SINGULAR_TOLERANCE {
+        return Err(singular());
+    }
+    crate::linalg::solve(&j.transpose(), x).ok_or_else(singular)
+}
+
+/// The internal-force loop of eqs. (4.26) and (5.46): the wrench term
+/// `V [h_int,d + K_f (h_int,d − h_int)]`, `h_int = V† h` from the measured wrenches (4.25).
+///
+/// In (5.46) the term is `J_tᵀ Φᵀ Σ̄ (h_o,d + K_f (h_o,d − h_o))`, which by (5.48) equals
+/// `Jᵀ V (h_int,d + K_f,int (h_int,d − h_int))`: the same term, so one struct serves both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InternalForceLoop<const M: usize> {
+    /// `K_f` (symmetric positive semi-definite; the thesis uses `3.5 I`).
+    pub kf: SMatrix<f64, M, M>,
+    /// Desired internal wrench `h_int,d` (compression negative).
+    pub h_int_d: SVector<f64, M>,
+}
+
+impl<const M: usize> InternalForceLoop<M> {
+    /// Checks `K_f` (no negative eigenvalue) and `h_int,d` (finite).
+    pub fn new(kf: SMatrix<f64, M, M>, h_int_d: SVector<f64, M>) -> Result<Self, ControlError> {
+        crate::gains::check_force_gain(&kf)?;
+        if h_int_d.iter().any(|x| !x.is_finite()) {
+            return Err(ControlError::BadParameter {
+                name: "h_int_d",
+                value: f64::NAN,
+            });
+        }
+        Ok(Self { kf, h_int_d })
+    }
+
+    /// `V [h_int,d + K_f (h_int,d − V† h)]`.
+    pub fn wrench(&self, grasp: &GraspMaps<M>, measured: &Pair<M>) -> Pair<M> {
+        let h_int = grasp.internal(measured);
+        grasp.spread_internal(&(self.h_int_d + self.kf * (self.h_int_d - h_int)))
+    }
+}
+
+/// `τ_i = J_iᵀ x_i + extra_i` for both arms.
+pub(crate) fn map_to_joints<const M: usize>(
+    jacobian: &BlockPair<M, M>,
+    x: &Pair<M>,
+    extra: &Pair<M>,
+) -> Pair<M> {
+    [
+        jacobian[0].tr_mul(&x[0]) + extra[0],
+        jacobian[1].tr_mul(&x[1]) + extra[1],
+    ]
+}

@@ -1,0 +1,115 @@
+//! Operational-space regulation in the cooperative task space, ch. 5.
+//!
+//! `τ = J_tᵀ Φᵀ (Σ + α Σ̄) Φ⁻ᵀ K_p e_t − D + ĝ + Jᵀ W† ĝ_e [+ J_tᵀ Φᵀ Σ̄ (h_o,d + K_f (h_o,d − h_o))]`
+//! — (5.10) for α = 1, (5.20) for α ∈ [0, 1], (5.39) with `ĝ_e`, (5.46) with the loop — where
+//! `D = J_tᵀ K_d v_t` (5.20) or the joint damping `K_d q̇` of the experiments (5.38).
+//!
+//! Evaluated without forming Φ: `J_t = T J`, `Φ = U T⁻¹`, so
+//! `J_tᵀ Φᵀ (Σ + α Σ̄) Φ⁻ᵀ = Jᵀ Uᵀ (Σ + α Σ̄) U⁻ᵀ Tᵀ = Jᵀ (W†W + α V V†) Tᵀ`: the kinetostatic
+//! filter of (4.5) applied to the end-effector wrenches `Tᵀ K_p e_t`. The force-loop term is the
+//! one of (4.26) by (5.48).
+//!
+//! `e_t = [e_a; e_r]` (5.12)–(5.14): position errors and quaternion errors (⚠ textbook sign,
+//! digest §8), computed by the caller — planar (6.1)–(6.3) in [`crate::planar`].
+
+use nalgebra::SMatrix;
+
+use crate::error::ControlError;
+use crate::gains::{check_alpha, check_positive_definite};
+use crate::grasp::{BlockPair, Pair, ee_to_task, task_to_ee};
+use crate::regulation::{InternalForceLoop, RegulationInputs, map_to_joints};
+
+/// The damping term of the operational-space laws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damping<const M: usize> {
+    /// `J_tᵀ K_d v_t`, `K_d = blockdiag(K_d,a, K_d,r)`, eq. (5.20).
+    Task(BlockPair<M, M>),
+    /// `K_d q̇` per arm, eq. (5.38): the variant used in the experiments.
+    Joint(BlockPair<M, M>),
+}
+
+/// Operational-space regulation with kinetostatic filtering, eq. (5.20) (5.46 with the loop).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskSpaceFiltering<const M: usize> {
+    /// `K_p = blockdiag(K_p,a, K_p,r)`, (5.11): `[absolute, relative]`.
+    pub kp: BlockPair<M, M>,
+    pub damping: Damping<M>,
+    /// Filtering constant α ∈ [0, 1].
+    pub alpha: f64,
+    /// The internal-force loop of (5.46), if any.
+    pub force_loop: Option<InternalForceLoop<M>>,
+}
+
+impl<const M: usize> TaskSpaceFiltering<M> {
+    /// The law (5.20); rejects non-positive-definite gains and α outside [0, 1].
+    pub fn new(kp: BlockPair<M, M>, damping: Damping<M>, alpha: f64) -> Result<Self, ControlError> {
+        for k in &kp {
+            check_positive_definite("K_p (task)", k)?;
+        }
+        let kd = match &damping {
+            Damping::Task(k) | Damping::Joint(k) => k,
+        };
+        for k in kd {
+            check_positive_definite("K_d", k)?;
+        }
+        check_alpha(alpha)?;
+        Ok(Self {
+            kp,
+            damping,
+            alpha,
+            force_loop: None,
+        })
+    }
+
+    /// Adds the internal-force loop, eq. (5.46).
+    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M>) -> Self {
+        self.force_loop = Some(force_loop);
+        self
+    }
+
+    /// `Tᵀ K_p e_t`: the end-effector wrenches of the proportional action.
+    pub fn proportional_wrench(&self, e_t: &Pair<M>) -> Pair<M> {
+        task_to_ee(&[self.kp[0] * e_t[0], self.kp[1] * e_t[1]])
+    }
+
+    /// Joint torques at `s` for the task error `e_t = [e_a, e_r]` (no `J⁻¹` needed).
+    pub fn torque(&self, s: &RegulationInputs<M>, e_t: &Pair<M>) -> Result<Pair<M>, ControlError> {
+        let mut x = s.grasp.filter(self.alpha, &self.proportional_wrench(e_t));
+        let share = s.grasp.share_external(&s.object_gravity);
+        x[0] += share[0];
+        x[1] += share[1];
+        if let Some(fl) = &self.force_loop {
+            let f = fl.wrench(&s.grasp, &s.wrench);
+            x[0] += f[0];
+            x[1] += f[1];
+        }
+        let mut extra = s.gravity;
+        match &self.damping {
+            Damping::Joint(kd) => {
+                extra[0] -= kd[0] * s.qd[0];
+                extra[1] -= kd[1] * s.qd[1];
+            }
+            Damping::Task(kd) => {
+                let v = [s.jacobian[0] * s.qd[0], s.jacobian[1] * s.qd[1]];
+                let v_t = ee_to_task(&v);
+                let d = task_to_ee(&[kd[0] * v_t[0], kd[1] * v_t[1]]);
+                x[0] -= d[0];
+                x[1] -= d[1];
+            }
+        }
+        Ok(map_to_joints(&s.jacobian, &x, &extra))
+    }
+}
+
+/// `blockdiag(k_p I, k_o I)` of size `M` = 2 (planar: position x, y; orientation) or 6.
+pub fn position_orientation_block<const M: usize>(
+    k_position: f64,
+    k_orientation: f64,
+) -> SMatrix<f64, M, M> {
+    let lin = if M == 3 { 2 } else { M / 2 };
+    SMatrix::from_fn(|r, c| match (r == c, r < lin) {
+        (true, true) => k_position,
+        (true, false) => k_orientation,
+        _ => 0.0,
+    })
+}

@@ -1,0 +1,74 @@
+//! Shared set-up of the control tests: the thesis' planar cell and its laws.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use control::kinetostatic_filtering::same_for_both;
+use control::planar::compress_5mm_start;
+use control::steady_state::compress_5mm_reference;
+use control::{
+    Damping, InternalForceLoop, KinetostaticFiltering, Pair, PlanarCell, PlanarLaw,
+    PlanarRegulator, TaskSpaceFiltering, ThesisGains,
+};
+use nalgebra::{Matrix3, Vector3};
+use robot::planar::Elbow;
+
+/// Mass of the held object in the tests (two bronze bars and a clamp), kg.
+pub const OBJECT_MASS: f64 = 3.0;
+
+pub fn models_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+}
+
+pub fn cell() -> PlanarCell {
+    PlanarCell::thesis(&models_dir()).expect("thesis cell")
+}
+
+/// The compress-5mm start (6.6), elbow up on both arms.
+pub fn start(cell: &PlanarCell) -> Pair<3> {
+    cell.inverse_kinematics(&compress_5mm_start(), Elbow::Up)
+        .expect("start reachable")
+}
+
+pub fn force_loop(kf: Matrix3<f64>, h_d: Vector3<f64>) -> InternalForceLoop<3> {
+    InternalForceLoop::new(kf, h_d).unwrap()
+}
+
+pub fn joint_law(alpha: f64, fl: Option<InternalForceLoop<3>>) -> PlanarLaw {
+    let mut law = KinetostaticFiltering::new(
+        same_for_both(ThesisGains::joint_kp()),
+        same_for_both(ThesisGains::joint_kd()),
+        alpha,
+    )
+    .unwrap();
+    law.force_loop = fl;
+    PlanarLaw::JointSpace(law)
+}
+
+pub fn task_law(alpha: f64, fl: Option<InternalForceLoop<3>>) -> PlanarLaw {
+    let mut law = TaskSpaceFiltering::new(
+        ThesisGains::task_kp(),
+        Damping::Joint(same_for_both(ThesisGains::joint_kd())),
+        alpha,
+    )
+    .unwrap();
+    law.force_loop = fl;
+    PlanarLaw::TaskSpace(law)
+}
+
+/// A regulator on `controller_cell` (its dynamics are the controller's estimate) with the
+/// compress-5mm reference.
+pub fn compress_regulator(
+    controller_cell: &PlanarCell,
+    law: PlanarLaw,
+    q0: &Pair<3>,
+    mass_estimate: f64,
+) -> PlanarRegulator {
+    let mut r = PlanarRegulator::new(controller_cell.clone(), law, q0, mass_estimate).unwrap();
+    r.set_reference(compress_5mm_reference(&compress_5mm_start()));
+    r
+}
+
+pub fn max_abs(v: &Vector3<f64>) -> f64 {
+    v.amax()
+}

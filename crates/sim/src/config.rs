@@ -1,0 +1,101 @@
+//! What a plant is built from: the two arms as placed in the cell, the object, the time step
+//! and the sensor characteristics. The same configuration builds either plant.
+
+use nalgebra::{DVector, Isometry3, Matrix3, Matrix6, Vector3};
+use robot::Model;
+
+use crate::ft_sensor::FtSensor;
+
+/// One arm as the plant sees it.
+#[derive(Debug, Clone)]
+pub struct ArmPlant {
+    pub name: String,
+    /// The free-joint model (braked joints already locked with [`robot::lock_joints`]).
+    pub model: Model,
+    /// Pose of the model's base in W.
+    pub base: Isometry3<f64>,
+    /// Index of the end-effector (sensor) frame in `model.frames`.
+    pub ee_frame: usize,
+    /// Initial joint positions (free joints), at rest.
+    pub q0: DVector<f64>,
+    /// The URDF the model came from: its `<collision>` geometry, per link (link names are
+    /// frame names of `model`). `None`: no collision geometry.
+    pub urdf: Option<std::path::PathBuf>,
+}
+
+/// The object held by both end effectors.
+#[derive(Debug, Clone)]
+pub enum ObjectModel {
+    /// No object: pure motion coordination.
+    None,
+    /// A rigid object closing the chain at the initial relative pose. `mass` and `inertia`
+    /// (about the object centre C, the midpoint of the end-effector frames, W axes at the start)
+    /// may be zero.
+    Rigid {
+        mass: f64,
+        inertia: Matrix3<f64>,
+        spherical_grasps: bool,
+    },
+    /// A 6-DOF linear spring–damper between the two end-effector frames, rest pose = the initial
+    /// relative pose; `stiffness` and `damping` act on the deflection expressed in the absolute
+    /// frame (axes of `R_a`), translation rows first. See [`crate::object::spring_wrench`].
+    Compliant {
+        stiffness: Matrix6<f64>,
+        damping: Matrix6<f64>,
+    },
+}
+
+/// Fixed physics step and control period (torques held over the period).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Physics step, s.
+    pub dt: f64,
+    /// Solver substeps per physics step (Rapier); the reference integrator ignores it.
+    pub substeps: usize,
+}
+
+impl Default for Timing {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            substeps: 4,
+        }
+    }
+}
+
+/// Everything a plant needs.
+#[derive(Debug, Clone)]
+pub struct PlantConfig {
+    pub arms: [ArmPlant; 2],
+    pub object: ObjectModel,
+    /// Gravity acceleration in W, m/s².
+    pub gravity: Vector3<f64>,
+    pub timing: Timing,
+    /// F/T sensor of each arm, at its end-effector frame.
+    pub ft_sensor: FtSensor,
+    /// Resolver quantum (rad or m) applied to measured joint positions; `None` = exact.
+    pub resolver_quantum: Option<f64>,
+    /// Joint friction of eq. (6.4) from the models (off for energy checks).
+    pub friction: bool,
+    /// How far beyond a joint limit (rad or m) counts as divergence.
+    pub joint_limit_tolerance: f64,
+    /// Rigid object: closure residual (m, rad) that counts as divergence.
+    pub closure_tolerance: (f64, f64),
+}
+
+impl PlantConfig {
+    /// Defaults of the thesis set-up around the given arms and object.
+    pub fn new(arms: [ArmPlant; 2], object: ObjectModel) -> Self {
+        Self {
+            arms,
+            object,
+            gravity: Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY),
+            timing: Timing::default(),
+            ft_sensor: FtSensor::ati_130_10(),
+            resolver_quantum: None,
+            friction: true,
+            joint_limit_tolerance: 0.05,
+            closure_tolerance: (1e-3, 1e-2),
+        }
+    }
+}

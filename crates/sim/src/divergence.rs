@@ -1,0 +1,93 @@
+//! Divergence detection, shared by both plants: a run that goes wrong stops with the time and
+//! the cause instead of writing NaN.
+
+use crate::Truth;
+use crate::config::PlantConfig;
+
+/// Why a run stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DivergenceCause {
+    /// A non-finite joint position, velocity or wrench.
+    NonFinite { arm: String },
+    /// A joint beyond its limit by more than the tolerance.
+    JointLimit {
+        arm: String,
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
+    /// The rigid closure opened beyond its tolerance.
+    Closure { position: f64, angle: f64 },
+}
+
+/// A diverged simulation: when and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("simulation diverged at t = {time:.4} s: {}", describe(.cause))]
+pub struct Divergence {
+    pub time: f64,
+    pub cause: DivergenceCause,
+}
+
+fn describe(c: &DivergenceCause) -> String {
+    match c {
+        DivergenceCause::NonFinite { arm } => format!("non-finite state of {arm}"),
+        DivergenceCause::JointLimit {
+            arm,
+            joint,
+            value,
+            lower,
+            upper,
+        } => {
+            format!("{arm} {joint} at {value:.4}, beyond its limits [{lower}, {upper}]")
+        }
+        DivergenceCause::Closure { position, angle } => {
+            format!("rigid closure residual {position:.3e} m, {angle:.3e} rad")
+        }
+    }
+}
+
+/// Checks the state against the configuration's tolerances.
+pub fn check(config: &PlantConfig, truth: &Truth) -> Result<(), Divergence> {
+    let fail = |cause| {
+        Err(Divergence {
+            time: truth.time,
+            cause,
+        })
+    };
+    for (k, arm) in config.arms.iter().enumerate() {
+        let finite = truth.q[k]
+            .iter()
+            .chain(truth.qd[k].iter())
+            .chain(truth.wrench[k].iter())
+            .all(|v| v.is_finite());
+        if !finite {
+            return fail(DivergenceCause::NonFinite {
+                arm: arm.name.clone(),
+            });
+        }
+        for (j, &q) in arm.model.joints.iter().zip(truth.q[k].iter()) {
+            let tol = config.joint_limit_tolerance;
+            if q < j.limits.lower - tol || q > j.limits.upper + tol {
+                return fail(DivergenceCause::JointLimit {
+                    arm: arm.name.clone(),
+                    joint: j.name.clone(),
+                    value: q,
+                    lower: j.limits.lower,
+                    upper: j.limits.upper,
+                });
+            }
+        }
+    }
+    let (p, a) = truth.closure_residual;
+    if !(p.is_finite() && a.is_finite())
+        || p > config.closure_tolerance.0
+        || a > config.closure_tolerance.1
+    {
+        return fail(DivergenceCause::Closure {
+            position: p,
+            angle: a,
+        });
+    }
+    Ok(())
+}

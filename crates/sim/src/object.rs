@@ -1,0 +1,108 @@
+//! The object between the two end effectors: the compliant spring–damper and the closure
+//! residual of the rigid one, shared by both plants.
+
+use nalgebra::{Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
+
+/// A 6-DOF linear spring–damper between the end-effector frames `T_1` and `T_2`.
+///
+/// Deflection, W: `δp = p2 − p1 − R1 p_r,0¹`, `δθ = R1 log(R_r,0¹ᵀ R1ᵀ R2)` (rotation vector),
+/// expressed in the absolute frame `R_a = R1 R_a,0¹` (the rest absolute frame carried by arm 1,
+/// so the axes never jump at ϑ_r = π). The wrench end effector 2 exerts on the object is
+/// `K δ + D δ̇` (absolute axes, moment about the origin of `T_2`); end effector 1 exerts the
+/// opposite force and the moment that balances it, so `W h = 0` (a massless object). Tension
+/// is positive: pulling the frames apart makes `f_int = ½(f2 − f1)` point from 1 to 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spring {
+    pub stiffness: Matrix6<f64>,
+    pub damping: Matrix6<f64>,
+    rest: Isometry3<f64>,
+    absolute_in_1: UnitQuaternion<f64>,
+}
+
+impl Spring {
+    /// At rest in the poses `x1`, `x2`.
+    pub fn new(
+        stiffness: Matrix6<f64>,
+        damping: Matrix6<f64>,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+    ) -> Self {
+        let absolute = cooperative::absolute_pose::absolute_pose(x1, x2).rotation;
+        Self {
+            stiffness,
+            damping,
+            rest: x1.inverse() * x2,
+            absolute_in_1: x1.rotation.inverse() * absolute,
+        }
+    }
+
+    fn absolute(&self, x1: &Isometry3<f64>) -> UnitQuaternion<f64> {
+        x1.rotation * self.absolute_in_1
+    }
+
+    /// Deflection `δ = [δp; δθ]` in the absolute frame.
+    pub fn deflection(&self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> Vector6<f64> {
+        let dp = x2.translation.vector
+            - x1.translation.vector
+            - x1.rotation * self.rest.translation.vector;
+        let dtheta = x1.rotation
+            * (self.rest.rotation.inverse() * x1.rotation.inverse() * x2.rotation).scaled_axis();
+        let ra = self.absolute(x1).inverse();
+        stack(&(ra * dp), &(ra * dtheta))
+    }
+
+    /// Deflection rate in the absolute frame from the end-effector twists `[ṗ; ω]` (W).
+    pub fn deflection_rate(
+        &self,
+        x1: &Isometry3<f64>,
+        v1: &Vector6<f64>,
+        v2: &Vector6<f64>,
+    ) -> Vector6<f64> {
+        let (w1, w2) = (
+            v1.fixed_rows::<3>(3).into_owned(),
+            v2.fixed_rows::<3>(3).into_owned(),
+        );
+        let arm = x1.rotation * self.rest.translation.vector;
+        let dp = v2.fixed_rows::<3>(0) - v1.fixed_rows::<3>(0) - w1.cross(&arm);
+        let ra = self.absolute(x1).inverse();
+        stack(&(ra * dp), &(ra * (w2 - w1)))
+    }
+
+    /// Wrenches `[h1, h2]` the end effectors exert on the object (W, moments about each
+    /// end-effector origin).
+    pub fn wrenches(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+        v1: &Vector6<f64>,
+        v2: &Vector6<f64>,
+    ) -> [Vector6<f64>; 2] {
+        let local = self.stiffness * self.deflection(x1, x2)
+            + self.damping * self.deflection_rate(x1, v1, v2);
+        let ra = self.absolute(x1);
+        let f2 = ra * local.fixed_rows::<3>(0).into_owned();
+        let m2 = ra * local.fixed_rows::<3>(3).into_owned();
+        let d = x2.translation.vector - x1.translation.vector;
+        [stack(&-f2, &(-m2 - d.cross(&f2))), stack(&f2, &m2)]
+    }
+
+    /// Elastic energy `½ δᵀ K δ`, J.
+    pub fn energy(&self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> f64 {
+        let d = self.deflection(x1, x2);
+        0.5 * d.dot(&(self.stiffness * d))
+    }
+}
+
+/// Closure error of a rigid object: how far `X1⁻¹ X2` is from its rest value, `(m, rad)`.
+pub fn closure_residual(
+    rest: &Isometry3<f64>,
+    x1: &Isometry3<f64>,
+    x2: &Isometry3<f64>,
+) -> (f64, f64) {
+    let e = rest.inverse() * (x1.inverse() * x2);
+    (e.translation.vector.norm(), e.rotation.angle())
+}
+
+pub(crate) fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}

@@ -1,0 +1,311 @@
+//! `robot::Model` → one Rapier multibody per arm (root fixed at the arm's base pose), plus the
+//! collision geometry of the URDF `<collision>` elements.
+//!
+//! Rapier's revolute / prismatic multibody joints move about / along the `x` axis of their joint
+//! frames, so each joint gets `local_frame1 = placement · R_a` (parent body) and
+//! `local_frame2 = R_a` (child body) with `R_a` taking `x` onto the model's joint axis: then the
+//! child-in-parent pose is `placement · R_a · motion_x(q) · R_aᵀ = placement · motion_axis(q)`,
+//! the model's `local_placement(q)`, with the same sign of `q`. Rigid-body frames are the model's
+//! body (joint) frames; mass properties go in as `additional_mass_properties` (colliders carry
+//! no density), so the centre of mass and inertia tensor are the model's, diagonalised by Rapier.
+
+use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+use rapier3d_f64::math::Matrix;
+use rapier3d_f64::prelude::*;
+use robot::{JointKind, Model, Workspace, forward_kinematics, frame_jacobian};
+
+use super::convert::{na_pose, pose, vec, x_onto};
+use crate::config::ArmPlant;
+
+/// The robot-side kinematics of one arm (W-aligned), used for end-effector poses and twists.
+pub(crate) struct Kinematics {
+    pub model: Model,
+    pub ws: Workspace,
+    pub base: Isometry3<f64>,
+    pub ee: usize,
+    /// W-aligned Jacobian of the end-effector frame at the last [`Kinematics::update`].
+    pub jac: Matrix6xX<f64>,
+}
+
+impl Kinematics {
+    pub fn new(arm: &ArmPlant, gravity: &Vector3<f64>) -> Self {
+        let mut model = arm.model.clone();
+        model.gravity = arm.base.rotation.inverse() * gravity;
+        Self {
+            ws: Workspace::new(&model),
+            jac: Matrix6xX::zeros(model.dof()),
+            base: arm.base,
+            ee: arm.ee_frame,
+            model,
+        }
+    }
+
+    /// Forward kinematics and the end-effector Jacobian at `q`; returns the end-effector pose in W.
+    pub fn update(&mut self, q: &[f64]) -> Isometry3<f64> {
+        forward_kinematics(&self.model, &mut self.ws, q);
+        frame_jacobian(&self.model, &self.ws, self.ee, &mut self.jac);
+        let r = self.base.rotation;
+        for c in 0..self.jac.ncols() {
+            let lin = r * self.jac.fixed_view::<3, 1>(0, c).into_owned();
+            let ang = r * self.jac.fixed_view::<3, 1>(3, c).into_owned();
+            self.jac.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
+            self.jac.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
+        }
+        self.base * self.ws.frame_placements[self.ee]
+    }
+
+    /// End-effector twist `[ṗ; ω]` (W) from the Jacobian of the last update.
+    pub fn twist(&self, qd: &[f64]) -> Vector6<f64> {
+        let mut v = Vector6::zeros();
+        for (c, &w) in qd.iter().enumerate() {
+            v += self.jac.column(c) * w;
+        }
+        v
+    }
+}
+
+/// One arm in the Rapier world.
+pub(crate) struct ArmRig {
+    pub root: RigidBodyHandle,
+    /// The body moved by each free joint, in chain order.
+    pub links: Vec<RigidBodyHandle>,
+    pub multibody: MultibodyIndex,
+    /// Multibody link id of each joint's body.
+    pub link_ids: Vec<usize>,
+    /// Index of each joint's DOF in the multibody's generalized vectors (`assembly_id`).
+    pub dofs: Vec<usize>,
+    pub kinds: Vec<JointKind>,
+    /// Joint axis in its own body frame (invariant under the joint's motion).
+    pub axes: Vec<Vector3<f64>>,
+    /// The body carrying the end-effector frame and the frame's pose in it.
+    pub ee_body: RigidBodyHandle,
+    pub ee_local: Isometry3<f64>,
+    pub colliders: usize,
+}
+
+/// Builds arm `k` (collision group `k`) at its initial configuration `arm.q0`, at rest.
+pub(crate) fn build_arm(
+    arm: &ArmPlant,
+    k: usize,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibodies: &mut MultibodyJointSet,
+) -> Result<ArmRig, String> {
+    let model = &arm.model;
+    let n = model.dof();
+    let name = &arm.name;
+    if n == 0 {
+        return Err(format!("{name}: the model has no free joint"));
+    }
+    if arm.q0.len() != n {
+        return Err(format!(
+            "{name}: q0 has {} values for {n} free joints",
+            arm.q0.len()
+        ));
+    }
+    if arm.ee_frame >= model.frames.len() {
+        return Err(format!(
+            "{name}: ee_frame {} is not a frame of the model",
+            arm.ee_frame
+        ));
+    }
+    let mut ws = Workspace::new(model);
+    forward_kinematics(model, &mut ws, arm.q0.as_slice());
+
+    let root = bodies.insert(
+        RigidBodyBuilder::fixed()
+            .pose(pose(&arm.base))
+            .can_sleep(false),
+    );
+    let mut links = Vec::with_capacity(n);
+    let mut axes = Vec::with_capacity(n);
+    let mut kinds = Vec::with_capacity(n);
+    for (i, joint) in model.joints.iter().enumerate() {
+        let b = &joint.body;
+        let eig = b.inertia.symmetric_eigenvalues();
+        if !(b.mass > 0.0 && eig.min() > 0.0) {
+            return Err(format!(
+                "{name}: body of `{}` needs a positive mass and a positive-definite inertia (mass {}, principal moments {:?})",
+                joint.name,
+                b.mass,
+                eig.as_slice()
+            ));
+        }
+        let i3 = &b.inertia;
+        let inertia = Matrix::from_cols(
+            vec(&i3.column(0).into_owned()),
+            vec(&i3.column(1).into_owned()),
+            vec(&i3.column(2).into_owned()),
+        );
+        let mprops = MassProperties::with_inertia_matrix(vec(&b.com), b.mass, inertia);
+        let x = arm.base * ws.body_placements[i];
+        let body = bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(pose(&x))
+                .additional_mass_properties(mprops)
+                .can_sleep(false),
+        );
+        let ra = Isometry3::from_parts(Translation3::identity(), x_onto(&joint.axis));
+        let (locked, axis) = match joint.kind {
+            JointKind::Revolute => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
+            JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
+        };
+        let mut builder = GenericJointBuilder::new(locked)
+            .local_frame1(pose(&(joint.placement * ra)))
+            .local_frame2(pose(&ra))
+            .contacts_enabled(false);
+        let l = joint.limits;
+        if l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper {
+            builder = builder.limits(axis, [l.lower, l.upper]);
+        }
+        let parent = if i == 0 { root } else { links[i - 1] };
+        multibodies
+            .insert(parent, body, builder.build(), true)
+            .ok_or_else(|| {
+                format!(
+                    "{name}: Rapier refused the multibody joint `{}`",
+                    joint.name
+                )
+            })?;
+        links.push(body);
+        axes.push(joint.axis.into_inner());
+        kinds.push(joint.kind);
+    }
+
+    let link_of = |h: RigidBodyHandle, m: &MultibodyJointSet| {
+        *m.rigid_body_link(h).expect("a multibody link")
+    };
+    let index = link_of(links[0], multibodies).multibody;
+    let link_ids: Vec<usize> = links.iter().map(|h| link_of(*h, multibodies).id).collect();
+    let mb = multibodies
+        .get_multibody_mut(index)
+        .expect("the arm's multibody");
+    // Pitfall (design §3): until the root's type is resolved the multibody carries a 6-DOF free
+    // root in front of the joints, so per-DOF settings made now would land on the wrong DOFs.
+    // Forward kinematics resolves it (the fixed root collapses to 0 DOFs); only then are the
+    // assembly ids final.
+    mb.forward_kinematics(bodies, false);
+    if mb.ndofs() != n {
+        return Err(format!(
+            "{name}: the multibody has {} DOFs for {n} joints",
+            mb.ndofs()
+        ));
+    }
+    let dofs: Vec<usize> = link_ids
+        .iter()
+        .map(|&id| mb.link(id).expect("a link").assembly_id())
+        .collect();
+    mb.damping_mut().fill(0.0);
+    mb.frictions_mut().fill(0.0);
+    let mut disp = vec![0.0; n];
+    for (i, joint) in model.joints.iter().enumerate() {
+        mb.armature_mut()[dofs[i]] = joint.armature;
+        disp[dofs[i]] = arm.q0[i];
+    }
+    // No joint-position setter: displace from q = 0, then forward kinematics, then the bodies.
+    mb.apply_displacements(&disp);
+    mb.forward_kinematics(bodies, false);
+    mb.update_rigid_bodies(bodies, true);
+    for (i, h) in links.iter().enumerate() {
+        let got = na_pose(bodies[*h].position());
+        let want = arm.base * ws.body_placements[i];
+        let e = want.inverse() * got;
+        if e.translation.vector.norm() > 1e-9 || e.rotation.angle() > 1e-9 {
+            return Err(format!(
+                "{name}: Rapier placed body {i} away from the model's forward kinematics"
+            ));
+        }
+    }
+
+    let ee = &model.frames[arm.ee_frame];
+    let ee_body = ee.body.map_or(root, |b| links[b]);
+    let mut rig = ArmRig {
+        root,
+        links,
+        multibody: index,
+        link_ids,
+        dofs,
+        kinds,
+        axes,
+        ee_body,
+        ee_local: ee.placement,
+        colliders: 0,
+    };
+    if let Some(path) = &arm.urdf {
+        rig.colliders = add_collision_geometry(arm, &rig, k, path, colliders, bodies)?;
+    }
+    Ok(rig)
+}
+
+/// Colliders from the URDF `<collision>` elements (cylinders and boxes): link name = model
+/// frame name → body + placement. Group `k` only interacts with group `k`, so the two arms never
+/// touch each other; contacts between adjacent links are off through the joints.
+fn add_collision_geometry(
+    arm: &ArmPlant,
+    rig: &ArmRig,
+    k: usize,
+    path: &std::path::Path,
+    colliders: &mut ColliderSet,
+    bodies: &mut RigidBodySet,
+) -> Result<usize, String> {
+    let robot = urdf_rs::read_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let group = Group::from_bits_truncate(1 << k);
+    let groups = InteractionGroups::new(group, group, InteractionTestMode::And);
+    let mut count = 0;
+    for link in &robot.links {
+        if link.collision.is_empty() {
+            continue;
+        }
+        let Some(f) = arm.model.frame_index(&link.name) else {
+            return Err(format!(
+                "{}: link `{}` is not a frame of the model",
+                path.display(),
+                link.name
+            ));
+        };
+        let frame = &arm.model.frames[f];
+        let body = frame.body.map_or(rig.root, |b| rig.links[b]);
+        for c in &link.collision {
+            let o = &c.origin;
+            let origin = Isometry3::from_parts(
+                Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
+                UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
+            );
+            let (builder, shape_rot) = match &c.geometry {
+                urdf_rs::Geometry::Box { size } => (
+                    ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                    UnitQuaternion::identity(),
+                ),
+                // URDF cylinders stand along z, parry's along y.
+                urdf_rs::Geometry::Cylinder { radius, length } => (
+                    ColliderBuilder::cylinder(length / 2.0, *radius),
+                    UnitQuaternion::from_axis_angle(
+                        &Vector3::x_axis(),
+                        std::f64::consts::FRAC_PI_2,
+                    ),
+                ),
+                urdf_rs::Geometry::Sphere { radius } => {
+                    (ColliderBuilder::ball(*radius), UnitQuaternion::identity())
+                }
+                other => {
+                    return Err(format!(
+                        "{}: link `{}`: unsupported collision geometry {other:?}",
+                        path.display(),
+                        link.name
+                    ));
+                }
+            };
+            let at = frame.placement
+                * origin
+                * Isometry3::from_parts(Translation3::identity(), shape_rot);
+            let collider = builder
+                .position(pose(&at))
+                .density(0.0)
+                .collision_groups(groups)
+                .build();
+            colliders.insert_with_parent(collider, body, bodies);
+            count += 1;
+        }
+    }
+    Ok(count)
+}

@@ -1,0 +1,625 @@
+//! The Rapier multibody plant (`rapier3d-f64` 0.36): one reduced-coordinate multibody per arm,
+//! the object as impulse joints (rigid) or an explicit spring–damper wrench (compliant).
+//!
+//! Per physics step of `dt` (design notes §3):
+//! - every user force is reset, then each joint torque `τ` (saturated command plus, with
+//!   friction on, `−τ_f(q̇)` of eq. (6.4) evaluated at the step's start velocity) is applied as
+//!   `+τ·a` on the child body and `−τ·a` on the parent (a slide: `±f·a` at one point), which is
+//!   exactly `τ` on that DOF and nothing on the others;
+//! - a rigid object closes the loop through fixed impulse joints; the step runs
+//!   `timing.substeps` Rapier substeps (`num_solver_iterations`), so the closure drift is set by
+//!   `h = dt / substeps`; the constraint wrench is read from the impulses of the last substep
+//!   divided by `h`;
+//! - a compliant object (or none) runs `timing.substeps` Rapier steps of `dt / substeps` with one
+//!   solver substep each, re-evaluating the spring–damper wrench and the friction before each
+//!   (an explicit force held over several solver substeps pumps energy).
+//!
+//! Rapier's default multibody damping is zeroed, its dry friction unused (friction is explicit,
+//! eq. (6.4), like the reference plant); the reflected motor inertia goes in as `armature`.
+//! Everything is single-threaded and deterministic: the same configuration and torques give
+//! bit-identical runs.
+
+mod build;
+mod convert;
+
+use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
+use ports::Measurement;
+use rapier3d_f64::prelude::*;
+use robot::JointKind;
+
+use self::build::{ArmRig, Kinematics, build_arm};
+use self::convert::{na_pose, na_rot, na_vec, pose, vec};
+use crate::config::{ObjectModel, PlantConfig};
+use crate::divergence::{Divergence, check};
+use crate::ft_sensor::FtReader;
+use crate::object::{Spring, closure_residual, stack};
+use crate::{Plant, Truth};
+
+/// How the rigid object is attached.
+enum Closure {
+    /// One fixed joint between the two end-effector bodies, anchored at C.
+    Direct(ImpulseJointHandle),
+    /// An object body at C fixed (or ball-jointed) to each end-effector body, anchored at the
+    /// end-effector origins.
+    Body {
+        body: RigidBodyHandle,
+        joints: [ImpulseJointHandle; 2],
+        spherical: bool,
+    },
+}
+
+enum Object {
+    None,
+    Compliant(Spring),
+    Rigid {
+        rest: Isometry3<f64>,
+        closure: Closure,
+    },
+}
+
+/// Wrench (W) that an impulse joint applies to its first body over the last substep `h`:
+/// force along the frame-1 axes, moment about the frame-1 origin. Rapier's locked angular rows
+/// use the basis `±(∂(q1⁻¹q2)/∂…)ᵀ` of `JointConstraintHelper` (≈ ½ R1 for coincident frames),
+/// rebuilt here from the current frames so that the conversion is exact, not approximate.
+fn joint_wrench_on_body1(
+    joint: &ImpulseJoint,
+    bodies: &RigidBodySet,
+    h: f64,
+    angular: bool,
+) -> Vector6<f64> {
+    let f1 = bodies[joint.body1()].position() * joint.data.local_frame1;
+    let f2 = bodies[joint.body2()].position() * joint.data.local_frame2;
+    let q1 = na_rot(f1.rotation);
+    let q2 = na_rot(f2.rotation);
+    let imp = joint.impulses;
+    let force = q1 * Vector3::new(imp[0], imp[1], imp[2]) / h;
+    let moment = if angular {
+        let sgn = if q1.coords.dot(&q2.coords) < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        ang_basis(&q1, &q2) * sgn * Vector3::new(imp[3], imp[4], imp[5]) / h
+    } else {
+        Vector3::zeros()
+    };
+    stack(&force, &moment)
+}
+
+/// `diff_conj1_2(q1, q2)ᵀ` of `rapier::utils::RotationOps`.
+fn ang_basis(q1: &UnitQuaternion<f64>, q2: &UnitQuaternion<f64>) -> Matrix3<f64> {
+    let (v1, v2) = (q1.imag(), q2.imag());
+    let (w1, w2) = (q1.w, q2.w);
+    let d = v1 * v2.transpose() + Matrix3::from_diagonal_element(w1 * w2)
+        - (v1 * w2 + v2 * w1).cross_matrix()
+        + v1.cross_matrix() * v2.cross_matrix();
+    (d * 0.5).transpose()
+}
+
+/// Moves a wrench's moment from point `from` to point `to`: `μ_to = μ_from + (from − to) × f`.
+fn shift(w: &Vector6<f64>, from: &Vector3<f64>, to: &Vector3<f64>) -> Vector6<f64> {
+    let f = w.fixed_rows::<3>(0).into_owned();
+    let m = w.fixed_rows::<3>(3) + (from - to).cross(&f);
+    stack(&f, &m)
+}
+
+/// The Rapier plant. Build it with [`RapierPlant::new`]; drive it through [`Plant`].
+pub struct RapierPlant {
+    config: PlantConfig,
+    params: IntegrationParameters,
+    /// Rapier steps per physics step (compliant / no object: `substeps`; rigid: 1).
+    rapier_steps: usize,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    gravity: Vector3<f64>,
+    arms: [ArmRig; 2],
+    kin: [Kinematics; 2],
+    object: Object,
+    readers: [FtReader; 2],
+    truth: Truth,
+    steps: u64,
+    /// Scratch: the joint torques of the current Rapier step (command − friction).
+    tau: [DVector<f64>; 2],
+    /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
+    loads: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
+}
+
+impl RapierPlant {
+    /// Builds the Rapier world of `config`: both arms at `q0`, at rest, and the object closing
+    /// the chain at the initial relative pose of the end effectors.
+    pub fn new(config: &PlantConfig) -> Result<Self, String> {
+        let t = config.timing;
+        if !(t.dt > 0.0 && t.dt.is_finite()) || t.substeps == 0 {
+            return Err(format!(
+                "timing: dt = {} s with {} substeps is not a valid physics step",
+                t.dt, t.substeps
+            ));
+        }
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let mut impulse_joints = ImpulseJointSet::new();
+        let a0 = build_arm(
+            &config.arms[0],
+            0,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+        )?;
+        let a1 = build_arm(
+            &config.arms[1],
+            1,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+        )?;
+        let arms = [a0, a1];
+        let mut kin = [
+            Kinematics::new(&config.arms[0], &config.gravity),
+            Kinematics::new(&config.arms[1], &config.gravity),
+        ];
+        let x = [
+            kin[0].update(config.arms[0].q0.as_slice()),
+            kin[1].update(config.arms[1].q0.as_slice()),
+        ];
+        let centre = Isometry3::from_parts(
+            (0.5 * (x[0].translation.vector + x[1].translation.vector)).into(),
+            x[0].rotation,
+        );
+
+        let rigid = matches!(config.object, ObjectModel::Rigid { .. });
+        let object = match &config.object {
+            ObjectModel::None => Object::None,
+            ObjectModel::Compliant { stiffness, damping } => {
+                Object::Compliant(Spring::new(*stiffness, *damping, &x[0], &x[1]))
+            }
+            ObjectModel::Rigid {
+                mass,
+                inertia,
+                spherical_grasps,
+            } => {
+                let ee_pose =
+                    [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
+                let (e1, e2) = (arms[0].ee_body, arms[1].ee_body);
+                let closure = if *mass > 0.0 {
+                    // The object's inertia is given about C in W axes: the body sits at C with
+                    // W axes. A point mass (zero inertia) gets a tiny regularising inertia
+                    // because Rapier reads a zero moment as an infinite one.
+                    let mut i = *inertia;
+                    let floor = mass * 1e-6;
+                    if i.symmetric_eigenvalues().min() < floor {
+                        i += Matrix3::identity() * floor;
+                    }
+                    let cols = [0, 1, 2].map(|c| vec(&i.column(c).into_owned()));
+                    let mprops = MassProperties::with_inertia_matrix(
+                        rapier3d_f64::math::Vector::ZERO,
+                        *mass,
+                        rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
+                    );
+                    let at = Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
+                    let body = bodies.insert(
+                        RigidBodyBuilder::dynamic()
+                            .pose(pose(&at))
+                            .additional_mass_properties(mprops)
+                            .can_sleep(false),
+                    );
+                    let locked = if *spherical_grasps {
+                        JointAxesMask::LOCKED_SPHERICAL_AXES
+                    } else {
+                        JointAxesMask::LOCKED_FIXED_AXES
+                    };
+                    let joints = [0, 1].map(|k| {
+                        let ee_body = arms[k].ee_body;
+                        let frame1 = arms[k].ee_local;
+                        let frame2 = at.inverse() * ee_pose[k] * frame1;
+                        let joint = GenericJointBuilder::new(locked)
+                            .local_frame1(pose(&frame1))
+                            .local_frame2(pose(&frame2))
+                            .contacts_enabled(false)
+                            .build();
+                        impulse_joints.insert(ee_body, body, joint, true)
+                    });
+                    Closure::Body {
+                        body,
+                        joints,
+                        spherical: *spherical_grasps,
+                    }
+                } else {
+                    if *spherical_grasps {
+                        return Err("a rigid object with spherical grasps needs a mass > 0 (a massless bar between two ball joints is not a rigid body)".into());
+                    }
+                    let frame1 = ee_pose[0].inverse() * centre;
+                    let frame2 = ee_pose[1].inverse() * centre;
+                    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                        .local_frame1(pose(&frame1))
+                        .local_frame2(pose(&frame2))
+                        .contacts_enabled(false)
+                        .build();
+                    Closure::Direct(impulse_joints.insert(e1, e2, joint, true))
+                };
+                Object::Rigid {
+                    rest: x[0].inverse() * x[1],
+                    closure,
+                }
+            }
+        };
+
+        let rapier_steps = if rigid { 1 } else { t.substeps };
+        let mut params = IntegrationParameters {
+            dt: if rigid {
+                t.dt
+            } else {
+                t.dt / t.substeps as f64
+            },
+            num_solver_iterations: if rigid { t.substeps } else { 1 },
+            max_ccd_substeps: 0,
+            ..IntegrationParameters::default()
+        };
+        let dofs = [config.arms[0].model.dof(), config.arms[1].model.dof()];
+        let truth = Truth {
+            time: 0.0,
+            q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
+            qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            ee: x,
+            wrench: [Vector6::zeros(); 2],
+            torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            torque_saturations: [0; 2],
+            closure_residual: (0.0, 0.0),
+        };
+        let mut plant = Self {
+            config: config.clone(),
+            params,
+            rapier_steps,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints,
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            gravity: config.gravity,
+            arms,
+            kin,
+            object,
+            readers: [
+                FtReader::new(config.ft_sensor, 0),
+                FtReader::new(config.ft_sensor, 1),
+            ],
+            truth,
+            steps: 0,
+            tau: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            loads: Vec::new(),
+        };
+        // A zero-length step registers the bodies, colliders and joints with the pipeline and
+        // the collision detection without moving anything (pitfall: settings made before the
+        // first step may be re-laid by it); then the per-DOF settings are checked again.
+        params.dt = 0.0;
+        plant.pipeline_step(&params);
+        plant.check_dof_settings()?;
+        plant.refresh_truth();
+        Ok(plant)
+    }
+
+    fn pipeline_step(&mut self, params: &IntegrationParameters) {
+        let g = vec(&self.gravity);
+        self.pipeline.step(
+            g,
+            params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+
+    /// Re-asserts the per-DOF settings (zero damping, zero dry friction, armature) and checks
+    /// the DOF layout did not move.
+    fn check_dof_settings(&mut self) -> Result<(), String> {
+        for (k, rig) in self.arms.iter().enumerate() {
+            let model = &self.config.arms[k].model;
+            let mb = self
+                .multibody_joints
+                .get_multibody_mut(rig.multibody)
+                .expect("the arm's multibody");
+            if mb.ndofs() != model.dof() {
+                return Err(format!(
+                    "{}: Rapier multibody has {} DOFs after the first step",
+                    self.config.arms[k].name,
+                    mb.ndofs()
+                ));
+            }
+            for (i, &id) in rig.link_ids.iter().enumerate() {
+                if mb.link(id).map(|l| l.assembly_id()) != Some(rig.dofs[i]) {
+                    return Err(format!(
+                        "{}: DOF layout changed by the first step",
+                        self.config.arms[k].name
+                    ));
+                }
+            }
+            mb.damping_mut().fill(0.0);
+            mb.frictions_mut().fill(0.0);
+            for (i, joint) in model.joints.iter().enumerate() {
+                mb.armature_mut()[rig.dofs[i]] = joint.armature;
+            }
+        }
+        Ok(())
+    }
+
+    /// Joint positions and velocities of arm `k` from the multibody, into `q`, `qd`.
+    fn read_joints(&self, k: usize, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
+        let rig = &self.arms[k];
+        let mb = &self.multibody_joints[rig.multibody];
+        let v = mb.generalized_velocity();
+        for (i, &id) in rig.link_ids.iter().enumerate() {
+            let c = mb.link(id).expect("a link").joint().coords();
+            q[i] = match rig.kinds[i] {
+                JointKind::Revolute => c[3],
+                JointKind::Prismatic => c[0],
+            };
+            qd[i] = v[rig.dofs[i]];
+        }
+    }
+
+    /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
+    /// the compliant object's wrench. Returns nothing; state is read from the world.
+    fn load(&mut self, commands: &[DVector<f64>; 2]) {
+        self.loads.clear();
+        let mut q = [self.truth.q[0].clone(), self.truth.q[1].clone()];
+        let mut qd = [self.truth.qd[0].clone(), self.truth.qd[1].clone()];
+        for k in 0..2 {
+            let (qk, qdk) = (&mut q[k], &mut qd[k]);
+            self.read_joints(k, qk, qdk);
+            self.tau[k].copy_from(&commands[k]);
+            if self.config.friction {
+                for (i, joint) in self.config.arms[k].model.joints.iter().enumerate() {
+                    self.tau[k][i] -= joint.friction.torque(qdk[i]);
+                }
+            }
+        }
+        for k in 0..2 {
+            let rig = &self.arms[k];
+            for i in 0..rig.links.len() {
+                let child = &self.bodies[rig.links[i]];
+                let parent_h = if i == 0 { rig.root } else { rig.links[i - 1] };
+                let axis = na_rot(child.position().rotation) * rig.axes[i];
+                let t = self.tau[k][i];
+                match rig.kinds[i] {
+                    JointKind::Revolute => {
+                        self.loads.push((rig.links[i], Vector3::zeros(), axis * t));
+                        self.loads.push((parent_h, Vector3::zeros(), -axis * t));
+                    }
+                    JointKind::Prismatic => {
+                        // Equal and opposite forces at one point (the child's centre of mass).
+                        let c = na_vec(child.center_of_mass());
+                        let cp = na_vec(self.bodies[parent_h].center_of_mass());
+                        let f = axis * t;
+                        self.loads.push((rig.links[i], f, Vector3::zeros()));
+                        self.loads.push((parent_h, -f, (c - cp).cross(&-f)));
+                    }
+                }
+            }
+        }
+        if let Object::Compliant(spring) = &self.object {
+            let x = [
+                self.kin[0].update(q[0].as_slice()),
+                self.kin[1].update(q[1].as_slice()),
+            ];
+            let v = [
+                self.kin[0].twist(qd[0].as_slice()),
+                self.kin[1].twist(qd[1].as_slice()),
+            ];
+            let h = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+            for k in 0..2 {
+                // The object pushes back on end effector k with −h_k at the end-effector origin.
+                let b = self.arms[k].ee_body;
+                let c = na_vec(self.bodies[b].center_of_mass());
+                let p = x[k].translation.vector;
+                let f = -h[k].fixed_rows::<3>(0).into_owned();
+                let m = -h[k].fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
+                self.loads.push((b, f, m));
+            }
+        }
+        for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for (h, f, m) in &self.loads {
+            let rb = &mut self.bodies[*h];
+            rb.add_force(vec(f), false);
+            rb.add_torque(vec(m), false);
+        }
+    }
+
+    /// Truth from the world: joints, end-effector poses, wrenches, closure residual.
+    fn refresh_truth(&mut self) {
+        for k in 0..2 {
+            let (mut q, mut qd) = (
+                std::mem::take(&mut self.truth.q[k]),
+                std::mem::take(&mut self.truth.qd[k]),
+            );
+            self.read_joints(k, &mut q, &mut qd);
+            self.truth.q[k] = q;
+            self.truth.qd[k] = qd;
+        }
+        let x = [
+            self.kin[0].update(self.truth.q[0].as_slice()),
+            self.kin[1].update(self.truth.q[1].as_slice()),
+        ];
+        self.truth.ee = x;
+        let p = [x[0].translation.vector, x[1].translation.vector];
+        let h = self.params.dt / self.params.num_solver_iterations as f64;
+        match &self.object {
+            Object::None => {
+                self.truth.wrench = [Vector6::zeros(); 2];
+                self.truth.closure_residual = (0.0, 0.0);
+            }
+            Object::Compliant(spring) => {
+                let v = [
+                    self.kin[0].twist(self.truth.qd[0].as_slice()),
+                    self.kin[1].twist(self.truth.qd[1].as_slice()),
+                ];
+                self.truth.wrench = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+                self.truth.closure_residual = (0.0, 0.0);
+            }
+            Object::Rigid { rest, closure } => {
+                self.truth.closure_residual = closure_residual(rest, &x[0], &x[1]);
+                if h > 0.0 {
+                    self.truth.wrench = match closure {
+                        Closure::Direct(j) => {
+                            let joint = self.impulse_joints.get(*j).expect("the closure joint");
+                            let anchor = na_pose(
+                                &(self.bodies[joint.body1()].position() * joint.data.local_frame1),
+                            );
+                            let a = anchor.translation.vector;
+                            // The joint acts on EE 1 with w (moment about C), on EE 2 with −w: the
+                            // object (the joint) receives −w from EE 1 and +w from EE 2.
+                            let w = joint_wrench_on_body1(joint, &self.bodies, h, true);
+                            [shift(&-w, &a, &p[0]), shift(&w, &a, &p[1])]
+                        }
+                        Closure::Body {
+                            joints, spherical, ..
+                        } => [0, 1].map(|k| {
+                            let joint = self.impulse_joints.get(joints[k]).expect("a grasp joint");
+                            let anchor = na_pose(
+                                &(self.bodies[joint.body1()].position() * joint.data.local_frame1),
+                            );
+                            let w = joint_wrench_on_body1(joint, &self.bodies, h, !spherical);
+                            shift(&-w, &anchor.translation.vector, &p[k])
+                        }),
+                    };
+                }
+            }
+        }
+    }
+
+    /// Number of collider pairs in contact (self-collisions inside an arm; the two arms never
+    /// collide with each other).
+    pub fn active_contacts(&self) -> usize {
+        self.narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .count()
+    }
+
+    /// Number of colliders built from the URDFs, per arm.
+    pub fn collider_counts(&self) -> [usize; 2] {
+        [self.arms[0].colliders, self.arms[1].colliders]
+    }
+
+    /// The physics step and the Rapier settings in use: `(dt, Rapier steps per physics step,
+    /// solver substeps per Rapier step)`.
+    pub fn stepping(&self) -> (f64, usize, usize) {
+        (
+            self.config.timing.dt,
+            self.rapier_steps,
+            self.params.num_solver_iterations,
+        )
+    }
+
+    /// Pose (W) of the rigid object's body, when it has one.
+    pub fn object_pose(&self) -> Option<Isometry3<f64>> {
+        match &self.object {
+            Object::Rigid {
+                closure: Closure::Body { body, .. },
+                ..
+            } => Some(na_pose(self.bodies[*body].position())),
+            _ => None,
+        }
+    }
+
+    /// The compliant object's spring, when there is one.
+    pub fn spring(&self) -> Option<&Spring> {
+        match &self.object {
+            Object::Compliant(s) => Some(s),
+            _ => None,
+        }
+    }
+}
+
+impl Plant for RapierPlant {
+    fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence> {
+        let dt = self.config.timing.dt;
+        let steps = (duration / dt).round() as u64;
+        debug_assert!(
+            (steps as f64 * dt - duration).abs() <= 1e-9 * duration.max(dt),
+            "duration {duration} s is not a whole number of {dt} s steps"
+        );
+        let mut applied = [torques[0].clone(), torques[1].clone()];
+        for (k, t) in applied.iter_mut().enumerate() {
+            assert_eq!(
+                t.len(),
+                self.config.arms[k].model.dof(),
+                "torque vector of {} has the wrong length",
+                self.config.arms[k].name
+            );
+            for (i, joint) in self.config.arms[k].model.joints.iter().enumerate() {
+                let limit = joint.limits.effort;
+                if t[i].abs() > limit {
+                    t[i] = limit.copysign(t[i]);
+                    self.truth.torque_saturations[k] += 1;
+                }
+            }
+        }
+        let params = self.params;
+        'outer: for _ in 0..steps {
+            for _ in 0..self.rapier_steps {
+                self.load(&applied);
+                self.pipeline_step(&params);
+            }
+            self.steps += 1;
+            for k in 0..2 {
+                let mb = &self.multibody_joints[self.arms[k].multibody];
+                if !mb.generalized_velocity().iter().all(|v| v.is_finite()) {
+                    break 'outer;
+                }
+            }
+        }
+        self.truth.time = self.steps as f64 * dt;
+        self.truth.torque = applied;
+        self.refresh_truth();
+        check(&self.config, &self.truth)
+    }
+
+    fn sense(&mut self, out: &mut Measurement) {
+        out.time = self.truth.time;
+        for k in 0..2 {
+            let m = &mut out.arms[k];
+            m.q.copy_from(&self.truth.q[k]);
+            if let Some(quantum) = self.config.resolver_quantum {
+                m.q.apply(|v| *v = (*v / quantum).round() * quantum);
+            }
+            m.qd.copy_from(&self.truth.qd[k]);
+            let r = self.truth.ee[k].rotation.inverse();
+            let w = &self.truth.wrench[k];
+            let local = stack(
+                &(r * w.fixed_rows::<3>(0).into_owned()),
+                &(r * w.fixed_rows::<3>(3).into_owned()),
+            );
+            let (reading, saturated) = self.readers[k].read(&local);
+            m.wrench = reading;
+            m.wrench_saturated = saturated;
+        }
+    }
+
+    fn truth(&self) -> &Truth {
+        &self.truth
+    }
+}

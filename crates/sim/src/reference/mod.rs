@@ -1,0 +1,371 @@
+//! The reference plant: our own integrator of the closed-chain DAE (2.51)+(2.52)+(2.58) on the
+//! `robot` crate, the project's check that Rapier's closed chain is right.
+//!
+//! Per step: `M_i q̈_i + b_i = τ_i − τ_f,i − J_iᵀ h_i` for each arm (2.50). With a compliant
+//! object `h` is the spring–damper wrench (an ODE); with a rigid one the closure `c(q) = 0`
+//! (relative end-effector pose at its rest value) enters through Lagrange multipliers,
+//! `[[M, Aᵀ], [A, 0]] [q̈; λ] = [τ − b − τ_f; −Ȧ q̇]`, `A = ∂c/∂q = G J` — equivalent to
+//! `Vᵀ J q̇ = 0` of (2.58). Then `h = Gᵀ λ`: `λ` is the wrench end effector 2 exerts on the object
+//! and `h` is purely internal. A rigid object's mass rides on arm 1's last body (it moves rigidly
+//! with both end effectors); its inertial wrench is added back to `h_1`. Integration is
+//! semi-implicit Euler with, for the rigid object, projection of positions (Newton) and
+//! velocities (mass-weighted) onto the constraint after every step.
+
+mod closure;
+
+use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Vector3, Vector6};
+use ports::Measurement;
+use robot::inertia::Inertia;
+use robot::{
+    Frame, Model, Workspace, bias, crba, forward_kinematics, frame_acceleration, frame_jacobian,
+};
+
+use crate::config::{ObjectModel, PlantConfig};
+use crate::divergence::{Divergence, check};
+use crate::ft_sensor::FtReader;
+use crate::object::{Spring, closure_residual, stack};
+use crate::{Plant, Truth};
+
+use closure::Closure;
+
+/// One arm's model and state; vectors are the free joints.
+struct Arm {
+    model: Model,
+    ws: Workspace,
+    base: Isometry3<f64>,
+    ee: usize,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    /// World-frame Jacobian of the end-effector frame.
+    j: Matrix6xX<f64>,
+    /// Free acceleration pieces of the last evaluation.
+    mass: DMatrix<f64>,
+    rhs: DVector<f64>,
+}
+
+impl Arm {
+    fn new(config: &crate::config::ArmPlant, gravity: &Vector3<f64>) -> Self {
+        let mut model = config.model.clone();
+        model.gravity = config.base.rotation.inverse() * gravity;
+        let n = model.dof();
+        Self {
+            ws: Workspace::new(&model),
+            base: config.base,
+            ee: config.ee_frame,
+            q: config.q0.clone(),
+            qd: DVector::zeros(n),
+            j: Matrix6xX::zeros(n),
+            mass: DMatrix::zeros(n, n),
+            rhs: DVector::zeros(n),
+            model,
+        }
+    }
+
+    /// Forward kinematics, world Jacobian of the end effector and its pose in W.
+    fn kinematics(&mut self) -> Isometry3<f64> {
+        forward_kinematics(&self.model, &mut self.ws, self.q.as_slice());
+        frame_jacobian(&self.model, &self.ws, self.ee, &mut self.j);
+        let r = self.base.rotation;
+        for c in 0..self.j.ncols() {
+            let lin = r * self.j.fixed_view::<3, 1>(0, c).into_owned();
+            let ang = r * self.j.fixed_view::<3, 1>(3, c).into_owned();
+            self.j.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
+            self.j.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
+        }
+        self.base * self.ws.frame_placements[self.ee]
+    }
+
+    fn twist(&self) -> Vector6<f64> {
+        &self.j * &self.qd
+    }
+
+    /// `M` and `τ − b − τ_f` at the current state, for applied torques `tau`.
+    fn dynamics(&mut self, tau: &DVector<f64>, friction: bool) {
+        self.mass
+            .copy_from(crba(&self.model, &mut self.ws, self.q.as_slice()));
+        let b = bias(
+            &self.model,
+            &mut self.ws,
+            self.q.as_slice(),
+            self.qd.as_slice(),
+        );
+        self.rhs.copy_from(tau);
+        self.rhs -= b;
+        if friction {
+            for (i, joint) in self.model.joints.iter().enumerate() {
+                self.rhs[i] -= joint.friction.torque(self.qd[i]);
+            }
+        }
+    }
+
+    /// Classical acceleration `[p̈; ω̇]` of a frame (W) at joint accelerations `qdd`.
+    fn acceleration(&mut self, qdd: &[f64], frame: usize) -> Vector6<f64> {
+        let (lin, ang) = frame_acceleration(
+            &self.model,
+            &mut self.ws,
+            self.q.as_slice(),
+            self.qd.as_slice(),
+            qdd,
+            frame,
+        );
+        stack(&(self.base.rotation * lin), &(self.base.rotation * ang))
+    }
+}
+
+/// A rigid object's mass, carried by arm 1 (at frame `frame` of its model, the object centre).
+struct Payload {
+    frame: usize,
+    mass: f64,
+    /// Inertia about C in the axes of the centre frame.
+    inertia: Matrix3<f64>,
+}
+
+enum Object {
+    None,
+    Compliant(Spring),
+    Rigid {
+        closure: Closure,
+        payload: Option<Payload>,
+    },
+}
+
+/// The reference integrator as a [`Plant`].
+pub struct ReferencePlant {
+    config: PlantConfig,
+    arms: [Arm; 2],
+    object: Object,
+    readers: [FtReader; 2],
+    truth: Truth,
+    steps: u64,
+}
+
+impl ReferencePlant {
+    pub fn new(config: &PlantConfig) -> Result<Self, String> {
+        let mut arms = [
+            Arm::new(&config.arms[0], &config.gravity),
+            Arm::new(&config.arms[1], &config.gravity),
+        ];
+        let x = [arms[0].kinematics(), arms[1].kinematics()];
+        let object = match &config.object {
+            ObjectModel::None => Object::None,
+            ObjectModel::Compliant { stiffness, damping } => {
+                Object::Compliant(Spring::new(*stiffness, *damping, &x[0], &x[1]))
+            }
+            ObjectModel::Rigid {
+                spherical_grasps: true,
+                ..
+            } => {
+                return Err(
+                    "the reference plant does not model spherical grasps (rigid grasps only)"
+                        .into(),
+                );
+            }
+            ObjectModel::Rigid { mass, inertia, .. } => {
+                let payload = (*mass > 0.0)
+                    .then(|| attach_payload(&mut arms[0], &x[0], &x[1], *mass, inertia));
+                let closure = Closure::new(&x[0], &x[1], &arms[0].j, &arms[1].j);
+                Object::Rigid { closure, payload }
+            }
+        };
+        let dofs = [arms[0].model.dof(), arms[1].model.dof()];
+        let truth = Truth {
+            time: 0.0,
+            q: [arms[0].q.clone(), arms[1].q.clone()],
+            qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            ee: x,
+            wrench: [Vector6::zeros(); 2],
+            torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            torque_saturations: [0; 2],
+            closure_residual: (0.0, 0.0),
+        };
+        let readers = [
+            FtReader::new(config.ft_sensor, 0),
+            FtReader::new(config.ft_sensor, 1),
+        ];
+        Ok(Self {
+            config: config.clone(),
+            arms,
+            object,
+            readers,
+            truth,
+            steps: 0,
+        })
+    }
+
+    /// One physics step of length `dt` with torques `tau` (already saturated).
+    fn step(&mut self, tau: [&DVector<f64>; 2], dt: f64) {
+        let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
+        let friction = self.config.friction;
+        for (arm, t) in self.arms.iter_mut().zip(tau) {
+            arm.dynamics(t, friction);
+        }
+        let (qdd, wrench) = match &mut self.object {
+            Object::None => (
+                self.free_accelerations(&[Vector6::zeros(); 2]),
+                [Vector6::zeros(); 2],
+            ),
+            Object::Compliant(spring) => {
+                let h = spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist());
+                (self.free_accelerations(&h), h)
+            }
+            Object::Rigid { closure, payload } => {
+                let [a1, a2] = &mut self.arms;
+                let (qdd, lambda) = closure.accelerations([a1, a2], &x);
+                let mut h = closure.wrenches(&lambda, &x);
+                if let Some(p) = payload {
+                    h[0] += payload_wrench(a1, &qdd[0], p, &x[0], &self.config.gravity);
+                }
+                (qdd, h)
+            }
+        };
+        for (arm, a) in self.arms.iter_mut().zip(&qdd) {
+            arm.qd.axpy(dt, a, 1.0);
+            let qd = arm.qd.clone();
+            arm.q.axpy(dt, &qd, 1.0);
+        }
+        if let Object::Rigid { closure, .. } = &mut self.object {
+            let [a1, a2] = &mut self.arms;
+            closure.project([a1, a2]);
+        }
+        self.truth.wrench = wrench;
+    }
+
+    /// `q̈_i = M_i⁻¹ (τ − b − τ_f − J_iᵀ h_i)` for known wrenches.
+    fn free_accelerations(&mut self, h: &[Vector6<f64>; 2]) -> [DVector<f64>; 2] {
+        [0, 1].map(|k| {
+            let arm = &mut self.arms[k];
+            let rhs = &arm.rhs - arm.j.transpose() * h[k];
+            match Cholesky::new(arm.mass.clone()) {
+                Some(c) => c.solve(&rhs),
+                None => DVector::from_element(rhs.len(), f64::NAN),
+            }
+        })
+    }
+
+    fn refresh_truth(&mut self) {
+        let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
+        for k in 0..2 {
+            self.truth.q[k].copy_from(&self.arms[k].q);
+            self.truth.qd[k].copy_from(&self.arms[k].qd);
+        }
+        self.truth.ee = x;
+        self.truth.closure_residual = match &self.object {
+            Object::Rigid { closure, .. } => closure_residual(&closure.rest, &x[0], &x[1]),
+            _ => (0.0, 0.0),
+        };
+    }
+}
+
+/// Merges the object's mass into arm 1's end-effector body and adds a frame at its centre C.
+fn attach_payload(
+    arm: &mut Arm,
+    x1: &Isometry3<f64>,
+    x2: &Isometry3<f64>,
+    mass: f64,
+    inertia_w: &Matrix3<f64>,
+) -> Payload {
+    let c = 0.5 * (x1.translation.vector + x2.translation.vector);
+    let ee = &arm.model.frames[arm.ee];
+    let body = ee.body.expect("the end-effector frame moves");
+    // Object frame: at C with the end-effector's axes; its pose in the body frame.
+    let local_c = x1.inverse_transform_point(&c.into()).coords;
+    let in_ee = Isometry3::translation(local_c.x, local_c.y, local_c.z);
+    let in_body = ee.placement * in_ee;
+    let r1 = x1.rotation.to_rotation_matrix();
+    let inertia_ee = r1.matrix().transpose() * inertia_w * r1.matrix();
+    let local = Inertia {
+        mass,
+        com: nalgebra::Vector3::zeros(),
+        inertia: inertia_ee,
+    };
+    let j = &mut arm.model.joints[body];
+    j.body = j.body.combined(&local.transformed(&in_body));
+    arm.model.frames.push(Frame {
+        name: "object".into(),
+        body: Some(body),
+        placement: in_body,
+    });
+    arm.ws = Workspace::new(&arm.model);
+    Payload {
+        frame: arm.model.frames.len() - 1,
+        mass,
+        inertia: inertia_ee,
+    }
+}
+
+/// The wrench end effector 1 spends on the object itself (Newton–Euler of the object about C,
+/// moved to the end-effector origin): `f = m (a_C − g)`, `μ = I α + ω × I ω + (C − p1) × f`.
+fn payload_wrench(
+    arm: &mut Arm,
+    qdd: &DVector<f64>,
+    p: &Payload,
+    x1: &Isometry3<f64>,
+    gravity: &Vector3<f64>,
+) -> Vector6<f64> {
+    let acc = arm.acceleration(qdd.as_slice(), p.frame);
+    let placement = arm.base * arm.ws.frame_placements[p.frame];
+    let r = placement.rotation.to_rotation_matrix();
+    let inertia = r.matrix() * p.inertia * r.matrix().transpose();
+    let omega = arm.twist().fixed_rows::<3>(3).into_owned();
+    let f = p.mass * (acc.fixed_rows::<3>(0) - gravity);
+    let moment_c = inertia * acc.fixed_rows::<3>(3) + omega.cross(&(inertia * omega));
+    let lever = placement.translation.vector - x1.translation.vector;
+    stack(&f, &(moment_c + lever.cross(&f)))
+}
+
+impl Plant for ReferencePlant {
+    fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence> {
+        let dt = self.config.timing.dt;
+        let steps = (duration / dt).round() as u64;
+        let mut applied = [torques[0].clone(), torques[1].clone()];
+        for (k, t) in applied.iter_mut().enumerate() {
+            for (i, joint) in self.arms[k].model.joints.iter().enumerate() {
+                let limit = joint.limits.effort;
+                if t[i].abs() > limit {
+                    t[i] = limit.copysign(t[i]);
+                    self.truth.torque_saturations[k] += 1;
+                }
+            }
+        }
+        for _ in 0..steps {
+            self.step([&applied[0], &applied[1]], dt);
+            self.steps += 1;
+            if !self
+                .arms
+                .iter()
+                .all(|a| a.q.iter().chain(a.qd.iter()).all(|v| v.is_finite()))
+            {
+                break;
+            }
+        }
+        self.truth.time = self.steps as f64 * dt;
+        self.truth.torque = applied;
+        self.refresh_truth();
+        check(&self.config, &self.truth)
+    }
+
+    fn sense(&mut self, out: &mut Measurement) {
+        out.time = self.truth.time;
+        for k in 0..2 {
+            let m = &mut out.arms[k];
+            m.q.copy_from(&self.truth.q[k]);
+            if let Some(quantum) = self.config.resolver_quantum {
+                m.q.apply(|v| *v = (*v / quantum).round() * quantum);
+            }
+            m.qd.copy_from(&self.truth.qd[k]);
+            let r = self.truth.ee[k].rotation.inverse();
+            let w = &self.truth.wrench[k];
+            let local = stack(
+                &(r * w.fixed_rows::<3>(0).into_owned()),
+                &(r * w.fixed_rows::<3>(3).into_owned()),
+            );
+            let (reading, saturated) = self.readers[k].read(&local);
+            m.wrench = reading;
+            m.wrench_saturated = saturated;
+        }
+    }
+
+    fn truth(&self) -> &Truth {
+        &self.truth
+    }
+}
