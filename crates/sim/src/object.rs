@@ -5,7 +5,8 @@ use nalgebra::{Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 /// A 6-DOF linear spring–damper between the end-effector frames `T_1` and `T_2`.
 ///
-/// Deflection, W: `δp = p2 − p1 − R1 p_r,0¹`, `δθ = R1 log(R_r,0¹ᵀ R1ᵀ R2)` (rotation vector),
+/// Deflection, W: `δp = p2 − p1 − R1 p_r,0¹`, `δθ = R1 log(R1ᵀ R2 R_r,0¹ᵀ)` (rotation vector,
+/// written so that `δθ̇ = ω2 − ω1` for any rest orientation),
 /// expressed in the absolute frame `R_a = R1 R_a,0¹` (the rest absolute frame carried by arm 1,
 /// so the axes never jump at ϑ_r = π). The wrench end effector 2 exerts on the object is
 /// `K δ + D δ̇` (absolute axes, moment about the origin of `T_2`); end effector 1 exerts the
@@ -46,7 +47,7 @@ impl Spring {
             - x1.translation.vector
             - x1.rotation * self.rest.translation.vector;
         let dtheta = x1.rotation
-            * (self.rest.rotation.inverse() * x1.rotation.inverse() * x2.rotation).scaled_axis();
+            * (x1.rotation.inverse() * x2.rotation * self.rest.rotation.inverse()).scaled_axis();
         let ra = self.absolute(x1).inverse();
         stack(&(ra * dp), &(ra * dtheta))
     }

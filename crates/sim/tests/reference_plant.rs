@@ -291,3 +291,60 @@ fn divergence_is_detected_and_reported_with_time_and_cause() {
         "nothing non-finite was reported before"
     );
 }
+
+/// Free motion of the 13-DOF cell after a torque pulse on every joint, no gravity, no friction.
+fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
+    let mut config = support::spatial_config(object);
+    config.gravity = Vector3::zeros();
+    config.friction = false;
+    config.timing.dt = 2.5e-4;
+    let mut plant = ReferencePlant::new(&config).unwrap();
+    let s = match &config.object {
+        ObjectModel::Compliant { stiffness, damping } => Some(Spring::new(
+            *stiffness,
+            *damping,
+            &plant.truth().ee[0],
+            &plant.truth().ee[1],
+        )),
+        _ => None,
+    };
+    assert_eq!(s.is_some(), spring);
+    let pulse = [
+        DVector::from_column_slice(&[20.0, -30.0, 15.0, 2.0, -2.0, 1.0]),
+        DVector::from_column_slice(&[50.0, 10.0, 20.0, -10.0, 1.5, 2.0, -1.0]),
+    ];
+    plant
+        .advance([&(&pulse[0] * 5.0), &(&pulse[1] * 5.0)], 0.02)
+        .unwrap();
+    let zero = [DVector::zeros(6), DVector::zeros(7)];
+    let e0 = support::total_energy(&config, plant.truth(), s.as_ref());
+    let (mut worst_e, mut worst_c) = (0.0f64, (0.0f64, 0.0f64));
+    for _ in 0..2000 {
+        plant.advance([&zero[0], &zero[1]], 1e-3).unwrap();
+        let e = support::total_energy(&config, plant.truth(), s.as_ref());
+        worst_e = worst_e.max((e - e0).abs() / e0);
+        let c = plant.truth().closure_residual;
+        worst_c = (worst_c.0.max(c.0), worst_c.1.max(c.1));
+    }
+    (e0, worst_e, worst_c)
+}
+
+#[test]
+fn spatial_rigid_loop_keeps_its_closure_and_energy_in_free_motion() {
+    let (e0, drift, closure) = ring_spatial(rigid(0.0), false);
+    println!(
+        "13-DOF rigid loop, 2 s free motion from {e0:.3} J: energy drift {drift:.2e}, closure {:.2e} m, {:.2e} rad",
+        closure.0, closure.1
+    );
+    assert!(e0 > 1e-3);
+    assert!(closure.0 < 1e-6 && closure.1 < 1e-5);
+    assert!(drift < 0.01);
+}
+
+#[test]
+fn spatial_compliant_object_keeps_its_energy_in_free_motion() {
+    let (e0, drift, _) = ring_spatial(compliant(3e4, 3e3, 0.0, 0.0), true);
+    println!("13-DOF compliant object, 2 s free motion from {e0:.3} J: energy drift {drift:.2e}");
+    assert!(e0 > 1e-3);
+    assert!(drift < 0.01);
+}

@@ -1,4 +1,5 @@
-//! The rigid closure: `c(q) = [p2 − p1 − R1 p_r,0¹; R1 log(R_r,0ᵀ R1ᵀ R2)] = 0`, its Jacobian
+//! The rigid closure: `c(q) = [p2 − p1 − R1 p_r,0¹; R1 log(R1ᵀ R2 R_r,0ᵀ)] = 0` (its rate is
+//! `[ṗ2 − ṗ1 − ω1 × d; ω2 − ω1]` whatever the rest orientation), its Jacobian
 //! `A = G J`, `G = [[−I, S(d), I, O], [O, −I, O, I]]` with `d = R1 p_r,0¹`, and the KKT solve.
 //!
 //! In the planar experiments the arms move in one plane and half of the six closure equations
@@ -64,13 +65,13 @@ impl Closure {
         Self { rest, selector }
     }
 
-    /// Closure error in W: `[p2 − p1 − R1 p_r,0¹; R1 log(R_r,0ᵀ R1ᵀ R2)]`.
+    /// Closure error in W: `[p2 − p1 − R1 p_r,0¹; R1 log(R1ᵀ R2 R_r,0ᵀ)]`.
     pub fn residual(&self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> Vector6<f64> {
         let p = x2.translation.vector
             - x1.translation.vector
             - x1.rotation * self.rest.translation.vector;
         let o = x1.rotation
-            * (self.rest.rotation.inverse() * x1.rotation.inverse() * x2.rotation).scaled_axis();
+            * (x1.rotation.inverse() * x2.rotation * self.rest.rotation.inverse()).scaled_axis();
         stack(&p, &o)
     }
 

@@ -101,3 +101,42 @@ pub fn run_pd(
     plant.sense(&mut m);
     m
 }
+
+/// The spatial cell (6 + 7 free joints) at the compress-5mm start with the given object.
+pub fn spatial_config(object: ObjectModel) -> PlantConfig {
+    let cell = cell();
+    let start = cell.start_pose(&cell.start).unwrap();
+    let models = ["smart3s_6ax", "smart3s_7ax"];
+    let arms = [0, 1].map(|k| {
+        let a = &cell.arms[k];
+        ArmPlant {
+            name: a.name.clone(),
+            model: a.model.clone(),
+            base: a.base,
+            ee_frame: a.ee_frame,
+            q0: DVector::from_column_slice(&start.q_full[k]),
+            urdf: Some(root().join(format!("models/{}.urdf", models[k]))),
+        }
+    });
+    PlantConfig::new(arms, object)
+}
+
+/// Kinetic energy of both arms plus, for a compliant object, the spring's.
+pub fn total_energy(
+    config: &PlantConfig,
+    truth: &sim::Truth,
+    spring: Option<&sim::object::Spring>,
+) -> f64 {
+    let kinetic: f64 = (0..2)
+        .map(|k| {
+            let model = &config.arms[k].model;
+            robot::kinetic_energy(
+                model,
+                &mut Workspace::new(model),
+                truth.q[k].as_slice(),
+                truth.qd[k].as_slice(),
+            )
+        })
+        .sum();
+    kinetic + spring.map_or(0.0, |s| s.energy(&truth.ee[0], &truth.ee[1]))
+}
