@@ -162,44 +162,33 @@ impl Closure {
     }
 
     /// Moves positions back onto `c(q) = 0` (Newton, least-norm steps) and velocities onto
-    /// `A q̇ = 0` (mass-weighted, so no kinetic energy is added).
+    /// `A q̇ = 0`, weighted by the mass matrices of the step (so no kinetic energy is added).
     pub fn project(&mut self, arms: [&mut Arm; 2]) {
         let n1 = arms[0].model.dof();
-        for _ in 0..4 {
+        let mut a;
+        let mut iterations = 0;
+        loop {
             let x = [arms[0].kinematics(), arms[1].kinematics()];
+            a = &self.selector * gj(&x[0], &self.rest, &arms[0].j, &arms[1].j);
             let e = &self.selector * self.residual(&x[0], &x[1]);
-            if e.amax() < 1e-13 {
+            if e.amax() < 1e-13 || iterations == 4 {
                 break;
             }
-            let a = &self.selector * gj(&x[0], &self.rest, &arms[0].j, &arms[1].j);
-            let Some(ch) = Cholesky::new(&a * a.transpose()) else {
-                return;
-            };
+            let Some(ch) = Cholesky::new(&a * a.transpose()) else { return };
             let dq = a.transpose() * ch.solve(&e);
             arms[0].q -= dq.rows(0, n1);
             arms[1].q -= dq.rows(n1, dq.nrows() - n1);
+            iterations += 1;
         }
-        let x = [arms[0].kinematics(), arms[1].kinematics()];
-        let a = &self.selector * gj(&x[0], &self.rest, &arms[0].j, &arms[1].j);
         let mut qd = DVector::zeros(a.ncols());
         qd.rows_mut(0, n1).copy_from(&arms[0].qd);
         qd.rows_mut(n1, a.ncols() - n1).copy_from(&arms[1].qd);
-        let masses = [crate_mass(arms[0]), crate_mass(arms[1])];
-        let (Some(m1), Some(m2)) = (
-            Cholesky::new(masses[0].clone()),
-            Cholesky::new(masses[1].clone()),
-        ) else {
-            return;
-        };
+        let (Some(m1), Some(m2)) = (Cholesky::new(arms[0].mass.clone()), Cholesky::new(arms[1].mass.clone())) else { return };
         let at = a.transpose();
         let mut y = DMatrix::zeros(at.nrows(), at.ncols());
-        y.rows_mut(0, n1)
-            .copy_from(&m1.solve(&at.rows(0, n1).into_owned()));
-        y.rows_mut(n1, at.nrows() - n1)
-            .copy_from(&m2.solve(&at.rows(n1, at.nrows() - n1).into_owned()));
-        let Some(ch) = Cholesky::new(&a * &y) else {
-            return;
-        };
+        y.rows_mut(0, n1).copy_from(&m1.solve(&at.rows(0, n1).into_owned()));
+        y.rows_mut(n1, at.nrows() - n1).copy_from(&m2.solve(&at.rows(n1, at.nrows() - n1).into_owned()));
+        let Some(ch) = Cholesky::new(&a * &y) else { return };
         let correction = &y * ch.solve(&(&a * &qd));
         qd -= correction;
         arms[0].qd.copy_from(&qd.rows(0, n1));
@@ -207,6 +196,3 @@ impl Closure {
     }
 }
 
-fn crate_mass(arm: &mut Arm) -> DMatrix<f64> {
-    robot::crba(&arm.model, &mut arm.ws, arm.q.as_slice()).clone()
-}
