@@ -2,6 +2,7 @@
 //! (`scenarios/cell.toml`) and solves the start configuration it implies.
 
 pub mod cell;
+pub mod task;
 
 pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
 /// Errors name the file, the field and the reason, like the model files'.
