@@ -2,8 +2,10 @@
 //! (`scenarios/cell.toml`) and solves the start configuration it implies.
 
 pub mod cell;
+pub mod spec;
 pub mod task;
 
 pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
 /// Errors name the file, the field and the reason, like the model files'.
 pub use robot::ModelError as InputError;
+pub use spec::{RunSpec, Scenario};

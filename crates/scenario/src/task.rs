@@ -34,17 +34,33 @@ impl PlanarTask {
     /// Desired variables and their rates at time `t`.
     pub fn at(&self, t: f64) -> (PlanarCooperative, PlanarCooperative) {
         let mut x = self.start;
-        let mut rate = PlanarCooperative { p_a: Vector2::zeros(), theta_a: 0.0, p_r: Vector2::zeros(), theta_r: 0.0 };
+        let mut rate = PlanarCooperative {
+            p_a: Vector2::zeros(),
+            theta_a: 0.0,
+            p_r: Vector2::zeros(),
+            theta_r: 0.0,
+        };
         let mut t0 = 0.0;
         for ph in &self.phases {
-            let (s, ds) = if t >= t0 + ph.duration { (1.0, 0.0) } else if t <= t0 { (0.0, 0.0) } else { quintic((t - t0) / ph.duration) };
+            let (s, ds) = if t >= t0 + ph.duration {
+                (1.0, 0.0)
+            } else if t <= t0 {
+                (0.0, 0.0)
+            } else {
+                quintic((t - t0) / ph.duration)
+            };
             x.p_a += ph.p_a * s;
             x.theta_a += ph.theta_a * s;
             x.p_r += ph.p_r * s;
             x.theta_r += ph.theta_r * s;
             if ds != 0.0 {
                 let k = ds / ph.duration;
-                rate = PlanarCooperative { p_a: ph.p_a * k, theta_a: ph.theta_a * k, p_r: ph.p_r * k, theta_r: ph.theta_r * k };
+                rate = PlanarCooperative {
+                    p_a: ph.p_a * k,
+                    theta_a: ph.theta_a * k,
+                    p_r: ph.p_r * k,
+                    theta_r: ph.theta_r * k,
+                };
             }
             t0 += ph.duration;
         }

@@ -115,13 +115,36 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
         assert!((d - quintic(t).1).abs() < 1e-8);
     }
     let start = cell().start;
-    let squeeze = PlanarPhase { duration: 1.0, p_a: nalgebra::Vector2::zeros(), theta_a: 0.0, p_r: nalgebra::Vector2::new(-0.005, 0.0), theta_r: 0.0 };
-    let turn = PlanarPhase { duration: 2.0, theta_a: 0.3, p_r: nalgebra::Vector2::zeros(), ..squeeze };
-    let task = PlanarTask { start, phases: vec![squeeze, turn] };
+    let squeeze = PlanarPhase {
+        duration: 1.0,
+        p_a: nalgebra::Vector2::zeros(),
+        theta_a: 0.0,
+        p_r: nalgebra::Vector2::new(-0.005, 0.0),
+        theta_r: 0.0,
+    };
+    let turn = PlanarPhase {
+        duration: 2.0,
+        theta_a: 0.3,
+        p_r: nalgebra::Vector2::zeros(),
+        ..squeeze
+    };
+    let task = PlanarTask {
+        start,
+        phases: vec![squeeze, turn],
+    };
     let (mid, rate) = task.at(0.5);
-    assert!((mid.p_r.x - (start.p_r.x - 0.0025)).abs() < 1e-15, "half-way at half time (symmetric profile)");
-    assert!((rate.p_r.x - (-0.005 * 1.875)).abs() < 1e-12, "peak speed 15/8 of the mean");
+    assert!(
+        (mid.p_r.x - (start.p_r.x - 0.0025)).abs() < 1e-15,
+        "half-way at half time (symmetric profile)"
+    );
+    assert!(
+        (rate.p_r.x - (-0.005 * 1.875)).abs() < 1e-12,
+        "peak speed 15/8 of the mean"
+    );
     let goal = task.goal();
-    assert!((goal.p_r.x - (start.p_r.x - 0.005)).abs() < 1e-15 && (goal.theta_a - (start.theta_a + 0.3)).abs() < 1e-15);
+    assert!(
+        (goal.p_r.x - (start.p_r.x - 0.005)).abs() < 1e-15
+            && (goal.theta_a - (start.theta_a + 0.3)).abs() < 1e-15
+    );
     assert_eq!(task.motion_time(), 3.0);
 }

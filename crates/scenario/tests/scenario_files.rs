@@ -1,0 +1,67 @@
+//! Scenario files: every committed one parses; malformed ones are rejected naming the field.
+
+use std::path::{Path, PathBuf};
+
+use scenario::Scenario;
+use scenario::spec::{ObjectSpec, Space};
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+#[test]
+fn every_committed_scenario_parses() {
+    for entry in std::fs::read_dir(scenarios()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml")
+            && path.file_stem().is_some_and(|s| s != "cell")
+        {
+            let s = Scenario::from_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!s.runs.is_empty(), "{}", path.display());
+        }
+    }
+}
+
+#[test]
+fn compress_5mm_has_the_six_schemes_for_each_object() {
+    let s = Scenario::from_file(&scenarios().join("compress-5mm.toml"), &[]).unwrap();
+    assert_eq!(s.runs.len(), 12);
+    for rigid in [false, true] {
+        let runs: Vec<_> = s
+            .runs
+            .iter()
+            .filter(|r| matches!(r.object, ObjectSpec::Rigid { .. }) == rigid)
+            .collect();
+        for space in [Space::Joint, Space::Operational] {
+            let mut schemes: Vec<(f64, bool)> = runs
+                .iter()
+                .filter(|r| r.controller.space == space)
+                .map(|r| (r.controller.alpha, r.controller.force_loop))
+                .collect();
+            schemes.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            assert_eq!(schemes, [(0.5, true), (1.0, false), (1.0, true)]);
+        }
+    }
+    // Variants inherit what they do not change.
+    let r = s
+        .runs
+        .iter()
+        .find(|r| r.name == "joint-a05-loop-rigid")
+        .unwrap();
+    assert_eq!((r.plant.dt, r.plant.substeps, r.duration), (0.001, 4, 4.0));
+    assert_eq!(r.phases.len(), 1);
+}
+
+#[test]
+fn overrides_apply_to_every_variant() {
+    let sets = [
+        "duration=1.5".to_string(),
+        "plant.kind=reference".to_string(),
+    ];
+    let s = Scenario::from_file(&scenarios().join("compress-5mm.toml"), &sets).unwrap();
+    assert!(
+        s.runs
+            .iter()
+            .all(|r| r.duration == 1.5 && r.plant.kind == scenario::spec::PlantKind::Reference)
+    );
+}
