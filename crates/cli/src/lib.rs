@@ -20,6 +20,9 @@ pub enum CliError {
     /// Output could not be written: exit code 1.
     #[error("{0}")]
     Io(String),
+    /// A simulation diverged: exit code 3.
+    #[error("{0}")]
+    Diverged(String),
 }
 
 impl CliError {
@@ -27,6 +30,7 @@ impl CliError {
         match self {
             CliError::BadInput(_) => 2,
             CliError::Io(_) => 1,
+            CliError::Diverged(_) => 3,
         }
     }
 }
@@ -49,21 +53,33 @@ impl From<robot::RobotError> for CliError {
     version,
     about = "Simulation testbed for two cooperating COMAU SMART-3 S arms (Caccavale, 1997)",
     long_about = "Simulation testbed for two cooperating COMAU SMART-3 S arms holding one object.\n\n\
+        `run-scenario <scenario>` replays a thesis experiment (scenarios/<scenario>.toml): its\n\
+        variants run in parallel, a table compares the steady-state internal force and errors with\n\
+        the steady-state predictor, and out/<scenario>/summary.json keeps the numbers.\n\
         Robot models are generated from the DH tables of the thesis (models/*.toml → models/*.urdf)\n\
-        and can be inspected at any configuration.\n\n\
+        and can be inspected at any configuration.\n\
+        Exit codes: 0 ok, 2 bad input, 3 the simulation diverged.\n\n\
         Examples:\n  \
+        run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 12 variants\n  \
+        run-scenario compress-5mm --variant joint-a1 --plant reference --duration 2\n  \
+        run-scenario list                              the scenarios, one line each\n  \
         run-scenario gen-urdf                          regenerate models/*.urdf from models/*.toml\n  \
         run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
         run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
         run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ"
 )]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub run: commands::run::Args,
 }
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// List the scenarios with one line each.
+    List,
     /// Write models/<name>.urdf for every models/<name>.toml (or check that they are current).
     GenUrdf(commands::gen_urdf::Args),
     /// Print a frame's pose, its 6×n Jacobian, g(q) and M(q) for a robot at a configuration.
@@ -86,9 +102,11 @@ where
         }
     };
     let result = match cli.command {
-        Command::GenUrdf(a) => commands::gen_urdf::run(&a),
-        Command::Model(a) => commands::model::run(&a),
-        Command::Cell(a) => commands::cell::run(&a),
+        None => commands::run::run_scenario(&cli.run),
+        Some(Command::List) => commands::run::list(),
+        Some(Command::GenUrdf(a)) => commands::gen_urdf::run(&a),
+        Some(Command::Model(a)) => commands::model::run(&a),
+        Some(Command::Cell(a)) => commands::cell::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

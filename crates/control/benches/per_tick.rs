@@ -1,1 +1,93 @@
-fn main() {}
+//! Cost of one 2 ms control tick: the planar joint-space (4.26) and operational-space (5.46)
+//! regulators, and the spatial 13-DOF CLIK with DLS and redundancy resolution.
+
+use std::f64::consts::FRAC_PI_2;
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use control::clik::{Clik, ClikParams, SpatialArm};
+use control::kinetostatic_filtering::same_for_both;
+use control::planar::{arm2_base, compress_5mm_start};
+use control::steady_state::compress_5mm_reference;
+use control::{
+    Controller, Damping, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
+    PlanarRegulator, TaskSpaceFiltering, ThesisGains,
+};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{DVector, Isometry3, Vector3, Vector6};
+use ports::{ArmMeasurement, Measurement};
+use robot::planar::Elbow;
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
+}
+
+fn measurement(q: [&[f64]; 2]) -> Measurement {
+    Measurement {
+        time: 0.0,
+        arms: q.map(|q| ArmMeasurement {
+            q: DVector::from_column_slice(q),
+            qd: DVector::from_element(q.len(), 0.01),
+            wrench: Vector6::new(5.0, -3.0, 1.0, 0.1, 0.2, -0.1),
+            wrench_saturated: false,
+        }),
+    }
+}
+
+fn per_tick(c: &mut Criterion) {
+    let cell = PlanarCell::thesis(&models()).unwrap();
+    let q0 = cell
+        .inverse_kinematics(&compress_5mm_start(), Elbow::Up)
+        .unwrap();
+    let fl = InternalForceLoop::new(ThesisGains::kf(), Vector3::zeros()).unwrap();
+    let kd = same_for_both(ThesisGains::joint_kd());
+    let joint = KinetostaticFiltering::new(same_for_both(ThesisGains::joint_kp()), kd, 0.5)
+        .unwrap()
+        .with_force_loop(fl);
+    let task = TaskSpaceFiltering::new(ThesisGains::task_kp(), Damping::Joint(kd), 0.5)
+        .unwrap()
+        .with_force_loop(fl);
+    let m = measurement([q0[0].as_slice(), q0[1].as_slice()]);
+    for (name, law) in [
+        (
+            "planar joint-space (4.26), α = 0.5",
+            PlanarLaw::JointSpace(joint),
+        ),
+        (
+            "planar operational-space (5.46), α = 0.5",
+            PlanarLaw::TaskSpace(task),
+        ),
+    ] {
+        let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
+        reg.set_reference(compress_5mm_reference(&compress_5mm_start()));
+        let mut cmd = reg.new_command();
+        c.bench_function(name, |b| {
+            b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())
+        });
+    }
+
+    let load = |n: &str| robot::Model::from_urdf_file(&models().join(format!("{n}.urdf"))).unwrap();
+    let arms = [
+        SpatialArm::new(load("smart3s_6ax"), Isometry3::identity()).unwrap(),
+        SpatialArm::new(load("smart3s_7ax"), arm2_base()).unwrap(),
+    ];
+    let q1 = [FRAC_PI_2, -0.8, 0.1, 0.2, -0.8, 0.3];
+    let q2 = [0.4, FRAC_PI_2, -0.8, 0.1, 0.2, -0.8, 0.3];
+    let mut clik = Clik::new(
+        arms,
+        ClikParams::THESIS_TEST_1,
+        [
+            DVector::from_column_slice(&q1),
+            DVector::from_column_slice(&q2),
+        ],
+    )
+    .unwrap();
+    let m = measurement([&q1, &q2]);
+    let mut cmd = clik.new_command();
+    c.bench_function("spatial 13-DOF CLIK, DLS + redundancy (3.8)-(3.11)", |b| {
+        b.iter(|| clik.update(black_box(&m), &mut cmd).unwrap())
+    });
+}
+
+criterion_group!(benches, per_tick);
+criterion_main!(benches);

@@ -23,6 +23,7 @@ use crate::damped_least_squares::{DampingSchedule, damped_least_squares};
 use crate::error::ControlError;
 use crate::gains::check_positive;
 use crate::manipulability_gradient::{ManipulabilityWorkspace, absolute_position_manipulability};
+use crate::regulation::SINGULAR_TOLERANCE;
 use crate::singular_values::{SingularValueEstimator, two_smallest_exact};
 
 /// One arm of the spatial cell: full model, base pose in W, end-effector frame.
@@ -214,7 +215,9 @@ impl Clik {
                 self.j[i].fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
                 self.j[i].fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
             }
-            self.jjt[i] = &self.j[i] * self.j[i].transpose();
+            let j = &self.j[i];
+            // J Jᵀ row by row: a product with a transposed dynamic matrix would allocate.
+            self.jjt[i] = Matrix6::from_fn(|r, c| j.row(r).dot(&j.row(c)));
             self.poses[i] = arm.base * self.ws[i].frame_placements[arm.ee];
         }
     }
@@ -225,7 +228,12 @@ impl Clik {
         let [e_a, e_r] = self.task_error();
         let r = &self.reference;
         let rel = relative_pose(&self.poses[0], &self.poses[1]);
-        let omega1: Vector3<f64> = (self.j[0].fixed_rows::<3>(3) * &self.qd[0]).into();
+        // ω_1 of (3.5): the desired one, ω_1,d = ω_a,d − ½ R_1 ω_r,d¹ (from v_1 = v_a − ½ v_r),
+        // not the measured one: that would be an implicit term (and, lagged by a period, it
+        // destabilises K T = 1).
+        let omega_r1_d: Vector3<f64> = r.relative_rate.fixed_rows::<3>(3).into_owned();
+        let omega1: Vector3<f64> = r.absolute_twist.fixed_rows::<3>(3).into_owned()
+            - self.poses[0].rotation * omega_r1_d * 0.5;
         let v_r_d = relative_twist_from_frame1(
             &self.poses[0].rotation,
             &omega1,
@@ -259,27 +267,29 @@ impl Clik {
                 Some(d) => d.lambda2(sigma_hat[0]),
                 None => 0.0,
             };
-            if damped_least_squares(
-                &self.j[i],
-                &self.jjt[i],
-                self.lambda2[i],
-                &v[i],
-                &self.qd0[i],
-                &mut self.qd[i],
-            )
-            .is_none()
+            let exact = two_smallest_exact(&self.jjt[i])[0];
+            let singular = self.lambda2[i] == 0.0 && exact < SINGULAR_TOLERANCE;
+            if singular
+                || damped_least_squares(
+                    &self.j[i],
+                    &self.jjt[i],
+                    self.lambda2[i],
+                    &v[i],
+                    &self.qd0[i],
+                    &mut self.qd[i],
+                )
+                .is_none()
             {
-                let exact = two_smallest_exact(&self.jjt[i]);
                 return Err(ControlError::SingularJacobian {
                     arm: i,
                     q: self.q[i].iter().copied().collect(),
-                    sigma_min: exact[0],
-                    tolerance: 0.0,
+                    sigma_min: exact,
+                    tolerance: SINGULAR_TOLERANCE,
                 });
             }
             let t = &mut self.telemetry;
             t.sigma_estimate[i] = sigma_hat;
-            t.sigma_min[i] = two_smallest_exact(&self.jjt[i])[0];
+            t.sigma_min[i] = exact;
             t.damping[i] = self.lambda2[i].sqrt();
         }
         let t = &mut self.telemetry;

@@ -22,6 +22,9 @@
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   [`position_loop`]: kinematic control of ch. 3 (spatial, 13 DOF) and the C3G axis loops.
 
+// Loops over the two arms index several parallel arrays at once: clearer than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
 pub mod clik;
 pub mod closed_forms;
 pub mod controller;

@@ -19,7 +19,7 @@ pub fn solve<const M: usize>(
                 (p, best) = (r, a[(r, c)].abs());
             }
         }
-        if !(best > scale * 1e-15) {
+        if best.is_nan() || best <= scale * 1e-15 {
             return None;
         }
         if p != c {

@@ -31,8 +31,8 @@ pub fn absolute_position_manipulability(
 ) -> f64 {
     let mut a = Matrix3::zeros();
     for ji in j {
-        let l = ji.fixed_rows::<3>(0);
-        a += l * l.transpose() * 0.25;
+        // Row by row: `l * lᵀ` of a dynamic view would allocate the transpose.
+        a += Matrix3::from_fn(|r, c| 0.25 * ji.row(r).dot(&ji.row(c)));
     }
     let det = a.determinant();
     grad.fill(0.0);

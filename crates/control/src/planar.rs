@@ -279,33 +279,40 @@ fn rot(a: f64) -> Matrix2<f64> {
     Matrix2::new(c, -s, s, c)
 }
 
-/// Virtual sticks fixed in the end-effector frames (thesis §2.1.2): `stick[i]` goes from EE `i`
-/// to the object point `C`, in the frame turned by the EE's planar angle. So
-/// `r_i = −Rot(ϑ_i) stick_i`.
+/// Where the object point `C` is, hence the grasp vectors `r_i` (from `C` to EE `i`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlanarGrasp {
-    pub stick: [Vector2<f64>; 2],
+pub enum PlanarGrasp {
+    /// `C` at the midpoint of the two EE frames, on line: `r_1 = −½ p_r`, `r_2 = ½ p_r`
+    /// (design notes §4). Then `r_2 − r_1 = p_2 − p_1` at every instant, so `W h` is the exact
+    /// resultant about `C` of any wrenches that balance a deformed object too.
+    Midpoint,
+    /// Virtual sticks fixed in the EE frames (thesis §2.1.2): `stick[i]` goes from EE `i` to
+    /// `C` in the frame turned by the EE's planar angle, `r_i = −Rot(ϑ_i) stick_i`. On a
+    /// deformed object the two tips part, and `W h` sums moments about two points.
+    Sticks([Vector2<f64>; 2]),
 }
 
 impl PlanarGrasp {
-    /// `C` at the midpoint of the two EE frames of `kin` (the cell of design notes §4).
-    pub fn midpoint(kin: &PlanarKinematics) -> Self {
+    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE frames of `kin`.
+    pub fn sticks_to_midpoint(kin: &PlanarKinematics) -> Self {
         let c = (kin.pose[0].position() + kin.pose[1].position()) * 0.5;
-        Self {
-            stick: [0, 1].map(|i| rot(-kin.pose[i].theta) * (c - kin.pose[i].position())),
-        }
+        Self::Sticks([0, 1].map(|i| rot(-kin.pose[i].theta) * (c - kin.pose[i].position())))
     }
 
     /// Kinematics at the virtual sticks: `r_i = 0`.
     pub fn at_sticks() -> Self {
-        Self {
-            stick: [Vector2::zeros(); 2],
-        }
+        Self::Sticks([Vector2::zeros(); 2])
     }
 
     /// `r_i` (from `C` to EE `i`, planar frame) at `kin`.
     pub fn vectors(&self, kin: &PlanarKinematics) -> [Vector2<f64>; 2] {
-        [0, 1].map(|i| -(rot(kin.pose[i].theta) * self.stick[i]))
+        match self {
+            Self::Midpoint => {
+                let half = (kin.pose[1].position() - kin.pose[0].position()) * 0.5;
+                [-half, half]
+            }
+            Self::Sticks(stick) => [0, 1].map(|i| -(rot(kin.pose[i].theta) * stick[i])),
+        }
     }
 
     /// Grasp maps at `kin`.

@@ -45,20 +45,24 @@ pub struct PlanarRegulator {
 }
 
 impl PlanarRegulator {
-    /// `q0` is the grasp configuration: `C` is the midpoint of the EE frames there and the
-    /// virtual sticks stay fixed in the EE frames. The reference starts at the cooperative
-    /// variables of `q0`. `object_mass_estimate` gives `ĝ_e`.
+    /// The grasp is [`PlanarGrasp::Midpoint`] (change it with [`Self::with_grasp`]); the
+    /// reference starts at the cooperative variables of `q0`. `object_mass_estimate` gives `ĝ_e`.
     pub fn new(
         cell: PlanarCell,
         law: PlanarLaw,
         q0: &Pair<3>,
         object_mass_estimate: f64,
     ) -> Result<Self, ControlError> {
-        crate::gains::check_positive("object mass estimate + 1", object_mass_estimate + 1.0)?;
+        if !(object_mass_estimate.is_finite() && object_mass_estimate >= 0.0) {
+            return Err(ControlError::BadParameter {
+                name: "object mass estimate",
+                value: object_mass_estimate,
+            });
+        }
         let mut ws = cell.workspace();
         let mut kin = cell.kinematics_buffer();
         cell.kinematics(&mut ws, q0, &mut kin);
-        let grasp = PlanarGrasp::midpoint(&kin);
+        let grasp = PlanarGrasp::Midpoint;
         let reference = kin.cooperative();
         let object_gravity = cell.object_gravity(object_mass_estimate);
         let telemetry = Telemetry {

@@ -4,16 +4,19 @@
 //! Unknowns and equations (signs of the plant, digest §1 and §5):
 //! * each arm: `τ_i(q, q̇ = 0, h) − g_i(q_i) − J_iᵀ h_i = 0` (2.50), `τ_i` the law evaluated with
 //!   the measured wrenches equal to the true ones, `g_i` the plant's gravity;
-//! * the object, with `C` at the midpoint of the EE frames of the rest configuration and its
-//!   virtual sticks fixed in the EE frames: `W h = g_e = [−m_e g; 0]` (2.52) at rest (the arms
+//! * the object, with `C` at the midpoint of the EE frames ([`PlanarGrasp::Midpoint`]):
+//!   `W h = g_e = [−m_e g; 0]` (2.52) at rest (the arms
 //!   hold the weight up). So `h = W† g_e + V h_int` (2.13), and only `h_int` is open:
 //!   - **rigid**: `h_int` is an unknown and the closure constraint keeps the pose of EE 2 in the
 //!     planar frame of EE 1 at its rest value (3 more equations);
 //!   - **compliant**: a linear spring between the two EE frames, at rest in the rest
-//!     configuration: `h_int = K δ` with `δ = [p_r − Rot(ϑ_1 − ϑ_1,0) p_r,0; ϑ_r − ϑ_r,0]` (planar
-//!     frame) and `K` the stiffness in the absolute frame, `K_W = R̄ K R̄ᵀ`,
-//!     `R̄ = blockdiag(Rot(ϑ_a − ϑ_a,0), 1)`. A compression (`δ_x < 0` along the object) gives
-//!     `h_int,x < 0`: compression negative.
+//!     configuration, written as the `sim` crate's `Spring` in the plane:
+//!     `δ = [p_r − Rot(ϑ_1 − ϑ_1,0) p_r,0; ϑ_r − ϑ_r,0]`, stiffness `K` given in the planar axes
+//!     of the rest configuration and carried by arm 1, `K_W = R̄ K R̄ᵀ`,
+//!     `R̄ = blockdiag(Rot(ϑ_1 − ϑ_1,0), 1)`; EE 2 exerts `[f_2; μ_2] = K_W δ` (moment about its
+//!     origin), EE 1 the opposite force and `μ_1 = −μ_2 − (p_2 − p_1) × f_2`, so the spring
+//!     adds no external wrench; the object's weight is shared as `W† g_e`. Pulling the EEs
+//!     apart gives tension, `h_int,x > 0`; a squeeze gives compression, negative.
 //!
 //! The Jacobian of the residual is taken by central differences: it only steers Newton, the
 //! accuracy of the answer is that of the residual (≈ 1e-12 N·m).
@@ -35,7 +38,8 @@ pub enum PlanarObject {
     /// Rigid, rigidly grasped.
     Rigid { mass: f64 },
     /// Compliant: a linear spring between the EE frames (planar stiffness `[x, y, ϑ]` in the
-    /// absolute frame of the rest configuration, N/m and N·m/rad).
+    /// planar axes of the rest configuration, carried by arm 1; N/m and N·m/rad). The `sim`
+    /// plant's compliant object is massless: use `mass: 0` to match it.
     Compliant { mass: f64, stiffness: Matrix3<f64> },
 }
 
@@ -98,7 +102,8 @@ impl Problem<'_> {
         }
     }
 
-    fn spring(&self) -> Vector3<f64> {
+    /// `[h_1, h_2]` of the compliant object's spring (see the module docs).
+    fn spring(&self) -> Pair<3> {
         let PlanarObject::Compliant { stiffness, .. } = self.object else {
             unreachable!()
         };
@@ -108,9 +113,11 @@ impl Problem<'_> {
         let dp = c.p_r - rot(d_th1) * c0.p_r;
         let delta = Vector3::new(dp.x, dp.y, c.theta_r - c0.theta_r);
         let mut r = Matrix3::identity();
-        r.fixed_view_mut::<2, 2>(0, 0)
-            .copy_from(&rot(c.theta_a - c0.theta_a));
-        r * stiffness * r.transpose() * delta
+        r.fixed_view_mut::<2, 2>(0, 0).copy_from(&rot(d_th1));
+        let h2 = r * stiffness * r.transpose() * delta;
+        let d = c.p_r;
+        let moment = d.x * h2.y - d.y * h2.x;
+        [Vector3::new(-h2.x, -h2.y, -h2.z - moment), h2]
     }
 
     /// Residual at `x`; also returns `(q, h)`.
@@ -126,11 +133,14 @@ impl Problem<'_> {
         ];
         self.plant.kinematics(&mut self.ws, &q, &mut self.kin);
         let maps = self.grasp.maps(&self.kin);
-        let h_int = match self.object {
-            PlanarObject::Rigid { .. } => Vector3::new(x[6], x[7], x[8]),
-            PlanarObject::Compliant { .. } => self.spring(),
+        let h = match self.object {
+            PlanarObject::Rigid { .. } => maps.compose(&self.g_e, &Vector3::new(x[6], x[7], x[8])),
+            PlanarObject::Compliant { .. } => {
+                let share = maps.share_external(&self.g_e);
+                let spring = self.spring();
+                [share[0] + spring[0], share[1] + spring[1]]
+            }
         };
-        let h = maps.compose(&self.g_e, &h_int);
         let zero = [Vector3::zeros(); 2];
         let tau = reg.torque_at(&q, &zero, &h)?;
         for i in 0..2 {
@@ -161,7 +171,7 @@ pub fn predict_planar(
     let mut p = Problem {
         plant,
         object: *object,
-        grasp: PlanarGrasp::midpoint(&rest_kin),
+        grasp: PlanarGrasp::Midpoint,
         rest_rel: relative_in_frame1(&rest_kin),
         rest: rest_kin,
         g_e: plant.object_gravity(object.mass()),
@@ -181,17 +191,24 @@ pub fn predict_planar(
     let mut f = DVector::zeros(n);
     let (mut fp, mut fm) = (DVector::zeros(n), DVector::zeros(n));
     let mut jac = DMatrix::zeros(n, n);
-    let mut best = f64::INFINITY;
+    let mut best = (f64::INFINITY, x.clone());
+    let mut stalled = 0;
     let mut iterations = 0;
     for it in 0..MAX_ITERATIONS {
         iterations = it + 1;
         p.residual(regulator, &x, &mut f)?;
         let norm = f.amax();
-        // Stop once Newton no longer improves the residual (rounding floor reached).
-        if norm >= best * 0.5 && norm < 1e-8 {
+        if norm < best.0 {
+            // Keep going while Newton still halves the residual; at the rounding floor, a few
+            // more tries and keep the best point.
+            stalled = if norm < 0.5 * best.0 { 0 } else { stalled + 1 };
+            best = (norm, x.clone());
+        } else {
+            stalled += 1;
+        }
+        if stalled >= 3 && best.0 < 1e-8 {
             break;
         }
-        best = best.min(norm);
         for k in 0..n {
             let h = if k < 6 { STEP_Q } else { STEP_H };
             let mut xp = x.clone();
@@ -209,6 +226,7 @@ pub fn predict_planar(
         };
         x -= dx;
     }
+    let x = best.1;
     let (q, h, maps) = p.residual(regulator, &x, &mut f)?;
     let residual = f.amax();
     if !residual.is_finite() || residual > 1e-6 {

@@ -2,6 +2,8 @@
 //! with α and K_f on a rigid object, its absence for α = 0, its presence with an imperfect arm
 //! gravity model, and agreement with the closed forms (4.8)…(5.50) wherever they apply.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::*;

@@ -73,6 +73,8 @@ pub struct StartSpec {
 #[derive(Debug, Clone)]
 pub struct ArmSetup {
     pub name: String,
+    /// The URDF the model was loaded from.
+    pub urdf: std::path::PathBuf,
     pub model: Model,
     /// The free-joint sub-model of the planar experiments.
     pub planar_model: Model,
@@ -222,6 +224,7 @@ impl Cell {
                 .map_err(|e| err(format!("planar.braked.{}", a.name), e.to_string()))?;
             Ok(ArmSetup {
                 name: a.name.clone(),
+                urdf: urdf.clone(),
                 model,
                 planar_model,
                 braked,

@@ -32,7 +32,7 @@ pub struct RunSpec {
     pub controller: ControllerSpec,
     /// The task: displacements of the planar cooperative variables from the start.
     pub phases: Vec<PhaseSpec>,
-    #[serde(default)]
+    #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
 }
 
@@ -130,7 +130,7 @@ pub struct PhaseSpec {
 }
 
 /// F/T sensor options (the ATI F/T 130/10 characteristics are the plant's).
-#[derive(Debug, Clone, Deserialize, PartialEq, Default)]
+#[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// Standard deviation of additive noise per component `[fx, fy, fz, μx, μy, μz]`.
@@ -139,6 +139,25 @@ pub struct SensorSpec {
     /// Seed of the noise streams.
     #[serde(default)]
     pub seed: u64,
+    /// Range `[force N, moment N·m]` beyond which the readings saturate (the ATI F/T 130/10's
+    /// ±130 N, ±10 N·m when omitted).
+    #[serde(default = "ati_range")]
+    pub range: [f64; 2],
+}
+
+fn ati_range() -> [f64; 2] {
+    [130.0, 10.0]
+}
+
+impl SensorSpec {
+    /// The thesis' sensor, noise-free.
+    pub fn ati() -> Self {
+        Self {
+            noise: [0.0; 6],
+            seed: 0,
+            range: ati_range(),
+        }
+    }
 }
 
 /// A scenario file: its name, its description and the runs of its variants.

@@ -3,3 +3,4 @@
 pub mod cell;
 pub mod gen_urdf;
 pub mod model;
+pub mod run;

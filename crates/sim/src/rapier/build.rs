@@ -184,7 +184,7 @@ pub(crate) fn build_arm(
     // root in front of the joints, so per-DOF settings made now would land on the wrong DOFs.
     // Forward kinematics resolves it (the fixed root collapses to 0 DOFs); only then are the
     // assembly ids final.
-    mb.forward_kinematics(bodies, false);
+    mb.forward_kinematics(bodies, true);
     if mb.ndofs() != n {
         return Err(format!(
             "{name}: the multibody has {} DOFs for {n} joints",
@@ -204,7 +204,7 @@ pub(crate) fn build_arm(
     }
     // No joint-position setter: displace from q = 0, then forward kinematics, then the bodies.
     mb.apply_displacements(&disp);
-    mb.forward_kinematics(bodies, false);
+    mb.forward_kinematics(bodies, true);
     mb.update_rigid_bodies(bodies, true);
     for (i, h) in links.iter().enumerate() {
         let got = na_pose(bodies[*h].position());

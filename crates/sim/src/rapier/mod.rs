@@ -26,6 +26,7 @@ use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
 use ports::Measurement;
 use rapier3d_f64::prelude::*;
 use robot::JointKind;
+use robot::inertia::Inertia;
 
 use self::build::{ArmRig, Kinematics, build_arm};
 use self::convert::{na_pose, na_rot, na_vec, pose, vec};
@@ -39,21 +40,34 @@ use crate::{Plant, Truth};
 enum Closure {
     /// One fixed joint between the two end-effector bodies, anchored at C.
     Direct(ImpulseJointHandle),
-    /// An object body at C fixed (or ball-jointed) to each end-effector body, anchored at the
+    /// Spherical grasps: an object body at C ball-jointed to each end-effector body at the
     /// end-effector origins.
     Body {
         body: RigidBodyHandle,
         joints: [ImpulseJointHandle; 2],
-        spherical: bool,
     },
+}
+
+/// A rigid object's mass carried by end effector 1's body (rigid grasps).
+struct Payload {
+    mass: f64,
+    /// Inertia about C in the axes of end-effector frame 1.
+    inertia_in_ee: Matrix3<f64>,
+    /// C in end-effector frame 1.
+    centre_in_ee: Vector3<f64>,
+    /// Velocity of C and angular velocity (W) before the last Rapier step.
+    before: Option<[Vector3<f64>; 2]>,
+    /// Acceleration of C and angular acceleration (W) over the last Rapier step.
+    acceleration: [Vector3<f64>; 2],
 }
 
 enum Object {
     None,
-    Compliant(Spring),
+    Compliant(Box<Spring>),
     Rigid {
         rest: Isometry3<f64>,
         closure: Closure,
+        payload: Option<Box<Payload>>,
     },
 }
 
@@ -130,6 +144,9 @@ pub struct RapierPlant {
     tau: [DVector<f64>; 2],
     /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
     loads: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
+    /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
+    scratch_q: [DVector<f64>; 2],
+    scratch_qd: [DVector<f64>; 2],
 }
 
 impl RapierPlant {
@@ -179,7 +196,7 @@ impl RapierPlant {
         let object = match &config.object {
             ObjectModel::None => Object::None,
             ObjectModel::Compliant { stiffness, damping } => {
-                Object::Compliant(Spring::new(*stiffness, *damping, &x[0], &x[1]))
+                Object::Compliant(Box::new(Spring::new(*stiffness, *damping, &x[0], &x[1])))
             }
             ObjectModel::Rigid {
                 mass,
@@ -189,16 +206,21 @@ impl RapierPlant {
                 let ee_pose =
                     [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
                 let (e1, e2) = (arms[0].ee_body, arms[1].ee_body);
-                let closure = if *mass > 0.0 {
-                    // The object's inertia is given about C in W axes: the body sits at C with
-                    // W axes. A point mass (zero inertia) gets a tiny regularising inertia
-                    // because Rapier reads a zero moment as an infinite one.
-                    let mut i = *inertia;
-                    let floor = mass * 1e-6;
-                    if i.symmetric_eigenvalues().min() < floor {
-                        i += Matrix3::identity() * floor;
-                    }
-                    let cols = [0, 1, 2].map(|c| vec(&i.column(c).into_owned()));
+                if *spherical_grasps && *mass <= 0.0 {
+                    return Err("a rigid object with spherical grasps needs a mass > 0 (a massless bar between two ball joints is not a rigid body)".into());
+                }
+                // The object's inertia is given about C in W axes. A point mass (zero inertia)
+                // gets a tiny regularising inertia: Rapier reads a zero moment as an infinite one.
+                let mut inertia_w = *inertia;
+                let floor = mass * 1e-6;
+                if *mass > 0.0 && inertia_w.symmetric_eigenvalues().min() < floor {
+                    inertia_w += Matrix3::identity() * floor;
+                }
+                let mut payload = None;
+                let closure = if *spherical_grasps {
+                    // Ball joints need the object as a body of its own (at C, W axes), each
+                    // grasp a spherical impulse joint anchored at the end-effector origin.
+                    let cols = [0, 1, 2].map(|c| vec(&inertia_w.column(c).into_owned()));
                     let mprops = MassProperties::with_inertia_matrix(
                         rapier3d_f64::math::Vector::ZERO,
                         *mass,
@@ -211,30 +233,58 @@ impl RapierPlant {
                             .additional_mass_properties(mprops)
                             .can_sleep(false),
                     );
-                    let locked = if *spherical_grasps {
-                        JointAxesMask::LOCKED_SPHERICAL_AXES
-                    } else {
-                        JointAxesMask::LOCKED_FIXED_AXES
-                    };
                     let joints = [0, 1].map(|k| {
                         let ee_body = arms[k].ee_body;
                         let frame1 = arms[k].ee_local;
                         let frame2 = at.inverse() * ee_pose[k] * frame1;
-                        let joint = GenericJointBuilder::new(locked)
+                        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
                             .local_frame1(pose(&frame1))
                             .local_frame2(pose(&frame2))
                             .contacts_enabled(false)
                             .build();
                         impulse_joints.insert(ee_body, body, joint, true)
                     });
-                    Closure::Body {
-                        body,
-                        joints,
-                        spherical: *spherical_grasps,
-                    }
+                    Closure::Body { body, joints }
                 } else {
-                    if *spherical_grasps {
-                        return Err("a rigid object with spherical grasps needs a mass > 0 (a massless bar between two ball joints is not a rigid body)".into());
+                    // Rigid grasps: the object moves rigidly with end effector 1, so its mass
+                    // joins that body (exact for a rigid object) and one fixed joint anchored at
+                    // C closes the loop. A separate light object body between two fixed joints
+                    // converges badly in Rapier's solver: a standing closure error of 1e-4 rad
+                    // under the object's weight at the default settings.
+                    if *mass > 0.0 {
+                        let link = &config.arms[0].model.frames[config.arms[0].ee_frame];
+                        let Some(b) = link.body else {
+                            return Err("arm 1's end-effector frame does not move".into());
+                        };
+                        let in_body = ee_pose[0].inverse()
+                            * Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
+                        let object = Inertia {
+                            mass: *mass,
+                            com: Vector3::zeros(),
+                            inertia: inertia_w,
+                        };
+                        let merged = config.arms[0].model.joints[b]
+                            .body
+                            .combined(&object.transformed(&in_body));
+                        let i3 = &merged.inertia;
+                        let cols = [0, 1, 2].map(|c| vec(&i3.column(c).into_owned()));
+                        let mprops = MassProperties::with_inertia_matrix(
+                            vec(&merged.com),
+                            merged.mass,
+                            rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
+                        );
+                        bodies[e1].set_additional_mass_properties(mprops, false);
+                        payload = Some(Box::new(Payload {
+                            mass: *mass,
+                            inertia_in_ee: x[0].rotation.inverse().to_rotation_matrix()
+                                * inertia_w
+                                * x[0].rotation.to_rotation_matrix(),
+                            centre_in_ee: x[0]
+                                .inverse_transform_point(&centre.translation.vector.into())
+                                .coords,
+                            before: None,
+                            acceleration: [Vector3::zeros(); 2],
+                        }));
                     }
                     let frame1 = ee_pose[0].inverse() * centre;
                     let frame2 = ee_pose[1].inverse() * centre;
@@ -248,6 +298,7 @@ impl RapierPlant {
                 Object::Rigid {
                     rest: x[0].inverse() * x[1],
                     closure,
+                    payload,
                 }
             }
         };
@@ -300,6 +351,8 @@ impl RapierPlant {
             steps: 0,
             tau: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
             loads: Vec::new(),
+            scratch_q: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            scratch_qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
         };
         // A zero-length step registers the bodies, colliders and joints with the pipeline and
         // the collision detection without moving anything (pitfall: settings made before the
@@ -382,8 +435,8 @@ impl RapierPlant {
     /// the compliant object's wrench. Returns nothing; state is read from the world.
     fn load(&mut self, commands: &[DVector<f64>; 2]) {
         self.loads.clear();
-        let mut q = [self.truth.q[0].clone(), self.truth.q[1].clone()];
-        let mut qd = [self.truth.qd[0].clone(), self.truth.qd[1].clone()];
+        let mut q = std::mem::take(&mut self.scratch_q);
+        let mut qd = std::mem::take(&mut self.scratch_qd);
         for k in 0..2 {
             let (qk, qdk) = (&mut q[k], &mut qd[k]);
             self.read_joints(k, qk, qdk);
@@ -446,6 +499,8 @@ impl RapierPlant {
             rb.add_force(vec(f), false);
             rb.add_torque(vec(m), false);
         }
+        self.scratch_q = q;
+        self.scratch_qd = qd;
     }
 
     /// Truth from the world: joints, end-effector poses, wrenches, closure residual.
@@ -479,8 +534,19 @@ impl RapierPlant {
                 self.truth.wrench = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
                 self.truth.closure_residual = (0.0, 0.0);
             }
-            Object::Rigid { rest, closure } => {
-                self.truth.closure_residual = closure_residual(rest, &x[0], &x[1]);
+            Object::Rigid {
+                rest,
+                closure,
+                payload,
+            } => {
+                self.truth.closure_residual = match closure {
+                    // Ball joints at the grasps: only the grasp distance is invariant.
+                    Closure::Body { .. } => (
+                        ((p[1] - p[0]).norm() - rest.translation.vector.norm()).abs(),
+                        0.0,
+                    ),
+                    Closure::Direct(_) => closure_residual(rest, &x[0], &x[1]),
+                };
                 if h > 0.0 {
                     self.truth.wrench = match closure {
                         Closure::Direct(j) => {
@@ -489,25 +555,61 @@ impl RapierPlant {
                                 &(self.bodies[joint.body1()].position() * joint.data.local_frame1),
                             );
                             let a = anchor.translation.vector;
-                            // The joint acts on EE 1 with w (moment about C), on EE 2 with −w: the
-                            // object (the joint) receives −w from EE 1 and +w from EE 2.
+                            // The joint acts on EE 1 (with the object's mass) with w, moment about
+                            // its anchor at C, and on EE 2 with −w: EE 2 exerts +w on the object.
                             let w = joint_wrench_on_body1(joint, &self.bodies, h, true);
-                            [shift(&-w, &a, &p[0]), shift(&w, &a, &p[1])]
+                            // EE 1 exerts the rest of the object's Newton–Euler wrench (2.52):
+                            // `h_ext = [m (a_C − g); Γ α + ω × Γ ω]` about C.
+                            let h1 = match payload {
+                                None => -w,
+                                Some(pl) => {
+                                    let r = x[0].rotation.to_rotation_matrix();
+                                    let inertia = r * pl.inertia_in_ee * r.transpose();
+                                    let c = x[0].transform_point(&pl.centre_in_ee.into()).coords;
+                                    let omega = self.kin[0]
+                                        .twist(self.truth.qd[0].as_slice())
+                                        .fixed_rows::<3>(3)
+                                        .into_owned();
+                                    let [acc, alpha] = pl.acceleration;
+                                    let f = pl.mass * (acc - self.gravity);
+                                    let m = inertia * alpha + omega.cross(&(inertia * omega));
+                                    shift(&stack(&f, &m), &c, &a) - w
+                                }
+                            };
+                            [shift(&h1, &a, &p[0]), shift(&w, &a, &p[1])]
                         }
-                        Closure::Body {
-                            joints, spherical, ..
-                        } => [0, 1].map(|k| {
+                        Closure::Body { joints, .. } => [0, 1].map(|k| {
                             let joint = self.impulse_joints.get(joints[k]).expect("a grasp joint");
                             let anchor = na_pose(
                                 &(self.bodies[joint.body1()].position() * joint.data.local_frame1),
                             );
-                            let w = joint_wrench_on_body1(joint, &self.bodies, h, !spherical);
+                            let w = joint_wrench_on_body1(joint, &self.bodies, h, false);
                             shift(&-w, &anchor.translation.vector, &p[k])
                         }),
                     };
                 }
             }
         }
+    }
+
+    /// Velocity of the object centre and angular velocity of end effector 1 (W), when the
+    /// object's mass rides on it.
+    fn payload_twist(&mut self) -> Option<[Vector3<f64>; 2]> {
+        let Object::Rigid {
+            payload: Some(pl), ..
+        } = &self.object
+        else {
+            return None;
+        };
+        let c_in_ee = pl.centre_in_ee;
+        let n = self.truth.q[0].len();
+        let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
+        self.read_joints(0, &mut q, &mut qd);
+        let x = self.kin[0].update(q.as_slice());
+        let v = self.kin[0].twist(qd.as_slice());
+        let omega = v.fixed_rows::<3>(3).into_owned();
+        let lever = x.rotation * c_in_ee;
+        Some([v.fixed_rows::<3>(0) + omega.cross(&lever), omega])
     }
 
     /// Number of collider pairs in contact (self-collisions inside an arm; the two arms never
@@ -579,8 +681,17 @@ impl Plant for RapierPlant {
             }
         }
         let params = self.params;
-        'outer: for _ in 0..steps {
-            for _ in 0..self.rapier_steps {
+        'outer: for step in 0..steps {
+            for sub in 0..self.rapier_steps {
+                if step + 1 == steps && sub + 1 == self.rapier_steps {
+                    let before = self.payload_twist();
+                    if let Object::Rigid {
+                        payload: Some(pl), ..
+                    } = &mut self.object
+                    {
+                        pl.before = before;
+                    }
+                }
                 self.load(&applied);
                 self.pipeline_step(&params);
             }
@@ -594,6 +705,19 @@ impl Plant for RapierPlant {
         }
         self.truth.time = self.steps as f64 * dt;
         self.truth.torque = applied;
+        // The object's acceleration over the last Rapier step, for end effector 1's share of
+        // its inertial wrench (first order in the step; exact at rest).
+        let after = self.payload_twist();
+        if let (
+            Object::Rigid {
+                payload: Some(pl), ..
+            },
+            Some(after),
+        ) = (&mut self.object, after)
+            && let Some(before) = pl.before.take()
+        {
+            pl.acceleration = [0, 1].map(|i| (after[i] - before[i]) / params.dt);
+        }
         self.refresh_truth();
         check(&self.config, &self.truth)
     }

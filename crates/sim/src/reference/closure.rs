@@ -174,7 +174,9 @@ impl Closure {
             if e.amax() < 1e-13 || iterations == 4 {
                 break;
             }
-            let Some(ch) = Cholesky::new(&a * a.transpose()) else { return };
+            let Some(ch) = Cholesky::new(&a * a.transpose()) else {
+                return;
+            };
             let dq = a.transpose() * ch.solve(&e);
             arms[0].q -= dq.rows(0, n1);
             arms[1].q -= dq.rows(n1, dq.nrows() - n1);
@@ -183,16 +185,24 @@ impl Closure {
         let mut qd = DVector::zeros(a.ncols());
         qd.rows_mut(0, n1).copy_from(&arms[0].qd);
         qd.rows_mut(n1, a.ncols() - n1).copy_from(&arms[1].qd);
-        let (Some(m1), Some(m2)) = (Cholesky::new(arms[0].mass.clone()), Cholesky::new(arms[1].mass.clone())) else { return };
+        let (Some(m1), Some(m2)) = (
+            Cholesky::new(arms[0].mass.clone()),
+            Cholesky::new(arms[1].mass.clone()),
+        ) else {
+            return;
+        };
         let at = a.transpose();
         let mut y = DMatrix::zeros(at.nrows(), at.ncols());
-        y.rows_mut(0, n1).copy_from(&m1.solve(&at.rows(0, n1).into_owned()));
-        y.rows_mut(n1, at.nrows() - n1).copy_from(&m2.solve(&at.rows(n1, at.nrows() - n1).into_owned()));
-        let Some(ch) = Cholesky::new(&a * &y) else { return };
+        y.rows_mut(0, n1)
+            .copy_from(&m1.solve(&at.rows(0, n1).into_owned()));
+        y.rows_mut(n1, at.nrows() - n1)
+            .copy_from(&m2.solve(&at.rows(n1, at.nrows() - n1).into_owned()));
+        let Some(ch) = Cholesky::new(&a * &y) else {
+            return;
+        };
         let correction = &y * ch.solve(&(&a * &qd));
         qd -= correction;
         arms[0].qd.copy_from(&qd.rows(0, n1));
         arms[1].qd.copy_from(&qd.rows(n1, qd.nrows() - n1));
     }
 }
-

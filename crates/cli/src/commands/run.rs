@@ -1,0 +1,298 @@
+//! `run-scenario <scenario>`: run every variant of a scenario (in parallel), print the table of
+//! steady states beside the predictor's, and write `out/<scenario>/summary.json`.
+
+use std::io::IsTerminal;
+use std::path::{Component, Path, PathBuf};
+
+use rayon::prelude::*;
+use scenario::Scenario;
+use scenario::run::{Outcome, RunError, run};
+use serde::Serialize;
+
+use crate::CliError;
+use crate::models::{models_dir, resolve_scenario};
+
+#[derive(clap::Args, Debug, Default)]
+pub struct Args {
+    /// A scenario in scenarios/ (see `run-scenario list`) or a path to a scenario file.
+    pub scenario: Option<String>,
+    /// Run only this variant (repeatable).
+    #[arg(long)]
+    pub variant: Vec<String>,
+    /// Override the plant of every variant.
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+    /// Override the simulated duration, s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Override any field of every variant, e.g. `--set controller.alpha=0.25` (TOML values).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output folder; the run writes <out>/<scenario>/summary.json.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Variants run in parallel (default: the available cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantArg {
+    Rapier,
+    Reference,
+}
+
+/// `summary.json`. Wall-clock fields (`wall_time_s`, `real_time_factor`) vary from run to run;
+/// everything else is deterministic.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub description: String,
+    pub sign_convention: &'static str,
+    pub variants: Vec<VariantSummary>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct VariantSummary {
+    #[serde(flatten)]
+    pub outcome: Outcome,
+    pub object_params: serde_json::Value,
+    pub gains: serde_json::Value,
+    pub real_time_factor: f64,
+}
+
+fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
+    use control::ThesisGains as G;
+    let object = match &spec.object {
+        scenario::spec::ObjectSpec::None => serde_json::json!({ "kind": "none" }),
+        scenario::spec::ObjectSpec::Rigid { mass, inertia } => {
+            serde_json::json!({ "kind": "rigid", "mass": mass, "inertia": inertia })
+        }
+        scenario::spec::ObjectSpec::Compliant { stiffness, damping } => {
+            serde_json::json!({ "kind": "compliant", "mass": 0.0, "stiffness": stiffness, "damping": damping })
+        }
+    };
+    let diag = |m: nalgebra::Matrix3<f64>| [m[(0, 0)], m[(1, 1)], m[(2, 2)]];
+    let [kpa, kpr] = G::task_kp();
+    let gains = match spec.controller.space {
+        scenario::spec::Space::Joint => {
+            serde_json::json!({ "k_p": diag(G::joint_kp()), "k_d": diag(G::joint_kd()), "alpha": spec.controller.alpha, "k_f": if spec.controller.force_loop { spec.controller.k_f } else { 0.0 } })
+        }
+        scenario::spec::Space::Operational => {
+            serde_json::json!({ "k_p_absolute": diag(kpa), "k_p_relative": diag(kpr), "k_d_joint": diag(G::joint_kd()), "alpha": spec.controller.alpha, "k_f": if spec.controller.force_loop { spec.controller.k_f } else { 0.0 } })
+        }
+    };
+    (object, gains)
+}
+
+/// The output folder of a scenario, refusing names that would leave `out`.
+fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> {
+    let rel = Path::new(name);
+    if name.is_empty() || rel.components().any(|c| !matches!(c, Component::Normal(_))) {
+        return Err(CliError::BadInput(format!(
+            "{}: name: `{name}` would write outside the output folder",
+            file.display()
+        )));
+    }
+    Ok(out.join(rel))
+}
+
+pub fn run_scenario(args: &Args) -> Result<(), CliError> {
+    let name = args
+        .scenario
+        .as_deref()
+        .ok_or_else(|| CliError::BadInput("no scenario given: see `run-scenario list`".into()))?;
+    let path = resolve_scenario(name)?;
+    let mut sets = args.set.clone();
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(CliError::BadInput(format!(
+                "--duration: must be finite and > 0, got {d}"
+            )));
+        }
+        sets.push(format!("duration={d}"));
+        sets.push(format!("steady_state_window={}", d.min(0.5)));
+    }
+    if let Some(p) = args.plant {
+        sets.push(format!(
+            "plant.kind=\"{}\"",
+            if p == PlantArg::Rapier {
+                "rapier"
+            } else {
+                "reference"
+            }
+        ));
+    }
+    let scenario = Scenario::from_file(&path, &sets)?;
+    let out_dir = output_dir(&args.out, &scenario.name, &path)?;
+    let runs: Vec<_> = if args.variant.is_empty() {
+        scenario.runs.iter().collect()
+    } else {
+        let mut picked = Vec::new();
+        for v in &args.variant {
+            let r = scenario.runs.iter().find(|r| &r.name == v).ok_or_else(|| {
+                let names: Vec<&str> = scenario.runs.iter().map(|r| r.name.as_str()).collect();
+                CliError::BadInput(format!(
+                    "--variant: `{v}` is not a variant of {} ({})",
+                    scenario.name,
+                    names.join(", ")
+                ))
+            })?;
+            picked.push(r);
+        }
+        picked
+    };
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Io(e.to_string()))?;
+    let bars = std::io::stderr()
+        .is_terminal()
+        .then(indicatif::MultiProgress::new);
+    let models = models_dir();
+    let results: Vec<Result<Outcome, RunError>> = pool.install(|| {
+        runs.par_iter()
+            .map(|spec| {
+                let ticks = (spec.duration / ports::CONTROL_PERIOD).round() as u64;
+                let bar = bars.as_ref().map(|m| {
+                    let b = m.add(indicatif::ProgressBar::new(ticks));
+                    b.set_style(
+                        indicatif::ProgressStyle::with_template(
+                            "{prefix:>28} {bar:30} {pos}/{len} ticks {elapsed}",
+                        )
+                        .expect("valid template"),
+                    );
+                    b.set_prefix(spec.name.clone());
+                    b
+                });
+                let mut count = 0u64;
+                let result = run(spec, &path, &models, &mut |_| {
+                    count += 1;
+                    if count % 50 == 0 {
+                        bar.iter().for_each(|b| b.set_position(count));
+                    }
+                });
+                bar.iter().for_each(|b| b.finish());
+                result
+            })
+            .collect()
+    });
+    let mut outcomes = Vec::new();
+    for r in results {
+        match r {
+            Ok(o) => outcomes.push(o),
+            Err(RunError::Input(e)) => return Err(CliError::BadInput(e.to_string())),
+            Err(e @ RunError::Diverged { .. }) => return Err(CliError::Diverged(e.to_string())),
+            Err(e @ RunError::Control { .. }) => return Err(CliError::BadInput(e.to_string())),
+        }
+    }
+    print_table(&scenario, &outcomes);
+    let variants = outcomes
+        .into_iter()
+        .zip(&runs)
+        .map(|(outcome, spec)| {
+            let (object_params, gains) = params(spec);
+            let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
+            VariantSummary {
+                outcome,
+                object_params,
+                gains,
+                real_time_factor,
+            }
+        })
+        .collect();
+    let summary = Summary {
+        scenario: scenario.name.clone(),
+        description: scenario.description.clone(),
+        sign_convention: "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W",
+        variants,
+    };
+    std::fs::create_dir_all(&out_dir)
+        .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", out_dir.display())))?;
+    let file = out_dir.join("summary.json");
+    let text =
+        serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
+    std::fs::write(&file, text)
+        .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", file.display())))?;
+    println!("\nwrote {}", file.display());
+    Ok(())
+}
+
+fn print_table(scenario: &Scenario, outcomes: &[Outcome]) {
+    println!("{} — {}", scenario.name, scenario.description);
+    println!(
+        "steady state = mean over the last window; internal force h_int in the planar frame, compression negative\n"
+    );
+    println!(
+        "{:<28} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>10} {:>10} {:>7} {:>5} {:>7} {:>6}",
+        "variant",
+        "f_int,x N",
+        "predicted",
+        "diff",
+        "μ_int N·m",
+        "predicted",
+        "diff",
+        "|e_abs|",
+        "|e_rel|",
+        "settled",
+        "sat",
+        "wall s",
+        "RTF"
+    );
+    for o in outcomes {
+        let (s, p) = (&o.steady_state, &o.predicted);
+        let diff = |a: f64, b: f64| {
+            if b.abs() > 1e-9 {
+                format!("{:+.2}%", 100.0 * (a - b) / b.abs())
+            } else {
+                format!("{:+.1e}", a - b)
+            }
+        };
+        let norm = |v: &[f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        println!(
+            "{:<28} {:>10.3} {:>10.3} {:>7} {:>9.4} {:>9.4} {:>7} {:>10.3e} {:>10.3e} {:>7} {:>5} {:>7.2} {:>6.1}",
+            o.name,
+            s.internal_force_planar[0],
+            p.internal_force_planar[0],
+            diff(s.internal_force_planar[0], p.internal_force_planar[0]),
+            s.internal_force_planar[2],
+            p.internal_force_planar[2],
+            diff(s.internal_force_planar[2], p.internal_force_planar[2]),
+            norm(&s.absolute_error),
+            norm(&s.relative_error),
+            if o.settled { "yes" } else { "NO" },
+            if o.sensor_saturated { "yes" } else { "no" },
+            o.wall_time_s,
+            o.sim_time_s / o.wall_time_s.max(1e-9),
+        );
+    }
+}
+
+/// `run-scenario list`: every scenario file with its one-line description.
+pub fn list() -> Result<(), CliError> {
+    let dir = crate::models::scenarios_dir();
+    for name in crate::models::model_names(&dir) {
+        if name == "cell" {
+            println!(
+                "{:<16} the shared cell layout and the compress-5mm start (for `run-scenario cell`)",
+                name
+            );
+            continue;
+        }
+        let path = dir.join(format!("{name}.toml"));
+        match Scenario::from_file(&path, &[]) {
+            Ok(s) => println!(
+                "{:<16} {} ({} variants)",
+                s.name,
+                s.description,
+                s.runs.len()
+            ),
+            Err(e) => println!("{:<16} (invalid: {e})", name),
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,96 @@
+//! `Controller::update` does not allocate once the command has its shape: counted with a
+//! wrapping global allocator (as in crates/robot/tests/no_alloc.rs).
+
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::*;
+use control::Controller;
+use control::clik::{Clik, ClikParams, SpatialArm};
+use control::planar::arm2_base;
+use nalgebra::{DVector, Isometry3, Vector3, Vector6};
+use ports::{ArmMeasurement, Measurement};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn measurement(q: [&[f64]; 2]) -> Measurement {
+    Measurement {
+        time: 0.0,
+        arms: q.map(|q| ArmMeasurement {
+            q: DVector::from_column_slice(q),
+            qd: DVector::from_element(q.len(), 0.01),
+            wrench: Vector6::new(5.0, -3.0, 1.0, 0.1, 0.2, -0.1),
+            wrench_saturated: false,
+        }),
+    }
+}
+
+fn count(c: &mut dyn Controller, m: &mut Measurement) -> usize {
+    let mut cmd = c.new_command();
+    c.update(m, &mut cmd).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 0..20 {
+        m.time = k as f64 * 0.002;
+        c.update(m, &mut cmd).unwrap();
+    }
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn controllers_do_not_allocate_per_tick() {
+    let cell = cell();
+    let q0 = start(&cell);
+    let q = [q0[0] + Vector3::new(0.01, 0.0, -0.01), q0[1]];
+    for law in [
+        joint_law(
+            0.5,
+            Some(force_loop(control::ThesisGains::kf(), Vector3::zeros())),
+        ),
+        task_law(
+            0.5,
+            Some(force_loop(control::ThesisGains::kf(), Vector3::zeros())),
+        ),
+    ] {
+        let mut reg = compress_regulator(&cell, law, &q0, OBJECT_MASS);
+        let mut m = measurement([q[0].as_slice(), q[1].as_slice()]);
+        assert_eq!(count(&mut reg, &mut m), 0, "planar regulator allocated");
+    }
+    let load =
+        |n: &str| robot::Model::from_urdf_file(&models_dir().join(format!("{n}.urdf"))).unwrap();
+    let arms = [
+        SpatialArm::new(load("smart3s_6ax"), Isometry3::identity()).unwrap(),
+        SpatialArm::new(load("smart3s_7ax"), arm2_base()).unwrap(),
+    ];
+    let q1 = [1.5, -0.8, 0.1, 0.2, -0.8, 0.3];
+    let q2 = [0.4, 1.5, -0.8, 0.1, 0.2, -0.8, 0.3];
+    let mut clik = Clik::new(
+        arms,
+        ClikParams::THESIS_TEST_1,
+        [
+            DVector::from_column_slice(&q1),
+            DVector::from_column_slice(&q2),
+        ],
+    )
+    .unwrap();
+    let mut m = measurement([&q1, &q2]);
+    assert_eq!(count(&mut clik, &mut m), 0, "CLIK allocated");
+}
