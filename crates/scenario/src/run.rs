@@ -389,7 +389,7 @@ pub fn run(
         let tol = (0.01 * mean[6 + k].abs()).max(0.5);
         window_std[k] < tol && drift[6 + k].abs() < tol
     });
-    let predicted = predict(spec, &cell, &model, &controller, &task, plant.truth(), file)?;
+    let predicted = predict(spec, &cell, &model, &controller, &task, plant.truth())?;
     let truth = plant.truth();
     Ok(Outcome {
         name: spec.name.clone(),
@@ -429,7 +429,6 @@ fn predict(
     controller: &PlanarRegulator,
     task: &PlanarTask,
     truth: &Truth,
-    file: &Path,
 ) -> Result<Steady, RunError> {
     let start = cell
         .start_pose(&cell.start)
@@ -444,10 +443,9 @@ fn predict(
             let ra = cooperative::absolute_pose::absolute_pose(&start.ee[0], &start.ee[1]).rotation;
             let along = |u: Vector3<f64>| {
                 let local = ra.inverse() * u;
-                let k = (0..3)
+                (0..3)
                     .max_by(|&a, &b| local[a].abs().total_cmp(&local[b].abs()))
-                    .expect("three axes");
-                k
+                    .expect("three axes")
             };
             let (px, py, n) = (
                 along(*cell.plane.x_axis()),
@@ -472,7 +470,6 @@ fn predict(
             time: truth.time,
             error: e,
         })?;
-    let _ = file;
     let mut s = Steady::default();
     s.internal_force_planar
         .copy_from_slice(ss.internal_wrench.as_slice());

@@ -24,6 +24,11 @@ pub struct PlanarPhase {
 }
 
 /// A planar task: a start pose and phases run one after the other, then held.
+///
+/// The relative position is carried by the absolute frame: the desired `p_r` is the start's
+/// plus its phase displacements, turned by the absolute rotation made so far,
+/// `p_r,d = Rot(ϑ_a,d − ϑ_a,0) (p_r,0 + Σ Δp_r s)`. "Relative variables constant" then means the
+/// object moves rigidly, and internal forces arise only from tracking errors (thesis task 2).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarTask {
     pub start: PlanarCooperative,
@@ -64,6 +69,11 @@ impl PlanarTask {
             }
             t0 += ph.duration;
         }
+        // Carry p_r with the absolute rotation: d/dt (R p) = R ṗ + ϑ̇ R (n × p).
+        let turn = nalgebra::Rotation2::new(x.theta_a - self.start.theta_a);
+        let p_local = x.p_r;
+        x.p_r = turn * p_local;
+        rate.p_r = turn * rate.p_r + rate.theta_a * (turn * Vector2::new(-p_local.y, p_local.x));
         (x, rate)
     }
 

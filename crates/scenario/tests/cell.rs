@@ -142,9 +142,40 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
         "peak speed 15/8 of the mean"
     );
     let goal = task.goal();
+    // The squeezed p_r, carried by the 0.3 rad absolute rotation.
+    let squeezed =
+        nalgebra::Rotation2::new(0.3) * nalgebra::Vector2::new(start.p_r.x - 0.005, start.p_r.y);
     assert!(
-        (goal.p_r.x - (start.p_r.x - 0.005)).abs() < 1e-15
+        (goal.p_r - squeezed).norm() < 1e-15
             && (goal.theta_a - (start.theta_a + 0.3)).abs() < 1e-15
     );
     assert_eq!(task.motion_time(), 3.0);
+}
+
+#[test]
+fn relative_position_turns_with_the_absolute_rotation() {
+    use scenario::task::{PlanarPhase, PlanarTask};
+    let start = cell().start;
+    let turn = PlanarPhase {
+        duration: 1.0,
+        p_a: nalgebra::Vector2::zeros(),
+        theta_a: 0.3,
+        p_r: nalgebra::Vector2::zeros(),
+        theta_r: 0.0,
+    };
+    let task = PlanarTask {
+        start,
+        phases: vec![turn],
+    };
+    for t in [0.0, 0.3, 0.5, 1.0, 2.0] {
+        let (x, rate) = task.at(t);
+        // The length of p_r is kept and its angle follows ϑ_a: a rigid motion of the object.
+        assert!((x.p_r.norm() - start.p_r.norm()).abs() < 1e-15);
+        let angle = x.p_r.y.atan2(x.p_r.x) - start.p_r.y.atan2(start.p_r.x);
+        assert!((angle - (x.theta_a - start.theta_a)).abs() < 1e-12);
+        // The rate is the derivative of the pose (central difference).
+        let h = 1e-6;
+        let d = (task.at(t + h).0.p_r - task.at(t - h).0.p_r) / (2.0 * h);
+        assert!((d - rate.p_r).norm() < 1e-8, "t = {t}: {d} vs {}", rate.p_r);
+    }
 }

@@ -24,6 +24,8 @@ pub struct ArmPlant {
 }
 
 /// The object held by both end effectors.
+// Built once per run and read at set-up: the size of the compliant variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ObjectModel {
     /// No object: pure motion coordination.

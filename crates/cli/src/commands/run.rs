@@ -52,13 +52,28 @@ pub struct Summary {
     pub variants: Vec<VariantSummary>,
 }
 
+/// One variant in `summary.json`: its outcome, or when and why it diverged.
 #[derive(Debug, Serialize)]
-pub struct VariantSummary {
-    #[serde(flatten)]
-    pub outcome: Outcome,
-    pub object_params: serde_json::Value,
-    pub gains: serde_json::Value,
-    pub real_time_factor: f64,
+#[serde(untagged)]
+pub enum VariantSummary {
+    Finished {
+        #[serde(flatten)]
+        outcome: Box<Outcome>,
+        object_params: serde_json::Value,
+        gains: serde_json::Value,
+        /// Simulated over wall-clock time (varies from run to run).
+        real_time_factor: f64,
+    },
+    Diverged {
+        name: String,
+        diverged: Diverged,
+    },
+}
+
+#[derive(Debug, Serialize)]
+pub struct Diverged {
+    pub time_s: f64,
+    pub cause: String,
 }
 
 fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
@@ -172,7 +187,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                 let mut count = 0u64;
                 let result = run(spec, &path, &models, &mut |_| {
                     count += 1;
-                    if count % 50 == 0 {
+                    if count.is_multiple_of(50) {
                         bar.iter().for_each(|b| b.set_position(count));
                     }
                 });
@@ -181,35 +196,45 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
             })
             .collect()
     });
-    let mut outcomes = Vec::new();
-    for r in results {
+    // Bad input anywhere stops the whole scenario (exit 2); a diverged variant is reported in
+    // the table and the summary, and the scenario then exits with 3.
+    let mut diverged = Vec::new();
+    let mut entries = Vec::new();
+    for (r, spec) in results.into_iter().zip(&runs) {
         match r {
-            Ok(o) => outcomes.push(o),
+            Ok(outcome) => {
+                let (object_params, gains) = params(spec);
+                let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
+                entries.push(VariantSummary::Finished {
+                    outcome: Box::new(outcome),
+                    object_params,
+                    gains,
+                    real_time_factor,
+                });
+            }
             Err(RunError::Input(e)) => return Err(CliError::BadInput(e.to_string())),
-            Err(e @ RunError::Diverged { .. }) => return Err(CliError::Diverged(e.to_string())),
             Err(e @ RunError::Control { .. }) => return Err(CliError::BadInput(e.to_string())),
+            Err(RunError::Diverged {
+                variant,
+                divergence,
+            }) => {
+                diverged.push(format!("{variant}: {divergence}"));
+                entries.push(VariantSummary::Diverged {
+                    name: variant,
+                    diverged: Diverged {
+                        time_s: divergence.time,
+                        cause: divergence.to_string(),
+                    },
+                });
+            }
         }
     }
-    print_table(&scenario, &outcomes);
-    let variants = outcomes
-        .into_iter()
-        .zip(&runs)
-        .map(|(outcome, spec)| {
-            let (object_params, gains) = params(spec);
-            let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
-            VariantSummary {
-                outcome,
-                object_params,
-                gains,
-                real_time_factor,
-            }
-        })
-        .collect();
+    print_table(&scenario, &entries);
     let summary = Summary {
         scenario: scenario.name.clone(),
         description: scenario.description.clone(),
         sign_convention: "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W",
-        variants,
+        variants: entries,
     };
     std::fs::create_dir_all(&out_dir)
         .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", out_dir.display())))?;
@@ -219,10 +244,13 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     std::fs::write(&file, text)
         .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", file.display())))?;
     println!("\nwrote {}", file.display());
+    if !diverged.is_empty() {
+        return Err(CliError::Diverged(diverged.join("; ")));
+    }
     Ok(())
 }
 
-fn print_table(scenario: &Scenario, outcomes: &[Outcome]) {
+fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
     println!("{} — {}", scenario.name, scenario.description);
     println!(
         "steady state = mean over the last window; internal force h_int in the planar frame, compression negative\n"
@@ -243,7 +271,14 @@ fn print_table(scenario: &Scenario, outcomes: &[Outcome]) {
         "wall s",
         "RTF"
     );
-    for o in outcomes {
+    for entry in entries {
+        let o = match entry {
+            VariantSummary::Finished { outcome, .. } => outcome,
+            VariantSummary::Diverged { name, diverged } => {
+                println!("{name:<28} DIVERGED: {}", diverged.cause);
+                continue;
+            }
+        };
         let (s, p) = (&o.steady_state, &o.predicted);
         let diff = |a: f64, b: f64| {
             if b.abs() > 1e-9 {

@@ -122,7 +122,7 @@ struct Payload {
 
 enum Object {
     None,
-    Compliant(Spring),
+    Compliant(Box<Spring>),
     Rigid {
         closure: Closure,
         payload: Option<Payload>,
@@ -149,7 +149,7 @@ impl ReferencePlant {
         let object = match &config.object {
             ObjectModel::None => Object::None,
             ObjectModel::Compliant { stiffness, damping } => {
-                Object::Compliant(Spring::new(*stiffness, *damping, &x[0], &x[1]))
+                Object::Compliant(Box::new(Spring::new(*stiffness, *damping, &x[0], &x[1])))
             }
             ObjectModel::Rigid {
                 spherical_grasps: true,
