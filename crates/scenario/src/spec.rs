@@ -379,6 +379,15 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             return Err((format!("phases[{k}]"), "non-finite displacement".into()));
         }
     }
+    if run.sensor.range.iter().any(|v| v.is_nan() || *v <= 0.0) {
+        return Err((
+            "sensor.range".into(),
+            format!(
+                "force and moment ranges must be > 0, got {:?}",
+                run.sensor.range
+            ),
+        ));
+    }
     if run
         .sensor
         .noise

@@ -1,0 +1,550 @@
+//! `run-scenario <scenario>`: every scenario runs, compress-5mm meets the predictor and the
+//! thesis' findings, runs are deterministic, and malformed scenario files are rejected with exit
+//! code 2 and a message naming the field.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("testbed-scenarios-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn summary(out: &Path, scenario: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join(scenario).join("summary.json")).unwrap())
+        .unwrap()
+}
+
+fn variant<'a>(s: &'a Value, name: &str) -> &'a Value {
+    s["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["name"] == name)
+        .unwrap_or_else(|| panic!("variant {name}"))
+}
+
+fn f(v: &Value, path: &[&str], k: usize) -> f64 {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x[k].as_f64().unwrap()
+}
+
+fn norm(v: &Value, path: &[&str]) -> f64 {
+    (0..3).map(|k| f(v, path, k).powi(2)).sum::<f64>().sqrt()
+}
+
+#[test]
+fn every_scenario_runs_a_shortened_version() {
+    let out = scratch("short");
+    for entry in std::fs::read_dir(root().join("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        if path.extension().is_none_or(|e| e != "toml") || name == "cell" {
+            continue;
+        }
+        let o = run(&[&name, "--duration", "0.2", "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(
+            summary(&out, &name)["variants"]
+                .as_array()
+                .is_some_and(|v| !v.is_empty())
+        );
+    }
+}
+
+#[test]
+fn compress_5mm_meets_the_predictor_and_the_thesis_findings() {
+    for plant in ["rapier", "reference"] {
+        let out = scratch(&format!("compress-{plant}"));
+        let o = run(&[
+            "compress-5mm",
+            "--plant",
+            plant,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = summary(&out, "compress-5mm");
+        for v in s["variants"].as_array().unwrap() {
+            let name = v["name"].as_str().unwrap();
+            let (sim, predicted) = (
+                f(v, &["steady_state", "internal_force_planar"], 0),
+                f(v, &["predicted", "internal_force_planar"], 0),
+            );
+            let rigid_loop = v["object"] == "rigid" && v["force_loop"] == true;
+            if rigid_loop {
+                // A sampled internal-force loop of gain K_f = 3.5 through a rigid contact flips sign
+                // every tick: it cannot settle where the static theory (4.28) puts it.
+                assert_eq!(v["settled"], false, "{plant} {name}");
+                continue;
+            }
+            let rel = (sim - predicted).abs() / predicted.abs();
+            println!(
+                "{plant} {name}: f_int,x {sim:.3} N vs predicted {predicted:.3} N ({:.3} %)",
+                100.0 * rel
+            );
+            assert!(rel < 0.01, "{plant} {name}: {sim} vs {predicted}");
+            assert_eq!(v["settled"], true, "{plant} {name}");
+            // Compression is negative.
+            assert!(sim < 0.0);
+        }
+        let fx = |n: &str| {
+            f(
+                variant(&s, n),
+                &["steady_state", "internal_force_planar"],
+                0,
+            )
+            .abs()
+        };
+        let joint_error = |n: &str| {
+            (0..6)
+                .map(|k| f(variant(&s, n), &["steady_state", "joint_error"], k).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let rel_error = |n: &str| norm(variant(&s, n), &["steady_state", "relative_error"]);
+        // (a) filtering, even partial, cuts the internal force along x, at the price of larger
+        //     joint errors.
+        assert!(fx("joint-a05-loop") < 0.5 * fx("joint-a1"), "(a)");
+        assert!(
+            joint_error("joint-a05-loop") > joint_error("joint-a1"),
+            "(a) joint errors"
+        );
+        // (b) a force loop without filtering does less than loop + filtering.
+        assert!(
+            fx("joint-a1-loop") < fx("joint-a1") && fx("joint-a1-loop") > fx("joint-a05-loop"),
+            "(b)"
+        );
+        // (d) operational space: the loop reduces the internal force, α = 0.5 further, and
+        //     α = 0.5 + loop has the largest steady-state relative errors.
+        assert!(
+            fx("operational-a1-loop") < fx("operational-a1")
+                && fx("operational-a05-loop") < fx("operational-a1-loop"),
+            "(d)"
+        );
+        assert!(
+            rel_error("operational-a05-loop")
+                > rel_error("operational-a1-loop").max(rel_error("operational-a1")),
+            "(d) errors"
+        );
+        // The rigid α = 1 squeeze exceeds the ±130 N of the ATI sensor: reported.
+        assert_eq!(variant(&s, "joint-a1-rigid")["sensor_saturated"], true);
+        assert!(fx("joint-a1-rigid") > 130.0);
+        assert_eq!(variant(&s, "joint-a1")["sensor_saturated"], false);
+    }
+}
+
+/// summary.json without its wall-clock fields.
+fn deterministic_part(mut s: Value) -> Value {
+    for v in s["variants"].as_array_mut().unwrap() {
+        let o = v.as_object_mut().unwrap();
+        o.remove("wall_time_s");
+        o.remove("real_time_factor");
+    }
+    s
+}
+
+#[test]
+fn the_same_command_gives_the_same_numbers() {
+    let (a, b) = (scratch("det-a"), scratch("det-b"));
+    for out in [&a, &b] {
+        let o = run(&[
+            "compress-5mm",
+            "--duration",
+            "1.0",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let (sa, sb) = (summary(&a, "compress-5mm"), summary(&b, "compress-5mm"));
+    assert!(
+        sa["variants"][0]["wall_time_s"].is_number(),
+        "wall-clock fields are named as such"
+    );
+    assert_eq!(deterministic_part(sa), deterministic_part(sb));
+}
+
+#[test]
+fn a_diverging_variant_is_reported_and_exits_3() {
+    let dir = scratch("diverge");
+    std::fs::copy(root().join("scenarios/cell.toml"), dir.join("cell.toml")).unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/compress-5mm.toml")).unwrap();
+    // A 1e9 N/m spring integrated explicitly at 1 ms is unstable: the plant must stop it.
+    let text = text.replace(
+        "stiffness = [3e4, 3e4, 3e4, 3e3, 3e3, 3e3]",
+        "stiffness = [1e9, 1e9, 1e9, 1e8, 1e8, 1e8]",
+    );
+    std::fs::write(dir.join("stiff.toml"), text).unwrap();
+    let out = dir.join("out");
+    let o = run(&[
+        dir.join("stiff.toml").to_str().unwrap(),
+        "--variant",
+        "joint-a1",
+        "--variant",
+        "joint-a1-rigid",
+        "--duration",
+        "0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("diverged at t ="), "{}", stderr(&o));
+    let s = summary(&out, "compress-5mm");
+    let diverged = variant(&s, "joint-a1");
+    assert!(diverged["diverged"]["time_s"].as_f64().unwrap() > 0.0);
+    assert!(
+        variant(&s, "joint-a1-rigid")["steady_state"].is_object(),
+        "the other variant still reports"
+    );
+    assert!(
+        !std::fs::read_to_string(out.join("compress-5mm/summary.json"))
+            .unwrap()
+            .contains("NaN")
+    );
+}
+
+/// A malformed copy of compress-5mm (and, optionally, of the cell) must exit with 2 and name
+/// the field.
+fn assert_rejected(
+    case: &str,
+    edit: &dyn Fn(String) -> String,
+    edit_cell: &dyn Fn(String) -> String,
+    extra: &[&str],
+    needles: &[&str],
+) {
+    let dir = scratch(&format!("bad-{case}"));
+    let cell = std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap();
+    std::fs::write(dir.join("cell.toml"), edit_cell(cell)).unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/compress-5mm.toml")).unwrap();
+    let edited = edit(text.clone());
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, edited).unwrap();
+    let out = dir.join("out");
+    // Short runs unless the case sets its own options (a --duration would override them).
+    let mut args = vec![path.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    if extra.is_empty() {
+        args.extend_from_slice(&["--duration", "0.1"]);
+    }
+    args.extend_from_slice(extra);
+    let o = run(&args);
+    let err = stderr(&o);
+    println!("{case}: {}", err.trim());
+    assert_eq!(o.status.code(), Some(2), "{case}: {err}");
+    assert!(!err.contains("panicked"), "{case}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{case}: `{err}` should name `{n}`");
+    }
+    assert!(
+        !out.join("compress-5mm/summary.json").exists(),
+        "{case}: nothing written"
+    );
+}
+
+fn same(s: String) -> String {
+    s
+}
+
+#[test]
+fn malformed_scenario_files_exit_2_naming_the_field() {
+    let r = |a: &'static str, b: &'static str| {
+        move |s: String| {
+            assert!(s.contains(a), "`{a}` not in the file");
+            s.replacen(a, b, 1)
+        }
+    };
+    let cases: Vec<(
+        &str,
+        Box<dyn Fn(String) -> String>,
+        Box<dyn Fn(String) -> String>,
+        Vec<&str>,
+        Vec<&str>,
+    )> = vec![
+        (
+            "unknown top-level field",
+            Box::new(r("duration = 4.0", "duration = 4.0\nspeed = 2")),
+            Box::new(same),
+            vec![],
+            vec!["unknown field `speed`"],
+        ),
+        (
+            "unknown controller field",
+            Box::new(r("k_f = 3.5", "k_f = 3.5\ngain = 1")),
+            Box::new(same),
+            vec![],
+            vec!["controller", "unknown field `gain`"],
+        ),
+        (
+            "wrong type",
+            Box::new(r(
+                "controller = { space = \"joint\", alpha = 1.0, force_loop = true }",
+                "controller = { space = \"joint\", alpha = \"one\", force_loop = true }",
+            )),
+            Box::new(same),
+            vec![],
+            vec!["joint-a1-loop", "controller.alpha"],
+        ),
+        (
+            "missing phase duration",
+            Box::new(r("duration = 1.0\np_r", "p_r")),
+            Box::new(same),
+            vec![],
+            vec!["phases", "duration"],
+        ),
+        (
+            "negative stiffness",
+            Box::new(r("stiffness = [3e4,", "stiffness = [-3e4,")),
+            Box::new(same),
+            vec![],
+            vec!["object.stiffness"],
+        ),
+        (
+            "alpha above one",
+            Box::new(r(
+                "controller = { space = \"joint\", alpha = 1.0, force_loop = false }",
+                "controller = { space = \"joint\", alpha = 1.5, force_loop = false }",
+            )),
+            Box::new(same),
+            vec![],
+            vec!["joint-a1", "controller.alpha", "[0, 1]"],
+        ),
+        (
+            "negative damping",
+            Box::new(r("damping = [100.0,", "damping = [-100.0,")),
+            Box::new(same),
+            vec![],
+            vec!["object.damping"],
+        ),
+        (
+            "negative k_f",
+            Box::new(r("k_f = 3.5", "k_f = -3.5")),
+            Box::new(same),
+            vec![],
+            vec!["controller.k_f"],
+        ),
+        (
+            "step not dividing the period",
+            Box::new(r("dt = 0.001", "dt = 0.0007")),
+            Box::new(same),
+            vec![],
+            vec!["plant.dt", "2 ms"],
+        ),
+        (
+            "unknown plant",
+            Box::new(r("kind = \"rapier\"", "kind = \"bullet\"")),
+            Box::new(same),
+            vec![],
+            vec!["plant.kind", "bullet"],
+        ),
+        (
+            "unknown object kind",
+            Box::new(r("kind = \"compliant\"", "kind = \"elastic\"")),
+            Box::new(same),
+            vec![],
+            vec!["object", "elastic"],
+        ),
+        (
+            "zero substeps",
+            Box::new(r("substeps = 1", "substeps = 0")),
+            Box::new(same),
+            vec![],
+            vec!["plant.substeps"],
+        ),
+        (
+            "negative duration",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "duration=-4.0"],
+            vec!["duration", "> 0"],
+        ),
+        (
+            "window longer than the run",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "steady_state_window=9.0"],
+            vec!["steady_state_window", "longer than the run"],
+        ),
+        (
+            "duplicate variant",
+            Box::new(r("name = \"joint-a1-loop\"", "name = \"joint-a1\"")),
+            Box::new(same),
+            vec![],
+            vec!["name", "two variants"],
+        ),
+        (
+            "phase vector of the wrong length",
+            Box::new(r("p_r = [-0.005, 0.0]", "p_r = [-0.005, 0.0, 0.0]")),
+            Box::new(same),
+            vec![],
+            vec!["phases"],
+        ),
+        (
+            "missing cell file",
+            Box::new(r("cell = \"cell.toml\"", "cell = \"nowhere.toml\"")),
+            Box::new(same),
+            vec![],
+            vec!["nowhere.toml", "cannot read"],
+        ),
+        (
+            "output path escaping the output folder",
+            Box::new(r("name = \"compress-5mm\"", "name = \"../../escape\"")),
+            Box::new(same),
+            vec![],
+            vec!["name", "outside the output folder"],
+        ),
+        (
+            "negative sensor noise",
+            Box::new(r(
+                "duration = 4.0",
+                "duration = 4.0\nsensor = { noise = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0] }",
+            )),
+            Box::new(same),
+            vec![],
+            vec!["sensor.noise"],
+        ),
+        (
+            "TOML syntax error",
+            Box::new(r("duration = 4.0", "duration = = 4.0")),
+            Box::new(same),
+            vec![],
+            vec!["bad.toml", "line"],
+        ),
+        (
+            "missing description",
+            Box::new(r("description = \"Squeeze", "summary = \"Squeeze")),
+            Box::new(same),
+            vec![],
+            vec!["description"],
+        ),
+        (
+            "unreachable start pose",
+            Box::new(same),
+            Box::new(|c: String| c.replacen("p_r = [0.0984, 0.0]", "p_r = [6.0, 0.0]", 1)),
+            vec![],
+            vec!["start", "unreachable"],
+        ),
+        (
+            "braked joint beyond its limits",
+            Box::new(same),
+            Box::new(|c: String| c.replacen("joint7 = 0.4", "joint7 = 2.5", 1)),
+            vec![],
+            vec!["planar.braked.arm2.joint7", "outside the joint limits"],
+        ),
+        (
+            "bad override",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "controller.alpha"],
+            vec!["--set", "key.path=value"],
+        ),
+        (
+            "unknown variant",
+            Box::new(same),
+            Box::new(same),
+            vec!["--variant", "joint-a7"],
+            vec!["--variant", "joint-a7"],
+        ),
+        (
+            "non-positive sensor range",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "sensor.range=[0.0, 10.0]"],
+            vec!["sensor.range"],
+        ),
+    ];
+    assert!(cases.len() >= 20);
+    for (name, edit, edit_cell, extra, needles) in &cases {
+        assert_rejected(name, edit.as_ref(), edit_cell.as_ref(), extra, needles);
+    }
+}
+
+#[test]
+fn a_singular_start_is_rejected_for_a_law_that_needs_the_inverse_jacobian() {
+    // Arm 1 with its elbow straight (joints 2, 3, 5 of the planar arm collinear): its planar
+    // Jacobian is singular. Find that q3 by bisection on det J, then start the cell there.
+    let cell =
+        scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
+            .unwrap();
+    let arm = &cell.arms[0].planar_arm;
+    let det = |q3: f64| {
+        let q = [-0.3, q3, -0.8];
+        let h = 1e-6;
+        let mut j = nalgebra::Matrix3::zeros();
+        for k in 0..3 {
+            let (mut a, mut b) = (q, q);
+            a[k] += h;
+            b[k] -= h;
+            let (pa, pb) = (arm.forward(&a), arm.forward(&b));
+            j[(0, k)] = (pa.x - pb.x) / (2.0 * h);
+            j[(1, k)] = (pa.y - pb.y) / (2.0 * h);
+            j[(2, k)] = (pa.theta - pb.theta) / (2.0 * h);
+        }
+        j.determinant()
+    };
+    let (mut lo, mut hi) = (-2.5, 2.5);
+    let mut best = (f64::INFINITY, 0.0);
+    for k in 0..=500 {
+        let q3 = lo + (hi - lo) * k as f64 / 500.0;
+        if det(q3).abs() < best.0 {
+            best = (det(q3).abs(), q3);
+        }
+    }
+    (lo, hi) = (best.1 - 0.01, best.1 + 0.01);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if det(lo).signum() == det(mid).signum() {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let q_singular = [-0.3, 0.5 * (lo + hi), -0.8];
+    let p1 = arm.forward(&q_singular);
+    let start = cell.start;
+    let p2 = (
+        start.p_a + 0.5 * start.p_r,
+        start.theta_a + 0.5 * start.theta_r,
+    );
+    let text = std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap();
+    let at = text.find("[start]").unwrap();
+    let new_start = format!(
+        "[start]\np_a = [{}, {}]\ntheta_a = {}\np_r = [{}, {}]\ntheta_r = {}\n",
+        0.5 * (p1.x + p2.0.x),
+        0.5 * (p1.y + p2.0.y),
+        0.5 * (p1.theta + p2.1),
+        p2.0.x - p1.x,
+        p2.0.y - p1.y,
+        p2.1 - p1.theta
+    );
+    let edit_cell = move |_: String| format!("{}{new_start}", &text[..at]);
+    assert_rejected(
+        "singular start",
+        &|s| s.replacen("duration = 4.0", "duration = 4.0 ", 1),
+        &edit_cell,
+        &["--variant", "joint-a1"],
+        &["joint-a1", "singular", "σ_min"],
+    );
+}
