@@ -264,6 +264,17 @@ fn assert_rejected(
     );
 }
 
+/// A malformed case: name, edit of the scenario, edit of the cell, extra arguments, what the
+/// message must name.
+type Case = (
+    &'static str,
+    Edit,
+    Edit,
+    Vec<&'static str>,
+    Vec<&'static str>,
+);
+type Edit = Box<dyn Fn(String) -> String>;
+
 fn same(s: String) -> String {
     s
 }
@@ -276,13 +287,7 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
             s.replacen(a, b, 1)
         }
     };
-    let cases: Vec<(
-        &str,
-        Box<dyn Fn(String) -> String>,
-        Box<dyn Fn(String) -> String>,
-        Vec<&str>,
-        Vec<&str>,
-    )> = vec![
+    let cases: Vec<Case> = vec![
         (
             "unknown top-level field",
             Box::new(r("duration = 4.0", "duration = 4.0\nspeed = 2")),
