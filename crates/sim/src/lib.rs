@@ -9,6 +9,7 @@
 //! otherwise; wrenches `[f; μ]` are those each end effector exerts **on the object**, moments
 //! about the end-effector origin ([`ports`] states the sensor-frame form).
 
+pub mod arm_kinematics;
 pub mod config;
 pub mod divergence;
 pub mod ft_sensor;
@@ -16,6 +17,7 @@ pub mod object;
 pub mod rapier;
 pub mod reference;
 
+pub use arm_kinematics::ArmKinematics;
 pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 pub use divergence::{Divergence, DivergenceCause};
 pub use ft_sensor::FtSensor;

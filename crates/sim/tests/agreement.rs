@@ -114,7 +114,7 @@ fn assert_agree(name: &str, (worst, h_r, h_f): (f64, Vector6<f64>, Vector6<f64>)
 
 #[test]
 fn rapier_and_reference_agree_with_a_compliant_object() {
-    let mut config = support::planar_config(compliant(3e4, 3e3, 100.0, 5.0));
+    let mut config = support::planar(compliant(3e4, 3e3, 100.0, 5.0), true);
     config.timing = sim::Timing {
         dt: 0.001,
         substeps: 1,
@@ -124,7 +124,7 @@ fn rapier_and_reference_agree_with_a_compliant_object() {
 
 #[test]
 fn rapier_and_reference_agree_with_a_rigid_object() {
-    let mut config = support::planar_config(rigid(0.0));
+    let mut config = support::planar(rigid(0.0), true);
     config.timing = sim::Timing {
         dt: 0.001,
         substeps: 4,
@@ -134,7 +134,7 @@ fn rapier_and_reference_agree_with_a_rigid_object() {
 
 #[test]
 fn no_object_none_is_a_sanity_baseline() {
-    let config = support::planar_config(ObjectModel::None);
+    let config = support::planar(ObjectModel::None, true);
     let (worst, _, _) = compare(config);
     println!("no object: worst joint difference {worst:.2e} rad");
     assert!(worst < 1e-3);

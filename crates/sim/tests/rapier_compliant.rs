@@ -2,12 +2,12 @@
 //! applied to both end-effector bodies. Static deflection = wrench / stiffness; a passive
 //! oscillation keeps its energy.
 
-mod rapier_common;
+mod support;
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
-use rapier_common::{ArmStatics, measurement, planar};
 use sim::rapier::RapierPlant;
 use sim::{ObjectModel, Plant, PlantConfig};
+use support::{ArmStatics, measurement, planar};
 
 const PERIOD: f64 = 0.002;
 const K_T: f64 = 1e5;
@@ -68,7 +68,7 @@ fn static_deflection_is_wrench_over_stiffness() {
                 let m = &meas.arms[k];
                 st[k].kinematics(&m.q);
                 st[k].gravity(&m.q)
-                    + st[k].jac.transpose() * h[k]
+                    + st[k].0.jac.transpose() * h[k]
                     + kp.component_mul(&(&c.arms[k].q0 - &m.q))
                     - kd.component_mul(&m.qd)
             })
@@ -82,7 +82,7 @@ fn static_deflection_is_wrench_over_stiffness() {
     // The wrench end effector 2 exerts, from its torques.
     st[1].kinematics(&t.q[1]);
     let rows = [1, 2, 3];
-    let jp = nalgebra::Matrix3::from_fn(|r, col| st[1].jac[(rows[r], col)]);
+    let jp = nalgebra::Matrix3::from_fn(|r, col| st[1].0.jac[(rows[r], col)]);
     let rhs = &t.torque[1] - st[1].gravity(&t.q[1]);
     let hp = jp
         .transpose()
@@ -199,7 +199,7 @@ fn passive_oscillation(substeps: usize) -> (f64, f64) {
         .map(|k| {
             let q0 = c.arms[k].q0.clone();
             st[k].kinematics(&q0);
-            st[k].jac.transpose() * hs[k]
+            st[k].0.jac.transpose() * hs[k]
         })
         .collect();
     let zero = [DVector::zeros(3), DVector::zeros(3)];

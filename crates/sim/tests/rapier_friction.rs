@@ -4,13 +4,13 @@
 //! of the law's linear region, `q̇ = τ / (F_v + F_c/q̇_s) < q̇_s`, and a larger one makes it
 //! slide at `q̇ = (τ − F_c) / F_v`, i.e. `F_v q̇ + F_c = τ`.
 
-mod rapier_common;
+mod support;
 
 use nalgebra::DVector;
-use rapier_common::{ArmStatics, cell, root};
 use robot::lock_joints;
 use sim::rapier::RapierPlant;
 use sim::{ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
+use support::{ArmStatics, cell, root};
 
 const PERIOD: f64 = 0.002;
 

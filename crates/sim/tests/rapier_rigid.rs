@@ -2,14 +2,14 @@
 //! (eq. K_p = (30e3, 20e3, 6e3), K_d = (2000, 400, 80) on joints 2, 3, 5) keeps the closure
 //! (< 1e-6 m, < 1e-5 rad) and the sensed wrenches carry exactly the object's weight.
 
-mod rapier_common;
+mod support;
 
 use cooperative::grasp_matrix::external_wrench;
 use cooperative::virtual_stick::Grasp;
 use nalgebra::{DVector, Matrix3, SVector, Vector3, Vector6};
-use rapier_common::{ArmStatics, measurement, planar, to_world};
 use sim::rapier::RapierPlant;
 use sim::{ObjectModel, Plant, PlantConfig, Timing};
+use support::{ArmStatics, measurement, planar, to_world};
 
 const PERIOD: f64 = 0.002;
 

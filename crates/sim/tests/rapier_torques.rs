@@ -1,12 +1,12 @@
 //! Joint torques are exact on the real models: a configuration held by τ = g(q) stays put, and
 //! in the closed chain the sensed constraint wrench satisfies the statics `Jᵀ h = τ − g(q)`.
 
-mod rapier_common;
+mod support;
 
 use nalgebra::{DVector, Vector3, Vector6};
-use rapier_common::{ArmStatics, measurement, planar, spatial, to_world};
 use sim::rapier::RapierPlant;
 use sim::{ObjectModel, Plant, PlantConfig};
+use support::{ArmStatics, measurement, planar, spatial, to_world};
 
 const PERIOD: f64 = 0.002;
 const SETTLE: f64 = 4.0;
@@ -78,7 +78,7 @@ fn closed_chain_statics(mut c: PlantConfig) -> f64 {
             let h = if k == 0 { h1 } else { h2 };
             let q0 = c.arms[k].q0.clone();
             st[k].kinematics(&q0);
-            st[k].gravity(&q0) + st[k].jac.transpose() * h
+            st[k].gravity(&q0) + st[k].0.jac.transpose() * h
         })
         .collect();
     // Constant torques need not hold a closed chain stably (gravity can make q0 a saddle on
@@ -118,7 +118,7 @@ fn closed_chain_statics(mut c: PlantConfig) -> f64 {
         let x = st[k].kinematics(&q);
         let h = to_world(&x, &meas.arms[k].wrench);
         let rhs = &tau[k] - st[k].gravity(&q);
-        let lhs = st[k].jac.transpose() * h;
+        let lhs = st[k].0.jac.transpose() * h;
         let rel = (&lhs - &rhs).norm() / rhs.norm();
         println!(
             "arm {}: |Jᵀh − (τ − g)| / |τ − g| = {rel:.3e}, |q − q0| = {:.3e}, |q̇| = {:.3e}, closure {:.3e} m",

@@ -8,7 +8,7 @@ use robot::{Workspace, gravity, kinetic_energy, lock_joints};
 use sim::object::Spring;
 use sim::reference::ReferencePlant;
 use sim::{DivergenceCause, FtSensor, ObjectModel, Plant};
-use support::{PERIOD, compliant, measurement, planar_config, rigid, run_pd};
+use support::{PERIOD, compliant, measurement, planar, rigid, run_pd};
 
 fn start(config: &sim::PlantConfig) -> [DVector<f64>; 2] {
     [config.arms[0].q0.clone(), config.arms[1].q0.clone()]
@@ -16,7 +16,7 @@ fn start(config: &sim::PlantConfig) -> [DVector<f64>; 2] {
 
 #[test]
 fn gravity_compensation_holds_a_configuration() {
-    let config = planar_config(ObjectModel::None);
+    let config = planar(ObjectModel::None, true);
     let mut plant = ReferencePlant::new(&config).unwrap();
     let tau = [0, 1].map(|k| {
         gravity(
@@ -39,7 +39,7 @@ fn gravity_compensation_holds_a_configuration() {
 #[test]
 fn rigid_loop_keeps_its_closure_carries_the_weight_and_balances_the_statics() {
     let mass = 3.0;
-    let mut config = planar_config(rigid(mass));
+    let mut config = planar(rigid(mass), true);
     config.ft_sensor = FtSensor::ideal();
     let mut plant = ReferencePlant::new(&config).unwrap();
     let mut worst = (0.0f64, 0.0f64);
@@ -112,7 +112,7 @@ fn rigid_loop_keeps_its_closure_carries_the_weight_and_balances_the_statics() {
 #[test]
 fn compliant_object_deflects_by_wrench_over_stiffness() {
     let (k_lin, k_rot) = (3e4, 3e3);
-    let mut config = planar_config(compliant(k_lin, k_rot, 0.0, 0.0));
+    let mut config = planar(compliant(k_lin, k_rot, 0.0, 0.0), true);
     config.ft_sensor = FtSensor::ideal();
     let mut plant = ReferencePlant::new(&config).unwrap();
     let x0 = plant.truth().ee;
@@ -159,7 +159,7 @@ fn compliant_object_deflects_by_wrench_over_stiffness() {
 #[test]
 fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
     let (k_lin, k_rot) = (3e4, 3e3);
-    let mut config = planar_config(compliant(k_lin, k_rot, 0.0, 0.0));
+    let mut config = planar(compliant(k_lin, k_rot, 0.0, 0.0), true);
     config.gravity = Vector3::zeros();
     config.friction = false;
     config.timing.dt = 2.5e-4;
@@ -218,7 +218,7 @@ fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
 fn coulomb_friction_creeps_below_and_slides_above_its_level() {
     // One free joint per arm (joint 5), no gravity: eq. (6.4) gives the steady speed
     // τ / (F_v + F_c/q̇_s) below the threshold and (τ − F_c)/F_v above it.
-    let mut config = planar_config(ObjectModel::None);
+    let mut config = planar(ObjectModel::None, true);
     for arm in &mut config.arms {
         arm.model = lock_joints(&arm.model, &[(0, arm.q0[0]), (1, arm.q0[1])]).unwrap();
         arm.q0 = DVector::from_element(1, arm.q0[2]);
@@ -250,7 +250,7 @@ fn coulomb_friction_creeps_below_and_slides_above_its_level() {
 
 #[test]
 fn torques_beyond_the_effort_limit_are_saturated_and_counted() {
-    let config = planar_config(ObjectModel::None);
+    let config = planar(ObjectModel::None, true);
     let mut plant = ReferencePlant::new(&config).unwrap();
     let effort = config.arms[0].model.joints[2].limits.effort;
     let tau = [
@@ -264,7 +264,7 @@ fn torques_beyond_the_effort_limit_are_saturated_and_counted() {
 
 #[test]
 fn divergence_is_detected_and_reported_with_time_and_cause() {
-    let config = planar_config(ObjectModel::None);
+    let config = planar(ObjectModel::None, true);
     let mut plant = ReferencePlant::new(&config).unwrap();
     let tau = [
         DVector::from_column_slice(&[0.0, 0.0, 70.0]),
@@ -294,7 +294,7 @@ fn divergence_is_detected_and_reported_with_time_and_cause() {
 
 /// Free motion of the 13-DOF cell after a torque pulse on every joint, no gravity, no friction.
 fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
-    let mut config = support::spatial_config(object);
+    let mut config = support::spatial(object, true);
     config.gravity = Vector3::zeros();
     config.friction = false;
     config.timing.dt = 2.5e-4;

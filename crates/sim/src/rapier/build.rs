@@ -9,60 +9,13 @@
 //! body (joint) frames; mass properties go in as `additional_mass_properties` (colliders carry
 //! no density), so the centre of mass and inertia tensor are the model's, diagonalised by Rapier.
 
-use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::Matrix;
 use rapier3d_f64::prelude::*;
-use robot::{JointKind, Model, Workspace, forward_kinematics, frame_jacobian};
+use robot::{JointKind, Workspace, forward_kinematics};
 
 use super::convert::{na_pose, pose, vec, x_onto};
 use crate::config::ArmPlant;
-
-/// The robot-side kinematics of one arm (W-aligned), used for end-effector poses and twists.
-pub(crate) struct Kinematics {
-    pub model: Model,
-    pub ws: Workspace,
-    pub base: Isometry3<f64>,
-    pub ee: usize,
-    /// W-aligned Jacobian of the end-effector frame at the last [`Kinematics::update`].
-    pub jac: Matrix6xX<f64>,
-}
-
-impl Kinematics {
-    pub fn new(arm: &ArmPlant, gravity: &Vector3<f64>) -> Self {
-        let mut model = arm.model.clone();
-        model.gravity = arm.base.rotation.inverse() * gravity;
-        Self {
-            ws: Workspace::new(&model),
-            jac: Matrix6xX::zeros(model.dof()),
-            base: arm.base,
-            ee: arm.ee_frame,
-            model,
-        }
-    }
-
-    /// Forward kinematics and the end-effector Jacobian at `q`; returns the end-effector pose in W.
-    pub fn update(&mut self, q: &[f64]) -> Isometry3<f64> {
-        forward_kinematics(&self.model, &mut self.ws, q);
-        frame_jacobian(&self.model, &self.ws, self.ee, &mut self.jac);
-        let r = self.base.rotation;
-        for c in 0..self.jac.ncols() {
-            let lin = r * self.jac.fixed_view::<3, 1>(0, c).into_owned();
-            let ang = r * self.jac.fixed_view::<3, 1>(3, c).into_owned();
-            self.jac.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
-            self.jac.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
-        }
-        self.base * self.ws.frame_placements[self.ee]
-    }
-
-    /// End-effector twist `[ṗ; ω]` (W) from the Jacobian of the last update.
-    pub fn twist(&self, qd: &[f64]) -> Vector6<f64> {
-        let mut v = Vector6::zeros();
-        for (c, &w) in qd.iter().enumerate() {
-            v += self.jac.column(c) * w;
-        }
-        v
-    }
-}
 
 /// One arm in the Rapier world.
 pub(crate) struct ArmRig {

@@ -28,8 +28,9 @@ use rapier3d_f64::prelude::*;
 use robot::JointKind;
 use robot::inertia::Inertia;
 
-use self::build::{ArmRig, Kinematics, build_arm};
+use self::build::{ArmRig, build_arm};
 use self::convert::{na_pose, na_rot, na_vec, pose, vec};
+use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::divergence::{Divergence, check};
 use crate::ft_sensor::FtReader;

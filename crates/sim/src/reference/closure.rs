@@ -77,9 +77,9 @@ impl Closure {
 
     /// `Ȧ q̇`: the closure's acceleration at `q̈ = 0`.
     fn velocity_product(&self, arms: &mut [&mut Arm; 2], x1: &Isometry3<f64>) -> Vector6<f64> {
-        let zero1 = vec![0.0; arms[0].model.dof()];
-        let zero2 = vec![0.0; arms[1].model.dof()];
-        let (e1, e2) = (arms[0].ee, arms[1].ee);
+        let zero1 = vec![0.0; arms[0].kin.model.dof()];
+        let zero2 = vec![0.0; arms[1].kin.model.dof()];
+        let (e1, e2) = (arms[0].kin.ee, arms[1].kin.ee);
         let b1 = arms[0].acceleration(&zero1, e1);
         let b2 = arms[1].acceleration(&zero2, e2);
         let d = x1.rotation * self.rest.translation.vector;
@@ -105,8 +105,8 @@ impl Closure {
         mut arms: [&mut Arm; 2],
         x: &[Isometry3<f64>; 2],
     ) -> ([DVector<f64>; 2], Vector6<f64>) {
-        let n1 = arms[0].model.dof();
-        let a = &self.selector * gj(&x[0], &self.rest, &arms[0].j, &arms[1].j);
+        let n1 = arms[0].kin.model.dof();
+        let a = &self.selector * gj(&x[0], &self.rest, &arms[0].kin.jac, &arms[1].kin.jac);
         let c = &self.selector * self.velocity_product(&mut arms, &x[0]);
         let (m1, m2) = match (
             Cholesky::new(arms[0].mass.clone()),
@@ -115,7 +115,7 @@ impl Closure {
             (Some(a), Some(b)) => (a, b),
             _ => {
                 return (
-                    [0, 1].map(|k| DVector::from_element(arms[k].model.dof(), f64::NAN)),
+                    [0, 1].map(|k| DVector::from_element(arms[k].kin.model.dof(), f64::NAN)),
                     Vector6::repeat(f64::NAN),
                 );
             }
@@ -131,9 +131,9 @@ impl Closure {
                 .copy_from(&m2.solve(&bottom));
             out
         };
-        let mut rhs = DMatrix::zeros(n1 + arms[1].model.dof(), 1);
+        let mut rhs = DMatrix::zeros(n1 + arms[1].kin.model.dof(), 1);
         rhs.rows_mut(0, n1).copy_from(&arms[0].rhs);
-        rhs.rows_mut(n1, arms[1].model.dof())
+        rhs.rows_mut(n1, arms[1].kin.model.dof())
             .copy_from(&arms[1].rhs);
         let free = solve(&rhs);
         let y = solve(&a.transpose());
@@ -164,12 +164,12 @@ impl Closure {
     /// Moves positions back onto `c(q) = 0` (Newton, least-norm steps) and velocities onto
     /// `A q̇ = 0`, weighted by the mass matrices of the step (so no kinetic energy is added).
     pub fn project(&mut self, arms: [&mut Arm; 2]) {
-        let n1 = arms[0].model.dof();
+        let n1 = arms[0].kin.model.dof();
         let mut a;
         let mut iterations = 0;
         loop {
             let x = [arms[0].kinematics(), arms[1].kinematics()];
-            a = &self.selector * gj(&x[0], &self.rest, &arms[0].j, &arms[1].j);
+            a = &self.selector * gj(&x[0], &self.rest, &arms[0].kin.jac, &arms[1].kin.jac);
             let e = &self.selector * self.residual(&x[0], &x[1]);
             if e.amax() < 1e-13 || iterations == 4 {
                 break;

@@ -13,13 +13,12 @@
 
 mod closure;
 
-use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Vector3, Vector6};
+use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
 use ports::Measurement;
 use robot::inertia::Inertia;
-use robot::{
-    Frame, Model, Workspace, bias, crba, forward_kinematics, frame_acceleration, frame_jacobian,
-};
+use robot::{Frame, Workspace, bias, crba, frame_acceleration};
 
+use crate::arm_kinematics::ArmKinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::divergence::{Divergence, check};
 use crate::ft_sensor::FtReader;
@@ -28,71 +27,46 @@ use crate::{Plant, Truth};
 
 use closure::Closure;
 
-/// One arm's model and state; vectors are the free joints.
+/// One arm's kinematics and state; vectors are the free joints.
 struct Arm {
-    model: Model,
-    ws: Workspace,
-    base: Isometry3<f64>,
-    ee: usize,
+    kin: ArmKinematics,
     q: DVector<f64>,
     qd: DVector<f64>,
-    /// World-frame Jacobian of the end-effector frame.
-    j: Matrix6xX<f64>,
-    /// Free acceleration pieces of the last evaluation.
+    /// `M` and `τ − b − τ_f` of the last evaluation.
     mass: DMatrix<f64>,
     rhs: DVector<f64>,
 }
 
 impl Arm {
     fn new(config: &crate::config::ArmPlant, gravity: &Vector3<f64>) -> Self {
-        let mut model = config.model.clone();
-        model.gravity = config.base.rotation.inverse() * gravity;
-        let n = model.dof();
+        let n = config.model.dof();
         Self {
-            ws: Workspace::new(&model),
-            base: config.base,
-            ee: config.ee_frame,
+            kin: ArmKinematics::new(config, gravity),
             q: config.q0.clone(),
             qd: DVector::zeros(n),
-            j: Matrix6xX::zeros(n),
             mass: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
-            model,
         }
     }
 
-    /// Forward kinematics, world Jacobian of the end effector and its pose in W.
+    /// Forward kinematics, W Jacobian of the end effector and its pose in W.
     fn kinematics(&mut self) -> Isometry3<f64> {
-        forward_kinematics(&self.model, &mut self.ws, self.q.as_slice());
-        frame_jacobian(&self.model, &self.ws, self.ee, &mut self.j);
-        let r = self.base.rotation;
-        for c in 0..self.j.ncols() {
-            let lin = r * self.j.fixed_view::<3, 1>(0, c).into_owned();
-            let ang = r * self.j.fixed_view::<3, 1>(3, c).into_owned();
-            self.j.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
-            self.j.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
-        }
-        self.base * self.ws.frame_placements[self.ee]
+        self.kin.update(self.q.as_slice())
     }
 
     fn twist(&self) -> Vector6<f64> {
-        &self.j * &self.qd
+        self.kin.twist(self.qd.as_slice())
     }
 
     /// `M` and `τ − b − τ_f` at the current state, for applied torques `tau`.
     fn dynamics(&mut self, tau: &DVector<f64>, friction: bool) {
-        self.mass
-            .copy_from(crba(&self.model, &mut self.ws, self.q.as_slice()));
-        let b = bias(
-            &self.model,
-            &mut self.ws,
-            self.q.as_slice(),
-            self.qd.as_slice(),
-        );
+        let (model, ws) = (&self.kin.model, &mut self.kin.ws);
+        self.mass.copy_from(crba(model, ws, self.q.as_slice()));
+        let b = bias(model, ws, self.q.as_slice(), self.qd.as_slice());
         self.rhs.copy_from(tau);
         self.rhs -= b;
         if friction {
-            for (i, joint) in self.model.joints.iter().enumerate() {
+            for (i, joint) in model.joints.iter().enumerate() {
                 self.rhs[i] -= joint.friction.torque(self.qd[i]);
             }
         }
@@ -101,14 +75,15 @@ impl Arm {
     /// Classical acceleration `[p̈; ω̇]` of a frame (W) at joint accelerations `qdd`.
     fn acceleration(&mut self, qdd: &[f64], frame: usize) -> Vector6<f64> {
         let (lin, ang) = frame_acceleration(
-            &self.model,
-            &mut self.ws,
+            &self.kin.model,
+            &mut self.kin.ws,
             self.q.as_slice(),
             self.qd.as_slice(),
             qdd,
             frame,
         );
-        stack(&(self.base.rotation * lin), &(self.base.rotation * ang))
+        let r = self.kin.base.rotation;
+        stack(&(r * lin), &(r * ang))
     }
 }
 
@@ -163,11 +138,11 @@ impl ReferencePlant {
             ObjectModel::Rigid { mass, inertia, .. } => {
                 let payload = (*mass > 0.0)
                     .then(|| attach_payload(&mut arms[0], &x[0], &x[1], *mass, inertia));
-                let closure = Closure::new(&x[0], &x[1], &arms[0].j, &arms[1].j);
+                let closure = Closure::new(&x[0], &x[1], &arms[0].kin.jac, &arms[1].kin.jac);
                 Object::Rigid { closure, payload }
             }
         };
-        let dofs = [arms[0].model.dof(), arms[1].model.dof()];
+        let dofs = [arms[0].kin.model.dof(), arms[1].kin.model.dof()];
         let truth = Truth {
             time: 0.0,
             q: [arms[0].q.clone(), arms[1].q.clone()],
@@ -234,7 +209,7 @@ impl ReferencePlant {
     fn free_accelerations(&mut self, h: &[Vector6<f64>; 2]) -> [DVector<f64>; 2] {
         [0, 1].map(|k| {
             let arm = &mut self.arms[k];
-            let rhs = &arm.rhs - arm.j.transpose() * h[k];
+            let rhs = &arm.rhs - arm.kin.jac.transpose() * h[k];
             match Cholesky::new(arm.mass.clone()) {
                 Some(c) => c.solve(&rhs),
                 None => DVector::from_element(rhs.len(), f64::NAN),
@@ -265,7 +240,7 @@ fn attach_payload(
     inertia_w: &Matrix3<f64>,
 ) -> Payload {
     let c = 0.5 * (x1.translation.vector + x2.translation.vector);
-    let ee = &arm.model.frames[arm.ee];
+    let ee = &arm.kin.model.frames[arm.kin.ee];
     let body = ee.body.expect("the end-effector frame moves");
     // Object frame: at C with the end-effector's axes; its pose in the body frame.
     let local_c = x1.inverse_transform_point(&c.into()).coords;
@@ -278,16 +253,16 @@ fn attach_payload(
         com: nalgebra::Vector3::zeros(),
         inertia: inertia_ee,
     };
-    let j = &mut arm.model.joints[body];
+    let j = &mut arm.kin.model.joints[body];
     j.body = j.body.combined(&local.transformed(&in_body));
-    arm.model.frames.push(Frame {
+    arm.kin.model.frames.push(Frame {
         name: "object".into(),
         body: Some(body),
         placement: in_body,
     });
-    arm.ws = Workspace::new(&arm.model);
+    arm.kin.ws = Workspace::new(&arm.kin.model);
     Payload {
-        frame: arm.model.frames.len() - 1,
+        frame: arm.kin.model.frames.len() - 1,
         mass,
         inertia: inertia_ee,
     }
@@ -303,7 +278,7 @@ fn payload_wrench(
     gravity: &Vector3<f64>,
 ) -> Vector6<f64> {
     let acc = arm.acceleration(qdd.as_slice(), p.frame);
-    let placement = arm.base * arm.ws.frame_placements[p.frame];
+    let placement = arm.kin.base * arm.kin.ws.frame_placements[p.frame];
     let r = placement.rotation.to_rotation_matrix();
     let inertia = r.matrix() * p.inertia * r.matrix().transpose();
     let omega = arm.twist().fixed_rows::<3>(3).into_owned();
@@ -319,7 +294,7 @@ impl Plant for ReferencePlant {
         let steps = (duration / dt).round() as u64;
         let mut applied = [torques[0].clone(), torques[1].clone()];
         for (k, t) in applied.iter_mut().enumerate() {
-            for (i, joint) in self.arms[k].model.joints.iter().enumerate() {
+            for (i, joint) in self.arms[k].kin.model.joints.iter().enumerate() {
                 let limit = joint.limits.effort;
                 if t[i].abs() > limit {
                     t[i] = limit.copysign(t[i]);

@@ -1,14 +1,14 @@
-//! Shared set-up of the plant tests: the cell of scenarios/cell.toml as plant configurations,
-//! and a PD + gravity-compensation loop run at the 2 ms control period.
+//! Shared set-up of the plant tests: the cell of scenarios/cell.toml as plant configurations
+//! (ideal F/T sensors), arm statics in W, and a PD + gravity-compensation loop at 2 ms.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{DVector, Matrix3, Matrix6};
+use nalgebra::{DVector, Isometry3, Matrix3, Matrix6, Vector6};
 use ports::{ArmMeasurement, Measurement};
 use robot::{Workspace, gravity};
 use scenario::Cell;
-use sim::{ArmPlant, ObjectModel, Plant, PlantConfig};
+use sim::{ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
 
 pub const PERIOD: f64 = ports::CONTROL_PERIOD;
 /// The thesis' joint-space gains on joints 2, 3, 5 (digest §10).
@@ -22,25 +22,6 @@ pub fn root() -> PathBuf {
 pub fn cell() -> Cell {
     Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
         .expect("committed cell")
-}
-
-/// The planar cell at the compress-5mm start with the given object.
-pub fn planar_config(object: ObjectModel) -> PlantConfig {
-    let cell = cell();
-    let start = cell.start_pose(&cell.start).unwrap();
-    let models = ["smart3s_6ax", "smart3s_7ax"];
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        ArmPlant {
-            name: a.name.clone(),
-            model: a.planar_model.clone(),
-            base: a.base,
-            ee_frame: a.ee_frame,
-            q0: DVector::from_column_slice(&start.q_planar[k]),
-            urdf: Some(root().join(format!("models/{}.urdf", models[k]))),
-        }
-    });
-    PlantConfig::new(arms, object)
 }
 
 /// A compliant object with isotropic translational and rotational stiffness.
@@ -102,25 +83,6 @@ pub fn run_pd(
     m
 }
 
-/// The spatial cell (6 + 7 free joints) at the compress-5mm start with the given object.
-pub fn spatial_config(object: ObjectModel) -> PlantConfig {
-    let cell = cell();
-    let start = cell.start_pose(&cell.start).unwrap();
-    let models = ["smart3s_6ax", "smart3s_7ax"];
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        ArmPlant {
-            name: a.name.clone(),
-            model: a.model.clone(),
-            base: a.base,
-            ee_frame: a.ee_frame,
-            q0: DVector::from_column_slice(&start.q_full[k]),
-            urdf: Some(root().join(format!("models/{}.urdf", models[k]))),
-        }
-    });
-    PlantConfig::new(arms, object)
-}
-
 /// Kinetic energy of both arms plus, for a compliant object, the spring's.
 pub fn total_energy(
     config: &PlantConfig,
@@ -139,4 +101,72 @@ pub fn total_energy(
         })
         .sum();
     kinetic + spring.map_or(0.0, |s| s.energy(&truth.ee[0], &truth.ee[1]))
+}
+
+/// The planar cell (joints 2, 3, 5 free on both arms) at the compress-5mm start, eq. (6.6),
+/// with ideal F/T sensors; `collisions` loads the arms' URDF collision geometry.
+pub fn planar(object: ObjectModel, collisions: bool) -> PlantConfig {
+    cell_config(object, collisions, true)
+}
+
+/// The spatial cell (13 DOF, every joint free) at the same start.
+pub fn spatial(object: ObjectModel, collisions: bool) -> PlantConfig {
+    cell_config(object, collisions, false)
+}
+
+fn cell_config(object: ObjectModel, collisions: bool, planar: bool) -> PlantConfig {
+    let cell = cell();
+    let start = cell.start_pose(&cell.start).expect("the start pose");
+    let arms = [0, 1].map(|k| {
+        let a = &cell.arms[k];
+        ArmPlant {
+            name: a.name.clone(),
+            model: if planar {
+                a.planar_model.clone()
+            } else {
+                a.model.clone()
+            },
+            base: a.base,
+            ee_frame: a.ee_frame,
+            q0: if planar {
+                DVector::from_row_slice(&start.q_planar[k])
+            } else {
+                DVector::from_row_slice(&start.q_full[k])
+            },
+            urdf: collisions.then(|| a.urdf.clone()),
+        }
+    });
+    let mut c = PlantConfig::new(arms, object);
+    c.ft_sensor = FtSensor::ideal();
+    c
+}
+
+/// Robot-side statics of one arm in W: the plants' own [`sim::ArmKinematics`], with the
+/// `DVector` calls the tests use.
+pub struct ArmStatics(pub sim::ArmKinematics);
+
+impl ArmStatics {
+    pub fn new(c: &PlantConfig, k: usize) -> Self {
+        Self(sim::ArmKinematics::new(&c.arms[k], &c.gravity))
+    }
+
+    pub fn gravity(&mut self, q: &DVector<f64>) -> DVector<f64> {
+        self.0.gravity(q.as_slice())
+    }
+
+    /// End-effector pose (W); the W-aligned Jacobian is left in `self.0.jac`.
+    pub fn kinematics(&mut self, q: &DVector<f64>) -> Isometry3<f64> {
+        self.0.update(q.as_slice())
+    }
+
+    pub fn kinetic_energy(&mut self, q: &DVector<f64>, qd: &DVector<f64>) -> f64 {
+        self.0.kinetic_energy(q.as_slice(), qd.as_slice())
+    }
+}
+
+/// A sensor-frame wrench back in W axes (moment about the end-effector origin).
+pub fn to_world(x: &Isometry3<f64>, w: &Vector6<f64>) -> Vector6<f64> {
+    let f = x.rotation * w.fixed_rows::<3>(0).into_owned();
+    let m = x.rotation * w.fixed_rows::<3>(3).into_owned();
+    Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
