@@ -2,6 +2,7 @@
 //! (`scenarios/cell.toml`) and solves the start configuration it implies.
 
 pub mod cell;
+pub mod kinematic;
 pub mod run;
 pub mod spec;
 pub mod task;

@@ -87,6 +87,9 @@ pub struct Outcome {
     pub sim_time_s: f64,
     /// Wall-clock time (varies from run to run).
     pub wall_time_s: f64,
+    /// Kinematic runs (`space = "kinematic"`): errors, singular values, manipulability.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kinematic: Option<crate::kinematic::KinematicOutcome>,
 }
 
 /// One control tick, for logs and progress.
@@ -95,7 +98,10 @@ pub struct Tick<'a> {
     pub measurement: &'a Measurement,
     pub telemetry: &'a Telemetry,
     pub truth: &'a Truth,
+    /// Planar runs: the planar reference (kinematic runs: the cell's planar start, unused).
     pub reference: &'a PlanarCooperative,
+    /// Kinematic runs: the CLIK reference of this tick.
+    pub spatial_reference: Option<&'a control::clik::ClikReference>,
     pub command: &'a ports::Command,
     pub internal_world: Vector6<f64>,
 }
@@ -206,6 +212,12 @@ pub fn regulator(
             }
             PlanarLaw::TaskSpace(law)
         }
+        Space::Kinematic => {
+            return Err(bad(
+                "controller.space",
+                "kinematic control has no planar regulator".into(),
+            ));
+        }
     };
     let start = cell
         .start_pose(&cell.start)
@@ -302,6 +314,9 @@ pub fn run(
     models_dir: &Path,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
+    if spec.controller.space == Space::Kinematic {
+        return crate::kinematic::run_kinematic(spec, file, models_dir, on_tick);
+    }
     let wall = Instant::now();
     let dir = file.parent().unwrap_or(Path::new("."));
     let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
@@ -352,6 +367,7 @@ pub fn run(
             telemetry: controller.telemetry(),
             truth: plant.truth(),
             reference: &reference,
+            spatial_reference: None,
             command: &cmd,
             internal_world: world,
         });
@@ -397,6 +413,7 @@ pub fn run(
         space: match spec.controller.space {
             Space::Joint => "joint",
             Space::Operational => "operational",
+            Space::Kinematic => unreachable!("dispatched to the kinematic runner"),
         },
         alpha: spec.controller.alpha,
         force_loop: spec.controller.force_loop,
@@ -418,6 +435,7 @@ pub fn run(
         torque_saturations: truth.torque_saturations,
         sim_time_s: truth.time,
         wall_time_s: wall.elapsed().as_secs_f64(),
+        kinematic: None,
     })
 }
 

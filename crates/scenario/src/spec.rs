@@ -34,6 +34,10 @@ pub struct RunSpec {
     pub phases: Vec<PhaseSpec>,
     #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
+    /// Kinematic control (ch. 3, `controller.space = "kinematic"`): the CLIK parameters, the
+    /// spatial start and the spatial phases. Required by that space, refused by the others.
+    #[serde(default)]
+    pub kinematic: Option<KinematicSpec>,
 }
 
 fn default_window() -> f64 {
@@ -95,6 +99,9 @@ pub enum ObjectSpec {
 pub enum Space {
     Joint,
     Operational,
+    /// Closed-loop inverse kinematics (3.1)/(3.8) of the spatial cell (13 DOF), joint references
+    /// tracked by the axis position loops; see [`KinematicSpec`].
+    Kinematic,
 }
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -127,6 +134,76 @@ pub struct PhaseSpec {
     pub p_r: [f64; 2],
     #[serde(default)]
     pub theta_r: f64,
+}
+
+/// The `[kinematic]` table: CLIK (3.1)/(3.8) with damped least squares (3.10)–(3.11), the
+/// axis position loops, the start and the phases of the spatial task.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct KinematicSpec {
+    /// CLIK gain, `K = k I₁₂` (1/s).
+    pub k: f64,
+    /// `k_c` of (3.9), used in the phases with `secondary_task = true`.
+    #[serde(default)]
+    pub k_c: f64,
+    /// Damped least squares (3.10)–(3.11); `false` is the plain pseudo-inverse.
+    #[serde(default = "yes")]
+    pub damped: bool,
+    /// Width ε of the singular region of (3.11).
+    pub epsilon: f64,
+    /// Largest damping λ_M of (3.11).
+    pub lambda_max: f64,
+    /// Closed-loop bandwidth ω (rad/s) of the axis PID loops at 1 kHz: every joint gets its
+    /// three closed-loop poles at `−ω` for the inertia `M_jj(q₀)` (armature included).
+    pub servo_bandwidth: f64,
+    pub start: SpatialStartSpec,
+    /// Displacements from the start, one after the other, then held.
+    pub phases: Vec<SpatialPhaseSpec>,
+}
+
+/// The start of a spatial task: joint positions, and optionally the cooperative pose to solve
+/// for from them (CLIK with the slide of arm 2 locked at its value in `q_arm2`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialStartSpec {
+    /// Arm 1's six joints (rad): the start, or the seed of the solve.
+    pub q_arm1: Vec<f64>,
+    /// Arm 2's slide (m) then six joints (rad).
+    pub q_arm2: Vec<f64>,
+    #[serde(default)]
+    pub pose: Option<CooperativePoseSpec>,
+}
+
+/// `{p_a, R_a}` (W) and `{p_r¹, R_r¹}` (frame 1); rotations as rotation vectors (axis · angle).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CooperativePoseSpec {
+    pub p_a: [f64; 3],
+    #[serde(default)]
+    pub rot_a: [f64; 3],
+    pub p_r: [f64; 3],
+    #[serde(default)]
+    pub rot_r: [f64; 3],
+}
+
+/// One spatial phase over `duration` (quintic time law): `Δp_a` and a rotation `rot_a` of the
+/// absolute frame about W axes (`R_a,d = Rot(s·rot_a) R_a,0`); `Δp_r¹` and a rotation `rot_r`
+/// of the relative frame about frame-1 axes (`R_r,d¹ = Rot(s·rot_r) R_r,0¹`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialPhaseSpec {
+    pub duration: f64,
+    #[serde(default)]
+    pub p_a: [f64; 3],
+    #[serde(default)]
+    pub rot_a: [f64; 3],
+    #[serde(default)]
+    pub p_r: [f64; 3],
+    #[serde(default)]
+    pub rot_r: [f64; 3],
+    /// Redundancy resolution (3.8)–(3.9): ascend the manipulability of the absolute position.
+    #[serde(default)]
+    pub secondary_task: bool,
 }
 
 /// F/T sensor options (the ATI F/T 130/10 characteristics are the plant's).
@@ -230,6 +307,7 @@ impl Scenario {
             for o in overrides {
                 apply_override(&mut table, o).map_err(|why| err(format!("--set {o}"), why))?;
             }
+            fill_kinematic_defaults(&mut table);
             let at = table
                 .get("name")
                 .and_then(|v| v.as_str())
@@ -275,6 +353,28 @@ fn merge(into: &mut toml::Table, from: toml::Table) {
                 into.insert(k, v);
             }
         }
+    }
+}
+
+/// Kinematic control has no α, no force loop and no planar phases: when
+/// `controller.space = "kinematic"`, absent `controller.alpha`, `controller.force_loop` and
+/// `phases` read as 1, false and none ([`validate`] refuses any other value). The planar spaces
+/// still require them.
+fn fill_kinematic_defaults(table: &mut toml::Table) {
+    let kinematic = table
+        .get("controller")
+        .and_then(|c| c.get("space"))
+        .and_then(|s| s.as_str())
+        == Some("kinematic");
+    if !kinematic {
+        return;
+    }
+    table
+        .entry("phases")
+        .or_insert_with(|| toml::Value::Array(Vec::new()));
+    if let Some(toml::Value::Table(c)) = table.get_mut("controller") {
+        c.entry("alpha").or_insert(toml::Value::Float(1.0));
+        c.entry("force_loop").or_insert(toml::Value::Boolean(false));
     }
 }
 
@@ -388,6 +488,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             ),
         ));
     }
+    validate_kinematic(run)?;
     if run
         .sensor
         .noise
@@ -398,6 +499,104 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             "sensor.noise".into(),
             "standard deviations must be finite and ≥ 0".into(),
         ));
+    }
+    Ok(())
+}
+
+fn finite3(field: &str, v: &[f64; 3]) -> Result<(), (String, String)> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err((field.into(), "every entry must be finite".into()))
+    }
+}
+
+fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
+    let kin = match (run.controller.space, &run.kinematic) {
+        (Space::Kinematic, Some(k)) => k,
+        (Space::Kinematic, None) => {
+            return Err((
+                "kinematic".into(),
+                "missing: `controller.space = \"kinematic\"` needs a [kinematic] table".into(),
+            ));
+        }
+        (_, Some(_)) => {
+            return Err((
+                "kinematic".into(),
+                "only for `controller.space = \"kinematic\"`".into(),
+            ));
+        }
+        (_, None) => return Ok(()),
+    };
+    if run.controller.alpha != 1.0 || run.controller.force_loop {
+        return Err((
+            "controller".into(),
+            "kinematic control has no kinetostatic filtering nor force loop (leave alpha and force_loop out)".into(),
+        ));
+    }
+    if !run.phases.is_empty() {
+        return Err((
+            "phases".into(),
+            "planar phases do not apply to kinematic control: use [[kinematic.phases]]".into(),
+        ));
+    }
+    if !matches!(run.object, ObjectSpec::None) {
+        return Err((
+            "object.kind".into(),
+            "kinematic control runs without an object (`kind = \"none\"`)".into(),
+        ));
+    }
+    let per_half = 0.5 * ports::CONTROL_PERIOD / run.plant.dt;
+    if (per_half - per_half.round()).abs() > 1e-9 || per_half.round() < 1.0 {
+        return Err((
+            "plant.dt".into(),
+            format!(
+                "{} s does not divide the 1 ms period of the axis loops",
+                run.plant.dt
+            ),
+        ));
+    }
+    positive("kinematic.k", kin.k)?;
+    if !(kin.k_c.is_finite() && kin.k_c >= 0.0) {
+        return Err((
+            "kinematic.k_c".into(),
+            format!("must be finite and ≥ 0, got {}", kin.k_c),
+        ));
+    }
+    if kin.k_c == 0.0 && kin.phases.iter().any(|p| p.secondary_task) {
+        return Err((
+            "kinematic.k_c".into(),
+            "a phase has `secondary_task = true`: k_c must be > 0".into(),
+        ));
+    }
+    positive("kinematic.epsilon", kin.epsilon)?;
+    positive("kinematic.lambda_max", kin.lambda_max)?;
+    positive("kinematic.servo_bandwidth", kin.servo_bandwidth)?;
+    let s = &kin.start;
+    for (field, q) in [("q_arm1", &s.q_arm1), ("q_arm2", &s.q_arm2)] {
+        if q.iter().any(|v| !v.is_finite()) {
+            return Err((
+                format!("kinematic.start.{field}"),
+                "every entry must be finite".into(),
+            ));
+        }
+    }
+    if let Some(p) = &s.pose {
+        finite3("kinematic.start.pose.p_a", &p.p_a)?;
+        finite3("kinematic.start.pose.rot_a", &p.rot_a)?;
+        finite3("kinematic.start.pose.p_r", &p.p_r)?;
+        finite3("kinematic.start.pose.rot_r", &p.rot_r)?;
+    }
+    if kin.phases.is_empty() {
+        return Err(("kinematic.phases".into(), "at least one phase".into()));
+    }
+    for (k, p) in kin.phases.iter().enumerate() {
+        let at = format!("kinematic.phases[{k}]");
+        positive(&format!("{at}.duration"), p.duration)?;
+        finite3(&format!("{at}.p_a"), &p.p_a)?;
+        finite3(&format!("{at}.rot_a"), &p.rot_a)?;
+        finite3(&format!("{at}.p_r"), &p.p_r)?;
+        finite3(&format!("{at}.rot_r"), &p.rot_r)?;
     }
     Ok(())
 }
