@@ -479,6 +479,20 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
             vec!["--set", "sensor.range=[0.0, 10.0]"],
             vec!["sensor.range"],
         ),
+        (
+            "gains not positive definite",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "controller.kd=[2000.0, 0.0, 80.0]"],
+            vec!["controller.kd", "positive definite"],
+        ),
+        (
+            "non-positive mass estimate",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "controller.arm_mass_estimate=[1.0, -1.0]"],
+            vec!["controller.arm_mass_estimate"],
+        ),
     ];
     assert!(cases.len() >= 20);
     for (name, edit, edit_cell, extra, needles) in &cases {
@@ -551,5 +565,26 @@ fn a_singular_start_is_rejected_for_a_law_that_needs_the_inverse_jacobian() {
         &edit_cell,
         &["--variant", "joint-a1"],
         &["joint-a1", "singular", "σ_min"],
+    );
+}
+
+#[test]
+fn alpha_zero_leaves_the_relative_variables_to_the_object() {
+    let out = scratch("alpha0");
+    let o = run(&["alpha0-drift", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&out, "alpha0-drift");
+    let rel = |n: &str| norm(variant(&s, n), &["steady_state", "relative_error"]);
+    // Without an object the internal part of the gravity-estimate error moves the relative
+    // variables unopposed: they are still drifting at the end of the run.
+    assert_eq!(variant(&s, "joint-a0-none")["settled"], false);
+    assert!(rel("joint-a0-none") > 0.02);
+    // A very compliant object stops them, far from the reference; α = 1 keeps them close.
+    assert_eq!(variant(&s, "joint-a0-soft")["settled"], true);
+    assert!(
+        rel("joint-a0-soft") > 10.0 * rel("joint-a1-soft"),
+        "{} vs {}",
+        rel("joint-a0-soft"),
+        rel("joint-a1-soft")
     );
 }

@@ -78,8 +78,9 @@ pub struct Outcome {
     pub drift: Steady,
     /// Standard deviation of the planar internal force `[f_x, f_y, μ_z]` over the window.
     pub window_std: [f64; 3],
-    /// Whether the run settled: over the window the internal force varies by less than
-    /// 1 % of its mean (or 0.5 N) and the drift of every quantity stays as small.
+    /// Whether the run settled: over the window the internal force varies by less than 1 % of
+    /// its mean (or 0.5 N), and the absolute and relative errors drift by less than 1 % of their
+    /// value (or 1e-4 m, rad).
     pub settled: bool,
     pub predicted: Steady,
     pub sensor_saturated: bool,
@@ -177,6 +178,14 @@ pub fn regulator(
     )
     .map_err(|e| bad("cell", e.to_string()))?;
     let c = &spec.controller;
+    let diag = |v: [f64; 3]| nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(v));
+    let kp = c.kp.map_or_else(ThesisGains::joint_kp, diag);
+    let kd = c.kd.map_or_else(ThesisGains::joint_kd, diag);
+    let [kpa, kpr] = ThesisGains::task_kp();
+    let task_kp = [
+        c.kp_absolute.map_or(kpa, diag),
+        c.kp_relative.map_or(kpr, diag),
+    ];
     let force_loop = || {
         InternalForceLoop::new(
             ThesisGains::kf() * (c.k_f / 3.5),
@@ -185,12 +194,8 @@ pub fn regulator(
     };
     let law = match c.space {
         Space::Joint => {
-            let mut law = KinetostaticFiltering::new(
-                same_for_both(ThesisGains::joint_kp()),
-                same_for_both(ThesisGains::joint_kd()),
-                c.alpha,
-            )
-            .map_err(|e| bad("controller", e.to_string()))?;
+            let mut law = KinetostaticFiltering::new(same_for_both(kp), same_for_both(kd), c.alpha)
+                .map_err(|e| bad("controller", e.to_string()))?;
             if c.force_loop {
                 law = law.with_force_loop(
                     force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
@@ -199,12 +204,9 @@ pub fn regulator(
             PlanarLaw::JointSpace(law)
         }
         Space::Operational => {
-            let mut law = TaskSpaceFiltering::new(
-                ThesisGains::task_kp(),
-                Damping::Joint(same_for_both(ThesisGains::joint_kd())),
-                c.alpha,
-            )
-            .map_err(|e| bad("controller", e.to_string()))?;
+            let mut law =
+                TaskSpaceFiltering::new(task_kp, Damping::Joint(same_for_both(kd)), c.alpha)
+                    .map_err(|e| bad("controller", e.to_string()))?;
             if c.force_loop {
                 law = law.with_force_loop(
                     force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
@@ -227,7 +229,10 @@ pub fn regulator(
         ObjectSpec::Rigid { mass, .. } => mass,
         _ => 0.0,
     };
-    let reg = PlanarRegulator::new(model.clone(), law, &q0, mass)
+    // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
+    // returned cell is the true one, for the predictor.
+    let estimate = model.with_scaled_dynamics(c.arm_mass_estimate);
+    let reg = PlanarRegulator::new(estimate, law, &q0, c.object_mass_estimate.unwrap_or(mass))
         .map_err(|e| bad("controller", e.to_string()))?;
     Ok((model, reg))
 }
@@ -401,10 +406,12 @@ pub fn run(
         .map(|(l, f)| l - f)
         .collect();
     let window_std = [0, 1, 2].map(|k| (sum_sq[k] / n - mean[6 + k] * mean[6 + k]).max(0.0).sqrt());
+    // Settled: the internal force steady (1 % or 0.5 N) and the task errors no longer moving
+    // (their drift over the window below 1 % of their value, or 0.1 mm / 0.1 mrad).
     let settled = (0..3).all(|k| {
         let tol = (0.01 * mean[6 + k].abs()).max(0.5);
         window_std[k] < tol && drift[6 + k].abs() < tol
-    });
+    }) && (9..15).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
     let predicted = predict(spec, &cell, &model, &controller, &task, plant.truth())?;
     let truth = plant.truth();
     Ok(Outcome {

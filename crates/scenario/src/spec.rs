@@ -115,6 +115,29 @@ pub struct ControllerSpec {
     /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`.
     #[serde(default = "thesis_kf")]
     pub k_f: f64,
+    /// Joint-space `K_p` of joints 2, 3, 5 (both arms), N·m/rad; the thesis' when omitted.
+    #[serde(default)]
+    pub kp: Option<[f64; 3]>,
+    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces), N·m·s/rad; the thesis' when omitted.
+    #[serde(default)]
+    pub kd: Option<[f64; 3]>,
+    /// Operational-space `K_p` of the absolute variables `[x, y, ϑ]`, N/m and N·m/rad.
+    #[serde(default)]
+    pub kp_absolute: Option<[f64; 3]>,
+    /// Operational-space `K_p` of the relative variables `[x, y, ϑ]`.
+    #[serde(default)]
+    pub kp_relative: Option<[f64; 3]>,
+    /// The controller's estimate of each arm's link masses and inertias, as a factor of the
+    /// true ones: `[1, 1]` is perfect arm-gravity compensation, anything else is (4.24).
+    #[serde(default = "exact_arms")]
+    pub arm_mass_estimate: [f64; 2],
+    /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
+    #[serde(default)]
+    pub object_mass_estimate: Option<f64>,
+}
+
+fn exact_arms() -> [f64; 2] {
+    [1.0, 1.0]
 }
 
 fn thesis_kf() -> f64 {
@@ -433,6 +456,41 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
         return Err((
             "controller.alpha".into(),
             format!("{} is outside [0, 1]", c.alpha),
+        ));
+    }
+    for (field, gains) in [
+        ("controller.kp", c.kp),
+        ("controller.kd", c.kd),
+        ("controller.kp_absolute", c.kp_absolute),
+        ("controller.kp_relative", c.kp_relative),
+    ] {
+        if let Some(g) = gains
+            && let Some(v) = g.iter().find(|v| !(v.is_finite() && **v > 0.0))
+        {
+            return Err((
+                field.into(),
+                format!("gains must be finite and > 0 (positive definite), got {v}"),
+            ));
+        }
+    }
+    if c.arm_mass_estimate
+        .iter()
+        .any(|v| !(v.is_finite() && *v > 0.0))
+    {
+        return Err((
+            "controller.arm_mass_estimate".into(),
+            format!(
+                "factors must be finite and > 0, got {:?}",
+                c.arm_mass_estimate
+            ),
+        ));
+    }
+    if let Some(m) = c.object_mass_estimate
+        && !(m.is_finite() && m >= 0.0)
+    {
+        return Err((
+            "controller.object_mass_estimate".into(),
+            format!("must be finite and ≥ 0, got {m}"),
         ));
     }
     if !(c.k_f.is_finite() && c.k_f >= 0.0) {
