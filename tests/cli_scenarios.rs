@@ -588,3 +588,68 @@ fn alpha_zero_leaves_the_relative_variables_to_the_object() {
         rel("joint-a1-soft")
     );
 }
+
+#[test]
+fn rigid_object_internal_force_scales_as_eq_4_28_and_5_49_while_the_sampled_loop_is_stable() {
+    // Through a rigid contact the measured internal force answers the torques within the same
+    // 2 ms period: the force loop is a sampled loop of gain K_f, stable for K_f < 1. There the
+    // steady state is h_int = α (1 + K_f)⁻¹ h_int(α = 1, no loop): (4.28) in joint space, (5.49)
+    // in operational space. Above 1 it never settles. The sensor range is widened so that the
+    // α = 1 reference squeeze (≈ 400 N) is read, not clipped.
+    let fx = |s: &Value, n: &str| f(variant(s, n), &["steady_state", "internal_force_planar"], 0);
+    let out = scratch("scaling-ref");
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a1-rigid",
+        "--variant",
+        "operational-a1-rigid",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reference = summary(&out, "compress-5mm");
+    for k_f in [0.5, 0.9, 1.1] {
+        let out = scratch(&format!("scaling-{k_f}"));
+        let set = format!("controller.k_f={k_f}");
+        let o = run(&[
+            "compress-5mm",
+            "--variant",
+            "joint-a05-loop-rigid",
+            "--variant",
+            "operational-a05-loop-rigid",
+            "--set",
+            &set,
+            "--set",
+            "sensor.range=[1e4, 1e3]",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s = summary(&out, "compress-5mm");
+        for (space, base) in [
+            ("joint", "joint-a1-rigid"),
+            ("operational", "operational-a1-rigid"),
+        ] {
+            let name = format!("{space}-a05-loop-rigid");
+            let expected = 0.5 / (1.0 + k_f) * fx(&reference, base);
+            let v = variant(&s, &name);
+            if k_f < 1.0 {
+                let got = fx(&s, &name);
+                println!(
+                    "K_f = {k_f}, {space}: {got:.3} N vs α(1 + K_f)⁻¹ h(1, 0) = {expected:.3} N"
+                );
+                assert_eq!(v["settled"], true);
+                assert!(
+                    (got - expected).abs() < 0.01 * expected.abs(),
+                    "{got} vs {expected}"
+                );
+            } else {
+                assert_eq!(
+                    v["settled"], false,
+                    "K_f = {k_f} > 1 must not settle ({space})"
+                );
+            }
+        }
+    }
+}

@@ -34,6 +34,23 @@ pub struct Args {
     /// Variants run in parallel (default: the available cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Also serve the log's topics on a Foxglove WebSocket (127.0.0.1) while the run goes
+    /// (one variant: pick it with --variant).
+    #[arg(long)]
+    pub live: bool,
+    /// Port of the --live WebSocket (0: any free port).
+    #[arg(long, default_value_t = 8765, requires = "live")]
+    pub port: u16,
+    /// Pace of a --live run: real time, or as fast as it computes.
+    #[arg(long, value_enum, default_value_t = Pace::Realtime, requires = "live")]
+    pub pace: Pace,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Pace {
+    #[default]
+    Realtime,
+    Fast,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -88,14 +105,24 @@ fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
         }
     };
     let diag = |m: nalgebra::Matrix3<f64>| [m[(0, 0)], m[(1, 1)], m[(2, 2)]];
+    let c = &spec.controller;
     let [kpa, kpr] = G::task_kp();
-    let gains = match spec.controller.space {
+    let kd = c.kd.unwrap_or(diag(G::joint_kd()));
+    let k_f = if c.force_loop { c.k_f } else { 0.0 };
+    let estimates = serde_json::json!({ "arm_mass": c.arm_mass_estimate, "object_mass": c.object_mass_estimate });
+    let gains = match c.space {
         scenario::spec::Space::Joint => {
-            serde_json::json!({ "k_p": diag(G::joint_kp()), "k_d": diag(G::joint_kd()), "alpha": spec.controller.alpha, "k_f": if spec.controller.force_loop { spec.controller.k_f } else { 0.0 } })
+            serde_json::json!({ "k_p": c.kp.unwrap_or(diag(G::joint_kp())), "k_d": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates })
         }
         scenario::spec::Space::Operational => {
-            serde_json::json!({ "k_p_absolute": diag(kpa), "k_p_relative": diag(kpr), "k_d_joint": diag(G::joint_kd()), "alpha": spec.controller.alpha, "k_f": if spec.controller.force_loop { spec.controller.k_f } else { 0.0 } })
+            serde_json::json!({ "k_p_absolute": c.kp_absolute.unwrap_or(diag(kpa)), "k_p_relative": c.kp_relative.unwrap_or(diag(kpr)), "k_d_joint": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates })
         }
+        scenario::spec::Space::Kinematic => match &spec.kinematic {
+            Some(k) => {
+                serde_json::json!({ "k": k.k, "k_c": k.k_c, "damped": k.damped, "epsilon": k.epsilon, "lambda_max": k.lambda_max, "servo_bandwidth": k.servo_bandwidth })
+            }
+            None => serde_json::Value::Null,
+        },
     };
     (object, gains)
 }
@@ -157,6 +184,12 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         }
         picked
     };
+    if args.live && runs.len() != 1 {
+        return Err(CliError::BadInput(format!(
+            "--live: serves one variant, {} selected: pick one with --variant",
+            runs.len()
+        )));
+    }
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -169,6 +202,8 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         .is_terminal()
         .then(indicatif::MultiProgress::new);
     let models = models_dir();
+    // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
+    let log_errors = std::sync::Mutex::new(Vec::<String>::new());
     let results: Vec<Result<Outcome, RunError>> = pool.install(|| {
         runs.par_iter()
             .map(|spec| {
@@ -184,14 +219,36 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                     b.set_prefix(spec.name.clone());
                     b
                 });
+                let (object, gains) = params(spec);
+                let info = logbook::LogInfo {
+                    scenario: &scenario.name,
+                    scenario_file: &path,
+                    spec,
+                    models_dir: &models,
+                    parameters: serde_json::json!({ "object": object, "gains": gains }),
+                };
+                let mut log = logbook::VariantLog::open(&out_dir, &info);
+                if args.live {
+                    match log.serve_live(args.port, args.pace == Pace::Realtime) {
+                        Ok(port) => eprintln!(
+                            "live: {} on ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove WebSocket)",
+                            spec.name
+                        ),
+                        Err(e) => log_errors.lock().expect("no panics while held").push(e),
+                    }
+                }
                 let mut count = 0u64;
-                let result = run(spec, &path, &models, &mut |_| {
+                let result = run(spec, &path, &models, &mut |tick| {
+                    log.tick(tick);
                     count += 1;
                     if count.is_multiple_of(50) {
                         bar.iter().for_each(|b| b.set_position(count));
                     }
                 });
                 bar.iter().for_each(|b| b.finish());
+                if let Err(e) = log.finish() {
+                    log_errors.lock().expect("no panics while held").push(e);
+                }
                 result
             })
             .collect()
@@ -229,6 +286,13 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
             }
         }
     }
+    if let Some(e) = log_errors
+        .into_inner()
+        .expect("no panics while held")
+        .first()
+    {
+        return Err(CliError::Io(format!("log: {e}")));
+    }
     print_table(&scenario, &entries);
     let summary = Summary {
         scenario: scenario.name.clone(),
@@ -251,6 +315,12 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
 }
 
 fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
+    let kinematic = entries.iter().any(
+        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.kinematic.is_some()),
+    );
+    if kinematic {
+        return print_kinematic_table(scenario, entries);
+    }
     println!("{} — {}", scenario.name, scenario.description);
     println!(
         "steady state = mean over the last window; internal force h_int in the planar frame, compression negative\n"
@@ -304,6 +374,81 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
             o.wall_time_s,
             o.sim_time_s / o.wall_time_s.max(1e-9),
         );
+    }
+}
+
+/// The kinematic form: algorithmic and servo errors, σ_min and manipulability.
+fn print_kinematic_table(scenario: &Scenario, entries: &[VariantSummary]) {
+    println!("{} — {}", scenario.name, scenario.description);
+    println!(
+        "e_t: algorithmic error (3.3)–(3.4), max over the run and at the end; servo error q_r − q of the axis loops (rad), max and over the final window;\nσ_min: exact smallest singular value of J_1 / J_2 at the start and its minimum; |q̇|: largest CLIK joint speed (rad/s); manipulability of the absolute position\n"
+    );
+    println!(
+        "{:<20} {:>9} {:>9} {:>9} {:>9} {:>17} {:>17} {:>7} {:>24} {:>7} {:>7} {:>6}",
+        "variant",
+        "max e_t",
+        "end e_t",
+        "max servo",
+        "end servo",
+        "σ_min start",
+        "σ_min min",
+        "|q̇|max",
+        "manip start/min/end",
+        "settled",
+        "wall s",
+        "RTF"
+    );
+    for entry in entries {
+        let (o, k) = match entry {
+            VariantSummary::Finished { outcome, .. } => match &outcome.kinematic {
+                Some(k) => (outcome, k),
+                None => continue,
+            },
+            VariantSummary::Diverged { name, diverged } => {
+                println!("{name:<20} DIVERGED: {}", diverged.cause);
+                continue;
+            }
+        };
+        println!(
+            "{:<20} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>8.2e}/{:>8.2e} {:>8.2e}/{:>8.2e} {:>7.3} {:>7.4}/{:>7.4}/{:>7.4} {:>7} {:>7.2} {:>6.1}",
+            o.name,
+            k.max_task_error,
+            k.final_task_error,
+            k.max_servo_error,
+            k.final_servo_error,
+            k.sigma_min_start[0],
+            k.sigma_min_start[1],
+            k.sigma_min_min[0],
+            k.sigma_min_min[1],
+            k.max_joint_speed,
+            k.manipulability_start,
+            k.manipulability_min,
+            k.manipulability_final,
+            if o.settled { "yes" } else { "NO" },
+            o.wall_time_s,
+            o.sim_time_s / o.wall_time_s.max(1e-9),
+        );
+        for p in &k.phases {
+            let label = p
+                .index
+                .map_or("hold".to_string(), |i| format!("phase {}", i + 1));
+            println!(
+                "  {:<18} {:>5.2}–{:<5.2} s  max e_t {:>9.2e}  max servo {:>9.2e}  manipulability {:.4} → {:.4} (mean {:.4}){}",
+                label,
+                p.start_s,
+                p.end_s,
+                p.max_task_error,
+                p.max_servo_error,
+                p.manipulability_start,
+                p.manipulability_end,
+                p.manipulability_mean,
+                if p.secondary_task {
+                    "  secondary task"
+                } else {
+                    ""
+                }
+            );
+        }
     }
 }
 

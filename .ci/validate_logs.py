@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Validates run-scenario's MCAP logs with readers independent of the Rust code.
+
+Usage: validate_logs.py TICKS FILE_OR_DIR...
+
+Reads every log with the `mcap` package (indexed reader: the summary must be there), decodes the
+protobuf topics with `mcap-protobuf-support`, validates every JSON message against its channel's
+JSON schema with `jsonschema`, and checks: the expected topics and schema names, TICKS messages on
+every per-tick topic and one on /robot_description and /parameters, increasing log times, the
+URDF (parsed with xml.etree) naming the same links as the /tf frames, the attachment and the
+metadata record. With URDF_OUT set, writes the combined URDF there (for check_urdf). Exits 1 on the first log with a problem, listing every problem of that log.
+"""
+
+import json
+import os
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import jsonschema
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+TICK_TOPICS = {
+    "/tf": "foxglove.FrameTransforms",
+    "/scene": "foxglove.SceneUpdate",
+    "/arm1/joints": "testbed.ArmJoints.arm1",
+    "/arm2/joints": "testbed.ArmJoints.arm2",
+    "/arm1/wrench": "testbed.SensorWrench",
+    "/arm2/wrench": "testbed.SensorWrench",
+    "/object/wrench": "testbed.ObjectWrenches",
+    "/errors": "testbed.TrackingErrors",
+    "/controller": "testbed.ControllerOutputs",
+    "/reference": "testbed.Reference",
+}
+ONCE_TOPICS = {
+    "/robot_description": "std_msgs/msg/String",
+    "/parameters": "testbed.RunParameters",
+}
+EXTRA_FRAMES = {"planar", "object"}
+
+
+def validate(path: Path, ticks: int) -> list[str]:
+    bad = []
+    counts, last_time, validators = {}, {}, {}
+    tf_frames, urdf = None, None
+    decoders = DecoderFactory()
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        if summary is None or summary.statistics is None:
+            return [f"{path}: no summary section"]
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            topic = channel.topic
+            want = TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+            if want is None:
+                bad.append(f"{topic}: unexpected topic")
+                continue
+            if topic not in counts:
+                if schema is None or schema.name != want:
+                    bad.append(f"{topic}: schema {schema and schema.name}, expected {want}")
+                counts[topic] = 0
+            counts[topic] += 1
+            if topic in last_time and message.log_time <= last_time[topic]:
+                bad.append(f"{topic}: log time {message.log_time} after {last_time[topic]}")
+            last_time[topic] = message.log_time
+            if channel.message_encoding == "json":
+                if topic not in validators:
+                    s = json.loads(schema.data)
+                    jsonschema.Draft7Validator.check_schema(s)
+                    validators[topic] = jsonschema.Draft7Validator(s)
+                doc = json.loads(message.data)
+                errors = list(validators[topic].iter_errors(doc))
+                if errors:
+                    bad.append(f"{topic} at {message.log_time}: {errors[0].message}")
+                if topic == "/robot_description":
+                    urdf = doc["data"]
+            elif channel.message_encoding == "protobuf":
+                decode = decoders.decoder_for(channel.message_encoding, schema)
+                msg = decode(message.data)
+                if topic == "/tf" and tf_frames is None:
+                    tf_frames = set()
+                    for t in msg.transforms:
+                        tf_frames.update([t.parent_frame_id, t.child_frame_id])
+                if topic == "/scene" and counts[topic] == 1:
+                    ids = sorted(e.id for e in msg.entities)
+                    if ids != ["forces", "object"]:
+                        bad.append(f"/scene: entities {ids}")
+            else:
+                bad.append(f"{topic}: message encoding {channel.message_encoding}")
+        total = sum(counts.values())
+        if summary.statistics.message_count != total:
+            bad.append(f"summary counts {summary.statistics.message_count}, read {total}")
+        names = [m.name for m in reader.iter_metadata()]
+        if "run" not in names:
+            bad.append(f"metadata: {names}, no `run`")
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+    for topic in TICK_TOPICS:
+        if counts.get(topic, 0) != ticks:
+            bad.append(f"{topic}: {counts.get(topic, 0)} messages, expected {ticks}")
+    for topic in ONCE_TOPICS:
+        if counts.get(topic, 0) != 1:
+            bad.append(f"{topic}: {counts.get(topic, 0)} messages, expected 1")
+    if urdf is None:
+        bad.append("no URDF on /robot_description")
+    else:
+        robot = ET.fromstring(urdf)
+        links = {l.get("name") for l in robot.findall("link")}
+        frames = (tf_frames or set()) - EXTRA_FRAMES
+        if links != frames:
+            bad.append(f"URDF links only {links - frames}, /tf frames only {frames - links}")
+        if any(f.startswith("/") for f in tf_frames or ()):
+            bad.append("/tf frame ids with a leading /")
+        if attachments.get("robot_description.urdf") != urdf.encode():
+            bad.append("attachment robot_description.urdf missing or different")
+        if os.environ.get("URDF_OUT"):
+            Path(os.environ["URDF_OUT"]).write_text(urdf)
+    return [f"{path}: {b}" for b in bad]
+
+
+def main() -> int:
+    ticks = int(sys.argv[1])
+    files = []
+    for arg in sys.argv[2:]:
+        p = Path(arg)
+        files += sorted(p.rglob("*.mcap")) if p.is_dir() else [p]
+    if not files:
+        print("validate_logs: no .mcap files found", file=sys.stderr)
+        return 1
+    for path in files:
+        bad = validate(path, ticks)
+        if bad:
+            print("\n".join(bad), file=sys.stderr)
+            return 1
+        print(f"{path}: ok ({ticks} ticks, {path.stat().st_size} bytes)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

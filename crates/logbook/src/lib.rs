@@ -1,0 +1,943 @@
+//! MCAP logs of the runs, for Foxglove (design notes §5).
+//!
+//! A [`Logbook`] is opened per variant, fed every control [`Tick`] and finished. It writes with
+//! the `foxglove` crate over `mcap`, **non-seeking** (nothing is ever patched back into the file)
+//! and flushes a chunk every [`FLUSH_TICKS`] ticks, so a run killed at any point leaves a file
+//! that readers stream up to the last flush. Every message carries the simulated time; nothing
+//! in a log depends on the wall clock, so the same command gives byte-identical logs.
+//!
+//! Topics (one message per tick unless said otherwise):
+//!
+//! | topic | schema | what |
+//! |---|---|---|
+//! | `/robot_description` | `std_msgs/msg/String` (JSON) | the combined URDF, once at t = 0 |
+//! | `/parameters` | `testbed.RunParameters` (JSON) | scenario and controller parameters, once |
+//! | `/tf` | `foxglove.FrameTransforms` | one transform per URDF joint, `planar`, `object` |
+//! | `/scene` | `foxglove.SceneUpdate` | the object and the arms' force arrows |
+//! | `/arm1/joints`, `/arm2/joints` | `testbed.ArmJoints.armN` (JSON) | per joint: q, q̇, τ, reference, error |
+//! | `/arm1/wrench`, `/arm2/wrench` | `testbed.SensorWrench` (JSON) | F/T in the sensor frame + saturation |
+//! | `/object/wrench` | `testbed.ObjectWrenches` (JSON) | internal / external wrenches, frame named |
+//! | `/errors` | `testbed.TrackingErrors` (JSON) | cooperative (absolute/relative) and joint errors |
+//! | `/controller` | `testbed.ControllerOutputs` (JSON) | σ_min, σ̂, λ, manipulability, saturations |
+//! | `/reference` | `testbed.Reference` (JSON) | the planar reference of the task |
+
+pub mod live;
+pub mod messages;
+pub mod urdf;
+pub mod verify;
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use cooperative::Grasp;
+use foxglove::schemas::{
+    ArrowPrimitive, Color, CubePrimitive, FrameTransform, FrameTransforms, Pose, Quaternion,
+    SceneEntity, SceneUpdate, Timestamp, Vector3 as FgVector3,
+};
+use foxglove::{
+    Channel, Context, McapAttachment, McapCompression, McapWriteOptions, McapWriterHandle,
+    PartialMetadata, RawChannel, Schema,
+};
+use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use ports::ArmCommand;
+use scenario::run::Tick;
+use scenario::{Cell, RunSpec};
+use serde::Serialize;
+use serde::ser::SerializeMap;
+
+use crate::messages::*;
+use crate::urdf::{CombinedRobot, combined_robot};
+
+pub use mcap;
+
+/// A chunk is closed and flushed to the file every this many ticks (0.2 s simulated).
+pub const FLUSH_TICKS: u64 = 100;
+
+/// The topics written once per tick.
+pub const TICK_TOPICS: [&str; 10] = [
+    "/tf",
+    "/scene",
+    "/arm1/joints",
+    "/arm2/joints",
+    "/arm1/wrench",
+    "/arm2/wrench",
+    "/object/wrench",
+    "/errors",
+    "/controller",
+    "/reference",
+];
+
+/// The topics written once, at the start.
+pub const ONCE_TOPICS: [&str; 2] = ["/robot_description", "/parameters"];
+
+/// Why a log could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("{path}: {error}")]
+    Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("{path}: {error}")]
+    Mcap {
+        path: PathBuf,
+        error: foxglove::FoxgloveError,
+    },
+    #[error("URDF: {0}")]
+    Urdf(String),
+    #[error(transparent)]
+    Input(#[from] scenario::InputError),
+}
+
+/// What a log records about its run besides the ticks.
+pub struct LogInfo<'a> {
+    /// The scenario's name.
+    pub scenario: &'a str,
+    /// The scenario file (attached to the log).
+    pub scenario_file: &'a Path,
+    /// The variant, fully specified.
+    pub spec: &'a RunSpec,
+    /// Where model names of the cell resolve.
+    pub models_dir: &'a Path,
+    /// Scenario and controller parameters (object, gains…) as the summary writes them.
+    pub parameters: serde_json::Value,
+}
+
+type Writer = McapWriterHandle<mcap::write::NoSeek<BufWriter<File>>>;
+
+/// One open log.
+pub struct Logbook {
+    path: PathBuf,
+    context: Arc<Context>,
+    writer: Option<Writer>,
+    cell: Cell,
+    robot: CombinedRobot,
+    tf: Channel<FrameTransforms>,
+    scene: Channel<SceneUpdate>,
+    joints: [Arc<RawChannel>; 2],
+    wrench: [Arc<RawChannel>; 2],
+    object: Arc<RawChannel>,
+    errors: Arc<RawChannel>,
+    controller: Arc<RawChannel>,
+    reference: Arc<RawChannel>,
+    joint_names: [Vec<String>; 2],
+    sensor_frames: [String; 2],
+    // Scratch, reused every tick: nothing accumulates per tick.
+    buf: Vec<u8>,
+    tf_msg: FrameTransforms,
+    scene_msg: SceneUpdate,
+    q_full: [Vec<f64>; 2],
+    samples: [Vec<JointSample>; 2],
+    ticks: u64,
+    /// The once-only messages (for late live subscribers) and the live view, if any.
+    once: Vec<(Arc<RawChannel>, Vec<u8>)>,
+    live: Option<live::Live>,
+}
+
+fn json_channel(
+    ctx: &Arc<Context>,
+    topic: &str,
+    schema_name: &str,
+    schema: &serde_json::Value,
+    path: &Path,
+) -> Result<Arc<RawChannel>, LogError> {
+    ctx.channel_builder(topic)
+        .message_encoding("json")
+        .schema(Schema::new(
+            schema_name,
+            "jsonschema",
+            serde_json::to_vec(schema).expect("schemas serialise"),
+        ))
+        .build_raw()
+        .map_err(|error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        })
+}
+
+/// Simulated seconds to log-time nanoseconds.
+pub fn nanos(t: f64) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+fn stamp(ns: u64) -> Timestamp {
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn fg_vec(v: &Vector3<f64>) -> FgVector3 {
+    FgVector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+fn fg_quat(q: &UnitQuaternion<f64>) -> Quaternion {
+    Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    }
+}
+
+fn fg_pose(iso: &Isometry3<f64>) -> Pose {
+    Pose {
+        position: Some(fg_vec(&iso.translation.vector)),
+        orientation: Some(fg_quat(&iso.rotation)),
+    }
+}
+
+/// The `/armN/joints` message, serialised as one object per joint in chain order.
+struct JointsMessage<'a> {
+    names: &'a [String],
+    samples: &'a [JointSample],
+}
+
+impl Serialize for JointsMessage<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.names.len()))?;
+        for (n, v) in self.names.iter().zip(self.samples) {
+            map.serialize_entry(n, v)?;
+        }
+        map.end()
+    }
+}
+
+impl Logbook {
+    /// Creates `path` (replacing it), writes the robot description, the parameters (as
+    /// metadata, attachments and on `/parameters`).
+    pub fn create(path: &Path, info: &LogInfo) -> Result<Self, LogError> {
+        let dir = info.scenario_file.parent().unwrap_or(Path::new("."));
+        let cell_file = dir.join(&info.spec.cell);
+        let cell = Cell::from_file(&cell_file, info.models_dir)?;
+        let robot = combined_robot(&cell)?;
+        let io = |error| LogError::Io {
+            path: path.to_path_buf(),
+            error,
+        };
+        let mc = |error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        };
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(io)?;
+        }
+        let file = File::create(path).map_err(io)?;
+        let context = Context::new();
+        let options = McapWriteOptions::new()
+            .disable_seeking(true)
+            .compression(Some(McapCompression::Zstd))
+            .compression_threads(0)
+            .chunk_size(Some(1 << 20));
+        let writer = context
+            .mcap_writer_with_options(options)
+            .create(mcap::write::NoSeek::new(BufWriter::new(file)))
+            .map_err(mc)?;
+
+        // Channels.
+        let joint_names = [0, 1].map(|k| {
+            cell.arms[k]
+                .model
+                .joints
+                .iter()
+                .map(|j| j.name.clone())
+                .collect::<Vec<_>>()
+        });
+        let joints = [0, 1].map(|k| {
+            let names: Vec<&str> = joint_names[k].iter().map(String::as_str).collect();
+            json_channel(
+                &context,
+                &format!("/arm{}/joints", k + 1),
+                &format!("testbed.ArmJoints.arm{}", k + 1),
+                &joints_schema(&names),
+                path,
+            )
+        });
+        let [j1, j2] = joints;
+        let wrench_schema = schema_of::<SensorWrench>();
+        let wrench = [
+            json_channel(
+                &context,
+                "/arm1/wrench",
+                "testbed.SensorWrench",
+                &wrench_schema,
+                path,
+            )?,
+            json_channel(
+                &context,
+                "/arm2/wrench",
+                "testbed.SensorWrench",
+                &wrench_schema,
+                path,
+            )?,
+        ];
+        let object = json_channel(
+            &context,
+            "/object/wrench",
+            "testbed.ObjectWrenches",
+            &schema_of::<ObjectWrenches>(),
+            path,
+        )?;
+        let errors = json_channel(
+            &context,
+            "/errors",
+            "testbed.TrackingErrors",
+            &schema_of::<TrackingErrors>(),
+            path,
+        )?;
+        let controller = json_channel(
+            &context,
+            "/controller",
+            "testbed.ControllerOutputs",
+            &schema_of::<ControllerOutputs>(),
+            path,
+        )?;
+        let reference = json_channel(
+            &context,
+            "/reference",
+            "testbed.Reference",
+            &schema_of::<Reference>(),
+            path,
+        )?;
+        let description = json_channel(
+            &context,
+            "/robot_description",
+            "std_msgs/msg/String",
+            &string_schema(),
+            path,
+        )?;
+        let parameters = json_channel(
+            &context,
+            "/parameters",
+            "testbed.RunParameters",
+            &parameters_schema(),
+            path,
+        )?;
+        let tf = context.channel_builder("/tf").build::<FrameTransforms>();
+        let scene = context.channel_builder("/scene").build::<SceneUpdate>();
+
+        // Once: description, parameters, metadata, attachments.
+        let at0 = || PartialMetadata::with_log_time(0u64);
+        let description_msg =
+            serde_json::to_vec(&serde_json::json!({ "data": robot.urdf })).expect("a string");
+        description.log_with_meta(&description_msg, at0());
+        let cell_json = cell_json(&cell);
+        let spec_text = format!("{:#?}", info.spec);
+        let params = serde_json::json!({
+            "scenario": info.scenario,
+            "variant": info.spec.name,
+            "description": info.spec.description,
+            "duration_s": info.spec.duration,
+            "parameters": info.parameters,
+            "cell": cell_json,
+            "spec": spec_text,
+        });
+        let parameters_msg = serde_json::to_vec(&params).expect("json");
+        parameters.log_with_meta(&parameters_msg, at0());
+        let file_name = |p: &Path| {
+            p.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+        };
+        let meta = BTreeMap::from([
+            ("scenario".to_string(), info.scenario.to_string()),
+            ("variant".to_string(), info.spec.name.clone()),
+            ("description".to_string(), info.spec.description.clone()),
+            ("scenario_file".to_string(), file_name(info.scenario_file)),
+            ("duration_s".to_string(), info.spec.duration.to_string()),
+            (
+                "control_period_s".to_string(),
+                ports::CONTROL_PERIOD.to_string(),
+            ),
+            ("parameters".to_string(), info.parameters.to_string()),
+            ("cell".to_string(), cell_json.to_string()),
+            ("spec".to_string(), spec_text),
+        ]);
+        writer.write_metadata("run", meta).map_err(mc)?;
+        let attach = |name: String, media: &str, data: Vec<u8>| {
+            writer
+                .attach(&McapAttachment {
+                    log_time: 0,
+                    create_time: 0,
+                    name,
+                    media_type: media.into(),
+                    data: Cow::Owned(data),
+                })
+                .map_err(mc)
+        };
+        attach(
+            "robot_description.urdf".into(),
+            "application/xml",
+            robot.urdf.clone().into_bytes(),
+        )?;
+        for f in [info.scenario_file, cell_file.as_path()] {
+            let data = std::fs::read(f).map_err(|error| LogError::Io {
+                path: f.to_path_buf(),
+                error,
+            })?;
+            attach(file_name(f), "application/toml", data)?;
+        }
+
+        let tf_msg = FrameTransforms {
+            transforms: robot
+                .joints
+                .iter()
+                .map(|j| (j.parent.clone(), j.child.clone()))
+                .chain([
+                    ("world".to_string(), "planar".to_string()),
+                    ("world".to_string(), "object".to_string()),
+                ])
+                .map(|(parent, child)| FrameTransform {
+                    timestamp: None,
+                    parent_frame_id: parent,
+                    child_frame_id: child,
+                    translation: Some(FgVector3::default()),
+                    rotation: Some(Quaternion::default()),
+                })
+                .collect(),
+        };
+        let sensor_frames = [0, 1].map(|k| {
+            let a = &cell.arms[k];
+            format!("{}{}", urdf::prefix(k), a.model.frames[a.ee_frame].name)
+        });
+        let q_full = [0, 1].map(|k| vec![0.0; cell.arms[k].model.dof()]);
+        let samples = [0, 1].map(|k| vec![JointSample::default(); cell.arms[k].model.dof()]);
+        let mut log = Self {
+            path: path.to_path_buf(),
+            context,
+            writer: Some(writer),
+            cell,
+            robot,
+            tf,
+            scene,
+            joints: [j1?, j2?],
+            wrench,
+            object,
+            errors,
+            controller,
+            reference,
+            joint_names,
+            sensor_frames,
+            buf: Vec::with_capacity(4096),
+            tf_msg,
+            scene_msg: SceneUpdate::default(),
+            q_full,
+            samples,
+            ticks: 0,
+            once: vec![(description, description_msg), (parameters, parameters_msg)],
+            live: None,
+        };
+        log.flush()?;
+        Ok(log)
+    }
+
+    /// The foxglove context the log's channels live on (a live view adds its sink here).
+    pub fn context(&self) -> &Arc<Context> {
+        &self.context
+    }
+
+    /// Serves the log's topics on a Foxglove WebSocket at `host:port` (port 0: any free one)
+    /// from now on, paced to real time or as fast as the run goes. Returns the bound port.
+    pub fn serve_live(&mut self, host: &str, port: u16, realtime: bool) -> Result<u16, LogError> {
+        let live = live::Live::start(&self.context, host, port, realtime, self.once.clone())
+            .map_err(|error| LogError::Mcap {
+                path: self.path.clone(),
+                error,
+            })?;
+        let port = live.port;
+        self.live = Some(live);
+        Ok(port)
+    }
+
+    /// The combined robot of the cell.
+    pub fn robot(&self) -> &CombinedRobot {
+        &self.robot
+    }
+
+    /// Finishes the current chunk and flushes it to the file.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        if let Some(w) = &self.writer {
+            w.flush().map_err(|error| LogError::Mcap {
+                path: self.path.clone(),
+                error,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Logs one control tick.
+    pub fn tick(&mut self, tick: &Tick) -> Result<(), LogError> {
+        let ns = nanos(tick.time);
+        self.fill_joints(tick);
+        self.log_tf(tick, ns);
+        self.log_scene(tick, ns);
+        for k in 0..2 {
+            let msg = JointsMessage {
+                names: &self.joint_names[k],
+                samples: &self.samples[k],
+            };
+            log_json(&self.joints[k], &mut self.buf, &msg, ns);
+        }
+        self.log_wrenches(tick, ns);
+        self.log_errors(tick, ns);
+        self.ticks += 1;
+        if self.ticks.is_multiple_of(FLUSH_TICKS) {
+            self.flush()?;
+        }
+        if let Some(live) = &mut self.live {
+            live.after_tick(tick.time);
+        }
+        Ok(())
+    }
+
+    /// Ticks logged so far.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// Writes the summary and closes the file.
+    pub fn finish(mut self) -> Result<(), LogError> {
+        self.close()
+    }
+
+    fn close(&mut self) -> Result<(), LogError> {
+        self.live = None;
+        if let Some(w) = self.writer.take() {
+            let mut inner = w
+                .close()
+                .map_err(|error| LogError::Mcap {
+                    path: self.path.clone(),
+                    error,
+                })?
+                .into_inner();
+            std::io::Write::flush(&mut inner).map_err(|error| LogError::Io {
+                path: self.path.clone(),
+                error,
+            })?;
+        }
+        Ok(())
+    }
+
+    fn free_joints(&self, k: usize, n: usize) -> impl Iterator<Item = usize> + '_ {
+        let arm = &self.cell.arms[k];
+        let all = n == arm.model.dof();
+        (0..arm.model.dof()).filter(move |i| all || !arm.braked.iter().any(|b| b.0 == *i))
+    }
+
+    fn fill_joints(&mut self, tick: &Tick) {
+        for k in 0..2 {
+            let truth = tick.truth;
+            let n = truth.q[k].len();
+            let braked = &self.cell.arms[k].braked;
+            for s in self.samples[k].iter_mut() {
+                *s = JointSample::default();
+            }
+            for &(i, v) in braked {
+                if n != self.q_full[k].len() {
+                    self.q_full[k][i] = v;
+                    self.samples[k][i] = JointSample {
+                        position: v,
+                        reference: v,
+                        braked: true,
+                        ..JointSample::default()
+                    };
+                }
+            }
+            let free: Vec<usize> = self.free_joints(k, n).collect();
+            let tel = tick.telemetry;
+            let has_error = tel.dofs[k] == free.len();
+            let command = match &tick.command.arms[k] {
+                ArmCommand::Torque(t) => Some(t),
+                ArmCommand::Position { .. } => None,
+            };
+            for (f, &i) in free.iter().enumerate() {
+                let q = truth.q[k][f];
+                self.q_full[k][i] = q;
+                let error = if has_error {
+                    tel.joint_error[k][f]
+                } else {
+                    0.0
+                };
+                let reference = match &tick.command.arms[k] {
+                    ArmCommand::Position { q: qr, .. } if qr.len() == free.len() => qr[f],
+                    _ => q + error,
+                };
+                self.samples[k][i] = JointSample {
+                    position: q,
+                    velocity: truth.qd[k][f],
+                    torque: truth.torque[k].get(f).copied().unwrap_or(0.0),
+                    command: command.and_then(|t| t.get(f).copied()).unwrap_or(0.0),
+                    reference,
+                    error: reference - q,
+                    braked: false,
+                };
+            }
+        }
+    }
+
+    fn log_tf(&mut self, tick: &Tick, ns: u64) {
+        let ts = stamp(ns);
+        let n = self.robot.joints.len();
+        for (j, t) in self.robot.joints.iter().zip(&mut self.tf_msg.transforms) {
+            let q = j.source.map_or(0.0, |(k, i)| self.q_full[k][i]);
+            let iso = j.transform(q);
+            t.timestamp = Some(ts);
+            t.translation = Some(fg_vec(&iso.translation.vector));
+            t.rotation = Some(fg_quat(&iso.rotation));
+        }
+        let plane = &self.cell.plane;
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+            *plane.x_axis(),
+            *plane.y_axis(),
+            plane.normal(),
+        ]));
+        let planar = Isometry3::from_parts((*plane.origin()).into(), UnitQuaternion::from(r));
+        let object =
+            cooperative::absolute_pose::absolute_pose(&tick.truth.ee[0], &tick.truth.ee[1]);
+        for (t, iso) in self.tf_msg.transforms[n..].iter_mut().zip([planar, object]) {
+            t.timestamp = Some(ts);
+            t.translation = Some(fg_vec(&iso.translation.vector));
+            t.rotation = Some(fg_quat(&iso.rotation));
+        }
+        self.tf.log_with_time(&self.tf_msg, ns);
+    }
+
+    fn log_scene(&mut self, tick: &Tick, ns: u64) {
+        let ts = stamp(ns);
+        let (p1, p2) = (
+            tick.truth.ee[0].translation.vector,
+            tick.truth.ee[1].translation.vector,
+        );
+        let d = p2 - p1;
+        let along = UnitQuaternion::rotation_between(&Vector3::z(), &d)
+            .unwrap_or_else(UnitQuaternion::identity);
+        let centre = 0.5 * (p1 + p2);
+        let entity = |id: &str| SceneEntity {
+            timestamp: Some(ts),
+            frame_id: "world".into(),
+            id: id.into(),
+            ..SceneEntity::default()
+        };
+        let mut object = entity("object");
+        object.cubes.push(CubePrimitive {
+            pose: Some(fg_pose(&Isometry3::from_parts(centre.into(), along))),
+            size: Some(FgVector3 {
+                x: 0.08,
+                y: 0.08,
+                z: d.norm(),
+            }),
+            color: Some(Color {
+                r: 0.2,
+                g: 0.5,
+                b: 0.9,
+                a: 0.7,
+            }),
+        });
+        // Force arrows: what each end effector exerts on the object, 1 mm per N.
+        let mut arrows = entity("forces");
+        for (k, rgb) in [(0, (0.9, 0.2, 0.2)), (1, (0.2, 0.8, 0.2))] {
+            let f = tick.truth.wrench[k].fixed_rows::<3>(0).into_owned();
+            let len = 0.001 * f.norm();
+            let dir = UnitQuaternion::rotation_between(&Vector3::x(), &f)
+                .unwrap_or_else(UnitQuaternion::identity);
+            let at = tick.truth.ee[k].translation.vector;
+            arrows.arrows.push(ArrowPrimitive {
+                pose: Some(fg_pose(&Isometry3::from_parts(at.into(), dir))),
+                shaft_length: 0.8 * len,
+                shaft_diameter: 0.01,
+                head_length: 0.2 * len,
+                head_diameter: 0.025,
+                color: Some(Color {
+                    r: rgb.0,
+                    g: rgb.1,
+                    b: rgb.2,
+                    a: 1.0,
+                }),
+            });
+        }
+        self.scene_msg.entities.clear();
+        self.scene_msg.entities.push(object);
+        self.scene_msg.entities.push(arrows);
+        self.scene.log_with_time(&self.scene_msg, ns);
+    }
+
+    fn log_wrenches(&mut self, tick: &Tick, ns: u64) {
+        for k in 0..2 {
+            let m = &tick.measurement.arms[k];
+            let r = tick.truth.ee[k].rotation.inverse();
+            let h = &tick.truth.wrench[k];
+            let msg = SensorWrench {
+                frame_id: self.sensor_frames[k].clone(),
+                measured: Wrench::new(
+                    m.wrench.fixed_rows::<3>(0).into_owned(),
+                    m.wrench.fixed_rows::<3>(3).into_owned(),
+                ),
+                truth: Wrench::new(
+                    r * h.fixed_rows::<3>(0).into_owned(),
+                    r * h.fixed_rows::<3>(3).into_owned(),
+                ),
+                saturated: m.wrench_saturated,
+            };
+            log_json(&self.wrench[k], &mut self.buf, &msg, ns);
+        }
+        let (p1, p2) = (
+            tick.truth.ee[0].translation.vector,
+            tick.truth.ee[1].translation.vector,
+        );
+        let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
+        let mut stacked = cooperative::Vector12::zeros();
+        stacked
+            .fixed_rows_mut::<6>(0)
+            .copy_from(&tick.truth.wrench[0]);
+        stacked
+            .fixed_rows_mut::<6>(6)
+            .copy_from(&tick.truth.wrench[1]);
+        let ext = cooperative::grasp_matrix::external_wrench(&grasp, &stacked);
+        let int = tick.internal_world;
+        let plane = &self.cell.plane;
+        let planar = |w: &[f64]| {
+            let (f, mu) = (
+                Vector3::from_column_slice(&w[..3]),
+                Vector3::from_column_slice(&w[3..6]),
+            );
+            PlanarWrench {
+                f_x: f.dot(plane.x_axis()),
+                f_y: f.dot(plane.y_axis()),
+                mu_z: mu.dot(&plane.normal()),
+            }
+        };
+        let tel = tick.telemetry;
+        let measured = |w: &[f64; 6]| {
+            if tel.wrench_len == 3 {
+                PlanarWrench {
+                    f_x: w[0],
+                    f_y: w[1],
+                    mu_z: w[2],
+                }
+            } else {
+                planar(w)
+            }
+        };
+        let msg = ObjectWrenches {
+            frame_id: "world".into(),
+            point: "object".into(),
+            internal: Wrench::new(
+                int.fixed_rows::<3>(0).into_owned(),
+                int.fixed_rows::<3>(3).into_owned(),
+            ),
+            external: Wrench::new(
+                ext.fixed_rows::<3>(0).into_owned(),
+                ext.fixed_rows::<3>(3).into_owned(),
+            ),
+            planar_frame_id: "planar".into(),
+            internal_planar: planar(int.as_slice()),
+            measured_internal_planar: measured(&tel.internal_wrench),
+            measured_external_planar: measured(&tel.external_wrench),
+        };
+        log_json(&self.object, &mut self.buf, &msg, ns);
+    }
+
+    fn log_errors(&mut self, tick: &Tick, ns: u64) {
+        let tel = tick.telemetry;
+        let e = &tel.task_error;
+        let pose_error = |p: Vec3, o: Vec3| PoseError {
+            position_norm: (p.x * p.x + p.y * p.y + p.z * p.z).sqrt(),
+            orientation_norm: (o.x * o.x + o.y * o.y + o.z * o.z).sqrt(),
+            position: p,
+            orientation: o,
+        };
+        let (frame, absolute, relative) = if tel.task_error_len == 12 {
+            (
+                "world",
+                pose_error(Vec3::from_slice(&e[0..3]), Vec3::from_slice(&e[3..6])),
+                pose_error(Vec3::from_slice(&e[6..9]), Vec3::from_slice(&e[9..12])),
+            )
+        } else {
+            let planar = |s: &[f64]| {
+                pose_error(
+                    Vec3 {
+                        x: s[0],
+                        y: s[1],
+                        z: 0.0,
+                    },
+                    Vec3 {
+                        x: 0.0,
+                        y: 0.0,
+                        z: s[2],
+                    },
+                )
+            };
+            ("planar", planar(&e[0..3]), planar(&e[3..6]))
+        };
+        let joint_norm = |k: usize| {
+            tel.joint_error[k][..tel.dofs[k]]
+                .iter()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+        };
+        let msg = TrackingErrors {
+            frame_id: frame.into(),
+            absolute,
+            relative,
+            joint_norm_arm1: joint_norm(0),
+            joint_norm_arm2: joint_norm(1),
+        };
+        log_json(&self.errors, &mut self.buf, &msg, ns);
+        let arm = |k: usize| ArmController {
+            sigma_min: tel.sigma_min[k],
+            sigma_estimate_min: tel.sigma_estimate[k][0],
+            sigma_estimate_next: tel.sigma_estimate[k][1],
+            damping: tel.damping[k],
+            torque_saturations: tick.truth.torque_saturations[k],
+        };
+        let msg = ControllerOutputs {
+            arm1: arm(0),
+            arm2: arm(1),
+            manipulability: tel.manipulability,
+        };
+        log_json(&self.controller, &mut self.buf, &msg, ns);
+        let r = tick.reference;
+        let msg = Reference {
+            frame_id: "planar".into(),
+            absolute: PlanarVariables {
+                x: r.p_a.x,
+                y: r.p_a.y,
+                theta: r.theta_a,
+            },
+            relative: PlanarVariables {
+                x: r.p_r.x,
+                y: r.p_r.y,
+                theta: r.theta_r,
+            },
+        };
+        log_json(&self.reference, &mut self.buf, &msg, ns);
+    }
+}
+
+impl Drop for Logbook {
+    fn drop(&mut self) {
+        // An unfinished log (an error elsewhere) is still closed properly.
+        let _ = self.close();
+    }
+}
+
+fn log_json<T: Serialize>(ch: &RawChannel, buf: &mut Vec<u8>, msg: &T, ns: u64) {
+    buf.clear();
+    serde_json::to_writer(&mut *buf, msg).expect("plain numbers and strings serialise");
+    ch.log_with_meta(buf, PartialMetadata::with_log_time(ns));
+}
+
+fn cell_json(cell: &Cell) -> serde_json::Value {
+    let arms: Vec<_> = cell
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let (r, p, y) = a.base.rotation.euler_angles();
+            let t = a.base.translation.vector;
+            let braked: serde_json::Map<_, _> = a
+                .braked
+                .iter()
+                .map(|&(i, v)| (a.model.joints[i].name.clone(), serde_json::json!(v)))
+                .collect();
+            serde_json::json!({
+                "name": a.name,
+                "prefix": urdf::prefix(k),
+                "model": a.model.name,
+                "urdf": a.urdf.file_name().map(|n| n.to_string_lossy().into_owned()),
+                "base": { "xyz": [t.x, t.y, t.z], "rpy": [r, p, y] },
+                "ee_frame": a.model.frames[a.ee_frame].name,
+                "braked": braked,
+            })
+        })
+        .collect();
+    let p = &cell.plane;
+    serde_json::json!({
+        "arms": arms,
+        "planar": {
+            "origin": [p.origin().x, p.origin().y, p.origin().z],
+            "x": [p.x_axis().x, p.x_axis().y, p.x_axis().z],
+            "y": [p.y_axis().x, p.y_axis().y, p.y_axis().z],
+        },
+    })
+}
+
+/// A variant's log as the command line drives it: opened before the run, fed from the tick
+/// callback (which cannot fail), finished after. The first error stops the logging and is
+/// reported by [`VariantLog::finish`].
+pub struct VariantLog {
+    path: PathBuf,
+    log: Option<Logbook>,
+    error: Option<String>,
+}
+
+impl VariantLog {
+    /// The log of variant `info.spec` in `dir`: `<dir>/<variant>.mcap`.
+    pub fn open(dir: &Path, info: &LogInfo) -> Self {
+        let name: String = info
+            .spec
+            .name
+            .chars()
+            .map(|c| if c == '/' || c == '\\' { '_' } else { c })
+            .collect();
+        let path = dir.join(format!("{name}.mcap"));
+        match Logbook::create(&path, info) {
+            Ok(log) => Self {
+                path,
+                log: Some(log),
+                error: None,
+            },
+            Err(e) => Self {
+                path,
+                log: None,
+                error: Some(e.to_string()),
+            },
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The open log, if no error stopped it.
+    pub fn logbook(&self) -> Option<&Logbook> {
+        self.log.as_ref()
+    }
+
+    /// Starts a live view of this log on `127.0.0.1:port`; the bound port.
+    pub fn serve_live(&mut self, port: u16, realtime: bool) -> Result<u16, String> {
+        match &mut self.log {
+            Some(log) => log
+                .serve_live("127.0.0.1", port, realtime)
+                .map_err(|e| e.to_string()),
+            None => Err(self.error.clone().unwrap_or_default()),
+        }
+    }
+
+    pub fn tick(&mut self, tick: &Tick) {
+        if let Some(log) = &mut self.log
+            && let Err(e) = log.tick(tick)
+        {
+            self.error = Some(e.to_string());
+            self.log = None;
+        }
+    }
+
+    /// Closes the log; the path written, or the first error.
+    pub fn finish(mut self) -> Result<PathBuf, String> {
+        if let Some(log) = self.log.take()
+            && let Err(e) = log.finish()
+        {
+            self.error.get_or_insert(e.to_string());
+        }
+        match self.error {
+            None => Ok(self.path),
+            Some(e) => Err(e),
+        }
+    }
+}

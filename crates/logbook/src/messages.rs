@@ -1,0 +1,251 @@
+//! The JSON messages of the log (one per control tick per topic, named numeric fields so that
+//! Foxglove's Plot panel takes any field directly) and their JSON schemas.
+
+use schemars::JsonSchema;
+use schemars::generate::SchemaSettings;
+use serde::Serialize;
+use serde_json::{Value, json};
+
+/// A JSON schema with every definition inlined (Foxglove resolves no `$ref`).
+pub fn schema_of<T: JsonSchema>() -> Value {
+    let settings = SchemaSettings::draft07().with(|o| o.inline_subschemas = true);
+    let schema = settings.into_generator().into_root_schema_for::<T>();
+    serde_json::to_value(schema).expect("schemas serialise")
+}
+
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct Vec3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+impl Vec3 {
+    pub fn from_slice(v: &[f64]) -> Self {
+        Self {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        }
+    }
+}
+
+impl From<nalgebra::Vector3<f64>> for Vec3 {
+    fn from(v: nalgebra::Vector3<f64>) -> Self {
+        Self {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    }
+}
+
+/// `[f; μ]`.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct Wrench {
+    /// N.
+    pub force: Vec3,
+    /// N·m.
+    pub torque: Vec3,
+    /// |f|, N.
+    pub force_norm: f64,
+    /// |μ|, N·m.
+    pub torque_norm: f64,
+}
+
+impl Wrench {
+    pub fn new(f: nalgebra::Vector3<f64>, mu: nalgebra::Vector3<f64>) -> Self {
+        Self {
+            force: f.into(),
+            torque: mu.into(),
+            force_norm: f.norm(),
+            torque_norm: mu.norm(),
+        }
+    }
+}
+
+/// `/armN/wrench`: the F/T sensor of one arm, in its sensor frame.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct SensorWrench {
+    /// The sensor frame (the arm's end-effector frame), a `/tf` frame id.
+    pub frame_id: String,
+    /// What the sensor reads (noise, range): the wrench the end effector exerts on the object.
+    pub measured: Wrench,
+    /// The plant's true wrench, same frame and sense.
+    pub truth: Wrench,
+    /// A component hit the sensor's range during the last period.
+    pub saturated: bool,
+}
+
+/// A planar wrench `[f_x, f_y, μ_z]` in the planar frame (compression negative).
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct PlanarWrench {
+    pub f_x: f64,
+    pub f_y: f64,
+    pub mu_z: f64,
+}
+
+/// `/object/wrench`: the object's internal and external wrenches.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct ObjectWrenches {
+    /// Frame of `internal` and `external` (a `/tf` frame id); moments about the object centre.
+    pub frame_id: String,
+    /// The point the moments are taken about, a `/tf` frame id (its origin).
+    pub point: String,
+    /// True `h_int = V† h` (½(h₂ − h₁) for the midpoint grasp): compression negative.
+    pub internal: Wrench,
+    /// True `h_ext = W h`.
+    pub external: Wrench,
+    /// Frame of the `*_planar` fields (a `/tf` frame id).
+    pub planar_frame_id: String,
+    /// True internal wrench in the planar frame (the run table's `f_int,x`, `μ_int`).
+    pub internal_planar: PlanarWrench,
+    /// Internal wrench the controller computed from the sensors.
+    pub measured_internal_planar: PlanarWrench,
+    /// External wrench the controller computed from the sensors.
+    pub measured_external_planar: PlanarWrench,
+}
+
+/// Position and orientation error of one cooperative variable.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct PoseError {
+    /// m.
+    pub position: Vec3,
+    /// rad (planar: `z` is the angle ϑ about the plane normal).
+    pub orientation: Vec3,
+    pub position_norm: f64,
+    pub orientation_norm: f64,
+}
+
+/// `/errors`: tracking errors in the cooperative space and in joint space.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct TrackingErrors {
+    /// Frame of the cooperative errors (a `/tf` frame id: `planar` or `world`).
+    pub frame_id: String,
+    /// Absolute variables `p_a, ϑ_a` (reference minus actual).
+    pub absolute: PoseError,
+    /// Relative variables `p_r, ϑ_r`.
+    pub relative: PoseError,
+    /// |q_d − q| of arm 1's free joints.
+    pub joint_norm_arm1: f64,
+    /// |q_d − q| of arm 2's free joints.
+    pub joint_norm_arm2: f64,
+}
+
+/// One arm's controller outputs.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct ArmController {
+    /// Exact smallest singular value of the arm's Jacobian.
+    pub sigma_min: f64,
+    /// On-line estimate σ̂_m of the smallest singular value (CLIK; 0 otherwise).
+    pub sigma_estimate_min: f64,
+    /// On-line estimate σ̂_{m−1} of the next one (CLIK; 0 otherwise).
+    pub sigma_estimate_next: f64,
+    /// Damping factor λ of (3.11) (CLIK; 0 otherwise).
+    pub damping: f64,
+    /// Joint-torque saturations since the start.
+    pub torque_saturations: u64,
+}
+
+/// `/controller`: outputs of interest.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct ControllerOutputs {
+    pub arm1: ArmController,
+    pub arm2: ArmController,
+    /// Manipulability (regulation: |det J₁|·|det J₂| of the planar Jacobians).
+    pub manipulability: f64,
+}
+
+/// Planar cooperative variables.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct PlanarVariables {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+}
+
+/// `/reference`: the task's reference in the planar frame.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct Reference {
+    pub frame_id: String,
+    pub absolute: PlanarVariables,
+    pub relative: PlanarVariables,
+}
+
+/// One joint of `/armN/joints`.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct JointSample {
+    pub position: f64,
+    pub velocity: f64,
+    /// Torque applied by the plant in the last period (after saturation); 0 when braked.
+    pub torque: f64,
+    /// Torque the controller commanded (0 for braked joints and position commands).
+    pub command: f64,
+    /// The controller's joint reference (`q + q̃`; the brake value when braked).
+    pub reference: f64,
+    /// `q̃ = reference − position`.
+    pub error: f64,
+    pub braked: bool,
+}
+
+/// The JSON schema of `/armN/joints` for these joint names: one object per joint.
+pub fn joints_schema(names: &[&str]) -> Value {
+    let num = |d: &str| json!({ "type": "number", "description": d });
+    let sample = json!({
+        "type": "object",
+        "properties": {
+            "position": num("rad or m"),
+            "velocity": num("rad/s or m/s"),
+            "torque": num("applied torque (after saturation), N·m or N"),
+            "command": num("commanded torque, N·m or N"),
+            "reference": num("joint reference, rad or m"),
+            "error": num("reference − position"),
+            "braked": { "type": "boolean" }
+        },
+        "required": ["position", "velocity", "torque", "command", "reference", "error", "braked"],
+        "additionalProperties": false
+    });
+    let props: serde_json::Map<String, Value> = names
+        .iter()
+        .map(|n| (n.to_string(), sample.clone()))
+        .collect();
+    json!({
+        "$schema": "http://json-schema.org/draft-07/schema#",
+        "title": "ArmJoints",
+        "description": "Joint states of one arm at a control tick, one object per joint",
+        "type": "object",
+        "properties": props,
+        "required": names,
+        "additionalProperties": false
+    })
+}
+
+/// The schema of `/robot_description` (`std_msgs/msg/String`).
+pub fn string_schema() -> Value {
+    json!({
+        "$schema": "http://json-schema.org/draft-07/schema#",
+        "title": "std_msgs/msg/String",
+        "type": "object",
+        "properties": { "data": { "type": "string" } },
+        "required": ["data"]
+    })
+}
+
+/// The schema of `/parameters`.
+pub fn parameters_schema() -> Value {
+    json!({
+        "$schema": "http://json-schema.org/draft-07/schema#",
+        "title": "RunParameters",
+        "type": "object",
+        "properties": {
+            "scenario": { "type": "string" },
+            "variant": { "type": "string" },
+            "description": { "type": "string" },
+            "duration_s": { "type": "number" },
+            "parameters": { "type": "object" },
+            "cell": { "type": "object" },
+            "spec": { "type": "string", "description": "the variant's full specification (Rust debug form)" }
+        },
+        "required": ["scenario", "variant", "description", "duration_s", "parameters", "cell", "spec"]
+    })
+}

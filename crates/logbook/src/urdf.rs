@@ -1,0 +1,239 @@
+//! The combined URDF of the cell (design notes §5) and the joint chain that turns joint positions
+//! into `/tf` transforms.
+//!
+//! The combined robot has a `world` link, fixed joints `world → arm1_base_link` and
+//! `world → arm2_base_link` at the cell's base poses, and every link, joint and material of each
+//! arm's URDF prefixed with `arm1_` / `arm2_`. Transmissions (actuator data for the plant) are not
+//! part of it: the combined URDF is for viewers.
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use scenario::Cell;
+use urdf_rs::{Joint, JointType, Link, LinkName, Pose, Robot, Vec3};
+
+use crate::LogError;
+
+/// How a URDF joint moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    Fixed,
+    Revolute(Unit<Vector3<f64>>),
+    Prismatic(Unit<Vector3<f64>>),
+}
+
+/// One joint of the combined robot: `parent → child` at `origin · motion(q)`.
+#[derive(Debug, Clone)]
+pub struct ChainJoint {
+    pub name: String,
+    pub parent: String,
+    pub child: String,
+    pub origin: Isometry3<f64>,
+    pub motion: Motion,
+    /// Arm (0 or 1) and index in that arm's full model, for moving joints.
+    pub source: Option<(usize, usize)>,
+}
+
+impl ChainJoint {
+    /// Pose of the child link in the parent link at joint position `q` (ignored when fixed).
+    pub fn transform(&self, q: f64) -> Isometry3<f64> {
+        match self.motion {
+            Motion::Fixed => self.origin,
+            Motion::Revolute(axis) => {
+                self.origin
+                    * Isometry3::from_parts(
+                        Translation3::identity(),
+                        UnitQuaternion::from_axis_angle(&axis, q),
+                    )
+            }
+            Motion::Prismatic(axis) => {
+                self.origin
+                    * Isometry3::from_parts(
+                        Translation3::from(axis.into_inner() * q),
+                        UnitQuaternion::identity(),
+                    )
+            }
+        }
+    }
+}
+
+/// The combined URDF (text) and its joints in a parent-before-child order.
+#[derive(Debug, Clone)]
+pub struct CombinedRobot {
+    pub urdf: String,
+    pub joints: Vec<ChainJoint>,
+    pub links: Vec<String>,
+}
+
+/// Prefix of arm `k`'s names.
+pub fn prefix(k: usize) -> String {
+    format!("arm{}_", k + 1)
+}
+
+fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    let (r, p, y) = iso.rotation.euler_angles();
+    let t = iso.translation.vector;
+    Pose {
+        xyz: Vec3([t.x, t.y, t.z]),
+        rpy: Vec3([r, p, y]),
+    }
+}
+
+fn iso_of(pose: &Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(pose.xyz[0], pose.xyz[1], pose.xyz[2]),
+        UnitQuaternion::from_euler_angles(pose.rpy[0], pose.rpy[1], pose.rpy[2]),
+    )
+}
+
+fn fixed_joint(name: &str, parent: &str, child: &str, origin: &Isometry3<f64>) -> Joint {
+    Joint {
+        name: name.into(),
+        joint_type: JointType::Fixed,
+        origin: pose_of(origin),
+        parent: LinkName {
+            link: parent.into(),
+        },
+        child: LinkName { link: child.into() },
+        axis: Default::default(),
+        limit: Default::default(),
+        calibration: None,
+        dynamics: None,
+        mimic: None,
+        safety_controller: None,
+    }
+}
+
+/// Builds the combined robot of a cell from each arm's URDF file.
+pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
+    let mut robot = Robot {
+        name: "cooperative_cell".into(),
+        version: None,
+        links: vec![Link {
+            name: "world".into(),
+            inertial: Default::default(),
+            visual: Vec::new(),
+            collision: Vec::new(),
+        }],
+        joints: Vec::new(),
+        materials: Vec::new(),
+    };
+    let mut chain = Vec::new();
+    for (k, arm) in cell.arms.iter().enumerate() {
+        let p = prefix(k);
+        let mut r = read_urdf(&arm.urdf)?;
+        let root = root_link(&r)
+            .ok_or_else(|| LogError::Urdf(format!("{}: no root link", arm.urdf.display())))?;
+        let base_joint = fixed_joint(
+            &format!("{p}base_joint"),
+            "world",
+            &format!("{p}{root}"),
+            &arm.base,
+        );
+        chain.push(ChainJoint {
+            name: base_joint.name.clone(),
+            parent: "world".into(),
+            child: base_joint.child.link.clone(),
+            origin: arm.base,
+            motion: Motion::Fixed,
+            source: None,
+        });
+        robot.joints.push(base_joint);
+        for m in &mut r.materials {
+            m.name = format!("{p}{}", m.name);
+        }
+        for link in &mut r.links {
+            link.name = format!("{p}{}", link.name);
+            for v in &mut link.visual {
+                if let Some(m) = &mut v.material {
+                    m.name = format!("{p}{}", m.name);
+                }
+                v.name = v.name.take().map(|n| format!("{p}{n}"));
+            }
+            for c in &mut link.collision {
+                c.name = c.name.take().map(|n| format!("{p}{n}"));
+            }
+        }
+        // Parent before child: walk from the root.
+        let mut order = Vec::new();
+        let mut frontier = vec![root.clone()];
+        while let Some(link) = frontier.pop() {
+            for (i, j) in r.joints.iter().enumerate() {
+                if j.parent.link == link {
+                    order.push(i);
+                    frontier.push(j.child.link.clone());
+                }
+            }
+        }
+        for &i in &order {
+            let j = &r.joints[i];
+            let axis =
+                Unit::new_normalize(Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]));
+            let motion = match j.joint_type {
+                JointType::Fixed => Motion::Fixed,
+                JointType::Revolute | JointType::Continuous => Motion::Revolute(axis),
+                JointType::Prismatic => Motion::Prismatic(axis),
+                ref other => {
+                    return Err(LogError::Urdf(format!(
+                        "{}: joint `{}`: type {other:?} is not supported",
+                        arm.urdf.display(),
+                        j.name
+                    )));
+                }
+            };
+            let source = match motion {
+                Motion::Fixed => None,
+                _ => Some((
+                    k,
+                    arm.model.joint_index(&j.name).ok_or_else(|| {
+                        LogError::Urdf(format!(
+                            "{}: joint `{}` is not in the model",
+                            arm.urdf.display(),
+                            j.name
+                        ))
+                    })?,
+                )),
+            };
+            chain.push(ChainJoint {
+                name: format!("{p}{}", j.name),
+                parent: format!("{p}{}", j.parent.link),
+                child: format!("{p}{}", j.child.link),
+                origin: iso_of(&j.origin),
+                motion,
+                source,
+            });
+        }
+        for j in &mut r.joints {
+            j.name = format!("{p}{}", j.name);
+            j.parent.link = format!("{p}{}", j.parent.link);
+            j.child.link = format!("{p}{}", j.child.link);
+            if let Some(m) = &mut j.mimic {
+                m.joint = format!("{p}{}", m.joint);
+            }
+        }
+        robot.links.append(&mut r.links);
+        robot.joints.append(&mut r.joints);
+        robot.materials.append(&mut r.materials);
+    }
+    let body = urdf_rs::write_to_string(&robot).map_err(|e| LogError::Urdf(e.to_string()))?;
+    let urdf = format!(
+        "<?xml version=\"1.0\"?>\n<!-- The cell: both arms of scenarios/cell.toml on one `world` link (run-scenario's log). -->\n{body}\n"
+    );
+    let links = robot.links.iter().map(|l| l.name.clone()).collect();
+    Ok(CombinedRobot {
+        urdf,
+        joints: chain,
+        links,
+    })
+}
+
+fn read_urdf(path: &Path) -> Result<Robot, LogError> {
+    urdf_rs::read_file(path).map_err(|e| LogError::Urdf(format!("{}: {e}", path.display())))
+}
+
+fn root_link(r: &Robot) -> Option<String> {
+    r.links
+        .iter()
+        .find(|l| !r.joints.iter().any(|j| j.child.link == l.name))
+        .map(|l| l.name.clone())
+}

@@ -1,0 +1,291 @@
+//! Reads a log back with the `mcap` crate and checks it: the tests' and `.ci`'s Rust half (the
+//! independent half is `.ci/validate_logs.py`).
+//!
+//! [`scan`] streams the file as a reader of a growing or killed log would (it stops at the first
+//! unreadable record), [`check`] lists what is wrong with a finished log.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+use foxglove::Decode;
+use foxglove::schemas::FrameTransforms;
+use mcap::read::Options;
+use mcap::records::Record;
+
+use crate::{ONCE_TOPICS, TICK_TOPICS};
+
+/// What one topic holds.
+#[derive(Debug, Clone, Default)]
+pub struct TopicScan {
+    pub schema_name: String,
+    pub schema_encoding: String,
+    pub message_encoding: String,
+    pub count: u64,
+    pub first_time: u64,
+    pub last_time: u64,
+    /// Every log time greater than the previous one.
+    pub strictly_increasing: bool,
+    /// JSON messages that failed their schema (or did not parse), and the first reason.
+    pub invalid: u64,
+    pub first_invalid: Option<String>,
+}
+
+/// What a streaming read of a log found.
+#[derive(Debug, Clone, Default)]
+pub struct Scan {
+    pub topics: BTreeMap<String, TopicScan>,
+    pub messages: u64,
+    /// The first record that could not be read (a truncated log ends with one).
+    pub stream_error: Option<String>,
+    /// The file's summary section: present and readable (a finished log).
+    pub summary_messages: Option<u64>,
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    pub attachments: BTreeMap<String, Vec<u8>>,
+    /// The first `/robot_description` message's `data`.
+    pub robot_description: Option<String>,
+    /// Child and parent frame ids of the first `/tf` message, and its number of transforms.
+    pub tf_frames: BTreeSet<String>,
+    pub tf_transforms: usize,
+    /// `/tf` messages whose number of transforms differs from the first one's.
+    pub tf_irregular: u64,
+}
+
+/// Streams `bytes` (a finished, growing or truncated log).
+pub fn scan(bytes: &[u8]) -> Scan {
+    let mut s = Scan::default();
+    let mut validators: HashMap<String, Option<jsonschema::Validator>> = HashMap::new();
+    match mcap::MessageStream::new_with_options(bytes, Options::IgnoreEndMagic.into()) {
+        Err(e) => s.stream_error = Some(e.to_string()),
+        Ok(stream) => {
+            for m in stream {
+                let m = match m {
+                    Ok(m) => m,
+                    Err(e) => {
+                        s.stream_error = Some(e.to_string());
+                        break;
+                    }
+                };
+                s.messages += 1;
+                let topic = m.channel.topic.clone();
+                let t = s.topics.entry(topic.clone()).or_insert_with(|| TopicScan {
+                    schema_name: m
+                        .channel
+                        .schema
+                        .as_ref()
+                        .map_or(String::new(), |x| x.name.clone()),
+                    schema_encoding: m
+                        .channel
+                        .schema
+                        .as_ref()
+                        .map_or(String::new(), |x| x.encoding.clone()),
+                    message_encoding: m.channel.message_encoding.clone(),
+                    first_time: m.log_time,
+                    strictly_increasing: true,
+                    ..TopicScan::default()
+                });
+                if t.count > 0 && m.log_time <= t.last_time {
+                    t.strictly_increasing = false;
+                }
+                t.count += 1;
+                t.last_time = m.log_time;
+                if t.message_encoding == "json" {
+                    let validator = validators.entry(topic.clone()).or_insert_with(|| {
+                        let schema = m.channel.schema.as_ref()?;
+                        let v: serde_json::Value = serde_json::from_slice(&schema.data).ok()?;
+                        jsonschema::validator_for(&v).ok()
+                    });
+                    let reason = match serde_json::from_slice::<serde_json::Value>(&m.data) {
+                        Err(e) => Some(format!("not JSON: {e}")),
+                        Ok(v) => match validator {
+                            None => Some("the schema does not compile".to_string()),
+                            Some(val) => val.validate(&v).err().map(|e| e.to_string()),
+                        },
+                    };
+                    if let Some(r) = reason {
+                        t.invalid += 1;
+                        t.first_invalid.get_or_insert(r);
+                    }
+                    if topic == "/robot_description" && s.robot_description.is_none() {
+                        s.robot_description = serde_json::from_slice::<serde_json::Value>(&m.data)
+                            .ok()
+                            .and_then(|v| v["data"].as_str().map(str::to_string));
+                    }
+                }
+                if topic == "/tf" {
+                    match FrameTransforms::decode(&m.data[..]) {
+                        Ok(tf) if s.tf_frames.is_empty() => {
+                            s.tf_transforms = tf.transforms.len();
+                            for x in &tf.transforms {
+                                s.tf_frames.insert(x.parent_frame_id.clone());
+                                s.tf_frames.insert(x.child_frame_id.clone());
+                            }
+                        }
+                        Ok(tf) => {
+                            if tf.transforms.len() != s.tf_transforms {
+                                s.tf_irregular += 1;
+                            }
+                        }
+                        Err(_) => s.tf_irregular += 1,
+                    }
+                }
+            }
+        }
+    }
+    if let Ok(reader) =
+        mcap::read::LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into())
+    {
+        for r in reader {
+            match r {
+                Ok(Record::Metadata(m)) => {
+                    s.metadata.insert(m.name.clone(), m.metadata.clone());
+                }
+                Ok(Record::Attachment { header, data, .. }) => {
+                    s.attachments.insert(header.name.clone(), data.into_owned());
+                }
+                Ok(_) => {}
+                Err(_) => break,
+            }
+        }
+    }
+    if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
+        s.summary_messages = summary.stats.map(|st| st.message_count);
+    }
+    s
+}
+
+/// Expected schema of each topic: (name, schema encoding, message encoding).
+pub fn expected_schema(topic: &str) -> Option<(&'static str, &'static str, &'static str)> {
+    Some(match topic {
+        "/tf" => ("foxglove.FrameTransforms", "protobuf", "protobuf"),
+        "/scene" => ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+        "/robot_description" => ("std_msgs/msg/String", "jsonschema", "json"),
+        "/parameters" => ("testbed.RunParameters", "jsonschema", "json"),
+        "/arm1/joints" => ("testbed.ArmJoints.arm1", "jsonschema", "json"),
+        "/arm2/joints" => ("testbed.ArmJoints.arm2", "jsonschema", "json"),
+        "/arm1/wrench" | "/arm2/wrench" => ("testbed.SensorWrench", "jsonschema", "json"),
+        "/object/wrench" => ("testbed.ObjectWrenches", "jsonschema", "json"),
+        "/errors" => ("testbed.TrackingErrors", "jsonschema", "json"),
+        "/controller" => ("testbed.ControllerOutputs", "jsonschema", "json"),
+        "/reference" => ("testbed.Reference", "jsonschema", "json"),
+        _ => return None,
+    })
+}
+
+/// Frames on `/tf` that are not links of the robot.
+pub const EXTRA_FRAMES: [&str; 2] = ["planar", "object"];
+
+/// What is wrong with a finished log of `ticks` control ticks (empty: nothing).
+pub fn check(s: &Scan, ticks: u64) -> Vec<String> {
+    let mut bad = Vec::new();
+    if let Some(e) = &s.stream_error {
+        bad.push(format!("stream: {e}"));
+    }
+    for topic in TICK_TOPICS.iter().chain(&ONCE_TOPICS) {
+        let want = if TICK_TOPICS.contains(topic) {
+            ticks
+        } else {
+            1
+        };
+        let Some(t) = s.topics.get(*topic) else {
+            bad.push(format!("{topic}: missing"));
+            continue;
+        };
+        if t.count != want {
+            bad.push(format!("{topic}: {} messages, expected {want}", t.count));
+        }
+        if !t.strictly_increasing {
+            bad.push(format!("{topic}: log times not increasing"));
+        }
+        if let Some((name, enc, msg)) = expected_schema(topic)
+            && (
+                t.schema_name.as_str(),
+                t.schema_encoding.as_str(),
+                t.message_encoding.as_str(),
+            ) != (name, enc, msg)
+        {
+            bad.push(format!(
+                "{topic}: schema {} ({}, {}), expected {name} ({enc}, {msg})",
+                t.schema_name, t.schema_encoding, t.message_encoding
+            ));
+        }
+        if t.invalid > 0 {
+            bad.push(format!(
+                "{topic}: {} messages fail their JSON schema, first: {}",
+                t.invalid,
+                t.first_invalid.as_deref().unwrap_or("")
+            ));
+        }
+    }
+    for topic in s.topics.keys() {
+        if expected_schema(topic).is_none() {
+            bad.push(format!("{topic}: unexpected topic"));
+        }
+    }
+    if let Some(tf) = s.topics.get("/tf") {
+        for (topic, t) in &s.topics {
+            if TICK_TOPICS.contains(&topic.as_str())
+                && (t.first_time, t.last_time) != (tf.first_time, tf.last_time)
+            {
+                bad.push(format!("{topic}: time range differs from /tf's"));
+            }
+        }
+    }
+    if s.tf_irregular > 0 {
+        bad.push(format!(
+            "/tf: {} messages differ in size from the first",
+            s.tf_irregular
+        ));
+    }
+    for f in &s.tf_frames {
+        if f.starts_with('/') || f.is_empty() {
+            bad.push(format!("/tf: frame id `{f}`"));
+        }
+    }
+    match &s.robot_description {
+        None => bad.push("/robot_description: no URDF".into()),
+        Some(text) => match urdf_rs::read_from_string(text) {
+            Err(e) => bad.push(format!("/robot_description: does not parse: {e}")),
+            Ok(robot) => {
+                let links: BTreeSet<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+                let frames: BTreeSet<String> = s
+                    .tf_frames
+                    .iter()
+                    .filter(|f| !EXTRA_FRAMES.contains(&f.as_str()))
+                    .cloned()
+                    .collect();
+                if links != frames {
+                    bad.push(format!(
+                        "URDF links and /tf frames differ: links only {:?}, frames only {:?}",
+                        links.difference(&frames).collect::<Vec<_>>(),
+                        frames.difference(&links).collect::<Vec<_>>()
+                    ));
+                }
+                if s.tf_transforms != robot.joints.len() + EXTRA_FRAMES.len() {
+                    bad.push(format!(
+                        "/tf: {} transforms for {} URDF joints",
+                        s.tf_transforms,
+                        robot.joints.len()
+                    ));
+                }
+                if s.attachments
+                    .get("robot_description.urdf")
+                    .map(Vec::as_slice)
+                    != Some(text.as_bytes())
+                {
+                    bad.push("attachment robot_description.urdf missing or different".into());
+                }
+            }
+        },
+    }
+    if !s.metadata.contains_key("run") {
+        bad.push("metadata `run` missing".into());
+    }
+    match s.summary_messages {
+        None => bad.push("no summary section (not finished?)".into()),
+        Some(n) if n != s.messages => bad.push(format!(
+            "summary counts {n} messages, the stream {}",
+            s.messages
+        )),
+        _ => {}
+    }
+    bad
+}

@@ -1,0 +1,204 @@
+//! Logs of short runs read back with the `mcap` crate: topics, schemas, counts, times, JSON
+//! schemas, the URDF against `/tf`, the transforms against the plant's poses, determinism and
+//! streaming of cut files.
+
+use std::path::{Path, PathBuf};
+
+use foxglove::Decode;
+use foxglove::schemas::FrameTransforms;
+use logbook::verify::{check, scan};
+use logbook::{LogInfo, Logbook};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use scenario::Scenario;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("logbook-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `variant` of compress-5mm for `duration` s into `path`; the number of ticks and the
+/// end-effector poses at the last tick.
+fn log_run(variant: &str, duration: f64, path: &Path) -> (u64, [Isometry3<f64>; 2]) {
+    let file = root().join("scenarios/compress-5mm.toml");
+    let sets = [
+        format!("duration={duration}"),
+        format!("steady_state_window={duration}"),
+    ];
+    let scenario = Scenario::from_file(&file, &sets).unwrap();
+    let spec = scenario.runs.iter().find(|r| r.name == variant).unwrap();
+    let models = root().join("models");
+    let info = LogInfo {
+        scenario: &scenario.name,
+        scenario_file: &file,
+        spec,
+        models_dir: &models,
+        parameters: serde_json::json!({ "test": true }),
+    };
+    let mut log = Logbook::create(path, &info).unwrap();
+    let mut ee = [Isometry3::identity(); 2];
+    scenario::run::run(spec, &file, &models, &mut |t| {
+        log.tick(t).unwrap();
+        ee = t.truth.ee;
+    })
+    .unwrap();
+    let ticks = log.ticks();
+    log.finish().unwrap();
+    (ticks, ee)
+}
+
+#[test]
+fn logs_read_back_complete_and_valid() {
+    let dir = scratch("valid");
+    for variant in ["joint-a05-loop", "operational-a1-rigid"] {
+        let path = dir.join(format!("{variant}.mcap"));
+        let (ticks, _) = log_run(variant, 0.3, &path);
+        assert_eq!(ticks, 150);
+        let s = scan(&std::fs::read(&path).unwrap());
+        let problems = check(&s, ticks);
+        assert!(problems.is_empty(), "{variant}: {problems:#?}");
+        // 2 + 8 + 9 URDF joints (world→bases, arm1's and arm2's) + planar + object.
+        assert_eq!(s.tf_transforms, 21);
+        assert!(s.tf_frames.contains("arm2_link7") && s.tf_frames.contains("world"));
+        assert!(s.attachments.contains_key("compress-5mm.toml"));
+        assert!(s.attachments.contains_key("cell.toml"));
+        let run = &s.metadata["run"];
+        assert_eq!(run["variant"], variant);
+        assert_eq!(run["scenario"], "compress-5mm");
+        assert!(run["spec"].contains("alpha"));
+    }
+}
+
+/// Composes `/tf` from `world` to `frame` in one FrameTransforms message.
+fn pose_in_world(tf: &FrameTransforms, frame: &str) -> Isometry3<f64> {
+    let mut pose = Isometry3::identity();
+    let mut f = frame.to_string();
+    while f != "world" {
+        let t = tf
+            .transforms
+            .iter()
+            .find(|t| t.child_frame_id == f)
+            .unwrap_or_else(|| panic!("no parent of {f}"));
+        let (p, q) = (t.translation.unwrap(), t.rotation.unwrap());
+        let local = Isometry3::from_parts(
+            Translation3::new(p.x, p.y, p.z),
+            UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
+        );
+        pose = local * pose;
+        f = t.parent_frame_id.clone();
+    }
+    pose
+}
+
+#[test]
+fn tf_reproduces_the_plants_end_effector_poses() {
+    let dir = scratch("tf");
+    let path = dir.join("joint-a1.mcap");
+    let (_, ee) = log_run("joint-a1", 0.2, &path);
+    let bytes = std::fs::read(&path).unwrap();
+    let last = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/tf")
+        .last()
+        .unwrap();
+    let tf = FrameTransforms::decode(&last.data[..]).unwrap();
+    for (k, want) in ee.iter().enumerate() {
+        let got = pose_in_world(&tf, &format!("arm{}_ee", k + 1));
+        let dp = (got.translation.vector - want.translation.vector).norm();
+        let dr = got.rotation.angle_to(&want.rotation);
+        assert!(dp < 1e-9 && dr < 1e-9, "arm{}: {dp:e} m, {dr:e} rad", k + 1);
+    }
+    // The object frame sits at the midpoint of the end effectors.
+    let c = pose_in_world(&tf, "object").translation.vector;
+    let mid = 0.5 * (ee[0].translation.vector + ee[1].translation.vector);
+    assert!((c - mid).norm() < 1e-12);
+}
+
+#[test]
+fn the_same_run_gives_byte_identical_logs() {
+    let dir = scratch("same");
+    let (a, b) = (dir.join("a.mcap"), dir.join("b.mcap"));
+    log_run("operational-a05-loop", 0.2, &a);
+    log_run("operational-a05-loop", 0.2, &b);
+    assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn a_cut_log_streams_up_to_the_cut() {
+    let dir = scratch("cut");
+    let path = dir.join("joint-a1.mcap");
+    let (ticks, _) = log_run("joint-a1", 0.5, &path);
+    let bytes = std::fs::read(&path).unwrap();
+    let full = scan(&bytes).topics["/tf"].count;
+    assert_eq!(full, ticks);
+    let mut last = 0;
+    for frac in [0.35, 0.5, 0.7, 0.9, 0.999] {
+        let cut = &bytes[..(bytes.len() as f64 * frac) as usize];
+        let s = scan(cut);
+        let tf = s.topics.get("/tf").map_or(0, |t| t.count);
+        assert!(tf > 0 && tf <= full, "{frac}: {tf}");
+        assert!(tf >= last, "more of the file, no fewer messages");
+        last = tf;
+        // A cut inside a chunk still yields its first messages (the decoder streams), so the
+        // last tick may be partial: every tick topic is within one message of /tf.
+        for t in logbook::TICK_TOPICS {
+            let n = s.topics[t].count;
+            assert!(n + 1 >= tf && n <= tf, "{frac}: {t}: {n} vs {tf}");
+        }
+        assert!(s.robot_description.is_some());
+        assert!(s.summary_messages.is_none());
+    }
+}
+
+#[test]
+fn the_shipped_layout_plots_fields_that_the_log_has() {
+    let layout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("foxglove/layout.json")).unwrap(),
+    )
+    .unwrap();
+    let dir = scratch("layout");
+    let path = dir.join("joint-a1-loop.mcap");
+    log_run("joint-a1-loop", 0.1, &path);
+    let bytes = std::fs::read(&path).unwrap();
+    let mut first = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        first
+            .entry(m.channel.topic.clone())
+            .or_insert(m.data.into_owned());
+    }
+    let config = layout["configById"].as_object().unwrap();
+    let mut plotted = 0;
+    for (id, panel) in config {
+        if id.starts_with("Plot!") {
+            for p in panel["paths"].as_array().unwrap() {
+                let value = p["value"].as_str().unwrap();
+                let (topic, fields) = value.split_once('.').unwrap();
+                let msg: serde_json::Value = serde_json::from_slice(&first[topic]).unwrap();
+                let mut x = &msg;
+                for f in fields.split('.') {
+                    x = &x[f];
+                }
+                assert!(x.is_number(), "{id}: {value} is {x}");
+                plotted += 1;
+            }
+        }
+        if id.starts_with("3D!") {
+            for layer in panel["layers"].as_object().unwrap().values() {
+                if layer["layerId"] == "foxglove.Urdf" {
+                    assert!(first.contains_key(layer["topic"].as_str().unwrap()));
+                }
+            }
+            for topic in panel["topics"].as_object().unwrap().keys() {
+                assert!(first.contains_key(topic), "{id}: {topic}");
+            }
+        }
+    }
+    assert!(plotted >= 10);
+}

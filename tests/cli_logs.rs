@@ -1,0 +1,224 @@
+//! `run-scenario <scenario>` writes one MCAP log per variant: complete and valid when the run
+//! finishes, byte-identical from run to run, and still readable when the run is killed.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use logbook::verify::{check, scan};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("testbed-logs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(out: &Path, args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+const SHORT: [&str; 7] = [
+    "compress-5mm",
+    "--variant",
+    "joint-a1-loop",
+    "--variant",
+    "operational-a1-rigid",
+    "--duration",
+    "0.3",
+];
+
+#[test]
+fn every_variant_writes_a_complete_valid_log_and_the_same_bytes_twice() {
+    let (a, b) = (scratch("a"), scratch("b"));
+    run(&a, &SHORT);
+    run(&b, &SHORT);
+    for variant in ["joint-a1-loop", "operational-a1-rigid"] {
+        let file = format!("compress-5mm/{variant}.mcap");
+        let bytes = std::fs::read(a.join(&file)).unwrap();
+        let problems = check(&scan(&bytes), 150);
+        assert!(problems.is_empty(), "{variant}: {problems:#?}");
+        assert!(
+            bytes == std::fs::read(b.join(&file)).unwrap(),
+            "{variant}: the two logs differ"
+        );
+    }
+}
+
+#[test]
+fn a_run_killed_with_sigkill_leaves_a_log_that_streams() {
+    let out = scratch("kill");
+    let log = out.join("compress-5mm/joint-a1.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(["compress-5mm", "--variant", "joint-a1", "--duration", "60"])
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // A flush (100 ticks) adds ~100 kB: wait for a few of them.
+    let start = Instant::now();
+    let grown = loop {
+        let size = std::fs::metadata(&log).map_or(0, |m| m.len());
+        if size > 400_000 {
+            break true;
+        }
+        if start.elapsed() > Duration::from_secs(60) || child.try_wait().unwrap().is_some() {
+            break false;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    child.kill().unwrap(); // SIGKILL on Unix
+    let status = child.wait().unwrap();
+    assert!(grown, "the log did not grow past 400 kB ({status})");
+    assert!(!status.success(), "the run finished before the kill");
+    let bytes = std::fs::read(&log).unwrap();
+    let s = scan(&bytes);
+    let tf = s.topics.get("/tf").map_or(0, |t| t.count);
+    assert!(tf >= 300, "{tf} ticks streamed from {} bytes", bytes.len());
+    assert!(tf < 30_000, "the run was not cut");
+    for t in logbook::TICK_TOPICS {
+        let n = s.topics[t].count;
+        assert!(n + 1 >= tf && n <= tf, "{t}: {n} vs {tf}");
+        assert!(s.topics[t].strictly_increasing, "{t}");
+        assert_eq!(s.topics[t].invalid, 0, "{t}");
+    }
+    assert!(s.robot_description.is_some());
+    assert!(s.metadata.contains_key("run"));
+    assert!(s.summary_messages.is_none(), "a killed run has no summary");
+}
+
+/// Reads one WebSocket frame (server frames are unmasked): (opcode, payload).
+fn read_frame(s: &mut std::net::TcpStream) -> (u8, Vec<u8>) {
+    use std::io::Read;
+    let mut h = [0u8; 2];
+    s.read_exact(&mut h).unwrap();
+    let mut len = (h[1] & 0x7f) as u64;
+    if len == 126 {
+        let mut b = [0u8; 2];
+        s.read_exact(&mut b).unwrap();
+        len = u16::from_be_bytes(b) as u64;
+    } else if len == 127 {
+        let mut b = [0u8; 8];
+        s.read_exact(&mut b).unwrap();
+        len = u64::from_be_bytes(b);
+    }
+    let mut data = vec![0u8; len as usize];
+    s.read_exact(&mut data).unwrap();
+    (h[0] & 0x0f, data)
+}
+
+/// Sends a masked text frame.
+fn send_text(s: &mut std::net::TcpStream, text: &str) {
+    use std::io::Write;
+    let mask = [0x12u8, 0x34, 0x56, 0x78];
+    let body = text.as_bytes();
+    let mut f = vec![0x81u8];
+    if body.len() < 126 {
+        f.push(0x80 | body.len() as u8);
+    } else {
+        f.push(0x80 | 126);
+        f.extend_from_slice(&(body.len() as u16).to_be_bytes());
+    }
+    f.extend_from_slice(&mask);
+    f.extend(body.iter().enumerate().map(|(i, b)| b ^ mask[i % 4]));
+    s.write_all(&f).unwrap();
+}
+
+#[test]
+fn live_serves_the_same_topics_on_a_local_websocket() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let out = scratch("live");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(["compress-5mm", "--variant", "joint-a1", "--duration", "1.5"])
+        .args(["--live", "--port", "0", "--pace", "realtime"])
+        .arg("--out")
+        .arg(&out)
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    err.read_line(&mut line).unwrap();
+    let port: u16 = line
+        .rsplit_once("ws://127.0.0.1:")
+        .and_then(|(_, r)| r.split_whitespace().next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no port in {line:?}"));
+    let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    write!(
+        s,
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+         Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\
+         Sec-WebSocket-Protocol: foxglove.sdk.v1\r\n\r\n"
+    )
+    .unwrap();
+    let mut head = Vec::new();
+    while !head.ends_with(b"\r\n\r\n") {
+        let mut b = [0u8; 1];
+        s.read_exact(&mut b).unwrap();
+        head.push(b[0]);
+    }
+    let head = String::from_utf8_lossy(&head);
+    assert!(head.starts_with("HTTP/1.1 101"), "{head}");
+    // serverInfo, then the advertised channels: the log's topics.
+    let mut topics = std::collections::BTreeMap::new();
+    while topics.len() < logbook::TICK_TOPICS.len() + logbook::ONCE_TOPICS.len() {
+        let (op, data) = read_frame(&mut s);
+        if op == 1 {
+            let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
+            if v["op"] == "advertise" {
+                for c in v["channels"].as_array().unwrap() {
+                    topics.insert(
+                        c["topic"].as_str().unwrap().to_string(),
+                        c["id"].as_u64().unwrap(),
+                    );
+                }
+            }
+        }
+    }
+    for t in logbook::TICK_TOPICS.iter().chain(&logbook::ONCE_TOPICS) {
+        assert!(topics.contains_key(*t), "{t} not advertised: {topics:?}");
+    }
+    // A late subscriber still gets the URDF (logged at t = 0, before it connected).
+    send_text(
+        &mut s,
+        &format!(
+            r#"{{"op":"subscribe","subscriptions":[{{"id":7,"channelId":{}}}]}}"#,
+            topics["/robot_description"]
+        ),
+    );
+    let urdf = loop {
+        let (op, data) = read_frame(&mut s);
+        if op == 2 && data[0] == 1 && data[1..5] == 7u32.to_le_bytes() {
+            break String::from_utf8_lossy(&data[13..]).into_owned();
+        }
+    };
+    assert!(
+        urdf.contains("arm2_base_link"),
+        "{}",
+        &urdf[..urdf.len().min(200)]
+    );
+    drop(s);
+    let status = child.wait().unwrap();
+    assert!(status.success());
+    let bytes = std::fs::read(out.join("compress-5mm/joint-a1.mcap")).unwrap();
+    let problems = check(&scan(&bytes), 750);
+    assert!(problems.is_empty(), "{problems:#?}");
+}
