@@ -308,6 +308,10 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     std::fs::write(&file, text)
         .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", file.display())))?;
     println!("\nwrote {}", file.display());
+    println!(
+        "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
+        out_dir.display()
+    );
     if !diverged.is_empty() {
         return Err(CliError::Diverged(diverged.join("; ")));
     }
