@@ -653,3 +653,73 @@ fn rigid_object_internal_force_scales_as_eq_4_28_and_5_49_while_the_sampled_loop
         }
     }
 }
+
+/// Runs `scenario` on `plant` into a scratch folder and returns its summary.
+fn run_summary(scenario: &str, plant: &str) -> Value {
+    let out = scratch(&format!("{scenario}-{plant}-regression"));
+    let o = run(&[scenario, "--plant", plant, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{scenario} on {plant}: {}", stderr(&o));
+    summary(&out, scenario)
+}
+
+#[test]
+fn steady_state_internal_force_regression_on_both_plants() {
+    // compress-5mm and abs-move, every variant, compliant and rigid: simulated vs predicted
+    // within 1 % (abs-move settles with almost no internal force, so 0.05 N / 0.01 N·m of
+    // absolute slack) on both plants, and Rapier vs the reference integrator within 0.5 %.
+    // The rigid force-loop variants are the sampled loop of gain 3.5 > 1: asserted unsettled.
+    for scenario in ["compress-5mm", "abs-move"] {
+        let (rapier, reference) = (
+            run_summary(scenario, "rapier"),
+            run_summary(scenario, "reference"),
+        );
+        for v in rapier["variants"].as_array().unwrap() {
+            let name = v["name"].as_str().unwrap();
+            let w = variant(&reference, name);
+            if v["object"] == "rigid" && v["force_loop"] == true {
+                assert_eq!(
+                    (v["settled"].as_bool(), w["settled"].as_bool()),
+                    (Some(false), Some(false)),
+                    "{scenario} {name}"
+                );
+                continue;
+            }
+            for (k, slack) in [(0, 0.05), (2, 0.01)] {
+                let predicted = f(v, &["predicted", "internal_force_planar"], k);
+                let (sim_r, sim_f) = (
+                    f(v, &["steady_state", "internal_force_planar"], k),
+                    f(w, &["steady_state", "internal_force_planar"], k),
+                );
+                for (plant, sim) in [("rapier", sim_r), ("reference", sim_f)] {
+                    assert!(
+                        (sim - predicted).abs() <= 0.01 * predicted.abs() + slack,
+                        "{scenario} {name} {plant} [{k}]: {sim} vs predicted {predicted}"
+                    );
+                }
+                assert!(
+                    (sim_r - sim_f).abs() <= 0.005 * sim_f.abs() + slack,
+                    "{scenario} {name} [{k}]: Rapier {sim_r} vs reference {sim_f}"
+                );
+            }
+            assert_eq!(v["settled"], true, "{scenario} {name}");
+        }
+    }
+}
+
+#[test]
+fn finding_c_compliance_lets_the_unfiltered_references_be_partly_reached() {
+    // (c) Without loop and filtering, the 5 mm relative reference is partly reached thanks to the
+    // object's compliance; against a rigid object it is not reached at all.
+    let s = run_summary("compress-5mm", "reference");
+    let rel_x = |n: &str| f(variant(&s, n), &["steady_state", "relative_error"], 0).abs();
+    assert!(
+        rel_x("joint-a1") > 0.1e-3 && rel_x("joint-a1") < 0.5 * 5e-3,
+        "{}",
+        rel_x("joint-a1")
+    );
+    assert!(
+        (rel_x("joint-a1-rigid") - 5e-3).abs() < 1e-4,
+        "{}",
+        rel_x("joint-a1-rigid")
+    );
+}
