@@ -80,6 +80,10 @@ pub struct Cli {
 pub enum Command {
     /// List the scenarios with one line each.
     List,
+    /// Run every thesis scenario and write a report with the figures of Figs. 6.6–6.18.
+    Report(commands::report::Args),
+    /// Plot logged fields of an MCAP log against time (PNG and SVG).
+    Plot(commands::report::PlotArgs),
     /// Write models/<name>.urdf for every models/<name>.toml (or check that they are current).
     GenUrdf(commands::gen_urdf::Args),
     /// Print a frame's pose, its 6×n Jacobian, g(q) and M(q) for a robot at a configuration.
@@ -104,6 +108,8 @@ where
     let result = match cli.command {
         None => commands::run::run_scenario(&cli.run),
         Some(Command::List) => commands::run::list(),
+        Some(Command::Report(a)) => commands::report::run_report(&a),
+        Some(Command::Plot(a)) => commands::report::run_plot(&a),
         Some(Command::GenUrdf(a)) => commands::gen_urdf::run(&a),
         Some(Command::Model(a)) => commands::model::run(&a),
         Some(Command::Cell(a)) => commands::cell::run(&a),

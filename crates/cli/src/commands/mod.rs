@@ -3,4 +3,5 @@
 pub mod cell;
 pub mod gen_urdf;
 pub mod model;
+pub mod report;
 pub mod run;

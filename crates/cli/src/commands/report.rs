@@ -1,0 +1,402 @@
+//! `run-scenario report`: every thesis scenario, the figures that mirror the thesis' Figs.
+//! 6.6–6.18 (PNG + SVG), and a Markdown report with the table of steady-state internal forces on
+//! both plants beside the predictor. `run-scenario plot`: a quick figure of logged fields.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use report::record::Trace;
+use report::{Dash, Figure, Panel, Series, draw};
+use scenario::Scenario;
+use scenario::run::{Outcome, RunError, run};
+
+use crate::CliError;
+use crate::models::{models_dir, resolve_scenario};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Folder of the report (report.md and figures/).
+    #[arg(long, default_value = "out/report")]
+    pub out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// An MCAP log written by a run (out/<scenario>/<variant>.mcap).
+    pub log: PathBuf,
+    /// Fields to plot, `topic.key.key`, e.g. `/object/wrench.internal_planar.f_x`.
+    #[arg(required = true)]
+    pub fields: Vec<String>,
+    /// Output file stem (writes .png and .svg); default: beside the log.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn failed(e: RunError) -> CliError {
+    match e {
+        RunError::Input(e) => CliError::BadInput(e.to_string()),
+        e @ RunError::Diverged { .. } => CliError::Diverged(e.to_string()),
+        e @ RunError::Control { .. } => CliError::BadInput(e.to_string()),
+    }
+}
+
+/// Runs every variant of `name` on `plant`, recording traces with `record`.
+fn run_all(
+    name: &str,
+    plant: &str,
+    record: Option<fn(&mut Trace, &scenario::run::Tick)>,
+) -> Result<(Scenario, Vec<(Outcome, Trace)>), CliError> {
+    let path = resolve_scenario(name)?;
+    let scenario = Scenario::from_file(&path, &[format!("plant.kind=\"{plant}\"")])?;
+    let models = models_dir();
+    let mut out = Vec::new();
+    for spec in &scenario.runs {
+        let mut trace = Trace::default();
+        let outcome = run(spec, &path, &models, &mut |tick| {
+            if let Some(f) = record {
+                f(&mut trace, tick);
+            }
+        })
+        .map_err(failed)?;
+        out.push((outcome, trace));
+    }
+    Ok((scenario, out))
+}
+
+const SCHEMES: [(&str, &str, Dash); 3] = [
+    ("a1", "α = 1", Dash::Solid),
+    ("a1-loop", "α = 1 + force loop", Dash::Dashed),
+    ("a05-loop", "α = 0.5 + force loop", Dash::Dotted),
+];
+
+/// One panel per channel, one curve per scheme of `space` (compliant object).
+fn scheme_figure(
+    caption: &str,
+    runs: &[(Outcome, Trace)],
+    space: &str,
+    channels: &[(&str, &str, &str, f64)],
+) -> Figure {
+    let panels = channels
+        .iter()
+        .map(|&(channel, title, unit, scale)| Panel {
+            title: title.to_string(),
+            y_label: unit.to_string(),
+            series: SCHEMES
+                .iter()
+                .enumerate()
+                .filter_map(|(k, (suffix, label, dash))| {
+                    let (_, trace) = runs
+                        .iter()
+                        .find(|(o, _)| o.name == format!("{space}-{suffix}"))?;
+                    let points = trace
+                        .points(channel)
+                        .into_iter()
+                        .map(|(t, v)| (t, v * scale))
+                        .collect();
+                    Some(Series {
+                        label: label.to_string(),
+                        dash: *dash,
+                        color: k,
+                        points,
+                    })
+                })
+                .collect(),
+        })
+        .collect();
+    Figure {
+        caption: caption.to_string(),
+        x_label: "t (s)".into(),
+        panels,
+    }
+}
+
+fn series(trace: &Trace, channel: &str, label: &str, dash: Dash, color: usize) -> Series {
+    Series {
+        label: label.into(),
+        dash,
+        color,
+        points: trace.points(channel),
+    }
+}
+
+/// Relative difference, or the absolute one where the reference is below 0.5 N (a steady state
+/// with almost no internal force makes percentages meaningless).
+fn pct(a: f64, b: f64) -> String {
+    if b.abs() > 0.5 {
+        format!("{:+.2} %", 100.0 * (a - b) / b.abs())
+    } else {
+        format!("{:+.1e} N", a - b)
+    }
+}
+
+pub fn run_report(args: &Args) -> Result<(), CliError> {
+    let figures_dir = args.out.join("figures");
+    std::fs::create_dir_all(&figures_dir)
+        .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", figures_dir.display())))?;
+    let mut md = String::new();
+    let figure = |name: &str, f: &Figure, md: &mut String| -> Result<(), CliError> {
+        draw(f, &figures_dir.join(name)).map_err(CliError::Io)?;
+        let _ = writeln!(md, "![{}](figures/{name}.png)\n", f.caption);
+        Ok(())
+    };
+    let _ = writeln!(md, "# Replaying the thesis: figures and steady states\n");
+    let _ = writeln!(
+        md,
+        "Generated by `cargo run --release --bin run-scenario -- report`. Internal forces are `h_int = V† h = ½(h_s2 − h_s1)` in the thesis' planar frame (x = +y_W, y = +z_W): **compression is negative**. Orientation errors are `sin(ϑ̃/2)`. Figures of the regulation tasks show the compliant object, sensed forces, on the Rapier plant.\n"
+    );
+
+    // Kinematic control, §6.3.
+    let (_, redundant) = run_all("clik-redundant", "rapier", Some(Trace::push_kinematic))?;
+    let (_, singular) = run_all("clik-singular", "rapier", Some(Trace::push_kinematic))?;
+    let thesis = &redundant
+        .iter()
+        .find(|(o, _)| o.name == "thesis")
+        .unwrap_or(&redundant[0])
+        .1;
+    let _ = writeln!(md, "## Kinematic control (§6.3)\n");
+    let errors = |caption: &str, t: &Trace| Figure {
+        caption: caption.into(),
+        x_label: "t (s)".into(),
+        panels: vec![
+            Panel {
+                title: "absolute variables".into(),
+                y_label: "‖e‖ (m, rad)".into(),
+                series: vec![
+                    series(t, "abs_pos", "position", Dash::Solid, 0),
+                    series(t, "abs_orient", "orientation", Dash::Dashed, 1),
+                ],
+            },
+            Panel {
+                title: "relative variables".into(),
+                y_label: "‖e‖ (m, rad)".into(),
+                series: vec![
+                    series(t, "rel_pos", "position", Dash::Solid, 0),
+                    series(t, "rel_orient", "orientation", Dash::Dashed, 1),
+                ],
+            },
+        ],
+    };
+    figure(
+        "fig_6_06_clik_algorithmic_errors",
+        &errors("Test 1: algorithmic errors of the CLIK (Fig. 6.6)", thesis),
+        &mut md,
+    )?;
+    let servo = Figure {
+        caption: "Test 1: servo errors ‖q_ref − q‖ of the axis loops (Fig. 6.7)".into(),
+        x_label: "t (s)".into(),
+        panels: vec![Panel {
+            title: "servo errors".into(),
+            y_label: "‖q_ref − q‖ (rad, m)".into(),
+            series: vec![
+                series(thesis, "servo_arm1", "arm 1 (6 axes)", Dash::Solid, 0),
+                series(thesis, "servo_arm2", "arm 2 (7 axes)", Dash::Dashed, 1),
+            ],
+        }],
+    };
+    figure("fig_6_07_clik_servo_errors", &servo, &mut md)?;
+    let manip = Figure {
+        caption: "Test 1: manipulability of the absolute position (Fig. 6.8); phase 5 maximises it"
+            .into(),
+        x_label: "t (s)".into(),
+        panels: vec![Panel {
+            title: "manipulability".into(),
+            y_label: "w (m³)".into(),
+            series: redundant
+                .iter()
+                .enumerate()
+                .map(|(k, (o, t))| {
+                    series(
+                        t,
+                        "manipulability",
+                        &o.name,
+                        if k == 0 { Dash::Solid } else { Dash::Dashed },
+                        k,
+                    )
+                })
+                .collect(),
+        }],
+    };
+    figure("fig_6_08_clik_manipulability", &manip, &mut md)?;
+    let st = &singular[0].1;
+    figure(
+        "fig_6_09_singular_errors",
+        &errors(
+            "Test 2: algorithmic errors from the singular start (Fig. 6.9)",
+            st,
+        ),
+        &mut md,
+    )?;
+    let sigma = Figure {
+        caption: "Test 2: smallest singular values of the 7-axis arm, exact and estimated on line (Fig. 6.10)".into(),
+        x_label: "t (s)".into(),
+        panels: vec![
+            Panel { title: "singular values".into(), y_label: "σ".into(), series: vec![series(st, "sigma_min_arm2", "σ_min (SVD)", Dash::Solid, 0), series(st, "sigma_hat_m_arm2", "σ̂_m (estimate)", Dash::Dashed, 1), series(st, "sigma_hat_m1_arm2", "σ̂_m−1 (estimate)", Dash::Dotted, 2)] },
+            Panel { title: "damping factor of (3.11)".into(), y_label: "λ".into(), series: vec![series(st, "lambda_arm2", "λ", Dash::Solid, 3)] },
+        ],
+    };
+    figure("fig_6_10_singular_values", &sigma, &mut md)?;
+
+    // Regulation, §6.4.
+    let mut table = String::new();
+    let _ = writeln!(
+        table,
+        "| scenario | variant | object | Rapier f_int,x (N) | reference f_int,x (N) | predicted (N) | Rapier vs predicted | Rapier vs reference | settled | sensor saturated |"
+    );
+    let _ = writeln!(table, "|---|---|---|---|---|---|---|---|---|---|");
+    for (task, fig_base, title) in [
+        ("compress-5mm", 11, "Task 1, compress-5mm"),
+        ("abs-move", 15, "Task 2, abs-move"),
+    ] {
+        let (_, rapier) = run_all(task, "rapier", Some(Trace::push_planar))?;
+        let (_, reference) = run_all(task, "reference", None)?;
+        let _ = writeln!(md, "## {title} (§6.4)\n");
+        let joints = [
+            ("arm1_q2", "joint 2 (arm 1)", "q̃ (mrad)", 1e3),
+            ("arm1_q3", "joint 3 (arm 1)", "q̃ (mrad)", 1e3),
+            ("arm1_q5", "joint 5 (arm 1)", "q̃ (mrad)", 1e3),
+        ];
+        let forces = [
+            (
+                "f_x",
+                "internal force along planar x (compression negative)",
+                "f_int,x (N)",
+                1.0,
+            ),
+            ("f_y", "internal force along planar y", "f_int,y (N)", 1.0),
+            (
+                "mu_z",
+                "internal moment about the normal",
+                "μ_int (N·m)",
+                1.0,
+            ),
+        ];
+        let coop = if task == "compress-5mm" {
+            [
+                ("rel_x", "relative position error x", "ẽ (mm)", 1e3),
+                ("rel_y", "relative position error y", "ẽ (mm)", 1e3),
+                (
+                    "rel_theta",
+                    "relative orientation error",
+                    "sin(ϑ̃/2) (·10⁻³)",
+                    1e3,
+                ),
+            ]
+        } else {
+            [
+                ("abs_x", "absolute position error x", "ẽ (mm)", 1e3),
+                ("abs_y", "absolute position error y", "ẽ (mm)", 1e3),
+                (
+                    "abs_theta",
+                    "absolute orientation error",
+                    "sin(ϑ̃/2) (·10⁻³)",
+                    1e3,
+                ),
+            ]
+        };
+        figure(
+            &format!("fig_6_{fig_base:02}_{task}_joint_errors"),
+            &scheme_figure(
+                &format!("{title}: joint-space schemes, joint errors (Fig. 6.{fig_base})"),
+                &rapier,
+                "joint",
+                &joints,
+            ),
+            &mut md,
+        )?;
+        figure(
+            &format!("fig_6_{:02}_{task}_joint_forces", fig_base + 1),
+            &scheme_figure(
+                &format!(
+                    "{title}: joint-space schemes, internal forces (Fig. 6.{})",
+                    fig_base + 1
+                ),
+                &rapier,
+                "joint",
+                &forces,
+            ),
+            &mut md,
+        )?;
+        figure(
+            &format!("fig_6_{:02}_{task}_operational_errors", fig_base + 2),
+            &scheme_figure(
+                &format!(
+                    "{title}: operational-space schemes, cooperative errors (Fig. 6.{})",
+                    fig_base + 2
+                ),
+                &rapier,
+                "operational",
+                &coop,
+            ),
+            &mut md,
+        )?;
+        figure(
+            &format!("fig_6_{:02}_{task}_operational_forces", fig_base + 3),
+            &scheme_figure(
+                &format!(
+                    "{title}: operational-space schemes, internal forces (Fig. 6.{})",
+                    fig_base + 3
+                ),
+                &rapier,
+                "operational",
+                &forces,
+            ),
+            &mut md,
+        )?;
+        for ((o, _), (r, _)) in rapier.iter().zip(&reference) {
+            let (fr, ff, fp) = (
+                o.steady_state.internal_force_planar[0],
+                r.steady_state.internal_force_planar[0],
+                o.predicted.internal_force_planar[0],
+            );
+            let _ = writeln!(
+                table,
+                "| {task} | {} | {} | {fr:.3} | {ff:.3} | {fp:.3} | {} | {} | {} | {} |",
+                o.name,
+                o.object,
+                pct(fr, fp),
+                pct(fr, ff),
+                if o.settled && r.settled {
+                    "yes"
+                } else {
+                    "**no**"
+                },
+                if o.sensor_saturated { "yes" } else { "no" }
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "## Steady-state internal forces\n\nMean over the last 0.5 s of each run, true wrenches. The rigid force-loop variants do not settle: through a rigid contact the force loop is a sampled loop of gain K_f = 3.5 > 1 (it settles, at α (1 + K_f)⁻¹ of the α = 1 force, for K_f < 1; see `tests/cli_scenarios.rs`).\n\n{table}"
+    );
+    let file = args.out.join("report.md");
+    std::fs::write(&file, md)
+        .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", file.display())))?;
+    println!(
+        "wrote {} and its figures in {}",
+        file.display(),
+        figures_dir.display()
+    );
+    Ok(())
+}
+
+pub fn run_plot(args: &PlotArgs) -> Result<(), CliError> {
+    let figure =
+        report::log_plot::plot_fields(&args.log, &args.fields).map_err(CliError::BadInput)?;
+    let stem = args.out.clone().unwrap_or_else(|| {
+        let name = args
+            .fields
+            .iter()
+            .map(|f| f.trim_start_matches('/').replace(['/', '.'], "_"))
+            .collect::<Vec<_>>()
+            .join("+");
+        args.log.with_file_name(format!(
+            "{}-{name}",
+            args.log
+                .file_stem()
+                .map_or("plot".into(), |s| s.to_string_lossy())
+        ))
+    });
+    draw(&figure, &stem).map_err(CliError::Io)?;
+    println!("wrote {}.png and {}.svg", stem.display(), stem.display());
+    Ok(())
+}

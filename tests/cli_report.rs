@@ -1,0 +1,93 @@
+//! `run-scenario report` and `run-scenario plot`.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("testbed-report-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn is_png(p: &Path) -> bool {
+    std::fs::read(p).is_ok_and(|b| b.len() > 10_000 && b.starts_with(&[0x89, b'P', b'N', b'G']))
+}
+
+#[test]
+fn report_writes_every_figure_and_the_table() {
+    let out = scratch("full");
+    let o = run(&["report", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for fig in 6..=18 {
+        let prefix = format!("fig_6_{fig:02}_");
+        let png = std::fs::read_dir(out.join("figures"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .starts_with(&prefix)
+                    && p.extension().is_some_and(|e| e == "png")
+            })
+            .unwrap_or_else(|| panic!("no figure 6.{fig}"));
+        assert!(is_png(&png), "{}", png.display());
+        assert!(png.with_extension("svg").exists());
+        assert!(
+            md.contains(png.file_name().unwrap().to_str().unwrap()),
+            "report.md embeds {}",
+            png.display()
+        );
+    }
+    // Every variant of both regulation tasks has a row, and the sign convention is stated.
+    assert_eq!(
+        md.lines()
+            .filter(|l| l.starts_with("| compress-5mm |") || l.starts_with("| abs-move |"))
+            .count(),
+        24
+    );
+    assert!(md.contains("compression is negative"));
+}
+
+#[test]
+fn plot_draws_a_logged_field_and_names_a_missing_one() {
+    let out = scratch("plot");
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a1",
+        "--duration",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = out.join("compress-5mm/joint-a1.mcap");
+    let stem = out.join("fx");
+    let o = run(&[
+        "plot",
+        log.to_str().unwrap(),
+        "/object/wrench.internal_planar.f_x",
+        "--out",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(is_png(&stem.with_extension("png")));
+    let o = run(&[
+        "plot",
+        log.to_str().unwrap(),
+        "/object/wrench.no_such_field",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no_such_field"));
+}
