@@ -1,62 +1,56 @@
-//! Where the robot models live, and how a name on the command line finds one.
+//! Where the robot models and the scenarios live, and how a name on the command line finds one.
 
 use std::path::{Path, PathBuf};
 
 use crate::CliError;
 
-/// The `scenarios/` folder, found like [`models_dir`].
-pub fn scenarios_dir() -> PathBuf {
-    let local = PathBuf::from("scenarios");
-    if local.join("cell.toml").is_file() {
+/// A project folder (`models`, `scenarios`): the one in the current directory when run from a
+/// checkout (recognised by `marker`), else the one this binary was built from.
+fn project_dir(name: &str, marker: &str) -> PathBuf {
+    let local = PathBuf::from(name);
+    if local.join(marker).is_file() {
         local
     } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
     }
+}
+
+/// The `scenarios/` folder.
+pub fn scenarios_dir() -> PathBuf {
+    project_dir("scenarios", "cell.toml")
+}
+
+/// The `models/` folder.
+pub fn models_dir() -> PathBuf {
+    project_dir("models", "smart3s_6ax.toml")
+}
+
+/// `name` as a path when it looks like one (`ext` suffix or a folder part), else
+/// `<dir>/<name>.<ext>` if that exists; `what` names the thing in the error.
+fn resolve(name: &str, ext: &str, dir: &Path, what: &str) -> Result<PathBuf, CliError> {
+    let as_path = PathBuf::from(name);
+    if name.ends_with(&format!(".{ext}")) || as_path.components().count() > 1 {
+        return Ok(as_path);
+    }
+    let p = dir.join(format!("{name}.{ext}"));
+    if p.is_file() {
+        return Ok(p);
+    }
+    let known = model_names(dir).join(", ");
+    Err(CliError::BadInput(format!(
+        "{what} `{name}`: no {}/{name}.{ext} (known: {known}; or give a path to a .{ext} file)",
+        dir.display()
+    )))
 }
 
 /// A scenario given as a name in `scenarios/` or as a path to a `.toml` file.
 pub fn resolve_scenario(name: &str) -> Result<PathBuf, CliError> {
-    let as_path = PathBuf::from(name);
-    if name.ends_with(".toml") || as_path.components().count() > 1 {
-        return Ok(as_path);
-    }
-    let p = scenarios_dir().join(format!("{name}.toml"));
-    if p.is_file() {
-        Ok(p)
-    } else {
-        let known = model_names(&scenarios_dir()).join(", ");
-        Err(CliError::BadInput(format!(
-            "scenario `{name}`: no scenarios/{name}.toml (known: {known})"
-        )))
-    }
-}
-
-/// The `models/` folder: `./models` when run from a checkout, else the one this binary was
-/// built from.
-pub fn models_dir() -> PathBuf {
-    let local = PathBuf::from("models");
-    if local.join("smart3s_6ax.toml").is_file() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models")
-    }
+    resolve(name, "toml", &scenarios_dir(), "scenario")
 }
 
 /// A robot given as a model name (`smart3s_6ax`) or as a path to a URDF file.
 pub fn resolve_urdf(robot: &str) -> Result<PathBuf, CliError> {
-    let as_path = PathBuf::from(robot);
-    if robot.ends_with(".urdf") || as_path.components().count() > 1 {
-        return Ok(as_path);
-    }
-    let p = models_dir().join(format!("{robot}.urdf"));
-    if p.is_file() {
-        Ok(p)
-    } else {
-        let known = model_names(&models_dir()).join(", ");
-        Err(CliError::BadInput(format!(
-            "robot `{robot}`: no model of that name (known: {known}; or give a path to a .urdf file)"
-        )))
-    }
+    resolve(robot, "urdf", &models_dir(), "robot")
 }
 
 /// Names of the model specifications (`models/<name>.toml`), sorted.

@@ -16,6 +16,7 @@ pub mod ft_sensor;
 pub mod object;
 pub mod rapier;
 pub mod reference;
+pub mod sensing;
 
 pub use arm_kinematics::ArmKinematics;
 pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};

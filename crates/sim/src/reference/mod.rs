@@ -320,24 +320,12 @@ impl Plant for ReferencePlant {
     }
 
     fn sense(&mut self, out: &mut Measurement) {
-        out.time = self.truth.time;
-        for k in 0..2 {
-            let m = &mut out.arms[k];
-            m.q.copy_from(&self.truth.q[k]);
-            if let Some(quantum) = self.config.resolver_quantum {
-                m.q.apply(|v| *v = (*v / quantum).round() * quantum);
-            }
-            m.qd.copy_from(&self.truth.qd[k]);
-            let r = self.truth.ee[k].rotation.inverse();
-            let w = &self.truth.wrench[k];
-            let local = stack(
-                &(r * w.fixed_rows::<3>(0).into_owned()),
-                &(r * w.fixed_rows::<3>(3).into_owned()),
-            );
-            let (reading, saturated) = self.readers[k].read(&local);
-            m.wrench = reading;
-            m.wrench_saturated = saturated;
-        }
+        crate::sensing::sense(
+            &self.truth,
+            &mut self.readers,
+            self.config.resolver_quantum,
+            out,
+        );
     }
 
     fn truth(&self) -> &Truth {
