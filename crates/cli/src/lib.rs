@@ -63,6 +63,8 @@ impl From<robot::RobotError> for CliError {
         run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 12 variants\n  \
         run-scenario compress-5mm --variant joint-a1 --plant reference --duration 2\n  \
         run-scenario list                              the scenarios, one line each\n  \
+        run-scenario report                            every scenario: figures 6.6–6.18 and the steady-state table\n  \
+        run-scenario plot out/compress-5mm/joint-a1.mcap /object/wrench.internal_planar.f_x\n  \
         run-scenario gen-urdf                          regenerate models/*.urdf from models/*.toml\n  \
         run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
         run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
