@@ -9,6 +9,7 @@
 //! otherwise; wrenches `[f; μ]` are those each end effector exerts **on the object**, moments
 //! about the end-effector origin ([`ports`] states the sensor-frame form).
 
+pub mod actuation;
 pub mod arm_kinematics;
 pub mod config;
 pub mod divergence;

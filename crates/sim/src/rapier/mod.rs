@@ -665,22 +665,8 @@ impl Plant for RapierPlant {
             (steps as f64 * dt - duration).abs() <= 1e-9 * duration.max(dt),
             "duration {duration} s is not a whole number of {dt} s steps"
         );
-        let mut applied = [torques[0].clone(), torques[1].clone()];
-        for (k, t) in applied.iter_mut().enumerate() {
-            assert_eq!(
-                t.len(),
-                self.config.arms[k].model.dof(),
-                "torque vector of {} has the wrong length",
-                self.config.arms[k].name
-            );
-            for (i, joint) in self.config.arms[k].model.joints.iter().enumerate() {
-                let limit = joint.limits.effort;
-                if t[i].abs() > limit {
-                    t[i] = limit.copysign(t[i]);
-                    self.truth.torque_saturations[k] += 1;
-                }
-            }
-        }
+        let applied =
+            crate::actuation::saturate(&self.config, torques, &mut self.truth.torque_saturations);
         let params = self.params;
         'outer: for step in 0..steps {
             for sub in 0..self.rapier_steps {

@@ -292,16 +292,8 @@ impl Plant for ReferencePlant {
     fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence> {
         let dt = self.config.timing.dt;
         let steps = (duration / dt).round() as u64;
-        let mut applied = [torques[0].clone(), torques[1].clone()];
-        for (k, t) in applied.iter_mut().enumerate() {
-            for (i, joint) in self.arms[k].kin.model.joints.iter().enumerate() {
-                let limit = joint.limits.effort;
-                if t[i].abs() > limit {
-                    t[i] = limit.copysign(t[i]);
-                    self.truth.torque_saturations[k] += 1;
-                }
-            }
-        }
+        let applied =
+            crate::actuation::saturate(&self.config, torques, &mut self.truth.torque_saturations);
         for _ in 0..steps {
             self.step([&applied[0], &applied[1]], dt);
             self.steps += 1;
