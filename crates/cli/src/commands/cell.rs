@@ -125,18 +125,10 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let r = report(args)?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&r).expect("plain numbers and strings serialise")
-        );
+        super::print_json(&r);
         return Ok(());
     }
-    let line = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{x:>10.6}"))
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
+    let line = |v: &[f64]| super::columns(v, 10);
     println!("scenario {}: initial configuration", r.scenario);
     for (name, q) in r.arms.iter().zip(&r.q) {
         println!("  q {name}: {}", line(q));

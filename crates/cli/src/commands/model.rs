@@ -92,18 +92,10 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let r = report(args)?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&r).expect("plain numbers and strings serialise")
-        );
+        super::print_json(&r);
         return Ok(());
     }
-    let line = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{x:>11.6}"))
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
+    let line = |v: &[f64]| super::columns(v, 11);
     println!(
         "robot {}  frame {}  joints {}",
         r.robot,
