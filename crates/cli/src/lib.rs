@@ -23,13 +23,16 @@ pub enum CliError {
     /// A simulation diverged: exit code 3.
     #[error("{0}")]
     Diverged(String),
+    /// An analysis could not be completed: exit code 1.
+    #[error("{0}")]
+    Failed(String),
 }
 
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::BadInput(_) => 2,
-            CliError::Io(_) => 1,
+            CliError::Io(_) | CliError::Failed(_) => 1,
             CliError::Diverged(_) => 3,
         }
     }
@@ -92,6 +95,8 @@ pub enum Command {
     Model(commands::model::Args),
     /// Print a scenario's initial configuration: p_a, R_a, p_r, R_r¹, the planar variables, W, V†, Φ.
     Cell(commands::cell::Args),
+    /// Linearise each variant's sampled closed loop about its final state: spectral radius, slowest mode.
+    Stability(commands::stability::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -115,6 +120,7 @@ where
         Some(Command::GenUrdf(a)) => commands::gen_urdf::run(&a),
         Some(Command::Model(a)) => commands::model::run(&a),
         Some(Command::Cell(a)) => commands::cell::run(&a),
+        Some(Command::Stability(a)) => commands::stability::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

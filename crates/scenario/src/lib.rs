@@ -5,6 +5,7 @@ pub mod cell;
 pub mod kinematic;
 pub mod run;
 pub mod spec;
+pub mod stability;
 pub mod task;
 
 pub use cell::{ArmSetup, Cell, CellSpec, StartPose};

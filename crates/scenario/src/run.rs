@@ -45,6 +45,9 @@ pub enum RunError {
         time: f64,
         error: ControlError,
     },
+    /// An analysis of the run could not be completed (exit code 1).
+    #[error("{variant}: {reason}")]
+    Analysis { variant: String, reason: String },
 }
 
 /// Steady-state quantities (means over the final window). Planar quantities are in the
@@ -237,7 +240,7 @@ pub fn regulator(
     Ok((model, reg))
 }
 
-fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
+pub(crate) fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
     let phases = spec
         .phases
         .iter()

@@ -5,6 +5,11 @@ pub mod gen_urdf;
 pub mod model;
 pub mod report;
 pub mod run;
+pub mod stability;
+
+use scenario::run::RunError;
+
+use crate::CliError;
 
 /// Prints a report as pretty JSON.
 pub(crate) fn print_json<T: serde::Serialize>(report: &T) {
@@ -20,4 +25,15 @@ pub(crate) fn columns(v: &[f64], width: usize) -> String {
         .map(|x| format!("{x:>width$.6}"))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The exit code of a run that failed: bad input and refused states 2, divergence 3, an
+/// analysis that could not be completed 1.
+pub(crate) fn run_failed(e: RunError) -> CliError {
+    match e {
+        RunError::Input(e) => CliError::BadInput(e.to_string()),
+        e @ RunError::Diverged { .. } => CliError::Diverged(e.to_string()),
+        e @ RunError::Control { .. } => CliError::BadInput(e.to_string()),
+        e @ RunError::Analysis { .. } => CliError::Failed(e.to_string()),
+    }
 }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use report::record::Trace;
 use report::{Dash, Figure, Panel, Series, draw};
 use scenario::Scenario;
-use scenario::run::{Outcome, RunError, run};
+use scenario::run::{Outcome, run};
 
 use crate::CliError;
 use crate::models::{models_dir, resolve_scenario};
@@ -32,14 +32,6 @@ pub struct PlotArgs {
     pub out: Option<PathBuf>,
 }
 
-fn failed(e: RunError) -> CliError {
-    match e {
-        RunError::Input(e) => CliError::BadInput(e.to_string()),
-        e @ RunError::Diverged { .. } => CliError::Diverged(e.to_string()),
-        e @ RunError::Control { .. } => CliError::BadInput(e.to_string()),
-    }
-}
-
 /// Runs every variant of `name` on `plant`, recording traces with `record`.
 fn run_all(
     name: &str,
@@ -57,7 +49,7 @@ fn run_all(
                 f(&mut trace, tick);
             }
         })
-        .map_err(failed)?;
+        .map_err(super::run_failed)?;
         out.push((outcome, trace));
     }
     Ok((scenario, out))

@@ -139,14 +139,10 @@ fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> 
     Ok(out.join(rel))
 }
 
-pub fn run_scenario(args: &Args) -> Result<(), CliError> {
-    let name = args
-        .scenario
-        .as_deref()
-        .ok_or_else(|| CliError::BadInput("no scenario given: see `run-scenario list`".into()))?;
-    let path = resolve_scenario(name)?;
-    let mut sets = args.set.clone();
-    if let Some(d) = args.duration {
+/// The `--set` overrides with `--duration` folded in (the steady-state window follows it).
+pub(crate) fn overrides(set: &[String], duration: Option<f64>) -> Result<Vec<String>, CliError> {
+    let mut sets = set.to_vec();
+    if let Some(d) = duration {
         if !(d.is_finite() && d > 0.0) {
             return Err(CliError::BadInput(format!(
                 "--duration: must be finite and > 0, got {d}"
@@ -155,6 +151,39 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         sets.push(format!("duration={d}"));
         sets.push(format!("steady_state_window={}", d.min(0.5)));
     }
+    Ok(sets)
+}
+
+/// The variants picked with `--variant` (all when none is given), in the order given.
+pub(crate) fn selected<'a>(
+    scenario: &'a Scenario,
+    variants: &[String],
+) -> Result<Vec<&'a scenario::RunSpec>, CliError> {
+    if variants.is_empty() {
+        return Ok(scenario.runs.iter().collect());
+    }
+    variants
+        .iter()
+        .map(|v| {
+            scenario.runs.iter().find(|r| &r.name == v).ok_or_else(|| {
+                let names: Vec<&str> = scenario.runs.iter().map(|r| r.name.as_str()).collect();
+                CliError::BadInput(format!(
+                    "--variant: `{v}` is not a variant of {} ({})",
+                    scenario.name,
+                    names.join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+pub fn run_scenario(args: &Args) -> Result<(), CliError> {
+    let name = args
+        .scenario
+        .as_deref()
+        .ok_or_else(|| CliError::BadInput("no scenario given: see `run-scenario list`".into()))?;
+    let path = resolve_scenario(name)?;
+    let mut sets = overrides(&args.set, args.duration)?;
     if let Some(p) = args.plant {
         sets.push(format!(
             "plant.kind=\"{}\"",
@@ -167,23 +196,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     }
     let scenario = Scenario::from_file(&path, &sets)?;
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
-    let runs: Vec<_> = if args.variant.is_empty() {
-        scenario.runs.iter().collect()
-    } else {
-        let mut picked = Vec::new();
-        for v in &args.variant {
-            let r = scenario.runs.iter().find(|r| &r.name == v).ok_or_else(|| {
-                let names: Vec<&str> = scenario.runs.iter().map(|r| r.name.as_str()).collect();
-                CliError::BadInput(format!(
-                    "--variant: `{v}` is not a variant of {} ({})",
-                    scenario.name,
-                    names.join(", ")
-                ))
-            })?;
-            picked.push(r);
-        }
-        picked
-    };
+    let runs = selected(&scenario, &args.variant)?;
     if args.live && runs.len() != 1 {
         return Err(CliError::BadInput(format!(
             "--live: serves one variant, {} selected: pick one with --variant",
@@ -269,8 +282,6 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                     real_time_factor,
                 });
             }
-            Err(RunError::Input(e)) => return Err(CliError::BadInput(e.to_string())),
-            Err(e @ RunError::Control { .. }) => return Err(CliError::BadInput(e.to_string())),
             Err(RunError::Diverged {
                 variant,
                 divergence,
@@ -284,6 +295,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                     },
                 });
             }
+            Err(e) => return Err(super::run_failed(e)),
         }
     }
     if let Some(e) = log_errors

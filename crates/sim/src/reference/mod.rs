@@ -167,6 +167,50 @@ impl ReferencePlant {
         })
     }
 
+    /// The state `[q_1; q_2; q̇_1; q̇_2]` (free joints), for the linearisation of a closed loop.
+    pub fn state(&self) -> DVector<f64> {
+        let [a1, a2] = &self.arms;
+        let parts = [&a1.q, &a2.q, &a1.qd, &a2.qd];
+        DVector::from_iterator(
+            parts.iter().map(|v| v.len()).sum(),
+            parts.iter().flat_map(|v| v.iter().copied()),
+        )
+    }
+
+    /// Puts the arms at the state `[q_1; q_2; q̇_1; q̇_2]` (the layout of [`Self::state`]);
+    /// the compliant object's wrench, which the sensors read next, is that of the new state
+    /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
+    /// closure would have to be projected back onto its constraint: refused.
+    pub fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String> {
+        if matches!(self.object, Object::Rigid { .. }) {
+            return Err("the state of a rigid closed chain is constrained: not settable".into());
+        }
+        let n = [self.arms[0].q.len(), self.arms[1].q.len()];
+        if x.len() != 2 * (n[0] + n[1]) {
+            return Err(format!(
+                "a state of {} values, expected {}",
+                x.len(),
+                2 * (n[0] + n[1])
+            ));
+        }
+        let [a1, a2] = &mut self.arms;
+        let mut at = 0;
+        for v in [&mut a1.q, &mut a2.q, &mut a1.qd, &mut a2.qd] {
+            let len = v.len();
+            v.copy_from(&x.rows(at, len));
+            at += len;
+        }
+        self.refresh_truth();
+        self.truth.wrench = match &self.object {
+            Object::Compliant(spring) => {
+                let x = &self.truth.ee;
+                spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist())
+            }
+            _ => [Vector6::zeros(); 2],
+        };
+        Ok(())
+    }
+
     /// One physics step of length `dt` with torques `tau` (already saturated).
     fn step(&mut self, tau: [&DVector<f64>; 2], dt: f64) {
         let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
