@@ -587,6 +587,30 @@ fn alpha_zero_leaves_the_relative_variables_to_the_object() {
         rel("joint-a0-soft"),
         rel("joint-a1-soft")
     );
+    // Finding (e): without friction the α = 0 joint-space law flutters with that object (the
+    // growth itself is checked against the linearisation in crates/scenario/tests/stability.rs):
+    // the internal force still swings by tens of newtons at the end, where α = 0.5 settles on
+    // the predictor.
+    let swing = |n: &str| f(variant(&s, n), &["window_std"], 0);
+    let unstable = variant(&s, "joint-a0-soft-frictionless");
+    assert_eq!(unstable["settled"], false);
+    assert!(
+        swing("joint-a0-soft-frictionless") > 10.0,
+        "{}",
+        swing("joint-a0-soft-frictionless")
+    );
+    let stable = variant(&s, "joint-a05-soft-frictionless");
+    assert_eq!(stable["settled"], true);
+    let (got, want) = (
+        f(stable, &["steady_state", "internal_force_planar"], 0),
+        f(stable, &["predicted", "internal_force_planar"], 0),
+    );
+    assert!((got / want - 1.0).abs() < 0.01, "{got} vs {want}");
+    assert!(
+        swing("joint-a05-soft-frictionless") < 0.05,
+        "{}",
+        swing("joint-a05-soft-frictionless")
+    );
 }
 
 #[test]

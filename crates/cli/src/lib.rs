@@ -71,7 +71,8 @@ impl From<robot::RobotError> for CliError {
         run-scenario gen-urdf                          regenerate models/*.urdf from models/*.toml\n  \
         run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
         run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
-        run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ"
+        run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ\n  \
+        run-scenario stability alpha0-drift            spectral radius of each variant's sampled loop"
 )]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Cli {
@@ -95,7 +96,7 @@ pub enum Command {
     Model(commands::model::Args),
     /// Print a scenario's initial configuration: p_a, R_a, p_r, R_r¹, the planar variables, W, V†, Φ.
     Cell(commands::cell::Args),
-    /// Linearise each variant's sampled closed loop about its final state: spectral radius, slowest mode.
+    /// Linearise each variant's sampled closed loop about its equilibrium: spectral radius, slowest mode.
     Stability(commands::stability::Args),
 }
 

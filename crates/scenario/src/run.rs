@@ -458,38 +458,14 @@ fn predict(
     task: &PlanarTask,
     truth: &Truth,
 ) -> Result<Steady, RunError> {
-    let start = cell
-        .start_pose(&cell.start)
-        .expect("checked when the cell was loaded");
-    let q0 = start.q_planar.map(nalgebra::Vector3::from);
-    let object = match &spec.object {
-        ObjectSpec::None => return Ok(Steady::default()),
-        ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
-        ObjectSpec::Compliant { stiffness, .. } => {
-            // The plant's spring acts along the rest absolute frame; pick its stiffness along
-            // the planar x, y and the normal.
-            let ra = cooperative::absolute_pose::absolute_pose(&start.ee[0], &start.ee[1]).rotation;
-            let along = |u: Vector3<f64>| {
-                let local = ra.inverse() * u;
-                (0..3)
-                    .max_by(|&a, &b| local[a].abs().total_cmp(&local[b].abs()))
-                    .expect("three axes")
-            };
-            let (px, py, n) = (
-                along(*cell.plane.x_axis()),
-                along(*cell.plane.y_axis()),
-                along(cell.plane.normal()),
-            );
-            PlanarObject::Compliant {
-                mass: 0.0,
-                stiffness: Matrix3::from_diagonal(&Vector3::new(
-                    stiffness[px],
-                    stiffness[py],
-                    stiffness[3 + n],
-                )),
-            }
-        }
+    let Some(object) = planar_object(spec, cell) else {
+        return Ok(Steady::default());
     };
+    let q0 = cell
+        .start_pose(&cell.start)
+        .expect("checked when the cell was loaded")
+        .q_planar
+        .map(nalgebra::Vector3::from);
     let mut reg = controller.clone();
     reg.set_reference(task.goal());
     let ss =
@@ -518,4 +494,39 @@ fn predict(
     let mu = nrm * ss.internal_wrench[2];
     s.internal_force_world = [f.x, f.y, f.z, mu.x, mu.y, mu.z];
     Ok(s)
+}
+
+/// The predictor's model of the run's object; `None` without an object.
+pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject> {
+    Some(match &spec.object {
+        ObjectSpec::None => return None,
+        ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
+        ObjectSpec::Compliant { stiffness, .. } => {
+            // The plant's spring acts along the rest absolute frame; pick its stiffness along
+            // the planar x, y and the normal.
+            let start = cell
+                .start_pose(&cell.start)
+                .expect("checked when the cell was loaded");
+            let ra = cooperative::absolute_pose::absolute_pose(&start.ee[0], &start.ee[1]).rotation;
+            let along = |u: Vector3<f64>| {
+                let local = ra.inverse() * u;
+                (0..3)
+                    .max_by(|&a, &b| local[a].abs().total_cmp(&local[b].abs()))
+                    .expect("three axes")
+            };
+            let (px, py, n) = (
+                along(*cell.plane.x_axis()),
+                along(*cell.plane.y_axis()),
+                along(cell.plane.normal()),
+            );
+            PlanarObject::Compliant {
+                mass: 0.0,
+                stiffness: Matrix3::from_diagonal(&Vector3::new(
+                    stiffness[px],
+                    stiffness[py],
+                    stiffness[3 + n],
+                )),
+            }
+        }
+    })
 }

@@ -2,8 +2,10 @@
 //!
 //! The closed loop the thesis ran is sampled: every 2 ms the law reads the sensors and its
 //! torques are held for the period. Its one-period map `x_{k+1} = F(x_k)`, `x = [q_1; q_2; q̇_1;
-//! q̇_2]` (sense → law → torques held → reference plant), is linearised about the state the run
-//! reaches at its end, by central differences, and `A = ∂F/∂x` is decomposed: the sampled loop
+//! q̇_2]` (sense → law → torques held → reference plant), is linearised by central differences
+//! about the steady-state predictor's equilibrium of the goal (with a compliant object) or, with
+//! none (where α = 0 leaves a continuum of equilibria), about the state the run reaches at its
+//! end; `A = ∂F/∂x` is decomposed: the sampled loop
 //! is asymptotically stable there iff its spectral radius `ρ(A) < 1`; an eigenvalue at 1 is a
 //! direction along which the state may rest anywhere (a continuum of equilibria), i.e. drift.
 //! Sensors are ideal for the linearisation (no range, quantisation or noise: none of them is
@@ -12,7 +14,7 @@
 
 use std::path::Path;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 use ports::{ArmCommand, ArmMeasurement, Command, Measurement};
 use serde::Serialize;
 use sim::reference::ReferencePlant;
@@ -20,9 +22,9 @@ use sim::{FtSensor, Plant};
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::run::{RunError, plant_config, regulator, task};
+use crate::run::{RunError, planar_object, plant_config, regulator, task};
 use crate::spec::{ObjectSpec, RunSpec, Space};
-use control::{Controller, PlanarRegulator};
+use control::{Controller, PlanarRegulator, predict_planar};
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
 const STEP: f64 = 1e-6;
@@ -46,15 +48,34 @@ pub struct Spectrum {
     pub neutral_modes: usize,
     /// Control period `T` of the analysed loop, s.
     pub period_s: f64,
-    /// Time constant of the slowest mode, `−T / ln ρ` (s); `None` when `ρ ≥ 1`.
+    /// Time constant of the slowest mode, `−T / ln ρ` (s); `None` when `ρ ≥ 1 − NEUTRAL`.
     /// `ln ρ / T` is its growth (> 0) or decay (< 0) rate, 1/s.
     pub slowest_time_constant_s: Option<f64>,
+    /// Where the map was linearised: `predicted equilibrium` or `final state of the run`.
+    pub about: &'static str,
     /// `‖F(x*) − x*‖∞` at the linearisation point: how far it is from an equilibrium.
     pub fixed_point_residual: f64,
 }
 
-/// Runs the variant on the reference plant with ideal sensors for its duration, then
-/// linearises the one-period map at the state reached. `period` is the control period (s): the
+/// Whether [`spectrum`] can analyse the variant; if not, the field and the reason.
+pub fn analysable(spec: &RunSpec) -> Result<(), (&'static str, &'static str)> {
+    if !matches!(spec.controller.space, Space::Joint | Space::Operational) {
+        return Err((
+            "controller.space",
+            "stability is analysed for the planar regulators (joint or operational)",
+        ));
+    }
+    if matches!(spec.object, ObjectSpec::Rigid { .. }) {
+        return Err((
+            "object",
+            "a rigid object constrains the state; analyse a compliant object or none",
+        ));
+    }
+    Ok(())
+}
+
+/// Linearises the one-period map of the variant on the reference plant with ideal sensors, about
+/// the predicted equilibrium (compliant object) or the state its run reaches (no object). `period` is the control period (s): the
 /// thesis' [`ports::CONTROL_PERIOD`], or another to see how the sampling matters; the plant's
 /// step must divide it.
 pub fn spectrum(
@@ -70,17 +91,8 @@ pub fn spectrum(
             why,
         ))
     };
-    if !matches!(spec.controller.space, Space::Joint | Space::Operational) {
-        return Err(bad(
-            "controller.space",
-            "stability is analysed for the planar regulators (joint or operational)".into(),
-        ));
-    }
-    if matches!(spec.object, ObjectSpec::Rigid { .. }) {
-        return Err(bad(
-            "object",
-            "a rigid object constrains the state; analyse a compliant object or none".into(),
-        ));
+    if let Err((field, why)) = analysable(spec) {
+        return Err(bad(field, why.into()));
     }
     let steps = period / spec.plant.dt;
     if !(period.is_finite() && period > 0.0 && steps >= 0.5 && (steps - steps.round()).abs() < 1e-9)
@@ -99,7 +111,7 @@ pub fn spectrum(
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
     let mut plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
-    let (_, mut controller) = regulator(spec, &cell, file)?;
+    let (model, mut controller) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
     let mut loop_ = SampledLoop {
         measurement: Measurement {
@@ -110,14 +122,49 @@ pub fn spectrum(
         name: &spec.name,
         period,
     };
-    let ticks = (spec.duration / period).round() as usize;
-    for _ in 0..ticks {
-        let (reference, _) = task.at(plant.truth().time);
-        controller.set_reference(reference);
-        loop_.tick(&mut plant, &mut controller)?;
-    }
-    controller.set_reference(task.goal());
-    let x0 = plant.state();
+    let (x0, about) = match planar_object(spec, &cell) {
+        Some(object) => {
+            controller.set_reference(task.goal());
+            let rest = config
+                .arms
+                .each_ref()
+                .map(|a| Vector3::from_column_slice(a.q0.as_slice()));
+            let ss = predict_planar(&model, &object, &rest, &mut controller.clone(), None)
+                .map_err(|error| RunError::Control {
+                    variant: spec.name.clone(),
+                    time: 0.0,
+                    error,
+                })?;
+            for (k, arm) in config.arms.iter().enumerate() {
+                for (i, joint) in arm.model.joints.iter().enumerate() {
+                    let v = ss.q[k][i];
+                    if !(joint.limits.lower..=joint.limits.upper).contains(&v) {
+                        return Err(RunError::Analysis {
+                            variant: spec.name.clone(),
+                            reason: format!(
+                                "the predicted equilibrium puts {} {} at {v:.4}, beyond its limits \
+                                 [{}, {}]: no equilibrium to linearise about",
+                                arm.name, joint.name, joint.limits.lower, joint.limits.upper
+                            ),
+                        });
+                    }
+                }
+            }
+            let q = ss.q.iter().flat_map(|q| q.iter().copied());
+            let x = DVector::from_iterator(12, q.chain(std::iter::repeat_n(0.0, 6)));
+            (x, "predicted equilibrium")
+        }
+        None => {
+            let ticks = (spec.duration / period).round() as usize;
+            for _ in 0..ticks {
+                let (reference, _) = task.at(plant.truth().time);
+                controller.set_reference(reference);
+                loop_.tick(&mut plant, &mut controller)?;
+            }
+            controller.set_reference(task.goal());
+            (plant.state(), "final state of the run")
+        }
+    };
     let fx0 = loop_.map(&mut plant, &mut controller, &x0)?;
     let n = x0.len();
     let mut a = DMatrix::zeros(n, n);
@@ -128,6 +175,17 @@ pub fn spectrum(
         x[j] -= 2.0 * STEP;
         let minus = loop_.map(&mut plant, &mut controller, &x)?;
         a.set_column(j, &((plus - minus) / (2.0 * STEP)));
+    }
+    // The similar matrix of the state [q; T q̇] has blocks of one scale (the same eigenvalues).
+    let half = n / 2;
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] *= match (i < half, j < half) {
+                (true, false) => 1.0 / period,
+                (false, true) => period,
+                _ => 1.0,
+            };
+        }
     }
     let eigenvalues = eigenvalues(a).ok_or_else(|| RunError::Analysis {
         variant: spec.name.clone(),
@@ -150,8 +208,10 @@ pub fn spectrum(
             .iter()
             .filter(|l| (l.0 - 1.0).hypot(l.1) < NEUTRAL)
             .count(),
-        slowest_time_constant_s: (spectral_radius < 1.0).then(|| -period / spectral_radius.ln()),
+        slowest_time_constant_s: (spectral_radius < 1.0 - NEUTRAL)
+            .then(|| -period / spectral_radius.ln()),
         period_s: period,
+        about,
         spectral_radius,
         eigenvalues,
         fixed_point_residual: (fx0 - x0).amax(),
@@ -160,7 +220,10 @@ pub fn spectrum(
 
 /// Eigenvalues by decreasing modulus; `None` if the Schur iteration does not converge.
 fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
-    let schur = nalgebra::linalg::Schur::try_new(a, f64::EPSILON, 10_000)?;
+    // Deflation at 1e-13 relative: far below the 1e-9 the central differences resolve, and
+    // nalgebra's QR iteration (no exceptional shifts) may cycle at machine precision on the
+    // repeated eigenvalue 1 of a continuum of equilibria.
+    let schur = nalgebra::linalg::Schur::try_new(a, 1e-13, 100_000)?;
     let mut l: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()

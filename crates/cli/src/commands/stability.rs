@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 use scenario::Scenario;
-use scenario::stability::{NEUTRAL, Spectrum, spectrum};
+use scenario::stability::{NEUTRAL, Spectrum, analysable, spectrum};
 
 use crate::CliError;
 use crate::models::{models_dir, resolve_scenario};
@@ -32,10 +32,32 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
+    if !(args.period.is_finite() && args.period > 0.0) {
+        return Err(CliError::BadInput(format!(
+            "--period: must be finite and > 0, got {}",
+            args.period
+        )));
+    }
     let path = resolve_scenario(&args.scenario)?;
     let sets = super::run::overrides(&args.set, args.duration)?;
     let scenario = Scenario::from_file(&path, &sets)?;
-    let runs = super::run::selected(&scenario, &args.variant)?;
+    let mut runs = super::run::selected(&scenario, &args.variant)?;
+    // Without --variant, the variants that cannot be analysed are named and left out.
+    if args.variant.is_empty() {
+        let (ok, skipped): (Vec<_>, Vec<_>) = runs.into_iter().partition(|r| analysable(r).is_ok());
+        for r in &skipped {
+            if let Err((_, why)) = analysable(r) {
+                eprintln!("{}: not analysed: {why}", r.name);
+            }
+        }
+        if ok.is_empty() {
+            return Err(CliError::BadInput(format!(
+                "{}: no variant can be analysed (planar regulation with a compliant object or none)",
+                path.display()
+            )));
+        }
+        runs = ok;
+    }
     let models = models_dir();
     let spectra: Vec<Spectrum> = runs
         .par_iter()
@@ -47,12 +69,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         return Ok(());
     }
     println!(
-        "{}: the sampled loop (T = {} ms) linearised about each variant's final state (reference plant, ideal sensors)",
+        "{}: the sampled loop (T = {} ms) linearised about the predicted equilibrium (compliant object) \
+         or the run's final state (no object); reference plant, ideal sensors",
         scenario.name,
         1e3 * args.period
     );
+    let w = spectra
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(7);
     println!(
-        "{:<24} {:<12} {:>4} {:>5} {:<10} {:>12} {:>10} {:>12} {:>8} {:>10}",
+        "{:<w$} {:<12} {:>4} {:>5} {:<10} {:>12} {:>10} {:>12} {:>8} {:>10}",
         "variant",
         "space",
         "α",
@@ -66,7 +95,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     );
     for s in &spectra {
         println!(
-            "{:<24} {:<12} {:>4} {:>5} {:<10} {:>12.9} {:>10.2e} {:>12} {:>8} {:>10.1e}",
+            "{:<w$} {:<12} {:>4} {:>5} {:<10} {:>12.9} {:>10.2e} {:>12} {:>8} {:>10.1e}",
             s.name,
             s.space,
             s.alpha,
