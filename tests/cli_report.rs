@@ -57,6 +57,22 @@ fn report_writes_every_figure_and_the_table() {
         24
     );
     assert!(md.contains("compression is negative"));
+    // Finding (e): the flutter figure and one spectrum row per alpha0-drift variant.
+    let flutter = out.join("figures/alpha0_flutter.png");
+    assert!(is_png(&flutter) && flutter.with_extension("svg").exists());
+    assert!(md.contains("figures/alpha0_flutter.png"));
+    assert!(
+        md.contains("| joint-a0-soft-frictionless | 1.00"),
+        "the unstable row"
+    );
+    assert_eq!(
+        md.lines()
+            .filter(|l| l.starts_with("| joint-a0")
+                || l.starts_with("| joint-a1-soft")
+                || l.starts_with("| operational-a0"))
+            .count(),
+        6
+    );
 }
 
 #[test]

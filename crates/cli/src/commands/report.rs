@@ -68,18 +68,30 @@ fn scheme_figure(
     space: &str,
     channels: &[(&str, &str, &str, f64)],
 ) -> Figure {
+    let curves: Vec<(String, &str, Dash)> = SCHEMES
+        .iter()
+        .map(|&(suffix, label, dash)| (format!("{space}-{suffix}"), label, dash))
+        .collect();
+    variants_figure(caption, runs, &curves, channels)
+}
+
+/// One panel per channel `(channel, title, unit, scale)`, one curve per `(variant, label, dash)`.
+fn variants_figure(
+    caption: &str,
+    runs: &[(Outcome, Trace)],
+    curves: &[(String, &str, Dash)],
+    channels: &[(&str, &str, &str, f64)],
+) -> Figure {
     let panels = channels
         .iter()
         .map(|&(channel, title, unit, scale)| Panel {
             title: title.to_string(),
             y_label: unit.to_string(),
-            series: SCHEMES
+            series: curves
                 .iter()
                 .enumerate()
-                .filter_map(|(k, (suffix, label, dash))| {
-                    let (_, trace) = runs
-                        .iter()
-                        .find(|(o, _)| o.name == format!("{space}-{suffix}"))?;
+                .filter_map(|(k, (name, label, dash))| {
+                    let (_, trace) = runs.iter().find(|(o, _)| &o.name == name)?;
                     let points = trace
                         .points(channel)
                         .into_iter()
@@ -356,6 +368,7 @@ pub fn run_report(args: &Args) -> Result<(), CliError> {
             );
         }
     }
+    alpha_zero_section(&mut md, &figure)?;
     let _ = writeln!(
         md,
         "## Steady-state internal forces\n\nMean over the last 0.5 s of each run, true wrenches. The rigid force-loop variants do not settle: through a rigid contact the force loop is a sampled loop of gain K_f = 3.5 > 1 (it settles, at α (1 + K_f)⁻¹ of the α = 1 force, for K_f < 1; see `tests/cli_scenarios.rs`).\n\n{table}"
@@ -390,5 +403,76 @@ pub fn run_plot(args: &PlotArgs) -> Result<(), CliError> {
     });
     draw(&figure, &stem).map_err(CliError::Io)?;
     println!("wrote {}.png and {}.svg", stem.display(), stem.display());
+    Ok(())
+}
+
+/// Finding (e) of digest §10: the alpha0-drift variants over time and their spectra.
+fn alpha_zero_section(
+    md: &mut String,
+    figure: &dyn Fn(&str, &Figure, &mut String) -> Result<(), CliError>,
+) -> Result<(), CliError> {
+    let (_, runs) = run_all("alpha0-drift", "rapier", Some(Trace::push_planar))?;
+    let curves = [
+        (
+            "joint-a0-soft-frictionless",
+            "joint, α = 0, no friction",
+            Dash::Solid,
+        ),
+        (
+            "joint-a05-soft-frictionless",
+            "joint, α = 0.5, no friction",
+            Dash::Dashed,
+        ),
+        (
+            "operational-a0-soft-frictionless",
+            "operational, α = 0, no friction",
+            Dash::Dotted,
+        ),
+        ("joint-a0-soft", "joint, α = 0, with friction", Dash::Solid),
+    ]
+    .map(|(name, label, dash)| (name.to_string(), label, dash));
+    let _ = writeln!(
+        md,
+        "## Finding (e): α = 0 with a very compliant object\n\nThe alpha0-drift scenario: the 5 mm squeeze with an object of 1e3 N/m and 1e2 N·m/rad and the arm masses estimated 5 % off. Without joint friction the α = 0 joint-space law flutters; the growth rate and frequency are those of the linearised loop (`run-scenario stability alpha0-drift`, table below; checked in `crates/scenario/tests/stability.rs`) and do not depend on the sampling period.\n"
+    );
+    figure(
+        "alpha0_flutter",
+        &variants_figure(
+            "α = 0 with a very compliant object (Rapier plant): internal force and relative position error",
+            &runs,
+            &curves,
+            &[
+                (
+                    "f_x",
+                    "internal force along planar x (compression negative)",
+                    "f_int,x (N)",
+                    1.0,
+                ),
+                ("rel_x", "relative position error x", "ẽ (mm)", 1e3),
+            ],
+        ),
+        md,
+    )?;
+    let path = resolve_scenario("alpha0-drift")?;
+    let scenario = Scenario::from_file(&path, &[])?;
+    let models = models_dir();
+    let _ = writeln!(
+        md,
+        "| variant | ρ of the 2 ms map | growth or decay ln ρ / T (1/s) | neutral modes | linearised about |\n|---|---|---|---|---|"
+    );
+    for spec in &scenario.runs {
+        let s = scenario::stability::spectrum(spec, &path, &models, ports::CONTROL_PERIOD)
+            .map_err(super::run_failed)?;
+        let _ = writeln!(
+            md,
+            "| {} | {:.6} | {:+.3} | {} | {} |",
+            s.name,
+            s.spectral_radius,
+            s.spectral_radius.ln() / s.period_s,
+            s.neutral_modes,
+            s.about
+        );
+    }
+    let _ = writeln!(md);
     Ok(())
 }
