@@ -75,9 +75,9 @@ pub fn analysable(spec: &RunSpec) -> Result<(), (&'static str, &'static str)> {
 }
 
 /// Linearises the one-period map of the variant on the reference plant with ideal sensors, about
-/// the predicted equilibrium (compliant object) or the state its run reaches (no object). `period` is the control period (s): the
-/// thesis' [`ports::CONTROL_PERIOD`], or another to see how the sampling matters; the plant's
-/// step must divide it.
+/// the predicted equilibrium (compliant object) or the state its run reaches (no object).
+/// `period` is the control period (s): the thesis' [`ports::CONTROL_PERIOD`], or another to see
+/// how the sampling matters; the plant's step must divide it.
 pub fn spectrum(
     spec: &RunSpec,
     file: &Path,
@@ -135,24 +135,16 @@ pub fn spectrum(
                     time: 0.0,
                     error,
                 })?;
-            for (k, arm) in config.arms.iter().enumerate() {
-                for (i, joint) in arm.model.joints.iter().enumerate() {
-                    let v = ss.q[k][i];
-                    if !(joint.limits.lower..=joint.limits.upper).contains(&v) {
-                        return Err(RunError::Analysis {
-                            variant: spec.name.clone(),
-                            reason: format!(
-                                "the predicted equilibrium puts {} {} at {v:.4}, beyond its limits \
-                                 [{}, {}]: no equilibrium to linearise about",
-                                arm.name, joint.name, joint.limits.lower, joint.limits.upper
-                            ),
-                        });
-                    }
-                }
-            }
-            let q = ss.q.iter().flat_map(|q| q.iter().copied());
-            let x = DVector::from_iterator(12, q.chain(std::iter::repeat_n(0.0, 6)));
-            (x, "predicted equilibrium")
+            check_limits(&config.arms, &ss.q).map_err(|reason| RunError::Analysis {
+                variant: spec.name.clone(),
+                reason,
+            })?;
+            let q: Vec<f64> = ss.q.iter().flat_map(|q| q.iter().copied()).collect();
+            let rest_at = q.iter().copied().chain(std::iter::repeat_n(0.0, q.len()));
+            (
+                DVector::from_iterator(2 * q.len(), rest_at),
+                "predicted equilibrium",
+            )
         }
         None => {
             let ticks = (spec.duration / period).round() as usize;
@@ -166,27 +158,7 @@ pub fn spectrum(
         }
     };
     let fx0 = loop_.map(&mut plant, &mut controller, &x0)?;
-    let n = x0.len();
-    let mut a = DMatrix::zeros(n, n);
-    for j in 0..n {
-        let mut x = x0.clone();
-        x[j] += STEP;
-        let plus = loop_.map(&mut plant, &mut controller, &x)?;
-        x[j] -= 2.0 * STEP;
-        let minus = loop_.map(&mut plant, &mut controller, &x)?;
-        a.set_column(j, &((plus - minus) / (2.0 * STEP)));
-    }
-    // The similar matrix of the state [q; T q̇] has blocks of one scale (the same eigenvalues).
-    let half = n / 2;
-    for i in 0..n {
-        for j in 0..n {
-            a[(i, j)] *= match (i < half, j < half) {
-                (true, false) => 1.0 / period,
-                (false, true) => period,
-                _ => 1.0,
-            };
-        }
-    }
+    let a = one_period_jacobian(&mut loop_, &mut plant, &mut controller, &x0)?;
     let eigenvalues = eigenvalues(a).ok_or_else(|| RunError::Analysis {
         variant: spec.name.clone(),
         reason: "the Schur iteration on the one-period map did not converge".into(),
@@ -216,6 +188,54 @@ pub fn spectrum(
         eigenvalues,
         fixed_point_residual: (fx0 - x0).amax(),
     })
+}
+
+/// The predicted joint positions `q` inside every joint's limits, or which one is not.
+fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), String> {
+    for (arm, q) in arms.iter().zip(q) {
+        for (joint, &v) in arm.model.joints.iter().zip(q.iter()) {
+            let l = &joint.limits;
+            if !(l.lower..=l.upper).contains(&v) {
+                return Err(format!(
+                    "the predicted equilibrium puts {} {} at {v:.4}, beyond its limits [{}, {}]: \
+                     no equilibrium to linearise about",
+                    arm.name, joint.name, l.lower, l.upper
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `∂F/∂x` at `x0` by central differences, returned for the state `[q; T q̇]`: a similar matrix
+/// (the same eigenvalues) whose blocks have one scale, which the QR iteration needs.
+fn one_period_jacobian(
+    loop_: &mut SampledLoop,
+    plant: &mut ReferencePlant,
+    controller: &mut PlanarRegulator,
+    x0: &DVector<f64>,
+) -> Result<DMatrix<f64>, RunError> {
+    let n = x0.len();
+    let mut a = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let mut x = x0.clone();
+        x[j] += STEP;
+        let plus = loop_.map(plant, controller, &x)?;
+        x[j] -= 2.0 * STEP;
+        let minus = loop_.map(plant, controller, &x)?;
+        a.set_column(j, &((plus - minus) / (2.0 * STEP)));
+    }
+    let (half, t) = (n / 2, loop_.period);
+    for i in 0..n {
+        for j in 0..n {
+            a[(i, j)] *= match (i < half, j < half) {
+                (true, false) => 1.0 / t,
+                (false, true) => t,
+                _ => 1.0,
+            };
+        }
+    }
+    Ok(a)
 }
 
 /// Eigenvalues by decreasing modulus; `None` if the Schur iteration does not converge.
