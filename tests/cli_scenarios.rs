@@ -289,6 +289,30 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
     };
     let cases: Vec<Case> = vec![
         (
+            "delay beyond the limit",
+            Box::new(r("k_f = 3.5", "k_f = 3.5\ndelay = 11")),
+            Box::new(same),
+            vec![],
+            vec!["controller.delay", "at most 10"],
+        ),
+        (
+            "unknown velocity source",
+            Box::new(r("k_f = 3.5", "k_f = 3.5\nvelocity = \"observer\"")),
+            Box::new(same),
+            vec![],
+            vec!["controller", "observer"],
+        ),
+        (
+            "non-positive resolver quantum",
+            Box::new(r(
+                "[controller]",
+                "[sensor]\nresolver_quantum = 0.0\n\n[controller]",
+            )),
+            Box::new(same),
+            vec![],
+            vec!["sensor.resolver_quantum", "> 0"],
+        ),
+        (
             "unknown top-level field",
             Box::new(r("duration = 4.0", "duration = 4.0\nspeed = 2")),
             Box::new(same),

@@ -4,6 +4,7 @@
 pub mod cell;
 pub mod kinematic;
 pub mod run;
+pub mod sampling;
 pub mod spec;
 pub mod stability;
 pub mod task;

@@ -23,6 +23,7 @@ use sim::{ArmPlant, Divergence, FtSensor, ObjectModel, Plant, PlantConfig, Timin
 
 use crate::InputError;
 use crate::cell::Cell;
+use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, PlantKind, RunSpec, Space};
 use crate::task::{PlanarPhase, PlanarTask};
 
@@ -148,6 +149,7 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
         substeps: spec.plant.substeps,
     };
     config.friction = spec.plant.friction;
+    config.resolver_quantum = spec.sensor.resolver_quantum;
     config.ft_sensor = FtSensor {
         noise_std: spec.sensor.noise,
         seed: spec.sensor.seed,
@@ -356,8 +358,10 @@ pub fn run(
         time,
         error,
     };
+    let mut sampling = Sampling::new(spec.controller.velocity, spec.controller.delay, period);
     for tick in 0..ticks {
         plant.sense(&mut m);
+        sampling.measure(&mut m);
         let (reference, _) = task.at(m.time);
         controller.set_reference(reference);
         controller
@@ -389,8 +393,9 @@ pub fn run(
             first.get_or_insert_with(|| v.clone());
             last = v;
         }
+        let applied = sampling.actuate(torques);
         plant
-            .advance(torques, period)
+            .advance([&applied[0], &applied[1]], period)
             .map_err(|divergence| RunError::Diverged {
                 variant: spec.name.clone(),
                 divergence,

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::InputError;
+use crate::sampling::VelocitySource;
 
 /// One run: a variant of a scenario, fully specified.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -134,7 +135,18 @@ pub struct ControllerSpec {
     /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
     #[serde(default)]
     pub object_mass_estimate: Option<f64>,
+    /// Where the law's joint velocities come from: `exact` (the default) or `difference`,
+    /// backward differences of the resolver positions over the 2 ms period ([`crate::sampling`]).
+    #[serde(default)]
+    pub velocity: VelocitySource,
+    /// Control periods between a measurement and the torques computed from it taking effect
+    /// (0, the default: at once; at most [`MAX_DELAY`]).
+    #[serde(default)]
+    pub delay: usize,
 }
+
+/// The longest computation delay a scenario may ask for, in control periods.
+pub const MAX_DELAY: usize = 10;
 
 fn exact_arms() -> [f64; 2] {
     [1.0, 1.0]
@@ -243,6 +255,9 @@ pub struct SensorSpec {
     /// ±130 N, ±10 N·m when omitted).
     #[serde(default = "ati_range")]
     pub range: [f64; 2],
+    /// Quantum of the resolver positions (rad, m for the slide); exact when omitted.
+    #[serde(default)]
+    pub resolver_quantum: Option<f64>,
 }
 
 fn ati_range() -> [f64; 2] {
@@ -256,6 +271,7 @@ impl SensorSpec {
             noise: [0.0; 6],
             seed: 0,
             range: ati_range(),
+            resolver_quantum: None,
         }
     }
 }
@@ -493,6 +509,20 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and ≥ 0, got {m}"),
         ));
     }
+    if c.delay > MAX_DELAY {
+        return Err((
+            "controller.delay".into(),
+            format!("{} periods: at most {MAX_DELAY}", c.delay),
+        ));
+    }
+    if let Some(q) = run.sensor.resolver_quantum
+        && !(q.is_finite() && q > 0.0)
+    {
+        return Err((
+            "sensor.resolver_quantum".into(),
+            format!("must be finite and > 0, got {q}"),
+        ));
+    }
     if !(c.k_f.is_finite() && c.k_f >= 0.0) {
         return Err((
             "controller.k_f".into(),
@@ -590,6 +620,12 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
         return Err((
             "controller".into(),
             "kinematic control has no kinetostatic filtering nor force loop (leave alpha and force_loop out)".into(),
+        ));
+    }
+    if run.controller.velocity != VelocitySource::Exact || run.controller.delay != 0 {
+        return Err((
+            "controller".into(),
+            "velocity and delay model the torque-controlled loop; kinematic control sends position references to 1 kHz axis loops".into(),
         ));
     }
     if !run.phases.is_empty() {

@@ -23,11 +23,14 @@ use sim::{FtSensor, Plant};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::run::{RunError, planar_object, plant_config, regulator, task};
+use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec, Space};
 use control::{Controller, PlanarRegulator, predict_planar};
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
 const STEP: f64 = 1e-6;
+/// Central-difference step on queued torques (N·m, N): the map is affine in them.
+const TORQUE_STEP: f64 = 1e-3;
 
 /// Eigenvalues within this distance of 1 count as neutral (drift) modes.
 pub const NEUTRAL: f64 = 1e-6;
@@ -113,12 +116,15 @@ pub fn spectrum(
     let mut plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
     let (model, mut controller) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
+    let dofs = config.arms.each_ref().map(|a| a.model.dof());
     let mut loop_ = SampledLoop {
         measurement: Measurement {
             time: 0.0,
-            arms: [0, 1].map(|k| ArmMeasurement::zeros(config.arms[k].model.dof())),
+            arms: dofs.map(ArmMeasurement::zeros),
         },
         command: controller.new_command(),
+        sampling: Sampling::new(spec.controller.velocity, spec.controller.delay, period),
+        dofs,
         name: &spec.name,
         period,
     };
@@ -141,8 +147,9 @@ pub fn spectrum(
             })?;
             let q: Vec<f64> = ss.q.iter().flat_map(|q| q.iter().copied()).collect();
             let rest_at = q.iter().copied().chain(std::iter::repeat_n(0.0, q.len()));
+            let x = DVector::from_iterator(2 * q.len(), rest_at);
             (
-                DVector::from_iterator(2 * q.len(), rest_at),
+                loop_.at_rest(&mut plant, &mut controller, &x)?,
                 "predicted equilibrium",
             )
         }
@@ -154,7 +161,7 @@ pub fn spectrum(
                 loop_.tick(&mut plant, &mut controller)?;
             }
             controller.set_reference(task.goal());
-            (plant.state(), "final state of the run")
+            (loop_.state(&plant), "final state of the run")
         }
     };
     let fx0 = loop_.map(&mut plant, &mut controller, &x0)?;
@@ -207,8 +214,7 @@ fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), S
     Ok(())
 }
 
-/// `∂F/∂x` at `x0` by central differences, returned for the state `[q; T q̇]`: a similar matrix
-/// (the same eigenvalues) whose blocks have one scale, which the QR iteration needs.
+/// `∂F/∂x` at `x0` by central differences, balanced (a similar matrix: the same eigenvalues).
 fn one_period_jacobian(
     loop_: &mut SampledLoop,
     plant: &mut ReferencePlant,
@@ -216,34 +222,69 @@ fn one_period_jacobian(
     x0: &DVector<f64>,
 ) -> Result<DMatrix<f64>, RunError> {
     let n = x0.len();
+    let steps = loop_.steps();
     let mut a = DMatrix::zeros(n, n);
-    for j in 0..n {
+    for (j, &h) in steps.iter().enumerate() {
         let mut x = x0.clone();
-        x[j] += STEP;
+        x[j] += h;
         let plus = loop_.map(plant, controller, &x)?;
-        x[j] -= 2.0 * STEP;
+        x[j] -= 2.0 * h;
         let minus = loop_.map(plant, controller, &x)?;
-        a.set_column(j, &((plus - minus) / (2.0 * STEP)));
+        a.set_column(j, &((plus - minus) / (2.0 * h)));
     }
-    let (half, t) = (n / 2, loop_.period);
-    for i in 0..n {
-        for j in 0..n {
-            a[(i, j)] *= match (i < half, j < half) {
-                (true, false) => 1.0 / t,
-                (false, true) => t,
-                _ => 1.0,
-            };
+    balance(&mut a);
+    Ok(a)
+}
+
+/// Diagonal similarity scaling by powers of 2 that equalises each row's and column's
+/// off-diagonal norms (Parlett & Reinsch, 1969; LAPACK's `gebal`). The state mixes radians,
+/// rad/s and N·m, so the map's blocks differ by orders of magnitude, which nalgebra's QR
+/// iteration does not cope with; nalgebra has no balancing, hence this one.
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let off = |v: f64, k: usize| if k == i { 0.0 } else { v.abs() };
+            let c: f64 = a
+                .column(i)
+                .iter()
+                .enumerate()
+                .map(|(k, v)| off(*v, k))
+                .sum();
+            let r: f64 = a.row(i).iter().enumerate().map(|(k, v)| off(*v, k)).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let (mut f, mut cs, total) = (1.0, c, c + r);
+            while cs < r / 2.0 {
+                f *= 2.0;
+                cs *= 4.0;
+            }
+            while cs >= 2.0 * r {
+                f /= 2.0;
+                cs /= 4.0;
+            }
+            if (cs + r) / f < 0.95 * total {
+                done = false;
+                a.row_mut(i).scale_mut(1.0 / f);
+                a.column_mut(i).scale_mut(f);
+            }
+        }
+        if done {
+            break;
         }
     }
-    Ok(a)
 }
 
 /// Eigenvalues by decreasing modulus; `None` if the Schur iteration does not converge.
 fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
-    // Deflation at 1e-13 relative: far below the 1e-9 the central differences resolve, and
-    // nalgebra's QR iteration (no exceptional shifts) may cycle at machine precision on the
-    // repeated eigenvalue 1 of a continuum of equilibria.
-    let schur = nalgebra::linalg::Schur::try_new(a, 1e-13, 100_000)?;
+    // Deflation at 1e-12 relative, else 1e-10: below the ≈ 1e-9 the central differences
+    // resolve; nalgebra's QR iteration (no exceptional shifts) may cycle at machine precision on
+    // the repeated eigenvalue 1 of a continuum of equilibria.
+    let schur = [1e-12, 1e-10]
+        .into_iter()
+        .find_map(|eps| nalgebra::linalg::Schur::try_new(a.clone(), eps, 100_000))?;
     let mut l: Vec<(f64, f64)> = schur
         .complex_eigenvalues()
         .iter()
@@ -257,21 +298,26 @@ fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
     Some(l)
 }
 
-/// One period of the sampled loop, the same as [`crate::run::run`]'s.
+/// One period of the sampled loop, the same as [`crate::run::run`]'s. Its state is the plant's
+/// `[q; q̇]` followed by the [`Sampling`] state (previous positions, queued torques).
 struct SampledLoop<'a> {
     measurement: Measurement,
     command: Command,
+    sampling: Sampling,
+    dofs: [usize; 2],
     name: &'a str,
     period: f64,
 }
 
 impl SampledLoop<'_> {
-    fn tick(
+    /// Sense, sample and run the law: the torques it computes at the plant's current state.
+    fn answer(
         &mut self,
         plant: &mut ReferencePlant,
         controller: &mut PlanarRegulator,
-    ) -> Result<(), RunError> {
+    ) -> Result<[&DVector<f64>; 2], RunError> {
         plant.sense(&mut self.measurement);
+        self.sampling.measure(&mut self.measurement);
         controller
             .update(&self.measurement, &mut self.command)
             .map_err(|error| RunError::Control {
@@ -279,15 +325,83 @@ impl SampledLoop<'_> {
                 time: self.measurement.time,
                 error,
             })?;
-        let torques = self.command.arms.each_ref().map(|a| match a {
+        Ok(self.command.arms.each_ref().map(|a| match a {
             ArmCommand::Torque(t) => t,
             ArmCommand::Position { .. } => unreachable!("the planar regulators command torques"),
-        });
+        }))
+    }
+
+    fn tick(
+        &mut self,
+        plant: &mut ReferencePlant,
+        controller: &mut PlanarRegulator,
+    ) -> Result<(), RunError> {
+        let torques = self.answer(plant, controller)?.map(|t| t.clone());
+        let applied = self.sampling.actuate([&torques[0], &torques[1]]);
         plant
-            .advance(torques, self.period)
+            .advance([&applied[0], &applied[1]], self.period)
             .map_err(|divergence| RunError::Diverged {
                 variant: self.name.to_string(),
                 divergence,
+            })
+    }
+
+    fn plant_len(&self) -> usize {
+        2 * (self.dofs[0] + self.dofs[1])
+    }
+
+    /// The loop's state with the plant at its current state.
+    fn state(&self, plant: &ReferencePlant) -> DVector<f64> {
+        let z = self.sampling.state(self.dofs);
+        let x = plant.state();
+        DVector::from_iterator(x.len() + z.len(), x.iter().copied().chain(z))
+    }
+
+    /// The loop's state at rest at the plant state `x` (q̇ = 0): previous positions equal to
+    /// the current ones, and every queued torque the one the law answers there.
+    fn at_rest(
+        &mut self,
+        plant: &mut ReferencePlant,
+        controller: &mut PlanarRegulator,
+        x: &DVector<f64>,
+    ) -> Result<DVector<f64>, RunError> {
+        let n = self.dofs[0] + self.dofs[1];
+        let q = x.rows(0, n).into_owned();
+        let z = self.sampling.rest_state(q.as_slice(), &vec![0.0; n]);
+        self.sampling.set_state(self.dofs, &z);
+        self.set_plant(plant, x)?;
+        let tau: Vec<f64> = self
+            .answer(plant, controller)?
+            .iter()
+            .flat_map(|t| t.iter().copied())
+            .collect();
+        let z = self.sampling.rest_state(q.as_slice(), &tau);
+        self.sampling.set_state(self.dofs, &z);
+        Ok(self.state(plant))
+    }
+
+    /// Central-difference step of each state component.
+    fn steps(&self) -> Vec<f64> {
+        let n = self.dofs[0] + self.dofs[1];
+        let torques = n * self.sampling.delay();
+        let total = self.plant_len() + self.sampling.state_len(self.dofs);
+        (0..total)
+            .map(|i| {
+                if i >= total - torques {
+                    TORQUE_STEP
+                } else {
+                    STEP
+                }
+            })
+            .collect()
+    }
+
+    fn set_plant(&self, plant: &mut ReferencePlant, x: &DVector<f64>) -> Result<(), RunError> {
+        plant
+            .set_state(&x.rows(0, self.plant_len()).into_owned())
+            .map_err(|reason| RunError::Analysis {
+                variant: self.name.to_string(),
+                reason,
             })
     }
 
@@ -298,11 +412,10 @@ impl SampledLoop<'_> {
         controller: &mut PlanarRegulator,
         x: &DVector<f64>,
     ) -> Result<DVector<f64>, RunError> {
-        plant.set_state(x).map_err(|reason| RunError::Analysis {
-            variant: self.name.to_string(),
-            reason,
-        })?;
+        self.set_plant(plant, x)?;
+        let z = x.rows(self.plant_len(), x.len() - self.plant_len());
+        self.sampling.set_state(self.dofs, z.as_slice());
         self.tick(plant, controller)?;
-        Ok(plant.state())
+        Ok(self.state(plant))
     }
 }

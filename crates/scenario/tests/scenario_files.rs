@@ -65,3 +65,27 @@ fn overrides_apply_to_every_variant() {
             .all(|r| r.duration == 1.5 && r.plant.kind == scenario::spec::PlantKind::Reference)
     );
 }
+
+#[test]
+fn sampling_options_parse_and_kinematic_control_refuses_them() {
+    let sets = [
+        "controller.velocity=\"difference\"".to_string(),
+        "controller.delay=1".to_string(),
+        "sensor.resolver_quantum=1e-5".to_string(),
+    ];
+    let s = Scenario::from_file(&scenarios().join("compress-5mm.toml"), &sets).unwrap();
+    for r in &s.runs {
+        assert_eq!(
+            r.controller.velocity,
+            scenario::sampling::VelocitySource::Difference
+        );
+        assert_eq!(r.controller.delay, 1);
+        assert_eq!(r.sensor.resolver_quantum, Some(1e-5));
+    }
+    for set in ["controller.delay=1", "controller.velocity=\"difference\""] {
+        let e = Scenario::from_file(&scenarios().join("clik-singular.toml"), &[set.to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("controller") && e.contains("kinematic"), "{e}");
+    }
+}

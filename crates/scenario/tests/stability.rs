@@ -248,3 +248,42 @@ fn the_filtered_stiffness_is_symmetric_only_without_filtering() {
     println!("operational, α = 1: {a:.3e}");
     assert!(a < 1e-9, "{a}");
 }
+#[test]
+fn a_computation_delay_is_carried_by_the_linearisation_and_agrees_with_the_runs() {
+    // The sampling state joins the plant's: difference velocities add the previous positions
+    // (6), a delay of one period the queued torques (6). With one period of delay the
+    // frictionless operational-space law is unstable (a fast mode near 39 Hz) and its run
+    // leaves the joint limits; without the delay, or with the models' friction, it is stable
+    // and its run completes.
+    let delayed = ["controller.delay=1"];
+    let s = spectrum_of("operational-a0-soft-frictionless", &delayed, T);
+    assert_eq!(s.eigenvalues.len(), 18);
+    let (growth, frequency) = slowest(&s);
+    println!(
+        "delay 1: ρ = {}, growth {growth:.2}/s at {frequency:.1} Hz",
+        s.spectral_radius
+    );
+    assert!(s.spectral_radius > 1.01, "{}", s.spectral_radius);
+    let both = ["controller.delay=1", "controller.velocity=\"difference\""];
+    assert_eq!(spectrum_of("joint-a0-soft", &both, T).eigenvalues.len(), 24);
+    // On the reference plant, whose joints have no hard stops (Rapier's stop at their limits).
+    let outcome = |sets: &[&str]| {
+        let sets: Vec<&str> = sets
+            .iter()
+            .copied()
+            .chain(["plant.kind=\"reference\""])
+            .collect();
+        let sp = spec("operational-a0-soft-frictionless", &sets);
+        run(&sp, &file(), &root().join("models"), &mut |_| {})
+    };
+    assert!(matches!(
+        outcome(&delayed),
+        Err(scenario::run::RunError::Diverged { .. })
+    ));
+    for sets in [&[][..], &["controller.delay=1", "plant.friction=true"][..]] {
+        let s = spectrum_of("operational-a0-soft-frictionless", sets, T);
+        println!("{sets:?}: ρ = {}", s.spectral_radius);
+        assert!(s.spectral_radius < 1.0);
+        assert!(outcome(sets).is_ok(), "{sets:?}");
+    }
+}

@@ -110,12 +110,13 @@ fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
     let kd = c.kd.unwrap_or(diag(G::joint_kd()));
     let k_f = if c.force_loop { c.k_f } else { 0.0 };
     let estimates = serde_json::json!({ "arm_mass": c.arm_mass_estimate, "object_mass": c.object_mass_estimate });
+    let sampling = serde_json::json!({ "velocity": c.velocity, "delay_periods": c.delay, "resolver_quantum": spec.sensor.resolver_quantum });
     let gains = match c.space {
         scenario::spec::Space::Joint => {
-            serde_json::json!({ "k_p": c.kp.unwrap_or(diag(G::joint_kp())), "k_d": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates })
+            serde_json::json!({ "k_p": c.kp.unwrap_or(diag(G::joint_kp())), "k_d": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates, "sampling": sampling })
         }
         scenario::spec::Space::Operational => {
-            serde_json::json!({ "k_p_absolute": c.kp_absolute.unwrap_or(diag(kpa)), "k_p_relative": c.kp_relative.unwrap_or(diag(kpr)), "k_d_joint": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates })
+            serde_json::json!({ "k_p_absolute": c.kp_absolute.unwrap_or(diag(kpa)), "k_p_relative": c.kp_relative.unwrap_or(diag(kpr)), "k_d_joint": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates, "sampling": sampling })
         }
         scenario::spec::Space::Kinematic => match &spec.kinematic {
             Some(k) => {
