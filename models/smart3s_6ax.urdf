@@ -176,7 +176,7 @@
     <inertial>
       <origin xyz="0 0 0.41677309355388403" rpy="0 0 0"/>
       <mass value="7.750088092227765"/>
-      <inertia ixx="0.19885177965806802" ixy="0" ixz="0" iyy="0.19605177965806803" iyz="0" izz="0.03339418385422174"/>
+      <inertia ixx="0.19605177965806803" ixy="0" ixz="0" iyy="0.19605177965806803" iyz="0" izz="0.030594183854221746"/>
     </inertial>
     <visual name="forearm">
       <origin xyz="0 0 0.32" rpy="0 0 0"/>
@@ -188,7 +188,7 @@
     <visual name="wrist_fork">
       <origin xyz="0 0 0.57" rpy="0 0 0"/>
       <geometry>
-        <box size="0.12 0.16 0.1"/>
+        <box size="0.12 0.12 0.1"/>
       </geometry>
       <material name="smart_orange"/>
     </visual>
@@ -201,7 +201,7 @@
     <collision name="wrist_fork">
       <origin xyz="0 0 0.57" rpy="0 0 0"/>
       <geometry>
-        <box size="0.12 0.16 0.1"/>
+        <box size="0.12 0.12 0.1"/>
       </geometry>
     </collision>
   </link>

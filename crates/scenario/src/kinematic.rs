@@ -281,16 +281,8 @@ impl KinematicSetup {
         Clik::new(self.arms.clone(), params, q)
     }
 
-    /// The plant configuration: both full models, no object, at rest at the start.
-    ///
-    /// No collision geometry (`urdf: None`). With every joint free, the URDF `<collision>`
-    /// shapes of the wrist overlap whatever the joint angles (Rapier reports two self-contact
-    /// pairs per arm at any joint-5 angle but 0, where it is one): link 5 is short and the
-    /// parts of links 4 and 6 around it interpenetrate. The contact impulses then act on
-    /// joints 5 and 6 as a disturbance of tens of N·m, which saturates joint 5 (75 N·m) and
-    /// gives servo errors near 1 rad, while the reference plant (no contacts) tracks to 1e-3 rad.
-    /// The planar experiments do not see it: their braked sub-models merge those links. The
-    /// thesis' kinematic tests have no contacts, so none are simulated here.
+    /// The plant configuration: both full models with their URDF collision geometry (Rapier
+    /// then sees self-contacts between non-adjacent links), no object, at rest at the start.
     pub fn plant_config(&self, spec: &RunSpec, cell: &Cell) -> PlantConfig {
         let arms = [0, 1].map(|k| {
             let a = &cell.arms[k];
@@ -300,7 +292,7 @@ impl KinematicSetup {
                 base: a.base,
                 ee_frame: a.ee_frame,
                 q0: self.q0[k].clone(),
-                urdf: None,
+                urdf: Some(a.urdf.clone()),
             }
         });
         let mut config = PlantConfig::new(arms, ObjectModel::None);

@@ -33,7 +33,8 @@ pub(crate) struct ArmRig {
     /// The body carrying the end-effector frame and the frame's pose in it.
     pub ee_body: RigidBodyHandle,
     pub ee_local: Isometry3<f64>,
-    pub colliders: usize,
+    /// `link/part` of each collider built from the URDF; a collider's `user_data` is its index.
+    pub colliders: Vec<String>,
 }
 
 /// Builds arm `k` (collision group `k`) at its initial configuration `arm.q0`, at rest.
@@ -182,7 +183,7 @@ pub(crate) fn build_arm(
         axes,
         ee_body,
         ee_local: ee.placement,
-        colliders: 0,
+        colliders: Vec::new(),
     };
     if let Some(path) = &arm.urdf {
         rig.colliders = add_collision_geometry(arm, &rig, k, path, colliders, bodies)?;
@@ -200,11 +201,11 @@ fn add_collision_geometry(
     path: &std::path::Path,
     colliders: &mut ColliderSet,
     bodies: &mut RigidBodySet,
-) -> Result<usize, String> {
+) -> Result<Vec<String>, String> {
     let robot = urdf_rs::read_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let group = Group::from_bits_truncate(1 << k);
     let groups = InteractionGroups::new(group, group, InteractionTestMode::And);
-    let mut count = 0;
+    let mut names = Vec::new();
     for link in &robot.links {
         if link.collision.is_empty() {
             continue;
@@ -255,10 +256,15 @@ fn add_collision_geometry(
                 .position(pose(&at))
                 .density(0.0)
                 .collision_groups(groups)
+                .user_data(names.len() as u128)
                 .build();
             colliders.insert_with_parent(collider, body, bodies);
-            count += 1;
+            names.push(format!(
+                "{}/{}",
+                link.name,
+                c.name.as_deref().unwrap_or("?")
+            ));
         }
     }
-    Ok(count)
+    Ok(names)
 }

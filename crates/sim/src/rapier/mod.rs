@@ -622,9 +622,36 @@ impl RapierPlant {
             .count()
     }
 
+    /// The collider pairs in (possibly speculative) contact: each side named `arm/link/part`,
+    /// and their smallest separation, m (negative: penetration). Rapier keeps pairs closer than
+    /// its prediction distance (2 cm here) as contacts; they push only if they would meet.
+    pub fn contact_pairs(&self) -> Vec<(String, String, f64)> {
+        let name = |h: ColliderHandle| {
+            let c = &self.colliders[h];
+            let arm = (c.collision_groups().memberships.bits() >> 1) as usize;
+            let part = self.arms[arm.min(1)]
+                .colliders
+                .get(c.user_data as usize)
+                .map_or("?", String::as_str);
+            format!("{}/{part}", self.config.arms[arm.min(1)].name)
+        };
+        self.narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .map(|p| {
+                let gap = p
+                    .manifolds()
+                    .iter()
+                    .flat_map(|m| m.points.iter().map(|c| c.dist))
+                    .fold(f64::INFINITY, f64::min);
+                (name(p.collider1), name(p.collider2), gap)
+            })
+            .collect()
+    }
+
     /// Number of colliders built from the URDFs, per arm.
     pub fn collider_counts(&self) -> [usize; 2] {
-        [self.arms[0].colliders, self.arms[1].colliders]
+        [self.arms[0].colliders.len(), self.arms[1].colliders.len()]
     }
 
     /// The physics step and the Rapier settings in use: `(dt, Rapier steps per physics step,
