@@ -1,16 +1,17 @@
 //! Discrete-time stability of a planar regulation variant about its steady state.
 //!
 //! The closed loop the thesis ran is sampled: every 2 ms the law reads the sensors and its
-//! torques are held for the period. Its one-period map `x_{k+1} = F(x_k)`, `x = [q_1; q_2; q̇_1;
-//! q̇_2]` (sense → law → torques held → reference plant), is linearised by central differences
-//! about the steady-state predictor's equilibrium of the goal (with a compliant object) or, with
-//! none (where α = 0 leaves a continuum of equilibria), about the state the run reaches at its
-//! end; `A = ∂F/∂x` is decomposed: the sampled loop
-//! is asymptotically stable there iff its spectral radius `ρ(A) < 1`; an eigenvalue at 1 is a
-//! direction along which the state may rest anywhere (a continuum of equilibria), i.e. drift.
-//! Sensors are ideal for the linearisation (no range, quantisation or noise: none of them is
-//! differentiable), and the object must be compliant or absent: the state of a rigid closed
-//! chain is constrained and not a free `x`.
+//! torques are held for the period. Its one-period map `x_{k+1} = F(x_k)` (sense → sampling →
+//! law → torques held → reference plant), with `x = [q_1; q_2; q̇_1; q̇_2]` followed by the
+//! [`Sampling`] state (previous positions for difference velocities, queued torques for a
+//! delay), is linearised by central differences about the steady-state predictor's equilibrium
+//! of the goal (compliant object) or, with none (where α = 0 leaves a continuum of equilibria),
+//! about the state the run reaches at its end. The sampled loop is asymptotically stable there
+//! iff the spectral radius `ρ(∂F/∂x) < 1`; an eigenvalue at 1 is a direction along which the
+//! state may rest anywhere (a continuum of equilibria), i.e. drift. Sensors are ideal for the
+//! linearisation (no range, quantisation or noise: none of them is differentiable), and the
+//! object must be compliant or absent: the state of a rigid closed chain is constrained and not
+//! a free `x`.
 
 use std::path::Path;
 
