@@ -10,7 +10,7 @@
 //! no density), so the centre of mass and inertia tensor are the model's, diagonalised by Rapier.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rapier3d_f64::math::Matrix;
+use rapier3d_f64::math::{Matrix, Pose};
 use rapier3d_f64::prelude::*;
 use robot::{JointKind, Workspace, forward_kinematics};
 
@@ -33,8 +33,9 @@ pub(crate) struct ArmRig {
     /// The body carrying the end-effector frame and the frame's pose in it.
     pub ee_body: RigidBodyHandle,
     pub ee_local: Isometry3<f64>,
-    /// `link/part` of each collider built from the URDF; a collider's `user_data` is its index.
-    pub colliders: Vec<String>,
+    /// `link/part` names of the parts of each collider built from the URDF (one collider per
+    /// body); a collider's `user_data` is its index here.
+    pub colliders: Vec<Vec<String>>,
 }
 
 /// Builds arm `k` (collision group `k`) at its initial configuration `arm.q0`, at rest.
@@ -191,9 +192,19 @@ pub(crate) fn build_arm(
     Ok(rig)
 }
 
-/// Colliders from the URDF `<collision>` elements (cylinders and boxes): link name = model
-/// frame name → body + placement. Group `k` only interacts with group `k`, so the two arms never
-/// touch each other; contacts between adjacent links are off through the joints.
+/// The collision parts of one body: shapes placed in the body frame, and their names.
+struct BodyParts {
+    body: RigidBodyHandle,
+    shapes: Vec<(Pose, SharedShape)>,
+    names: Vec<String>,
+}
+
+/// Colliders from the URDF `<collision>` elements (cylinders, boxes, spheres): link name = model
+/// frame name → body + placement; one collider per body (a compound of its parts when it has
+/// several: fewer broad-phase entries, the same contacts). Group `k` only interacts with group
+/// `k`, so the two arms never touch each other; contacts between adjacent links are off through
+/// the joints. Returns the `link/part` names of each collider's parts (its `user_data` indexes
+/// them; a contact's sub-shape index picks the part).
 fn add_collision_geometry(
     arm: &ArmPlant,
     rig: &ArmRig,
@@ -201,11 +212,12 @@ fn add_collision_geometry(
     path: &std::path::Path,
     colliders: &mut ColliderSet,
     bodies: &mut RigidBodySet,
-) -> Result<Vec<String>, String> {
+) -> Result<Vec<Vec<String>>, String> {
     let robot = urdf_rs::read_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let group = Group::from_bits_truncate(1 << k);
     let groups = InteractionGroups::new(group, group, InteractionTestMode::And);
-    let mut names = Vec::new();
+    // Parts per body, in the order the URDF lists them.
+    let mut per_body: Vec<BodyParts> = Vec::new();
     for link in &robot.links {
         if link.collision.is_empty() {
             continue;
@@ -225,21 +237,21 @@ fn add_collision_geometry(
                 Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
                 UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
             );
-            let (builder, shape_rot) = match &c.geometry {
+            let (shape, shape_rot) = match &c.geometry {
                 urdf_rs::Geometry::Box { size } => (
-                    ColliderBuilder::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
+                    SharedShape::cuboid(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0),
                     UnitQuaternion::identity(),
                 ),
                 // URDF cylinders stand along z, parry's along y.
                 urdf_rs::Geometry::Cylinder { radius, length } => (
-                    ColliderBuilder::cylinder(length / 2.0, *radius),
+                    SharedShape::cylinder(length / 2.0, *radius),
                     UnitQuaternion::from_axis_angle(
                         &Vector3::x_axis(),
                         std::f64::consts::FRAC_PI_2,
                     ),
                 ),
                 urdf_rs::Geometry::Sphere { radius } => {
-                    (ColliderBuilder::ball(*radius), UnitQuaternion::identity())
+                    (SharedShape::ball(*radius), UnitQuaternion::identity())
                 }
                 other => {
                     return Err(format!(
@@ -252,19 +264,40 @@ fn add_collision_geometry(
             let at = frame.placement
                 * origin
                 * Isometry3::from_parts(Translation3::identity(), shape_rot);
-            let collider = builder
-                .position(pose(&at))
-                .density(0.0)
-                .collision_groups(groups)
-                .user_data(names.len() as u128)
-                .build();
-            colliders.insert_with_parent(collider, body, bodies);
-            names.push(format!(
-                "{}/{}",
-                link.name,
-                c.name.as_deref().unwrap_or("?")
-            ));
+            let name = format!("{}/{}", link.name, c.name.as_deref().unwrap_or("?"));
+            match per_body.iter_mut().find(|p| p.body == body) {
+                Some(p) => {
+                    p.shapes.push((pose(&at), shape));
+                    p.names.push(name);
+                }
+                None => per_body.push(BodyParts {
+                    body,
+                    shapes: vec![(pose(&at), shape)],
+                    names: vec![name],
+                }),
+            }
         }
+    }
+    let mut names = Vec::with_capacity(per_body.len());
+    for BodyParts {
+        body,
+        shapes: mut parts,
+        names: part_names,
+    } in per_body
+    {
+        let builder = if parts.len() == 1 {
+            let (at, shape) = parts.pop().expect("one part");
+            ColliderBuilder::new(shape).position(at)
+        } else {
+            ColliderBuilder::compound(parts)
+        };
+        let collider = builder
+            .density(0.0)
+            .collision_groups(groups)
+            .user_data(names.len() as u128)
+            .build();
+        colliders.insert_with_parent(collider, body, bodies);
+        names.push(part_names);
     }
     Ok(names)
 }

@@ -626,32 +626,43 @@ impl RapierPlant {
     /// and their smallest separation, m (negative: penetration). Rapier keeps pairs closer than
     /// its prediction distance (2 cm here) as contacts; they push only if they would meet.
     pub fn contact_pairs(&self) -> Vec<(String, String, f64)> {
-        let name = |h: ColliderHandle| {
+        let name = |h: ColliderHandle, subshape: u32| {
             let c = &self.colliders[h];
-            let arm = (c.collision_groups().memberships.bits() >> 1) as usize;
-            let part = self.arms[arm.min(1)]
+            let arm = ((c.collision_groups().memberships.bits() >> 1) as usize).min(1);
+            let part = self.arms[arm]
                 .colliders
                 .get(c.user_data as usize)
+                .and_then(|parts| parts.get(subshape as usize))
                 .map_or("?", String::as_str);
-            format!("{}/{part}", self.config.arms[arm.min(1)].name)
+            format!("{}/{part}", self.config.arms[arm].name)
         };
         self.narrow_phase
             .contact_pairs()
-            .filter(|p| p.has_any_active_contact())
-            .map(|p| {
-                let gap = p
-                    .manifolds()
+            .flat_map(|p| {
+                p.manifolds()
                     .iter()
-                    .flat_map(|m| m.points.iter().map(|c| c.dist))
-                    .fold(f64::INFINITY, f64::min);
-                (name(p.collider1), name(p.collider2), gap)
+                    .filter(|m| !m.points.is_empty())
+                    .map(move |m| {
+                        let gap = m
+                            .points
+                            .iter()
+                            .map(|c| c.dist)
+                            .fold(f64::INFINITY, f64::min);
+                        (
+                            name(p.collider1, m.subshape1),
+                            name(p.collider2, m.subshape2),
+                            gap,
+                        )
+                    })
             })
             .collect()
     }
 
     /// Number of colliders built from the URDFs, per arm.
     pub fn collider_counts(&self) -> [usize; 2] {
-        [self.arms[0].colliders.len(), self.arms[1].colliders.len()]
+        self.arms
+            .each_ref()
+            .map(|a| a.colliders.iter().map(Vec::len).sum())
     }
 
     /// The physics step and the Rapier settings in use: `(dt, Rapier steps per physics step,
