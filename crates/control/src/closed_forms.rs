@@ -90,10 +90,7 @@ pub fn joint_space_steady_state<const M: usize>(
     q_d: &Pair<M>,
     errors: &GravityErrors<M>,
 ) -> Result<ClosedForm<M>, ControlError> {
-    let mut y = [SVector::<f64, M>::zeros(); 2];
-    for i in 0..2 {
-        y[i] = solve_transpose(i, &jacobian[i], &q[i], &(law.kp[i] * (q_d[i] - q[i])))?;
-    }
+    let y = law.proportional_wrench(jacobian, q, q_d)?;
     closed_form(
         grasp,
         jacobian,

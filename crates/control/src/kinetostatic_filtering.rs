@@ -10,7 +10,9 @@ use nalgebra::SMatrix;
 use crate::error::ControlError;
 use crate::gains::{check_alpha, check_positive_definite};
 use crate::grasp::{BlockPair, Pair};
-use crate::regulation::{InternalForceLoop, RegulationInputs, map_to_joints, solve_transpose};
+use crate::regulation::{
+    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, solve_transpose,
+};
 
 /// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,23 +51,27 @@ impl<const M: usize> KinetostaticFiltering<M> {
         self
     }
 
+    /// `J⁻ᵀ K_p (q_d − q)`: the end-effector wrenches of the proportional action at `q`.
+    /// Fails (no panic) if a `J_i` is singular.
+    pub fn proportional_wrench(
+        &self,
+        jacobian: &BlockPair<M, M>,
+        q: &Pair<M>,
+        q_d: &Pair<M>,
+    ) -> Result<Pair<M>, ControlError> {
+        let mut y = [nalgebra::SVector::<f64, M>::zeros(); 2];
+        for i in 0..2 {
+            let kq = self.kp[i] * (q_d[i] - q[i]);
+            y[i] = solve_transpose(i, &jacobian[i], &q[i], &kq)?;
+        }
+        Ok(y)
+    }
+
     /// Joint torques at `s` for the joint references `q_d`. Fails (no panic) if a `J_i` is
     /// singular, since the law needs `J⁻ᵀ`.
     pub fn torque(&self, s: &RegulationInputs<M>, q_d: &Pair<M>) -> Result<Pair<M>, ControlError> {
-        let mut y = [nalgebra::SVector::<f64, M>::zeros(); 2];
-        for i in 0..2 {
-            let kq = self.kp[i] * (q_d[i] - s.q[i]);
-            y[i] = solve_transpose(i, &s.jacobian[i], &s.q[i], &kq)?;
-        }
-        let mut x = s.grasp.filter(self.alpha, &y);
-        let share = s.grasp.share_external(&s.object_gravity);
-        x[0] += share[0];
-        x[1] += share[1];
-        if let Some(fl) = &self.force_loop {
-            let f = fl.wrench(&s.grasp, &s.wrench);
-            x[0] += f[0];
-            x[1] += f[1];
-        }
+        let y = self.proportional_wrench(&s.jacobian, &s.q, q_d)?;
+        let x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let extra = [
             s.gravity[0] - self.kd[0] * s.qd[0],
             s.gravity[1] - self.kd[1] * s.qd[1],

@@ -109,6 +109,27 @@ impl<const M: usize> InternalForceLoop<M> {
     }
 }
 
+/// The end-effector wrenches both filtered laws command before damping and gravity: the
+/// kinetostatic filter of the proportional wrenches `y`, `(W†W + α V V†) y`, the external share
+/// of the object's estimated weight `W† ĝ_e`, and the internal-force loop when there is one.
+pub(crate) fn filtered_wrenches<const M: usize>(
+    s: &RegulationInputs<M>,
+    alpha: f64,
+    y: &Pair<M>,
+    force_loop: Option<&InternalForceLoop<M>>,
+) -> Pair<M> {
+    let mut x = s.grasp.filter(alpha, y);
+    let share = s.grasp.share_external(&s.object_gravity);
+    x[0] += share[0];
+    x[1] += share[1];
+    if let Some(fl) = force_loop {
+        let f = fl.wrench(&s.grasp, &s.wrench);
+        x[0] += f[0];
+        x[1] += f[1];
+    }
+    x
+}
+
 /// `τ_i = J_iᵀ x_i + extra_i` for both arms.
 pub(crate) fn map_to_joints<const M: usize>(
     jacobian: &BlockPair<M, M>,

@@ -17,7 +17,7 @@ use nalgebra::SMatrix;
 use crate::error::ControlError;
 use crate::gains::{check_alpha, check_positive_definite};
 use crate::grasp::{BlockPair, Pair, ee_to_task, task_to_ee};
-use crate::regulation::{InternalForceLoop, RegulationInputs, map_to_joints};
+use crate::regulation::{InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints};
 
 /// The damping term of the operational-space laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,15 +74,8 @@ impl<const M: usize> TaskSpaceFiltering<M> {
 
     /// Joint torques at `s` for the task error `e_t = [e_a, e_r]` (no `J⁻¹` needed).
     pub fn torque(&self, s: &RegulationInputs<M>, e_t: &Pair<M>) -> Result<Pair<M>, ControlError> {
-        let mut x = s.grasp.filter(self.alpha, &self.proportional_wrench(e_t));
-        let share = s.grasp.share_external(&s.object_gravity);
-        x[0] += share[0];
-        x[1] += share[1];
-        if let Some(fl) = &self.force_loop {
-            let f = fl.wrench(&s.grasp, &s.wrench);
-            x[0] += f[0];
-            x[1] += f[1];
-        }
+        let y = self.proportional_wrench(e_t);
+        let mut x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let mut extra = s.gravity;
         match &self.damping {
             Damping::Joint(kd) => {
