@@ -1,15 +1,9 @@
 //! `run-scenario cell`: the initial configuration's kinetostatics, checked against the
 //! identities they must satisfy.
 
-use std::process::Command;
+mod common;
 
-fn run(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
+use common::run;
 
 fn matrix(v: &serde_json::Value, key: &str) -> nalgebra::DMatrix<f64> {
     let rows: Vec<Vec<f64>> =

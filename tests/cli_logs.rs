@@ -1,32 +1,20 @@
 //! `run-scenario <scenario>` writes one MCAP log per variant: complete and valid when the run
 //! finishes, byte-identical from run to run, and still readable when the run is killed.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{root, run, scratch, stderr};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use logbook::verify::{check, scan};
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("testbed-logs-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run(out: &Path, args: &[&str]) {
-    let o = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+/// Runs `run-scenario` writing into `out`; it must succeed.
+fn run_into(out: &Path, args: &[&str]) {
+    let out = out.to_str().expect("a UTF-8 temporary path");
+    let o = run(&[args, &["--out", out]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 const SHORT: [&str; 7] = [
@@ -41,9 +29,9 @@ const SHORT: [&str; 7] = [
 
 #[test]
 fn every_variant_writes_a_complete_valid_log_and_the_same_bytes_twice() {
-    let (a, b) = (scratch("a"), scratch("b"));
-    run(&a, &SHORT);
-    run(&b, &SHORT);
+    let (a, b) = (scratch("logs", "a"), scratch("logs", "b"));
+    run_into(&a, &SHORT);
+    run_into(&b, &SHORT);
     for variant in ["joint-a1-loop", "operational-a1-rigid"] {
         let file = format!("compress-5mm/{variant}.mcap");
         let bytes = std::fs::read(a.join(&file)).unwrap();
@@ -58,7 +46,7 @@ fn every_variant_writes_a_complete_valid_log_and_the_same_bytes_twice() {
 
 #[test]
 fn a_run_killed_with_sigkill_leaves_a_log_that_streams() {
-    let out = scratch("kill");
+    let out = scratch("logs", "kill");
     let log = out.join("compress-5mm/joint-a1.mcap");
     let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
         .args(["compress-5mm", "--variant", "joint-a1", "--duration", "60"])
@@ -141,7 +129,7 @@ fn send_text(s: &mut std::net::TcpStream, text: &str) {
 #[test]
 fn live_serves_the_same_topics_on_a_local_websocket() {
     use std::io::{BufRead, BufReader, Read, Write};
-    let out = scratch("live");
+    let out = scratch("logs", "live");
     let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
         .args(["compress-5mm", "--variant", "joint-a1", "--duration", "1.5"])
         .args(["--live", "--port", "0", "--pace", "realtime"])

@@ -1,20 +1,11 @@
 //! The `run-scenario` binary: `model` and `gen-urdf` outputs, and bad input giving exit code 2
 //! with a message naming the file and the field (never a panic).
 
+mod common;
+
+use common::{run, scratch, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Output;
 
 /// Exit code 2, a one-line error naming every `needle`, and no panic.
 fn assert_bad_input(o: &Output, needles: &[&str]) {
@@ -26,18 +17,12 @@ fn assert_bad_input(o: &Output, needles: &[&str]) {
     }
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("testbed-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 fn edited_urdf(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("models/smart3s_6ax.urdf"),
     )
     .unwrap();
-    let path = scratch(name).join("robot.urdf");
+    let path = scratch("cli", name).join("robot.urdf");
     std::fs::write(&path, edit(text)).unwrap();
     path
 }
@@ -203,7 +188,7 @@ fn gen_urdf_check_confirms_the_committed_urdfs() {
 
 #[test]
 fn gen_urdf_rejects_a_bad_specification_and_writes_nothing() {
-    let dir = scratch("spec");
+    let dir = scratch("cli", "spec");
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("models/smart3s_6ax.toml"),
     )
@@ -227,7 +212,7 @@ fn gen_urdf_rejects_a_bad_specification_and_writes_nothing() {
 
 #[test]
 fn generated_urdfs_round_trip_through_the_loader() {
-    let dir = scratch("regen");
+    let dir = scratch("cli", "regen");
     for name in ["smart3s_6ax", "smart3s_7ax"] {
         std::fs::copy(
             Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("models/{name}.toml")),

@@ -1,22 +1,9 @@
 //! `run-scenario report` and `run-scenario plot`.
 
+mod common;
+
+use common::{run, scratch};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("testbed-report-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn is_png(p: &Path) -> bool {
     std::fs::read(p).is_ok_and(|b| b.len() > 10_000 && b.starts_with(&[0x89, b'P', b'N', b'G']))
@@ -24,7 +11,7 @@ fn is_png(p: &Path) -> bool {
 
 #[test]
 fn report_writes_every_figure_and_the_table() {
-    let out = scratch("full");
+    let out = scratch("report", "full");
     let o = run(&["report", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
@@ -77,7 +64,7 @@ fn report_writes_every_figure_and_the_table() {
 
 #[test]
 fn plot_draws_a_logged_field_and_names_a_missing_one() {
-    let out = scratch("plot");
+    let out = scratch("report", "plot");
     let o = run(&[
         "compress-5mm",
         "--variant",

@@ -2,33 +2,12 @@
 //! thesis' findings, runs are deterministic, and malformed scenario files are rejected with exit
 //! code 2 and a message naming the field.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use common::{root, run, scratch, stderr};
+use std::path::Path;
 
 use serde_json::Value;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("testbed-scenarios-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn summary(out: &Path, scenario: &str) -> Value {
     serde_json::from_str(&std::fs::read_to_string(out.join(scenario).join("summary.json")).unwrap())
@@ -58,7 +37,7 @@ fn norm(v: &Value, path: &[&str]) -> f64 {
 
 #[test]
 fn every_scenario_runs_a_shortened_version() {
-    let out = scratch("short");
+    let out = scratch("scenarios", "short");
     for entry in std::fs::read_dir(root().join("scenarios")).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
@@ -78,7 +57,7 @@ fn every_scenario_runs_a_shortened_version() {
 #[test]
 fn compress_5mm_meets_the_predictor_and_the_thesis_findings() {
     for plant in ["rapier", "reference"] {
-        let out = scratch(&format!("compress-{plant}"));
+        let out = scratch("scenarios", &format!("compress-{plant}"));
         let o = run(&[
             "compress-5mm",
             "--plant",
@@ -169,7 +148,7 @@ fn deterministic_part(mut s: Value) -> Value {
 
 #[test]
 fn the_same_command_gives_the_same_numbers() {
-    let (a, b) = (scratch("det-a"), scratch("det-b"));
+    let (a, b) = (scratch("scenarios", "det-a"), scratch("scenarios", "det-b"));
     for out in [&a, &b] {
         let o = run(&[
             "compress-5mm",
@@ -190,7 +169,7 @@ fn the_same_command_gives_the_same_numbers() {
 
 #[test]
 fn a_diverging_variant_is_reported_and_exits_3() {
-    let dir = scratch("diverge");
+    let dir = scratch("scenarios", "diverge");
     std::fs::copy(root().join("scenarios/cell.toml"), dir.join("cell.toml")).unwrap();
     let text = std::fs::read_to_string(root().join("scenarios/compress-5mm.toml")).unwrap();
     // A 1e9 N/m spring integrated explicitly at 1 ms is unstable: the plant must stop it.
@@ -236,7 +215,7 @@ fn assert_rejected(
     extra: &[&str],
     needles: &[&str],
 ) {
-    let dir = scratch(&format!("bad-{case}"));
+    let dir = scratch("scenarios", &format!("bad-{case}"));
     let cell = std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap();
     std::fs::write(dir.join("cell.toml"), edit_cell(cell)).unwrap();
     let text = std::fs::read_to_string(root().join("scenarios/compress-5mm.toml")).unwrap();
@@ -594,7 +573,7 @@ fn a_singular_start_is_rejected_for_a_law_that_needs_the_inverse_jacobian() {
 
 #[test]
 fn alpha_zero_leaves_the_relative_variables_to_the_object() {
-    let out = scratch("alpha0");
+    let out = scratch("scenarios", "alpha0");
     let o = run(&["alpha0-drift", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = summary(&out, "alpha0-drift");
@@ -645,7 +624,7 @@ fn rigid_object_internal_force_scales_as_eq_4_28_and_5_49_while_the_sampled_loop
     // in operational space. Above 1 it never settles. The sensor range is widened so that the
     // α = 1 reference squeeze (≈ 400 N) is read, not clipped.
     let fx = |s: &Value, n: &str| f(variant(s, n), &["steady_state", "internal_force_planar"], 0);
-    let out = scratch("scaling-ref");
+    let out = scratch("scenarios", "scaling-ref");
     let o = run(&[
         "compress-5mm",
         "--variant",
@@ -658,7 +637,7 @@ fn rigid_object_internal_force_scales_as_eq_4_28_and_5_49_while_the_sampled_loop
     assert!(o.status.success(), "{}", stderr(&o));
     let reference = summary(&out, "compress-5mm");
     for k_f in [0.5, 0.9, 1.1] {
-        let out = scratch(&format!("scaling-{k_f}"));
+        let out = scratch("scenarios", &format!("scaling-{k_f}"));
         let set = format!("controller.k_f={k_f}");
         let o = run(&[
             "compress-5mm",
@@ -704,7 +683,7 @@ fn rigid_object_internal_force_scales_as_eq_4_28_and_5_49_while_the_sampled_loop
 
 /// Runs `scenario` on `plant` into a scratch folder and returns its summary.
 fn run_summary(scenario: &str, plant: &str) -> Value {
-    let out = scratch(&format!("{scenario}-{plant}-regression"));
+    let out = scratch("scenarios", &format!("{scenario}-{plant}-regression"));
     let o = run(&[scenario, "--plant", plant, "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{scenario} on {plant}: {}", stderr(&o));
     summary(&out, scenario)

@@ -1,22 +1,15 @@
 //! `run-scenario stability`: the spectra of the alpha0-drift variants (finding (e)), the variants
 //! it cannot analyse, and bad input with exit code 2.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+
+use common::{run, stderr, stdout};
+use std::process::Output;
 
 use serde_json::Value;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .arg("stability")
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+fn stability(args: &[&str]) -> Output {
+    run(&[&["stability"], args].concat())
 }
 
 fn radius(spectra: &Value, name: &str) -> f64 {
@@ -32,8 +25,8 @@ fn radius(spectra: &Value, name: &str) -> f64 {
 
 #[test]
 fn alpha0_drift_spectra_show_the_flutter_and_the_stable_schemes() {
-    let o = run(&["alpha0-drift", "--json"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = stability(&["alpha0-drift", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     let spectra: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(spectra.as_array().unwrap().len(), 6);
     assert!(radius(&spectra, "joint-a0-soft-frictionless") > 1.0);
@@ -49,9 +42,9 @@ fn alpha0_drift_spectra_show_the_flutter_and_the_stable_schemes() {
     assert_eq!(first.as_array().unwrap().len(), 12);
     assert_eq!(first[0].as_array().unwrap().len(), 2);
 
-    let o = run(&["alpha0-drift", "--variant", "joint-a0-soft-frictionless"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let out = text(&o.stdout);
+    let o = stability(&["alpha0-drift", "--variant", "joint-a0-soft-frictionless"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
     assert!(
         out.contains("T = 2 ms") && out.contains("joint-a0-soft-frictionless"),
         "{out}"
@@ -65,10 +58,10 @@ fn alpha0_drift_spectra_show_the_flutter_and_the_stable_schemes() {
 #[test]
 fn variants_it_cannot_analyse_are_named_or_refused() {
     // Without --variant the rigid-object variants are named on stderr and left out.
-    let o = run(&["compress-5mm"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    assert!(text(&o.stderr).contains("joint-a1-rigid: not analysed: a rigid object"));
-    assert!(text(&o.stdout).contains("operational-a05-loop "));
+    let o = stability(&["compress-5mm"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("joint-a1-rigid: not analysed: a rigid object"));
+    assert!(stdout(&o).contains("operational-a05-loop "));
     for (args, needles) in [
         (
             &["compress-5mm", "--variant", "joint-a1-rigid"][..],
@@ -97,9 +90,9 @@ fn variants_it_cannot_analyse_are_named_or_refused() {
             &["--variant", "nope"][..],
         ),
     ] {
-        let o = run(args);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
-        let err = text(&o.stderr);
+        let o = stability(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
         for n in needles {
             assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
         }
