@@ -1,0 +1,170 @@
+//! Golden outputs: what every thesis scenario prints and writes, on both plants, compared with
+//! files committed before a refactor, so that a change of shape proves it changed no number.
+//!
+//! - `summary.json` of every scenario on each plant, wall-clock fields removed, equal as text;
+//! - the SHA-256 of every MCAP log of those runs (the logs byte-identical);
+//! - the `stability` table and its JSON for the scenarios it analyses;
+//! - `run-scenario report` regenerated equal, byte for byte, to `docs/report/`.
+//!
+//! After a change that is *meant* to change outputs, rewrite them with
+//! `GOLDEN_UPDATE=1 cargo test --release --test golden` and say why in the commit.
+
+mod common;
+
+use std::path::Path;
+
+use common::{root, run, scratch, stderr, stdout};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+const SCENARIOS: [&str; 5] = [
+    "compress-5mm",
+    "abs-move",
+    "alpha0-drift",
+    "clik-redundant",
+    "clik-singular",
+];
+const PLANTS: [&str; 2] = ["rapier", "reference"];
+const STABILITY: [&str; 3] = ["compress-5mm", "abs-move", "alpha0-drift"];
+
+fn golden(name: &str) -> std::path::PathBuf {
+    root().join("tests/golden").join(name)
+}
+
+fn updating() -> bool {
+    std::env::var_os("GOLDEN_UPDATE").is_some()
+}
+
+/// Compares `actual` with the golden file `name` (or writes it when updating); returns a
+/// description of the mismatch.
+fn check(name: &str, actual: &str) -> Option<String> {
+    let path = golden(name);
+    if updating() {
+        std::fs::write(&path, actual).unwrap();
+        return None;
+    }
+    let expected = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (write it with GOLDEN_UPDATE=1)", path.display()));
+    if expected == actual {
+        return None;
+    }
+    let (e, a): (Vec<&str>, Vec<&str>) = (expected.lines().collect(), actual.lines().collect());
+    let line = e
+        .iter()
+        .zip(&a)
+        .position(|(x, y)| x != y)
+        .unwrap_or(e.len().min(a.len()));
+    Some(format!(
+        "{name}: differs at line {}:\n  golden: {}\n  now:    {}",
+        line + 1,
+        e.get(line).unwrap_or(&"(end)"),
+        a.get(line).unwrap_or(&"(end)")
+    ))
+}
+
+fn sha256(path: &Path) -> String {
+    let bytes = std::fs::read(path).unwrap();
+    Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// summary.json without the fields that vary from run to run (wall clock).
+fn deterministic(mut s: Value) -> String {
+    for v in s["variants"].as_array_mut().unwrap() {
+        let o = v.as_object_mut().unwrap();
+        o.remove("wall_time_s");
+        o.remove("real_time_factor");
+    }
+    serde_json::to_string_pretty(&s).unwrap() + "\n"
+}
+
+#[test]
+fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
+    let mut failures = Vec::new();
+    for scenario in SCENARIOS {
+        for plant in PLANTS {
+            let out = scratch("golden", &format!("{scenario}-{plant}"));
+            let o = run(&[scenario, "--plant", plant, "--out", out.to_str().unwrap()]);
+            assert!(o.status.success(), "{scenario} on {plant}: {}", stderr(&o));
+            let dir = out.join(scenario);
+            let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+            let summary = deterministic(serde_json::from_str(&text).unwrap());
+            failures.extend(check(&format!("{scenario}.{plant}.summary.json"), &summary));
+            let mut logs: Vec<_> = std::fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+                .collect();
+            logs.sort();
+            assert!(!logs.is_empty(), "{scenario} on {plant} wrote no log");
+            let hashes: String = logs
+                .iter()
+                .map(|p| {
+                    let name = p.file_name().unwrap().to_string_lossy();
+                    format!("{}  {name}\n", sha256(p))
+                })
+                .collect();
+            failures.extend(check(&format!("{scenario}.{plant}.logs.sha256"), &hashes));
+            let _ = std::fs::remove_dir_all(&out);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn stability_tables_are_the_golden_ones() {
+    let mut failures = Vec::new();
+    for scenario in STABILITY {
+        for (suffix, json) in [("txt", false), ("json", true)] {
+            let mut args = vec!["stability", scenario];
+            if json {
+                args.push("--json");
+            }
+            let o = run(&args);
+            assert!(o.status.success(), "stability {scenario}: {}", stderr(&o));
+            failures.extend(check(
+                &format!("{scenario}.stability.{suffix}"),
+                &stdout(&o),
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every file under `dir`, relative, sorted.
+fn files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn the_report_regenerates_identical_to_docs_report() {
+    let out = scratch("golden", "report");
+    let o = run(&["report", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "report: {}", stderr(&o));
+    let committed = root().join("docs/report");
+    let (now, then) = (files(&out), files(&committed));
+    assert_eq!(now, then, "the report's files");
+    for f in &now {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == std::fs::read(committed.join(f)).unwrap(),
+            "{} differs from docs/report (regenerate it with `run-scenario report --out docs/report`)",
+            f.display()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
