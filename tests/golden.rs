@@ -2,7 +2,10 @@
 //! files committed before a refactor, so that a change of shape proves it changed no number.
 //!
 //! - `summary.json` of every scenario on each plant, wall-clock fields removed, equal as text;
-//! - the SHA-256 of every MCAP log of those runs (the logs byte-identical);
+//! - the SHA-256 of every MCAP log of those runs (the logs byte-identical), and of its messages
+//!   alone (topic, times, payload of every message in order): the attachments hold the scenario
+//!   and cell files, so an edit of a scenario file (a new variant, a comment) changes the file
+//!   but must leave the messages of the other variants as they were;
 //! - the `stability` table and its JSON for the scenarios it analyses;
 //! - `run-scenario report` regenerated equal, byte for byte, to `docs/report/`.
 //!
@@ -62,12 +65,23 @@ fn check(name: &str, actual: &str) -> Option<String> {
     ))
 }
 
-fn sha256(path: &Path) -> String {
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of the file and of its messages (topic, log and publish times, data), in order.
+fn sha256(path: &Path) -> (String, String) {
     let bytes = std::fs::read(path).unwrap();
-    Sha256::digest(&bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    let mut messages = Sha256::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        messages.update(m.channel.topic.as_bytes());
+        messages.update(m.log_time.to_le_bytes());
+        messages.update(m.publish_time.to_le_bytes());
+        messages.update((m.data.len() as u64).to_le_bytes());
+        messages.update(&m.data);
+    }
+    (hex(&Sha256::digest(&bytes)), hex(&messages.finalize()))
 }
 
 /// summary.json without the fields that vary from run to run (wall clock).
@@ -103,7 +117,8 @@ fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
                 .iter()
                 .map(|p| {
                     let name = p.file_name().unwrap().to_string_lossy();
-                    format!("{}  {name}\n", sha256(p))
+                    let (file, messages) = sha256(p);
+                    format!("{file}  {name}\n{messages}  {name} (messages)\n")
                 })
                 .collect();
             failures.extend(check(&format!("{scenario}.{plant}.logs.sha256"), &hashes));
