@@ -9,7 +9,7 @@
 //! manipulability of the absolute position. Errors (3.3)–(3.4); relative references are given
 //! in frame 1 and their rates mapped by (3.5). The joint references `q` are integrated with the
 //! control period (Euler) and sent as `Position` commands to the axis loops
-//! ([`crate::position_loop`]).
+//! (`sim::Drives`, on the plant side).
 
 use cooperative::absolute_pose::absolute_pose;
 use cooperative::orientation_error::{absolute_error_clik, relative_error_clik};

@@ -20,7 +20,8 @@
 //! * [`planar`], [`planar_regulator`]: the planar cell and the regulators of §6.4.
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
-//!   [`position_loop`]: kinematic control of ch. 3 (spatial, 13 DOF) and the C3G axis loops.
+//!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's
+//!   (`sim::drives`).
 
 // Loops over the two arms index several parallel arrays at once: clearer than zipped iterators.
 #![allow(clippy::needless_range_loop)]
@@ -37,7 +38,6 @@ pub mod linalg;
 pub mod manipulability_gradient;
 pub mod planar;
 pub mod planar_regulator;
-pub mod position_loop;
 pub mod regulation;
 pub mod singular_values;
 pub mod steady_state;

@@ -85,6 +85,21 @@ pub struct ArmSetup {
     pub planar_arm: PlanarArm,
 }
 
+impl ArmSetup {
+    /// The arm as a plant sees it: `model` (the full or the braked one) at rest at `q0`, with
+    /// the URDF's collision geometry.
+    pub fn plant_arm(&self, model: &Model, q0: &[f64]) -> sim::ArmPlant {
+        sim::ArmPlant {
+            name: self.name.clone(),
+            model: model.clone(),
+            base: self.base,
+            ee_frame: self.ee_frame,
+            q0: nalgebra::DVector::from_column_slice(q0),
+            urdf: Some(self.urdf.clone()),
+        }
+    }
+}
+
 /// The start pose of both arms.
 #[derive(Debug, Clone)]
 pub struct StartPose {

@@ -7,34 +7,31 @@
 //!    rates at that instant ([`SpatialTask`]);
 //! 2. the CLIK ([`control::clik::Clik`]) takes one step at its own state `q_k` and answers
 //!    `Position { q: q_{k+1}, qd: q̇_k }` (Euler, `q_{k+1} = q_k + T q̇_k`);
-//! 3. the plant-side servo ([`AxisLoops`]) then advances the plant by two 1 ms halves; before
-//!    each half it reads the plant's joint state and updates the PID torques against the
-//!    reference interpolated along the CLIK step, `q_r = q_k + q̇_k (t − t_k)`, `q̇_r = q̇_k`
-//!    (the set-point interpolation of the axis controllers between two 2 ms set-points).
+//! 3. the plant's drives ([`sim::Drives`]) then advance it by two 1 ms slices; before each they
+//!    read the joint state and update the PID torques against the reference interpolated
+//!    along the CLIK step, `q_r = q_k + q̇_k (t − t_k)`, `q̇_r = q̇_k` (the set-point
+//!    interpolation of the axis controllers between two 2 ms set-points).
 //!
-//! The servo error reported in [`Telemetry::joint_error`] of each [`Tick`] is the error the
+//! The servo error reported in [`Telemetry::joint_error`] of each [`Tick`] ([`ClikTasked`]) is the error the
 //! axis loop sees at the control instant, `q_r(t_k) − q(t_k) = q_k − q(t_k)` (the CLIK's own
 //! telemetry would report `q_{k+1} − q(t_k)`, one period of lead `T q̇_k` on top).
 
 use std::path::Path;
-use std::time::Instant;
 
 use control::clik::{Clik, ClikParams, ClikReference, SpatialArm};
 use control::damped_least_squares::DampingSchedule;
-use control::position_loop::{AXIS_LOOP_RATE_HZ, JointPid};
 use control::{ControlError, Controller, Telemetry};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
-use ports::{ArmCommand, ArmMeasurement, CONTROL_PERIOD, Measurement};
-use robot::{JointKind, Model, Workspace, crba, gravity, lock_joints};
-use serde::Serialize;
-use sim::rapier::RapierPlant;
-use sim::reference::ReferencePlant;
-use sim::{ArmPlant, ObjectModel, Plant, PlantConfig, Timing};
+use ports::{ArmCommand, CONTROL_PERIOD, Command, Measurement};
+use robot::{JointKind, lock_joints};
+use sim::{ObjectModel, Plant, PlantConfig};
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::run::{Outcome, RunError, Steady, Tick};
-use crate::spec::{CooperativePoseSpec, KinematicSpec, PlantKind, RunSpec};
+use crate::closed_loop::ClosedLoop;
+use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
+use crate::sampling::Sampling;
+use crate::spec::{CooperativePoseSpec, KinematicSpec, RunSpec};
 use crate::task::quintic;
 
 /// One phase of a spatial task (see [`crate::spec::SpatialPhaseSpec`]).
@@ -286,272 +283,183 @@ impl KinematicSetup {
     pub fn plant_config(&self, spec: &RunSpec, cell: &Cell) -> PlantConfig {
         let arms = [0, 1].map(|k| {
             let a = &cell.arms[k];
-            ArmPlant {
-                name: a.name.clone(),
-                model: a.model.clone(),
-                base: a.base,
-                ee_frame: a.ee_frame,
-                q0: self.q0[k].clone(),
-                urdf: Some(a.urdf.clone()),
-            }
+            a.plant_arm(&a.model, self.q0[k].as_slice())
         });
-        let mut config = PlantConfig::new(arms, ObjectModel::None);
-        config.timing = Timing {
-            dt: spec.plant.dt,
-            substeps: spec.plant.substeps,
-        };
-        config.friction = spec.plant.friction;
+        let mut config = spec.plant_config(arms, ObjectModel::None);
+        config.servo_bandwidth = self.servo_bandwidth;
         config
     }
-}
-
-/// PID gains of the axis loop of every joint of `model`, from the diagonal of `M(q₀)`
-/// (reflected motor inertia included).
-///
-/// Each axis is taken as the decoupled inertia `m = M_jj(q₀)` driven by its torque; the PID
-/// `τ = K_p e + K_i ∫e + K_d ė` then gives the closed loop `m s³ + K_d s² + K_p s + K_i`, and
-/// placing its three poles at `−ω` — `(s + ω)³` — gives
-/// `K_d = 3 m ω`, `K_p = 3 m ω²`, `K_i = m ω³`: three real poles, no oscillatory mode (a raw
-/// reference step still overshoots by 25 %, as any PID on an inertia must cross its target; a
-/// slower integral pole trades that for settling time), one bandwidth for every
-/// axis whatever its inertia (the gains scale with it, from 0.08 kg·m² at joint 6 to 650 kg on
-/// the slide). With ω = 50 rad/s (the scenario files) and the 1 kHz loop, `ω T = 0.05`: the sampled loop stays
-/// within a few per cent of the continuous design, and it stays stable (spectral radius < 1)
-/// for inertias from a quarter to four times `M_jj(q₀)` — the variation over the workspace and
-/// the couplings the decoupled design neglects (checked in `tests/kinematic.rs`). With
-/// `q̇_r` fed forward through the `K_d` term, the tracking error of the smooth CLIK references is
-/// `≈ (m q̈_r + friction) / K_p`, largest on the light wrist axes against their Coulomb friction
-/// (≈ 3e-3 rad); the integral takes up gravity and friction.
-pub fn servo_gains(model: &Model, q0: &[f64], omega: f64) -> Result<JointPid, ControlError> {
-    let mut ws = Workspace::new(model);
-    let m = crba(model, &mut ws, q0).diagonal();
-    JointPid::new(
-        m.map(|m| 3.0 * m * omega * omega),
-        m.map(|m| m * omega.powi(3)),
-        m.map(|m| 3.0 * m * omega),
-    )
-}
-
-/// The axis loops of both arms on the plant side: a [`JointPid`] per arm run every 1 ms on the
-/// plant's joint state, plus the torque that held the arm at rest at `q₀` before the run
-/// (`g(q₀)`: the state the loops' integrators had when the experiment started — without it the
-/// arms would first sag under gravity until the integral builds up).
-#[derive(Debug, Clone)]
-pub struct AxisLoops {
-    pub pid: [JointPid; 2],
-    pub hold: [DVector<f64>; 2],
-    tau: [DVector<f64>; 2],
-    q_r: [DVector<f64>; 2],
-}
-
-impl AxisLoops {
-    pub fn new(
-        models: [&Model; 2],
-        q0: &[DVector<f64>; 2],
-        omega: f64,
-    ) -> Result<Self, ControlError> {
-        let mut pid = Vec::new();
-        let mut hold = Vec::new();
-        for k in 0..2 {
-            pid.push(servo_gains(models[k], q0[k].as_slice(), omega)?);
-            let mut ws = Workspace::new(models[k]);
-            hold.push(gravity(models[k], &mut ws, q0[k].as_slice()).clone());
-        }
-        let [p1, p2]: [JointPid; 2] = pid.try_into().expect("two arms");
-        let [h1, h2]: [DVector<f64>; 2] = hold.try_into().expect("two arms");
-        let n = [h1.len(), h2.len()];
-        Ok(Self {
-            pid: [p1, p2],
-            hold: [h1, h2],
-            tau: n.map(DVector::zeros),
-            q_r: n.map(DVector::zeros),
-        })
-    }
-
-    /// One 1 ms step of the loops: torques against `q_r = q − lag·q̇` of the `Position` command
-    /// (`lag` = time left until the command's `q` is due), from the measured joint state.
-    pub fn torques(
-        &mut self,
-        cmd: &ports::Command,
-        lag: f64,
-        m: &Measurement,
-    ) -> [&DVector<f64>; 2] {
-        let dt = 1.0 / AXIS_LOOP_RATE_HZ;
-        for k in 0..2 {
-            let ArmCommand::Position { q, qd } = &cmd.arms[k] else {
-                unreachable!("the CLIK commands positions")
-            };
-            self.q_r[k].copy_from(q);
-            self.q_r[k].axpy(-lag, qd, 1.0);
-            self.pid[k].torque(
-                self.q_r[k].as_slice(),
-                qd.as_slice(),
-                m.arms[k].q.as_slice(),
-                m.arms[k].qd.as_slice(),
-                dt,
-                self.tau[k].as_mut_slice(),
-            );
-            self.tau[k] += &self.hold[k];
-        }
-        [&self.tau[0], &self.tau[1]]
-    }
-}
-
-/// Figures of one phase (or of the final hold, `index = None`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PhaseFigures {
-    pub index: Option<usize>,
-    pub start_s: f64,
-    pub end_s: f64,
-    pub secondary_task: bool,
-    /// Manipulability of the absolute position at the first and last tick and its mean.
-    pub manipulability_start: f64,
-    pub manipulability_end: f64,
-    pub manipulability_mean: f64,
-    /// Largest `|e_t|` (12-vector) of (3.3)–(3.4).
-    pub max_task_error: f64,
-    /// Largest |q_r − q| over the joints of both arms (rad; the slide in m).
-    pub max_servo_error: f64,
-}
-
-/// What a kinematic run measured (in `summary.json` under `kinematic`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct KinematicOutcome {
-    /// Joint positions at the start: arm 1's six joints, arm 2's slide (m) and six joints.
-    pub q_start: [Vec<f64>; 2],
-    /// `max(|e_a|, |e_r|)` of the start solve against the file's `start.pose`.
-    pub start_residual: f64,
-    /// The cooperative pose at the start: `p_a`, `R_a` (rotation vector), `p_r¹`, `R_r¹`.
-    pub start_p_a: [f64; 3],
-    pub start_rot_a: [f64; 3],
-    pub start_p_r1: [f64; 3],
-    pub start_rot_r1: [f64; 3],
-    /// Largest `|e_t|` over the run, and its position and orientation parts.
-    pub max_task_error: f64,
-    pub max_position_error: f64,
-    pub max_orientation_error: f64,
-    pub final_task_error: f64,
-    /// Largest |q_r − q| of a revolute joint (rad) and of the slide (m) over the run.
-    pub max_servo_error: f64,
-    pub max_slide_servo_error: f64,
-    /// The same over the final steady-state window.
-    pub final_servo_error: f64,
-    /// Largest |q̇| asked by the CLIK of a revolute joint (rad/s) and of the slide (m/s).
-    pub max_joint_speed: f64,
-    pub max_slide_speed: f64,
-    /// Largest measured |q̇| of a revolute joint (rad/s).
-    pub max_measured_joint_speed: f64,
-    /// Exact smallest singular value of each `J_i` at the start, and its minimum over the run.
-    pub sigma_min_start: [f64; 2],
-    pub sigma_min_min: [f64; 2],
-    /// On-line estimates `[σ̂_m, σ̂_{m−1}]` at the start, and the worst |σ̂_m − σ_m| over the run.
-    pub sigma_estimate_start: [[f64; 2]; 2],
-    pub max_sigma_estimate_error: f64,
-    /// Largest damping λ of (3.11), per arm.
-    pub max_damping: [f64; 2],
-    pub manipulability_start: f64,
-    pub manipulability_final: f64,
-    pub manipulability_min: f64,
-    pub phases: Vec<PhaseFigures>,
-    /// The axis-loop gains `K_p`, `K_i`, `K_d` per arm.
-    pub servo_kp: [Vec<f64>; 2],
-    pub servo_ki: [Vec<f64>; 2],
-    pub servo_kd: [Vec<f64>; 2],
 }
 
 fn rotation_vector(q: &UnitQuaternion<f64>) -> [f64; 3] {
     q.scaled_axis().into()
 }
 
-/// Runs a kinematic variant (`controller.space = "kinematic"`).
-pub fn run_kinematic(
-    spec: &RunSpec,
-    file: &Path,
-    models_dir: &Path,
-    on_tick: &mut dyn FnMut(&Tick),
-) -> Result<Outcome, RunError> {
-    let wall = Instant::now();
-    let dir = file.parent().unwrap_or(Path::new("."));
-    let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
-    let setup = KinematicSetup::new(spec, &cell, file)?;
-    let config = setup.plant_config(spec, &cell);
-    let plant_error =
-        |e: String| InputError::new(file, format!("variants (`{}`).plant", spec.name), e);
-    let mut plant: Box<dyn Plant> = match spec.plant.kind {
-        PlantKind::Rapier => Box::new(RapierPlant::new(&config).map_err(plant_error)?),
-        PlantKind::Reference => Box::new(ReferencePlant::new(&config).map_err(plant_error)?),
-    };
-    let control_error = |time: f64, error: ControlError| RunError::Control {
-        variant: spec.name.clone(),
-        time,
-        error,
-    };
-    let task = &setup.task;
-    let mut secondary = task.secondary_task(0.0);
-    let mut clik = setup
-        .clik(setup.q0.clone(), secondary)
-        .map_err(|e| control_error(0.0, e))?;
-    let mut servo = AxisLoops::new(
-        [&setup.arms[0].model, &setup.arms[1].model],
-        &setup.q0,
-        setup.servo_bandwidth,
-    )
-    .map_err(|e| control_error(0.0, e))?;
-    let dofs = clik.dofs();
-    let mut m = Measurement {
-        time: 0.0,
-        arms: dofs.map(ArmMeasurement::zeros),
-    };
-    let mut m_half = m.clone();
-    let mut cmd = clik.new_command();
-    let period = CONTROL_PERIOD;
-    let half = 0.5 * period;
-    let ticks = (spec.duration / period).round() as usize;
-    let window_start = ticks.saturating_sub((spec.steady_state_window / period).round() as usize);
-    let prismatic = |k: usize, j: usize| setup.arms[k].model.joints[j].kind == JointKind::Prismatic;
+/// The CLIK following its spatial task; the secondary task switched on and off with the
+/// phases. Its telemetry reports the servo error `q_k − q(t_k)` as the joint error.
+#[derive(Debug, Clone)]
+pub struct ClikTasked {
+    setup: KinematicSetup,
+    clik: Clik,
+    secondary: bool,
+    reference: ClikReference,
+    active: Option<usize>,
+    telemetry: Telemetry,
+}
 
-    let (a0, r0) = (task.absolute, task.relative);
-    let mut out = KinematicOutcome {
-        q_start: setup.q0.clone().map(|q| q.iter().copied().collect()),
-        start_residual: setup.start_residual,
-        start_p_a: a0.translation.vector.into(),
-        start_rot_a: rotation_vector(&a0.rotation),
-        start_p_r1: r0.translation.vector.into(),
-        start_rot_r1: rotation_vector(&r0.rotation),
-        sigma_min_min: [f64::INFINITY; 2],
-        manipulability_min: f64::INFINITY,
-        servo_kp: servo.pid.each_ref().map(|p| p.kp.iter().copied().collect()),
-        servo_ki: servo.pid.each_ref().map(|p| p.ki.iter().copied().collect()),
-        servo_kd: servo.pid.each_ref().map(|p| p.kd.iter().copied().collect()),
-        ..KinematicOutcome::default()
-    };
-    let mut phase: Option<PhaseFigures> = None;
-    let mut manip_sum = (0.0, 0usize);
-    let mut telemetry = Telemetry::default();
-    let mut window_task_max = 0.0f64;
-    for tick in 0..ticks {
-        plant.sense(&mut m);
+impl ClikTasked {
+    pub fn new(setup: KinematicSetup) -> Result<Self, ControlError> {
+        let secondary = setup.task.secondary_task(0.0);
+        let clik = setup.clik(setup.q0.clone(), secondary)?;
+        let (reference, active) = setup.task.at(0.0);
+        Ok(Self {
+            setup,
+            clik,
+            secondary,
+            reference,
+            active,
+            telemetry: Telemetry::default(),
+        })
+    }
+
+    /// The reference of the last update and the phase it belongs to.
+    pub fn reference(&self) -> (&ClikReference, Option<usize>) {
+        (&self.reference, self.active)
+    }
+}
+
+impl Controller for ClikTasked {
+    fn dofs(&self) -> [usize; 2] {
+        self.clik.dofs()
+    }
+
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
+        let task = &self.setup.task;
         let (reference, active) = task.at(m.time);
         let want = active.is_some_and(|k| task.phases[k].secondary_task);
-        if want != secondary {
-            secondary = want;
-            clik = setup
-                .clik(clik.q().clone(), secondary)
-                .map_err(|e| control_error(m.time, e))?;
+        if want != self.secondary {
+            self.secondary = want;
+            self.clik = self.setup.clik(self.clik.q().clone(), want)?;
         }
-        clik.set_reference(reference);
-        clik.update(&m, &mut cmd)
-            .map_err(|e| control_error(m.time, e))?;
-        telemetry.clone_from(clik.telemetry());
+        self.clik.set_reference(reference);
+        self.clik.update(m, cmd)?;
+        self.telemetry.clone_from(self.clik.telemetry());
         // The servo error at this instant: q_k = q_{k+1} − T q̇_k against the measurement.
-        let mut servo_max = 0.0f64;
-        for (k, &n) in dofs.iter().enumerate() {
-            let ArmCommand::Position { q, qd } = &cmd.arms[k] else {
-                unreachable!("the CLIK commands positions")
+        for (k, arm) in cmd.arms.iter().enumerate() {
+            let ArmCommand::Position { q, qd } = arm else {
+                return Err(ControlError::BadParameter {
+                    name: "CLIK command (position references expected)",
+                    value: k as f64,
+                });
             };
-            for j in 0..n {
-                let e = q[j] - period * qd[j] - m.arms[k].q[j];
-                telemetry.joint_error[k][j] = e;
+            for j in 0..q.len() {
+                self.telemetry.joint_error[k][j] = q[j] - CONTROL_PERIOD * qd[j] - m.arms[k].q[j];
+            }
+        }
+        self.reference = reference;
+        self.active = active;
+        Ok(())
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+
+    fn new_command(&self) -> Command {
+        self.clik.new_command()
+    }
+}
+
+/// A kinematic run in progress: its set-up and the figures gathered tick by tick.
+pub(crate) struct KinematicRun<'a> {
+    spec: &'a RunSpec,
+    cell: &'a Cell,
+    setup: KinematicSetup,
+    config: PlantConfig,
+    window_start: usize,
+    out: KinematicOutcome,
+    phase: Option<PhaseFigures>,
+    manip_sum: (f64, usize),
+    window_task_max: f64,
+}
+
+impl<'a> KinematicRun<'a> {
+    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
+        let setup = KinematicSetup::new(spec, cell, file)?;
+        let config = setup.plant_config(spec, cell);
+        let ticks = (spec.duration / CONTROL_PERIOD).round() as usize;
+        let (a0, r0) = (setup.task.absolute, setup.task.relative);
+        let out = KinematicOutcome {
+            q_start: setup.q0.clone().map(|q| q.iter().copied().collect()),
+            start_residual: setup.start_residual,
+            start_p_a: a0.translation.vector.into(),
+            start_rot_a: rotation_vector(&a0.rotation),
+            start_p_r1: r0.translation.vector.into(),
+            start_rot_r1: rotation_vector(&r0.rotation),
+            sigma_min_min: [f64::INFINITY; 2],
+            manipulability_min: f64::INFINITY,
+            ..KinematicOutcome::default()
+        };
+        Ok(Self {
+            spec,
+            cell,
+            setup,
+            config,
+            window_start: ticks
+                .saturating_sub((spec.steady_state_window / CONTROL_PERIOD).round() as usize),
+            out,
+            phase: None,
+            manip_sum: (0.0, 0),
+            window_task_max: 0.0,
+        })
+    }
+
+    fn close_phase(&mut self) {
+        if let Some(mut p) = self.phase.take() {
+            p.manipulability_mean = self.manip_sum.0 / self.manip_sum.1.max(1) as f64;
+            self.out.phases.push(p);
+        }
+    }
+}
+
+impl crate::experiment::Experiment for KinematicRun<'_> {
+    type Law = ClikTasked;
+
+    fn plant_config(&self) -> &PlantConfig {
+        &self.config
+    }
+
+    fn law(&mut self) -> Result<ClikTasked, RunError> {
+        ClikTasked::new(self.setup.clone()).map_err(|error| RunError::Control {
+            variant: self.spec.name.clone(),
+            time: 0.0,
+            error,
+        })
+    }
+
+    fn sampling(&self) -> Sampling {
+        let c = &self.spec.controller;
+        Sampling::new(c.velocity, c.delay, CONTROL_PERIOD)
+    }
+
+    fn observe(
+        &mut self,
+        tick: usize,
+        lp: &ClosedLoop<dyn Plant, ClikTasked>,
+        on_tick: &mut dyn FnMut(&Tick),
+    ) {
+        let (m, cmd, t) = (&lp.measurement, &lp.command, lp.controller.telemetry());
+        let (reference, active) = lp.controller.reference();
+        let prismatic =
+            |k: usize, j: usize| self.setup.arms[k].model.joints[j].kind == JointKind::Prismatic;
+        let out = &mut self.out;
+        let mut servo_max = 0.0f64;
+        for (k, arm) in cmd.arms.iter().enumerate() {
+            let ArmCommand::Position { qd, .. } = arm else {
+                continue;
+            };
+            for j in 0..qd.len() {
+                let e = t.joint_error[k][j];
                 if prismatic(k, j) {
                     out.max_slide_servo_error = out.max_slide_servo_error.max(e.abs());
                     out.max_slide_speed = out.max_slide_speed.max(qd[j].abs());
@@ -564,7 +472,6 @@ pub fn run_kinematic(
             }
         }
         out.max_servo_error = out.max_servo_error.max(servo_max);
-        let t = &telemetry;
         let e_t = nalgebra::SVector::<f64, 12>::from_column_slice(&t.task_error);
         let e_norm = e_t.norm();
         let pos = e_t
@@ -596,93 +503,86 @@ pub fn run_kinematic(
         }
         out.manipulability_min = out.manipulability_min.min(t.manipulability);
         out.manipulability_final = t.manipulability;
-        if tick >= window_start {
+        if tick >= self.window_start {
             out.final_servo_error = out.final_servo_error.max(servo_max);
-            window_task_max = window_task_max.max(e_norm);
+            self.window_task_max = self.window_task_max.max(e_norm);
         }
         // Per-phase figures.
-        if phase.as_ref().is_none_or(|p| p.index != active) {
-            if let Some(mut p) = phase.take() {
-                p.manipulability_mean = manip_sum.0 / manip_sum.1.max(1) as f64;
-                out.phases.push(p);
-            }
-            manip_sum = (0.0, 0);
-            phase = Some(PhaseFigures {
+        if self.phase.as_ref().is_none_or(|p| p.index != active) {
+            self.close_phase();
+            self.manip_sum = (0.0, 0);
+            self.phase = Some(PhaseFigures {
                 index: active,
                 start_s: m.time,
-                secondary_task: secondary,
+                secondary_task: active.is_some_and(|k| self.setup.task.phases[k].secondary_task),
                 manipulability_start: t.manipulability,
                 ..PhaseFigures::default()
             });
         }
-        if let Some(p) = phase.as_mut() {
+        if let Some(p) = self.phase.as_mut() {
             p.end_s = m.time;
             p.manipulability_end = t.manipulability;
             p.max_task_error = p.max_task_error.max(e_norm);
             p.max_servo_error = p.max_servo_error.max(servo_max);
-            manip_sum.0 += t.manipulability;
-            manip_sum.1 += 1;
+            self.manip_sum.0 += t.manipulability;
+            self.manip_sum.1 += 1;
         }
         on_tick(&Tick {
             time: m.time,
-            measurement: &m,
-            telemetry: &telemetry,
-            truth: plant.truth(),
-            reference: &cell.start,
-            spatial_reference: Some(&reference),
-            command: &cmd,
+            measurement: m,
+            telemetry: t,
+            truth: lp.plant.truth(),
+            reference: &self.cell.start,
+            spatial_reference: Some(reference),
+            command: cmd,
             internal_world: Vector6::zeros(),
         });
-        // The axis loops: two 1 ms halves, each on the plant's joint state at its start.
-        for h in 0..2 {
-            let meas = if h == 0 {
-                &m
-            } else {
-                plant.sense(&mut m_half);
-                &m_half
-            };
-            let lag = period - half * h as f64;
-            let torques = servo.torques(&cmd, lag, meas);
-            plant
-                .advance(torques, half)
-                .map_err(|divergence| RunError::Diverged {
-                    variant: spec.name.clone(),
-                    divergence,
-                })?;
+    }
+
+    fn finish(
+        mut self,
+        lp: ClosedLoop<dyn Plant, ClikTasked>,
+        ticks: usize,
+    ) -> Result<Outcome, RunError> {
+        self.close_phase();
+        let drives = &lp.plant.core().drives;
+        let gains = |f: fn(&sim::JointPid) -> &DVector<f64>| {
+            drives
+                .pid
+                .each_ref()
+                .map(|p| f(p).iter().copied().collect())
+        };
+        let mut out = self.out;
+        out.servo_kp = gains(|p| &p.kp);
+        out.servo_ki = gains(|p| &p.ki);
+        out.servo_kd = gains(|p| &p.kd);
+        if ticks == 0 {
+            out.sigma_min_min = [0.0; 2];
+            out.manipulability_min = 0.0;
         }
+        // Settled: over the final window the task is met (|e_t| < 1e-4) and the axes sit on
+        // their references (|q_r − q| < 1e-3 rad).
+        let settled = ticks > 0 && self.window_task_max < 1e-4 && out.final_servo_error < 1e-3;
+        let truth = lp.plant.truth();
+        let spec = self.spec;
+        Ok(Outcome {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            space: "kinematic",
+            alpha: spec.controller.alpha,
+            force_loop: false,
+            object: "none",
+            plant: spec.plant.kind.name(),
+            steady_state: Steady::default(),
+            drift: Steady::default(),
+            window_std: [0.0; 3],
+            settled,
+            predicted: Steady::default(),
+            sensor_saturated: false,
+            torque_saturations: truth.torque_saturations,
+            sim_time_s: truth.time,
+            wall_time_s: 0.0,
+            kinematic: Some(out),
+        })
     }
-    if let Some(mut p) = phase.take() {
-        p.manipulability_mean = manip_sum.0 / manip_sum.1.max(1) as f64;
-        out.phases.push(p);
-    }
-    if ticks == 0 {
-        out.sigma_min_min = [0.0; 2];
-        out.manipulability_min = 0.0;
-    }
-    // Settled: over the final window the task is met (|e_t| < 1e-4) and the axes sit on their
-    // references (|q_r − q| < 1e-3 rad).
-    let settled = ticks > 0 && window_task_max < 1e-4 && out.final_servo_error < 1e-3;
-    let truth = plant.truth();
-    Ok(Outcome {
-        name: spec.name.clone(),
-        description: spec.description.clone(),
-        space: "kinematic",
-        alpha: spec.controller.alpha,
-        force_loop: false,
-        object: "none",
-        plant: match spec.plant.kind {
-            PlantKind::Rapier => "rapier",
-            PlantKind::Reference => "reference",
-        },
-        steady_state: Steady::default(),
-        drift: Steady::default(),
-        window_std: [0.0; 3],
-        settled,
-        predicted: Steady::default(),
-        sensor_saturated: false,
-        torque_saturations: truth.torque_saturations,
-        sim_time_s: truth.time,
-        wall_time_s: wall.elapsed().as_secs_f64(),
-        kinematic: Some(out),
-    })
 }

@@ -2,7 +2,11 @@
 //! (`scenarios/cell.toml`) and solves the start configuration it implies.
 
 pub mod cell;
+pub mod closed_loop;
+pub mod experiment;
 pub mod kinematic;
+pub mod outcome;
+pub mod planar;
 pub mod run;
 pub mod sampling;
 pub mod spec;

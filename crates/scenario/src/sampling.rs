@@ -8,7 +8,7 @@
 use std::collections::VecDeque;
 
 use nalgebra::DVector;
-use ports::Measurement;
+use ports::{ArmCommand, Command, Measurement};
 use serde::{Deserialize, Serialize};
 
 /// Where the law's joint velocities come from.
@@ -29,8 +29,10 @@ pub struct Sampling {
     delay: usize,
     period: f64,
     previous_q: Option<[DVector<f64>; 2]>,
-    /// Torques computed and not yet applied, oldest first (`delay` of them once started).
-    queue: VecDeque<[DVector<f64>; 2]>,
+    /// Commands computed and not yet applied, oldest first (`delay` of them once started).
+    queue: VecDeque<Command>,
+    /// The command being applied (with a delay).
+    held: Option<Command>,
 }
 
 impl Sampling {
@@ -42,6 +44,7 @@ impl Sampling {
             period,
             previous_q: None,
             queue: VecDeque::with_capacity(delay + 1),
+            held: None,
         }
     }
 
@@ -61,18 +64,18 @@ impl Sampling {
         self.previous_q = Some(now);
     }
 
-    /// The torques to hold over the coming period, given those just computed: the ones computed
+    /// The command to hold over the coming period, given the one just computed: the one computed
     /// `delay` periods ago (before the first command, the first command stands in for them).
-    pub fn actuate(&mut self, computed: [&DVector<f64>; 2]) -> [DVector<f64>; 2] {
-        let fresh = computed.map(|t| t.clone());
+    pub fn actuate<'a>(&'a mut self, computed: &'a Command) -> &'a Command {
         if self.delay == 0 {
-            return fresh;
+            return computed;
         }
         while self.queue.len() < self.delay {
-            self.queue.push_back(fresh.clone());
+            self.queue.push_back(computed.clone());
         }
-        self.queue.push_back(fresh);
-        self.queue.pop_front().expect("delay ≥ 1 commands queued")
+        self.queue.push_back(computed.clone());
+        self.held = self.queue.pop_front();
+        self.held.as_ref().expect("delay ≥ 1 commands queued")
     }
 
     /// Control periods between a measurement and its torques taking effect.
@@ -87,19 +90,23 @@ impl Sampling {
     }
 
     /// `[q_{k−1}` (difference velocities)`; queued torques, oldest first]`, each arm 1 then 2.
+    /// Queued commands are torques (the linearised loops are torque-controlled).
     pub fn state(&self, dofs: [usize; 2]) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.state_len(dofs));
-        let mut push = |pair: &[DVector<f64>; 2]| {
+        let mut push = |pair: [&DVector<f64>; 2]| {
             pair.iter().for_each(|v| out.extend(v.iter().copied()));
         };
         if self.velocity == VelocitySource::Difference {
             match &self.previous_q {
-                Some(q) => push(q),
-                None => push(&dofs.map(DVector::zeros)),
+                Some(q) => push([&q[0], &q[1]]),
+                None => push([&DVector::zeros(dofs[0]), &DVector::zeros(dofs[1])]),
             }
         }
         for c in self.queue.iter().take(self.delay) {
-            push(c);
+            push(c.arms.each_ref().map(|a| match a {
+                ArmCommand::Torque(t) => t,
+                ArmCommand::Position { q, .. } => q,
+            }));
         }
         out
     }
@@ -132,7 +139,9 @@ impl Sampling {
         self.queue.clear();
         for _ in 0..self.delay {
             let c = take();
-            self.queue.push_back(c);
+            self.queue.push_back(Command {
+                arms: c.map(ArmCommand::Torque),
+            });
         }
     }
 }

@@ -52,6 +52,16 @@ pub enum PlantKind {
     Reference,
 }
 
+impl PlantKind {
+    /// The name scenario files and `--plant` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Rapier => "rapier",
+            PlantKind::Reference => "reference",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
@@ -273,6 +283,32 @@ impl SensorSpec {
             range: ati_range(),
             resolver_quantum: None,
         }
+    }
+}
+
+impl RunSpec {
+    /// The plant configuration of this run around `arms` and `object`: the physics step,
+    /// friction and the sensors of the file.
+    pub fn plant_config(
+        &self,
+        arms: [sim::ArmPlant; 2],
+        object: sim::ObjectModel,
+    ) -> sim::PlantConfig {
+        let mut config = sim::PlantConfig::new(arms, object);
+        config.timing = sim::Timing {
+            dt: self.plant.dt,
+            substeps: self.plant.substeps,
+        };
+        config.friction = self.plant.friction;
+        config.resolver_quantum = self.sensor.resolver_quantum;
+        config.ft_sensor = sim::FtSensor {
+            noise_std: self.sensor.noise,
+            seed: self.sensor.seed,
+            force_range: self.sensor.range[0],
+            moment_range: self.sensor.range[1],
+            ..sim::FtSensor::ati_130_10()
+        };
+        config
     }
 }
 

@@ -16,17 +16,20 @@
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Vector3};
-use ports::{ArmCommand, ArmMeasurement, Command, Measurement};
+use ports::ArmCommand;
 use serde::Serialize;
 use sim::reference::ReferencePlant;
-use sim::{FtSensor, Plant};
+use sim::{FtSensor, Plant, PlantState};
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::run::{RunError, planar_object, plant_config, regulator, task};
+use crate::closed_loop::ClosedLoop;
+use crate::outcome::RunError;
+use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
+use crate::run::step_error;
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec, Space};
-use control::{Controller, PlanarRegulator, predict_planar};
+use control::predict_planar;
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
 const STEP: f64 = 1e-6;
@@ -114,34 +117,36 @@ pub fn spectrum(
     let mut config = plant_config(spec, &cell);
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
-    let mut plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
-    let (model, mut controller) = regulator(spec, &cell, file)?;
+    let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
+    let (model, regulator) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
     let dofs = config.arms.each_ref().map(|a| a.model.dof());
     let mut loop_ = SampledLoop {
-        measurement: Measurement {
-            time: 0.0,
-            arms: dofs.map(ArmMeasurement::zeros),
-        },
-        command: controller.new_command(),
-        sampling: Sampling::new(spec.controller.velocity, spec.controller.delay, period),
+        lp: ClosedLoop::new(
+            Box::new(plant),
+            Box::new(PlanarTasked::new(regulator, task.clone())),
+            Sampling::new(spec.controller.velocity, spec.controller.delay, period),
+            period,
+        ),
         dofs,
         name: &spec.name,
-        period,
     };
     let (x0, about) = match planar_object(spec, &cell) {
         Some(object) => {
-            controller.set_reference(task.goal());
+            loop_.lp.controller.hold(task.goal());
             let rest = config
                 .arms
                 .each_ref()
                 .map(|a| Vector3::from_column_slice(a.q0.as_slice()));
-            let ss = predict_planar(&model, &object, &rest, &mut controller.clone(), None)
-                .map_err(|error| RunError::Control {
+            let mut law = loop_.lp.controller.law.clone();
+            law.set_reference(task.goal());
+            let ss = predict_planar(&model, &object, &rest, &mut law, None).map_err(|error| {
+                RunError::Control {
                     variant: spec.name.clone(),
                     time: 0.0,
                     error,
-                })?;
+                }
+            })?;
             check_limits(&config.arms, &ss.q).map_err(|reason| RunError::Analysis {
                 variant: spec.name.clone(),
                 reason,
@@ -149,24 +154,19 @@ pub fn spectrum(
             let q: Vec<f64> = ss.q.iter().flat_map(|q| q.iter().copied()).collect();
             let rest_at = q.iter().copied().chain(std::iter::repeat_n(0.0, q.len()));
             let x = DVector::from_iterator(2 * q.len(), rest_at);
-            (
-                loop_.at_rest(&mut plant, &mut controller, &x)?,
-                "predicted equilibrium",
-            )
+            (loop_.at_rest(&x)?, "predicted equilibrium")
         }
         None => {
             let ticks = (spec.duration / period).round() as usize;
             for _ in 0..ticks {
-                let (reference, _) = task.at(plant.truth().time);
-                controller.set_reference(reference);
-                loop_.tick(&mut plant, &mut controller)?;
+                loop_.tick()?;
             }
-            controller.set_reference(task.goal());
-            (loop_.state(&plant), "final state of the run")
+            loop_.lp.controller.hold(task.goal());
+            (loop_.state(), "final state of the run")
         }
     };
-    let fx0 = loop_.map(&mut plant, &mut controller, &x0)?;
-    let a = one_period_jacobian(&mut loop_, &mut plant, &mut controller, &x0)?;
+    let fx0 = loop_.map(&x0)?;
+    let a = one_period_jacobian(&mut loop_, &x0)?;
     let eigenvalues = eigenvalues(a).ok_or_else(|| RunError::Analysis {
         variant: spec.name.clone(),
         reason: "the Schur iteration on the one-period map did not converge".into(),
@@ -216,10 +216,8 @@ fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), S
 }
 
 /// `∂F/∂x` at `x0` by central differences, balanced (a similar matrix: the same eigenvalues).
-fn one_period_jacobian(
-    loop_: &mut SampledLoop,
-    plant: &mut ReferencePlant,
-    controller: &mut PlanarRegulator,
+fn one_period_jacobian<P: Plant + PlantState>(
+    loop_: &mut SampledLoop<P>,
     x0: &DVector<f64>,
 ) -> Result<DMatrix<f64>, RunError> {
     let n = x0.len();
@@ -228,9 +226,9 @@ fn one_period_jacobian(
     for (j, &h) in steps.iter().enumerate() {
         let mut x = x0.clone();
         x[j] += h;
-        let plus = loop_.map(plant, controller, &x)?;
+        let plus = loop_.map(&x)?;
         x[j] -= 2.0 * h;
-        let minus = loop_.map(plant, controller, &x)?;
+        let minus = loop_.map(&x)?;
         a.set_column(j, &((plus - minus) / (2.0 * h)));
     }
     balance(&mut a);
@@ -299,52 +297,36 @@ fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
     Some(l)
 }
 
-/// One period of the sampled loop, the same as [`crate::run::run`]'s. Its state is the plant's
-/// `[q; q̇]` followed by the [`Sampling`] state (previous positions, queued torques).
-struct SampledLoop<'a> {
-    measurement: Measurement,
-    command: Command,
-    sampling: Sampling,
+/// The [`ClosedLoop`] of a run seen as a map of its state: the plant's `[q; q̇]` followed by
+/// the [`Sampling`] state (previous positions, queued torques). Any plant whose state can be
+/// set ([`PlantState`]) will do.
+struct SampledLoop<'a, P: Plant + PlantState> {
+    lp: ClosedLoop<P, PlanarTasked>,
     dofs: [usize; 2],
     name: &'a str,
-    period: f64,
 }
 
-impl SampledLoop<'_> {
+impl<P: Plant + PlantState> SampledLoop<'_, P> {
     /// Sense, sample and run the law: the torques it computes at the plant's current state.
-    fn answer(
-        &mut self,
-        plant: &mut ReferencePlant,
-        controller: &mut PlanarRegulator,
-    ) -> Result<[&DVector<f64>; 2], RunError> {
-        plant.sense(&mut self.measurement);
-        self.sampling.measure(&mut self.measurement);
-        controller
-            .update(&self.measurement, &mut self.command)
-            .map_err(|error| RunError::Control {
-                variant: self.name.to_string(),
-                time: self.measurement.time,
-                error,
-            })?;
-        Ok(self.command.arms.each_ref().map(|a| match a {
-            ArmCommand::Torque(t) => t,
-            ArmCommand::Position { .. } => unreachable!("the planar regulators command torques"),
-        }))
+    fn answer(&mut self) -> Result<Vec<f64>, RunError> {
+        self.lp.sense();
+        self.lp.control().map_err(|e| step_error(self.name, e))?;
+        Ok(self
+            .lp
+            .command
+            .arms
+            .iter()
+            .flat_map(|a| match a {
+                ArmCommand::Torque(t) => t.iter().copied(),
+                ArmCommand::Position { .. } => {
+                    unreachable!("the planar regulators command torques")
+                }
+            })
+            .collect())
     }
 
-    fn tick(
-        &mut self,
-        plant: &mut ReferencePlant,
-        controller: &mut PlanarRegulator,
-    ) -> Result<(), RunError> {
-        let torques = self.answer(plant, controller)?.map(|t| t.clone());
-        let applied = self.sampling.actuate([&torques[0], &torques[1]]);
-        plant
-            .advance([&applied[0], &applied[1]], self.period)
-            .map_err(|divergence| RunError::Diverged {
-                variant: self.name.to_string(),
-                divergence,
-            })
+    fn tick(&mut self) -> Result<(), RunError> {
+        self.lp.step().map_err(|e| step_error(self.name, e))
     }
 
     fn plant_len(&self) -> usize {
@@ -352,40 +334,31 @@ impl SampledLoop<'_> {
     }
 
     /// The loop's state with the plant at its current state.
-    fn state(&self, plant: &ReferencePlant) -> DVector<f64> {
-        let z = self.sampling.state(self.dofs);
-        let x = plant.state();
+    fn state(&self) -> DVector<f64> {
+        let z = self.lp.sampling.state(self.dofs);
+        let x = self.lp.plant.state();
         DVector::from_iterator(x.len() + z.len(), x.iter().copied().chain(z))
     }
 
     /// The loop's state at rest at the plant state `x` (q̇ = 0): previous positions equal to
     /// the current ones, and every queued torque the one the law answers there.
-    fn at_rest(
-        &mut self,
-        plant: &mut ReferencePlant,
-        controller: &mut PlanarRegulator,
-        x: &DVector<f64>,
-    ) -> Result<DVector<f64>, RunError> {
+    fn at_rest(&mut self, x: &DVector<f64>) -> Result<DVector<f64>, RunError> {
         let n = self.dofs[0] + self.dofs[1];
         let q = x.rows(0, n).into_owned();
-        let z = self.sampling.rest_state(q.as_slice(), &vec![0.0; n]);
-        self.sampling.set_state(self.dofs, &z);
-        self.set_plant(plant, x)?;
-        let tau: Vec<f64> = self
-            .answer(plant, controller)?
-            .iter()
-            .flat_map(|t| t.iter().copied())
-            .collect();
-        let z = self.sampling.rest_state(q.as_slice(), &tau);
-        self.sampling.set_state(self.dofs, &z);
-        Ok(self.state(plant))
+        let z = self.lp.sampling.rest_state(q.as_slice(), &vec![0.0; n]);
+        self.lp.sampling.set_state(self.dofs, &z);
+        self.set_plant(x)?;
+        let tau = self.answer()?;
+        let z = self.lp.sampling.rest_state(q.as_slice(), &tau);
+        self.lp.sampling.set_state(self.dofs, &z);
+        Ok(self.state())
     }
 
     /// Central-difference step of each state component.
     fn steps(&self) -> Vec<f64> {
         let n = self.dofs[0] + self.dofs[1];
-        let torques = n * self.sampling.delay();
-        let total = self.plant_len() + self.sampling.state_len(self.dofs);
+        let torques = n * self.lp.sampling.delay();
+        let total = self.plant_len() + self.lp.sampling.state_len(self.dofs);
         (0..total)
             .map(|i| {
                 if i >= total - torques {
@@ -397,8 +370,9 @@ impl SampledLoop<'_> {
             .collect()
     }
 
-    fn set_plant(&self, plant: &mut ReferencePlant, x: &DVector<f64>) -> Result<(), RunError> {
-        plant
+    fn set_plant(&mut self, x: &DVector<f64>) -> Result<(), RunError> {
+        self.lp
+            .plant
             .set_state(&x.rows(0, self.plant_len()).into_owned())
             .map_err(|reason| RunError::Analysis {
                 variant: self.name.to_string(),
@@ -407,16 +381,11 @@ impl SampledLoop<'_> {
     }
 
     /// `F(x)`: the state one period after `x`.
-    fn map(
-        &mut self,
-        plant: &mut ReferencePlant,
-        controller: &mut PlanarRegulator,
-        x: &DVector<f64>,
-    ) -> Result<DVector<f64>, RunError> {
-        self.set_plant(plant, x)?;
+    fn map(&mut self, x: &DVector<f64>) -> Result<DVector<f64>, RunError> {
+        self.set_plant(x)?;
         let z = x.rows(self.plant_len(), x.len() - self.plant_len());
-        self.sampling.set_state(self.dofs, z.as_slice());
-        self.tick(plant, controller)?;
-        Ok(self.state(plant))
+        self.lp.sampling.set_state(self.dofs, z.as_slice());
+        self.tick()?;
+        Ok(self.state())
     }
 }

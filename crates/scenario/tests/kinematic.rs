@@ -8,8 +8,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian};
 use scenario::Scenario;
-use scenario::kinematic::{KinematicOutcome, servo_gains};
+use scenario::outcome::KinematicOutcome;
 use scenario::run::{Outcome, RunError, run};
+use sim::servo_gains;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -219,7 +220,7 @@ fn clik_singular_starts_singular_keeps_speeds_bounded_and_reaches_the_goal() {
 }
 
 /// One axis loop as the design sees it: inertia `m` under a torque held for 1 ms, the PID of
-/// [`control::position_loop::JointPid`] (integral updated, then used). State `[q, q̇, ∫e]`, zero
+/// [`sim::JointPid`] (integral updated, then used). State `[q, q̇, ∫e]`, zero
 /// reference.
 fn axis_loop(m: f64, kp: f64, ki: f64, kd: f64) -> Matrix3<f64> {
     let t = 1e-3;

@@ -2,7 +2,7 @@
 //! the state a linearisation carries.
 
 use nalgebra::DVector;
-use ports::{ArmMeasurement, Measurement};
+use ports::{ArmCommand, ArmMeasurement, Command, Measurement};
 use scenario::sampling::{Sampling, VelocitySource};
 
 const T: f64 = ports::CONTROL_PERIOD;
@@ -42,20 +42,27 @@ fn difference_velocities_are_exact_for_uniform_motion_and_zero_at_the_start() {
     assert!(m.arms.iter().all(|a| a.qd.iter().all(|&x| x == 9.0)));
 }
 
+fn torques(c: &Command) -> [DVector<f64>; 2] {
+    c.arms.each_ref().map(|a| match a {
+        ArmCommand::Torque(t) => t.clone(),
+        ArmCommand::Position { .. } => panic!("torques expected"),
+    })
+}
+
 #[test]
 fn a_delay_of_d_periods_applies_each_command_d_periods_later() {
     for delay in [0, 1, 3] {
         let mut s = Sampling::new(VelocitySource::Exact, delay, T);
-        let commands: Vec<[DVector<f64>; 2]> = (0..8)
-            .map(|k| {
-                [
-                    DVector::from_element(3, k as f64),
-                    DVector::from_element(3, -(k as f64)),
-                ]
+        let commands: Vec<Command> = (0..8)
+            .map(|k| Command {
+                arms: [
+                    ArmCommand::Torque(DVector::from_element(3, k as f64)),
+                    ArmCommand::Torque(DVector::from_element(3, -(k as f64))),
+                ],
             })
             .collect();
         for (k, c) in commands.iter().enumerate() {
-            let applied = s.actuate([&c[0], &c[1]]);
+            let applied = torques(s.actuate(c));
             // Before the first command has waited `delay` periods it stands in for the earlier ones.
             let expected = k.saturating_sub(delay) as f64;
             assert_eq!(
@@ -85,8 +92,7 @@ fn the_state_round_trips_and_a_rest_state_repeats_the_answer() {
             .iter()
             .all(|a| a.qd.iter().all(|&v| (v - 1.0 / T).abs() < 1e-9))
     );
-    let c = DVector::zeros(3);
-    let applied = s.actuate([&c, &c]);
+    let applied = torques(s.actuate(&Command::zero_torque(dofs)));
     assert_eq!(applied[0].as_slice(), &z[6..9]);
     assert_eq!(applied[1].as_slice(), &z[9..12]);
     let q = [0.1; 6];

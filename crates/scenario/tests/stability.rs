@@ -196,7 +196,7 @@ fn stiffness_asymmetry(variant: &str, sets: &[&str]) -> f64 {
     let spec = spec(variant, sets);
     let cell =
         Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models")).unwrap();
-    let (_, mut reg) = scenario::run::regulator(&spec, &cell, &file()).unwrap();
+    let (_, mut reg) = scenario::planar::regulator(&spec, &cell, &file()).unwrap();
     let q0 = cell
         .start_pose(&cell.start)
         .unwrap()

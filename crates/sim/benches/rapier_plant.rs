@@ -71,7 +71,11 @@ fn bench(cr: &mut Criterion) {
                 .collect();
             let dt = c.timing.dt;
             group.bench_function(format!("{name}_substeps{substeps}"), |b| {
-                b.iter(|| plant.advance([&g[0], &g[1]], dt).expect("no divergence"))
+                b.iter(|| {
+                    plant
+                        .advance_torques([&g[0], &g[1]], dt)
+                        .expect("no divergence")
+                })
             });
         }
     }

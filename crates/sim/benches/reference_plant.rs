@@ -64,7 +64,7 @@ fn benches(c: &mut Criterion) {
             .clone()
         });
         c.bench_function(&format!("reference step, {name}"), |b| {
-            b.iter(|| plant.advance([&tau[0], &tau[1]], 0.001).unwrap())
+            b.iter(|| plant.advance_torques([&tau[0], &tau[1]], 0.001).unwrap())
         });
     }
 }

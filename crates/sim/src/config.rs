@@ -79,6 +79,9 @@ pub struct PlantConfig {
     pub resolver_quantum: Option<f64>,
     /// Joint friction of eq. (6.4) from the models (off for energy checks).
     pub friction: bool,
+    /// Closed-loop bandwidth ω (rad/s) of the C3G axis loops that track position commands
+    /// ([`crate::drives`]).
+    pub servo_bandwidth: f64,
     /// How far beyond a joint limit (rad or m) counts as divergence.
     pub joint_limit_tolerance: f64,
     /// Rigid object: closure residual (m, rad) that counts as divergence.
@@ -96,6 +99,7 @@ impl PlantConfig {
             ft_sensor: FtSensor::ati_130_10(),
             resolver_quantum: None,
             friction: true,
+            servo_bandwidth: 50.0,
             joint_limit_tolerance: 0.05,
             closure_tolerance: (1e-3, 1e-2),
         }

@@ -5,6 +5,12 @@
 //! - the Rapier multibody world (`rapier` module), the fast plant whose closed chain the
 //!   reference checks.
 //!
+//! Every plant shares one [`PlantCore`] (configuration, sensors, drives, truth) and the stages
+//! around its physics: [`Plant::advance`] takes the controller's [`Command`] through the
+//! [`Drives`], saturates the torques, calls the plant's own [`Plant::integrate`] and checks the
+//! result for divergence; [`Plant::sense`] reads the sensors. A new plant writes its
+//! `integrate` and the constructor that fills the core.
+//!
 //! Frames and signs. Everything is in the world frame W of the cell unless a name says
 //! otherwise; wrenches `[f; μ]` are those each end effector exerts **on the object**, moments
 //! about the end-effector origin ([`ports`] states the sensor-frame form).
@@ -13,6 +19,7 @@ pub mod actuation;
 pub mod arm_kinematics;
 pub mod config;
 pub mod divergence;
+pub mod drives;
 pub mod ft_sensor;
 pub mod object;
 pub mod rapier;
@@ -22,10 +29,13 @@ pub mod sensing;
 pub use arm_kinematics::ArmKinematics;
 pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 pub use divergence::{Divergence, DivergenceCause};
+pub use drives::{AXIS_LOOP_RATE_HZ, Drives, JointPid, servo_gains};
 pub use ft_sensor::FtSensor;
 
 use nalgebra::{DVector, Isometry3, Vector6};
-use ports::Measurement;
+use ports::{ArmCommand, Command, Measurement};
+
+use crate::ft_sensor::FtReader;
 
 /// What the plant knows and the controller does not: the true state, for logs and tests.
 #[derive(Debug, Clone)]
@@ -45,13 +55,135 @@ pub struct Truth {
     pub closure_residual: (f64, f64),
 }
 
-/// A plant: advanced by the caller with held joint torques, sensed at control instants.
+impl Truth {
+    /// At rest at the configuration's `q0`, with the end effectors at `ee`.
+    pub fn at_rest(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Self {
+        let dofs = config.arms.each_ref().map(|a| a.model.dof());
+        Self {
+            time: 0.0,
+            q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
+            qd: dofs.map(DVector::zeros),
+            ee,
+            wrench: [Vector6::zeros(); 2],
+            torque: dofs.map(DVector::zeros),
+            torque_saturations: [0; 2],
+            closure_residual: (0.0, 0.0),
+        }
+    }
+}
+
+/// What every plant holds apart from its physics: the configuration it was built from, the F/T
+/// sensors, the drives, the true state and the physics steps taken.
+#[derive(Debug, Clone)]
+pub struct PlantCore {
+    pub config: PlantConfig,
+    pub readers: [FtReader; 2],
+    pub drives: Drives,
+    pub truth: Truth,
+    /// Physics steps taken since the start.
+    pub steps: u64,
+}
+
+impl PlantCore {
+    /// At rest with the end effectors at `ee` (the poses of `q0`).
+    pub fn new(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Result<Self, String> {
+        let models = config.arms.each_ref().map(|a| &a.model);
+        let q0 = config.arms.each_ref().map(|a| &a.q0);
+        let drives = Drives::new(models, q0, config.servo_bandwidth).ok_or_else(|| {
+            format!(
+                "servo bandwidth {} rad/s: the axis loops need a finite bandwidth > 0",
+                config.servo_bandwidth
+            )
+        })?;
+        Ok(Self {
+            readers: [0, 1].map(|k| FtReader::new(config.ft_sensor, k)),
+            truth: Truth::at_rest(config, ee),
+            config: config.clone(),
+            drives,
+            steps: 0,
+        })
+    }
+}
+
+/// A plant: two arms and an object, driven by [`Command`]s and read through [`Measurement`]s.
 pub trait Plant {
+    fn core(&self) -> &PlantCore;
+    fn core_mut(&mut self) -> &mut PlantCore;
+
+    /// The plant's physics: `steps` physics steps of `config.timing.dt` with the joint torques
+    /// `applied` (already saturated) held. Afterwards `core.truth` holds the new joint state,
+    /// end-effector poses, wrenches and closure residual, and `core.steps` counts every step
+    /// taken (it may stop early once the state is not finite; the divergence check reports it).
+    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64);
+
     /// Advances by `duration` (s, a whole number of physics steps) with joint torques held;
     /// torques beyond the joint's effort limit are saturated (and counted in [`Truth`]).
-    fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence>;
+    fn advance_torques(
+        &mut self,
+        torques: [&DVector<f64>; 2],
+        duration: f64,
+    ) -> Result<(), Divergence> {
+        let core = self.core_mut();
+        let dt = core.config.timing.dt;
+        let steps = (duration / dt).round() as u64;
+        debug_assert!(
+            (steps as f64 * dt - duration).abs() <= 1e-9 * duration.max(dt),
+            "duration {duration} s is not a whole number of {dt} s steps"
+        );
+        let applied =
+            actuation::saturate(&core.config, torques, &mut core.truth.torque_saturations);
+        self.integrate([&applied[0], &applied[1]], steps);
+        let core = self.core_mut();
+        core.truth.time = core.steps as f64 * dt;
+        core.truth.torque = applied;
+        divergence::check(&core.config, &core.truth)
+    }
+
+    /// Advances by `duration` holding `cmd`: torques as they are; position references through
+    /// the axis loops of the [`Drives`], in 1 ms slices (`duration` a whole number of them).
+    fn advance(&mut self, cmd: &Command, duration: f64) -> Result<(), Divergence> {
+        if !Drives::servoed(cmd) {
+            let torques = cmd.arms.each_ref().map(|a| match a {
+                ArmCommand::Torque(t) => t,
+                ArmCommand::Position { .. } => unreachable!("not servoed"),
+            });
+            return self.advance_torques(torques, duration);
+        }
+        let slice = 1.0 / AXIS_LOOP_RATE_HZ;
+        let slices = (duration / slice).round() as usize;
+        for h in 0..slices {
+            let core = self.core_mut();
+            let lag = duration - slice * h as f64;
+            let quantum = core.config.resolver_quantum;
+            let torques = core.drives.slice(cmd, lag, &core.truth, quantum);
+            let torques = [torques[0].clone(), torques[1].clone()];
+            self.advance_torques([&torques[0], &torques[1]], slice)?;
+        }
+        Ok(())
+    }
+
     /// Reads the sensors at the current time into `out`.
-    fn sense(&mut self, out: &mut Measurement);
+    fn sense(&mut self, out: &mut Measurement) {
+        let core = self.core_mut();
+        sensing::sense(
+            &core.truth,
+            &mut core.readers,
+            core.config.resolver_quantum,
+            out,
+        );
+    }
+
     /// The true state.
-    fn truth(&self) -> &Truth;
+    fn truth(&self) -> &Truth {
+        &self.core().truth
+    }
+}
+
+/// A plant whose state can be read and set: the joint positions and velocities
+/// `[q_1; q_2; q̇_1; q̇_2]` (free joints), for the linearisation of a closed loop.
+pub trait PlantState {
+    fn state(&self) -> DVector<f64>;
+    /// Puts the plant at `x` (the layout of [`Self::state`]); refused where the state is
+    /// constrained (a rigid closure) or `x` has the wrong length.
+    fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String>;
 }

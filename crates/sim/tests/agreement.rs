@@ -84,7 +84,7 @@ fn compare(mut config: PlantConfig) -> (f64, Vector6<f64>, Vector6<f64>) {
                 }
             }
             plant
-                .advance([&tau[p][0], &tau[p][1]], PERIOD)
+                .advance_torques([&tau[p][0], &tau[p][1]], PERIOD)
                 .expect("no divergence");
         }
         t += PERIOD;

@@ -74,7 +74,7 @@ fn static_deflection_is_wrench_over_stiffness() {
             })
             .collect();
         plant
-            .advance([&tau[0], &tau[1]], PERIOD)
+            .advance_torques([&tau[0], &tau[1]], PERIOD)
             .expect("no divergence");
     }
     let t = plant.truth().clone();
@@ -205,7 +205,7 @@ fn passive_oscillation(substeps: usize) -> (f64, f64) {
     let zero = [DVector::zeros(3), DVector::zeros(3)];
     let mut plant = RapierPlant::new(&c).expect("the plant builds");
     plant
-        .advance([&push[0], &push[1]], 0.02)
+        .advance_torques([&push[0], &push[1]], 0.02)
         .expect("no divergence");
     let mut energy = |plant: &RapierPlant| {
         let t = plant.truth();
@@ -220,7 +220,7 @@ fn passive_oscillation(substeps: usize) -> (f64, f64) {
     let mut trace = Vec::with_capacity(steps);
     for _ in 0..steps {
         plant
-            .advance([&zero[0], &zero[1]], PERIOD)
+            .advance_torques([&zero[0], &zero[1]], PERIOD)
             .expect("no divergence");
         trace.push(energy(&plant));
     }

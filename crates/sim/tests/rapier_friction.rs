@@ -57,7 +57,7 @@ fn coulomb_friction_holds_a_small_torque_and_slides_under_a_large_one() {
             .map(|k| st[k].gravity(&t.q[k]) + DVector::from_element(1, applied[k]))
             .collect();
         plant
-            .advance([&tau[0], &tau[1]], PERIOD)
+            .advance_torques([&tau[0], &tau[1]], PERIOD)
             .expect("no divergence");
     }
     let t = plant.truth();

@@ -51,7 +51,7 @@ fn run(c: &PlantConfig, offset: f64) -> Run {
             })
             .collect();
         plant
-            .advance([&tau[0], &tau[1]], PERIOD)
+            .advance_torques([&tau[0], &tau[1]], PERIOD)
             .expect("no divergence");
         let r = plant.truth().closure_residual;
         worst = (worst.0.max(r.0), worst.1.max(r.1));

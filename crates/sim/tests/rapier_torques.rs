@@ -32,7 +32,7 @@ fn hold(mut c: PlantConfig) -> f64 {
     let mut worst: f64 = 0.0;
     for _ in 0..(5.0 / PERIOD) as usize {
         plant
-            .advance([&tau[0], &tau[1]], PERIOD)
+            .advance_torques([&tau[0], &tau[1]], PERIOD)
             .expect("no divergence");
         for k in 0..2 {
             worst = worst.max((&plant.truth().q[k] - &c.arms[k].q0).amax());
@@ -107,7 +107,7 @@ fn closed_chain_statics(mut c: PlantConfig) -> f64 {
             })
             .collect();
         plant
-            .advance([&t[0], &t[1]], PERIOD)
+            .advance_torques([&t[0], &t[1]], PERIOD)
             .expect("no divergence");
     }
     let tau = plant.truth().torque.clone();
@@ -182,7 +182,7 @@ fn runs_are_deterministic() {
     ];
     for _ in 0..200 {
         for p in plants.iter_mut() {
-            let _ = p.advance([&tau[0], &tau[1]], PERIOD);
+            let _ = p.advance_torques([&tau[0], &tau[1]], PERIOD);
         }
     }
     let (a, b) = (plants[0].truth(), plants[1].truth());

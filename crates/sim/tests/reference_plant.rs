@@ -27,7 +27,7 @@ fn gravity_compensation_holds_a_configuration() {
         .clone()
     });
     for _ in 0..2500 {
-        plant.advance([&tau[0], &tau[1]], PERIOD).unwrap();
+        plant.advance_torques([&tau[0], &tau[1]], PERIOD).unwrap();
     }
     let drift = (0..2)
         .map(|k| (&plant.truth().q[k] - &config.arms[k].q0).amax())
@@ -175,7 +175,7 @@ fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
         DVector::from_column_slice(&[0.0, 200.0, 0.0]),
         DVector::zeros(3),
     ];
-    plant.advance([&pulse[0], &pulse[1]], 0.01).unwrap();
+    plant.advance_torques([&pulse[0], &pulse[1]], 0.01).unwrap();
     let zero = DVector::zeros(3);
     let energy = |p: &ReferencePlant| {
         let t = p.truth();
@@ -195,7 +195,7 @@ fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
     let (mut lo, mut hi, mut crossings, mut last) = (e0, e0, 0, 0.0f64);
     let mut time = 0.0;
     while crossings < 20 && time < 20.0 {
-        plant.advance([&zero, &zero], 5e-4).unwrap();
+        plant.advance_torques([&zero, &zero], 5e-4).unwrap();
         time += 5e-4;
         let e = energy(&plant);
         lo = lo.min(e);
@@ -234,7 +234,7 @@ fn coulomb_friction_creeps_below_and_slides_above_its_level() {
     ] {
         let mut plant = ReferencePlant::new(&config).unwrap();
         let t = [DVector::from_element(1, tau), DVector::from_element(1, 0.0)];
-        plant.advance([&t[0], &t[1]], 3.0).unwrap();
+        plant.advance_torques([&t[0], &t[1]], 3.0).unwrap();
         let speed = plant.truth().qd[0][0];
         println!("τ = {tau} N·m: speed {speed:.6} rad/s, expected {expected:.6}");
         assert!(
@@ -257,7 +257,7 @@ fn torques_beyond_the_effort_limit_are_saturated_and_counted() {
         DVector::from_column_slice(&[0.0, 0.0, 10.0 * effort]),
         DVector::zeros(3),
     ];
-    let _ = plant.advance([&tau[0], &tau[1]], PERIOD);
+    let _ = plant.advance_torques([&tau[0], &tau[1]], PERIOD);
     assert_eq!(plant.truth().torque[0][2], effort);
     assert_eq!(plant.truth().torque_saturations, [1, 0]);
 }
@@ -272,7 +272,7 @@ fn divergence_is_detected_and_reported_with_time_and_cause() {
     ];
     let mut m = measurement(&config);
     let err = loop {
-        match plant.advance([&tau[0], &tau[1]], PERIOD) {
+        match plant.advance_torques([&tau[0], &tau[1]], PERIOD) {
             Ok(()) => plant.sense(&mut m),
             Err(e) => break e,
         }
@@ -314,13 +314,13 @@ fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
         DVector::from_column_slice(&[50.0, 10.0, 20.0, -10.0, 1.5, 2.0, -1.0]),
     ];
     plant
-        .advance([&(&pulse[0] * 5.0), &(&pulse[1] * 5.0)], 0.02)
+        .advance_torques([&(&pulse[0] * 5.0), &(&pulse[1] * 5.0)], 0.02)
         .unwrap();
     let zero = [DVector::zeros(6), DVector::zeros(7)];
     let e0 = support::total_energy(&config, plant.truth(), s.as_ref());
     let (mut worst_e, mut worst_c) = (0.0f64, (0.0f64, 0.0f64));
     for _ in 0..2000 {
-        plant.advance([&zero[0], &zero[1]], 1e-3).unwrap();
+        plant.advance_torques([&zero[0], &zero[1]], 1e-3).unwrap();
         let e = support::total_energy(&config, plant.truth(), s.as_ref());
         worst_e = worst_e.max((e - e0).abs() / e0);
         let c = plant.truth().closure_residual;

@@ -23,7 +23,6 @@ mod build;
 mod convert;
 
 use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
-use ports::Measurement;
 use rapier3d_f64::prelude::*;
 use robot::JointKind;
 use robot::inertia::Inertia;
@@ -32,10 +31,8 @@ use self::build::{ArmRig, build_arm};
 use self::convert::{na_pose, na_rot, na_vec, pose, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
-use crate::divergence::{Divergence, check};
-use crate::ft_sensor::FtReader;
 use crate::object::{Spring, closure_residual, stack};
-use crate::{Plant, Truth};
+use crate::{Plant, PlantCore};
 
 /// How the rigid object is attached.
 enum Closure {
@@ -120,7 +117,7 @@ fn shift(w: &Vector6<f64>, from: &Vector3<f64>, to: &Vector3<f64>) -> Vector6<f6
 
 /// The Rapier plant. Build it with [`RapierPlant::new`]; drive it through [`Plant`].
 pub struct RapierPlant {
-    config: PlantConfig,
+    core: PlantCore,
     params: IntegrationParameters,
     /// Rapier steps per physics step (compliant / no object: `substeps`; rigid: 1).
     rapier_steps: usize,
@@ -138,9 +135,6 @@ pub struct RapierPlant {
     arms: [ArmRig; 2],
     kin: [Kinematics; 2],
     object: Object,
-    readers: [FtReader; 2],
-    truth: Truth,
-    steps: u64,
     /// Scratch: the joint torques of the current Rapier step (command − friction).
     tau: [DVector<f64>; 2],
     /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
@@ -316,18 +310,8 @@ impl RapierPlant {
             ..IntegrationParameters::default()
         };
         let dofs = [config.arms[0].model.dof(), config.arms[1].model.dof()];
-        let truth = Truth {
-            time: 0.0,
-            q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
-            qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            ee: x,
-            wrench: [Vector6::zeros(); 2],
-            torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            torque_saturations: [0; 2],
-            closure_residual: (0.0, 0.0),
-        };
         let mut plant = Self {
-            config: config.clone(),
+            core: PlantCore::new(config, x)?,
             params,
             rapier_steps,
             pipeline: PhysicsPipeline::new(),
@@ -344,12 +328,6 @@ impl RapierPlant {
             arms,
             kin,
             object,
-            readers: [
-                FtReader::new(config.ft_sensor, 0),
-                FtReader::new(config.ft_sensor, 1),
-            ],
-            truth,
-            steps: 0,
             tau: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
             loads: Vec::new(),
             scratch_q: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
@@ -388,7 +366,7 @@ impl RapierPlant {
     /// the DOF layout did not move.
     fn check_dof_settings(&mut self) -> Result<(), String> {
         for (k, rig) in self.arms.iter().enumerate() {
-            let model = &self.config.arms[k].model;
+            let model = &self.core.config.arms[k].model;
             let mb = self
                 .multibody_joints
                 .get_multibody_mut(rig.multibody)
@@ -396,7 +374,7 @@ impl RapierPlant {
             if mb.ndofs() != model.dof() {
                 return Err(format!(
                     "{}: Rapier multibody has {} DOFs after the first step",
-                    self.config.arms[k].name,
+                    self.core.config.arms[k].name,
                     mb.ndofs()
                 ));
             }
@@ -404,7 +382,7 @@ impl RapierPlant {
                 if mb.link(id).map(|l| l.assembly_id()) != Some(rig.dofs[i]) {
                     return Err(format!(
                         "{}: DOF layout changed by the first step",
-                        self.config.arms[k].name
+                        self.core.config.arms[k].name
                     ));
                 }
             }
@@ -434,16 +412,16 @@ impl RapierPlant {
 
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
     /// the compliant object's wrench. Returns nothing; state is read from the world.
-    fn load(&mut self, commands: &[DVector<f64>; 2]) {
+    fn load(&mut self, commands: [&DVector<f64>; 2]) {
         self.loads.clear();
         let mut q = std::mem::take(&mut self.scratch_q);
         let mut qd = std::mem::take(&mut self.scratch_qd);
         for k in 0..2 {
             let (qk, qdk) = (&mut q[k], &mut qd[k]);
             self.read_joints(k, qk, qdk);
-            self.tau[k].copy_from(&commands[k]);
-            if self.config.friction {
-                for (i, joint) in self.config.arms[k].model.joints.iter().enumerate() {
+            self.tau[k].copy_from(commands[k]);
+            if self.core.config.friction {
+                for (i, joint) in self.core.config.arms[k].model.joints.iter().enumerate() {
                     self.tau[k][i] -= joint.friction.torque(qdk[i]);
                 }
             }
@@ -508,39 +486,39 @@ impl RapierPlant {
     fn refresh_truth(&mut self) {
         for k in 0..2 {
             let (mut q, mut qd) = (
-                std::mem::take(&mut self.truth.q[k]),
-                std::mem::take(&mut self.truth.qd[k]),
+                std::mem::take(&mut self.core.truth.q[k]),
+                std::mem::take(&mut self.core.truth.qd[k]),
             );
             self.read_joints(k, &mut q, &mut qd);
-            self.truth.q[k] = q;
-            self.truth.qd[k] = qd;
+            self.core.truth.q[k] = q;
+            self.core.truth.qd[k] = qd;
         }
         let x = [
-            self.kin[0].update(self.truth.q[0].as_slice()),
-            self.kin[1].update(self.truth.q[1].as_slice()),
+            self.kin[0].update(self.core.truth.q[0].as_slice()),
+            self.kin[1].update(self.core.truth.q[1].as_slice()),
         ];
-        self.truth.ee = x;
+        self.core.truth.ee = x;
         let p = [x[0].translation.vector, x[1].translation.vector];
         let h = self.params.dt / self.params.num_solver_iterations as f64;
         match &self.object {
             Object::None => {
-                self.truth.wrench = [Vector6::zeros(); 2];
-                self.truth.closure_residual = (0.0, 0.0);
+                self.core.truth.wrench = [Vector6::zeros(); 2];
+                self.core.truth.closure_residual = (0.0, 0.0);
             }
             Object::Compliant(spring) => {
                 let v = [
-                    self.kin[0].twist(self.truth.qd[0].as_slice()),
-                    self.kin[1].twist(self.truth.qd[1].as_slice()),
+                    self.kin[0].twist(self.core.truth.qd[0].as_slice()),
+                    self.kin[1].twist(self.core.truth.qd[1].as_slice()),
                 ];
-                self.truth.wrench = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
-                self.truth.closure_residual = (0.0, 0.0);
+                self.core.truth.wrench = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+                self.core.truth.closure_residual = (0.0, 0.0);
             }
             Object::Rigid {
                 rest,
                 closure,
                 payload,
             } => {
-                self.truth.closure_residual = match closure {
+                self.core.truth.closure_residual = match closure {
                     // Ball joints at the grasps: only the grasp distance is invariant.
                     Closure::Body { .. } => (
                         ((p[1] - p[0]).norm() - rest.translation.vector.norm()).abs(),
@@ -549,7 +527,7 @@ impl RapierPlant {
                     Closure::Direct(_) => closure_residual(rest, &x[0], &x[1]),
                 };
                 if h > 0.0 {
-                    self.truth.wrench = match closure {
+                    self.core.truth.wrench = match closure {
                         Closure::Direct(j) => {
                             let joint = self.impulse_joints.get(*j).expect("the closure joint");
                             let anchor = na_pose(
@@ -568,7 +546,7 @@ impl RapierPlant {
                                     let inertia = r * pl.inertia_in_ee * r.transpose();
                                     let c = x[0].transform_point(&pl.centre_in_ee.into()).coords;
                                     let omega = self.kin[0]
-                                        .twist(self.truth.qd[0].as_slice())
+                                        .twist(self.core.truth.qd[0].as_slice())
                                         .fixed_rows::<3>(3)
                                         .into_owned();
                                     let [acc, alpha] = pl.acceleration;
@@ -603,7 +581,7 @@ impl RapierPlant {
             return None;
         };
         let c_in_ee = pl.centre_in_ee;
-        let n = self.truth.q[0].len();
+        let n = self.core.truth.q[0].len();
         let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
         self.read_joints(0, &mut q, &mut qd);
         let x = self.kin[0].update(q.as_slice());
@@ -634,7 +612,7 @@ impl RapierPlant {
                 .get(c.user_data as usize)
                 .and_then(|parts| parts.get(subshape as usize))
                 .map_or("?", String::as_str);
-            format!("{}/{part}", self.config.arms[arm].name)
+            format!("{}/{part}", self.core.config.arms[arm].name)
         };
         self.narrow_phase
             .contact_pairs()
@@ -669,7 +647,7 @@ impl RapierPlant {
     /// solver substeps per Rapier step)`.
     pub fn stepping(&self) -> (f64, usize, usize) {
         (
-            self.config.timing.dt,
+            self.core.config.timing.dt,
             self.rapier_steps,
             self.params.num_solver_iterations,
         )
@@ -696,15 +674,15 @@ impl RapierPlant {
 }
 
 impl Plant for RapierPlant {
-    fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence> {
-        let dt = self.config.timing.dt;
-        let steps = (duration / dt).round() as u64;
-        debug_assert!(
-            (steps as f64 * dt - duration).abs() <= 1e-9 * duration.max(dt),
-            "duration {duration} s is not a whole number of {dt} s steps"
-        );
-        let applied =
-            crate::actuation::saturate(&self.config, torques, &mut self.truth.torque_saturations);
+    fn core(&self) -> &PlantCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut PlantCore {
+        &mut self.core
+    }
+
+    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
         let params = self.params;
         'outer: for step in 0..steps {
             for sub in 0..self.rapier_steps {
@@ -717,10 +695,10 @@ impl Plant for RapierPlant {
                         pl.before = before;
                     }
                 }
-                self.load(&applied);
+                self.load(applied);
                 self.pipeline_step(&params);
             }
-            self.steps += 1;
+            self.core.steps += 1;
             for k in 0..2 {
                 let mb = &self.multibody_joints[self.arms[k].multibody];
                 if !mb.generalized_velocity().iter().all(|v| v.is_finite()) {
@@ -728,8 +706,6 @@ impl Plant for RapierPlant {
                 }
             }
         }
-        self.truth.time = self.steps as f64 * dt;
-        self.truth.torque = applied;
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest).
         let after = self.payload_twist();
@@ -744,19 +720,5 @@ impl Plant for RapierPlant {
             pl.acceleration = [0, 1].map(|i| (after[i] - before[i]) / params.dt);
         }
         self.refresh_truth();
-        check(&self.config, &self.truth)
-    }
-
-    fn sense(&mut self, out: &mut Measurement) {
-        crate::sensing::sense(
-            &self.truth,
-            &mut self.readers,
-            self.config.resolver_quantum,
-            out,
-        );
-    }
-
-    fn truth(&self) -> &Truth {
-        &self.truth
     }
 }

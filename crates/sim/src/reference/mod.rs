@@ -14,16 +14,13 @@
 mod closure;
 
 use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
-use ports::Measurement;
 use robot::inertia::Inertia;
 use robot::{Frame, Workspace, bias, crba, frame_acceleration};
 
 use crate::arm_kinematics::ArmKinematics;
 use crate::config::{ObjectModel, PlantConfig};
-use crate::divergence::{Divergence, check};
-use crate::ft_sensor::FtReader;
 use crate::object::{Spring, closure_residual, stack};
-use crate::{Plant, Truth};
+use crate::{Plant, PlantCore, PlantState};
 
 use closure::Closure;
 
@@ -106,12 +103,9 @@ enum Object {
 
 /// The reference integrator as a [`Plant`].
 pub struct ReferencePlant {
-    config: PlantConfig,
+    core: PlantCore,
     arms: [Arm; 2],
     object: Object,
-    readers: [FtReader; 2],
-    truth: Truth,
-    steps: u64,
 }
 
 impl ReferencePlant {
@@ -142,79 +136,17 @@ impl ReferencePlant {
                 Object::Rigid { closure, payload }
             }
         };
-        let dofs = [arms[0].kin.model.dof(), arms[1].kin.model.dof()];
-        let truth = Truth {
-            time: 0.0,
-            q: [arms[0].q.clone(), arms[1].q.clone()],
-            qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            ee: x,
-            wrench: [Vector6::zeros(); 2],
-            torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            torque_saturations: [0; 2],
-            closure_residual: (0.0, 0.0),
-        };
-        let readers = [
-            FtReader::new(config.ft_sensor, 0),
-            FtReader::new(config.ft_sensor, 1),
-        ];
         Ok(Self {
-            config: config.clone(),
+            core: PlantCore::new(config, x)?,
             arms,
             object,
-            readers,
-            truth,
-            steps: 0,
         })
-    }
-
-    /// The state `[q_1; q_2; q̇_1; q̇_2]` (free joints), for the linearisation of a closed loop.
-    pub fn state(&self) -> DVector<f64> {
-        let [a1, a2] = &self.arms;
-        let parts = [&a1.q, &a2.q, &a1.qd, &a2.qd];
-        DVector::from_iterator(
-            parts.iter().map(|v| v.len()).sum(),
-            parts.iter().flat_map(|v| v.iter().copied()),
-        )
-    }
-
-    /// Puts the arms at the state `[q_1; q_2; q̇_1; q̇_2]` (the layout of [`Self::state`]);
-    /// the compliant object's wrench, which the sensors read next, is that of the new state
-    /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
-    /// closure would have to be projected back onto its constraint: refused.
-    pub fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String> {
-        if matches!(self.object, Object::Rigid { .. }) {
-            return Err("the state of a rigid closed chain is constrained: not settable".into());
-        }
-        let n = [self.arms[0].q.len(), self.arms[1].q.len()];
-        if x.len() != 2 * (n[0] + n[1]) {
-            return Err(format!(
-                "a state of {} values, expected {}",
-                x.len(),
-                2 * (n[0] + n[1])
-            ));
-        }
-        let [a1, a2] = &mut self.arms;
-        let mut at = 0;
-        for v in [&mut a1.q, &mut a2.q, &mut a1.qd, &mut a2.qd] {
-            let len = v.len();
-            v.copy_from(&x.rows(at, len));
-            at += len;
-        }
-        self.refresh_truth();
-        self.truth.wrench = match &self.object {
-            Object::Compliant(spring) => {
-                let x = &self.truth.ee;
-                spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist())
-            }
-            _ => [Vector6::zeros(); 2],
-        };
-        Ok(())
     }
 
     /// One physics step of length `dt` with torques `tau` (already saturated).
     fn step(&mut self, tau: [&DVector<f64>; 2], dt: f64) {
         let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
-        let friction = self.config.friction;
+        let friction = self.core.config.friction;
         for (arm, t) in self.arms.iter_mut().zip(tau) {
             arm.dynamics(t, friction);
         }
@@ -232,7 +164,7 @@ impl ReferencePlant {
                 let (qdd, lambda) = closure.accelerations([a1, a2], &x);
                 let mut h = closure.wrenches(&lambda, &x);
                 if let Some(p) = payload {
-                    h[0] += payload_wrench(a1, &qdd[0], p, &x[0], &self.config.gravity);
+                    h[0] += payload_wrench(a1, &qdd[0], p, &x[0], &self.core.config.gravity);
                 }
                 (qdd, h)
             }
@@ -246,7 +178,7 @@ impl ReferencePlant {
             let [a1, a2] = &mut self.arms;
             closure.project([a1, a2]);
         }
-        self.truth.wrench = wrench;
+        self.core.truth.wrench = wrench;
     }
 
     /// `q̈_i = M_i⁻¹ (τ − b − τ_f − J_iᵀ h_i)` for known wrenches.
@@ -264,11 +196,11 @@ impl ReferencePlant {
     fn refresh_truth(&mut self) {
         let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
         for k in 0..2 {
-            self.truth.q[k].copy_from(&self.arms[k].q);
-            self.truth.qd[k].copy_from(&self.arms[k].qd);
+            self.core.truth.q[k].copy_from(&self.arms[k].q);
+            self.core.truth.qd[k].copy_from(&self.arms[k].qd);
         }
-        self.truth.ee = x;
-        self.truth.closure_residual = match &self.object {
+        self.core.truth.ee = x;
+        self.core.truth.closure_residual = match &self.object {
             Object::Rigid { closure, .. } => closure_residual(&closure.rest, &x[0], &x[1]),
             _ => (0.0, 0.0),
         };
@@ -332,15 +264,64 @@ fn payload_wrench(
     stack(&f, &(moment_c + lever.cross(&f)))
 }
 
+impl PlantState for ReferencePlant {
+    fn state(&self) -> DVector<f64> {
+        let [a1, a2] = &self.arms;
+        let parts = [&a1.q, &a2.q, &a1.qd, &a2.qd];
+        DVector::from_iterator(
+            parts.iter().map(|v| v.len()).sum(),
+            parts.iter().flat_map(|v| v.iter().copied()),
+        )
+    }
+
+    /// The compliant object's wrench, which the sensors read next, is that of the new state
+    /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
+    /// closure would have to be projected back onto its constraint: refused.
+    fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String> {
+        if matches!(self.object, Object::Rigid { .. }) {
+            return Err("the state of a rigid closed chain is constrained: not settable".into());
+        }
+        let n = [self.arms[0].q.len(), self.arms[1].q.len()];
+        if x.len() != 2 * (n[0] + n[1]) {
+            return Err(format!(
+                "a state of {} values, expected {}",
+                x.len(),
+                2 * (n[0] + n[1])
+            ));
+        }
+        let [a1, a2] = &mut self.arms;
+        let mut at = 0;
+        for v in [&mut a1.q, &mut a2.q, &mut a1.qd, &mut a2.qd] {
+            let len = v.len();
+            v.copy_from(&x.rows(at, len));
+            at += len;
+        }
+        self.refresh_truth();
+        self.core.truth.wrench = match &self.object {
+            Object::Compliant(spring) => {
+                let x = &self.core.truth.ee;
+                spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist())
+            }
+            _ => [Vector6::zeros(); 2],
+        };
+        Ok(())
+    }
+}
+
 impl Plant for ReferencePlant {
-    fn advance(&mut self, torques: [&DVector<f64>; 2], duration: f64) -> Result<(), Divergence> {
-        let dt = self.config.timing.dt;
-        let steps = (duration / dt).round() as u64;
-        let applied =
-            crate::actuation::saturate(&self.config, torques, &mut self.truth.torque_saturations);
+    fn core(&self) -> &PlantCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut PlantCore {
+        &mut self.core
+    }
+
+    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
+        let dt = self.core.config.timing.dt;
         for _ in 0..steps {
-            self.step([&applied[0], &applied[1]], dt);
-            self.steps += 1;
+            self.step(applied, dt);
+            self.core.steps += 1;
             if !self
                 .arms
                 .iter()
@@ -349,22 +330,6 @@ impl Plant for ReferencePlant {
                 break;
             }
         }
-        self.truth.time = self.steps as f64 * dt;
-        self.truth.torque = applied;
         self.refresh_truth();
-        check(&self.config, &self.truth)
-    }
-
-    fn sense(&mut self, out: &mut Measurement) {
-        crate::sensing::sense(
-            &self.truth,
-            &mut self.readers,
-            self.config.resolver_quantum,
-            out,
-        );
-    }
-
-    fn truth(&self) -> &Truth {
-        &self.truth
     }
 }

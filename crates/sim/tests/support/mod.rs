@@ -75,7 +75,7 @@ pub fn run_pd(
             }
         }
         plant
-            .advance([&tau[0], &tau[1]], PERIOD)
+            .advance_torques([&tau[0], &tau[1]], PERIOD)
             .expect("no divergence");
         each(plant, &m);
     }

@@ -1,0 +1,158 @@
+//! What a run produces and what its observers see: the outcome of a variant (common figures,
+//! the steady state of a regulation run, the figures of a kinematic run), the control tick
+//! handed to logs and progress bars, and why a run stopped.
+
+use control::{ControlError, Telemetry};
+use cooperative::planar::PlanarCooperative;
+use nalgebra::Vector6;
+use ports::Measurement;
+use serde::Serialize;
+use sim::{Divergence, Truth};
+
+use crate::InputError;
+
+/// Why a run did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Bad input found while setting up (exit code 2).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The simulation diverged (exit code 3).
+    #[error("{variant}: {divergence}")]
+    Diverged {
+        variant: String,
+        divergence: Divergence,
+    },
+    /// The controller refused a state (a singular Jacobian for a law that needs J⁻¹, …).
+    #[error("{variant}: controller at t = {time:.4} s: {error}")]
+    Control {
+        variant: String,
+        time: f64,
+        error: ControlError,
+    },
+    /// An analysis of the run could not be completed (exit code 1).
+    #[error("{variant}: {reason}")]
+    Analysis { variant: String, reason: String },
+}
+
+/// Steady-state quantities (means over the final window). Planar quantities are in the
+/// thesis' planar frame (`x = +y_W`, `y = +z_W`); compression is negative.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Steady {
+    /// `h_int = V† h` at the object centre, W: `[f; μ]`, from the true wrenches.
+    pub internal_force_world: [f64; 6],
+    /// `[f_x, f_y, μ_z]` of `h_int` in the planar frame.
+    pub internal_force_planar: [f64; 3],
+    /// `[x, y, ϑ]` errors of the absolute variables (6.1)–(6.3).
+    pub absolute_error: [f64; 3],
+    /// `[x, y, ϑ]` errors of the relative variables.
+    pub relative_error: [f64; 3],
+    /// `q_d − q` of joints 2, 3, 5 of arm 1 then arm 2 (joint-space laws).
+    pub joint_error: [f64; 6],
+}
+
+/// What one run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct Outcome {
+    pub name: String,
+    pub description: String,
+    pub space: &'static str,
+    pub alpha: f64,
+    pub force_loop: bool,
+    pub object: &'static str,
+    pub plant: &'static str,
+    pub steady_state: Steady,
+    /// Last value minus first value over the steady-state window.
+    pub drift: Steady,
+    /// Standard deviation of the planar internal force `[f_x, f_y, μ_z]` over the window.
+    pub window_std: [f64; 3],
+    /// Whether the run settled: over the window the internal force varies by less than 1 % of
+    /// its mean (or 0.5 N), and the absolute and relative errors drift by less than 1 % of their
+    /// value (or 1e-4 m, rad).
+    pub settled: bool,
+    pub predicted: Steady,
+    pub sensor_saturated: bool,
+    pub torque_saturations: [u64; 2],
+    pub sim_time_s: f64,
+    /// Wall-clock time (varies from run to run).
+    pub wall_time_s: f64,
+    /// Kinematic runs (`space = "kinematic"`): errors, singular values, manipulability.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kinematic: Option<KinematicOutcome>,
+}
+
+/// One control tick, for logs and progress.
+pub struct Tick<'a> {
+    pub time: f64,
+    pub measurement: &'a Measurement,
+    pub telemetry: &'a Telemetry,
+    pub truth: &'a Truth,
+    /// Planar runs: the planar reference (kinematic runs: the cell's planar start, unused).
+    pub reference: &'a PlanarCooperative,
+    /// Kinematic runs: the CLIK reference of this tick.
+    pub spatial_reference: Option<&'a control::clik::ClikReference>,
+    pub command: &'a ports::Command,
+    pub internal_world: Vector6<f64>,
+}
+
+/// Figures of one phase (or of the final hold, `index = None`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PhaseFigures {
+    pub index: Option<usize>,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub secondary_task: bool,
+    /// Manipulability of the absolute position at the first and last tick and its mean.
+    pub manipulability_start: f64,
+    pub manipulability_end: f64,
+    pub manipulability_mean: f64,
+    /// Largest `|e_t|` (12-vector) of (3.3)–(3.4).
+    pub max_task_error: f64,
+    /// Largest |q_r − q| over the joints of both arms (rad; the slide in m).
+    pub max_servo_error: f64,
+}
+
+/// What a kinematic run measured (in `summary.json` under `kinematic`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct KinematicOutcome {
+    /// Joint positions at the start: arm 1's six joints, arm 2's slide (m) and six joints.
+    pub q_start: [Vec<f64>; 2],
+    /// `max(|e_a|, |e_r|)` of the start solve against the file's `start.pose`.
+    pub start_residual: f64,
+    /// The cooperative pose at the start: `p_a`, `R_a` (rotation vector), `p_r¹`, `R_r¹`.
+    pub start_p_a: [f64; 3],
+    pub start_rot_a: [f64; 3],
+    pub start_p_r1: [f64; 3],
+    pub start_rot_r1: [f64; 3],
+    /// Largest `|e_t|` over the run, and its position and orientation parts.
+    pub max_task_error: f64,
+    pub max_position_error: f64,
+    pub max_orientation_error: f64,
+    pub final_task_error: f64,
+    /// Largest |q_r − q| of a revolute joint (rad) and of the slide (m) over the run.
+    pub max_servo_error: f64,
+    pub max_slide_servo_error: f64,
+    /// The same over the final steady-state window.
+    pub final_servo_error: f64,
+    /// Largest |q̇| asked by the CLIK of a revolute joint (rad/s) and of the slide (m/s).
+    pub max_joint_speed: f64,
+    pub max_slide_speed: f64,
+    /// Largest measured |q̇| of a revolute joint (rad/s).
+    pub max_measured_joint_speed: f64,
+    /// Exact smallest singular value of each `J_i` at the start, and its minimum over the run.
+    pub sigma_min_start: [f64; 2],
+    pub sigma_min_min: [f64; 2],
+    /// On-line estimates `[σ̂_m, σ̂_{m−1}]` at the start, and the worst |σ̂_m − σ_m| over the run.
+    pub sigma_estimate_start: [[f64; 2]; 2],
+    pub max_sigma_estimate_error: f64,
+    /// Largest damping λ of (3.11), per arm.
+    pub max_damping: [f64; 2],
+    pub manipulability_start: f64,
+    pub manipulability_final: f64,
+    pub manipulability_min: f64,
+    pub phases: Vec<PhaseFigures>,
+    /// The axis-loop gains `K_p`, `K_i`, `K_d` per arm.
+    pub servo_kp: [Vec<f64>; 2],
+    pub servo_ki: [Vec<f64>; 2],
+    pub servo_kd: [Vec<f64>; 2],
+}

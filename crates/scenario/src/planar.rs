@@ -1,0 +1,499 @@
+//! Planar regulation runs (thesis §6.4): the braked arms (joints 2, 3, 5) closed through the
+//! object, a planar law following the task's phases, the steady state over the final window and
+//! the predictor's equilibrium beside it.
+
+use std::path::Path;
+
+use control::kinetostatic_filtering::same_for_both;
+use control::task_space_filtering::Damping;
+use control::{
+    ControlError, Controller, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
+    PlanarObject, PlanarRegulator, TaskSpaceFiltering, Telemetry, ThesisGains, predict_planar,
+};
+use cooperative::Grasp;
+use cooperative::internal_wrench::internal_wrench;
+use cooperative::planar::PlanarCooperative;
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use ports::{Command, Measurement};
+use sim::{ObjectModel, Plant, PlantConfig, Truth};
+
+use crate::InputError;
+use crate::cell::Cell;
+use crate::closed_loop::ClosedLoop;
+use crate::outcome::{Outcome, RunError, Steady, Tick};
+use crate::sampling::Sampling;
+use crate::spec::{ObjectSpec, RunSpec, Space};
+use crate::task::{PlanarPhase, PlanarTask};
+
+fn diag6(v: &[f64; 6]) -> Matrix6<f64> {
+    Matrix6::from_diagonal(&Vector6::from_column_slice(v))
+}
+
+/// Builds the plant configuration of a run.
+pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
+    let start = cell
+        .start_pose(&cell.start)
+        .expect("checked when the cell was loaded");
+    let arms = [0, 1].map(|k| {
+        let a = &cell.arms[k];
+        a.plant_arm(&a.planar_model, &start.q_planar[k])
+    });
+    let object = match &spec.object {
+        ObjectSpec::None => ObjectModel::None,
+        ObjectSpec::Rigid { mass, inertia } => ObjectModel::Rigid {
+            mass: *mass,
+            inertia: Matrix3::from_diagonal(&Vector3::from(*inertia)),
+            spherical_grasps: false,
+        },
+        ObjectSpec::Compliant { stiffness, damping } => ObjectModel::Compliant {
+            stiffness: diag6(stiffness),
+            damping: diag6(damping),
+        },
+    };
+    spec.plant_config(arms, object)
+}
+
+/// The planar regulator of a run and the controller's model of the cell.
+pub fn regulator(
+    spec: &RunSpec,
+    cell: &Cell,
+    file: &Path,
+) -> Result<(PlanarCell, PlanarRegulator), InputError> {
+    let bad = |field: &str, e: String| {
+        InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
+    };
+    let t = &cell.start;
+    let full = [&cell.arms[0].model, &cell.arms[1].model];
+    let brakes = [
+        cell.arms[0].braked.as_slice(),
+        cell.arms[1].braked.as_slice(),
+    ];
+    let model = PlanarCell::new(
+        full,
+        [cell.arms[0].base, cell.arms[1].base],
+        brakes,
+        [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r],
+    )
+    .map_err(|e| bad("cell", e.to_string()))?;
+    let c = &spec.controller;
+    let diag = |v: [f64; 3]| nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(v));
+    let kp = c.kp.map_or_else(ThesisGains::joint_kp, diag);
+    let kd = c.kd.map_or_else(ThesisGains::joint_kd, diag);
+    let [kpa, kpr] = ThesisGains::task_kp();
+    let task_kp = [
+        c.kp_absolute.map_or(kpa, diag),
+        c.kp_relative.map_or(kpr, diag),
+    ];
+    let force_loop = || {
+        InternalForceLoop::new(
+            ThesisGains::kf() * (c.k_f / 3.5),
+            nalgebra::Vector3::zeros(),
+        )
+    };
+    let law = match c.space {
+        Space::Joint => {
+            let mut law = KinetostaticFiltering::new(same_for_both(kp), same_for_both(kd), c.alpha)
+                .map_err(|e| bad("controller", e.to_string()))?;
+            if c.force_loop {
+                law = law.with_force_loop(
+                    force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
+                );
+            }
+            PlanarLaw::JointSpace(law)
+        }
+        Space::Operational => {
+            let mut law =
+                TaskSpaceFiltering::new(task_kp, Damping::Joint(same_for_both(kd)), c.alpha)
+                    .map_err(|e| bad("controller", e.to_string()))?;
+            if c.force_loop {
+                law = law.with_force_loop(
+                    force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
+                );
+            }
+            PlanarLaw::TaskSpace(law)
+        }
+        Space::Kinematic => {
+            return Err(bad(
+                "controller.space",
+                "kinematic control has no planar regulator".into(),
+            ));
+        }
+    };
+    let start = cell
+        .start_pose(&cell.start)
+        .expect("checked when the cell was loaded");
+    let q0 = start.q_planar.map(nalgebra::Vector3::from);
+    let mass = match spec.object {
+        ObjectSpec::Rigid { mass, .. } => mass,
+        _ => 0.0,
+    };
+    // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
+    // returned cell is the true one, for the predictor.
+    let estimate = model.with_scaled_dynamics(c.arm_mass_estimate);
+    let reg = PlanarRegulator::new(estimate, law, &q0, c.object_mass_estimate.unwrap_or(mass))
+        .map_err(|e| bad("controller", e.to_string()))?;
+    Ok((model, reg))
+}
+
+pub(crate) fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
+    let phases = spec
+        .phases
+        .iter()
+        .map(|p| PlanarPhase {
+            duration: p.duration,
+            p_a: p.p_a.into(),
+            theta_a: p.theta_a,
+            p_r: p.p_r.into(),
+            theta_r: p.theta_r,
+        })
+        .collect();
+    PlanarTask {
+        start: cell.start,
+        phases,
+    }
+}
+
+/// A planar regulator following its task: at each control instant the task's reference, then
+/// the law. [`Self::hold`] fixes the reference instead (the goal, for a linearisation).
+#[derive(Debug, Clone)]
+pub struct PlanarTasked {
+    pub law: PlanarRegulator,
+    task: PlanarTask,
+    held: Option<PlanarCooperative>,
+    reference: PlanarCooperative,
+}
+
+impl PlanarTasked {
+    pub fn new(law: PlanarRegulator, task: PlanarTask) -> Self {
+        let reference = task.start;
+        Self {
+            law,
+            task,
+            held: None,
+            reference,
+        }
+    }
+
+    /// From now on the reference is `reference`, whatever the time.
+    pub fn hold(&mut self, reference: PlanarCooperative) {
+        self.held = Some(reference);
+    }
+
+    /// The reference of the last update.
+    pub fn reference(&self) -> &PlanarCooperative {
+        &self.reference
+    }
+
+    pub fn task(&self) -> &PlanarTask {
+        &self.task
+    }
+}
+
+impl Controller for PlanarTasked {
+    fn dofs(&self) -> [usize; 2] {
+        self.law.dofs()
+    }
+
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
+        self.reference = self.held.unwrap_or_else(|| self.task.at(m.time).0);
+        self.law.set_reference(self.reference);
+        self.law.update(m, cmd)
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        self.law.telemetry()
+    }
+
+    fn new_command(&self) -> Command {
+        self.law.new_command()
+    }
+}
+/// The predictor's steady state for the run's goal.
+pub(crate) fn predict(
+    spec: &RunSpec,
+    cell: &Cell,
+    model: &PlanarCell,
+    controller: &PlanarRegulator,
+    task: &PlanarTask,
+    truth: &Truth,
+) -> Result<Steady, RunError> {
+    let Some(object) = planar_object(spec, cell) else {
+        return Ok(Steady::default());
+    };
+    let q0 = cell
+        .start_pose(&cell.start)
+        .expect("checked when the cell was loaded")
+        .q_planar
+        .map(nalgebra::Vector3::from);
+    let mut reg = controller.clone();
+    reg.set_reference(task.goal());
+    let ss =
+        predict_planar(model, &object, &q0, &mut reg, None).map_err(|e| RunError::Control {
+            variant: spec.name.clone(),
+            time: truth.time,
+            error: e,
+        })?;
+    let mut s = Steady::default();
+    s.internal_force_planar
+        .copy_from_slice(ss.internal_wrench.as_slice());
+    s.absolute_error
+        .copy_from_slice(ss.task_error[0].as_slice());
+    s.relative_error
+        .copy_from_slice(ss.task_error[1].as_slice());
+    for k in 0..2 {
+        s.joint_error[3 * k..3 * k + 3].copy_from_slice(ss.joint_error[k].as_slice());
+    }
+    // World form of the planar internal wrench: planar x, y forces and the moment about the normal.
+    let (x, y, nrm) = (
+        cell.plane.x_axis(),
+        cell.plane.y_axis(),
+        cell.plane.normal(),
+    );
+    let f = x * ss.internal_wrench[0] + y * ss.internal_wrench[1];
+    let mu = nrm * ss.internal_wrench[2];
+    s.internal_force_world = [f.x, f.y, f.z, mu.x, mu.y, mu.z];
+    Ok(s)
+}
+
+/// The predictor's model of the run's object; `None` without an object.
+pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject> {
+    Some(match &spec.object {
+        ObjectSpec::None => return None,
+        ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
+        ObjectSpec::Compliant { stiffness, .. } => {
+            // The plant's spring acts along the rest absolute frame; pick its stiffness along
+            // the planar x, y and the normal.
+            let start = cell
+                .start_pose(&cell.start)
+                .expect("checked when the cell was loaded");
+            let ra = cooperative::absolute_pose::absolute_pose(&start.ee[0], &start.ee[1]).rotation;
+            let along = |u: Vector3<f64>| {
+                let local = ra.inverse() * u;
+                (0..3)
+                    .max_by(|&a, &b| local[a].abs().total_cmp(&local[b].abs()))
+                    .expect("three axes")
+            };
+            let (px, py, n) = (
+                along(*cell.plane.x_axis()),
+                along(*cell.plane.y_axis()),
+                along(cell.plane.normal()),
+            );
+            PlanarObject::Compliant {
+                mass: 0.0,
+                stiffness: Matrix3::from_diagonal(&Vector3::new(
+                    stiffness[px],
+                    stiffness[py],
+                    stiffness[3 + n],
+                )),
+            }
+        }
+    })
+}
+
+fn steady_of(
+    telemetry: &Telemetry,
+    world: &Vector6<f64>,
+    plane: &cooperative::planar::PlanarFrame,
+) -> Steady {
+    let mut s = Steady::default();
+    s.internal_force_world.copy_from_slice(world.as_slice());
+    let (f, mu) = (world.fixed_rows::<3>(0), world.fixed_rows::<3>(3));
+    s.internal_force_planar = [
+        f.dot(plane.x_axis()),
+        f.dot(plane.y_axis()),
+        mu.dot(&plane.normal()),
+    ];
+    s.absolute_error.copy_from_slice(&telemetry.task_error[..3]);
+    s.relative_error
+        .copy_from_slice(&telemetry.task_error[3..6]);
+    for k in 0..2 {
+        s.joint_error[3 * k..3 * k + 3].copy_from_slice(&telemetry.joint_error[k][..3]);
+    }
+    s
+}
+
+fn flatten(s: &Steady) -> Vec<f64> {
+    s.internal_force_world
+        .iter()
+        .chain(&s.internal_force_planar)
+        .chain(&s.absolute_error)
+        .chain(&s.relative_error)
+        .chain(&s.joint_error)
+        .copied()
+        .collect()
+}
+
+fn unflatten(v: &[f64]) -> Steady {
+    let mut s = Steady::default();
+    s.internal_force_world.copy_from_slice(&v[0..6]);
+    s.internal_force_planar.copy_from_slice(&v[6..9]);
+    s.absolute_error.copy_from_slice(&v[9..12]);
+    s.relative_error.copy_from_slice(&v[12..15]);
+    s.joint_error.copy_from_slice(&v[15..21]);
+    s
+}
+
+/// A planar regulation run in progress: its set-up and the steady-state window's sums.
+pub(crate) struct PlanarRun<'a> {
+    spec: &'a RunSpec,
+    cell: &'a Cell,
+    model: PlanarCell,
+    config: PlantConfig,
+    law: Option<PlanarTasked>,
+    window_start: usize,
+    sum: Vec<f64>,
+    sum_sq: [f64; 3],
+    first: Option<Vec<f64>>,
+    last: Vec<f64>,
+    saturated: bool,
+}
+
+impl<'a> PlanarRun<'a> {
+    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
+        let (model, regulator) = regulator(spec, cell, file)?;
+        let law = PlanarTasked::new(regulator, task(spec, cell));
+        let period = ports::CONTROL_PERIOD;
+        let ticks = (spec.duration / period).round() as usize;
+        Ok(Self {
+            spec,
+            cell,
+            model,
+            config: plant_config(spec, cell),
+            law: Some(law),
+            window_start: ticks
+                .saturating_sub((spec.steady_state_window / period).round() as usize),
+            sum: vec![0.0; 21],
+            sum_sq: [0.0; 3],
+            first: None,
+            last: vec![0.0; 21],
+            saturated: false,
+        })
+    }
+}
+
+impl crate::experiment::Experiment for PlanarRun<'_> {
+    type Law = PlanarTasked;
+
+    fn plant_config(&self) -> &PlantConfig {
+        &self.config
+    }
+
+    fn law(&mut self) -> Result<PlanarTasked, RunError> {
+        Ok(self.law.take().expect("the law is taken once"))
+    }
+
+    fn sampling(&self) -> Sampling {
+        let c = &self.spec.controller;
+        Sampling::new(c.velocity, c.delay, ports::CONTROL_PERIOD)
+    }
+
+    fn observe(
+        &mut self,
+        tick: usize,
+        lp: &ClosedLoop<dyn Plant, PlanarTasked>,
+        on_tick: &mut dyn FnMut(&Tick),
+    ) {
+        let m = &lp.measurement;
+        let world = internal_world(lp.plant.truth());
+        self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
+        on_tick(&Tick {
+            time: m.time,
+            measurement: m,
+            telemetry: lp.controller.telemetry(),
+            truth: lp.plant.truth(),
+            reference: lp.controller.reference(),
+            spatial_reference: None,
+            command: &lp.command,
+            internal_world: world,
+        });
+        if tick >= self.window_start {
+            let v = flatten(&steady_of(
+                lp.controller.telemetry(),
+                &world,
+                &self.cell.plane,
+            ));
+            self.sum.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
+            self.sum_sq
+                .iter_mut()
+                .zip(&v[6..9])
+                .for_each(|(s, x)| *s += x * x);
+            self.first.get_or_insert_with(|| v.clone());
+            self.last = v;
+        }
+    }
+
+    fn finish(
+        self,
+        lp: ClosedLoop<dyn Plant, PlanarTasked>,
+        ticks: usize,
+    ) -> Result<Outcome, RunError> {
+        let spec = self.spec;
+        let n = (ticks - self.window_start).max(1) as f64;
+        let mean: Vec<f64> = self.sum.iter().map(|s| s / n).collect();
+        let drift: Vec<f64> = self
+            .last
+            .iter()
+            .zip(
+                self.first
+                    .unwrap_or_default()
+                    .iter()
+                    .chain(std::iter::repeat(&0.0)),
+            )
+            .map(|(l, f)| l - f)
+            .collect();
+        let window_std = [0, 1, 2].map(|k| {
+            (self.sum_sq[k] / n - mean[6 + k] * mean[6 + k])
+                .max(0.0)
+                .sqrt()
+        });
+        // Settled: the internal force steady (1 % or 0.5 N) and the task errors no longer moving
+        // (their drift over the window below 1 % of their value, or 0.1 mm / 0.1 mrad).
+        let settled = (0..3).all(|k| {
+            let tol = (0.01 * mean[6 + k].abs()).max(0.5);
+            window_std[k] < tol && drift[6 + k].abs() < tol
+        }) && (9..15).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
+        let truth = lp.plant.truth();
+        let law = &lp.controller;
+        let predicted = predict(spec, self.cell, &self.model, &law.law, law.task(), truth)?;
+        Ok(Outcome {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            space: match spec.controller.space {
+                Space::Joint => "joint",
+                Space::Operational => "operational",
+                Space::Kinematic => unreachable!("dispatched to the kinematic runner"),
+            },
+            alpha: spec.controller.alpha,
+            force_loop: spec.controller.force_loop,
+            object: match spec.object {
+                ObjectSpec::None => "none",
+                ObjectSpec::Rigid { .. } => "rigid",
+                ObjectSpec::Compliant { .. } => "compliant",
+            },
+            plant: spec.plant.kind.name(),
+            steady_state: unflatten(&mean),
+            drift: unflatten(&drift),
+            window_std,
+            settled,
+            predicted,
+            sensor_saturated: self.saturated,
+            torque_saturations: truth.torque_saturations,
+            sim_time_s: truth.time,
+            wall_time_s: 0.0,
+            kinematic: None,
+        })
+    }
+}
+/// `h_int = V† h` at the midpoint of the end effectors, W, from the plant's true wrenches (the
+/// sensors may saturate; their readings are what the controller sees).
+pub fn internal_world(truth: &Truth) -> Vector6<f64> {
+    let (p1, p2) = (
+        truth.ee[0].translation.vector,
+        truth.ee[1].translation.vector,
+    );
+    let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
+    let mut stacked = cooperative::Vector12::zeros();
+    stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
+    stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
+    internal_wrench(&grasp, &stacked)
+}
