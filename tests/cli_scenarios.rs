@@ -308,8 +308,8 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
         (
             "wrong type",
             Box::new(r(
-                "controller = { space = \"joint\", alpha = 1.0, force_loop = true }",
-                "controller = { space = \"joint\", alpha = \"one\", force_loop = true }",
+                "controller = { kind = \"joint\", alpha = 1.0, force_loop = true }",
+                "controller = { kind = \"joint\", alpha = \"one\", force_loop = true }",
             )),
             Box::new(same),
             vec![],
@@ -332,8 +332,8 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
         (
             "alpha above one",
             Box::new(r(
-                "controller = { space = \"joint\", alpha = 1.0, force_loop = false }",
-                "controller = { space = \"joint\", alpha = 1.5, force_loop = false }",
+                "controller = { kind = \"joint\", alpha = 1.0, force_loop = false }",
+                "controller = { kind = \"joint\", alpha = 1.5, force_loop = false }",
             )),
             Box::new(same),
             vec![],

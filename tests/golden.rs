@@ -5,7 +5,9 @@
 //! - the SHA-256 of every MCAP log of those runs (the logs byte-identical), and of its messages
 //!   alone (topic, times, payload of every message in order): the attachments hold the scenario
 //!   and cell files, so an edit of a scenario file (a new variant, a comment) changes the file
-//!   but must leave the messages of the other variants as they were;
+//!   but must leave the messages of the other variants as they were (the `spec` field of
+//!   `/parameters`, a dump of the variant as read, is left out of that digest: it follows the
+//!   shape of the scenario schema, not the run);
 //! - the `stability` table and its JSON for the scenarios it analyses;
 //! - `run-scenario report` regenerated equal, byte for byte, to `docs/report/`.
 //!
@@ -75,11 +77,18 @@ fn sha256(path: &Path) -> (String, String) {
     let mut messages = Sha256::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
+        let data = if m.channel.topic == "/parameters" {
+            let mut v: Value = serde_json::from_slice(&m.data).unwrap();
+            v.as_object_mut().unwrap().remove("spec");
+            serde_json::to_vec(&v).unwrap()
+        } else {
+            m.data.to_vec()
+        };
         messages.update(m.channel.topic.as_bytes());
         messages.update(m.log_time.to_le_bytes());
         messages.update(m.publish_time.to_le_bytes());
-        messages.update((m.data.len() as u64).to_le_bytes());
-        messages.update(&m.data);
+        messages.update((data.len() as u64).to_le_bytes());
+        messages.update(&data);
     }
     (hex(&Sha256::digest(&bytes)), hex(&messages.finalize()))
 }

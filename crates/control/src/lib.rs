@@ -17,7 +17,8 @@
 //! * [`Controller`] / [`Telemetry`]: the 2 ms interface.
 //! * [`kinetostatic_filtering`]: (4.1), (4.5), (4.17), (4.24), (4.26).
 //! * [`task_space_filtering`]: (5.10), (5.20), (5.38), (5.39), (5.46).
-//! * [`planar`], [`planar_regulator`]: the planar cell and the regulators of §6.4.
+//! * [`planar`], [`planar_regulator`]: the planar cell and the regulators of §6.4, around one
+//!   [`PlanarScheme`] trait; [`master_slave`], [`leader_follower`]: the classic schemes of §1.
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's
@@ -34,8 +35,10 @@ pub mod error;
 pub mod gains;
 pub mod grasp;
 pub mod kinetostatic_filtering;
+pub mod leader_follower;
 pub mod linalg;
 pub mod manipulability_gradient;
+pub mod master_slave;
 pub mod planar;
 pub mod planar_regulator;
 pub mod regulation;
@@ -48,8 +51,10 @@ pub use error::ControlError;
 pub use gains::ThesisGains;
 pub use grasp::{GraspMaps, Pair};
 pub use kinetostatic_filtering::KinetostaticFiltering;
+pub use leader_follower::LeaderFollower;
+pub use master_slave::MasterSlave;
 pub use planar::{PlanarCell, PlanarGrasp};
-pub use planar_regulator::{PlanarLaw, PlanarRegulator};
+pub use planar_regulator::{ArmAnswer, PlanarLaw, PlanarRegulator, PlanarScheme, SchemeInputs};
 pub use regulation::{InternalForceLoop, RegulationInputs};
 pub use steady_state::{PlanarObject, SteadyState, predict_planar};
 pub use task_space_filtering::{Damping, TaskSpaceFiltering};

@@ -1,13 +1,20 @@
-//! The planar regulators of the experiments (thesis §6.4) as [`Controller`]s: joint-space
+//! The planar regulators of the experiments (thesis §6.4) as [`Controller`]s. The regulator
+//! does what every planar scheme needs — kinematics of the measured configuration, the planar
+//! sensor wrenches, the task errors (6.1)–(6.3), the telemetry — and asks its
+//! [`PlanarScheme`] what each arm gets: the thesis' laws ([`PlanarLaw`]: joint-space
 //! (4.5)/(4.26) with on-line analytic inverse kinematics of the desired cooperative variables,
-//! or operational-space (5.20)/(5.46) with the planar errors (6.1)–(6.3), joint damping (5.38).
+//! operational-space (5.20)/(5.46) with joint damping (5.38)) answer torques; a scheme may
+//! answer joint position references for an arm instead (tracked by the plant's axis loops).
+//!
+//! A new planar law is one type implementing [`PlanarScheme`]; the regulator, the
+//! steady-state predictor ([`crate::steady_state`]) and the runs take it as it is.
 
 use cooperative::planar::PlanarCooperative;
 use nalgebra::Vector3;
 use ports::{Command, Measurement};
 use robot::planar::Elbow;
 
-use crate::controller::{Controller, Telemetry, check_arm, write_torque};
+use crate::controller::{Controller, Telemetry, check_arm, write_position, write_torque};
 use crate::error::ControlError;
 use crate::grasp::Pair;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
@@ -17,7 +24,71 @@ use crate::planar::{
 use crate::regulation::{RegulationInputs, sigma_min};
 use crate::task_space_filtering::TaskSpaceFiltering;
 
-/// Which regulation law.
+/// What a planar scheme answers for one arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ArmAnswer {
+    /// Joint torques `τ_i`.
+    Torque(Vector3<f64>),
+    /// Joint position references `q_r,i`, held by the axis loops (at rest: `q_i = q_r,i`).
+    Position(Vector3<f64>),
+}
+
+/// What a scheme answers from: the measured state as the regulation laws see it (with the
+/// controller's gravity estimates), the kinematics, the reference and its task error.
+#[derive(Debug, Clone, Copy)]
+pub struct SchemeInputs<'a> {
+    pub state: &'a RegulationInputs<3>,
+    pub kinematics: &'a PlanarKinematics,
+    /// Desired cooperative variables.
+    pub reference: &'a PlanarCooperative,
+    /// `e_t = [e_a; e_r]` (6.1)–(6.3) of the measured configuration against the reference.
+    pub task_error: &'a Pair<3>,
+    /// The controller's model of the cell (inverse kinematics, grasp geometry).
+    pub cell: &'a PlanarCell,
+    pub elbow: Elbow,
+}
+
+impl SchemeInputs<'_> {
+    /// Joint references: analytic IK of the reference, both arms.
+    pub fn joint_references(&self) -> Result<Pair<3>, ControlError> {
+        self.cell.inverse_kinematics(self.reference, self.elbow)
+    }
+}
+
+/// A planar scheme: what each arm gets at one control instant.
+pub trait PlanarScheme: std::fmt::Debug + Send + Sync {
+    /// The answer for both arms. A scheme that works from joint references writes them into
+    /// `q_d` (the telemetry's joint errors are `q_d − q`; it keeps its last value otherwise).
+    fn answer(&self, s: &SchemeInputs, q_d: &mut Pair<3>) -> Result<[ArmAnswer; 2], ControlError>;
+
+    /// Whether the scheme works from the joint references (the IK of the reference): the
+    /// predictor then starts its search there and reports the joint errors against them.
+    fn uses_joint_references(&self) -> bool;
+
+    fn clone_box(&self) -> Box<dyn PlanarScheme>;
+}
+
+impl Clone for Box<dyn PlanarScheme> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
+impl PlanarScheme for Box<dyn PlanarScheme> {
+    fn answer(&self, s: &SchemeInputs, q_d: &mut Pair<3>) -> Result<[ArmAnswer; 2], ControlError> {
+        (**self).answer(s, q_d)
+    }
+
+    fn uses_joint_references(&self) -> bool {
+        (**self).uses_joint_references()
+    }
+
+    fn clone_box(&self) -> Box<dyn PlanarScheme> {
+        (**self).clone_box()
+    }
+}
+
+/// The thesis' regulation laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PlanarLaw {
     /// (4.1), (4.5), (4.17), (4.26).
@@ -26,14 +97,35 @@ pub enum PlanarLaw {
     TaskSpace(TaskSpaceFiltering<3>),
 }
 
-/// A planar regulator: law, the controller's model of the cell (its dynamics are the
+impl PlanarScheme for PlanarLaw {
+    fn answer(&self, s: &SchemeInputs, q_d: &mut Pair<3>) -> Result<[ArmAnswer; 2], ControlError> {
+        let tau = match self {
+            PlanarLaw::JointSpace(law) => {
+                *q_d = s.joint_references()?;
+                law.torque(s.state, q_d)?
+            }
+            PlanarLaw::TaskSpace(law) => law.torque(s.state, s.task_error)?,
+        };
+        Ok(tau.map(ArmAnswer::Torque))
+    }
+
+    fn uses_joint_references(&self) -> bool {
+        matches!(self, PlanarLaw::JointSpace(_))
+    }
+
+    fn clone_box(&self) -> Box<dyn PlanarScheme> {
+        Box::new(*self)
+    }
+}
+
+/// A planar regulator: scheme, the controller's model of the cell (its dynamics are the
 /// controller's *estimate*: use [`PlanarCell::with_scaled_dynamics`] for (4.24)), the grasp,
 /// the estimated object mass and the desired cooperative variables.
 #[derive(Debug, Clone)]
-pub struct PlanarRegulator {
+pub struct PlanarRegulator<L: PlanarScheme = PlanarLaw> {
     cell: PlanarCell,
     grasp: PlanarGrasp,
-    law: PlanarLaw,
+    law: L,
     object_gravity: Vector3<f64>,
     elbow: Elbow,
     reference: PlanarCooperative,
@@ -44,12 +136,12 @@ pub struct PlanarRegulator {
     telemetry: Telemetry,
 }
 
-impl PlanarRegulator {
+impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
     /// The grasp is [`PlanarGrasp::Midpoint`] (change it with [`Self::with_grasp`]); the
     /// reference starts at the cooperative variables of `q0`. `object_mass_estimate` gives `ĝ_e`.
     pub fn new(
         cell: PlanarCell,
-        law: PlanarLaw,
+        law: L,
         q0: &Pair<3>,
         object_mass_estimate: f64,
     ) -> Result<Self, ControlError> {
@@ -101,7 +193,7 @@ impl PlanarRegulator {
         &self.reference
     }
 
-    pub fn law(&self) -> &PlanarLaw {
+    pub fn law(&self) -> &L {
         &self.law
     }
 
@@ -138,16 +230,18 @@ impl PlanarRegulator {
         self.inputs.object_gravity = self.object_gravity;
     }
 
-    fn finish(&mut self, h: &Pair<3>) -> Result<Pair<3>, ControlError> {
+    fn finish(&mut self, h: &Pair<3>) -> Result<[ArmAnswer; 2], ControlError> {
         self.inputs.wrench = *h;
         let e_t = planar_task_error(&self.kin.cooperative(), &self.reference);
-        let tau = match &self.law {
-            PlanarLaw::JointSpace(law) => {
-                self.q_d = self.solve_references()?;
-                law.torque(&self.inputs, &self.q_d)?
-            }
-            PlanarLaw::TaskSpace(law) => law.torque(&self.inputs, &e_t)?,
+        let inputs = SchemeInputs {
+            state: &self.inputs,
+            kinematics: &self.kin,
+            reference: &self.reference,
+            task_error: &e_t,
+            cell: &self.cell,
+            elbow: self.elbow,
         };
+        let answer = self.law.answer(&inputs, &mut self.q_d)?;
         let t = &mut self.telemetry;
         t.task_error[..3].copy_from_slice(e_t[0].as_slice());
         t.task_error[3..6].copy_from_slice(e_t[1].as_slice());
@@ -162,23 +256,49 @@ impl PlanarRegulator {
         t.external_wrench[..3].copy_from_slice(h_ext.as_slice());
         t.manipulability =
             (self.inputs.jacobian[0].determinant() * self.inputs.jacobian[1].determinant()).abs();
-        Ok(tau)
+        Ok(answer)
     }
 
-    /// The law's torques at `(q, q̇)` with the end-effector wrenches `h` already planar
+    /// The scheme's answer at `(q, q̇)` with the end-effector wrenches `h` already planar
     /// (what the steady-state predictor evaluates). Updates the telemetry.
+    pub fn answer_at(
+        &mut self,
+        q: &Pair<3>,
+        qd: &Pair<3>,
+        h: &Pair<3>,
+    ) -> Result<[ArmAnswer; 2], ControlError> {
+        self.prepare(q, qd);
+        self.finish(h)
+    }
+
+    /// The torques of a torque-controlled scheme at `(q, q̇, h)` ([`Self::answer_at`]);
+    /// an arm answered with position references is a [`ControlError::DimensionMismatch`]
+    /// of 0 torques.
     pub fn torque_at(
         &mut self,
         q: &Pair<3>,
         qd: &Pair<3>,
         h: &Pair<3>,
     ) -> Result<Pair<3>, ControlError> {
-        self.prepare(q, qd);
-        self.finish(h)
+        let answer = self.answer_at(q, qd, h)?;
+        let mut tau = [Vector3::zeros(); 2];
+        for (i, a) in answer.iter().enumerate() {
+            match a {
+                ArmAnswer::Torque(t) => tau[i] = *t,
+                ArmAnswer::Position(_) => {
+                    return Err(ControlError::DimensionMismatch {
+                        arm: i,
+                        expected: 3,
+                        got: 0,
+                    });
+                }
+            }
+        }
+        Ok(tau)
     }
 }
 
-impl Controller for PlanarRegulator {
+impl<L: PlanarScheme + Clone> Controller for PlanarRegulator<L> {
     fn dofs(&self) -> [usize; 2] {
         [3, 3]
     }
@@ -197,10 +317,13 @@ impl Controller for PlanarRegulator {
             self.cell.planar_wrench(&self.kin, 0, &m.arms[0].wrench),
             self.cell.planar_wrench(&self.kin, 1, &m.arms[1].wrench),
         ];
-        let tau = self.finish(&h)?;
+        let answer = self.finish(&h)?;
         self.telemetry.time = m.time;
-        for (i, t) in tau.iter().enumerate() {
-            write_torque(cmd, i, t.as_slice());
+        for (i, a) in answer.iter().enumerate() {
+            match a {
+                ArmAnswer::Torque(t) => write_torque(cmd, i, t.as_slice()),
+                ArmAnswer::Position(q) => write_position(cmd, i, q.as_slice(), &[0.0; 3]),
+            }
         }
         Ok(())
     }

@@ -30,7 +30,7 @@ use crate::planar::{
     PlanarCell, PlanarGrasp, PlanarKinematics, PlanarWorkspace, planar_task_error,
     relative_in_frame1,
 };
-use crate::planar_regulator::{PlanarLaw, PlanarRegulator};
+use crate::planar_regulator::{ArmAnswer, PlanarRegulator, PlanarScheme};
 
 /// The held object.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,9 +121,9 @@ impl Problem<'_> {
     }
 
     /// Residual at `x`; also returns `(q, h)`.
-    fn residual(
+    fn residual<L: PlanarScheme + Clone>(
         &mut self,
-        reg: &mut PlanarRegulator,
+        reg: &mut PlanarRegulator<L>,
         x: &DVector<f64>,
         out: &mut DVector<f64>,
     ) -> Result<(Pair<3>, Pair<3>, GraspMaps<3>), ControlError> {
@@ -142,9 +142,16 @@ impl Problem<'_> {
             }
         };
         let zero = [Vector3::zeros(); 2];
-        let tau = reg.torque_at(&q, &zero, &h)?;
+        let answer = reg.answer_at(&q, &zero, &h)?;
         for i in 0..2 {
-            let r = tau[i] - self.kin.gravity[i] - self.kin.jacobian[i].tr_mul(&h[i]);
+            // A torque-controlled arm is in equilibrium (2.50); a position-controlled one sits
+            // on its reference (the axis loops integrate the error away).
+            let r = match answer[i] {
+                ArmAnswer::Torque(tau) => {
+                    tau - self.kin.gravity[i] - self.kin.jacobian[i].tr_mul(&h[i])
+                }
+                ArmAnswer::Position(q_r) => q[i] - q_r,
+            };
             out.rows_mut(3 * i, 3).copy_from(&r);
         }
         if let PlanarObject::Rigid { .. } = self.object {
@@ -158,11 +165,11 @@ impl Problem<'_> {
 /// Static equilibrium of `plant` holding `object` (at rest in configuration `rest`) under the
 /// law of `regulator` with its current reference. `guess` defaults to the joint references
 /// (joint space) or `rest`.
-pub fn predict_planar(
+pub fn predict_planar<L: PlanarScheme + Clone>(
     plant: &PlanarCell,
     object: &PlanarObject,
     rest: &Pair<3>,
-    regulator: &mut PlanarRegulator,
+    regulator: &mut PlanarRegulator<L>,
     guess: Option<&Pair<3>>,
 ) -> Result<SteadyState, ControlError> {
     let mut ws = plant.workspace();
@@ -178,10 +185,11 @@ pub fn predict_planar(
         ws,
         kin: rest_kin,
     };
-    let start = match (guess, regulator.law()) {
-        (Some(g), _) => *g,
-        (None, PlanarLaw::JointSpace(_)) => regulator.solve_references()?,
-        (None, PlanarLaw::TaskSpace(_)) => *rest,
+    let references = regulator.law().uses_joint_references();
+    let start = match guess {
+        Some(g) => *g,
+        None if references => regulator.solve_references()?,
+        None => *rest,
     };
     let n = p.unknowns();
     let mut x = DVector::zeros(n);
@@ -236,9 +244,10 @@ pub fn predict_planar(
         });
     }
     let cooperative = p.kin.cooperative();
-    let q_d = match regulator.law() {
-        PlanarLaw::JointSpace(_) => regulator.solve_references()?,
-        PlanarLaw::TaskSpace(_) => q,
+    let q_d = if references {
+        regulator.solve_references()?
+    } else {
+        q
     };
     Ok(SteadyState {
         q,

@@ -568,8 +568,8 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         Ok(Outcome {
             name: spec.name.clone(),
             description: spec.description.clone(),
-            space: "kinematic",
-            alpha: spec.controller.alpha,
+            space: spec.controller.kind.name(),
+            alpha: 1.0,
             force_loop: false,
             object: "none",
             plant: spec.plant.kind.name(),

@@ -3,6 +3,7 @@
 
 pub mod cell;
 pub mod closed_loop;
+pub mod controllers;
 pub mod experiment;
 pub mod kinematic;
 pub mod outcome;

@@ -4,11 +4,9 @@
 
 use std::path::Path;
 
-use control::kinetostatic_filtering::same_for_both;
-use control::task_space_filtering::Damping;
 use control::{
-    ControlError, Controller, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
-    PlanarObject, PlanarRegulator, TaskSpaceFiltering, Telemetry, ThesisGains, predict_planar,
+    ControlError, Controller, PlanarCell, PlanarObject, PlanarRegulator, PlanarScheme, Telemetry,
+    predict_planar,
 };
 use cooperative::Grasp;
 use cooperative::internal_wrench::internal_wrench;
@@ -20,9 +18,10 @@ use sim::{ObjectModel, Plant, PlantConfig, Truth};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
+use crate::controllers::ResolvedController;
 use crate::outcome::{Outcome, RunError, Steady, Tick};
 use crate::sampling::Sampling;
-use crate::spec::{ObjectSpec, RunSpec, Space};
+use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
 
 fn diag6(v: &[f64; 6]) -> Matrix6<f64> {
@@ -53,12 +52,13 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
     spec.plant_config(arms, object)
 }
 
-/// The planar regulator of a run and the controller's model of the cell.
+/// The regulator of a planar run (its scheme from the resolved controller) and the true model
+/// of the cell.
 pub fn regulator(
     spec: &RunSpec,
     cell: &Cell,
     file: &Path,
-) -> Result<(PlanarCell, PlanarRegulator), InputError> {
+) -> Result<(PlanarCell, Regulator), InputError> {
     let bad = |field: &str, e: String| {
         InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
     };
@@ -75,50 +75,16 @@ pub fn regulator(
         [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r],
     )
     .map_err(|e| bad("cell", e.to_string()))?;
-    let c = &spec.controller;
-    let diag = |v: [f64; 3]| nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(v));
-    let kp = c.kp.map_or_else(ThesisGains::joint_kp, diag);
-    let kd = c.kd.map_or_else(ThesisGains::joint_kd, diag);
-    let [kpa, kpr] = ThesisGains::task_kp();
-    let task_kp = [
-        c.kp_absolute.map_or(kpa, diag),
-        c.kp_relative.map_or(kpr, diag),
-    ];
-    let force_loop = || {
-        InternalForceLoop::new(
-            ThesisGains::kf() * (c.k_f / 3.5),
-            nalgebra::Vector3::zeros(),
+    let resolved = ResolvedController::resolve(spec);
+    let law = resolved
+        .planar_scheme()
+        .map_err(|(field, e)| bad(field, e.to_string()))?;
+    let estimates = *resolved.estimates().ok_or_else(|| {
+        bad(
+            "controller.kind",
+            "kinematic control has no planar regulator".into(),
         )
-    };
-    let law = match c.space {
-        Space::Joint => {
-            let mut law = KinetostaticFiltering::new(same_for_both(kp), same_for_both(kd), c.alpha)
-                .map_err(|e| bad("controller", e.to_string()))?;
-            if c.force_loop {
-                law = law.with_force_loop(
-                    force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
-                );
-            }
-            PlanarLaw::JointSpace(law)
-        }
-        Space::Operational => {
-            let mut law =
-                TaskSpaceFiltering::new(task_kp, Damping::Joint(same_for_both(kd)), c.alpha)
-                    .map_err(|e| bad("controller", e.to_string()))?;
-            if c.force_loop {
-                law = law.with_force_loop(
-                    force_loop().map_err(|e| bad("controller.k_f", e.to_string()))?,
-                );
-            }
-            PlanarLaw::TaskSpace(law)
-        }
-        Space::Kinematic => {
-            return Err(bad(
-                "controller.space",
-                "kinematic control has no planar regulator".into(),
-            ));
-        }
-    };
+    })?;
     let start = cell
         .start_pose(&cell.start)
         .expect("checked when the cell was loaded");
@@ -129,8 +95,8 @@ pub fn regulator(
     };
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
-    let estimate = model.with_scaled_dynamics(c.arm_mass_estimate);
-    let reg = PlanarRegulator::new(estimate, law, &q0, c.object_mass_estimate.unwrap_or(mass))
+    let estimate = model.with_scaled_dynamics(estimates.arm_mass);
+    let reg = PlanarRegulator::new(estimate, law, &q0, estimates.object_mass.unwrap_or(mass))
         .map_err(|e| bad("controller", e.to_string()))?;
     Ok((model, reg))
 }
@@ -153,18 +119,21 @@ pub(crate) fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
     }
 }
 
+/// The regulator of a planar run, whatever its scheme.
+pub type Regulator = PlanarRegulator<Box<dyn PlanarScheme>>;
+
 /// A planar regulator following its task: at each control instant the task's reference, then
 /// the law. [`Self::hold`] fixes the reference instead (the goal, for a linearisation).
 #[derive(Debug, Clone)]
 pub struct PlanarTasked {
-    pub law: PlanarRegulator,
+    pub law: Regulator,
     task: PlanarTask,
     held: Option<PlanarCooperative>,
     reference: PlanarCooperative,
 }
 
 impl PlanarTasked {
-    pub fn new(law: PlanarRegulator, task: PlanarTask) -> Self {
+    pub fn new(law: Regulator, task: PlanarTask) -> Self {
         let reference = task.start;
         Self {
             law,
@@ -213,7 +182,7 @@ pub(crate) fn predict(
     spec: &RunSpec,
     cell: &Cell,
     model: &PlanarCell,
-    controller: &PlanarRegulator,
+    controller: &Regulator,
     task: &PlanarTask,
     truth: &Truth,
 ) -> Result<Steady, RunError> {
@@ -340,6 +309,7 @@ pub(crate) struct PlanarRun<'a> {
     model: PlanarCell,
     config: PlantConfig,
     law: Option<PlanarTasked>,
+    resolved: ResolvedController,
     window_start: usize,
     sum: Vec<f64>,
     sum_sq: [f64; 3],
@@ -360,6 +330,7 @@ impl<'a> PlanarRun<'a> {
             model,
             config: plant_config(spec, cell),
             law: Some(law),
+            resolved: ResolvedController::resolve(spec),
             window_start: ticks
                 .saturating_sub((spec.steady_state_window / period).round() as usize),
             sum: vec![0.0; 21],
@@ -458,18 +429,10 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         Ok(Outcome {
             name: spec.name.clone(),
             description: spec.description.clone(),
-            space: match spec.controller.space {
-                Space::Joint => "joint",
-                Space::Operational => "operational",
-                Space::Kinematic => unreachable!("dispatched to the kinematic runner"),
-            },
-            alpha: spec.controller.alpha,
-            force_loop: spec.controller.force_loop,
-            object: match spec.object {
-                ObjectSpec::None => "none",
-                ObjectSpec::Rigid { .. } => "rigid",
-                ObjectSpec::Compliant { .. } => "compliant",
-            },
+            space: spec.controller.kind.name(),
+            alpha: self.resolved.alpha(),
+            force_loop: self.resolved.force_loop(),
+            object: spec.object.kind_name(),
             plant: spec.plant.kind.name(),
             steady_state: unflatten(&mean),
             drift: unflatten(&drift),

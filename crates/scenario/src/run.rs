@@ -18,7 +18,7 @@ use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
-use crate::spec::{PlantKind, RunSpec, Space};
+use crate::spec::{ControllerKind, PlantKind, RunSpec};
 
 /// The plant of `kind` built from `config`.
 pub fn build_plant(kind: PlantKind, config: &PlantConfig) -> Result<Box<dyn Plant>, String> {
@@ -75,14 +75,14 @@ pub fn run(
     let wall = Instant::now();
     let dir = file.parent().unwrap_or(Path::new("."));
     let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
-    let mut outcome = match spec.controller.space {
-        Space::Kinematic => drive(
+    let mut outcome = match spec.controller.kind {
+        ControllerKind::Kinematic => drive(
             crate::kinematic::KinematicRun::new(spec, &cell, file)?,
             spec,
             file,
             on_tick,
         )?,
-        Space::Joint | Space::Operational => drive(
+        _ => drive(
             crate::planar::PlanarRun::new(spec, &cell, file)?,
             spec,
             file,

@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::InputError;
 use crate::sampling::VelocitySource;
@@ -35,7 +35,7 @@ pub struct RunSpec {
     pub phases: Vec<PhaseSpec>,
     #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
-    /// Kinematic control (ch. 3, `controller.space = "kinematic"`): the CLIK parameters, the
+    /// Kinematic control (ch. 3, `controller.kind = "kinematic"`): the CLIK parameters, the
     /// spatial start and the spatial phases. Required by that space, refused by the others.
     #[serde(default)]
     pub kinematic: Option<KinematicSpec>,
@@ -45,7 +45,7 @@ fn default_window() -> f64 {
     0.5
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantKind {
     Rapier,
@@ -74,6 +74,15 @@ pub struct PlantSpec {
     /// Joint friction of eq. (6.4).
     #[serde(default = "yes")]
     pub friction: bool,
+    /// Closed-loop bandwidth ω (rad/s) of the C3G axis loops that hold the position references
+    /// of a position-controlled arm (master/slave, leader/follower); 50 rad/s when omitted. A
+    /// kinematic run gives its own, `kinematic.servo_bandwidth`.
+    #[serde(default = "c3g_bandwidth")]
+    pub servo_bandwidth: f64,
+}
+
+fn c3g_bandwidth() -> f64 {
+    50.0
 }
 
 fn one() -> usize {
@@ -105,31 +114,93 @@ pub enum ObjectSpec {
     },
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+/// Which law: the `kind` of the `[controller]` table (`space` is read as a synonym). Each kind
+/// takes its own fields ([`crate::controllers`] says which and resolves them).
+impl ObjectSpec {
+    /// `none`, `rigid` or `compliant`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            ObjectSpec::None => "none",
+            ObjectSpec::Rigid { .. } => "rigid",
+            ObjectSpec::Compliant { .. } => "compliant",
+        }
+    }
+
+    /// The object's parameters as `summary.json` and the logs print them (the compliant
+    /// object is massless).
+    pub fn params(&self) -> serde_json::Value {
+        match self {
+            ObjectSpec::None => serde_json::json!({ "kind": "none" }),
+            ObjectSpec::Rigid { mass, inertia } => {
+                serde_json::json!({ "kind": "rigid", "mass": mass, "inertia": inertia })
+            }
+            ObjectSpec::Compliant { stiffness, damping } => serde_json::json!({
+                "kind": "compliant", "mass": 0.0, "stiffness": stiffness, "damping": damping
+            }),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
-pub enum Space {
+pub enum ControllerKind {
+    /// Joint-space regulation with kinetostatic filtering (4.5)/(4.26).
     Joint,
+    /// Operational-space regulation with kinetostatic filtering (5.20)/(5.46).
     Operational,
     /// Closed-loop inverse kinematics (3.1)/(3.8) of the spatial cell (13 DOF), joint references
     /// tracked by the axis position loops; see [`KinematicSpec`].
     Kinematic,
+    /// Master/slave (§1): arm 1 position-controlled, arm 2 force-controlled
+    /// ([`control::MasterSlave`]).
+    MasterSlave,
+    /// Leader/follower (§1): arm 1 position-controlled, arm 2 tracking arm 1 through the grasp
+    /// ([`control::LeaderFollower`]).
+    LeaderFollower,
 }
 
+impl ControllerKind {
+    /// The kind's name in scenario files and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Joint => "joint",
+            ControllerKind::Operational => "operational",
+            ControllerKind::Kinematic => "kinematic",
+            ControllerKind::MasterSlave => "master_slave",
+            ControllerKind::LeaderFollower => "leader_follower",
+        }
+    }
+
+    /// The planar regulation laws (the braked cell of §6.4, a steady state to predict).
+    pub fn is_planar(self) -> bool {
+        self != ControllerKind::Kinematic
+    }
+}
+
+/// The `[controller]` table as written; which fields a kind takes is checked on the table
+/// ([`crate::controllers::check_fields`]) and the values are resolved once
+/// ([`crate::controllers::ResolvedController`]).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
-    pub space: Space,
-    /// Kinetostatic filtering weight, eq. (4.5)/(5.20), in [0, 1].
-    pub alpha: f64,
-    /// Internal-force loop (4.26)/(5.46).
-    pub force_loop: bool,
-    /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`.
-    #[serde(default = "thesis_kf")]
-    pub k_f: f64,
-    /// Joint-space `K_p` of joints 2, 3, 5 (both arms), N·m/rad; the thesis' when omitted.
+    #[serde(alias = "space")]
+    pub kind: ControllerKind,
+    /// Kinetostatic filtering weight, eq. (4.5)/(5.20), in [0, 1] (joint, operational).
+    #[serde(default)]
+    pub alpha: Option<f64>,
+    /// Internal-force loop (4.26)/(5.46) (joint, operational).
+    #[serde(default)]
+    pub force_loop: Option<bool>,
+    /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`: 3.5, the thesis',
+    /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
+    #[serde(default)]
+    pub k_f: Option<f64>,
+    /// Joint-space `K_p` of joints 2, 3, 5 (both arms; leader/follower: the follower's),
+    /// N·m/rad; the thesis' when omitted.
     #[serde(default)]
     pub kp: Option<[f64; 3]>,
-    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces), N·m·s/rad; the thesis' when omitted.
+    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces; the slave's, the follower's),
+    /// N·m·s/rad; the thesis' when omitted.
     #[serde(default)]
     pub kd: Option<[f64; 3]>,
     /// Operational-space `K_p` of the absolute variables `[x, y, ϑ]`, N/m and N·m/rad.
@@ -138,6 +209,10 @@ pub struct ControllerSpec {
     /// Operational-space `K_p` of the relative variables `[x, y, ϑ]`.
     #[serde(default)]
     pub kp_relative: Option<[f64; 3]>,
+    /// Master/slave: the desired internal wrench `[f_x, f_y, μ_z]` (planar, compression
+    /// negative), zero when omitted.
+    #[serde(default)]
+    pub h_int_d: Option<[f64; 3]>,
     /// The controller's estimate of each arm's link masses and inertias, as a factor of the
     /// true ones: `[1, 1]` is perfect arm-gravity compensation, anything else is (4.24).
     #[serde(default = "exact_arms")]
@@ -160,10 +235,6 @@ pub const MAX_DELAY: usize = 10;
 
 fn exact_arms() -> [f64; 2] {
     [1.0, 1.0]
-}
-
-fn thesis_kf() -> f64 {
-    3.5
 }
 
 /// One phase: displacements of the planar cooperative variables over `duration`.
@@ -389,6 +460,8 @@ impl Scenario {
                 .map_or(format!("variants[{k}]"), |n| {
                     format!("variants[{k}] (`{n}`)")
                 });
+            crate::controllers::check_fields(&table)
+                .map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
             let run: RunSpec = serde_path_to_error::deserialize(toml::Value::Table(table))
                 .map_err(|e| {
                     err(
@@ -415,12 +488,24 @@ impl Scenario {
 }
 
 /// Deep merge: tables merge key by key, anything else is replaced; a table that names another
-/// `kind` (another object type) replaces the old one whole.
+/// `kind` (another object type) replaces the old one whole, except that a `[controller]` of
+/// another kind keeps the fields every law shares (estimates, sampling).
 fn merge(into: &mut toml::Table, from: toml::Table) {
     for (k, v) in from {
+        if k == "controller"
+            && let (Some(toml::Value::Table(a)), toml::Value::Table(b)) = (into.get_mut(&k), &v)
+        {
+            let kind = |t: &toml::Table| t.get("kind").or_else(|| t.get("space")).cloned();
+            if kind(b).is_some() && kind(a) != kind(b) {
+                a.retain(|key, _| {
+                    crate::controllers::is_shared(key) && key != "kind" && key != "space"
+                });
+            }
+        }
         match (into.get_mut(&k), v) {
             (Some(toml::Value::Table(a)), toml::Value::Table(b))
-                if b.get("kind").is_none_or(|kind| a.get("kind") == Some(kind)) =>
+                if k == "controller"
+                    || b.get("kind").is_none_or(|kind| a.get("kind") == Some(kind)) =>
             {
                 merge(a, b)
             }
@@ -431,25 +516,19 @@ fn merge(into: &mut toml::Table, from: toml::Table) {
     }
 }
 
-/// Kinematic control has no α, no force loop and no planar phases: when
-/// `controller.space = "kinematic"`, absent `controller.alpha`, `controller.force_loop` and
-/// `phases` read as 1, false and none ([`validate`] refuses any other value). The planar spaces
-/// still require them.
+/// Kinematic control has no planar phases: when `controller.kind = "kinematic"`, absent
+/// `phases` read as none ([`validate`] refuses any other value). The planar laws still
+/// require them.
 fn fill_kinematic_defaults(table: &mut toml::Table) {
     let kinematic = table
         .get("controller")
-        .and_then(|c| c.get("space"))
+        .and_then(|c| c.get("kind").or_else(|| c.get("space")))
         .and_then(|s| s.as_str())
         == Some("kinematic");
-    if !kinematic {
-        return;
-    }
-    table
-        .entry("phases")
-        .or_insert_with(|| toml::Value::Array(Vec::new()));
-    if let Some(toml::Value::Table(c)) = table.get_mut("controller") {
-        c.entry("alpha").or_insert(toml::Value::Float(1.0));
-        c.entry("force_loop").or_insert(toml::Value::Boolean(false));
+    if kinematic {
+        table
+            .entry("phases")
+            .or_insert_with(|| toml::Value::Array(Vec::new()));
     }
 }
 
@@ -504,10 +583,31 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
         return Err(("plant.substeps".into(), "must be ≥ 1".into()));
     }
     let c = &run.controller;
-    if !(0.0..=1.0).contains(&c.alpha) {
+    if matches!(c.kind, ControllerKind::Joint | ControllerKind::Operational) {
+        for (field, given) in [
+            ("alpha", c.alpha.is_some()),
+            ("force_loop", c.force_loop.is_some()),
+        ] {
+            if !given {
+                return Err((
+                    format!("controller.{field}"),
+                    format!("missing: the `{}` law needs it", c.kind.name()),
+                ));
+            }
+        }
+    }
+    if let Some(alpha) = c.alpha
+        && !(0.0..=1.0).contains(&alpha)
+    {
         return Err((
             "controller.alpha".into(),
-            format!("{} is outside [0, 1]", c.alpha),
+            format!("{alpha} is outside [0, 1]"),
+        ));
+    }
+    if !(run.plant.servo_bandwidth.is_finite() && run.plant.servo_bandwidth > 0.0) {
+        return Err((
+            "plant.servo_bandwidth".into(),
+            format!("must be finite and > 0, got {}", run.plant.servo_bandwidth),
         ));
     }
     for (field, gains) in [
@@ -559,10 +659,20 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and > 0, got {q}"),
         ));
     }
-    if !(c.k_f.is_finite() && c.k_f >= 0.0) {
+    if let Some(k_f) = c.k_f
+        && !(k_f.is_finite() && k_f >= 0.0)
+    {
         return Err((
             "controller.k_f".into(),
-            format!("must be finite and ≥ 0, got {}", c.k_f),
+            format!("must be finite and ≥ 0, got {k_f}"),
+        ));
+    }
+    if let Some(h) = c.h_int_d
+        && h.iter().any(|v| !v.is_finite())
+    {
+        return Err((
+            "controller.h_int_d".into(),
+            "every entry must be finite".into(),
         ));
     }
     match &run.object {
@@ -636,28 +746,22 @@ fn finite3(field: &str, v: &[f64; 3]) -> Result<(), (String, String)> {
 }
 
 fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
-    let kin = match (run.controller.space, &run.kinematic) {
-        (Space::Kinematic, Some(k)) => k,
-        (Space::Kinematic, None) => {
+    let kin = match (run.controller.kind, &run.kinematic) {
+        (ControllerKind::Kinematic, Some(k)) => k,
+        (ControllerKind::Kinematic, None) => {
             return Err((
                 "kinematic".into(),
-                "missing: `controller.space = \"kinematic\"` needs a [kinematic] table".into(),
+                "missing: `controller.kind = \"kinematic\"` needs a [kinematic] table".into(),
             ));
         }
         (_, Some(_)) => {
             return Err((
                 "kinematic".into(),
-                "only for `controller.space = \"kinematic\"`".into(),
+                "only for `controller.kind = \"kinematic\"`".into(),
             ));
         }
         (_, None) => return Ok(()),
     };
-    if run.controller.alpha != 1.0 || run.controller.force_loop {
-        return Err((
-            "controller".into(),
-            "kinematic control has no kinetostatic filtering nor force loop (leave alpha and force_loop out)".into(),
-        ));
-    }
     if run.controller.velocity != VelocitySource::Exact || run.controller.delay != 0 {
         return Err((
             "controller".into(),

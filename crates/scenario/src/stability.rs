@@ -24,11 +24,12 @@ use sim::{FtSensor, Plant, PlantState};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
+use crate::controllers::ResolvedController;
 use crate::outcome::RunError;
 use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
 use crate::sampling::Sampling;
-use crate::spec::{ObjectSpec, RunSpec, Space};
+use crate::spec::{ControllerKind, ObjectSpec, RunSpec};
 use control::predict_planar;
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
@@ -66,10 +67,13 @@ pub struct Spectrum {
 
 /// Whether [`spectrum`] can analyse the variant; if not, the field and the reason.
 pub fn analysable(spec: &RunSpec) -> Result<(), (&'static str, &'static str)> {
-    if !matches!(spec.controller.space, Space::Joint | Space::Operational) {
+    if !matches!(
+        spec.controller.kind,
+        ControllerKind::Joint | ControllerKind::Operational
+    ) {
         return Err((
-            "controller.space",
-            "stability is analysed for the planar regulators (joint or operational)",
+            "controller.kind",
+            "stability is analysed for the filtering laws (joint or operational): the axis loops of a position-controlled arm carry a state the linearisation does not hold",
         ));
     }
     if matches!(spec.object, ObjectSpec::Rigid { .. }) {
@@ -172,18 +176,13 @@ pub fn spectrum(
         reason: "the Schur iteration on the one-period map did not converge".into(),
     })?;
     let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
+    let resolved = ResolvedController::resolve(spec);
     Ok(Spectrum {
         name: spec.name.clone(),
-        space: match spec.controller.space {
-            Space::Joint => "joint",
-            _ => "operational",
-        },
-        alpha: spec.controller.alpha,
-        force_loop: spec.controller.force_loop,
-        object: match spec.object {
-            ObjectSpec::None => "none",
-            _ => "compliant",
-        },
+        space: spec.controller.kind.name(),
+        alpha: resolved.alpha(),
+        force_loop: resolved.force_loop(),
+        object: spec.object.kind_name(),
         neutral_modes: eigenvalues
             .iter()
             .filter(|l| (l.0 - 1.0).hypot(l.1) < NEUTRAL)

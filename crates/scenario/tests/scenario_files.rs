@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use scenario::Scenario;
-use scenario::spec::{ObjectSpec, Space};
+use scenario::spec::{ControllerKind, ObjectSpec};
 
 fn scenarios() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
@@ -32,11 +32,16 @@ fn compress_5mm_has_the_six_schemes_for_each_object() {
             .iter()
             .filter(|r| matches!(r.object, ObjectSpec::Rigid { .. }) == rigid)
             .collect();
-        for space in [Space::Joint, Space::Operational] {
+        for kind in [ControllerKind::Joint, ControllerKind::Operational] {
             let mut schemes: Vec<(f64, bool)> = runs
                 .iter()
-                .filter(|r| r.controller.space == space)
-                .map(|r| (r.controller.alpha, r.controller.force_loop))
+                .filter(|r| r.controller.kind == kind)
+                .map(|r| {
+                    (
+                        r.controller.alpha.unwrap(),
+                        r.controller.force_loop.unwrap(),
+                    )
+                })
                 .collect();
             schemes.sort_by(|a, b| a.partial_cmp(b).unwrap());
             assert_eq!(schemes, [(0.5, true), (1.0, false), (1.0, true)]);

@@ -88,7 +88,7 @@ fn without_an_object_alpha_zero_leaves_one_neutral_mode_per_internal_direction()
     // internal direction, and the rest inside the unit circle. α = 0.5 restores an isolated
     // equilibrium.
     for space in ["joint", "operational"] {
-        let set = format!("controller.space=\"{space}\"");
+        let set = format!("controller.kind=\"{space}\"");
         let s = spectrum_of("joint-a0-none", &[EXACT_GRAVITY, &set], T);
         println!("{space}, α = 0: {:?}", &s.eigenvalues[..4]);
         assert!(s.fixed_point_residual < 1e-12, "{}", s.fixed_point_residual);

@@ -93,39 +93,13 @@ pub struct Diverged {
     pub cause: String,
 }
 
+/// The object's parameters and the resolved controller, as the summary and the log print them.
 fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
-    use control::ThesisGains as G;
-    let object = match &spec.object {
-        scenario::spec::ObjectSpec::None => serde_json::json!({ "kind": "none" }),
-        scenario::spec::ObjectSpec::Rigid { mass, inertia } => {
-            serde_json::json!({ "kind": "rigid", "mass": mass, "inertia": inertia })
-        }
-        scenario::spec::ObjectSpec::Compliant { stiffness, damping } => {
-            serde_json::json!({ "kind": "compliant", "mass": 0.0, "stiffness": stiffness, "damping": damping })
-        }
-    };
-    let diag = |m: nalgebra::Matrix3<f64>| [m[(0, 0)], m[(1, 1)], m[(2, 2)]];
-    let c = &spec.controller;
-    let [kpa, kpr] = G::task_kp();
-    let kd = c.kd.unwrap_or(diag(G::joint_kd()));
-    let k_f = if c.force_loop { c.k_f } else { 0.0 };
-    let estimates = serde_json::json!({ "arm_mass": c.arm_mass_estimate, "object_mass": c.object_mass_estimate });
-    let sampling = serde_json::json!({ "velocity": c.velocity, "delay_periods": c.delay, "resolver_quantum": spec.sensor.resolver_quantum });
-    let gains = match c.space {
-        scenario::spec::Space::Joint => {
-            serde_json::json!({ "k_p": c.kp.unwrap_or(diag(G::joint_kp())), "k_d": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates, "sampling": sampling })
-        }
-        scenario::spec::Space::Operational => {
-            serde_json::json!({ "k_p_absolute": c.kp_absolute.unwrap_or(diag(kpa)), "k_p_relative": c.kp_relative.unwrap_or(diag(kpr)), "k_d_joint": kd, "alpha": c.alpha, "k_f": k_f, "estimates": estimates, "sampling": sampling })
-        }
-        scenario::spec::Space::Kinematic => match &spec.kinematic {
-            Some(k) => {
-                serde_json::json!({ "k": k.k, "k_c": k.k_c, "damped": k.damped, "epsilon": k.epsilon, "lambda_max": k.lambda_max, "servo_bandwidth": k.servo_bandwidth })
-            }
-            None => serde_json::Value::Null,
-        },
-    };
-    (object, gains)
+    let gains = scenario::controllers::ResolvedController::resolve(spec);
+    (
+        spec.object.params(),
+        serde_json::to_value(&gains).expect("plain numbers and strings serialise"),
+    )
 }
 
 /// The output folder of a scenario, refusing names that would leave `out`.

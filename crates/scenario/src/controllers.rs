@@ -1,0 +1,380 @@
+//! The controller of a run, resolved once. The `[controller]` table names its law with `kind`
+//! and gives that law's own fields ([`check_fields`] refuses the others); [`ResolvedController`]
+//! works out every default once, and is what builds the law, what `summary.json` and the log's
+//! `/parameters` print and what the table shows — so they cannot disagree.
+//!
+//! Adding a planar law: its type in `control` (a [`control::PlanarScheme`]), a
+//! [`ControllerKind`] variant in `spec.rs`, and here its fields, its resolved form and its
+//! build.
+
+use control::kinetostatic_filtering::same_for_both;
+use control::task_space_filtering::Damping;
+use control::{
+    ControlError, InternalForceLoop, KinetostaticFiltering, LeaderFollower, MasterSlave, PlanarLaw,
+    PlanarScheme, TaskSpaceFiltering, ThesisGains,
+};
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+
+use crate::sampling::VelocitySource;
+use crate::spec::{ControllerKind, RunSpec};
+
+/// Fields every kind takes.
+const SHARED: [&str; 6] = [
+    "kind",
+    "space",
+    "arm_mass_estimate",
+    "object_mass_estimate",
+    "velocity",
+    "delay",
+];
+
+/// The fields of `[controller]` a kind takes beyond [`SHARED`].
+pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
+    match kind {
+        ControllerKind::Joint => &["alpha", "force_loop", "k_f", "kp", "kd"],
+        ControllerKind::Operational => &[
+            "alpha",
+            "force_loop",
+            "k_f",
+            "kp_absolute",
+            "kp_relative",
+            "kd",
+        ],
+        ControllerKind::Kinematic => &[],
+        ControllerKind::MasterSlave => &["k_f", "kd", "h_int_d"],
+        ControllerKind::LeaderFollower => &["kp", "kd"],
+    }
+}
+
+/// Whether `key` of `[controller]` is one every kind shares (kept when a variant changes kind).
+pub fn is_shared(key: &str) -> bool {
+    SHARED.contains(&key)
+}
+
+/// Refuses a field of `[controller]` that its kind does not take: `(field, reason)`.
+pub fn check_fields(table: &toml::Table) -> Result<(), (String, String)> {
+    let Some(toml::Value::Table(c)) = table.get("controller") else {
+        return Ok(());
+    };
+    let Some(kind) = c
+        .get("kind")
+        .or_else(|| c.get("space"))
+        .and_then(|k| k.as_str())
+    else {
+        return Ok(());
+    };
+    // An unknown kind is left to the strict reading, which names it.
+    let Ok(kind) = toml::Value::String(kind.to_string()).try_into::<ControllerKind>() else {
+        return Ok(());
+    };
+    if c.contains_key("kind") && c.contains_key("space") {
+        return Err((
+            "controller.space".into(),
+            "`space` is the old name of `kind`: give one of them".into(),
+        ));
+    }
+    let own = fields(kind);
+    for key in c.keys() {
+        if !is_shared(key) && !own.contains(&key.as_str()) && is_known(key) {
+            return Err((
+                format!("controller.{key}"),
+                format!(
+                    "not a field of the `{}` law (it takes {})",
+                    kind.name(),
+                    if own.is_empty() {
+                        "none beyond the estimates and the sampling".to_string()
+                    } else {
+                        own.join(", ")
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A field some kind takes (unknown ones are left to the strict reading, which names them).
+fn is_known(key: &str) -> bool {
+    [
+        ControllerKind::Joint,
+        ControllerKind::Operational,
+        ControllerKind::Kinematic,
+        ControllerKind::MasterSlave,
+        ControllerKind::LeaderFollower,
+    ]
+    .into_iter()
+    .any(|k| fields(k).contains(&key))
+}
+
+/// The controller's estimates of the dynamics, (4.17) and (4.24).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimates {
+    /// Factor on each arm's link masses and inertias.
+    pub arm_mass: [f64; 2],
+    /// Object mass, kg; `null`: the true mass.
+    pub object_mass: Option<f64>,
+}
+
+/// The sampling between plant and law ([`crate::sampling`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SamplingParams {
+    pub velocity: VelocitySource,
+    pub delay_periods: usize,
+    pub resolver_quantum: Option<f64>,
+}
+
+/// The controller of a run with every default worked out (SI units; planar gains are the
+/// diagonals for joints 2, 3, 5 or `[x, y, ϑ]`, the same for both arms).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ResolvedController {
+    /// (4.5)/(4.26). `k_f` is 0 without the loop.
+    Joint {
+        k_p: [f64; 3],
+        k_d: [f64; 3],
+        alpha: f64,
+        k_f: f64,
+        #[serde(skip)]
+        force_loop: bool,
+        estimates: Estimates,
+        sampling: SamplingParams,
+    },
+    /// (5.20)/(5.46) with joint damping (5.38). `k_f` is 0 without the loop.
+    Operational {
+        k_p_absolute: [f64; 3],
+        k_p_relative: [f64; 3],
+        k_d_joint: [f64; 3],
+        alpha: f64,
+        k_f: f64,
+        #[serde(skip)]
+        force_loop: bool,
+        estimates: Estimates,
+        sampling: SamplingParams,
+    },
+    /// CLIK (3.1)/(3.8) with damped least squares (3.10)–(3.11) and the axis loops' bandwidth.
+    Kinematic {
+        k: f64,
+        k_c: f64,
+        damped: bool,
+        epsilon: f64,
+        lambda_max: f64,
+        servo_bandwidth: f64,
+    },
+    /// [`control::MasterSlave`]: the slave's damping and force feedback, the desired internal
+    /// wrench, the master's axis-loop bandwidth.
+    MasterSlave {
+        k_d_slave: [f64; 3],
+        k_f: f64,
+        h_int_d: [f64; 3],
+        servo_bandwidth: f64,
+        estimates: Estimates,
+        sampling: SamplingParams,
+    },
+    /// [`control::LeaderFollower`]: the follower's PD gains, the leader's axis-loop bandwidth.
+    LeaderFollower {
+        k_p_follower: [f64; 3],
+        k_d_follower: [f64; 3],
+        servo_bandwidth: f64,
+        estimates: Estimates,
+        sampling: SamplingParams,
+    },
+}
+
+fn diag(m: Matrix3<f64>) -> [f64; 3] {
+    [m[(0, 0)], m[(1, 1)], m[(2, 2)]]
+}
+
+fn matrix(v: [f64; 3]) -> Matrix3<f64> {
+    Matrix3::from_diagonal(&Vector3::from(v))
+}
+
+/// The force-loop gain of the thesis' laws, `K_f = k_f I` (written as the thesis' 3.5 I scaled,
+/// as it always was, so that every run keeps its numbers to the last bit).
+fn force_gain(k_f: f64) -> Matrix3<f64> {
+    ThesisGains::kf() * (k_f / ThesisGains::KF)
+}
+
+impl ResolvedController {
+    /// The controller of `spec` (read and checked by [`crate::Scenario::from_file`]).
+    pub fn resolve(spec: &RunSpec) -> Self {
+        let c = &spec.controller;
+        let kd = c.kd.unwrap_or(diag(ThesisGains::joint_kd()));
+        let estimates = Estimates {
+            arm_mass: c.arm_mass_estimate,
+            object_mass: c.object_mass_estimate,
+        };
+        let sampling = SamplingParams {
+            velocity: c.velocity,
+            delay_periods: c.delay,
+            resolver_quantum: spec.sensor.resolver_quantum,
+        };
+        let alpha = c.alpha.unwrap_or(1.0);
+        let force_loop = c.force_loop.unwrap_or(false);
+        let loop_gain = if force_loop {
+            c.k_f.unwrap_or(ThesisGains::KF)
+        } else {
+            0.0
+        };
+        let servo_bandwidth = spec.plant.servo_bandwidth;
+        match c.kind {
+            ControllerKind::Joint => Self::Joint {
+                k_p: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
+                k_d: kd,
+                alpha,
+                k_f: loop_gain,
+                force_loop,
+                estimates,
+                sampling,
+            },
+            ControllerKind::Operational => {
+                let [kpa, kpr] = ThesisGains::task_kp();
+                Self::Operational {
+                    k_p_absolute: c.kp_absolute.unwrap_or(diag(kpa)),
+                    k_p_relative: c.kp_relative.unwrap_or(diag(kpr)),
+                    k_d_joint: kd,
+                    alpha,
+                    k_f: loop_gain,
+                    force_loop,
+                    estimates,
+                    sampling,
+                }
+            }
+            ControllerKind::Kinematic => {
+                let k = spec
+                    .kinematic
+                    .as_ref()
+                    .expect("checked: a kinematic run has [kinematic]");
+                Self::Kinematic {
+                    k: k.k,
+                    k_c: k.k_c,
+                    damped: k.damped,
+                    epsilon: k.epsilon,
+                    lambda_max: k.lambda_max,
+                    servo_bandwidth: k.servo_bandwidth,
+                }
+            }
+            ControllerKind::MasterSlave => Self::MasterSlave {
+                k_d_slave: kd,
+                k_f: c.k_f.unwrap_or(MASTER_SLAVE_KF),
+                h_int_d: c.h_int_d.unwrap_or([0.0; 3]),
+                servo_bandwidth,
+                estimates,
+                sampling,
+            },
+            ControllerKind::LeaderFollower => Self::LeaderFollower {
+                k_p_follower: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
+                k_d_follower: kd,
+                servo_bandwidth,
+                estimates,
+                sampling,
+            },
+        }
+    }
+
+    /// The filtering constant α (1, no filtering, for the laws without one).
+    pub fn alpha(&self) -> f64 {
+        match self {
+            Self::Joint { alpha, .. } | Self::Operational { alpha, .. } => *alpha,
+            _ => 1.0,
+        }
+    }
+
+    /// Whether the internal-force loop (4.26)/(5.46) is on.
+    pub fn force_loop(&self) -> bool {
+        match self {
+            Self::Joint { force_loop, .. } | Self::Operational { force_loop, .. } => *force_loop,
+            _ => false,
+        }
+    }
+
+    /// The estimates of a planar law.
+    pub fn estimates(&self) -> Option<&Estimates> {
+        match self {
+            Self::Joint { estimates, .. }
+            | Self::Operational { estimates, .. }
+            | Self::MasterSlave { estimates, .. }
+            | Self::LeaderFollower { estimates, .. } => Some(estimates),
+            Self::Kinematic { .. } => None,
+        }
+    }
+
+    /// The planar scheme, or the field at fault and why.
+    pub fn planar_scheme(&self) -> Result<Box<dyn PlanarScheme>, (&'static str, ControlError)> {
+        let at = |field: &'static str| move |e: ControlError| (field, e);
+        let force_loop = |k_f: f64| {
+            InternalForceLoop::new(force_gain(k_f), Vector3::zeros()).map_err(at("controller.k_f"))
+        };
+        Ok(match *self {
+            Self::Joint {
+                k_p,
+                k_d,
+                alpha,
+                k_f,
+                force_loop: on,
+                ..
+            } => {
+                let mut law = KinetostaticFiltering::new(
+                    same_for_both(matrix(k_p)),
+                    same_for_both(matrix(k_d)),
+                    alpha,
+                )
+                .map_err(at("controller"))?;
+                if on {
+                    law = law.with_force_loop(force_loop(k_f)?);
+                }
+                Box::new(PlanarLaw::JointSpace(law))
+            }
+            Self::Operational {
+                k_p_absolute,
+                k_p_relative,
+                k_d_joint,
+                alpha,
+                k_f,
+                force_loop: on,
+                ..
+            } => {
+                let mut law = TaskSpaceFiltering::new(
+                    [matrix(k_p_absolute), matrix(k_p_relative)],
+                    Damping::Joint(same_for_both(matrix(k_d_joint))),
+                    alpha,
+                )
+                .map_err(at("controller"))?;
+                if on {
+                    law = law.with_force_loop(force_loop(k_f)?);
+                }
+                Box::new(PlanarLaw::TaskSpace(law))
+            }
+            Self::MasterSlave {
+                k_d_slave,
+                k_f,
+                h_int_d,
+                ..
+            } => Box::new(
+                MasterSlave::new(matrix(k_d_slave), k_f, Vector3::from(h_int_d))
+                    .map_err(at("controller"))?,
+            ),
+            Self::LeaderFollower {
+                k_p_follower,
+                k_d_follower,
+                ..
+            } => Box::new(
+                LeaderFollower::new(matrix(k_p_follower), matrix(k_d_follower))
+                    .map_err(at("controller"))?,
+            ),
+            Self::Kinematic { .. } => {
+                return Err((
+                    "controller.kind",
+                    ControlError::BadParameter {
+                        name: "planar law of a kinematic controller",
+                        value: f64::NAN,
+                    },
+                ));
+            }
+        })
+    }
+}
+
+/// The slave's default force feedback: below 1, where the sampled loop through a rigid contact
+/// is stable (see [`control::master_slave`]).
+pub const MASTER_SLAVE_KF: f64 = 0.5;
