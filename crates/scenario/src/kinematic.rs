@@ -476,7 +476,7 @@ pub fn run_kinematic(
     let setup = KinematicSetup::new(spec, &cell, file)?;
     let config = setup.plant_config(spec, &cell);
     let plant_error =
-        |e: String| InputError::new(file, format!("variants (`{}`).plant", spec.name), e);
+        |e: sim::PlantError| InputError::new(file, format!("variants (`{}`).plant", spec.name), e);
     let mut plant: Box<dyn Plant> = match spec.plant.kind {
         PlantKind::Rapier => Box::new(RapierPlant::new(&config).map_err(plant_error)?),
         PlantKind::Reference => Box::new(ReferencePlant::new(&config).map_err(plant_error)?),

@@ -114,7 +114,7 @@ pub fn spectrum(
     let mut config = plant_config(spec, &cell);
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
-    let mut plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
+    let mut plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e.to_string()))?;
     let (model, mut controller) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
     let dofs = config.arms.each_ref().map(|a| a.model.dof());
@@ -402,7 +402,7 @@ impl SampledLoop<'_> {
             .set_state(&x.rows(0, self.plant_len()).into_owned())
             .map_err(|reason| RunError::Analysis {
                 variant: self.name.to_string(),
-                reason,
+                reason: reason.into(),
             })
     }
 

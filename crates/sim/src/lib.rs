@@ -13,6 +13,7 @@ pub mod actuation;
 pub mod arm_kinematics;
 pub mod config;
 pub mod divergence;
+mod error;
 pub mod ft_sensor;
 pub mod object;
 pub mod rapier;
@@ -22,6 +23,7 @@ pub mod sensing;
 pub use arm_kinematics::ArmKinematics;
 pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 pub use divergence::{Divergence, DivergenceCause};
+pub use error::PlantError;
 pub use ft_sensor::FtSensor;
 
 use nalgebra::{DVector, Isometry3, Vector6};

@@ -16,6 +16,7 @@ use robot::{JointKind, Workspace, forward_kinematics};
 
 use super::convert::{na_pose, pose, vec, x_onto};
 use crate::config::ArmPlant;
+use crate::error::PlantError;
 
 /// One arm in the Rapier world.
 pub(crate) struct ArmRig {
@@ -45,24 +46,25 @@ pub(crate) fn build_arm(
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
     multibodies: &mut MultibodyJointSet,
-) -> Result<ArmRig, String> {
+) -> Result<ArmRig, PlantError> {
     let model = &arm.model;
     let n = model.dof();
     let name = &arm.name;
     if n == 0 {
-        return Err(format!("{name}: the model has no free joint"));
+        return Err(PlantError::NoFreeJoint { arm: name.clone() });
     }
     if arm.q0.len() != n {
-        return Err(format!(
-            "{name}: q0 has {} values for {n} free joints",
-            arm.q0.len()
-        ));
+        return Err(PlantError::InitialPositions {
+            arm: name.clone(),
+            values: arm.q0.len(),
+            joints: n,
+        });
     }
     if arm.ee_frame >= model.frames.len() {
-        return Err(format!(
-            "{name}: ee_frame {} is not a frame of the model",
-            arm.ee_frame
-        ));
+        return Err(PlantError::NoEndEffectorFrame {
+            arm: name.clone(),
+            frame: arm.ee_frame,
+        });
     }
     let mut ws = Workspace::new(model);
     forward_kinematics(model, &mut ws, arm.q0.as_slice());
@@ -79,12 +81,12 @@ pub(crate) fn build_arm(
         let b = &joint.body;
         let eig = b.inertia.symmetric_eigenvalues();
         if !(b.mass > 0.0 && eig.min() > 0.0) {
-            return Err(format!(
-                "{name}: body of `{}` needs a positive mass and a positive-definite inertia (mass {}, principal moments {:?})",
-                joint.name,
-                b.mass,
-                eig.as_slice()
-            ));
+            return Err(PlantError::BodyInertia {
+                arm: name.clone(),
+                joint: joint.name.clone(),
+                mass: b.mass,
+                principal_moments: eig.into(),
+            });
         }
         let i3 = &b.inertia;
         let inertia = Matrix::from_cols(
@@ -116,11 +118,9 @@ pub(crate) fn build_arm(
         let parent = if i == 0 { root } else { links[i - 1] };
         multibodies
             .insert(parent, body, builder.build(), true)
-            .ok_or_else(|| {
-                format!(
-                    "{name}: Rapier refused the multibody joint `{}`",
-                    joint.name
-                )
+            .ok_or_else(|| PlantError::JointRefused {
+                arm: name.clone(),
+                joint: joint.name.clone(),
             })?;
         links.push(body);
         axes.push(joint.axis.into_inner());
@@ -141,10 +141,11 @@ pub(crate) fn build_arm(
     // assembly ids final.
     mb.forward_kinematics(bodies, true);
     if mb.ndofs() != n {
-        return Err(format!(
-            "{name}: the multibody has {} DOFs for {n} joints",
-            mb.ndofs()
-        ));
+        return Err(PlantError::MultibodyDofs {
+            arm: name.clone(),
+            dofs: mb.ndofs(),
+            joints: n,
+        });
     }
     let dofs: Vec<usize> = link_ids
         .iter()
@@ -166,9 +167,10 @@ pub(crate) fn build_arm(
         let want = arm.base * ws.body_placements[i];
         let e = want.inverse() * got;
         if e.translation.vector.norm() > 1e-9 || e.rotation.angle() > 1e-9 {
-            return Err(format!(
-                "{name}: Rapier placed body {i} away from the model's forward kinematics"
-            ));
+            return Err(PlantError::BodyPlacement {
+                arm: name.clone(),
+                body: i,
+            });
         }
     }
 
@@ -212,8 +214,11 @@ fn add_collision_geometry(
     path: &std::path::Path,
     colliders: &mut ColliderSet,
     bodies: &mut RigidBodySet,
-) -> Result<Vec<Vec<String>>, String> {
-    let robot = urdf_rs::read_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
+) -> Result<Vec<Vec<String>>, PlantError> {
+    let robot = urdf_rs::read_file(path).map_err(|error| PlantError::Urdf {
+        path: path.to_path_buf(),
+        error,
+    })?;
     let group = Group::from_bits_truncate(1 << k);
     let groups = InteractionGroups::new(group, group, InteractionTestMode::And);
     // Parts per body, in the order the URDF lists them.
@@ -223,11 +228,10 @@ fn add_collision_geometry(
             continue;
         }
         let Some(f) = arm.model.frame_index(&link.name) else {
-            return Err(format!(
-                "{}: link `{}` is not a frame of the model",
-                path.display(),
-                link.name
-            ));
+            return Err(PlantError::CollisionLink {
+                path: path.to_path_buf(),
+                link: link.name.clone(),
+            });
         };
         let frame = &arm.model.frames[f];
         let body = frame.body.map_or(rig.root, |b| rig.links[b]);
@@ -254,11 +258,11 @@ fn add_collision_geometry(
                     (SharedShape::ball(*radius), UnitQuaternion::identity())
                 }
                 other => {
-                    return Err(format!(
-                        "{}: link `{}`: unsupported collision geometry {other:?}",
-                        path.display(),
-                        link.name
-                    ));
+                    return Err(PlantError::CollisionGeometry {
+                        path: path.to_path_buf(),
+                        link: link.name.clone(),
+                        geometry: other.clone(),
+                    });
                 }
             };
             let at = frame.placement

@@ -33,6 +33,7 @@ use self::convert::{na_pose, na_rot, na_vec, pose, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::divergence::{Divergence, check};
+use crate::error::PlantError;
 use crate::ft_sensor::FtReader;
 use crate::object::{Spring, closure_residual, stack};
 use crate::{Plant, Truth};
@@ -153,13 +154,13 @@ pub struct RapierPlant {
 impl RapierPlant {
     /// Builds the Rapier world of `config`: both arms at `q0`, at rest, and the object closing
     /// the chain at the initial relative pose of the end effectors.
-    pub fn new(config: &PlantConfig) -> Result<Self, String> {
+    pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
         let t = config.timing;
         if !(t.dt > 0.0 && t.dt.is_finite()) || t.substeps == 0 {
-            return Err(format!(
-                "timing: dt = {} s with {} substeps is not a valid physics step",
-                t.dt, t.substeps
-            ));
+            return Err(PlantError::InvalidTiming {
+                dt: t.dt,
+                substeps: t.substeps,
+            });
         }
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
@@ -208,7 +209,7 @@ impl RapierPlant {
                     [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
                 let (e1, e2) = (arms[0].ee_body, arms[1].ee_body);
                 if *spherical_grasps && *mass <= 0.0 {
-                    return Err("a rigid object with spherical grasps needs a mass > 0 (a massless bar between two ball joints is not a rigid body)".into());
+                    return Err(PlantError::MasslessSphericalObject { mass: *mass });
                 }
                 // The object's inertia is given about C in W axes. A point mass (zero inertia)
                 // gets a tiny regularising inertia: Rapier reads a zero moment as an infinite one.
@@ -255,7 +256,9 @@ impl RapierPlant {
                     if *mass > 0.0 {
                         let link = &config.arms[0].model.frames[config.arms[0].ee_frame];
                         let Some(b) = link.body else {
-                            return Err("arm 1's end-effector frame does not move".into());
+                            return Err(PlantError::FixedEndEffector {
+                                arm: config.arms[0].name.clone(),
+                            });
                         };
                         let in_body = ee_pose[0].inverse()
                             * Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
@@ -386,7 +389,7 @@ impl RapierPlant {
 
     /// Re-asserts the per-DOF settings (zero damping, zero dry friction, armature) and checks
     /// the DOF layout did not move.
-    fn check_dof_settings(&mut self) -> Result<(), String> {
+    fn check_dof_settings(&mut self) -> Result<(), PlantError> {
         for (k, rig) in self.arms.iter().enumerate() {
             let model = &self.config.arms[k].model;
             let mb = self
@@ -394,18 +397,16 @@ impl RapierPlant {
                 .get_multibody_mut(rig.multibody)
                 .expect("the arm's multibody");
             if mb.ndofs() != model.dof() {
-                return Err(format!(
-                    "{}: Rapier multibody has {} DOFs after the first step",
-                    self.config.arms[k].name,
-                    mb.ndofs()
-                ));
+                return Err(PlantError::DofsChanged {
+                    arm: self.config.arms[k].name.clone(),
+                    dofs: mb.ndofs(),
+                });
             }
             for (i, &id) in rig.link_ids.iter().enumerate() {
                 if mb.link(id).map(|l| l.assembly_id()) != Some(rig.dofs[i]) {
-                    return Err(format!(
-                        "{}: DOF layout changed by the first step",
-                        self.config.arms[k].name
-                    ));
+                    return Err(PlantError::DofLayoutChanged {
+                        arm: self.config.arms[k].name.clone(),
+                    });
                 }
             }
             mb.damping_mut().fill(0.0);

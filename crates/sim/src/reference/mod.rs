@@ -21,6 +21,7 @@ use robot::{Frame, Workspace, bias, crba, frame_acceleration};
 use crate::arm_kinematics::ArmKinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::divergence::{Divergence, check};
+use crate::error::PlantError;
 use crate::ft_sensor::FtReader;
 use crate::object::{Spring, closure_residual, stack};
 use crate::{Plant, Truth};
@@ -115,7 +116,7 @@ pub struct ReferencePlant {
 }
 
 impl ReferencePlant {
-    pub fn new(config: &PlantConfig) -> Result<Self, String> {
+    pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
         let mut arms = [
             Arm::new(&config.arms[0], &config.gravity),
             Arm::new(&config.arms[1], &config.gravity),
@@ -130,10 +131,7 @@ impl ReferencePlant {
                 spherical_grasps: true,
                 ..
             } => {
-                return Err(
-                    "the reference plant does not model spherical grasps (rigid grasps only)"
-                        .into(),
-                );
+                return Err(PlantError::SphericalGraspsUnsupported);
             }
             ObjectModel::Rigid { mass, inertia, .. } => {
                 let payload = (*mass > 0.0)
@@ -181,17 +179,16 @@ impl ReferencePlant {
     /// the compliant object's wrench, which the sensors read next, is that of the new state
     /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
     /// closure would have to be projected back onto its constraint: refused.
-    pub fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String> {
+    pub fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError> {
         if matches!(self.object, Object::Rigid { .. }) {
-            return Err("the state of a rigid closed chain is constrained: not settable".into());
+            return Err(PlantError::RigidStateNotSettable);
         }
         let n = [self.arms[0].q.len(), self.arms[1].q.len()];
         if x.len() != 2 * (n[0] + n[1]) {
-            return Err(format!(
-                "a state of {} values, expected {}",
-                x.len(),
-                2 * (n[0] + n[1])
-            ));
+            return Err(PlantError::StateLength {
+                got: x.len(),
+                expected: 2 * (n[0] + n[1]),
+            });
         }
         let [a1, a2] = &mut self.arms;
         let mut at = 0;
