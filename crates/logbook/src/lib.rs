@@ -91,6 +91,10 @@ pub enum LogError {
     Urdf(String),
     #[error(transparent)]
     Input(#[from] scenario::InputError),
+    /// Asked of a [`VariantLog`] that an earlier error stopped: that error's message (the error
+    /// itself stays for [`VariantLog::finish`]).
+    #[error("{0}")]
+    Stopped(String),
 }
 
 /// What a log records about its run besides the ticks.
@@ -873,7 +877,7 @@ fn cell_json(cell: &Cell) -> serde_json::Value {
 pub struct VariantLog {
     path: PathBuf,
     log: Option<Logbook>,
-    error: Option<String>,
+    error: Option<LogError>,
 }
 
 impl VariantLog {
@@ -895,7 +899,7 @@ impl VariantLog {
             Err(e) => Self {
                 path,
                 log: None,
-                error: Some(e.to_string()),
+                error: Some(e),
             },
         }
     }
@@ -910,12 +914,14 @@ impl VariantLog {
     }
 
     /// Starts a live view of this log on `127.0.0.1:port`; the bound port.
-    pub fn serve_live(&mut self, port: u16, realtime: bool) -> Result<u16, String> {
+    pub fn serve_live(&mut self, port: u16, realtime: bool) -> Result<u16, LogError> {
         match &mut self.log {
-            Some(log) => log
-                .serve_live("127.0.0.1", port, realtime)
-                .map_err(|e| e.to_string()),
-            None => Err(self.error.clone().unwrap_or_default()),
+            Some(log) => log.serve_live("127.0.0.1", port, realtime),
+            None => Err(LogError::Stopped(
+                self.error
+                    .as_ref()
+                    .map_or_else(String::new, ToString::to_string),
+            )),
         }
     }
 
@@ -923,17 +929,17 @@ impl VariantLog {
         if let Some(log) = &mut self.log
             && let Err(e) = log.tick(tick)
         {
-            self.error = Some(e.to_string());
+            self.error = Some(e);
             self.log = None;
         }
     }
 
     /// Closes the log; the path written, or the first error.
-    pub fn finish(mut self) -> Result<PathBuf, String> {
+    pub fn finish(mut self) -> Result<PathBuf, LogError> {
         if let Some(log) = self.log.take()
             && let Err(e) = log.finish()
         {
-            self.error.get_or_insert(e.to_string());
+            self.error.get_or_insert(e);
         }
         match self.error {
             None => Ok(self.path),

@@ -248,7 +248,10 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                             "live: {} on ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove WebSocket)",
                             spec.name
                         ),
-                        Err(e) => log_errors.lock().expect("no panics while held").push(e),
+                        Err(e) => log_errors
+                            .lock()
+                            .expect("no panics while held")
+                            .push(e.to_string()),
                     }
                 }
                 let mut count = 0u64;
@@ -261,7 +264,10 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                 });
                 bar.iter().for_each(|b| b.finish());
                 if let Err(e) = log.finish() {
-                    log_errors.lock().expect("no panics while held").push(e);
+                    log_errors
+                        .lock()
+                        .expect("no panics while held")
+                        .push(e.to_string());
                 }
                 result
             })
