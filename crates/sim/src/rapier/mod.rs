@@ -21,15 +21,15 @@
 
 mod build;
 mod convert;
+mod setup;
 
 use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
 use ports::Measurement;
 use rapier3d_f64::prelude::*;
 use robot::JointKind;
-use robot::inertia::Inertia;
 
-use self::build::{ArmRig, build_arm};
-use self::convert::{na_pose, na_rot, na_vec, pose, vec};
+use self::build::ArmRig;
+use self::convert::{na_pose, na_rot, na_vec, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::divergence::{Divergence, check};
@@ -166,21 +166,7 @@ impl RapierPlant {
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
         let mut impulse_joints = ImpulseJointSet::new();
-        let a0 = build_arm(
-            &config.arms[0],
-            0,
-            &mut bodies,
-            &mut colliders,
-            &mut multibody_joints,
-        )?;
-        let a1 = build_arm(
-            &config.arms[1],
-            1,
-            &mut bodies,
-            &mut colliders,
-            &mut multibody_joints,
-        )?;
-        let arms = [a0, a1];
+        let arms = setup::arms(config, &mut bodies, &mut colliders, &mut multibody_joints)?;
         let mut kin = [
             Kinematics::new(&config.arms[0], &config.gravity),
             Kinematics::new(&config.arms[1], &config.gravity),
@@ -189,146 +175,10 @@ impl RapierPlant {
             kin[0].update(config.arms[0].q0.as_slice()),
             kin[1].update(config.arms[1].q0.as_slice()),
         ];
-        let centre = Isometry3::from_parts(
-            (0.5 * (x[0].translation.vector + x[1].translation.vector)).into(),
-            x[0].rotation,
-        );
-
+        let object = setup::object(config, &arms, &x, &mut bodies, &mut impulse_joints)?;
         let rigid = matches!(config.object, ObjectModel::Rigid { .. });
-        let object = match &config.object {
-            ObjectModel::None => Object::None,
-            ObjectModel::Compliant { stiffness, damping } => {
-                Object::Compliant(Box::new(Spring::new(*stiffness, *damping, &x[0], &x[1])))
-            }
-            ObjectModel::Rigid {
-                mass,
-                inertia,
-                spherical_grasps,
-            } => {
-                let ee_pose =
-                    [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
-                let (e1, e2) = (arms[0].ee_body, arms[1].ee_body);
-                if *spherical_grasps && *mass <= 0.0 {
-                    return Err(PlantError::MasslessSphericalObject { mass: *mass });
-                }
-                // The object's inertia is given about C in W axes. A point mass (zero inertia)
-                // gets a tiny regularising inertia: Rapier reads a zero moment as an infinite one.
-                let mut inertia_w = *inertia;
-                let floor = mass * 1e-6;
-                if *mass > 0.0 && inertia_w.symmetric_eigenvalues().min() < floor {
-                    inertia_w += Matrix3::identity() * floor;
-                }
-                let mut payload = None;
-                let closure = if *spherical_grasps {
-                    // Ball joints need the object as a body of its own (at C, W axes), each
-                    // grasp a spherical impulse joint anchored at the end-effector origin.
-                    let cols = [0, 1, 2].map(|c| vec(&inertia_w.column(c).into_owned()));
-                    let mprops = MassProperties::with_inertia_matrix(
-                        rapier3d_f64::math::Vector::ZERO,
-                        *mass,
-                        rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
-                    );
-                    let at = Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
-                    let body = bodies.insert(
-                        RigidBodyBuilder::dynamic()
-                            .pose(pose(&at))
-                            .additional_mass_properties(mprops)
-                            .can_sleep(false),
-                    );
-                    let joints = [0, 1].map(|k| {
-                        let ee_body = arms[k].ee_body;
-                        let frame1 = arms[k].ee_local;
-                        let frame2 = at.inverse() * ee_pose[k] * frame1;
-                        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
-                            .local_frame1(pose(&frame1))
-                            .local_frame2(pose(&frame2))
-                            .contacts_enabled(false)
-                            .build();
-                        impulse_joints.insert(ee_body, body, joint, true)
-                    });
-                    Closure::Body { body, joints }
-                } else {
-                    // Rigid grasps: the object moves rigidly with end effector 1, so its mass
-                    // joins that body (exact for a rigid object) and one fixed joint anchored at
-                    // C closes the loop. A separate light object body between two fixed joints
-                    // converges badly in Rapier's solver: a standing closure error of 1e-4 rad
-                    // under the object's weight at the default settings.
-                    if *mass > 0.0 {
-                        let link = &config.arms[0].model.frames[config.arms[0].ee_frame];
-                        let Some(b) = link.body else {
-                            return Err(PlantError::FixedEndEffector {
-                                arm: config.arms[0].name.clone(),
-                            });
-                        };
-                        let in_body = ee_pose[0].inverse()
-                            * Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
-                        let object = Inertia {
-                            mass: *mass,
-                            com: Vector3::zeros(),
-                            inertia: inertia_w,
-                        };
-                        let merged = config.arms[0].model.joints[b]
-                            .body
-                            .combined(&object.transformed(&in_body));
-                        let i3 = &merged.inertia;
-                        let cols = [0, 1, 2].map(|c| vec(&i3.column(c).into_owned()));
-                        let mprops = MassProperties::with_inertia_matrix(
-                            vec(&merged.com),
-                            merged.mass,
-                            rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
-                        );
-                        bodies[e1].set_additional_mass_properties(mprops, false);
-                        payload = Some(Box::new(Payload {
-                            mass: *mass,
-                            inertia_in_ee: x[0].rotation.inverse().to_rotation_matrix()
-                                * inertia_w
-                                * x[0].rotation.to_rotation_matrix(),
-                            centre_in_ee: x[0]
-                                .inverse_transform_point(&centre.translation.vector.into())
-                                .coords,
-                            before: None,
-                            acceleration: [Vector3::zeros(); 2],
-                        }));
-                    }
-                    let frame1 = ee_pose[0].inverse() * centre;
-                    let frame2 = ee_pose[1].inverse() * centre;
-                    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                        .local_frame1(pose(&frame1))
-                        .local_frame2(pose(&frame2))
-                        .contacts_enabled(false)
-                        .build();
-                    Closure::Direct(impulse_joints.insert(e1, e2, joint, true))
-                };
-                Object::Rigid {
-                    rest: x[0].inverse() * x[1],
-                    closure,
-                    payload,
-                }
-            }
-        };
-
-        let rapier_steps = if rigid { 1 } else { t.substeps };
-        let mut params = IntegrationParameters {
-            dt: if rigid {
-                t.dt
-            } else {
-                t.dt / t.substeps as f64
-            },
-            num_solver_iterations: if rigid { t.substeps } else { 1 },
-            max_ccd_substeps: 0,
-            ..IntegrationParameters::default()
-        };
+        let (rapier_steps, params) = setup::integration(t, rigid);
         let dofs = [config.arms[0].model.dof(), config.arms[1].model.dof()];
-        let truth = Truth {
-            time: 0.0,
-            q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
-            qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            ee: x,
-            wrench: [Vector6::zeros(); 2],
-            torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            torque_saturations: [0; 2],
-            closure_residual: (0.0, 0.0),
-        };
         let mut plant = Self {
             config: config.clone(),
             params,
@@ -351,21 +201,30 @@ impl RapierPlant {
                 FtReader::new(config.ft_sensor, 0),
                 FtReader::new(config.ft_sensor, 1),
             ],
-            truth,
+            truth: setup::truth_at_rest(config, x),
             steps: 0,
             tau: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
             loads: Vec::new(),
             scratch_q: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
             scratch_qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
         };
-        // A zero-length step registers the bodies, colliders and joints with the pipeline and
-        // the collision detection without moving anything (pitfall: settings made before the
-        // first step may be re-laid by it); then the per-DOF settings are checked again.
-        params.dt = 0.0;
-        plant.pipeline_step(&params);
-        plant.check_dof_settings()?;
-        plant.refresh_truth();
+        plant.first_step()?;
         Ok(plant)
+    }
+
+    /// A zero-length step registers the bodies, colliders and joints with the pipeline and the
+    /// collision detection without moving anything (pitfall: settings made before the first
+    /// step may be re-laid by it); then the per-DOF settings are checked again and the truth is
+    /// read from the world.
+    fn first_step(&mut self) -> Result<(), PlantError> {
+        let params = IntegrationParameters {
+            dt: 0.0,
+            ..self.params
+        };
+        self.pipeline_step(&params);
+        self.check_dof_settings()?;
+        self.refresh_truth();
+        Ok(())
     }
 
     fn pipeline_step(&mut self, params: &IntegrationParameters) {

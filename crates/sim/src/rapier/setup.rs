@@ -1,0 +1,249 @@
+//! The parts of [`RapierPlant::new`](super::RapierPlant::new): the two arms, the object's
+//! closure, the integration parameters and the truth at rest. Rapier hands out handles in
+//! insertion order and the solver visits bodies and joints in that order, so every insertion
+//! here happens in the order the logs were made with: arm 1, arm 2, then the object.
+
+use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
+use rapier3d_f64::prelude::*;
+use robot::inertia::Inertia;
+
+use super::build::{ArmRig, build_arm};
+use super::convert::{na_pose, pose, vec};
+use super::{Closure, Object, Payload};
+use crate::Truth;
+use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
+use crate::error::PlantError;
+use crate::object::Spring;
+
+/// Both arms, arm 1 first (collision groups 0 and 1).
+pub(super) fn arms(
+    config: &PlantConfig,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibody_joints: &mut MultibodyJointSet,
+) -> Result<[ArmRig; 2], PlantError> {
+    let a0 = build_arm(&config.arms[0], 0, bodies, colliders, multibody_joints)?;
+    let a1 = build_arm(&config.arms[1], 1, bodies, colliders, multibody_joints)?;
+    Ok([a0, a1])
+}
+
+/// The object of `config` between the end effectors at their initial poses `x` (W).
+pub(super) fn object(
+    config: &PlantConfig,
+    arms: &[ArmRig; 2],
+    x: &[Isometry3<f64>; 2],
+    bodies: &mut RigidBodySet,
+    impulse_joints: &mut ImpulseJointSet,
+) -> Result<Object, PlantError> {
+    let (mass, inertia, spherical_grasps) = match &config.object {
+        ObjectModel::None => return Ok(Object::None),
+        ObjectModel::Compliant { stiffness, damping } => {
+            return Ok(Object::Compliant(Box::new(Spring::new(
+                *stiffness, *damping, &x[0], &x[1],
+            ))));
+        }
+        ObjectModel::Rigid {
+            mass,
+            inertia,
+            spherical_grasps,
+        } => (*mass, inertia, *spherical_grasps),
+    };
+    let centre = Isometry3::from_parts(
+        (0.5 * (x[0].translation.vector + x[1].translation.vector)).into(),
+        x[0].rotation,
+    );
+    let ee_pose = [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
+    if spherical_grasps && mass <= 0.0 {
+        return Err(PlantError::MasslessSphericalObject { mass });
+    }
+    let inertia_w = regularised_inertia(mass, inertia);
+    let (closure, payload) = if spherical_grasps {
+        let closure = ball_jointed_body(
+            mass,
+            &inertia_w,
+            &centre,
+            arms,
+            &ee_pose,
+            bodies,
+            impulse_joints,
+        );
+        (closure, None)
+    } else {
+        // Rigid grasps: the object moves rigidly with end effector 1, so its mass joins that
+        // body (exact for a rigid object) and one fixed joint anchored at C closes the loop. A
+        // separate light object body between two fixed joints converges badly in Rapier's
+        // solver: a standing closure error of 1e-4 rad under the object's weight at the default
+        // settings.
+        let payload = if mass > 0.0 {
+            let body = &mut bodies[arms[0].ee_body];
+            let payload = merge_payload(
+                &config.arms[0],
+                mass,
+                inertia_w,
+                &centre,
+                &x[0],
+                &ee_pose[0],
+                body,
+            )?;
+            Some(Box::new(payload))
+        } else {
+            None
+        };
+        let closure = fixed_joint(&centre, arms, &ee_pose, impulse_joints);
+        (closure, payload)
+    };
+    Ok(Object::Rigid {
+        rest: x[0].inverse() * x[1],
+        closure,
+        payload,
+    })
+}
+
+/// The object's inertia about C in W axes. A point mass (zero inertia) gets a tiny
+/// regularising inertia: Rapier reads a zero moment as an infinite one.
+fn regularised_inertia(mass: f64, inertia: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut inertia_w = *inertia;
+    let floor = mass * 1e-6;
+    if mass > 0.0 && inertia_w.symmetric_eigenvalues().min() < floor {
+        inertia_w += Matrix3::identity() * floor;
+    }
+    inertia_w
+}
+
+/// Spherical grasps: ball joints need the object as a body of its own (at C, W axes), each
+/// grasp a spherical impulse joint anchored at the end-effector origin.
+fn ball_jointed_body(
+    mass: f64,
+    inertia_w: &Matrix3<f64>,
+    centre: &Isometry3<f64>,
+    arms: &[ArmRig; 2],
+    ee_pose: &[Isometry3<f64>; 2],
+    bodies: &mut RigidBodySet,
+    impulse_joints: &mut ImpulseJointSet,
+) -> Closure {
+    let cols = [0, 1, 2].map(|c| vec(&inertia_w.column(c).into_owned()));
+    let mprops = MassProperties::with_inertia_matrix(
+        rapier3d_f64::math::Vector::ZERO,
+        mass,
+        rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
+    );
+    let at = Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
+    let body = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(pose(&at))
+            .additional_mass_properties(mprops)
+            .can_sleep(false),
+    );
+    let joints = [0, 1].map(|k| {
+        let ee_body = arms[k].ee_body;
+        let frame1 = arms[k].ee_local;
+        let frame2 = at.inverse() * ee_pose[k] * frame1;
+        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
+            .local_frame1(pose(&frame1))
+            .local_frame2(pose(&frame2))
+            .contacts_enabled(false)
+            .build();
+        impulse_joints.insert(ee_body, body, joint, true)
+    });
+    Closure::Body { body, joints }
+}
+
+/// Merges the object (mass `mass`, inertia `inertia_w` about C in W axes) into the mass
+/// properties of `body`, end effector 1's body at pose `ee_pose` (W), whose end-effector frame
+/// is at `x1`; the payload remembers what end effector 1's share of the object's wrench needs.
+fn merge_payload(
+    arm: &ArmPlant,
+    mass: f64,
+    inertia_w: Matrix3<f64>,
+    centre: &Isometry3<f64>,
+    x1: &Isometry3<f64>,
+    ee_pose: &Isometry3<f64>,
+    body: &mut RigidBody,
+) -> Result<Payload, PlantError> {
+    let link = &arm.model.frames[arm.ee_frame];
+    let Some(b) = link.body else {
+        return Err(PlantError::FixedEndEffector {
+            arm: arm.name.clone(),
+        });
+    };
+    let in_body =
+        ee_pose.inverse() * Isometry3::from_parts(centre.translation, UnitQuaternion::identity());
+    let object = Inertia {
+        mass,
+        com: Vector3::zeros(),
+        inertia: inertia_w,
+    };
+    let merged = arm.model.joints[b]
+        .body
+        .combined(&object.transformed(&in_body));
+    let i3 = &merged.inertia;
+    let cols = [0, 1, 2].map(|c| vec(&i3.column(c).into_owned()));
+    let mprops = MassProperties::with_inertia_matrix(
+        vec(&merged.com),
+        merged.mass,
+        rapier3d_f64::math::Matrix::from_cols(cols[0], cols[1], cols[2]),
+    );
+    body.set_additional_mass_properties(mprops, false);
+    Ok(Payload {
+        mass,
+        inertia_in_ee: x1.rotation.inverse().to_rotation_matrix()
+            * inertia_w
+            * x1.rotation.to_rotation_matrix(),
+        centre_in_ee: x1
+            .inverse_transform_point(&centre.translation.vector.into())
+            .coords,
+        before: None,
+        acceleration: [Vector3::zeros(); 2],
+    })
+}
+
+/// Rigid grasps: one fixed joint between the end-effector bodies, anchored at C.
+fn fixed_joint(
+    centre: &Isometry3<f64>,
+    arms: &[ArmRig; 2],
+    ee_pose: &[Isometry3<f64>; 2],
+    impulse_joints: &mut ImpulseJointSet,
+) -> Closure {
+    let frame1 = ee_pose[0].inverse() * centre;
+    let frame2 = ee_pose[1].inverse() * centre;
+    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+        .local_frame1(pose(&frame1))
+        .local_frame2(pose(&frame2))
+        .contacts_enabled(false)
+        .build();
+    Closure::Direct(impulse_joints.insert(arms[0].ee_body, arms[1].ee_body, joint, true))
+}
+
+/// Rapier steps per physics step and the integration parameters. A rigid object runs one Rapier
+/// step of `dt` with `substeps` solver substeps (the closure drift is set by `dt / substeps`);
+/// a compliant object or none runs `substeps` Rapier steps of one solver substep each, the
+/// spring–damper wrench re-evaluated before each.
+pub(super) fn integration(t: Timing, rigid: bool) -> (usize, IntegrationParameters) {
+    let rapier_steps = if rigid { 1 } else { t.substeps };
+    let params = IntegrationParameters {
+        dt: if rigid {
+            t.dt
+        } else {
+            t.dt / t.substeps as f64
+        },
+        num_solver_iterations: if rigid { t.substeps } else { 1 },
+        max_ccd_substeps: 0,
+        ..IntegrationParameters::default()
+    };
+    (rapier_steps, params)
+}
+
+/// The truth before the first step: both arms at `q0`, at rest, end effectors at `x`.
+pub(super) fn truth_at_rest(config: &PlantConfig, x: [Isometry3<f64>; 2]) -> Truth {
+    let dofs = [config.arms[0].model.dof(), config.arms[1].model.dof()];
+    Truth {
+        time: 0.0,
+        q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
+        qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+        ee: x,
+        wrench: [Vector6::zeros(); 2],
+        torque: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+        torque_saturations: [0; 2],
+        closure_residual: (0.0, 0.0),
+    }
+}
