@@ -23,11 +23,10 @@
 
 pub mod live;
 pub mod messages;
+mod setup;
 pub mod urdf;
 pub mod verify;
 
-use std::borrow::Cow;
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -35,13 +34,10 @@ use std::sync::Arc;
 
 use cooperative::Grasp;
 use foxglove::schemas::{
-    ArrowPrimitive, Color, CubePrimitive, FrameTransform, FrameTransforms, Pose, Quaternion,
-    SceneEntity, SceneUpdate, Timestamp, Vector3 as FgVector3,
+    ArrowPrimitive, Color, CubePrimitive, FrameTransforms, Pose, Quaternion, SceneEntity,
+    SceneUpdate, Timestamp, Vector3 as FgVector3,
 };
-use foxglove::{
-    Channel, Context, McapAttachment, McapCompression, McapWriteOptions, McapWriterHandle,
-    PartialMetadata, RawChannel, Schema,
-};
+use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use ports::ArmCommand;
 use scenario::run::Tick;
@@ -142,27 +138,6 @@ pub struct Logbook {
     live: Option<live::Live>,
 }
 
-fn json_channel(
-    ctx: &Arc<Context>,
-    topic: &str,
-    schema_name: &str,
-    schema: &serde_json::Value,
-    path: &Path,
-) -> Result<Arc<RawChannel>, LogError> {
-    ctx.channel_builder(topic)
-        .message_encoding("json")
-        .schema(Schema::new(
-            schema_name,
-            "jsonschema",
-            serde_json::to_vec(schema).expect("schemas serialise"),
-        ))
-        .build_raw()
-        .map_err(|error| LogError::Mcap {
-            path: path.to_path_buf(),
-            error,
-        })
-}
-
 /// Simulated seconds to log-time nanoseconds.
 pub fn nanos(t: f64) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
@@ -220,30 +195,7 @@ impl Logbook {
         let cell_file = dir.join(&info.spec.cell);
         let cell = Cell::from_file(&cell_file, info.models_dir)?;
         let robot = combined_robot(&cell)?;
-        let io = |error| LogError::Io {
-            path: path.to_path_buf(),
-            error,
-        };
-        let mc = |error| LogError::Mcap {
-            path: path.to_path_buf(),
-            error,
-        };
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(io)?;
-        }
-        let file = File::create(path).map_err(io)?;
-        let context = Context::new();
-        let options = McapWriteOptions::new()
-            .disable_seeking(true)
-            .compression(Some(McapCompression::Zstd))
-            .compression_threads(0)
-            .chunk_size(Some(1 << 20));
-        let writer = context
-            .mcap_writer_with_options(options)
-            .create(mcap::write::NoSeek::new(BufWriter::new(file)))
-            .map_err(mc)?;
-
-        // Channels.
+        let (context, writer) = setup::open_writer(path)?;
         let joint_names = [0, 1].map(|k| {
             cell.arms[k]
                 .model
@@ -252,158 +204,31 @@ impl Logbook {
                 .map(|j| j.name.clone())
                 .collect::<Vec<_>>()
         });
-        let joints = [0, 1].map(|k| {
-            let names: Vec<&str> = joint_names[k].iter().map(String::as_str).collect();
-            json_channel(
-                &context,
-                &format!("/arm{}/joints", k + 1),
-                &format!("testbed.ArmJoints.arm{}", k + 1),
-                &joints_schema(&names),
-                path,
-            )
-        });
-        let [j1, j2] = joints;
-        let wrench_schema = schema_of::<SensorWrench>();
-        let wrench = [
-            json_channel(
-                &context,
-                "/arm1/wrench",
-                "testbed.SensorWrench",
-                &wrench_schema,
-                path,
-            )?,
-            json_channel(
-                &context,
-                "/arm2/wrench",
-                "testbed.SensorWrench",
-                &wrench_schema,
-                path,
-            )?,
-        ];
-        let object = json_channel(
-            &context,
-            "/object/wrench",
-            "testbed.ObjectWrenches",
-            &schema_of::<ObjectWrenches>(),
-            path,
-        )?;
-        let errors = json_channel(
-            &context,
-            "/errors",
-            "testbed.TrackingErrors",
-            &schema_of::<TrackingErrors>(),
-            path,
-        )?;
-        let controller = json_channel(
-            &context,
-            "/controller",
-            "testbed.ControllerOutputs",
-            &schema_of::<ControllerOutputs>(),
-            path,
-        )?;
-        let reference = json_channel(
-            &context,
-            "/reference",
-            "testbed.Reference",
-            &schema_of::<Reference>(),
-            path,
-        )?;
-        let description = json_channel(
-            &context,
-            "/robot_description",
-            "std_msgs/msg/String",
-            &string_schema(),
-            path,
-        )?;
-        let parameters = json_channel(
-            &context,
-            "/parameters",
-            "testbed.RunParameters",
-            &parameters_schema(),
-            path,
-        )?;
-        let tf = context.channel_builder("/tf").build::<FrameTransforms>();
-        let scene = context.channel_builder("/scene").build::<SceneUpdate>();
-
-        // Once: description, parameters, metadata, attachments.
-        let at0 = || PartialMetadata::with_log_time(0u64);
-        let description_msg =
-            serde_json::to_vec(&serde_json::json!({ "data": robot.urdf })).expect("a string");
-        description.log_with_meta(&description_msg, at0());
+        let setup::Channels {
+            tf,
+            scene,
+            joints,
+            wrench,
+            object,
+            errors,
+            controller,
+            reference,
+            description,
+            parameters,
+        } = setup::channels(&context, &joint_names, path)?;
         let cell_json = cell_json(&cell);
         let spec_text = format!("{:#?}", info.spec);
-        let params = serde_json::json!({
-            "scenario": info.scenario,
-            "variant": info.spec.name,
-            "description": info.spec.description,
-            "duration_s": info.spec.duration,
-            "parameters": info.parameters,
-            "cell": cell_json,
-            "spec": spec_text,
-        });
-        let parameters_msg = serde_json::to_vec(&params).expect("json");
-        parameters.log_with_meta(&parameters_msg, at0());
-        let file_name = |p: &Path| {
-            p.file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
-        };
-        let meta = BTreeMap::from([
-            ("scenario".to_string(), info.scenario.to_string()),
-            ("variant".to_string(), info.spec.name.clone()),
-            ("description".to_string(), info.spec.description.clone()),
-            ("scenario_file".to_string(), file_name(info.scenario_file)),
-            ("duration_s".to_string(), info.spec.duration.to_string()),
-            (
-                "control_period_s".to_string(),
-                ports::CONTROL_PERIOD.to_string(),
-            ),
-            ("parameters".to_string(), info.parameters.to_string()),
-            ("cell".to_string(), cell_json.to_string()),
-            ("spec".to_string(), spec_text),
-        ]);
-        writer.write_metadata("run", meta).map_err(mc)?;
-        let attach = |name: String, media: &str, data: Vec<u8>| {
-            writer
-                .attach(&McapAttachment {
-                    log_time: 0,
-                    create_time: 0,
-                    name,
-                    media_type: media.into(),
-                    data: Cow::Owned(data),
-                })
-                .map_err(mc)
-        };
-        attach(
-            "robot_description.urdf".into(),
-            "application/xml",
-            robot.urdf.clone().into_bytes(),
-        )?;
-        for f in [info.scenario_file, cell_file.as_path()] {
-            let data = std::fs::read(f).map_err(|error| LogError::Io {
-                path: f.to_path_buf(),
-                error,
-            })?;
-            attach(file_name(f), "application/toml", data)?;
-        }
-
-        let tf_msg = FrameTransforms {
-            transforms: robot
-                .joints
-                .iter()
-                .map(|j| (j.parent.clone(), j.child.clone()))
-                .chain([
-                    ("world".to_string(), "planar".to_string()),
-                    ("world".to_string(), "object".to_string()),
-                ])
-                .map(|(parent, child)| FrameTransform {
-                    timestamp: None,
-                    parent_frame_id: parent,
-                    child_frame_id: child,
-                    translation: Some(FgVector3::default()),
-                    rotation: Some(Quaternion::default()),
-                })
-                .collect(),
-        };
+        let once = setup::log_once(
+            description,
+            parameters,
+            &robot,
+            info,
+            &cell_json,
+            &spec_text,
+        );
+        setup::write_metadata(&writer, info, &cell_json, spec_text, path)?;
+        setup::attach_files(&writer, &robot, info, &cell_file, path)?;
+        let tf_msg = setup::tf_message(&robot);
         let sensor_frames = [0, 1].map(|k| {
             let a = &cell.arms[k];
             format!("{}{}", urdf::prefix(k), a.model.frames[a.ee_frame].name)
@@ -418,7 +243,7 @@ impl Logbook {
             robot,
             tf,
             scene,
-            joints: [j1?, j2?],
+            joints,
             wrench,
             object,
             errors,
@@ -432,7 +257,7 @@ impl Logbook {
             q_full,
             samples,
             ticks: 0,
-            once: vec![(description, description_msg), (parameters, parameters_msg)],
+            once,
             live: None,
         };
         log.flush()?;

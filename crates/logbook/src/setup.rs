@@ -1,0 +1,269 @@
+//! The parts of [`Logbook::create`](crate::Logbook::create): the file and its writer, the
+//! channels, the once-only messages, the metadata and the attachments. Channel and schema ids
+//! follow the order the channels are made in, and records are written in call order, so each
+//! part keeps its place for the logs to stay byte-identical.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+use std::sync::Arc;
+
+use foxglove::schemas::{
+    FrameTransform, FrameTransforms, Quaternion, SceneUpdate, Vector3 as FgVector3,
+};
+use foxglove::{
+    Channel, Context, McapAttachment, McapCompression, McapWriteOptions, PartialMetadata,
+    RawChannel, Schema,
+};
+
+use crate::messages::*;
+use crate::urdf::CombinedRobot;
+use crate::{LogError, LogInfo, Writer};
+
+/// Creates `path` (and its folder), replacing it, with a non-seeking, zstd-compressed MCAP
+/// writer on a new foxglove context.
+pub(crate) fn open_writer(path: &Path) -> Result<(Arc<Context>, Writer), LogError> {
+    let io = |error| LogError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).map_err(io)?;
+    }
+    let file = File::create(path).map_err(io)?;
+    let context = Context::new();
+    let options = McapWriteOptions::new()
+        .disable_seeking(true)
+        .compression(Some(McapCompression::Zstd))
+        .compression_threads(0)
+        .chunk_size(Some(1 << 20));
+    let writer = context
+        .mcap_writer_with_options(options)
+        .create(mcap::write::NoSeek::new(BufWriter::new(file)))
+        .map_err(|error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        })?;
+    Ok((context, writer))
+}
+
+/// Every channel of a log.
+pub(crate) struct Channels {
+    pub tf: Channel<FrameTransforms>,
+    pub scene: Channel<SceneUpdate>,
+    pub joints: [Arc<RawChannel>; 2],
+    pub wrench: [Arc<RawChannel>; 2],
+    pub object: Arc<RawChannel>,
+    pub errors: Arc<RawChannel>,
+    pub controller: Arc<RawChannel>,
+    pub reference: Arc<RawChannel>,
+    pub description: Arc<RawChannel>,
+    pub parameters: Arc<RawChannel>,
+}
+
+fn json_channel(
+    ctx: &Arc<Context>,
+    topic: &str,
+    schema_name: &str,
+    schema: &serde_json::Value,
+    path: &Path,
+) -> Result<Arc<RawChannel>, LogError> {
+    ctx.channel_builder(topic)
+        .message_encoding("json")
+        .schema(Schema::new(
+            schema_name,
+            "jsonschema",
+            serde_json::to_vec(schema).expect("schemas serialise"),
+        ))
+        .build_raw()
+        .map_err(|error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        })
+}
+
+/// The channels on `context`, the `/armN/joints` schemas keyed by `joint_names`.
+pub(crate) fn channels(
+    context: &Arc<Context>,
+    joint_names: &[Vec<String>; 2],
+    path: &Path,
+) -> Result<Channels, LogError> {
+    let json = |topic: &str, schema_name: &str, schema: &serde_json::Value| {
+        json_channel(context, topic, schema_name, schema, path)
+    };
+    let joints = [0, 1].map(|k| {
+        let names: Vec<&str> = joint_names[k].iter().map(String::as_str).collect();
+        json(
+            &format!("/arm{}/joints", k + 1),
+            &format!("testbed.ArmJoints.arm{}", k + 1),
+            &joints_schema(&names),
+        )
+    });
+    let [j1, j2] = joints;
+    let wrench_schema = schema_of::<SensorWrench>();
+    let wrench = [
+        json("/arm1/wrench", "testbed.SensorWrench", &wrench_schema)?,
+        json("/arm2/wrench", "testbed.SensorWrench", &wrench_schema)?,
+    ];
+    let object = json(
+        "/object/wrench",
+        "testbed.ObjectWrenches",
+        &schema_of::<ObjectWrenches>(),
+    )?;
+    let errors = json(
+        "/errors",
+        "testbed.TrackingErrors",
+        &schema_of::<TrackingErrors>(),
+    )?;
+    let controller = json(
+        "/controller",
+        "testbed.ControllerOutputs",
+        &schema_of::<ControllerOutputs>(),
+    )?;
+    let reference = json("/reference", "testbed.Reference", &schema_of::<Reference>())?;
+    let description = json(
+        "/robot_description",
+        "std_msgs/msg/String",
+        &string_schema(),
+    )?;
+    let parameters = json("/parameters", "testbed.RunParameters", &parameters_schema())?;
+    let tf = context.channel_builder("/tf").build::<FrameTransforms>();
+    let scene = context.channel_builder("/scene").build::<SceneUpdate>();
+    Ok(Channels {
+        tf,
+        scene,
+        joints: [j1?, j2?],
+        wrench,
+        object,
+        errors,
+        controller,
+        reference,
+        description,
+        parameters,
+    })
+}
+
+/// Logs the robot description and the run parameters at t = 0; returns both messages with
+/// their channels, to be sent again to late live subscribers.
+pub(crate) fn log_once(
+    description: Arc<RawChannel>,
+    parameters: Arc<RawChannel>,
+    robot: &CombinedRobot,
+    info: &LogInfo,
+    cell_json: &serde_json::Value,
+    spec_text: &str,
+) -> Vec<(Arc<RawChannel>, Vec<u8>)> {
+    let at0 = || PartialMetadata::with_log_time(0u64);
+    let description_msg =
+        serde_json::to_vec(&serde_json::json!({ "data": robot.urdf })).expect("a string");
+    description.log_with_meta(&description_msg, at0());
+    let params = serde_json::json!({
+        "scenario": info.scenario,
+        "variant": info.spec.name,
+        "description": info.spec.description,
+        "duration_s": info.spec.duration,
+        "parameters": info.parameters,
+        "cell": cell_json,
+        "spec": spec_text,
+    });
+    let parameters_msg = serde_json::to_vec(&params).expect("json");
+    parameters.log_with_meta(&parameters_msg, at0());
+    vec![(description, description_msg), (parameters, parameters_msg)]
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+}
+
+/// The `run` metadata record: the run's parameters as strings.
+pub(crate) fn write_metadata(
+    writer: &Writer,
+    info: &LogInfo,
+    cell_json: &serde_json::Value,
+    spec_text: String,
+    path: &Path,
+) -> Result<(), LogError> {
+    let meta = BTreeMap::from([
+        ("scenario".to_string(), info.scenario.to_string()),
+        ("variant".to_string(), info.spec.name.clone()),
+        ("description".to_string(), info.spec.description.clone()),
+        ("scenario_file".to_string(), file_name(info.scenario_file)),
+        ("duration_s".to_string(), info.spec.duration.to_string()),
+        (
+            "control_period_s".to_string(),
+            ports::CONTROL_PERIOD.to_string(),
+        ),
+        ("parameters".to_string(), info.parameters.to_string()),
+        ("cell".to_string(), cell_json.to_string()),
+        ("spec".to_string(), spec_text),
+    ]);
+    writer
+        .write_metadata("run", meta)
+        .map_err(|error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        })
+}
+
+/// Attaches the combined URDF, the scenario file and the cell file, in that order.
+pub(crate) fn attach_files(
+    writer: &Writer,
+    robot: &CombinedRobot,
+    info: &LogInfo,
+    cell_file: &Path,
+    path: &Path,
+) -> Result<(), LogError> {
+    let attach = |name: String, media: &str, data: Vec<u8>| {
+        writer
+            .attach(&McapAttachment {
+                log_time: 0,
+                create_time: 0,
+                name,
+                media_type: media.into(),
+                data: Cow::Owned(data),
+            })
+            .map_err(|error| LogError::Mcap {
+                path: path.to_path_buf(),
+                error,
+            })
+    };
+    attach(
+        "robot_description.urdf".into(),
+        "application/xml",
+        robot.urdf.clone().into_bytes(),
+    )?;
+    for f in [info.scenario_file, cell_file] {
+        let data = std::fs::read(f).map_err(|error| LogError::Io {
+            path: f.to_path_buf(),
+            error,
+        })?;
+        attach(file_name(f), "application/toml", data)?;
+    }
+    Ok(())
+}
+
+/// The `/tf` message reused every tick: one transform per URDF joint, then `planar` and
+/// `object` in the world, all at the identity until the first tick.
+pub(crate) fn tf_message(robot: &CombinedRobot) -> FrameTransforms {
+    FrameTransforms {
+        transforms: robot
+            .joints
+            .iter()
+            .map(|j| (j.parent.clone(), j.child.clone()))
+            .chain([
+                ("world".to_string(), "planar".to_string()),
+                ("world".to_string(), "object".to_string()),
+            ])
+            .map(|(parent, child)| FrameTransform {
+                timestamp: None,
+                parent_frame_id: parent,
+                child_frame_id: child,
+                translation: Some(FgVector3::default()),
+                rotation: Some(Quaternion::default()),
+            })
+            .collect(),
+    }
+}
