@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
-use sim::{Plant, PlantConfig};
+use sim::{Plant, PlantConfig, PlantError};
 
 pub use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
 pub use crate::planar::internal_world;
@@ -21,7 +21,7 @@ use crate::experiment::Experiment;
 use crate::spec::{ControllerKind, PlantKind, RunSpec};
 
 /// The plant of `kind` built from `config`.
-pub fn build_plant(kind: PlantKind, config: &PlantConfig) -> Result<Box<dyn Plant>, String> {
+pub fn build_plant(kind: PlantKind, config: &PlantConfig) -> Result<Box<dyn Plant>, PlantError> {
     Ok(match kind {
         PlantKind::Rapier => Box::new(RapierPlant::new(config)?),
         PlantKind::Reference => Box::new(ReferencePlant::new(config)?),

@@ -121,7 +121,7 @@ pub fn spectrum(
     let mut config = plant_config(spec, &cell);
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
-    let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e))?;
+    let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e.to_string()))?;
     let (model, regulator) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
     let dofs = config.arms.each_ref().map(|a| a.model.dof());
@@ -153,7 +153,7 @@ pub fn spectrum(
             })?;
             check_limits(&config.arms, &ss.q).map_err(|reason| RunError::Analysis {
                 variant: spec.name.clone(),
-                reason,
+                reason: reason.to_string(),
             })?;
             let q: Vec<f64> = ss.q.iter().flat_map(|q| q.iter().copied()).collect();
             let rest_at = q.iter().copied().chain(std::iter::repeat_n(0.0, q.len()));
@@ -375,7 +375,7 @@ impl<P: Plant + PlantState> SampledLoop<'_, P> {
             .set_state(&x.rows(0, self.plant_len()).into_owned())
             .map_err(|reason| RunError::Analysis {
                 variant: self.name.to_string(),
-                reason,
+                reason: reason.to_string(),
             })
     }
 

@@ -20,6 +20,7 @@ pub mod arm_kinematics;
 pub mod config;
 pub mod divergence;
 pub mod drives;
+mod error;
 pub mod ft_sensor;
 pub mod object;
 pub mod rapier;
@@ -30,6 +31,7 @@ pub use arm_kinematics::ArmKinematics;
 pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 pub use divergence::{Divergence, DivergenceCause};
 pub use drives::{AXIS_LOOP_RATE_HZ, Drives, JointPid, servo_gains};
+pub use error::PlantError;
 pub use ft_sensor::FtSensor;
 
 use nalgebra::{DVector, Isometry3, Vector6};
@@ -86,15 +88,13 @@ pub struct PlantCore {
 
 impl PlantCore {
     /// At rest with the end effectors at `ee` (the poses of `q0`).
-    pub fn new(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Result<Self, String> {
+    pub fn new(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Result<Self, PlantError> {
         let models = config.arms.each_ref().map(|a| &a.model);
         let q0 = config.arms.each_ref().map(|a| &a.q0);
-        let drives = Drives::new(models, q0, config.servo_bandwidth).ok_or_else(|| {
-            format!(
-                "servo bandwidth {} rad/s: the axis loops need a finite bandwidth > 0",
-                config.servo_bandwidth
-            )
-        })?;
+        let drives =
+            Drives::new(models, q0, config.servo_bandwidth).ok_or(PlantError::ServoBandwidth {
+                bandwidth: config.servo_bandwidth,
+            })?;
         Ok(Self {
             readers: [0, 1].map(|k| FtReader::new(config.ft_sensor, k)),
             truth: Truth::at_rest(config, ee),
@@ -185,5 +185,5 @@ pub trait PlantState {
     fn state(&self) -> DVector<f64>;
     /// Puts the plant at `x` (the layout of [`Self::state`]); refused where the state is
     /// constrained (a rigid closure) or `x` has the wrong length.
-    fn set_state(&mut self, x: &DVector<f64>) -> Result<(), String>;
+    fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError>;
 }
