@@ -36,12 +36,14 @@ fn report_writes_every_figure_and_the_table() {
             png.display()
         );
     }
-    // Every variant of both regulation tasks has a row, and the sign convention is stated.
+    // Every variant of both regulation tasks has a row (the six schemes × two objects, then the
+    // classic schemes: four in compress-5mm, three in abs-move), and the sign convention is
+    // stated.
     assert_eq!(
         md.lines()
             .filter(|l| l.starts_with("| compress-5mm |") || l.starts_with("| abs-move |"))
             .count(),
-        24
+        24 + 4 + 3
     );
     assert!(md.contains("compression is negative"));
     // Finding (e): the flutter figure and one spectrum row per alpha0-drift variant.

@@ -67,7 +67,14 @@ fn compress_5mm_meets_the_predictor_and_the_thesis_findings() {
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         let s = summary(&out, "compress-5mm");
-        for v in s["variants"].as_array().unwrap() {
+        // The filtering laws (the classic schemes have their own derivations:
+        // crates/scenario/tests/classic_schemes.rs).
+        for v in s["variants"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|v| filtering(v))
+        {
             let name = v["name"].as_str().unwrap();
             let (sim, predicted) = (
                 f(v, &["steady_state", "internal_force_planar"], 0),
@@ -134,6 +141,11 @@ fn compress_5mm_meets_the_predictor_and_the_thesis_findings() {
         assert!(fx("joint-a1-rigid") > 130.0);
         assert_eq!(variant(&s, "joint-a1")["sensor_saturated"], false);
     }
+}
+
+/// A variant of the thesis' filtering laws (joint or operational space).
+fn filtering(v: &Value) -> bool {
+    v["space"] == "joint" || v["space"] == "operational"
 }
 
 /// summary.json without its wall-clock fields.
@@ -700,7 +712,12 @@ fn steady_state_internal_force_regression_on_both_plants() {
             run_summary(scenario, "rapier"),
             run_summary(scenario, "reference"),
         );
-        for v in rapier["variants"].as_array().unwrap() {
+        for v in rapier["variants"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|v| filtering(v))
+        {
             let name = v["name"].as_str().unwrap();
             let w = variant(&reference, name);
             if v["object"] == "rigid" && v["force_loop"] == true {

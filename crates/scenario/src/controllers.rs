@@ -3,9 +3,9 @@
 //! works out every default once, and is what builds the law, what `summary.json` and the log's
 //! `/parameters` print and what the table shows — so they cannot disagree.
 //!
-//! Adding a planar law: its type in `control` (a [`control::PlanarScheme`]), a
-//! [`ControllerKind`] variant in `spec.rs`, and here its fields, its resolved form and its
-//! build.
+//! Adding a planar law: its type in `control` (a [`control::PlanarScheme`], in its own file,
+//! declared in `control/src/lib.rs`), and here its [`ControllerKind`], its fields, its resolved
+//! form and its build.
 
 use control::kinetostatic_filtering::same_for_both;
 use control::task_space_filtering::Damping;
@@ -16,8 +16,105 @@ use control::{
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
+use serde::Deserialize;
+
 use crate::sampling::VelocitySource;
-use crate::spec::{ControllerKind, RunSpec};
+use crate::spec::RunSpec;
+
+/// Which law: the `kind` of the `[controller]` table (`space` is read as a synonym). Each kind
+/// takes its own fields ([`crate::controllers`] says which and resolves them).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Joint-space regulation with kinetostatic filtering (4.5)/(4.26).
+    Joint,
+    /// Operational-space regulation with kinetostatic filtering (5.20)/(5.46).
+    Operational,
+    /// Closed-loop inverse kinematics (3.1)/(3.8) of the spatial cell (13 DOF), joint references
+    /// tracked by the axis position loops; see [`crate::spec::KinematicSpec`].
+    Kinematic,
+    /// Master/slave (§1): arm 1 position-controlled, arm 2 force-controlled
+    /// ([`control::MasterSlave`]).
+    MasterSlave,
+    /// Leader/follower (§1): arm 1 position-controlled, arm 2 tracking arm 1 through the grasp
+    /// ([`control::LeaderFollower`]).
+    LeaderFollower,
+}
+
+impl ControllerKind {
+    /// The kind's name in scenario files and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Joint => "joint",
+            ControllerKind::Operational => "operational",
+            ControllerKind::Kinematic => "kinematic",
+            ControllerKind::MasterSlave => "master_slave",
+            ControllerKind::LeaderFollower => "leader_follower",
+        }
+    }
+
+    /// The planar regulation laws (the braked cell of §6.4, a steady state to predict).
+    pub fn is_planar(self) -> bool {
+        self != ControllerKind::Kinematic
+    }
+}
+
+/// The `[controller]` table as written; which fields a kind takes is checked on the table
+/// ([`check_fields`]) and the values are resolved once
+/// ([`ResolvedController`]).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    #[serde(alias = "space")]
+    pub kind: ControllerKind,
+    /// Kinetostatic filtering weight, eq. (4.5)/(5.20), in [0, 1] (joint, operational).
+    #[serde(default)]
+    pub alpha: Option<f64>,
+    /// Internal-force loop (4.26)/(5.46) (joint, operational).
+    #[serde(default)]
+    pub force_loop: Option<bool>,
+    /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`: 3.5, the thesis',
+    /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
+    #[serde(default)]
+    pub k_f: Option<f64>,
+    /// Joint-space `K_p` of joints 2, 3, 5 (both arms; leader/follower: the follower's),
+    /// N·m/rad; the thesis' when omitted.
+    #[serde(default)]
+    pub kp: Option<[f64; 3]>,
+    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces; the slave's, the follower's),
+    /// N·m·s/rad; the thesis' when omitted.
+    #[serde(default)]
+    pub kd: Option<[f64; 3]>,
+    /// Operational-space `K_p` of the absolute variables `[x, y, ϑ]`, N/m and N·m/rad.
+    #[serde(default)]
+    pub kp_absolute: Option<[f64; 3]>,
+    /// Operational-space `K_p` of the relative variables `[x, y, ϑ]`.
+    #[serde(default)]
+    pub kp_relative: Option<[f64; 3]>,
+    /// Master/slave: the desired internal wrench `[f_x, f_y, μ_z]` (planar, compression
+    /// negative), zero when omitted.
+    #[serde(default)]
+    pub h_int_d: Option<[f64; 3]>,
+    /// The controller's estimate of each arm's link masses and inertias, as a factor of the
+    /// true ones: `[1, 1]` is perfect arm-gravity compensation, anything else is (4.24).
+    #[serde(default = "exact_arms")]
+    pub arm_mass_estimate: [f64; 2],
+    /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
+    #[serde(default)]
+    pub object_mass_estimate: Option<f64>,
+    /// Where the law's joint velocities come from: `exact` (the default) or `difference`,
+    /// backward differences of the resolver positions over the 2 ms period ([`crate::sampling`]).
+    #[serde(default)]
+    pub velocity: VelocitySource,
+    /// Control periods between a measurement and the torques computed from it taking effect
+    /// (0, the default: at once; at most [`crate::spec::MAX_DELAY`]).
+    #[serde(default)]
+    pub delay: usize,
+}
+
+fn exact_arms() -> [f64; 2] {
+    [1.0, 1.0]
+}
 
 /// Fields every kind takes.
 const SHARED: [&str; 6] = [

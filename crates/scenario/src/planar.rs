@@ -101,7 +101,8 @@ pub fn regulator(
     Ok((model, reg))
 }
 
-pub(crate) fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
+/// The planar task of a run: the cell's start and the file's phases.
+pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
     let phases = spec
         .phases
         .iter()

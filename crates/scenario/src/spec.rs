@@ -114,8 +114,8 @@ pub enum ObjectSpec {
     },
 }
 
-/// Which law: the `kind` of the `[controller]` table (`space` is read as a synonym). Each kind
-/// takes its own fields ([`crate::controllers`] says which and resolves them).
+pub use crate::controllers::{ControllerKind, ControllerSpec};
+
 impl ObjectSpec {
     /// `none`, `rigid` or `compliant`.
     pub fn kind_name(&self) -> &'static str {
@@ -141,101 +141,8 @@ impl ObjectSpec {
     }
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
-    /// Joint-space regulation with kinetostatic filtering (4.5)/(4.26).
-    Joint,
-    /// Operational-space regulation with kinetostatic filtering (5.20)/(5.46).
-    Operational,
-    /// Closed-loop inverse kinematics (3.1)/(3.8) of the spatial cell (13 DOF), joint references
-    /// tracked by the axis position loops; see [`KinematicSpec`].
-    Kinematic,
-    /// Master/slave (§1): arm 1 position-controlled, arm 2 force-controlled
-    /// ([`control::MasterSlave`]).
-    MasterSlave,
-    /// Leader/follower (§1): arm 1 position-controlled, arm 2 tracking arm 1 through the grasp
-    /// ([`control::LeaderFollower`]).
-    LeaderFollower,
-}
-
-impl ControllerKind {
-    /// The kind's name in scenario files and summaries.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Joint => "joint",
-            ControllerKind::Operational => "operational",
-            ControllerKind::Kinematic => "kinematic",
-            ControllerKind::MasterSlave => "master_slave",
-            ControllerKind::LeaderFollower => "leader_follower",
-        }
-    }
-
-    /// The planar regulation laws (the braked cell of §6.4, a steady state to predict).
-    pub fn is_planar(self) -> bool {
-        self != ControllerKind::Kinematic
-    }
-}
-
-/// The `[controller]` table as written; which fields a kind takes is checked on the table
-/// ([`crate::controllers::check_fields`]) and the values are resolved once
-/// ([`crate::controllers::ResolvedController`]).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    #[serde(alias = "space")]
-    pub kind: ControllerKind,
-    /// Kinetostatic filtering weight, eq. (4.5)/(5.20), in [0, 1] (joint, operational).
-    #[serde(default)]
-    pub alpha: Option<f64>,
-    /// Internal-force loop (4.26)/(5.46) (joint, operational).
-    #[serde(default)]
-    pub force_loop: Option<bool>,
-    /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`: 3.5, the thesis',
-    /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
-    #[serde(default)]
-    pub k_f: Option<f64>,
-    /// Joint-space `K_p` of joints 2, 3, 5 (both arms; leader/follower: the follower's),
-    /// N·m/rad; the thesis' when omitted.
-    #[serde(default)]
-    pub kp: Option<[f64; 3]>,
-    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces; the slave's, the follower's),
-    /// N·m·s/rad; the thesis' when omitted.
-    #[serde(default)]
-    pub kd: Option<[f64; 3]>,
-    /// Operational-space `K_p` of the absolute variables `[x, y, ϑ]`, N/m and N·m/rad.
-    #[serde(default)]
-    pub kp_absolute: Option<[f64; 3]>,
-    /// Operational-space `K_p` of the relative variables `[x, y, ϑ]`.
-    #[serde(default)]
-    pub kp_relative: Option<[f64; 3]>,
-    /// Master/slave: the desired internal wrench `[f_x, f_y, μ_z]` (planar, compression
-    /// negative), zero when omitted.
-    #[serde(default)]
-    pub h_int_d: Option<[f64; 3]>,
-    /// The controller's estimate of each arm's link masses and inertias, as a factor of the
-    /// true ones: `[1, 1]` is perfect arm-gravity compensation, anything else is (4.24).
-    #[serde(default = "exact_arms")]
-    pub arm_mass_estimate: [f64; 2],
-    /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
-    #[serde(default)]
-    pub object_mass_estimate: Option<f64>,
-    /// Where the law's joint velocities come from: `exact` (the default) or `difference`,
-    /// backward differences of the resolver positions over the 2 ms period ([`crate::sampling`]).
-    #[serde(default)]
-    pub velocity: VelocitySource,
-    /// Control periods between a measurement and the torques computed from it taking effect
-    /// (0, the default: at once; at most [`MAX_DELAY`]).
-    #[serde(default)]
-    pub delay: usize,
-}
-
 /// The longest computation delay a scenario may ask for, in control periods.
 pub const MAX_DELAY: usize = 10;
-
-fn exact_arms() -> [f64; 2] {
-    [1.0, 1.0]
-}
 
 /// One phase: displacements of the planar cooperative variables over `duration`.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -371,6 +278,7 @@ impl RunSpec {
             substeps: self.plant.substeps,
         };
         config.friction = self.plant.friction;
+        config.servo_bandwidth = self.plant.servo_bandwidth;
         config.resolver_quantum = self.sensor.resolver_quantum;
         config.ft_sensor = sim::FtSensor {
             noise_std: self.sensor.noise,
@@ -396,6 +304,17 @@ impl Scenario {
     /// Reads `path`, merges each variant over the base and applies `overrides` (`key.path=value`,
     /// the value in TOML syntax; a bare word is a string).
     pub fn from_file(path: &Path, overrides: &[String]) -> Result<Self, InputError> {
+        Self::from_file_for(path, overrides, &[])
+    }
+
+    /// As [`Self::from_file`], the overrides applied only to the variants named in `only` (all
+    /// when empty): the variants that will run. The others are still read and checked as the
+    /// file gives them.
+    pub fn from_file_for(
+        path: &Path,
+        overrides: &[String],
+        only: &[String],
+    ) -> Result<Self, InputError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| InputError::new(path, "(file)", format!("cannot read: {e}")))?;
         let err = |field: String, reason: String| InputError::new(path, field, reason);
@@ -450,7 +369,12 @@ impl Scenario {
                 table.insert("name".into(), toml::Value::String(name.clone()));
             }
             merge(&mut table, variant);
-            for o in overrides {
+            let picked = only.is_empty()
+                || table
+                    .get("name")
+                    .and_then(|v| v.as_str())
+                    .is_some_and(|n| only.iter().any(|o| o == n));
+            for o in overrides.iter().filter(|_| picked) {
                 apply_override(&mut table, o).map_err(|why| err(format!("--set {o}"), why))?;
             }
             fill_kinematic_defaults(&mut table);

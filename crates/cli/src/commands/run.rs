@@ -169,7 +169,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
             }
         ));
     }
-    let scenario = Scenario::from_file(&path, &sets)?;
+    let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
     let runs = selected(&scenario, &args.variant)?;
     if args.live && runs.len() != 1 {

@@ -40,7 +40,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let path = resolve_scenario(&args.scenario)?;
     let sets = super::run::overrides(&args.set, args.duration)?;
-    let scenario = Scenario::from_file(&path, &sets)?;
+    let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
     let mut runs = super::run::selected(&scenario, &args.variant)?;
     // Without --variant, the variants that cannot be analysed are named and left out.
     if args.variant.is_empty() {
