@@ -25,13 +25,23 @@ fn every_committed_scenario_parses() {
 #[test]
 fn compress_5mm_has_the_six_schemes_for_each_object() {
     let s = Scenario::from_file(&scenarios().join("compress-5mm.toml"), &[]).unwrap();
-    assert_eq!(s.runs.len(), 12);
+    // Six filtering schemes per object, then master/slave and leader/follower per object.
+    assert_eq!(s.runs.len(), 12 + 4);
     for rigid in [false, true] {
         let runs: Vec<_> = s
             .runs
             .iter()
             .filter(|r| matches!(r.object, ObjectSpec::Rigid { .. }) == rigid)
             .collect();
+        let classic: Vec<_> = runs
+            .iter()
+            .map(|r| r.controller.kind)
+            .filter(|k| !matches!(k, ControllerKind::Joint | ControllerKind::Operational))
+            .collect();
+        assert_eq!(
+            classic,
+            [ControllerKind::MasterSlave, ControllerKind::LeaderFollower]
+        );
         for kind in [ControllerKind::Joint, ControllerKind::Operational] {
             let mut schemes: Vec<(f64, bool)> = runs
                 .iter()
