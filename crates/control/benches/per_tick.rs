@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use control::clik::{Clik, ClikParams, SpatialArm};
 use control::kinetostatic_filtering::same_for_both;
-use control::planar::{arm2_base, compress_5mm_start};
 use control::steady_state::compress_5mm_reference;
 use control::{
     Controller, Damping, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
@@ -35,10 +34,11 @@ fn measurement(q: [&[f64]; 2]) -> Measurement {
 }
 
 fn per_tick(c: &mut Criterion) {
-    let cell = PlanarCell::thesis(&models()).unwrap();
-    let q0 = cell
-        .inverse_kinematics(&compress_5mm_start(), Elbow::Up)
-        .unwrap();
+    let layout =
+        cell::Cell::from_file(&models().join("../scenarios/cell.toml"), &models()).unwrap();
+    let start = layout.start;
+    let cell = PlanarCell::from_cell(&layout).unwrap();
+    let q0 = cell.inverse_kinematics(&start, Elbow::Up).unwrap();
     let fl = InternalForceLoop::new(ThesisGains::kf(), Vector3::zeros()).unwrap();
     let kd = same_for_both(ThesisGains::joint_kd());
     let joint = KinetostaticFiltering::new(same_for_both(ThesisGains::joint_kp()), kd, 0.5)
@@ -59,7 +59,7 @@ fn per_tick(c: &mut Criterion) {
         ),
     ] {
         let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
-        reg.set_reference(compress_5mm_reference(&compress_5mm_start()));
+        reg.set_reference(compress_5mm_reference(&start));
         let mut cmd = reg.new_command();
         c.bench_function(name, |b| {
             b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())
@@ -69,7 +69,7 @@ fn per_tick(c: &mut Criterion) {
     let load = |n: &str| robot::Model::from_urdf_file(&models().join(format!("{n}.urdf"))).unwrap();
     let arms = [
         SpatialArm::new(load("smart3s_6ax"), Isometry3::identity()).unwrap(),
-        SpatialArm::new(load("smart3s_7ax"), arm2_base()).unwrap(),
+        SpatialArm::new(load("smart3s_7ax"), layout.arms[1].base).unwrap(),
     ];
     let q1 = [FRAC_PI_2, -0.8, 0.1, 0.2, -0.8, 0.3];
     let q2 = [0.4, FRAC_PI_2, -0.8, 0.1, 0.2, -0.8, 0.3];

@@ -1,43 +1,24 @@
 //! The planar cell of the regulation experiments (thesis §6.4, design notes §4): two braked
-//! 3R arms moving in the `y–z` plane of the world frame W, and the planar reductions the laws
-//! use.
+//! 3R arms moving in the plane of the cell, and the planar reductions the laws use. The
+//! geometry comes from `scenarios/cell.toml` only ([`PlanarCell::from_cell`]).
 //!
-//! Planar frame: origin 0, planar `x = +y_W`, planar `y = +z_W`, normal `+x_W`; angles are
-//! counter-clockwise about the normal; the planar angle `ϑ_i` of an end effector is that of its
-//! frame's `z` axis ([`EeAxis::Z`]), kept continuous within ±π of a per-arm reference
-//! (0 for arm 1, π for arm 2 at the compress-5mm start). Planar vectors and wrenches
-//! `[f_x, f_y, μ_z]` are world-aligned (planar frame), moments about the EE origin.
-
-use std::f64::consts::{FRAC_PI_2, PI};
-use std::path::Path;
+//! Planar frame: the cell's (the thesis': origin 0, planar `x = +y_W`, planar `y = +z_W`,
+//! normal `+x_W`); angles are counter-clockwise about the normal; the planar angle `ϑ_i` of an
+//! end effector is that of the cell's end-effector axis ([`EeAxis`], the approach axis `z`),
+//! kept continuous within ±π of a per-arm reference (the start's `ϑ_a ∓ ½ ϑ_r`: 0 for arm 1,
+//! π for arm 2 at the compress-5mm start). Planar vectors and wrenches `[f_x, f_y, μ_z]` are
+//! world-aligned (planar frame), moments about the EE origin.
 
 use cooperative::planar::{
     EeAxis, PlanarCooperative, PlanarFrame, PlanarPose, planar_cooperative,
     planar_orientation_error, planar_poses_from_cooperative, unwrap_angle,
 };
-use nalgebra::{
-    Isometry3, Matrix2, Matrix6xX, SMatrix, Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
-};
+use nalgebra::{Isometry3, Matrix2, Matrix6xX, SMatrix, UnitQuaternion, Vector2, Vector3, Vector6};
 use robot::planar::{Elbow, PlanarArm};
 use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
 
 use crate::error::ControlError;
 use crate::grasp::{BlockPair, GraspMaps, Pair};
-
-/// Pose of arm 2's `base_link` in W (design notes §4).
-pub fn arm2_base() -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(0.226, 2.2064, -0.85),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI),
-    )
-}
-
-/// Braked joints of the planar experiments (index, value): arm 1 joints 1, 4, 6; arm 2 the
-/// slide and joints 1, 4, 6.
-pub const PLANAR_BRAKES: [&[(usize, f64)]; 2] = [
-    &[(0, FRAC_PI_2), (3, 0.0), (5, FRAC_PI_2)],
-    &[(0, 0.4), (1, FRAC_PI_2), (4, 0.0), (6, -FRAC_PI_2)],
-];
 
 /// Standard gravity in W, m/s².
 pub const GRAVITY_W: Vector3<f64> = Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
@@ -64,6 +45,8 @@ pub struct PlanarArmModel {
 pub struct PlanarCell {
     pub arms: [PlanarArmModel; 2],
     pub plane: PlanarFrame,
+    /// The end-effector axis whose planar angle is `ϑ`.
+    pub ee_axis: EeAxis,
     /// Gravity acceleration in W.
     pub gravity: Vector3<f64>,
 }
@@ -110,24 +93,43 @@ impl PlanarKinematics {
 }
 
 impl PlanarCell {
-    /// A planar cell from two full models, their base poses in W, the braked joints, and the
-    /// reference angles of the planar angles. The plane is the thesis' (`x = y_W`, `y = z_W`).
+    /// The planar cell of `cell` (`scenarios/cell.toml`): its full models and base poses, its
+    /// braked joints, plane and end-effector axis; planar angles kept next to the start's.
+    pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
+        let [a1, a2] = &cell.arms;
+        let t = &cell.start;
+        Self::new(
+            [&a1.model, &a2.model],
+            [a1.base, a2.base],
+            [a1.braked.as_slice(), a2.braked.as_slice()],
+            [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r],
+            cell.plane,
+            cell.ee_axis,
+            [a1.ee_frame, a2.ee_frame],
+        )
+    }
+
+    /// A planar cell from two full models, their base poses in W, the braked joints, the
+    /// reference angles of the planar angles, the plane, the end-effector axis of `ϑ` and the
+    /// end-effector frames (indices in the full models).
     pub fn new(
         full: [&Model; 2],
         bases: [Isometry3<f64>; 2],
         brakes: [&[(usize, f64)]; 2],
         angle_reference: [f64; 2],
+        plane: PlanarFrame,
+        ee_axis: EeAxis,
+        ee_frames: [usize; 2],
     ) -> Result<Self, ControlError> {
-        let plane = PlanarFrame::new(Vector3::zeros(), Vector3::y(), Vector3::z())
-            .expect("the thesis plane is orthonormal");
         let mut arms = Vec::with_capacity(2);
         for i in 0..2 {
             let mut model = lock_joints(full[i], brakes[i])?;
             model.gravity = bases[i].rotation.inverse() * GRAVITY_W;
+            let name = &full[i].frames[ee_frames[i]].name;
             let ee = model
-                .frame_index("ee")
-                .ok_or_else(|| robot::RobotError::UnknownFrame("ee".into()))?;
-            let ik = PlanarArm::new(&model, &bases[i], "ee", EeAxis::Z, plane)?;
+                .frame_index(name)
+                .ok_or_else(|| robot::RobotError::UnknownFrame(name.clone()))?;
+            let ik = PlanarArm::new(&model, &bases[i], name, ee_axis, plane)?;
             let inv = bases[i].rotation.inverse();
             let axes = [
                 inv * plane.x_axis(),
@@ -147,23 +149,9 @@ impl PlanarCell {
         Ok(Self {
             arms,
             plane,
+            ee_axis,
             gravity: GRAVITY_W,
         })
-    }
-
-    /// The cell of design notes §4 from `models/smart3s_6ax.urdf` and `models/smart3s_7ax.urdf`.
-    pub fn thesis(models_dir: &Path) -> Result<Self, ControlError> {
-        let load = |name: &str| {
-            Model::from_urdf_file(&models_dir.join(format!("{name}.urdf")))
-                .map_err(robot::RobotError::from)
-        };
-        let (m1, m2) = (load("smart3s_6ax")?, load("smart3s_7ax")?);
-        Self::new(
-            [&m1, &m2],
-            [Isometry3::identity(), arm2_base()],
-            PLANAR_BRAKES,
-            [0.0, PI],
-        )
     }
 
     /// The same cell with every link's mass and inertia scaled by `factor[i]` (an estimate of
@@ -205,7 +193,7 @@ impl PlanarCell {
             let x = arm.base * ws.ws[i].frame_placements[arm.ee];
             let p = self.plane.project(&x.translation.vector);
             let theta = unwrap_angle(
-                self.plane.angle_of(&(x.rotation * Vector3::z())),
+                self.plane.angle_of(&(x.rotation * self.ee_axis.local())),
                 arm.angle_reference,
             );
             out.pose[i] = PlanarPose {
@@ -340,14 +328,4 @@ pub fn planar_task_error(actual: &PlanarCooperative, desired: &PlanarCooperative
 pub fn relative_in_frame1(kin: &PlanarKinematics) -> Vector3<f64> {
     let d = rot(-kin.pose[0].theta) * (kin.pose[1].position() - kin.pose[0].position());
     Vector3::new(d.x, d.y, kin.pose[1].theta - kin.pose[0].theta)
-}
-
-/// The start of compress-5mm and abs-move, eq. (6.6).
-pub fn compress_5mm_start() -> PlanarCooperative {
-    PlanarCooperative {
-        p_a: Vector2::new(1.3032, 0.0717),
-        theta_a: FRAC_PI_2,
-        p_r: Vector2::new(0.0984, 0.0),
-        theta_r: PI,
-    }
 }

@@ -10,7 +10,7 @@ use common::models_dir;
 use control::clik::{Clik, ClikParams, ClikReference, SpatialArm};
 use control::damped_least_squares::DampingSchedule;
 use control::manipulability_gradient::{ManipulabilityWorkspace, absolute_position_manipulability};
-use control::planar::arm2_base;
+
 use control::singular_values::two_smallest_exact;
 use control::{ControlError, Controller};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3};
@@ -20,7 +20,7 @@ fn arms() -> [SpatialArm; 2] {
     let load = |n: &str| Model::from_urdf_file(&models_dir().join(format!("{n}.urdf"))).unwrap();
     [
         SpatialArm::new(load("smart3s_6ax"), Isometry3::identity()).unwrap(),
-        SpatialArm::new(load("smart3s_7ax"), arm2_base()).unwrap(),
+        SpatialArm::new(load("smart3s_7ax"), common::thesis_cell().arms[1].base).unwrap(),
     ]
 }
 

@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use common::*;
 use control::Controller;
 use control::clik::{Clik, ClikParams, SpatialArm};
-use control::planar::arm2_base;
+
 use nalgebra::{DVector, Isometry3, Vector3, Vector6};
 use ports::{ArmMeasurement, Measurement};
 
@@ -78,7 +78,7 @@ fn controllers_do_not_allocate_per_tick() {
         |n: &str| robot::Model::from_urdf_file(&models_dir().join(format!("{n}.urdf"))).unwrap();
     let arms = [
         SpatialArm::new(load("smart3s_6ax"), Isometry3::identity()).unwrap(),
-        SpatialArm::new(load("smart3s_7ax"), arm2_base()).unwrap(),
+        SpatialArm::new(load("smart3s_7ax"), common::thesis_cell().arms[1].base).unwrap(),
     ];
     let q1 = [1.5, -0.8, 0.1, 0.2, -0.8, 0.3];
     let q2 = [0.4, 1.5, -0.8, 0.1, 0.2, -0.8, 0.3];

@@ -54,7 +54,7 @@ fn start_configuration_reproduces_eq_6_6() {
     let mut kin = cell.kinematics_buffer();
     cell.kinematics(&mut ws, &q0, &mut kin);
     let c = kin.cooperative();
-    let s = control::planar::compress_5mm_start();
+    let s = common::compress_5mm_start();
     let e = planar_task_error(&c, &s);
     assert!(e[0].amax() < 1e-9 && e[1].amax() < 1e-9, "{e:?}");
     let expected = [-0.832052, 0.098132, -0.836876];

@@ -20,6 +20,7 @@ mod jacobian;
 mod lock;
 pub mod model;
 pub mod planar;
+pub mod plane;
 mod rnea;
 pub mod spatial;
 pub mod spec;

@@ -1,12 +1,12 @@
 //! The planar 3R arm of the regulation experiments (joints 2, 3, 5 free, their axes parallel):
 //! planar forward kinematics and analytic inverse kinematics, elbow up and down.
 //!
-//! The plane, planar poses and angles are those of [`cooperative::planar`]: a
+//! The plane, planar poses and angles are those of [`crate::plane`]: a
 //! [`PlanarFrame`] (origin, planar `x` and `y` in the world, angles counter-clockwise about the
 //! normal `x × y`) and the angle of a chosen end-effector axis ([`EeAxis`]; the approach axis `z`
 //! in the thesis' cell).
 
-use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose, unwrap_angle};
+use crate::plane::{EeAxis, PlanarFrame, PlanarPose, unwrap_angle};
 use nalgebra::{Isometry3, Vector2};
 
 use crate::error::RobotError;

@@ -13,9 +13,9 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use common::model;
-use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose};
 use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion, Vector3};
 use robot::planar::{Elbow, PlanarArm, wrap};
+use robot::plane::{EeAxis, PlanarFrame, PlanarPose};
 use robot::{Model, Workspace, crba, lock_joints};
 
 const T: f64 = 0.002;

@@ -7,9 +7,9 @@ mod common;
 use std::f64::consts::FRAC_PI_2;
 
 use common::{Rng, model};
-use cooperative::planar::{EeAxis, PlanarFrame, PlanarPose};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use robot::planar::{Elbow, PlanarArm, wrap};
+use robot::plane::{EeAxis, PlanarFrame, PlanarPose};
 use robot::{Model, Workspace, crba, forward_kinematics, gravity, lock_joints, rnea};
 
 /// One arm of the cell of design notes §4, braked for the planar experiments.

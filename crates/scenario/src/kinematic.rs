@@ -283,7 +283,7 @@ impl KinematicSetup {
     pub fn plant_config(&self, spec: &RunSpec, cell: &Cell) -> PlantConfig {
         let arms = [0, 1].map(|k| {
             let a = &cell.arms[k];
-            a.plant_arm(&a.model, self.q0[k].as_slice())
+            crate::spec::plant_arm(a, &a.model, self.q0[k].as_slice())
         });
         let mut config = spec.plant_config(arms, ObjectModel::None);
         config.servo_bandwidth = self.servo_bandwidth;

@@ -1,7 +1,6 @@
 //! The cell and the thesis experiments as data. `cell` reads the shared layout of both arms
 //! (`scenarios/cell.toml`) and solves the start configuration it implies.
 
-pub mod cell;
 pub mod closed_loop;
 pub mod controllers;
 pub mod experiment;
@@ -14,6 +13,8 @@ pub mod spec;
 pub mod stability;
 pub mod task;
 
+/// The cell lives in its own crate (the controllers' tests read it too).
+pub use ::cell;
 pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
 /// Errors name the file, the field and the reason, like the model files'.
 pub use robot::ModelError as InputError;

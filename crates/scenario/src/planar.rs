@@ -35,7 +35,7 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
         .expect("checked when the cell was loaded");
     let arms = [0, 1].map(|k| {
         let a = &cell.arms[k];
-        a.plant_arm(&a.planar_model, &start.q_planar[k])
+        crate::spec::plant_arm(a, &a.planar_model, &start.q_planar[k])
     });
     let object = match &spec.object {
         ObjectSpec::None => ObjectModel::None,
@@ -62,19 +62,7 @@ pub fn regulator(
     let bad = |field: &str, e: String| {
         InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
     };
-    let t = &cell.start;
-    let full = [&cell.arms[0].model, &cell.arms[1].model];
-    let brakes = [
-        cell.arms[0].braked.as_slice(),
-        cell.arms[1].braked.as_slice(),
-    ];
-    let model = PlanarCell::new(
-        full,
-        [cell.arms[0].base, cell.arms[1].base],
-        brakes,
-        [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r],
-    )
-    .map_err(|e| bad("cell", e.to_string()))?;
+    let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
     let resolved = ResolvedController::resolve(spec);
     let law = resolved
         .planar_scheme()

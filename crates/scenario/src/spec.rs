@@ -264,6 +264,19 @@ impl SensorSpec {
     }
 }
 
+/// An arm of the cell as a plant sees it: `model` (the full or the braked one) at rest at
+/// `q0`, with the URDF's collision geometry.
+pub fn plant_arm(arm: &crate::ArmSetup, model: &robot::Model, q0: &[f64]) -> sim::ArmPlant {
+    sim::ArmPlant {
+        name: arm.name.clone(),
+        model: model.clone(),
+        base: arm.base,
+        ee_frame: arm.ee_frame,
+        q0: nalgebra::DVector::from_column_slice(q0),
+        urdf: Some(arm.urdf.clone()),
+    }
+}
+
 impl RunSpec {
     /// The plant configuration of this run around `arms` and `object`: the physics step,
     /// friction and the sensors of the file.

@@ -4,12 +4,12 @@
 use std::path::PathBuf;
 
 use control::kinetostatic_filtering::same_for_both;
-use control::planar::compress_5mm_start;
 use control::steady_state::compress_5mm_reference;
 use control::{
     Damping, InternalForceLoop, KinetostaticFiltering, Pair, PlanarCell, PlanarLaw,
     PlanarRegulator, TaskSpaceFiltering, ThesisGains,
 };
+use cooperative::planar::PlanarCooperative;
 use nalgebra::{Matrix3, Vector3};
 use robot::planar::Elbow;
 
@@ -20,8 +20,20 @@ pub fn models_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
 }
 
+/// The cell of `scenarios/cell.toml` (design notes §4).
+pub fn thesis_cell() -> cell::Cell {
+    cell::Cell::from_file(&models_dir().join("../scenarios/cell.toml"), &models_dir())
+        .expect("the committed cell loads")
+}
+
+/// The planar cell of `scenarios/cell.toml`.
 pub fn cell() -> PlanarCell {
-    PlanarCell::thesis(&models_dir()).expect("thesis cell")
+    PlanarCell::from_cell(&thesis_cell()).expect("thesis cell")
+}
+
+/// The compress-5mm start, eq. (6.6): the cell's start.
+pub fn compress_5mm_start() -> PlanarCooperative {
+    thesis_cell().start
 }
 
 /// The compress-5mm start (6.6), elbow up on both arms.

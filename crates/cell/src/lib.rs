@@ -14,7 +14,8 @@ use robot::planar::{Elbow, PlanarArm};
 use robot::{Model, Workspace, forward_kinematics, lock_joints};
 use serde::Deserialize;
 
-use crate::InputError;
+/// Errors name the file, the field and the reason, like the model files'.
+pub use robot::ModelError as InputError;
 
 /// `scenarios/cell.toml` as written.
 #[derive(Debug, Clone, Deserialize)]
@@ -83,21 +84,6 @@ pub struct ArmSetup {
     pub base: Isometry3<f64>,
     pub ee_frame: usize,
     pub planar_arm: PlanarArm,
-}
-
-impl ArmSetup {
-    /// The arm as a plant sees it: `model` (the full or the braked one) at rest at `q0`, with
-    /// the URDF's collision geometry.
-    pub fn plant_arm(&self, model: &Model, q0: &[f64]) -> sim::ArmPlant {
-        sim::ArmPlant {
-            name: self.name.clone(),
-            model: model.clone(),
-            base: self.base,
-            ee_frame: self.ee_frame,
-            q0: nalgebra::DVector::from_column_slice(q0),
-            urdf: Some(self.urdf.clone()),
-        }
-    }
 }
 
 /// The start pose of both arms.
