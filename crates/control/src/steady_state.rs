@@ -10,7 +10,8 @@
 //!   - **rigid**: `h_int` is an unknown and the closure constraint keeps the pose of EE 2 in the
 //!     planar frame of EE 1 at its rest value (3 more equations);
 //!   - **compliant**: a linear spring between the two EE frames, at rest in the rest
-//!     configuration, written as the `sim` crate's `Spring` in the plane:
+//!     configuration: the plants' object (`cooperative::held_object::Spring`) in the plane,
+//!     its stiffness the object's own planar reduction (`HeldObject::planar_stiffness`):
 //!     `δ = [p_r − Rot(ϑ_1 − ϑ_1,0) p_r,0; ϑ_r − ϑ_r,0]`, stiffness `K` given in the planar axes
 //!     of the rest configuration and carried by arm 1, `K_W = R̄ K R̄ᵀ`,
 //!     `R̄ = blockdiag(Rot(ϑ_1 − ϑ_1,0), 1)`; EE 2 exerts `[f_2; μ_2] = K_W δ` (moment about its

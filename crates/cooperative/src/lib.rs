@@ -36,6 +36,7 @@
 pub mod absolute_pose;
 pub mod closed_chain;
 pub mod grasp_matrix;
+pub mod held_object;
 pub mod internal_wrench;
 pub mod kinetostatics;
 pub mod object_dynamics;

@@ -9,6 +9,7 @@ use control::{
     predict_planar,
 };
 use cooperative::Grasp;
+use cooperative::held_object::{HeldObject, Spring};
 use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -218,31 +219,15 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
     Some(match &spec.object {
         ObjectSpec::None => return None,
         ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
-        ObjectSpec::Compliant { stiffness, .. } => {
-            // The plant's spring acts along the rest absolute frame; pick its stiffness along
-            // the planar x, y and the normal.
+        ObjectSpec::Compliant { stiffness, damping } => {
+            // The plants' object at its rest poses, reduced to the plane.
             let start = cell
                 .start_pose(&cell.start)
                 .expect("checked when the cell was loaded");
-            let ra = cooperative::absolute_pose::absolute_pose(&start.ee[0], &start.ee[1]).rotation;
-            let along = |u: Vector3<f64>| {
-                let local = ra.inverse() * u;
-                (0..3)
-                    .max_by(|&a, &b| local[a].abs().total_cmp(&local[b].abs()))
-                    .expect("three axes")
-            };
-            let (px, py, n) = (
-                along(*cell.plane.x_axis()),
-                along(*cell.plane.y_axis()),
-                along(cell.plane.normal()),
-            );
+            let object = Spring::new(diag6(stiffness), diag6(damping), &start.ee[0], &start.ee[1]);
             PlanarObject::Compliant {
                 mass: 0.0,
-                stiffness: Matrix3::from_diagonal(&Vector3::new(
-                    stiffness[px],
-                    stiffness[py],
-                    stiffness[3 + n],
-                )),
+                stiffness: object.planar_stiffness(&cell.plane),
             }
         }
     })

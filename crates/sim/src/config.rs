@@ -40,7 +40,7 @@ pub enum ObjectModel {
     },
     /// A 6-DOF linear spring–damper between the two end-effector frames, rest pose = the initial
     /// relative pose; `stiffness` and `damping` act on the deflection expressed in the absolute
-    /// frame (axes of `R_a`), translation rows first. See [`crate::object::spring_wrench`].
+    /// frame (axes of `R_a`), translation rows first: the [`crate::object::Spring`].
     Compliant {
         stiffness: Matrix6<f64>,
         damping: Matrix6<f64>,

@@ -5,6 +5,7 @@
 mod support;
 
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use sim::object::HeldObject;
 use sim::rapier::RapierPlant;
 use sim::{ObjectModel, Plant, PlantConfig};
 use support::{ArmStatics, measurement, planar};

@@ -5,6 +5,7 @@ mod support;
 
 use nalgebra::{DVector, Vector3, Vector6};
 use robot::{Workspace, gravity, kinetic_energy, lock_joints};
+use sim::object::HeldObject;
 use sim::object::Spring;
 use sim::reference::ReferencePlant;
 use sim::{DivergenceCause, FtSensor, ObjectModel, Plant};
@@ -317,11 +318,19 @@ fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
         .advance_torques([&(&pulse[0] * 5.0), &(&pulse[1] * 5.0)], 0.02)
         .unwrap();
     let zero = [DVector::zeros(6), DVector::zeros(7)];
-    let e0 = support::total_energy(&config, plant.truth(), s.as_ref());
+    let e0 = support::total_energy(
+        &config,
+        plant.truth(),
+        s.as_ref().map(|s| s as &dyn HeldObject),
+    );
     let (mut worst_e, mut worst_c) = (0.0f64, (0.0f64, 0.0f64));
     for _ in 0..2000 {
         plant.advance_torques([&zero[0], &zero[1]], 1e-3).unwrap();
-        let e = support::total_energy(&config, plant.truth(), s.as_ref());
+        let e = support::total_energy(
+            &config,
+            plant.truth(),
+            s.as_ref().map(|s| s as &dyn HeldObject),
+        );
         worst_e = worst_e.max((e - e0).abs() / e0);
         let c = plant.truth().closure_residual;
         worst_c = (worst_c.0.max(c.0), worst_c.1.max(c.1));

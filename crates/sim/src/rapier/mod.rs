@@ -32,7 +32,7 @@ use self::convert::{na_pose, na_rot, na_vec, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
-use crate::object::{Spring, closure_residual, stack};
+use crate::object::{HeldObject, closure_residual, stack};
 use crate::{Plant, PlantCore};
 
 /// How the rigid object is attached.
@@ -62,7 +62,7 @@ struct Payload {
 
 enum Object {
     None,
-    Compliant(Box<Spring>),
+    Compliant(Box<dyn HeldObject>),
     Rigid {
         rest: Isometry3<f64>,
         closure: Closure,
@@ -534,10 +534,10 @@ impl RapierPlant {
         }
     }
 
-    /// The compliant object's spring, when there is one.
-    pub fn spring(&self) -> Option<&Spring> {
+    /// The compliant object, when there is one.
+    pub fn spring(&self) -> Option<&dyn HeldObject> {
         match &self.object {
-            Object::Compliant(s) => Some(s),
+            Object::Compliant(s) => Some(s.as_ref()),
             _ => None,
         }
     }

@@ -20,7 +20,7 @@ use robot::{Frame, Workspace, bias, crba, frame_acceleration};
 use crate::arm_kinematics::ArmKinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
-use crate::object::{Spring, closure_residual, stack};
+use crate::object::{HeldObject, closure_residual, stack};
 use crate::{Plant, PlantCore, PlantState};
 
 use closure::Closure;
@@ -95,7 +95,7 @@ struct Payload {
 
 enum Object {
     None,
-    Compliant(Box<Spring>),
+    Compliant(Box<dyn HeldObject>),
     Rigid {
         closure: Closure,
         payload: Option<Payload>,
@@ -118,9 +118,9 @@ impl ReferencePlant {
         let x = [arms[0].kinematics(), arms[1].kinematics()];
         let object = match &config.object {
             ObjectModel::None => Object::None,
-            ObjectModel::Compliant { stiffness, damping } => {
-                Object::Compliant(Box::new(Spring::new(*stiffness, *damping, &x[0], &x[1])))
-            }
+            ObjectModel::Compliant { stiffness, damping } => Object::Compliant(Box::new(
+                crate::object::Spring::new(*stiffness, *damping, &x[0], &x[1]),
+            )),
             ObjectModel::Rigid {
                 spherical_grasps: true,
                 ..

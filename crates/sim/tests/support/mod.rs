@@ -87,7 +87,7 @@ pub fn run_pd(
 pub fn total_energy(
     config: &PlantConfig,
     truth: &sim::Truth,
-    spring: Option<&sim::object::Spring>,
+    spring: Option<&dyn sim::object::HeldObject>,
 ) -> f64 {
     let kinetic: f64 = (0..2)
         .map(|k| {
