@@ -11,7 +11,7 @@ use control::regulation::RegulationInputs;
 use control::{Damping, InternalForceLoop, KinetostaticFiltering, TaskSpaceFiltering};
 use cooperative::Grasp;
 use cooperative::grasp_matrix::{grasp_matrix, grasp_matrix_pinv};
-use cooperative::internal_wrench::{internal_basis, internal_basis_pinv};
+use cooperative::internal_wrench::{internal_basis, internal_basis_left_inverse};
 use cooperative::kinetostatics::u_inverse_transpose;
 use cooperative::task_space::{phi_matrix, task_matrix};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, Vector2, Vector3, Vector6};
@@ -103,7 +103,7 @@ fn joint_space_laws_equal_the_thesis_matrices() {
         let w = dyn_m(&grasp_matrix(&c.grasp));
         let w_pinv = dyn_m(&grasp_matrix_pinv(&c.grasp));
         let v = dyn_m(&internal_basis(&c.grasp));
-        let v_pinv = dyn_m(&internal_basis_pinv(&c.grasp));
+        let v_pinv = dyn_m(&internal_basis_left_inverse(&c.grasp));
         let j = blockdiag(&c.s.jacobian[0], &c.s.jacobian[1]);
         let j_inv_t = j.clone().try_inverse().unwrap().transpose();
         let kp = blockdiag(&c.kp[0], &c.kp[1]);

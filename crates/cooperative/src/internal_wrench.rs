@@ -31,7 +31,7 @@ pub fn internal_basis(grasp: &Grasp) -> Matrix12x6 {
 
 /// The left inverse of `V` that completes `W` to `U⁻ᵀ = [W; V†]` (⚠ not Moore–Penrose):
 /// `V† = [[−½I, O, ½I, O], [−½S_1, −½I, ½S_2, ½I]]`.
-pub fn internal_basis_pinv(grasp: &Grasp) -> Matrix6x12 {
+pub fn internal_basis_left_inverse(grasp: &Grasp) -> Matrix6x12 {
     let mut v = Matrix6x12::zeros();
     for (k, (r, sign)) in [(&grasp.r1, -0.5), (&grasp.r2, 0.5)]
         .into_iter()

@@ -10,7 +10,7 @@
 use nalgebra::{Vector3, Vector6};
 
 use crate::grasp_matrix::{external_wrench, grasp_matrix, grasp_matrix_pinv};
-use crate::internal_wrench::{internal_basis, internal_basis_pinv, internal_wrench};
+use crate::internal_wrench::{internal_basis, internal_basis_left_inverse, internal_wrench};
 use crate::{Grasp, Matrix12, Vector12};
 
 /// `U = [W†ᵀ; Vᵀ]`, the map `v_o = U v` from end-effector twists to object-space twists,
@@ -31,7 +31,7 @@ pub fn u_inverse_transpose(grasp: &Grasp) -> Matrix12 {
     u.fixed_view_mut::<6, 12>(0, 0)
         .copy_from(&grasp_matrix(grasp));
     u.fixed_view_mut::<6, 12>(6, 0)
-        .copy_from(&internal_basis_pinv(grasp));
+        .copy_from(&internal_basis_left_inverse(grasp));
     u
 }
 

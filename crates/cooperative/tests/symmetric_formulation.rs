@@ -20,7 +20,7 @@ proptest! {
         let w = grasp_matrix(&g);
         let wp = grasp_matrix_pinv(&g);
         let v = internal_basis(&g);
-        let vp = internal_basis_pinv(&g);
+        let vp = internal_basis_left_inverse(&g);
         prop_assert!(rel(&(w * v), &Matrix6::zeros()) < TOL);
         prop_assert!(rel(&(w * wp), &Matrix6::identity()) < TOL);
         prop_assert!(rel(&(wp * w + v * vp), &Matrix12::identity()) < TOL);
@@ -44,7 +44,7 @@ proptest! {
         let h_o = decompose(&g, &h);
         prop_assert!(rel(&h_o, &(u_inverse_transpose(&g) * h)) < TOL);
         prop_assert!(rel(&external_wrench(&g, &h), &(grasp_matrix(&g) * h)) < TOL);
-        prop_assert!(rel(&internal_wrench(&g, &h), &(internal_basis_pinv(&g) * h)) < TOL);
+        prop_assert!(rel(&internal_wrench(&g, &h), &(internal_basis_left_inverse(&g) * h)) < TOL);
         prop_assert!(rel(&compose(&g, &h_o), &h) < TOL);
         prop_assert!(rel(&compose(&g, &h_o), &(u_matrix(&g).transpose() * h_o)) < TOL);
         let v_o = object_twist(&g, &v);
@@ -107,7 +107,7 @@ fn stick_formulation_identities() {
 fn v_pinv_is_not_moore_penrose() {
     let g = Grasp::new(Vector3::new(-0.4, 0.1, 0.0), Vector3::new(0.3, 0.0, 0.2));
     let v = internal_basis(&g);
-    let vp = internal_basis_pinv(&g);
+    let vp = internal_basis_left_inverse(&g);
     let mp: SMatrix<f64, 6, 12> = (v.transpose() * v).try_inverse().unwrap() * v.transpose();
     assert!(
         rel(&(mp * v), &Matrix6::identity()) < TOL,

@@ -3,7 +3,7 @@
 use cooperative::Grasp;
 use cooperative::absolute_pose::absolute_pose;
 use cooperative::grasp_matrix::grasp_matrix;
-use cooperative::internal_wrench::internal_basis_pinv;
+use cooperative::internal_wrench::internal_basis_left_inverse;
 use cooperative::planar::{PlanarCooperative, planar_cooperative, planar_pose, unwrap_angle};
 use cooperative::relative_pose::{relative_pose, relative_position};
 use cooperative::task_space::phi_matrix;
@@ -117,7 +117,7 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
         },
         start_residual,
         W: rows(&grasp_matrix(&grasp)),
-        V_pinv: rows(&internal_basis_pinv(&grasp)),
+        V_pinv: rows(&internal_basis_left_inverse(&grasp)),
         Phi: rows(&phi_matrix(&grasp)),
     })
 }
