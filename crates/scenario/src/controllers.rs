@@ -19,7 +19,6 @@ use serde::Serialize;
 use serde::Deserialize;
 
 use crate::sampling::VelocitySource;
-use crate::spec::RunSpec;
 
 /// Which law: the `kind` of the `[controller]` table (`space` is read as a synonym). Each kind
 /// takes its own fields ([`crate::controllers`] says which and resolves them).
@@ -204,6 +203,28 @@ fn is_known(key: &str) -> bool {
     .any(|k| fields(k).contains(&key))
 }
 
+/// What a controller's resolution needs from the rest of the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerContext {
+    /// `plant.servo_bandwidth`, rad/s.
+    pub servo_bandwidth: f64,
+    /// `sensor.resolver_quantum`.
+    pub resolver_quantum: Option<f64>,
+    /// The CLIK parameters of a kinematic run.
+    pub clik: Option<ClikGains>,
+}
+
+/// The CLIK parameters of `[kinematic]` (3.8)–(3.11) and the axis loops' bandwidth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClikGains {
+    pub k: f64,
+    pub k_c: f64,
+    pub damped: bool,
+    pub epsilon: f64,
+    pub lambda_max: f64,
+    pub servo_bandwidth: f64,
+}
+
 /// The controller's estimates of the dynamics, (4.17) and (4.24).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Estimates {
@@ -293,9 +314,11 @@ fn force_gain(k_f: f64) -> Matrix3<f64> {
 }
 
 impl ResolvedController {
-    /// The controller of `spec` (read and checked by [`crate::Scenario::from_file`]).
-    pub fn resolve(spec: &RunSpec) -> Self {
-        let c = &spec.controller;
+    /// The controller of a run (its `[controller]` table `c`, read and checked by
+    /// [`crate::Scenario::from_file`]) in its context: the plant's axis-loop bandwidth, the
+    /// resolver quantum and, for a kinematic run, the CLIK parameters of `[kinematic]`.
+    /// `RunSpec::controller` calls it.
+    pub fn resolve(c: &ControllerSpec, context: &ControllerContext) -> Self {
         let kd = c.kd.unwrap_or(diag(ThesisGains::joint_kd()));
         let estimates = Estimates {
             arm_mass: c.arm_mass_estimate,
@@ -304,7 +327,7 @@ impl ResolvedController {
         let sampling = SamplingParams {
             velocity: c.velocity,
             delay_periods: c.delay,
-            resolver_quantum: spec.sensor.resolver_quantum,
+            resolver_quantum: context.resolver_quantum,
         };
         let alpha = c.alpha.unwrap_or(1.0);
         let force_loop = c.force_loop.unwrap_or(false);
@@ -313,7 +336,7 @@ impl ResolvedController {
         } else {
             0.0
         };
-        let servo_bandwidth = spec.plant.servo_bandwidth;
+        let servo_bandwidth = context.servo_bandwidth;
         match c.kind {
             ControllerKind::Joint => Self::Joint {
                 k_p: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
@@ -338,9 +361,8 @@ impl ResolvedController {
                 }
             }
             ControllerKind::Kinematic => {
-                let k = spec
-                    .kinematic
-                    .as_ref()
+                let k = context
+                    .clik
                     .expect("checked: a kinematic run has [kinematic]");
                 Self::Kinematic {
                     k: k.k,

@@ -64,7 +64,7 @@ pub fn regulator(
         InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
     };
     let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
-    let resolved = ResolvedController::resolve(spec);
+    let resolved = spec.controller();
     let law = resolved
         .planar_scheme()
         .map_err(|(field, e)| bad(field, e.to_string()))?;
@@ -304,7 +304,7 @@ impl<'a> PlanarRun<'a> {
             model,
             config: plant_config(spec, cell),
             law: Some(law),
-            resolved: ResolvedController::resolve(spec),
+            resolved: spec.controller(),
             window_start: ticks
                 .saturating_sub((spec.steady_state_window / period).round() as usize),
             sum: vec![0.0; 21],

@@ -114,6 +114,7 @@ pub enum ObjectSpec {
     },
 }
 
+use crate::controllers::{ClikGains, ControllerContext, ResolvedController};
 pub use crate::controllers::{ControllerKind, ControllerSpec};
 
 impl ObjectSpec {
@@ -278,6 +279,23 @@ pub fn plant_arm(arm: &crate::ArmSetup, model: &robot::Model, q0: &[f64]) -> sim
 }
 
 impl RunSpec {
+    /// The controller of this run, every default worked out ([`ResolvedController`]).
+    pub fn controller(&self) -> ResolvedController {
+        let context = ControllerContext {
+            servo_bandwidth: self.plant.servo_bandwidth,
+            resolver_quantum: self.sensor.resolver_quantum,
+            clik: self.kinematic.as_ref().map(|k| ClikGains {
+                k: k.k,
+                k_c: k.k_c,
+                damped: k.damped,
+                epsilon: k.epsilon,
+                lambda_max: k.lambda_max,
+                servo_bandwidth: k.servo_bandwidth,
+            }),
+        };
+        ResolvedController::resolve(&self.controller, &context)
+    }
+
     /// The plant configuration of this run around `arms` and `object`: the physics step,
     /// friction and the sensors of the file.
     pub fn plant_config(

@@ -24,7 +24,6 @@ use sim::{FtSensor, Plant, PlantState};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
-use crate::controllers::ResolvedController;
 use crate::outcome::RunError;
 use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
@@ -176,7 +175,7 @@ pub fn spectrum(
         reason: "the Schur iteration on the one-period map did not converge".into(),
     })?;
     let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
-    let resolved = ResolvedController::resolve(spec);
+    let resolved = spec.controller();
     Ok(Spectrum {
         name: spec.name.clone(),
         space: spec.controller.kind.name(),

@@ -95,7 +95,7 @@ pub struct Diverged {
 
 /// The object's parameters and the resolved controller, as the summary and the log print them.
 fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
-    let gains = scenario::controllers::ResolvedController::resolve(spec);
+    let gains = spec.controller();
     (
         spec.object.params(),
         serde_json::to_value(&gains).expect("plain numbers and strings serialise"),

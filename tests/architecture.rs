@@ -1,0 +1,178 @@
+//! The rules of `docs/architecture.md`, checked on the sources: what each crate may depend on,
+//! and no import circle between the modules of any crate (a module's `crate::m` references, in
+//! code, not comments, define its edges; a folder module counts as one).
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+use common::root;
+
+/// The workspace crates a crate's `[dependencies]` name (dev-dependencies excluded).
+fn dependencies(krate: &str) -> BTreeSet<String> {
+    let text = std::fs::read_to_string(root().join(format!("crates/{krate}/Cargo.toml"))).unwrap();
+    let table: toml::Table = toml::from_str(&text).unwrap();
+    table
+        .get("dependencies")
+        .and_then(|d| d.as_table())
+        .map(|d| d.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn each_crate_depends_only_on_the_rooms_below_it() {
+    let forbidden: [(&str, &[&str]); 6] = [
+        (
+            "robot",
+            &[
+                "cooperative",
+                "cell",
+                "control",
+                "sim",
+                "scenario",
+                "logbook",
+                "ports",
+            ],
+        ),
+        (
+            "cooperative",
+            &["cell", "control", "sim", "scenario", "logbook"],
+        ),
+        ("cell", &["control", "sim", "scenario", "logbook"]),
+        ("ports", &["robot", "control", "sim", "scenario"]),
+        (
+            "control",
+            &["sim", "scenario", "logbook", "rapier3d-f64", "report"],
+        ),
+        ("sim", &["control", "scenario", "logbook", "report"]),
+    ];
+    for (krate, not) in forbidden {
+        let deps = dependencies(krate);
+        for n in not {
+            assert!(
+                !deps.contains(*n),
+                "{krate} must not depend on {n} ({deps:?})"
+            );
+        }
+    }
+    // The controllers meet the plant only through the ports.
+    assert!(dependencies("control").contains("ports"));
+    assert!(dependencies("sim").contains("ports"));
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// `crate::m` references of a crate's modules (top-level modules; `lib.rs` excluded).
+fn module_edges(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for f in files {
+        let rel = f.strip_prefix(src).unwrap();
+        let top = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy()
+            .trim_end_matches(".rs")
+            .to_string();
+        if top == "lib" || top == "main" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let entry = edges.entry(top.clone()).or_default();
+        for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+            for (at, _) in line.match_indices("crate::") {
+                let name: String = line[at + 7..]
+                    .chars()
+                    .take_while(|c| c.is_ascii_lowercase() || *c == '_' || c.is_ascii_digit())
+                    .collect();
+                if !name.is_empty() && name != top {
+                    entry.insert(name);
+                }
+            }
+        }
+    }
+    let names: BTreeSet<String> = edges.keys().cloned().collect();
+    edges
+        .into_iter()
+        .map(|(m, e)| (m, e.intersection(&names).cloned().collect()))
+        .collect()
+}
+
+/// A cycle through `edges`, if any.
+fn cycle(edges: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    // 0 unvisited, 1 on the stack, 2 done.
+    fn visit(
+        n: &str,
+        edges: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        stack: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        state.insert(n.to_string(), 1);
+        stack.push(n.to_string());
+        for m in &edges[n] {
+            match state.get(m).copied().unwrap_or(0) {
+                1 => {
+                    let at = stack.iter().position(|s| s == m).unwrap();
+                    let mut c = stack[at..].to_vec();
+                    c.push(m.clone());
+                    return Some(c);
+                }
+                0 => {
+                    if let Some(c) = visit(m, edges, state, stack) {
+                        return Some(c);
+                    }
+                }
+                _ => {}
+            }
+        }
+        stack.pop();
+        state.insert(n.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for n in edges.keys() {
+        if state.get(n).copied().unwrap_or(0) == 0
+            && let Some(c) = visit(n, edges, &mut state, &mut Vec::new())
+        {
+            return Some(c);
+        }
+    }
+    None
+}
+
+#[test]
+fn no_crate_has_an_import_circle_between_its_modules() {
+    let mut crates: Vec<_> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    crates.sort();
+    assert!(crates.len() >= 10);
+    for c in crates {
+        let edges = module_edges(&c.join("src"));
+        assert!(
+            cycle(&edges).is_none(),
+            "{}: modules import each other: {:?}",
+            c.display(),
+            cycle(&edges)
+        );
+    }
+    // The detector sees a circle when there is one.
+    let mut e = BTreeMap::new();
+    e.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
+    e.insert("b".to_string(), BTreeSet::from(["a".to_string()]));
+    assert_eq!(cycle(&e), Some(vec!["a".into(), "b".into(), "a".into()]));
+}
