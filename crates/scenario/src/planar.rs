@@ -9,12 +9,11 @@ use control::{
     predict_planar,
 };
 use cooperative::Grasp;
-use cooperative::held_object::{HeldObject, Spring};
 use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::Vector6;
 use ports::{Command, Measurement};
-use sim::{ObjectModel, Plant, PlantConfig, Truth};
+use sim::{Plant, PlantConfig, Truth};
 
 use crate::InputError;
 use crate::cell::Cell;
@@ -25,10 +24,6 @@ use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
 
-fn diag6(v: &[f64; 6]) -> Matrix6<f64> {
-    Matrix6::from_diagonal(&Vector6::from_column_slice(v))
-}
-
 /// Builds the plant configuration of a run.
 pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
     let start = cell
@@ -38,19 +33,7 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
         let a = &cell.arms[k];
         crate::spec::plant_arm(a, &a.planar_model, &start.q_planar[k])
     });
-    let object = match &spec.object {
-        ObjectSpec::None => ObjectModel::None,
-        ObjectSpec::Rigid { mass, inertia } => ObjectModel::Rigid {
-            mass: *mass,
-            inertia: Matrix3::from_diagonal(&Vector3::from(*inertia)),
-            spherical_grasps: false,
-        },
-        ObjectSpec::Compliant { stiffness, damping } => ObjectModel::Compliant {
-            stiffness: diag6(stiffness),
-            damping: diag6(damping),
-        },
-    };
-    spec.plant_config(arms, object)
+    spec.plant_config(arms, spec.object.model())
 }
 
 /// The regulator of a planar run (its scheme from the resolved controller) and the true model
@@ -219,12 +202,15 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
     Some(match &spec.object {
         ObjectSpec::None => return None,
         ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
-        ObjectSpec::Compliant { stiffness, damping } => {
-            // The plants' object at its rest poses, reduced to the plane.
+        ObjectSpec::Compliant { .. } => {
+            // The plants' object at its rest poses, reduced to the plane (massless, as there).
             let start = cell
                 .start_pose(&cell.start)
                 .expect("checked when the cell was loaded");
-            let object = Spring::new(diag6(stiffness), diag6(damping), &start.ee[0], &start.ee[1]);
+            let object = spec
+                .object
+                .model()
+                .held_object(&start.ee[0], &start.ee[1])?;
             PlanarObject::Compliant {
                 mass: 0.0,
                 stiffness: object.planar_stiffness(&cell.plane),

@@ -127,6 +127,26 @@ impl ObjectSpec {
         }
     }
 
+    /// The object as the plants and the predictor model it: a rigid closure, or the compliant
+    /// object (a [`sim::object::Spring`] with these diagonal gains in the rest absolute frame).
+    pub fn model(&self) -> sim::ObjectModel {
+        let diag6 = |v: &[f64; 6]| {
+            nalgebra::Matrix6::from_diagonal(&nalgebra::Vector6::from_column_slice(v))
+        };
+        match self {
+            ObjectSpec::None => sim::ObjectModel::None,
+            ObjectSpec::Rigid { mass, inertia } => sim::ObjectModel::Rigid {
+                mass: *mass,
+                inertia: nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(*inertia)),
+                spherical_grasps: false,
+            },
+            ObjectSpec::Compliant { stiffness, damping } => sim::ObjectModel::Compliant {
+                stiffness: diag6(stiffness),
+                damping: diag6(damping),
+            },
+        }
+    }
+
     /// The object's parameters as `summary.json` and the logs print them (the compliant
     /// object is massless).
     pub fn params(&self) -> serde_json::Value {

@@ -1,10 +1,13 @@
 //! What a plant is built from: the two arms as placed in the cell, the object, the time step
 //! and the sensor characteristics. The same configuration builds either plant.
 
+use std::sync::Arc;
+
 use nalgebra::{DVector, Isometry3, Matrix3, Matrix6, Vector3};
 use robot::Model;
 
 use crate::ft_sensor::FtSensor;
+use crate::object::{HeldObject, Spring};
 
 /// One arm as the plant sees it.
 #[derive(Debug, Clone)]
@@ -45,6 +48,38 @@ pub enum ObjectModel {
         stiffness: Matrix6<f64>,
         damping: Matrix6<f64>,
     },
+    /// Any other deformable object: built at rest in the initial end-effector poses.
+    Deformable(ObjectFactory),
+}
+
+/// Builds a deformable object at rest in the end-effector poses `x1`, `x2` (W).
+#[derive(Clone)]
+pub struct ObjectFactory(
+    pub Arc<dyn Fn(&Isometry3<f64>, &Isometry3<f64>) -> Box<dyn HeldObject> + Send + Sync>,
+);
+
+impl std::fmt::Debug for ObjectFactory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ObjectFactory")
+    }
+}
+
+impl ObjectModel {
+    /// The deformable object at rest in `x1`, `x2`; `None` for no object or a rigid one (a
+    /// closure, which each plant makes itself).
+    pub fn held_object(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+    ) -> Option<Box<dyn HeldObject>> {
+        match self {
+            ObjectModel::None | ObjectModel::Rigid { .. } => None,
+            ObjectModel::Compliant { stiffness, damping } => {
+                Some(Box::new(Spring::new(*stiffness, *damping, x1, x2)))
+            }
+            ObjectModel::Deformable(factory) => Some((factory.0)(x1, x2)),
+        }
+    }
 }
 
 /// Fixed physics step and control period (torques held over the period).

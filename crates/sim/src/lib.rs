@@ -28,7 +28,7 @@ pub mod reference;
 pub mod sensing;
 
 pub use arm_kinematics::ArmKinematics;
-pub use config::{ArmPlant, ObjectModel, PlantConfig, Timing};
+pub use config::{ArmPlant, ObjectFactory, ObjectModel, PlantConfig, Timing};
 pub use divergence::{Divergence, DivergenceCause};
 pub use drives::{AXIS_LOOP_RATE_HZ, Drives, JointPid, servo_gains};
 pub use error::PlantError;

@@ -12,7 +12,6 @@ use super::convert::{na_pose, pose, vec};
 use super::{Closure, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 use crate::error::PlantError;
-use crate::object::Spring;
 
 /// Both arms, arm 1 first (collision groups 0 and 1).
 pub(super) fn arms(
@@ -36,10 +35,9 @@ pub(super) fn object(
 ) -> Result<Object, PlantError> {
     let (mass, inertia, spherical_grasps) = match &config.object {
         ObjectModel::None => return Ok(Object::None),
-        ObjectModel::Compliant { stiffness, damping } => {
-            return Ok(Object::Compliant(Box::new(Spring::new(
-                *stiffness, *damping, &x[0], &x[1],
-            ))));
+        ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => {
+            let held = config.object.held_object(&x[0], &x[1]);
+            return Ok(Object::Compliant(held.expect("a deformable object")));
         }
         ObjectModel::Rigid {
             mass,

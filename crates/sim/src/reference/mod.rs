@@ -118,9 +118,12 @@ impl ReferencePlant {
         let x = [arms[0].kinematics(), arms[1].kinematics()];
         let object = match &config.object {
             ObjectModel::None => Object::None,
-            ObjectModel::Compliant { stiffness, damping } => Object::Compliant(Box::new(
-                crate::object::Spring::new(*stiffness, *damping, &x[0], &x[1]),
-            )),
+            ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => Object::Compliant(
+                config
+                    .object
+                    .held_object(&x[0], &x[1])
+                    .expect("a deformable object"),
+            ),
             ObjectModel::Rigid {
                 spherical_grasps: true,
                 ..
