@@ -52,11 +52,13 @@ pub enum ObjectModel {
     Deformable(ObjectFactory),
 }
 
-/// Builds a deformable object at rest in the end-effector poses `x1`, `x2` (W).
+/// A function building a deformable object at rest in the end-effector poses `x1`, `x2` (W).
+pub type BuildObject =
+    dyn Fn(&Isometry3<f64>, &Isometry3<f64>) -> Box<dyn HeldObject> + Send + Sync;
+
+/// Builds a deformable object at rest in the initial end-effector poses.
 #[derive(Clone)]
-pub struct ObjectFactory(
-    pub Arc<dyn Fn(&Isometry3<f64>, &Isometry3<f64>) -> Box<dyn HeldObject> + Send + Sync>,
-);
+pub struct ObjectFactory(pub Arc<BuildObject>);
 
 impl std::fmt::Debug for ObjectFactory {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
