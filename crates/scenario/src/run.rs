@@ -1,5 +1,5 @@
 //! One run of a scenario variant, for every kind of experiment: the plant built from the
-//! variant's configuration (the one place a plant is chosen), the [`ClosedLoop`] driven for the
+//! variant's configuration ([`crate::spec::PlantKind::build`]), the [`ClosedLoop`] driven for the
 //! run's duration, and the experiment's own figures ([`Experiment`]): the steady state of a
 //! planar regulation run ([`crate::planar`]), the errors of a kinematic run
 //! ([`crate::kinematic`]).
@@ -7,9 +7,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use sim::rapier::RapierPlant;
-use sim::reference::ReferencePlant;
-use sim::{Plant, PlantConfig, PlantError};
+use sim::Plant;
 
 pub use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
 pub use crate::planar::internal_world;
@@ -18,15 +16,7 @@ use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
-use crate::spec::{ControllerKind, PlantKind, RunSpec};
-
-/// The plant of `kind` built from `config`.
-pub fn build_plant(kind: PlantKind, config: &PlantConfig) -> Result<Box<dyn Plant>, PlantError> {
-    Ok(match kind {
-        PlantKind::Rapier => Box::new(RapierPlant::new(config)?),
-        PlantKind::Reference => Box::new(ReferencePlant::new(config)?),
-    })
-}
+use crate::spec::{ControllerKind, RunSpec};
 
 /// A failed control period as the run's error.
 pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
@@ -49,7 +39,10 @@ fn drive<E: Experiment>(
     file: &Path,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
-    let plant = build_plant(spec.plant.kind, experiment.plant_config())
+    let plant = spec
+        .plant
+        .kind
+        .build(experiment.plant_config())
         .map_err(|e| InputError::new(file, format!("variants (`{}`).plant", spec.name), e))?;
     let law: Box<E::Law> = Box::new(experiment.law()?);
     let mut lp: ClosedLoop<dyn Plant, E::Law> =

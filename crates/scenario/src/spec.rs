@@ -53,6 +53,17 @@ pub enum PlantKind {
 }
 
 impl PlantKind {
+    /// Every plant, in the order `--plant` lists them.
+    pub const ALL: [PlantKind; 2] = [PlantKind::Rapier, PlantKind::Reference];
+
+    /// The plant of this kind built from `config` (the one place a plant is chosen).
+    pub fn build(self, config: &sim::PlantConfig) -> Result<Box<dyn sim::Plant>, sim::PlantError> {
+        Ok(match self {
+            PlantKind::Rapier => Box::new(sim::rapier::RapierPlant::new(config)?),
+            PlantKind::Reference => Box::new(sim::reference::ReferencePlant::new(config)?),
+        })
+    }
+
     /// The name scenario files and `--plant` use.
     pub fn name(self) -> &'static str {
         match self {

@@ -7,6 +7,7 @@ use std::path::{Component, Path, PathBuf};
 use rayon::prelude::*;
 use scenario::Scenario;
 use scenario::run::{Outcome, RunError, run};
+use scenario::spec::PlantKind;
 use serde::Serialize;
 
 use crate::CliError;
@@ -20,8 +21,8 @@ pub struct Args {
     #[arg(long)]
     pub variant: Vec<String>,
     /// Override the plant of every variant.
-    #[arg(long, value_enum)]
-    pub plant: Option<PlantArg>,
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(PlantKind::ALL.map(PlantKind::name)))]
+    pub plant: Option<String>,
     /// Override the simulated duration, s.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -51,12 +52,6 @@ pub enum Pace {
     #[default]
     Realtime,
     Fast,
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlantArg {
-    Rapier,
-    Reference,
 }
 
 /// `summary.json`. Wall-clock fields (`wall_time_s`, `real_time_factor`) vary from run to run;
@@ -159,15 +154,8 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         .ok_or_else(|| CliError::BadInput("no scenario given: see `run-scenario list`".into()))?;
     let path = resolve_scenario(name)?;
     let mut sets = overrides(&args.set, args.duration)?;
-    if let Some(p) = args.plant {
-        sets.push(format!(
-            "plant.kind=\"{}\"",
-            if p == PlantArg::Rapier {
-                "rapier"
-            } else {
-                "reference"
-            }
-        ));
+    if let Some(p) = &args.plant {
+        sets.push(format!("plant.kind=\"{p}\""));
     }
     let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
