@@ -14,9 +14,7 @@ use control::{
     PlanarScheme, TaskSpaceFiltering, ThesisGains,
 };
 use nalgebra::{Matrix3, Vector3};
-use serde::Serialize;
-
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::sampling::VelocitySource;
 
@@ -51,10 +49,11 @@ impl ControllerKind {
             ControllerKind::LeaderFollower => "leader_follower",
         }
     }
+}
 
-    /// The planar regulation laws (the braked cell of §6.4, a steady state to predict).
-    pub fn is_planar(self) -> bool {
-        self != ControllerKind::Kinematic
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -10,6 +10,7 @@ use serde::Serialize;
 use sim::{Divergence, Truth};
 
 use crate::InputError;
+use crate::spec::{ControllerKind, ObjectKind, PlantKind};
 
 /// Why a run did not finish.
 #[derive(Debug, thiserror::Error)]
@@ -56,11 +57,12 @@ pub struct Steady {
 pub struct Outcome {
     pub name: String,
     pub description: String,
-    pub space: &'static str,
+    /// The controller's kind.
+    pub space: ControllerKind,
     pub alpha: f64,
     pub force_loop: bool,
-    pub object: &'static str,
-    pub plant: &'static str,
+    pub object: ObjectKind,
+    pub plant: PlantKind,
     pub steady_state: Steady,
     /// Last value minus first value over the steady-state window.
     pub drift: Steady,

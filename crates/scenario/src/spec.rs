@@ -52,6 +52,12 @@ pub enum PlantKind {
     Reference,
 }
 
+impl std::fmt::Display for PlantKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl PlantKind {
     /// Every plant, in the order `--plant` lists them.
     pub const ALL: [PlantKind; 2] = [PlantKind::Rapier, PlantKind::Reference];
@@ -128,13 +134,31 @@ pub enum ObjectSpec {
 use crate::controllers::{ClikGains, ControllerContext, ResolvedController};
 pub use crate::controllers::{ControllerKind, ControllerSpec};
 
+/// The kind of an [`ObjectSpec`], as summaries name it.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectKind {
+    None,
+    Rigid,
+    Compliant,
+}
+
+impl std::fmt::Display for ObjectKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ObjectKind::None => "none",
+            ObjectKind::Rigid => "rigid",
+            ObjectKind::Compliant => "compliant",
+        })
+    }
+}
+
 impl ObjectSpec {
-    /// `none`, `rigid` or `compliant`.
-    pub fn kind_name(&self) -> &'static str {
+    pub fn kind(&self) -> ObjectKind {
         match self {
-            ObjectSpec::None => "none",
-            ObjectSpec::Rigid { .. } => "rigid",
-            ObjectSpec::Compliant { .. } => "compliant",
+            ObjectSpec::None => ObjectKind::None,
+            ObjectSpec::Rigid { .. } => ObjectKind::Rigid,
+            ObjectSpec::Compliant { .. } => ObjectKind::Compliant,
         }
     }
 

@@ -28,7 +28,7 @@ use crate::outcome::RunError;
 use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
 use crate::sampling::Sampling;
-use crate::spec::{ControllerKind, ObjectSpec, RunSpec};
+use crate::spec::{ControllerKind, ObjectKind, ObjectSpec, RunSpec};
 use control::predict_planar;
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
@@ -43,10 +43,10 @@ pub const NEUTRAL: f64 = 1e-6;
 #[derive(Debug, Clone, Serialize)]
 pub struct Spectrum {
     pub name: String,
-    pub space: &'static str,
+    pub space: ControllerKind,
     pub alpha: f64,
     pub force_loop: bool,
-    pub object: &'static str,
+    pub object: ObjectKind,
     /// Eigenvalues `(re, im)` of the one-period map, by decreasing modulus.
     pub eigenvalues: Vec<(f64, f64)>,
     /// `max |λ|`.
@@ -178,10 +178,10 @@ pub fn spectrum(
     let resolved = spec.controller();
     Ok(Spectrum {
         name: spec.name.clone(),
-        space: spec.controller.kind.name(),
+        space: spec.controller.kind,
         alpha: resolved.alpha(),
         force_loop: resolved.force_loop(),
-        object: spec.object.kind_name(),
+        object: spec.object.kind(),
         neutral_modes: eigenvalues
             .iter()
             .filter(|l| (l.0 - 1.0).hypot(l.1) < NEUTRAL)

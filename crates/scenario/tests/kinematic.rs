@@ -64,7 +64,10 @@ fn both_files_parse_and_a_shortened_run_completes_on_both_plants() {
                 )
                 .unwrap_or_else(|e| panic!("{name} {} on {plant}: {e}", spec.name));
                 assert_eq!(ticks, 250);
-                assert_eq!((o.space, o.object, o.plant), ("kinematic", "none", plant));
+                assert_eq!(
+                    (o.space.name(), o.object.to_string(), o.plant.name()),
+                    ("kinematic", "none".to_string(), plant)
+                );
                 assert!((o.sim_time_s - 0.5).abs() < 1e-9);
                 assert!(last_sigma.iter().all(|s| s.is_finite()));
                 assert_eq!(o.steady_state.internal_force_world, [0.0; 6]);
