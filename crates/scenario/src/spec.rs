@@ -54,7 +54,7 @@ pub enum PlantKind {
 
 impl std::fmt::Display for PlantKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 
@@ -145,7 +145,7 @@ pub enum ObjectKind {
 
 impl std::fmt::Display for ObjectKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
+        f.pad(match self {
             ObjectKind::None => "none",
             ObjectKind::Rigid => "rigid",
             ObjectKind::Compliant => "compliant",
