@@ -18,7 +18,9 @@ use nalgebra::{DVector, Isometry3, Matrix6, Matrix6xX, Vector3, Vector6};
 use ports::{CONTROL_PERIOD, Command, Measurement};
 use robot::{Model, Workspace, forward_kinematics, frame_jacobian};
 
-use crate::controller::{Controller, MAX_JOINTS, Telemetry, check_arm, write_position};
+use crate::controller::{
+    Controller, MAX_JOINTS, Telemetry, TelemetrySpace, check_arm, write_position,
+};
 use crate::damped_least_squares::{DampingSchedule, damped_least_squares};
 use crate::error::ControlError;
 use crate::gains::check_positive;
@@ -150,8 +152,7 @@ impl Clik {
             mws: ManipulabilityWorkspace::new(dofs),
             poses: [Isometry3::identity(); 2],
             telemetry: Telemetry {
-                task_error_len: 12,
-                wrench_len: 6,
+                space: TelemetrySpace::Spatial,
                 dofs,
                 ..Telemetry::default()
             },

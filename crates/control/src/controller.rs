@@ -26,16 +26,47 @@ pub trait Controller {
     }
 }
 
-/// Per-tick quantities for the logs. Unused trailing entries stay zero; the `*_len` fields
-/// say how many are meaningful (planar: 6 task errors, 3 wrench components; spatial: 12, 6).
+/// What space a controller's task errors and wrenches live in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TelemetrySpace {
+    /// The planar cell: task errors `[e_a; e_r]` of `[x, y, ϑ]` (6), wrenches
+    /// `[f_x, f_y, μ_z]` in the planar frame (3).
+    #[default]
+    Planar,
+    /// The spatial cell: task errors `[e_a; e_r]` of position and orientation (12), wrenches
+    /// `[f; μ]` in W (6).
+    Spatial,
+}
+
+impl TelemetrySpace {
+    /// How many task-error entries are meaningful.
+    pub fn task_error_len(self) -> usize {
+        match self {
+            TelemetrySpace::Planar => 6,
+            TelemetrySpace::Spatial => 12,
+        }
+    }
+
+    /// How many wrench components are meaningful.
+    pub fn wrench_len(self) -> usize {
+        match self {
+            TelemetrySpace::Planar => 3,
+            TelemetrySpace::Spatial => 6,
+        }
+    }
+}
+
+/// Per-tick quantities for the logs. Unused trailing entries stay zero; [`Telemetry::space`]
+/// says how many are meaningful.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Telemetry {
+    /// The space of the task errors and wrenches.
+    pub space: TelemetrySpace,
     /// Simulated time of the measurement, s.
     pub time: f64,
     /// `e_t = [e_a; e_r]` (operational-space laws and CLIK; the joint-space laws report the
     /// task error of their references too).
     pub task_error: [f64; 12],
-    pub task_error_len: usize,
     /// Joint errors `q̃ = q_d − q` (joint-space laws) or servo errors `q_ref − q` (CLIK).
     pub joint_error: [[f64; MAX_JOINTS]; 2],
     pub dofs: [usize; 2],
@@ -43,7 +74,6 @@ pub struct Telemetry {
     pub internal_wrench: [f64; 6],
     /// Measured external wrench `h_ext = W h` at `C`.
     pub external_wrench: [f64; 6],
-    pub wrench_len: usize,
     /// Exact smallest singular value of each `J_i`.
     pub sigma_min: [f64; 2],
     /// On-line estimates of the two smallest singular values `[σ̂_m, σ̂_{m−1}]` per arm (CLIK).

@@ -14,7 +14,9 @@ use nalgebra::Vector3;
 use ports::{Command, Measurement};
 use robot::planar::Elbow;
 
-use crate::controller::{Controller, Telemetry, check_arm, write_position, write_torque};
+use crate::controller::{
+    Controller, Telemetry, TelemetrySpace, check_arm, write_position, write_torque,
+};
 use crate::error::ControlError;
 use crate::grasp::Pair;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
@@ -158,8 +160,7 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
         let reference = kin.cooperative();
         let object_gravity = cell.object_gravity(object_mass_estimate);
         let telemetry = Telemetry {
-            task_error_len: 6,
-            wrench_len: 3,
+            space: TelemetrySpace::Planar,
             dofs: [3, 3],
             ..Telemetry::default()
         };

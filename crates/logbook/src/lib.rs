@@ -541,7 +541,7 @@ impl Logbook {
         };
         let tel = tick.telemetry;
         let measured = |w: &[f64; 6]| {
-            if tel.wrench_len == 3 {
+            if tel.space == control::TelemetrySpace::Planar {
                 PlanarWrench {
                     f_x: w[0],
                     f_y: w[1],
@@ -579,7 +579,7 @@ impl Logbook {
             position: p,
             orientation: o,
         };
-        let (frame, absolute, relative) = if tel.task_error_len == 12 {
+        let (frame, absolute, relative) = if tel.space == control::TelemetrySpace::Spatial {
             (
                 "world",
                 pose_error(Vec3::from_slice(&e[0..3]), Vec3::from_slice(&e[3..6])),

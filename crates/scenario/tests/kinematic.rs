@@ -58,7 +58,7 @@ fn both_files_parse_and_a_shortened_run_completes_on_both_plants() {
                     &mut |t| {
                         ticks += 1;
                         assert!(t.spatial_reference.is_some());
-                        assert_eq!(t.telemetry.task_error_len, 12);
+                        assert_eq!(t.telemetry.space.task_error_len(), 12);
                         last_sigma = t.telemetry.sigma_estimate.map(|s| s[0]);
                     },
                 )
