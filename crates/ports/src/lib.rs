@@ -61,6 +61,14 @@ pub struct Command {
 }
 
 impl Command {
+    /// The torques of both arms, when both are torque commands.
+    pub fn torques(&self) -> Option<[&DVector<f64>; 2]> {
+        match &self.arms {
+            [ArmCommand::Torque(a), ArmCommand::Torque(b)] => Some([a, b]),
+            _ => None,
+        }
+    }
+
     /// Zero torque on both arms.
     pub fn zero_torque(dofs: [usize; 2]) -> Self {
         Self {

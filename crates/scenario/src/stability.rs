@@ -16,7 +16,6 @@
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Vector3};
-use ports::ArmCommand;
 use serde::Serialize;
 use sim::reference::ReferencePlant;
 use sim::{FtSensor, Plant, PlantState};
@@ -305,22 +304,20 @@ struct SampledLoop<'a, P: Plant + PlantState> {
 }
 
 impl<P: Plant + PlantState> SampledLoop<'_, P> {
-    /// Sense, sample and run the law: the torques it computes at the plant's current state.
+    /// Sense, sample and run the law: the torques it computes at the plant's current state
+    /// (the analysable laws answer torques: [`analysable`]).
     fn answer(&mut self) -> Result<Vec<f64>, RunError> {
         self.lp.sense();
         self.lp.control().map_err(|e| step_error(self.name, e))?;
-        Ok(self
+        let torques = self
             .lp
             .command
-            .arms
-            .iter()
-            .flat_map(|a| match a {
-                ArmCommand::Torque(t) => t.iter().copied(),
-                ArmCommand::Position { .. } => {
-                    unreachable!("the planar regulators command torques")
-                }
-            })
-            .collect())
+            .torques()
+            .ok_or_else(|| RunError::Analysis {
+                variant: self.name.to_string(),
+                reason: "the law answered position references: not a torque-controlled loop".into(),
+            })?;
+        Ok(torques.iter().flat_map(|t| t.iter().copied()).collect())
     }
 
     fn tick(&mut self) -> Result<(), RunError> {

@@ -122,13 +122,6 @@ impl Drives {
         })
     }
 
-    /// Whether any arm of `cmd` needs the axis loops.
-    pub fn servoed(cmd: &Command) -> bool {
-        cmd.arms
-            .iter()
-            .any(|a| matches!(a, ArmCommand::Position { .. }))
-    }
-
     /// The torques of one 1 ms slice of the axis loops: a torque command as it is; a position
     /// command against `q_r = q − lag·q̇` (`lag`: time left until the command's `q` is due),
     /// from the resolvers (`truth` quantised by `quantum`) and the joint velocities.

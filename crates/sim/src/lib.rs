@@ -35,7 +35,7 @@ pub use error::PlantError;
 pub use ft_sensor::FtSensor;
 
 use nalgebra::{DVector, Isometry3, Vector6};
-use ports::{ArmCommand, Command, Measurement};
+use ports::{Command, Measurement};
 
 use crate::ft_sensor::FtReader;
 
@@ -142,11 +142,7 @@ pub trait Plant {
     /// Advances by `duration` holding `cmd`: torques as they are; position references through
     /// the axis loops of the [`Drives`], in 1 ms slices (`duration` a whole number of them).
     fn advance(&mut self, cmd: &Command, duration: f64) -> Result<(), Divergence> {
-        if !Drives::servoed(cmd) {
-            let torques = cmd.arms.each_ref().map(|a| match a {
-                ArmCommand::Torque(t) => t,
-                ArmCommand::Position { .. } => unreachable!("not servoed"),
-            });
+        if let Some(torques) = cmd.torques() {
             return self.advance_torques(torques, duration);
         }
         let slice = 1.0 / AXIS_LOOP_RATE_HZ;
