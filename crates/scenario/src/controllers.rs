@@ -28,7 +28,8 @@ pub enum ControllerKind {
     /// Operational-space regulation with kinetostatic filtering (5.20)/(5.46).
     Operational,
     /// Closed-loop inverse kinematics (3.1)/(3.8) of the spatial cell (13 DOF), joint references
-    /// tracked by the axis position loops; see [`crate::spec::KinematicSpec`].
+    /// tracked by the axis position loops; its task is the `[spatial]` one
+    /// ([`crate::spec::SpatialTaskSpec`]).
     Kinematic,
     /// Master/slave (§1): arm 1 position-controlled, arm 2 force-controlled
     /// ([`control::MasterSlave`]).
@@ -89,6 +90,22 @@ pub struct ControllerSpec {
     /// Operational-space `K_p` of the relative variables `[x, y, ϑ]`.
     #[serde(default)]
     pub kp_relative: Option<[f64; 3]>,
+    /// CLIK gain `K = k I₁₂` of (3.1)/(3.8), 1/s (kinematic; the thesis' 500 when omitted).
+    #[serde(default)]
+    pub k: Option<f64>,
+    /// `k_c` of (3.9), for the phases with `secondary_task = true` (kinematic; 0 when omitted).
+    #[serde(default)]
+    pub k_c: Option<f64>,
+    /// Damped least squares (3.10)–(3.11); `false` is the plain pseudo-inverse (kinematic;
+    /// damped when omitted).
+    #[serde(default)]
+    pub damped: Option<bool>,
+    /// Width ε of the singular region of (3.11) (kinematic; the thesis' 0.1 when omitted).
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+    /// Largest damping λ_M of (3.11) (kinematic; the thesis' 0.1 when omitted).
+    #[serde(default)]
+    pub lambda_max: Option<f64>,
     /// Master/slave: the desired internal wrench `[f_x, f_y, μ_z]` (planar, compression
     /// negative), zero when omitted.
     #[serde(default)]
@@ -136,7 +153,7 @@ pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
             "kp_relative",
             "kd",
         ],
-        ControllerKind::Kinematic => &[],
+        ControllerKind::Kinematic => &["k", "k_c", "damped", "epsilon", "lambda_max"],
         ControllerKind::MasterSlave => &["k_f", "kd", "h_int_d"],
         ControllerKind::LeaderFollower => &["kp", "kd"],
     }
@@ -209,19 +226,6 @@ pub struct ControllerContext {
     pub servo_bandwidth: f64,
     /// `sensor.resolver_quantum`.
     pub resolver_quantum: Option<f64>,
-    /// The CLIK parameters of a kinematic run.
-    pub clik: Option<ClikGains>,
-}
-
-/// The CLIK parameters of `[kinematic]` (3.8)–(3.11) and the axis loops' bandwidth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClikGains {
-    pub k: f64,
-    pub k_c: f64,
-    pub damped: bool,
-    pub epsilon: f64,
-    pub lambda_max: f64,
-    pub servo_bandwidth: f64,
 }
 
 /// The controller's estimates of the dynamics, (4.17) and (4.24).
@@ -314,8 +318,8 @@ fn force_gain(k_f: f64) -> Matrix3<f64> {
 
 impl ResolvedController {
     /// The controller of a run (its `[controller]` table `c`, read and checked by
-    /// [`crate::Scenario::from_file`]) in its context: the plant's axis-loop bandwidth, the
-    /// resolver quantum and, for a kinematic run, the CLIK parameters of `[kinematic]`.
+    /// [`crate::Scenario::from_file`]) in its context: the plant's axis-loop bandwidth and the
+    /// resolver quantum.
     /// `RunSpec::controller` calls it.
     pub fn resolve(c: &ControllerSpec, context: &ControllerContext) -> Self {
         let kd = c.kd.unwrap_or(diag(ThesisGains::joint_kd()));
@@ -359,19 +363,14 @@ impl ResolvedController {
                     sampling,
                 }
             }
-            ControllerKind::Kinematic => {
-                let k = context
-                    .clik
-                    .expect("checked: a kinematic run has [kinematic]");
-                Self::Kinematic {
-                    k: k.k,
-                    k_c: k.k_c,
-                    damped: k.damped,
-                    epsilon: k.epsilon,
-                    lambda_max: k.lambda_max,
-                    servo_bandwidth: k.servo_bandwidth,
-                }
-            }
+            ControllerKind::Kinematic => Self::Kinematic {
+                k: c.k.unwrap_or(ThesisGains::CLIK_K),
+                k_c: c.k_c.unwrap_or(0.0),
+                damped: c.damped.unwrap_or(true),
+                epsilon: c.epsilon.unwrap_or(ThesisGains::DLS_EPSILON),
+                lambda_max: c.lambda_max.unwrap_or(ThesisGains::DLS_LAMBDA_MAX),
+                servo_bandwidth,
+            },
             ControllerKind::MasterSlave => Self::MasterSlave {
                 k_d_slave: kd,
                 k_f: c.k_f.unwrap_or(MASTER_SLAVE_KF),

@@ -29,9 +29,10 @@ use sim::{ObjectModel, Plant, PlantConfig};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
+use crate::controllers::ResolvedController;
 use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
 use crate::sampling::Sampling;
-use crate::spec::{CooperativePoseSpec, KinematicSpec, RunSpec};
+use crate::spec::{CooperativePoseSpec, RunSpec, SpatialTaskSpec};
 use crate::task::quintic;
 
 /// One phase of a spatial task (see [`crate::spec::SpatialPhaseSpec`]).
@@ -129,7 +130,6 @@ pub struct KinematicSetup {
     /// without one).
     pub start_residual: f64,
     pub task: SpatialTask,
-    pub servo_bandwidth: f64,
 }
 
 fn pose_of(p: &CooperativePoseSpec) -> (Isometry3<f64>, Isometry3<f64>) {
@@ -182,10 +182,21 @@ impl KinematicSetup {
     pub fn new(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Self, InputError> {
         let at = |field: &str| format!("variants (`{}`).{field}", spec.name);
         let bad = |field: &str, why: String| InputError::new(file, at(field), why);
-        let kin: &KinematicSpec = spec
-            .kinematic
+        let kin: &SpatialTaskSpec = spec
+            .spatial
             .as_ref()
-            .ok_or_else(|| bad("kinematic", "missing".into()))?;
+            .ok_or_else(|| bad("spatial", "missing".into()))?;
+        let ResolvedController::Kinematic {
+            k,
+            k_c,
+            damped,
+            epsilon,
+            lambda_max,
+            ..
+        } = spec.controller()
+        else {
+            return Err(bad("controller.kind", "not a kinematic controller".into()));
+        };
         let arms = [0, 1].map(|k| {
             let a = &cell.arms[k];
             SpatialArm {
@@ -198,7 +209,7 @@ impl KinematicSetup {
         for (k, (q, arm)) in seed.iter().zip(&arms).enumerate() {
             if q.len() != arm.model.dof() {
                 return Err(bad(
-                    &format!("kinematic.start.q_arm{}", k + 1),
+                    &format!("spatial.start.q_arm{}", k + 1),
                     format!(
                         "`{}` has {} joints, got {}",
                         arm.model.name,
@@ -214,14 +225,14 @@ impl KinematicSetup {
             Some(p) => {
                 let (a, r) = pose_of(p);
                 solve_start(&arms, &seed, &a, &r)
-                    .map_err(|e| bad("kinematic.start.pose", e.to_string()))?
+                    .map_err(|e| bad("spatial.start.pose", e.to_string()))?
             }
         };
         for (k, arm) in arms.iter().enumerate() {
             for (j, &v) in arm.model.joints.iter().zip(q0[k].iter()) {
                 if !(v >= j.limits.lower && v <= j.limits.upper) {
                     return Err(bad(
-                        "kinematic.start",
+                        "spatial.start",
                         format!(
                             "the start puts {} {} at {v:.6}, outside its limits [{}, {}]",
                             cell.arms[k].name, j.name, j.limits.lower, j.limits.upper
@@ -231,16 +242,16 @@ impl KinematicSetup {
             }
         }
         let params = ClikParams {
-            k: kin.k,
+            k,
             redundancy_gain: None,
-            damping: kin.damped.then_some(DampingSchedule {
-                epsilon: kin.epsilon,
-                lambda_max: kin.lambda_max,
+            damping: damped.then_some(DampingSchedule {
+                epsilon,
+                lambda_max,
             }),
             period: CONTROL_PERIOD,
         };
         let clik = Clik::new(arms.clone(), params, q0.clone())
-            .map_err(|e| bad("kinematic", e.to_string()))?;
+            .map_err(|e| bad("controller", e.to_string()))?;
         let (absolute, relative) = clik.cooperative_pose();
         let phases = kin
             .phases
@@ -257,7 +268,7 @@ impl KinematicSetup {
         Ok(Self {
             arms,
             params,
-            k_c: kin.k_c,
+            k_c,
             q0,
             start_residual,
             task: SpatialTask {
@@ -265,7 +276,6 @@ impl KinematicSetup {
                 relative,
                 phases,
             },
-            servo_bandwidth: kin.servo_bandwidth,
         })
     }
 
@@ -285,9 +295,7 @@ impl KinematicSetup {
             let a = &cell.arms[k];
             crate::spec::plant_arm(a, &a.model, self.q0[k].as_slice())
         });
-        let mut config = spec.plant_config(arms, ObjectModel::None);
-        config.servo_bandwidth = self.servo_bandwidth;
-        config
+        spec.plant_config(arms, ObjectModel::None)
     }
 }
 

@@ -35,10 +35,11 @@ pub struct RunSpec {
     pub phases: Vec<PhaseSpec>,
     #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
-    /// Kinematic control (ch. 3, `controller.kind = "kinematic"`): the CLIK parameters, the
-    /// spatial start and the spatial phases. Required by that space, refused by the others.
+    /// The spatial task of kinematic control (ch. 3, `controller.kind = "kinematic"`): the
+    /// start and the phases. Required by that kind, refused by the others (whose task is the
+    /// planar `phases`).
     #[serde(default)]
-    pub kinematic: Option<KinematicSpec>,
+    pub spatial: Option<SpatialTaskSpec>,
 }
 
 fn default_window() -> f64 {
@@ -91,9 +92,10 @@ pub struct PlantSpec {
     /// Joint friction of eq. (6.4).
     #[serde(default = "yes")]
     pub friction: bool,
-    /// Closed-loop bandwidth ω (rad/s) of the C3G axis loops that hold the position references
-    /// of a position-controlled arm (master/slave, leader/follower); 50 rad/s when omitted. A
-    /// kinematic run gives its own, `kinematic.servo_bandwidth`.
+    /// Closed-loop bandwidth ω (rad/s) of the C3G axis loops that hold position references (a
+    /// kinematic run's joints, the position-controlled arm of master/slave and
+    /// leader/follower); 50 rad/s when omitted. Every joint gets its three closed-loop poles at
+    /// `−ω` for the inertia `M_jj(q₀)` ([`sim::servo_gains`]).
     #[serde(default = "c3g_bandwidth")]
     pub servo_bandwidth: f64,
 }
@@ -131,7 +133,7 @@ pub enum ObjectSpec {
     },
 }
 
-use crate::controllers::{ClikGains, ControllerContext, ResolvedController};
+use crate::controllers::{ControllerContext, ResolvedController};
 pub use crate::controllers::{ControllerKind, ControllerSpec};
 
 /// The kind of an [`ObjectSpec`], as summaries name it.
@@ -215,26 +217,11 @@ pub struct PhaseSpec {
     pub theta_r: f64,
 }
 
-/// The `[kinematic]` table: CLIK (3.1)/(3.8) with damped least squares (3.10)–(3.11), the
-/// axis position loops, the start and the phases of the spatial task.
+/// The `[spatial]` table: the start and the phases of a spatial task (the CLIK's own
+/// parameters are the `[controller]`'s, the axis loops' bandwidth the `[plant]`'s).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct KinematicSpec {
-    /// CLIK gain, `K = k I₁₂` (1/s).
-    pub k: f64,
-    /// `k_c` of (3.9), used in the phases with `secondary_task = true`.
-    #[serde(default)]
-    pub k_c: f64,
-    /// Damped least squares (3.10)–(3.11); `false` is the plain pseudo-inverse.
-    #[serde(default = "yes")]
-    pub damped: bool,
-    /// Width ε of the singular region of (3.11).
-    pub epsilon: f64,
-    /// Largest damping λ_M of (3.11).
-    pub lambda_max: f64,
-    /// Closed-loop bandwidth ω (rad/s) of the axis PID loops at 1 kHz: every joint gets its
-    /// three closed-loop poles at `−ω` for the inertia `M_jj(q₀)` (armature included).
-    pub servo_bandwidth: f64,
+pub struct SpatialTaskSpec {
     pub start: SpatialStartSpec,
     /// Displacements from the start, one after the other, then held.
     pub phases: Vec<SpatialPhaseSpec>,
@@ -339,14 +326,6 @@ impl RunSpec {
         let context = ControllerContext {
             servo_bandwidth: self.plant.servo_bandwidth,
             resolver_quantum: self.sensor.resolver_quantum,
-            clik: self.kinematic.as_ref().map(|k| ClikGains {
-                k: k.k,
-                k_c: k.k_c,
-                damped: k.damped,
-                epsilon: k.epsilon,
-                lambda_max: k.lambda_max,
-                servo_bandwidth: k.servo_bandwidth,
-            }),
         };
         ResolvedController::resolve(&self.controller, &context)
     }
@@ -756,22 +735,23 @@ fn finite3(field: &str, v: &[f64; 3]) -> Result<(), (String, String)> {
 }
 
 fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
-    let kin = match (run.controller.kind, &run.kinematic) {
+    let kin = match (run.controller.kind, &run.spatial) {
         (ControllerKind::Kinematic, Some(k)) => k,
         (ControllerKind::Kinematic, None) => {
             return Err((
-                "kinematic".into(),
-                "missing: `controller.kind = \"kinematic\"` needs a [kinematic] table".into(),
+                "spatial".into(),
+                "missing: `controller.kind = \"kinematic\"` needs a [spatial] task".into(),
             ));
         }
         (_, Some(_)) => {
             return Err((
-                "kinematic".into(),
-                "only for `controller.kind = \"kinematic\"`".into(),
+                "spatial".into(),
+                "only for `controller.kind = \"kinematic\"` (the planar laws take `phases`)".into(),
             ));
         }
         (_, None) => return Ok(()),
     };
+    let c = &run.controller;
     if run.controller.velocity != VelocitySource::Exact || run.controller.delay != 0 {
         return Err((
             "controller".into(),
@@ -781,7 +761,7 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
     if !run.phases.is_empty() {
         return Err((
             "phases".into(),
-            "planar phases do not apply to kinematic control: use [[kinematic.phases]]".into(),
+            "planar phases do not apply to kinematic control: use [[spatial.phases]]".into(),
         ));
     }
     if !matches!(run.object, ObjectSpec::None) {
@@ -800,42 +780,48 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
             ),
         ));
     }
-    positive("kinematic.k", kin.k)?;
-    if !(kin.k_c.is_finite() && kin.k_c >= 0.0) {
+    for (field, v) in [
+        ("k", c.k),
+        ("epsilon", c.epsilon),
+        ("lambda_max", c.lambda_max),
+    ] {
+        if let Some(v) = v {
+            positive(&format!("controller.{field}"), v)?;
+        }
+    }
+    let k_c = c.k_c.unwrap_or(0.0);
+    if !(k_c.is_finite() && k_c >= 0.0) {
         return Err((
-            "kinematic.k_c".into(),
-            format!("must be finite and ≥ 0, got {}", kin.k_c),
+            "controller.k_c".into(),
+            format!("must be finite and ≥ 0, got {k_c}"),
         ));
     }
-    if kin.k_c == 0.0 && kin.phases.iter().any(|p| p.secondary_task) {
+    if k_c == 0.0 && kin.phases.iter().any(|p| p.secondary_task) {
         return Err((
-            "kinematic.k_c".into(),
+            "controller.k_c".into(),
             "a phase has `secondary_task = true`: k_c must be > 0".into(),
         ));
     }
-    positive("kinematic.epsilon", kin.epsilon)?;
-    positive("kinematic.lambda_max", kin.lambda_max)?;
-    positive("kinematic.servo_bandwidth", kin.servo_bandwidth)?;
     let s = &kin.start;
     for (field, q) in [("q_arm1", &s.q_arm1), ("q_arm2", &s.q_arm2)] {
         if q.iter().any(|v| !v.is_finite()) {
             return Err((
-                format!("kinematic.start.{field}"),
+                format!("spatial.start.{field}"),
                 "every entry must be finite".into(),
             ));
         }
     }
     if let Some(p) = &s.pose {
-        finite3("kinematic.start.pose.p_a", &p.p_a)?;
-        finite3("kinematic.start.pose.rot_a", &p.rot_a)?;
-        finite3("kinematic.start.pose.p_r", &p.p_r)?;
-        finite3("kinematic.start.pose.rot_r", &p.rot_r)?;
+        finite3("spatial.start.pose.p_a", &p.p_a)?;
+        finite3("spatial.start.pose.rot_a", &p.rot_a)?;
+        finite3("spatial.start.pose.p_r", &p.p_r)?;
+        finite3("spatial.start.pose.rot_r", &p.rot_r)?;
     }
     if kin.phases.is_empty() {
-        return Err(("kinematic.phases".into(), "at least one phase".into()));
+        return Err(("spatial.phases".into(), "at least one phase".into()));
     }
     for (k, p) in kin.phases.iter().enumerate() {
-        let at = format!("kinematic.phases[{k}]");
+        let at = format!("spatial.phases[{k}]");
         positive(&format!("{at}.duration"), p.duration)?;
         finite3(&format!("{at}.p_a"), &p.p_a)?;
         finite3(&format!("{at}.rot_a"), &p.rot_a)?;

@@ -84,17 +84,20 @@ fn a_kinematic_file_is_checked_field_by_field() {
             .expect_err(set)
             .to_string()
     };
-    assert!(bad("kinematic.k=-1").contains("kinematic.k"));
-    assert!(bad("kinematic.gain=1").contains("unknown field"));
-    assert!(bad("kinematic.k_c=0").contains("kinematic.k_c"));
+    assert!(bad("controller.k=-1").contains("controller.k"));
+    assert!(bad("spatial.gain=1").contains("unknown field"));
+    assert!(bad("controller.k_c=0").contains("controller.k_c"));
     assert!(bad("controller.alpha=0.5").contains("controller"));
     assert!(bad("plant.dt=0.002").contains("plant.dt"));
     assert!(bad("object.kind=rigid").contains("object.kind"));
-    assert!(bad("kinematic.start.pose.p_a=[0.0, 1.0]").contains("p_a"));
-    // A planar scenario refuses a [kinematic] table.
+    assert!(bad("spatial.start.pose.p_a=[0.0, 1.0]").contains("p_a"));
+    // A CLIK parameter belongs to the kinematic law only.
     let planar = scenario_file("compress-5mm");
-    let e = Scenario::from_file(&planar, &["kinematic.k=500.0".into()]).unwrap_err();
-    assert!(e.to_string().contains("kinematic"), "{e}");
+    let e = Scenario::from_file(&planar, &["controller.k=500.0".into()]).unwrap_err();
+    assert!(e.to_string().contains("controller.k"), "{e}");
+    // A planar scenario refuses a [spatial] task.
+    let e = Scenario::from_file(&planar, &["spatial.phases=[]".into()]).unwrap_err();
+    assert!(e.to_string().contains("spatial"), "{e}");
 }
 
 /// Test 1. Measured (rapier and reference agree to the digits shown): max |e_t| 9.5e-6 over
@@ -213,7 +216,7 @@ fn clik_singular_starts_singular_keeps_speeds_bounded_and_reaches_the_goal() {
         assert!(o.settled);
     }
     // Without damping, the pseudo-inverse refuses the singular start.
-    match run_variant("clik-singular", "thesis", &["kinematic.damped=false"]) {
+    match run_variant("clik-singular", "thesis", &["controller.damped=false"]) {
         Err(RunError::Control { time, .. }) => assert_eq!(time, 0.0),
         other => panic!(
             "expected a singular-Jacobian refusal, got {:?}",
