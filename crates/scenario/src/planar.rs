@@ -202,7 +202,7 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
     Some(match &spec.object {
         ObjectSpec::None => return None,
         ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
-        ObjectSpec::Compliant { .. } => {
+        deformable => {
             // The plants' object at its rest poses, reduced to the plane (massless, as there).
             let start = cell
                 .start_pose(&cell.start)
