@@ -207,10 +207,7 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
             let start = cell
                 .start_pose(&cell.start)
                 .expect("checked when the cell was loaded");
-            let object = spec
-                .object
-                .model()
-                .held_object(&start.ee[0], &start.ee[1])?;
+            let object = deformable.model().held_object(&start.ee[0], &start.ee[1])?;
             PlanarObject::Compliant {
                 mass: 0.0,
                 stiffness: object.planar_stiffness(&cell.plane),
