@@ -599,6 +599,22 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and > 0, got {}", run.plant.servo_bandwidth),
         ));
     }
+    // Position references are held by the 1 kHz axis loops: their period must be whole steps.
+    if matches!(
+        c.kind,
+        ControllerKind::Kinematic | ControllerKind::MasterSlave | ControllerKind::LeaderFollower
+    ) {
+        let per_half = 0.5 * ports::CONTROL_PERIOD / run.plant.dt;
+        if (per_half - per_half.round()).abs() > 1e-9 || per_half.round() < 1.0 {
+            return Err((
+                "plant.dt".into(),
+                format!(
+                    "{} s does not divide the 1 ms period of the axis loops",
+                    run.plant.dt
+                ),
+            ));
+        }
+    }
     for (field, gains) in [
         ("controller.kp", c.kp),
         ("controller.kd", c.kd),
@@ -768,16 +784,6 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
         return Err((
             "object.kind".into(),
             "kinematic control runs without an object (`kind = \"none\"`)".into(),
-        ));
-    }
-    let per_half = 0.5 * ports::CONTROL_PERIOD / run.plant.dt;
-    if (per_half - per_half.round()).abs() > 1e-9 || per_half.round() < 1.0 {
-        return Err((
-            "plant.dt".into(),
-            format!(
-                "{} s does not divide the 1 ms period of the axis loops",
-                run.plant.dt
-            ),
         ));
     }
     for (field, v) in [

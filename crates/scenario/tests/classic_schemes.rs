@@ -199,3 +199,20 @@ fn compliant_leader_follower_settles_where_the_statics_say() {
         assert!((forces[0] - forces[1]).norm() < 0.005 * forces[0].norm().max(FORCE_RESOLUTION));
     }
 }
+
+#[test]
+fn a_position_controlled_arm_needs_a_plant_step_dividing_the_axis_loop_period() {
+    // The axis loops hold position references at 1 kHz: a 2 ms physics step cannot run them.
+    let file = root().join("scenarios/compress-5mm.toml");
+    for variant in ["master-slave", "leader-follower"] {
+        let e = Scenario::from_file_for(&file, &["plant.dt=0.002".into()], &[variant.into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(variant) && e.contains("plant.dt") && e.contains("1 ms"),
+            "{e}"
+        );
+    }
+    // The torque-controlled laws run with it.
+    Scenario::from_file_for(&file, &["plant.dt=0.002".into()], &["joint-a1".into()]).unwrap();
+}
