@@ -1,8 +1,9 @@
 //! Scenario files (`scenarios/<name>.toml`): one experiment of the thesis with its variants.
 //!
 //! A file is a base run (every key of [`RunSpec`]) plus `[[variants]]`, each a partial table
-//! merged over the base (a variant may change a few fields: the controller's kind, α, force loop, object,
-//! plant). `--set key.path=value` overrides apply to every variant. The merged table is then
+//! merged over the base (a variant may change a few fields: the controller's kind, α, force
+//! loop, object, plant). `--set key.path=value` overrides apply to every variant that runs
+//! ([`Scenario::from_file_for`]). The merged table is then
 //! read strictly: unknown fields, wrong types and out-of-range values are errors naming the
 //! file, the variant and the field.
 
