@@ -63,7 +63,7 @@ impl From<robot::RobotError> for CliError {
         and can be inspected at any configuration.\n\
         Exit codes: 0 ok, 2 bad input, 3 the simulation diverged.\n\n\
         Examples:\n  \
-        run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 12 variants\n  \
+        run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 16 variants\n  \
         run-scenario compress-5mm --variant joint-a1 --plant reference --duration 2\n  \
         run-scenario list                              the scenarios, one line each\n  \
         run-scenario report                            every scenario: figures 6.6–6.18 and the steady-state table\n  \
@@ -72,7 +72,8 @@ impl From<robot::RobotError> for CliError {
         run-scenario model smart3s_6ax --q 0,0,0,0,0,0  pose, Jacobian, g(q), M(q) of the ee frame\n  \
         run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
         run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ\n  \
-        run-scenario stability alpha0-drift            spectral radius of each variant's sampled loop"
+        run-scenario stability alpha0-drift            spectral radius of each variant's sampled loop\n  \
+        run-scenario sweep alpha-kf --jobs 2           every point of sweeps/alpha-kf.toml, resumably"
 )]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Cli {
@@ -98,6 +99,8 @@ pub enum Command {
     Cell(commands::cell::Args),
     /// Linearise each variant's sampled closed loop about its equilibrium: spectral radius, slowest mode.
     Stability(commands::stability::Args),
+    /// Run every point of a sweep (sweeps/<name>.toml) on the cores, resumably; `sweep merge <dir>…` joins shards.
+    Sweep(commands::sweep::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -122,6 +125,7 @@ where
         Some(Command::Model(a)) => commands::model::run(&a),
         Some(Command::Cell(a)) => commands::cell::run(&a),
         Some(Command::Stability(a)) => commands::stability::run(&a),
+        Some(Command::Sweep(a)) => commands::sweep::run_sweep(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -11,6 +11,7 @@ pub mod run;
 pub mod sampling;
 pub mod spec;
 pub mod stability;
+pub mod sweep;
 pub mod task;
 
 /// The cell lives in its own crate (the controllers' tests read it too).

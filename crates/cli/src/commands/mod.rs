@@ -6,6 +6,7 @@ pub mod model;
 pub mod report;
 pub mod run;
 pub mod stability;
+pub mod sweep;
 
 use scenario::run::RunError;
 

@@ -1,0 +1,444 @@
+//! `run-scenario sweep <file>`: every point of a sweep (`scenario::sweep`) on the cores, each
+//! written atomically to `<out>/<sweep>/points/<index>.json` as it finishes, so that rerunning the
+//! same command after a kill skips the points already done; then `table.csv`, one row per done
+//! point in index order, and the `sweep.json` manifest. `--shard K/N` runs the points whose index
+//! is K modulo N (shards sharing the folder, or joined by `sweep merge <dir>…`, give the same
+//! table as one run).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use scenario::Scenario;
+use scenario::run::{Outcome, RunError, run};
+use scenario::sweep::{Point, Sweep, SweepSpec};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::CliError;
+use crate::models::{models_dir, resolve_scenario};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A sweep in sweeps/ or a path to a sweep file; or `merge` followed by output folders.
+    pub sweep: String,
+    /// With `merge`: the output folders of the shards, the first one receiving the others.
+    pub dirs: Vec<PathBuf>,
+    /// Points run in parallel (default: the available cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only the points whose index is K modulo N, `K/N`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Output folder; the sweep writes <out>/<sweep>/.
+    #[arg(long, default_value = "out/sweeps")]
+    pub out: PathBuf,
+}
+
+/// The manifest, `sweep.json`.
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+struct Manifest {
+    name: String,
+    /// SHA-256 of the sweep file's text: two folders hold the same sweep iff these agree.
+    sweep_sha256: String,
+    version: String,
+    points: usize,
+    keys: Vec<String>,
+    /// Indices of the points done, ascending.
+    done: Vec<usize>,
+}
+
+/// What one point recorded (`points/<index>.json`).
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+struct Row {
+    index: usize,
+    variant: String,
+    /// The axis values in TOML syntax, in the sweep's key order.
+    values: Vec<String>,
+    /// `None` when the run diverged or the controller refused a state.
+    metrics: Option<Metrics>,
+    /// When and why it diverged or failed.
+    failure: Option<String>,
+}
+
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+struct Metrics {
+    settled: bool,
+    sensor_saturated: bool,
+    /// Steady-state `[f_x, f_y, μ_z]` of `h_int` (planar frame, compression negative).
+    internal: [f64; 3],
+    /// The predictor's.
+    predicted: [f64; 3],
+    absolute_error: [f64; 3],
+    relative_error: [f64; 3],
+    /// Drift and standard deviation of the internal force over the window.
+    drift: [f64; 3],
+    window_std: [f64; 3],
+    torque_saturations: [u64; 2],
+}
+
+impl Metrics {
+    fn of(o: &Outcome) -> Self {
+        let s = &o.steady_state;
+        Self {
+            settled: o.settled,
+            sensor_saturated: o.sensor_saturated,
+            internal: s.internal_force_planar,
+            predicted: o.predicted.internal_force_planar,
+            absolute_error: s.absolute_error,
+            relative_error: s.relative_error,
+            drift: o.drift.internal_force_planar,
+            window_std: o.window_std,
+            torque_saturations: o.torque_saturations,
+        }
+    }
+}
+
+const METRIC_COLUMNS: [&str; 24] = [
+    "settled",
+    "sensor_saturated",
+    "f_int_x",
+    "f_int_y",
+    "mu_int_z",
+    "predicted_f_int_x",
+    "predicted_f_int_y",
+    "predicted_mu_int_z",
+    "e_abs_x",
+    "e_abs_y",
+    "e_abs_theta",
+    "e_rel_x",
+    "e_rel_y",
+    "e_rel_theta",
+    "drift_f_int_x",
+    "drift_f_int_y",
+    "drift_mu_int_z",
+    "std_f_int_x",
+    "std_f_int_y",
+    "std_mu_int_z",
+    "torque_saturations_1",
+    "torque_saturations_2",
+    "diverged",
+    "failure",
+];
+
+fn sweeps_dir() -> PathBuf {
+    let local = PathBuf::from("sweeps");
+    if local.is_dir() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps")
+    }
+}
+
+fn resolve_sweep(name: &str) -> Result<PathBuf, CliError> {
+    let p = PathBuf::from(name);
+    if name.ends_with(".toml") || p.components().count() > 1 {
+        return Ok(p);
+    }
+    let p = sweeps_dir().join(format!("{name}.toml"));
+    if p.is_file() {
+        Ok(p)
+    } else {
+        Err(CliError::BadInput(format!(
+            "sweep `{name}`: no {} (or give a path to a .toml file)",
+            p.display()
+        )))
+    }
+}
+
+/// The scenario file a sweep names: a path relative to the sweep file, or a scenario name.
+fn scenario_path(name: &str, sweep: &Path) -> Result<PathBuf, CliError> {
+    if name.ends_with(".toml") {
+        Ok(sweep.parent().unwrap_or(Path::new(".")).join(name))
+    } else {
+        resolve_scenario(name)
+    }
+}
+
+fn shard(text: Option<&str>) -> Result<(usize, usize), CliError> {
+    let Some(t) = text else { return Ok((0, 1)) };
+    let bad = || CliError::BadInput(format!("--shard: expected K/N with 0 ≤ K < N, got `{t}`"));
+    let (k, n) = t.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn hex(d: &[u8]) -> String {
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Writes `data` to `path` through a temporary file and a rename: a reader sees the old file
+/// or the whole new one.
+fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, data)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", path.display())))
+}
+
+fn read_manifest(dir: &Path) -> Result<Option<Manifest>, CliError> {
+    let path = dir.join("sweep.json");
+    match std::fs::read_to_string(&path) {
+        Err(_) => Ok(None),
+        Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| {
+            CliError::BadInput(format!("{}: not a sweep manifest: {e}", path.display()))
+        }),
+    }
+}
+
+/// The rows done in `dir`, by index.
+fn done_rows(dir: &Path) -> Result<Vec<Row>, CliError> {
+    let mut rows = Vec::new();
+    let points = dir.join("points");
+    for e in std::fs::read_dir(&points).into_iter().flatten() {
+        let p = e.map_err(|e| CliError::Io(e.to_string()))?.path();
+        if p.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p)
+            .map_err(|e| CliError::Io(format!("{}: cannot read: {e}", p.display())))?;
+        rows.push(
+            serde_json::from_str::<Row>(&text)
+                .map_err(|e| CliError::BadInput(format!("{}: not a point: {e}", p.display())))?,
+        );
+    }
+    rows.sort_by_key(|r| r.index);
+    Ok(rows)
+}
+
+fn csv_cell(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// `table.csv` of the done rows and the manifest.
+fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> {
+    let rows = done_rows(dir)?;
+    let mut out = String::new();
+    let header: Vec<String> = ["index", "variant"]
+        .into_iter()
+        .map(String::from)
+        .chain(manifest.keys.iter().cloned())
+        .chain(METRIC_COLUMNS.iter().map(|c| c.to_string()))
+        .map(|c| csv_cell(&c))
+        .collect();
+    out.push_str(&header.join(","));
+    out.push('\n');
+    for r in &rows {
+        let mut cells = vec![r.index.to_string(), csv_cell(&r.variant)];
+        cells.extend(r.values.iter().map(|v| csv_cell(v)));
+        match &r.metrics {
+            Some(m) => {
+                cells.push(m.settled.to_string());
+                cells.push(m.sensor_saturated.to_string());
+                for v in [
+                    m.internal,
+                    m.predicted,
+                    m.absolute_error,
+                    m.relative_error,
+                    m.drift,
+                    m.window_std,
+                ] {
+                    cells.extend(v.iter().map(|x| x.to_string()));
+                }
+                cells.extend(m.torque_saturations.iter().map(|x| x.to_string()));
+                cells.push("false".into());
+            }
+            None => {
+                cells.extend(std::iter::repeat_n(String::new(), 22));
+                cells.push("true".into());
+            }
+        }
+        cells.push(csv_cell(r.failure.as_deref().unwrap_or("")));
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    write_atomic(&dir.join("table.csv"), out.as_bytes())?;
+    manifest.done = rows.iter().map(|r| r.index).collect();
+    let n = manifest.done.len();
+    let text = serde_json::to_string_pretty(&manifest).expect("plain data serialises") + "\n";
+    write_atomic(&dir.join("sweep.json"), text.as_bytes())?;
+    Ok(n)
+}
+
+/// Runs one point.
+fn run_point(scenario: &Path, p: &Point) -> Result<Row, CliError> {
+    let s = Scenario::from_file_for(scenario, &p.overrides(), std::slice::from_ref(&p.variant))?;
+    let spec = s
+        .runs
+        .iter()
+        .find(|r| r.name == p.variant)
+        .expect("checked when the sweep was read");
+    let (metrics, failure) = match run(spec, scenario, &models_dir(), &mut |_| {}) {
+        Ok(o) => (Some(Metrics::of(&o)), None),
+        Err(
+            e @ (RunError::Diverged { .. } | RunError::Control { .. } | RunError::Analysis { .. }),
+        ) => (None, Some(e.to_string())),
+        Err(e) => return Err(super::run_failed(e)),
+    };
+    Ok(Row {
+        index: p.index,
+        variant: p.variant.clone(),
+        values: p.values.iter().map(|(_, v)| v.to_string()).collect(),
+        metrics,
+        failure,
+    })
+}
+
+pub fn run_sweep(args: &Args) -> Result<(), CliError> {
+    if args.sweep == "merge" {
+        return merge(&args.dirs);
+    }
+    if !args.dirs.is_empty() {
+        return Err(CliError::BadInput(format!(
+            "sweep {}: unexpected arguments {:?} (folders go after `sweep merge`)",
+            args.sweep, args.dirs
+        )));
+    }
+    let (k, n) = shard(args.shard.as_deref())?;
+    let path = resolve_sweep(&args.sweep)?;
+    let (spec, text) = SweepSpec::from_file(&path)?;
+    let scenario = scenario_path(&spec.scenario, &path)
+        .map_err(|e| CliError::BadInput(format!("{}: scenario: {e}", path.display())))?;
+    let all: Vec<String> = Scenario::from_file(&scenario, &[])?
+        .runs
+        .into_iter()
+        .map(|r| r.name)
+        .collect();
+    let sweep = Sweep::new(spec, text, &path, &all)?;
+    // Every point reads before anything runs: a bad key or value is named now.
+    for p in &sweep.points {
+        Scenario::from_file_for(&scenario, &p.overrides(), std::slice::from_ref(&p.variant))
+            .map_err(|e| {
+                CliError::BadInput(format!("{}: point {}: {e}", path.display(), p.index))
+            })?;
+    }
+    let dir = args.out.join(&sweep.spec.name);
+    let manifest = Manifest {
+        name: sweep.spec.name.clone(),
+        sweep_sha256: hex(&Sha256::digest(sweep.text.as_bytes())),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        points: sweep.points.len(),
+        keys: sweep.keys.clone(),
+        done: Vec::new(),
+    };
+    if let Some(old) = read_manifest(&dir)?
+        && old.sweep_sha256 != manifest.sweep_sha256
+    {
+        return Err(CliError::BadInput(format!(
+            "{}: holds another sweep (a different sweep file): pick another --out",
+            dir.join("sweep.json").display()
+        )));
+    }
+    std::fs::create_dir_all(dir.join("points"))
+        .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", dir.display())))?;
+    let done: Vec<usize> = done_rows(&dir)?.iter().map(|r| r.index).collect();
+    let todo: Vec<&Point> = sweep
+        .points
+        .iter()
+        .filter(|p| p.index % n == k && !done.contains(&p.index))
+        .collect();
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Io(e.to_string()))?;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(todo.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} points {elapsed} ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let results: Vec<Result<(), CliError>> = pool.install(|| {
+        todo.par_iter()
+            .map(|p| {
+                let row = run_point(&scenario, p)?;
+                let text = serde_json::to_vec_pretty(&row).expect("plain data serialises");
+                write_atomic(&dir.join(format!("points/{}.json", p.index)), &text)?;
+                bar.iter().for_each(|b| b.inc(1));
+                Ok(())
+            })
+            .collect()
+    });
+    bar.iter().for_each(|b| b.finish());
+    let first_error = results.into_iter().find_map(Result::err);
+    let count = write_outputs(&dir, manifest)?;
+    if let Some(e) = first_error {
+        return Err(e);
+    }
+    println!(
+        "{}: {count} of {} points done ({} this run{}); table: {}",
+        sweep.spec.name,
+        sweep.points.len(),
+        todo.len(),
+        if n > 1 {
+            format!(", shard {k}/{n}")
+        } else {
+            String::new()
+        },
+        dir.join("table.csv").display()
+    );
+    Ok(())
+}
+
+/// `sweep merge <dir>…`: the points of every folder into the first, then its table.
+fn merge(dirs: &[PathBuf]) -> Result<(), CliError> {
+    let Some(first) = dirs.first() else {
+        return Err(CliError::BadInput(
+            "sweep merge: give the output folders to join".into(),
+        ));
+    };
+    let manifests: Vec<Manifest> = dirs
+        .iter()
+        .map(|d| {
+            read_manifest(d)?.ok_or_else(|| {
+                CliError::BadInput(format!(
+                    "{}: no sweep.json: not a sweep's output",
+                    d.display()
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    for (d, m) in dirs.iter().zip(&manifests).skip(1) {
+        if m.sweep_sha256 != manifests[0].sweep_sha256 {
+            return Err(CliError::BadInput(format!(
+                "{}: another sweep than {} (sweep files differ): not merged",
+                d.join("sweep.json").display(),
+                first.join("sweep.json").display()
+            )));
+        }
+    }
+    for d in &dirs[1..] {
+        for r in done_rows(d)? {
+            let target = first.join(format!("points/{}.json", r.index));
+            if !target.exists() {
+                let text = serde_json::to_vec_pretty(&r).expect("plain data serialises");
+                write_atomic(&target, &text)?;
+            }
+        }
+    }
+    let mut m = manifests.into_iter().next().expect("one at least");
+    m.done.clear();
+    let count = write_outputs(first, m)?;
+    println!(
+        "merged: {count} points; table: {}",
+        first.join("table.csv").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,328 @@
+//! `run-scenario sweep`: a sweep's rows are the single runs' numbers, whatever the job count or
+//! the sharding; a killed sweep resumes without recomputing what it finished; bad sweep files
+//! exit 2 naming the file and the field.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::{root, run, scratch, stderr};
+
+fn write_sweep(dir: &Path, body: &str) -> PathBuf {
+    let scenario = root().join("scenarios/compress-5mm.toml");
+    let text = format!(
+        "name = \"study\"\ndescription = \"a test sweep\"\nscenario = \"{}\"\n{body}",
+        scenario.display()
+    );
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn sweep(args: &[&str]) -> std::process::Output {
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    run(&all)
+}
+
+fn table(out: &Path) -> String {
+    std::fs::read_to_string(out.join("study/table.csv")).unwrap()
+}
+
+const GRID: &str = r#"variants = ["joint-a05-loop"]
+[[axes]]
+key = "controller.alpha"
+values = [0.25, 0.75]
+[[axes]]
+key = "controller.k_f"
+values = [0.5, 2.0]
+"#;
+
+#[test]
+fn rows_are_the_single_runs_whatever_the_jobs_or_the_shards() {
+    let dir = scratch("sweep", "grid");
+    let file = write_sweep(&dir, GRID);
+    let f = file.to_str().unwrap();
+    let outs: Vec<PathBuf> = ["one", "two", "shards"]
+        .iter()
+        .map(|n| dir.join(n))
+        .collect();
+    for (out, jobs) in [(&outs[0], "1"), (&outs[1], "2")] {
+        let o = sweep(&[f, "--jobs", jobs, "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    for k in 0..3 {
+        let s = format!("{k}/3");
+        let o = sweep(&[f, "--shard", &s, "--out", outs[2].to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let t = table(&outs[0]);
+    assert_eq!(t.lines().count(), 1 + 4, "{t}");
+    assert_eq!(t, table(&outs[1]), "--jobs 1 and --jobs 2");
+    assert_eq!(t, table(&outs[2]), "three shards in one folder");
+    // Shards in their own folders, merged.
+    let parts: Vec<PathBuf> = (0..3).map(|k| dir.join(format!("part{k}"))).collect();
+    for (k, p) in parts.iter().enumerate() {
+        let s = format!("{k}/3");
+        assert!(
+            sweep(&[f, "--shard", &s, "--out", p.to_str().unwrap()])
+                .status
+                .success()
+        );
+    }
+    let merged: Vec<String> = parts
+        .iter()
+        .map(|p| p.join("study").to_str().unwrap().to_string())
+        .collect();
+    let o = sweep(&["merge", &merged[0], &merged[1], &merged[2]]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(t, table(&parts[0]), "merged shards");
+    // Point 1 is (α, K_f) = (0.25, 2.0): the same numbers as the single run with those --set.
+    let single = dir.join("single");
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a05-loop",
+        "--set",
+        "controller.alpha=0.25",
+        "--set",
+        "controller.k_f=2.0",
+        "--out",
+        single.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(single.join("compress-5mm/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let v = &summary["variants"][0];
+    let header: Vec<&str> = t.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = t.lines().nth(2).unwrap().split(',').collect();
+    let cell = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(
+        (
+            cell("index"),
+            cell("controller.alpha"),
+            cell("controller.k_f")
+        ),
+        ("1", "0.25", "2.0")
+    );
+    for (col, path, k) in [
+        ("f_int_x", "steady_state", 0),
+        ("mu_int_z", "steady_state", 2),
+        ("predicted_f_int_x", "predicted", 0),
+    ] {
+        let want = v[path]["internal_force_planar"][k].as_f64().unwrap();
+        assert_eq!(cell(col).parse::<f64>().unwrap(), want, "{col}");
+    }
+    assert_eq!(cell("settled"), v["settled"].to_string());
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_recomputing_what_it_finished() {
+    let dir = scratch("sweep", "kill");
+    // Sixteen points of 8 s each: long enough to be killed midway.
+    let body = r#"variants = ["joint-a05-loop"]
+[[axes]]
+key = "controller.alpha"
+linspace = { start = 0.0, stop = 1.0, num = 16 }
+[[axes]]
+key = "duration"
+values = [8.0]
+"#;
+    let file = write_sweep(&dir, body);
+    let f = file.to_str().unwrap();
+    let (killed, whole) = (dir.join("killed"), dir.join("whole"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(["sweep", f, "--jobs", "2", "--out", killed.to_str().unwrap()])
+        .current_dir(root())
+        .spawn()
+        .unwrap();
+    let points = killed.join("study/points");
+    let start = Instant::now();
+    let done = |p: &Path| -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(p)
+            .into_iter()
+            .flatten()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect();
+        v.sort();
+        v
+    };
+    while done(&points).is_empty() && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let before: Vec<(PathBuf, std::time::SystemTime, Vec<u8>)> = done(&points)
+        .into_iter()
+        .map(|p| {
+            let m = std::fs::metadata(&p).unwrap().modified().unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            (p, m, bytes)
+        })
+        .collect();
+    assert!(
+        !before.is_empty() && before.len() < 16,
+        "killed midway: {} done",
+        before.len()
+    );
+    let o = sweep(&[f, "--jobs", "2", "--out", killed.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = common::stdout(&o);
+    assert!(
+        said.contains(&format!("({} this run)", 16 - before.len())),
+        "only the rest runs: {said}"
+    );
+    for (p, m, bytes) in &before {
+        assert_eq!(
+            std::fs::metadata(p).unwrap().modified().unwrap(),
+            *m,
+            "{}",
+            p.display()
+        );
+        assert_eq!(&std::fs::read(p).unwrap(), bytes);
+    }
+    let o = sweep(&[f, "--out", whole.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(table(&killed), table(&whole));
+}
+
+#[test]
+fn bad_sweep_files_exit_2_naming_the_file_and_the_field() {
+    let dir = scratch("sweep", "bad");
+    let cases: Vec<(&str, String, Vec<&str>, Vec<&str>)> = vec![
+        ("unknown key", format!("gain = 1\n{GRID}"), vec![], vec!["gain"]),
+        (
+            "empty axis",
+            "[[axes]]\nkey = \"controller.alpha\"\nvalues = []\n".into(),
+            vec![],
+            vec!["axes[0].values", "empty"],
+        ),
+        (
+            "logspace through zero",
+            "[[axes]]\nkey = \"object.damping\"\nlogspace = { start = 0.0, stop = 10.0, num = 3 }\n".into(),
+            vec![],
+            vec!["axes[0].logspace", "> 0"],
+        ),
+        (
+            "linspace of no value",
+            "[[axes]]\nkey = \"controller.alpha\"\nlinspace = { start = 0.0, stop = 1.0, num = 0 }\n".into(),
+            vec![],
+            vec!["axes[0].linspace.num"],
+        ),
+        (
+            "two kinds of values",
+            "[[axes]]\nkey = \"controller.alpha\"\nvalues = [0.5]\nlinspace = { start = 0.0, stop = 1.0, num = 2 }\n".into(),
+            vec![],
+            vec!["axes[0]", "exactly one"],
+        ),
+        ("no axis", "variants = [\"joint-a1\"]\n".into(), vec![], vec!["axes", "no axis"]),
+        (
+            "zip of unequal axes",
+            "combine = \"zip\"\n[[axes]]\nkey = \"controller.alpha\"\nvalues = [0.5, 1.0]\n[[axes]]\nkey = \"controller.k_f\"\nvalues = [1.0]\n".into(),
+            vec![],
+            vec!["axes[1]", "one length"],
+        ),
+        (
+            "no random point",
+            "[design]\nkind = \"random\"\npoints = 0\nseed = 1\nranges = [{ key = \"controller.alpha\", min = 0.0, max = 1.0 }]\n".into(),
+            vec![],
+            vec!["design.points"],
+        ),
+        (
+            "empty range",
+            "[design]\nkind = \"latin_hypercube\"\npoints = 4\nseed = 1\nranges = [{ key = \"controller.alpha\", min = 1.0, max = 1.0 }]\n".into(),
+            vec![],
+            vec!["design.ranges[0]", "min < max"],
+        ),
+        (
+            "a value of the wrong type",
+            "variants = [\"joint-a1\"]\n[[axes]]\nkey = \"controller.alpha\"\nvalues = [\"one\"]\n".into(),
+            vec![],
+            vec!["point 0", "controller.alpha"],
+        ),
+        (
+            "an unknown scenario key",
+            "variants = [\"joint-a1\"]\n[[axes]]\nkey = \"controller.gain\"\nvalues = [1.0]\n".into(),
+            vec![],
+            vec!["point 0", "gain"],
+        ),
+        (
+            "an unknown variant",
+            "variants = [\"joint-a7\"]\n[[axes]]\nkey = \"controller.alpha\"\nvalues = [1.0]\n".into(),
+            vec![],
+            vec!["variants[0]", "joint-a7"],
+        ),
+        ("a shard beyond the count", GRID.into(), vec!["--shard", "3/3"], vec!["--shard"]),
+        ("a shard that is not K/N", GRID.into(), vec!["--shard", "1-3"], vec!["--shard"]),
+        (
+            "a swept key twice",
+            "[[axes]]\nkey = \"controller.alpha\"\nvalues = [1.0]\n[[axes]]\nkey = \"controller.alpha\"\nvalues = [0.5]\n".into(),
+            vec![],
+            vec!["axes[1].key", "twice"],
+        ),
+    ];
+    assert!(cases.len() >= 12);
+    for (name, body, extra, needles) in &cases {
+        let case_dir = dir.join(name.replace(' ', "-"));
+        std::fs::create_dir_all(&case_dir).unwrap();
+        let file = write_sweep(&case_dir, body);
+        let out = case_dir.join("out");
+        let mut args = vec![file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend(extra.iter());
+        let o = sweep(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        // The file is named, or the option at fault for a bad argument.
+        let file_named = err.contains("study.toml") || extra.iter().any(|a| err.contains(a));
+        assert!(
+            file_named,
+            "{name}: `{err}` should name the file or the option"
+        );
+        for n in needles {
+            assert!(err.contains(n), "{name}: `{err}` should name `{n}`");
+        }
+        assert!(
+            !out.join("study/table.csv").exists(),
+            "{name}: nothing written"
+        );
+    }
+    // Merging two different sweeps is refused, and the first folder keeps its table.
+    let a = dir.join("merge-a");
+    let b = dir.join("merge-b");
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    let fa = write_sweep(&a, GRID);
+    let fb = write_sweep(&b, &GRID.replace("0.75", "0.8"));
+    for (f, d) in [(&fa, &a), (&fb, &b)] {
+        let o = sweep(&[
+            f.to_str().unwrap(),
+            "--out",
+            d.join("out").to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let before = table(&a.join("out"));
+    let o = sweep(&[
+        "merge",
+        a.join("out/study").to_str().unwrap(),
+        b.join("out/study").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another sweep"), "{}", stderr(&o));
+    assert_eq!(table(&a.join("out")), before, "nothing lost");
+    // And a folder of one sweep refuses another sweep file.
+    let o = sweep(&[
+        fb.to_str().unwrap(),
+        "--out",
+        a.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("holds another sweep"), "{}", stderr(&o));
+    assert_eq!(table(&a.join("out")), before, "nothing lost");
+}
