@@ -326,3 +326,34 @@ fn bad_sweep_files_exit_2_naming_the_file_and_the_field() {
     assert!(stderr(&o).contains("holds another sweep"), "{}", stderr(&o));
     assert_eq!(table(&a.join("out")), before, "nothing lost");
 }
+
+#[test]
+fn every_shipped_sweep_reads_and_its_first_point_runs() {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("sweeps"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 2);
+    for f in files {
+        let out = scratch(
+            "sweep",
+            &format!("shipped-{}", f.file_stem().unwrap().to_string_lossy()),
+        );
+        // Shard 0 of a million: point 0 alone (every point is read and checked first).
+        let o = sweep(&[
+            f.to_str().unwrap(),
+            "--shard",
+            "0/1000000",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}: {}", f.display(), stderr(&o));
+        assert!(
+            common::stdout(&o).contains("(1 this run"),
+            "{}",
+            common::stdout(&o)
+        );
+    }
+}
