@@ -357,3 +357,66 @@ fn every_shipped_sweep_reads_and_its_first_point_runs() {
         );
     }
 }
+
+/// Whether a Slurm controller answers here (`.ci/run` brings one up with `.ci/slurm-up.sh`).
+fn slurm_here() -> bool {
+    Command::new("sinfo")
+        .arg("-h")
+        .output()
+        .is_ok_and(|o| o.status.success() && !o.stdout.is_empty())
+}
+
+#[test]
+fn a_slurm_job_array_gives_the_table_of_one_local_run() {
+    if !slurm_here() {
+        eprintln!("skipped: no Slurm controller answers here (run .ci/slurm-up.sh to have one)");
+        return;
+    }
+    let dir = scratch("sweep", "slurm");
+    let file = write_sweep(&dir, GRID);
+    let f = file.to_str().unwrap();
+    let (cluster, local) = (dir.join("cluster"), dir.join("local"));
+    let o = sweep(&[
+        f,
+        "--slurm",
+        "--shards",
+        "3",
+        "--submit",
+        "--out",
+        cluster.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = common::stdout(&o);
+    let merge_id = said
+        .split("merge ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .unwrap_or_else(|| panic!("the merge job's id: {said}"))
+        .to_string();
+    let script = std::fs::read_to_string(cluster.join("study/slurm/array.sbatch")).unwrap();
+    assert!(
+        script.contains("#SBATCH --array=0-2")
+            && script.contains("--shard \"${SLURM_ARRAY_TASK_ID}/3\"")
+    );
+    let start = Instant::now();
+    loop {
+        let q = Command::new("squeue")
+            .args(["-h", "-j", &merge_id])
+            .output()
+            .unwrap();
+        if String::from_utf8_lossy(&q.stdout).trim().is_empty() {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "the jobs did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    assert!(
+        sweep(&[f, "--jobs", "2", "--out", local.to_str().unwrap()])
+            .status
+            .success()
+    );
+    assert_eq!(table(&cluster), table(&local));
+}

@@ -33,6 +33,22 @@ pub struct Args {
     /// Output folder; the sweep writes <out>/<sweep>/.
     #[arg(long, default_value = "out/sweeps")]
     pub out: PathBuf,
+    /// Write a Slurm job array (one task per shard) and a merge job that depends on it, under
+    /// <out>/<sweep>/slurm/, instead of running.
+    #[arg(long)]
+    pub slurm: bool,
+    /// With --slurm: the number of shards (array tasks).
+    #[arg(long, default_value_t = 4, requires = "slurm")]
+    pub shards: usize,
+    /// With --slurm: the partition.
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    /// With --slurm: the time limit of each task (Slurm syntax, e.g. 00:30:00).
+    #[arg(long, requires = "slurm")]
+    pub time: Option<String>,
+    /// With --slurm: submit both jobs with sbatch (the merge job `--dependency=afterok`).
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
 }
 
 /// The manifest, `sweep.json`.
@@ -176,7 +192,8 @@ fn hex(d: &[u8]) -> String {
 /// Writes `data` to `path` through a temporary file and a rename: a reader sees the old file
 /// or the whole new one.
 fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
-    let tmp = path.with_extension("tmp");
+    // One temporary name per process: shards may share the folder.
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
     std::fs::write(&tmp, data)
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", path.display())))
@@ -305,6 +322,11 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         )));
     }
     let (k, n) = shard(args.shard.as_deref())?;
+    if args.slurm && args.shard.is_some() {
+        return Err(CliError::BadInput(
+            "--slurm: the job array picks the shards itself: leave --shard out".into(),
+        ));
+    }
     let path = resolve_sweep(&args.sweep)?;
     let (spec, text) = SweepSpec::from_file(&path)?;
     let scenario = scenario_path(&spec.scenario, &path)
@@ -341,6 +363,9 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
     }
     std::fs::create_dir_all(dir.join("points"))
         .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", dir.display())))?;
+    if args.slurm {
+        return slurm(args, &path, &dir, &sweep);
+    }
     let done: Vec<usize> = done_rows(&dir)?.iter().map(|r| r.index).collect();
     let todo: Vec<&Point> = sweep
         .points
@@ -394,6 +419,86 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         },
         dir.join("table.csv").display()
     );
+    Ok(())
+}
+
+fn quote(p: &Path) -> String {
+    format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
+}
+
+fn absolute(p: &Path) -> Result<PathBuf, CliError> {
+    std::path::absolute(p).map_err(|e| CliError::Io(format!("{}: {e}", p.display())))
+}
+
+/// `--slurm`: the job-array script (array task `i` runs `--shard i/N`), the merge script, and
+/// with `--submit` both submitted, the merge after the array (`afterok`).
+fn slurm(args: &Args, sweep_file: &Path, dir: &Path, sweep: &Sweep) -> Result<(), CliError> {
+    let n = args.shards;
+    if n == 0 {
+        return Err(CliError::BadInput("--shards: at least 1".into()));
+    }
+    let exe = std::env::current_exe().map_err(|e| CliError::Io(e.to_string()))?;
+    let (file, out, dir, cwd) = (
+        absolute(sweep_file)?,
+        absolute(&args.out)?,
+        absolute(dir)?,
+        absolute(Path::new("."))?,
+    );
+    let slurm_dir = dir.join("slurm");
+    std::fs::create_dir_all(&slurm_dir)
+        .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", slurm_dir.display())))?;
+    let mut head = format!("#!/bin/bash\n#SBATCH --chdir={}\n", cwd.display());
+    if let Some(p) = &args.partition {
+        head.push_str(&format!("#SBATCH --partition={p}\n"));
+    }
+    if let Some(t) = &args.time {
+        head.push_str(&format!("#SBATCH --time={t}\n"));
+    }
+    let name = &sweep.spec.name;
+    let array = format!(
+        "{head}#SBATCH --job-name={name}\n#SBATCH --array=0-{last}\n#SBATCH --output={log}/%A_%a.out\nset -euo pipefail\nexec {exe} sweep {file} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --out {out}\n",
+        last = n - 1,
+        log = slurm_dir.display(),
+        exe = quote(&exe),
+        file = quote(&file),
+        out = quote(&out),
+    );
+    let merge = format!(
+        "{head}#SBATCH --job-name={name}-merge\n#SBATCH --output={log}/merge_%j.out\nset -euo pipefail\nexec {exe} sweep merge {dir}\n",
+        log = slurm_dir.display(),
+        exe = quote(&exe),
+        dir = quote(&dir),
+    );
+    let (array_file, merge_file) = (
+        slurm_dir.join("array.sbatch"),
+        slurm_dir.join("merge.sbatch"),
+    );
+    write_atomic(&array_file, array.as_bytes())?;
+    write_atomic(&merge_file, merge.as_bytes())?;
+    println!("{}\n{}", array_file.display(), merge_file.display());
+    if !args.submit {
+        return Ok(());
+    }
+    let sbatch = |extra: &[String], script: &Path| -> Result<String, CliError> {
+        let o = std::process::Command::new("sbatch")
+            .arg("--parsable")
+            .args(extra)
+            .arg(script)
+            .output()
+            .map_err(|e| CliError::Failed(format!("sbatch: cannot run it: {e}")))?;
+        if !o.status.success() {
+            return Err(CliError::Failed(format!(
+                "sbatch {}: {}",
+                script.display(),
+                String::from_utf8_lossy(&o.stderr).trim()
+            )));
+        }
+        let id = String::from_utf8_lossy(&o.stdout);
+        Ok(id.trim().split(';').next().unwrap_or("").to_string())
+    };
+    let array_id = sbatch(&[], &array_file)?;
+    let merge_id = sbatch(&[format!("--dependency=afterok:{array_id}")], &merge_file)?;
+    println!("submitted: job array {array_id} ({n} tasks), merge {merge_id} after it");
     Ok(())
 }
 
