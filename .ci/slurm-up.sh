@@ -32,11 +32,16 @@ PartitionName=ci Nodes=${host} Default=YES MaxTime=INFINITE State=UP
 CONF
 [ -f /etc/munge/munge.key ] || mungekey --create
 chown -R root:root /etc/munge /run/munge 2>/dev/null || true
-pgrep -x munged >/dev/null || munged --force
-pgrep -x slurmctld >/dev/null || slurmctld
-pgrep -x slurmd >/dev/null || slurmd
+# Start afresh (a leftover or defunct daemon would pass for a running one).
+pkill -x slurmd 2>/dev/null || true
+pkill -x slurmctld 2>/dev/null || true
+pkill -x munged 2>/dev/null || true
+sleep 1
+munged --force
+slurmctld
+slurmd
 for _ in $(seq 1 60); do
-  if sinfo -h -o %T 2>/dev/null | grep -Eq '^(idle|mixed|allocated)'; then
+  if timeout 5 sinfo -h -o %T 2>/dev/null | grep -Eq '^(idle|mixed|allocated)'; then
     sinfo
     exit 0
   fi

@@ -75,6 +75,9 @@ struct Row {
     metrics: Option<Metrics>,
     /// When and why it diverged or failed.
     failure: Option<String>,
+    /// Wall-clock time of the run itself, s (not in the table: it varies from run to run).
+    #[serde(default)]
+    wall_time_s: f64,
 }
 
 #[derive(Debug, Serialize, Deserialize, PartialEq)]
@@ -295,6 +298,7 @@ fn run_point(scenario: &Path, p: &Point) -> Result<Row, CliError> {
         .iter()
         .find(|r| r.name == p.variant)
         .expect("checked when the sweep was read");
+    let wall = std::time::Instant::now();
     let (metrics, failure) = match run(spec, scenario, &models_dir(), &mut |_| {}) {
         Ok(o) => (Some(Metrics::of(&o)), None),
         Err(
@@ -308,6 +312,7 @@ fn run_point(scenario: &Path, p: &Point) -> Result<Row, CliError> {
         values: p.values.iter().map(|(_, v)| v.to_string()).collect(),
         metrics,
         failure,
+        wall_time_s: wall.elapsed().as_secs_f64(),
     })
 }
 
@@ -390,19 +395,28 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         );
         b
     });
-    let results: Vec<Result<(), CliError>> = pool.install(|| {
+    let started = std::time::Instant::now();
+    let results: Vec<Result<f64, CliError>> = pool.install(|| {
         todo.par_iter()
             .map(|p| {
                 let row = run_point(&scenario, p)?;
                 let text = serde_json::to_vec_pretty(&row).expect("plain data serialises");
                 write_atomic(&dir.join(format!("points/{}.json", p.index)), &text)?;
                 bar.iter().for_each(|b| b.inc(1));
-                Ok(())
+                Ok(row.wall_time_s)
             })
             .collect()
     });
+    let elapsed = started.elapsed().as_secs_f64();
+    let runs: f64 = results.iter().filter_map(|r| r.as_ref().ok()).sum();
     bar.iter().for_each(|b| b.finish());
     let first_error = results.into_iter().find_map(Result::err);
+    // Overhead: the time the cores spent beyond the runs themselves (reading, writing, waiting).
+    let overhead = if elapsed > 0.0 && !todo.is_empty() {
+        100.0 * (1.0 - runs / (elapsed * jobs.min(todo.len()) as f64))
+    } else {
+        0.0
+    };
     let count = write_outputs(&dir, manifest)?;
     if let Some(e) = first_error {
         return Err(e);
@@ -419,6 +433,14 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         },
         dir.join("table.csv").display()
     );
+    if !todo.is_empty() {
+        println!(
+            "{} points in {elapsed:.2} s on {} cores: {:.1} points/s; the runs themselves {runs:.2} s, overhead {overhead:.1} %",
+            todo.len(),
+            jobs.min(todo.len()),
+            todo.len() as f64 / elapsed.max(1e-9),
+        );
+    }
     Ok(())
 }
 
