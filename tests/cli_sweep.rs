@@ -420,3 +420,62 @@ fn a_slurm_job_array_gives_the_table_of_one_local_run() {
     );
     assert_eq!(table(&cluster), table(&local));
 }
+
+#[test]
+fn a_sweep_records_the_spectral_radius_of_the_stability_command() {
+    // Point 4 of sweeps/stiffness-stability.toml: 1e3 N/m, α = 0, exact gravity (finding (e)).
+    let out = scratch("sweep", "stability");
+    let o = sweep(&[
+        "stiffness-stability",
+        "--shard",
+        "4/16",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = std::fs::read_to_string(out.join("stiffness-stability/table.csv")).unwrap();
+    let mut rows = csv_rows(&t);
+    let header = rows.remove(0);
+    let row = &rows[0];
+    let cell = |name: &str| row[header.iter().position(|h| h == name).unwrap()].clone();
+    assert_eq!(cell("index"), "4");
+    let o = run(&[
+        "stability",
+        "alpha0-drift",
+        "--variant",
+        "joint-a0-soft-frictionless",
+        "--set",
+        &format!("object.stiffness={}", cell("object.stiffness")),
+        "--set",
+        &format!("controller.alpha={}", cell("controller.alpha")),
+        "--set",
+        &format!(
+            "controller.arm_mass_estimate={}",
+            cell("controller.arm_mass_estimate")
+        ),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let spectra: serde_json::Value = serde_json::from_str(&common::stdout(&o)).unwrap();
+    let rho = spectra[0]["spectral_radius"].as_f64().unwrap();
+    assert_eq!(cell("spectral_radius").parse::<f64>().unwrap(), rho);
+    assert!(rho > 1.0, "the flutter of finding (e): ρ = {rho}");
+}
+
+/// The cells of a CSV text (quoted cells may hold commas).
+fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .map(|line| {
+            let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
+            for c in line.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cell)),
+                    c => cell.push(c),
+                }
+            }
+            cells.push(cell);
+            cells
+        })
+        .collect()
+}

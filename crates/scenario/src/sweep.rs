@@ -16,6 +16,7 @@
 //! points = 16
 //! seed = 1
 //! ranges = [{ key = "controller.alpha", min = 0.0, max = 1.0 }]
+//! stability = false                    # true: also each point's spectral radius
 //! ```
 //!
 //! Points are numbered variant by variant, then along the grid with the last axis fastest (or
@@ -109,6 +110,10 @@ pub struct SweepSpec {
     pub axes: Vec<AxisSpec>,
     #[serde(default)]
     pub design: Option<DesignSpec>,
+    /// Also linearise each point's sampled loop (`run-scenario stability`) and record its
+    /// spectral radius (planar filtering laws, compliant object or none).
+    #[serde(default)]
+    pub stability: bool,
 }
 
 /// One point of a sweep.

@@ -94,6 +94,9 @@ struct Metrics {
     drift: [f64; 3],
     window_std: [f64; 3],
     torque_saturations: [u64; 2],
+    /// Spectral radius of the linearised sampled loop (with `stability = true`).
+    #[serde(default)]
+    spectral_radius: Option<f64>,
 }
 
 impl Metrics {
@@ -109,11 +112,12 @@ impl Metrics {
             drift: o.drift.internal_force_planar,
             window_std: o.window_std,
             torque_saturations: o.torque_saturations,
+            spectral_radius: None,
         }
     }
 }
 
-const METRIC_COLUMNS: [&str; 24] = [
+const METRIC_COLUMNS: [&str; 25] = [
     "settled",
     "sensor_saturated",
     "f_int_x",
@@ -136,6 +140,7 @@ const METRIC_COLUMNS: [&str; 24] = [
     "std_mu_int_z",
     "torque_saturations_1",
     "torque_saturations_2",
+    "spectral_radius",
     "diverged",
     "failure",
 ];
@@ -271,10 +276,11 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
                     cells.extend(v.iter().map(|x| x.to_string()));
                 }
                 cells.extend(m.torque_saturations.iter().map(|x| x.to_string()));
+                cells.push(m.spectral_radius.map_or(String::new(), |r| r.to_string()));
                 cells.push("false".into());
             }
             None => {
-                cells.extend(std::iter::repeat_n(String::new(), 22));
+                cells.extend(std::iter::repeat_n(String::new(), 23));
                 cells.push("true".into());
             }
         }
@@ -291,7 +297,7 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
 }
 
 /// Runs one point.
-fn run_point(scenario: &Path, p: &Point) -> Result<Row, CliError> {
+fn run_point(scenario: &Path, p: &Point, stability: bool) -> Result<Row, CliError> {
     let s = Scenario::from_file_for(scenario, &p.overrides(), std::slice::from_ref(&p.variant))?;
     let spec = s
         .runs
@@ -299,13 +305,19 @@ fn run_point(scenario: &Path, p: &Point) -> Result<Row, CliError> {
         .find(|r| r.name == p.variant)
         .expect("checked when the sweep was read");
     let wall = std::time::Instant::now();
-    let (metrics, failure) = match run(spec, scenario, &models_dir(), &mut |_| {}) {
+    let (mut metrics, mut failure) = match run(spec, scenario, &models_dir(), &mut |_| {}) {
         Ok(o) => (Some(Metrics::of(&o)), None),
         Err(
             e @ (RunError::Diverged { .. } | RunError::Control { .. } | RunError::Analysis { .. }),
         ) => (None, Some(e.to_string())),
         Err(e) => return Err(super::run_failed(e)),
     };
+    if stability && let Some(m) = metrics.as_mut() {
+        match scenario::stability::spectrum(spec, scenario, &models_dir(), ports::CONTROL_PERIOD) {
+            Ok(s) => m.spectral_radius = Some(s.spectral_radius),
+            Err(e) => failure = Some(format!("stability: {e}")),
+        }
+    }
     Ok(Row {
         index: p.index,
         variant: p.variant.clone(),
@@ -344,10 +356,22 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
     let sweep = Sweep::new(spec, text, &path, &all)?;
     // Every point reads before anything runs: a bad key or value is named now.
     for p in &sweep.points {
-        Scenario::from_file_for(&scenario, &p.overrides(), std::slice::from_ref(&p.variant))
-            .map_err(|e| {
-                CliError::BadInput(format!("{}: point {}: {e}", path.display(), p.index))
-            })?;
+        let s =
+            Scenario::from_file_for(&scenario, &p.overrides(), std::slice::from_ref(&p.variant))
+                .map_err(|e| {
+                    CliError::BadInput(format!("{}: point {}: {e}", path.display(), p.index))
+                })?;
+        if sweep.spec.stability
+            && let Some(spec) = s.runs.iter().find(|r| r.name == p.variant)
+            && let Err((field, why)) = scenario::stability::analysable(spec)
+        {
+            return Err(CliError::BadInput(format!(
+                "{}: stability: point {} (`{}`): {field}: {why}",
+                path.display(),
+                p.index,
+                p.variant
+            )));
+        }
     }
     let dir = args.out.join(&sweep.spec.name);
     let manifest = Manifest {
@@ -399,7 +423,7 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
     let results: Vec<Result<f64, CliError>> = pool.install(|| {
         todo.par_iter()
             .map(|p| {
-                let row = run_point(&scenario, p)?;
+                let row = run_point(&scenario, p, sweep.spec.stability)?;
                 let text = serde_json::to_vec_pretty(&row).expect("plain data serialises");
                 write_atomic(&dir.join(format!("points/{}.json", p.index)), &text)?;
                 bar.iter().for_each(|b| b.inc(1));
