@@ -479,3 +479,32 @@ fn csv_rows(text: &str) -> Vec<Vec<String>> {
         })
         .collect()
 }
+
+#[test]
+fn sweep_plot_draws_a_metric_against_an_axis_and_names_what_it_cannot() {
+    let dir = scratch("sweep", "plot");
+    let file = write_sweep(&dir, GRID);
+    let out = dir.join("out");
+    let o = sweep(&[file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let folder = out.join("study");
+    let f = folder.to_str().unwrap();
+    let o = sweep(&["plot", f, "--x", "controller.k_f", "--metric", "f_int_x"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let png = std::fs::read(folder.join("f_int_x_vs_controller_k_f.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(folder.join("f_int_x_vs_controller_k_f.svg").exists());
+    for (args, needle) in [
+        (vec!["--x", "controller.kd", "--metric", "f_int_x"], "--x"),
+        (
+            vec!["--x", "controller.k_f", "--metric", "force"],
+            "--metric",
+        ),
+    ] {
+        let mut all = vec!["plot", f];
+        all.extend(args);
+        let o = sweep(&all);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{}", stderr(&o));
+    }
+}

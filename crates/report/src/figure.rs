@@ -153,6 +153,10 @@ fn render<DB: DrawingBackend>(
                     .map_err(e)?,
             };
             let dash = s.dash;
+            // An unlabelled series stays out of the legend.
+            if s.label.is_empty() {
+                continue;
+            }
             anno.label(s.label.as_str()).legend(move |(x, y)| {
                 let line = vec![(x, y), (x + 24, y)];
                 match dash {

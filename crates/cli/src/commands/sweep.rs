@@ -49,6 +49,13 @@ pub struct Args {
     /// With --slurm: submit both jobs with sbatch (the merge job `--dependency=afterok`).
     #[arg(long, requires = "slurm")]
     pub submit: bool,
+    /// With `plot`: the axis key along x.
+    #[arg(long)]
+    pub x: Option<String>,
+    /// With `plot`: the column to plot (e.g. f_int_x, spectral_radius); its predictor's column,
+    /// when there is one, is drawn dashed beside it.
+    #[arg(long)]
+    pub metric: Option<String>,
 }
 
 /// The manifest, `sweep.json`.
@@ -332,6 +339,9 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
     if args.sweep == "merge" {
         return merge(&args.dirs);
     }
+    if args.sweep == "plot" {
+        return plot(args);
+    }
     if !args.dirs.is_empty() {
         return Err(CliError::BadInput(format!(
             "sweep {}: unexpected arguments {:?} (folders go after `sweep merge`)",
@@ -545,6 +555,161 @@ fn slurm(args: &Args, sweep_file: &Path, dir: &Path, sweep: &Sweep) -> Result<()
     let array_id = sbatch(&[], &array_file)?;
     let merge_id = sbatch(&[format!("--dependency=afterok:{array_id}")], &merge_file)?;
     println!("submitted: job array {array_id} ({n} tasks), merge {merge_id} after it");
+    Ok(())
+}
+
+/// The cells of a CSV text written by [`write_outputs`] (quoted cells may hold commas).
+fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .map(|line| {
+            let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
+            let mut chars = line.chars().peekable();
+            while let Some(c) = chars.next() {
+                match c {
+                    '"' if quoted && chars.peek() == Some(&'"') => {
+                        cell.push('"');
+                        chars.next();
+                    }
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cell)),
+                    c => cell.push(c),
+                }
+            }
+            cells.push(cell);
+            cells
+        })
+        .collect()
+}
+
+/// `sweep plot <dir> --x KEY --metric M`: the metric against one axis, a curve per variant and
+/// value of the other axes, the predictor's dashed beside it; `<dir>/<metric>_vs_<key>.png/.svg`.
+fn plot(args: &Args) -> Result<(), CliError> {
+    let [dir] = args.dirs.as_slice() else {
+        return Err(CliError::BadInput(
+            "sweep plot: give one sweep output folder".into(),
+        ));
+    };
+    let (Some(x), Some(metric)) = (&args.x, &args.metric) else {
+        return Err(CliError::BadInput(
+            "sweep plot: give --x KEY and --metric COLUMN".into(),
+        ));
+    };
+    let file = dir.join("table.csv");
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| CliError::BadInput(format!("{}: cannot read: {e}", file.display())))?;
+    let mut rows = csv_rows(&text);
+    if rows.is_empty() {
+        return Err(CliError::BadInput(format!("{}: empty", file.display())));
+    }
+    let header = rows.remove(0);
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let manifest = read_manifest(dir)?.ok_or_else(|| {
+        CliError::BadInput(format!(
+            "{}: no sweep.json: not a sweep's output",
+            dir.display()
+        ))
+    })?;
+    let xi = col(x)
+        .filter(|_| manifest.keys.contains(x))
+        .ok_or_else(|| {
+            CliError::BadInput(format!(
+                "--x: `{x}` is not an axis of the sweep ({})",
+                manifest.keys.join(", ")
+            ))
+        })?;
+    let mi = col(metric)
+        .filter(|_| METRIC_COLUMNS.contains(&metric.as_str()))
+        .ok_or_else(|| {
+            CliError::BadInput(format!(
+                "--metric: `{metric}` is not a column ({})",
+                METRIC_COLUMNS.join(", ")
+            ))
+        })?;
+    let pi = col(&format!("predicted_{metric}"));
+    let vi = col("variant").expect("a variant column");
+    let others: Vec<usize> = manifest
+        .keys
+        .iter()
+        .filter(|k| *k != x)
+        .filter_map(|k| col(k))
+        .collect();
+    // One panel per variant, one curve per value of the other axes.
+    let mut panels: Vec<report::Panel> = Vec::new();
+    for r in &rows {
+        let (Ok(xv), Ok(yv)) = (r[xi].parse::<f64>(), r[mi].parse::<f64>()) else {
+            continue;
+        };
+        let p = match panels.iter().position(|p| p.title == r[vi]) {
+            Some(p) => p,
+            None => {
+                panels.push(report::Panel {
+                    title: r[vi].clone(),
+                    y_label: metric.clone(),
+                    series: Vec::new(),
+                });
+                panels.len() - 1
+            }
+        };
+        let label = others
+            .iter()
+            .map(|&i| format!("{} = {}", header[i], r[i]))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let label = if label.is_empty() {
+            metric.clone()
+        } else {
+            label
+        };
+        let series = &mut panels[p].series;
+        let s = match series.iter().position(|s| s.label == label) {
+            Some(s) => s,
+            None => {
+                let color = series.len() / 2;
+                series.push(report::Series {
+                    label: label.clone(),
+                    dash: report::Dash::Solid,
+                    color,
+                    points: Vec::new(),
+                });
+                series.push(report::Series {
+                    label: String::new(),
+                    dash: report::Dash::Dashed,
+                    color,
+                    points: Vec::new(),
+                });
+                series.len() - 2
+            }
+        };
+        series[s].points.push((xv, yv));
+        if let Some(pv) = pi.and_then(|pi| r[pi].parse::<f64>().ok()) {
+            series[s + 1].points.push((xv, pv));
+        }
+    }
+    for p in &mut panels {
+        p.series.retain(|s| !s.points.is_empty());
+    }
+    if panels.is_empty() {
+        return Err(CliError::BadInput(format!(
+            "{}: no numeric `{metric}` against `{x}`",
+            file.display()
+        )));
+    }
+    let figure = report::Figure {
+        caption: format!(
+            "{}: {metric} against {x}{}",
+            manifest.name,
+            if pi.is_some() {
+                " (dashed: the predictor)"
+            } else {
+                ""
+            }
+        ),
+        x_label: x.clone(),
+        panels,
+    };
+    let stem = dir.join(format!("{metric}_vs_{}", x.replace(['.', '/'], "_")));
+    report::draw(&figure, &stem).map_err(CliError::Io)?;
+    println!("wrote {}.png and .svg", stem.display());
     Ok(())
 }
 
