@@ -494,8 +494,33 @@ fn sweep_plot_draws_a_metric_against_an_axis_and_names_what_it_cannot() {
     let png = std::fs::read(folder.join("f_int_x_vs_controller_k_f.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(folder.join("f_int_x_vs_controller_k_f.svg").exists());
+    // Two axes: a heat map.
+    let o = sweep(&[
+        "plot",
+        f,
+        "--x",
+        "controller.k_f",
+        "--y",
+        "controller.alpha",
+        "--metric",
+        "f_int_x",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let map = folder.join("f_int_x_over_controller_k_f_and_controller_alpha.png");
+    assert_eq!(&std::fs::read(&map).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
     for (args, needle) in [
         (vec!["--x", "controller.kd", "--metric", "f_int_x"], "--x"),
+        (
+            vec![
+                "--x",
+                "controller.k_f",
+                "--y",
+                "controller.k_f",
+                "--metric",
+                "f_int_x",
+            ],
+            "--y",
+        ),
         (
             vec!["--x", "controller.k_f", "--metric", "force"],
             "--metric",

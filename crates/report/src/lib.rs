@@ -2,7 +2,9 @@
 //! the time series of a run, and the quick plot of any field of an MCAP log.
 
 pub mod figure;
+pub mod heatmap;
 pub mod log_plot;
 pub mod record;
 
 pub use figure::{Dash, Figure, Panel, Series, draw};
+pub use heatmap::{HeatMap, HeatPanel, draw_heatmap};

@@ -52,6 +52,9 @@ pub struct Args {
     /// With `plot`: the axis key along x.
     #[arg(long)]
     pub x: Option<String>,
+    /// With `plot`: a second axis key, along y: a heat map.
+    #[arg(long)]
+    pub y: Option<String>,
     /// With `plot`: the column to plot (e.g. f_int_x, spectral_radius); its predictor's column,
     /// when there is one, is drawn dashed beside it.
     #[arg(long)]
@@ -627,6 +630,25 @@ fn plot(args: &Args) -> Result<(), CliError> {
         })?;
     let pi = col(&format!("predicted_{metric}"));
     let vi = col("variant").expect("a variant column");
+    if let Some(y) = &args.y {
+        let yi = col(y)
+            .filter(|_| manifest.keys.contains(y) && y != x)
+            .ok_or_else(|| {
+                CliError::BadInput(format!(
+                    "--y: `{y}` is not another axis of the sweep ({})",
+                    manifest.keys.join(", ")
+                ))
+            })?;
+        return heat_map(
+            dir,
+            &manifest,
+            &header,
+            &rows,
+            [xi, yi, mi, vi],
+            pi,
+            [x, y, metric],
+        );
+    }
     let others: Vec<usize> = manifest
         .keys
         .iter()
@@ -709,6 +731,97 @@ fn plot(args: &Args) -> Result<(), CliError> {
     };
     let stem = dir.join(format!("{metric}_vs_{}", x.replace(['.', '/'], "_")));
     report::draw(&figure, &stem).map_err(CliError::Io)?;
+    println!("wrote {}.png and .svg", stem.display());
+    Ok(())
+}
+
+/// An axis value short enough for a tick: an array by its first entry.
+fn tick(v: &str) -> String {
+    match v.strip_prefix('[') {
+        Some(rest) => format!(
+            "[{}, …]",
+            rest.split(',')
+                .next()
+                .unwrap_or("")
+                .trim_end_matches(']')
+                .trim()
+        ),
+        None => v.to_string(),
+    }
+}
+
+/// `sweep plot … --y KEY`: a heat map per variant over the two axes.
+#[allow(clippy::too_many_arguments)]
+fn heat_map(
+    dir: &Path,
+    manifest: &Manifest,
+    header: &[String],
+    rows: &[Vec<String>],
+    [xi, yi, mi, vi]: [usize; 4],
+    pi: Option<usize>,
+    [x, y, metric]: [&String; 3],
+) -> Result<(), CliError> {
+    let distinct = |i: usize| {
+        let mut v: Vec<String> = Vec::new();
+        for r in rows {
+            if !v.contains(&r[i]) {
+                v.push(r[i].clone());
+            }
+        }
+        v
+    };
+    for k in manifest.keys.iter().filter(|k| *k != x && *k != y) {
+        let i = header.iter().position(|h| h == k).expect("an axis column");
+        if distinct(i).len() > 1 {
+            return Err(CliError::BadInput(format!(
+                "--y: the sweep has a third axis, `{k}`, with several values: a map needs it fixed"
+            )));
+        }
+    }
+    let (xs, ys) = (distinct(xi), distinct(yi));
+    let mut panels: Vec<report::HeatPanel> = Vec::new();
+    for variant in distinct(vi) {
+        let grid = |c: usize| -> Vec<Vec<Option<f64>>> {
+            ys.iter()
+                .map(|yv| {
+                    xs.iter()
+                        .map(|xv| {
+                            rows.iter()
+                                .find(|r| r[vi] == variant && &r[xi] == xv && &r[yi] == yv)
+                                .and_then(|r| r[c].parse::<f64>().ok())
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        panels.push(report::HeatPanel {
+            title: variant.clone(),
+            values: grid(mi),
+            predicted: pi.map(grid),
+        });
+    }
+    let map = report::HeatMap {
+        caption: format!(
+            "{}: {metric}{}",
+            manifest.name,
+            if pi.is_some() {
+                " (the predictor's in brackets)"
+            } else {
+                ""
+            }
+        ),
+        x_label: x.clone(),
+        y_label: y.clone(),
+        x_ticks: xs.iter().map(|t| tick(t)).collect(),
+        y_ticks: ys.iter().map(|t| tick(t)).collect(),
+        panels,
+    };
+    let stem = dir.join(format!(
+        "{metric}_over_{}_and_{}",
+        x.replace(['.', '/'], "_"),
+        y.replace(['.', '/'], "_")
+    ));
+    report::draw_heatmap(&map, &stem).map_err(CliError::Io)?;
     println!("wrote {}.png and .svg", stem.display());
     Ok(())
 }
