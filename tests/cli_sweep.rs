@@ -533,3 +533,23 @@ fn sweep_plot_draws_a_metric_against_an_axis_and_names_what_it_cannot() {
         assert!(stderr(&o).contains(needle), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn keep_logs_writes_one_log_per_point_and_changes_no_number() {
+    let dir = scratch("sweep", "logs");
+    let file = write_sweep(&dir, GRID);
+    let (with, without) = (dir.join("with"), dir.join("without"));
+    for (out, extra) in [(&with, Some("--keep-logs")), (&without, None)] {
+        let mut args = vec![file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend(extra);
+        let o = sweep(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    for i in 0..4 {
+        let log = with.join(format!("study/logs/{i}/joint-a05-loop.mcap"));
+        let bytes = std::fs::read(&log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+        assert_eq!(&bytes[..8], b"\x89MCAP0\r\n", "{}", log.display());
+    }
+    assert!(!without.join("study/logs").exists());
+    assert_eq!(table(&with), table(&without));
+}

@@ -89,7 +89,7 @@ pub struct Diverged {
 }
 
 /// The object's parameters and the resolved controller, as the summary and the log print them.
-fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
+pub(crate) fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
     let gains = spec.controller();
     (
         spec.object.params(),

@@ -33,6 +33,9 @@ pub struct Args {
     /// Output folder; the sweep writes <out>/<sweep>/.
     #[arg(long, default_value = "out/sweeps")]
     pub out: PathBuf,
+    /// Also write each point's MCAP log, <out>/<sweep>/logs/<index>/<variant>.mcap.
+    #[arg(long)]
+    pub keep_logs: bool,
     /// Write a Slurm job array (one task per shard) and a merge job that depends on it, under
     /// <out>/<sweep>/slurm/, instead of running.
     #[arg(long)]
@@ -307,7 +310,12 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
 }
 
 /// Runs one point.
-fn run_point(scenario: &Path, p: &Point, stability: bool) -> Result<Row, CliError> {
+fn run_point(
+    scenario: &Path,
+    p: &Point,
+    stability: bool,
+    logs: Option<&Path>,
+) -> Result<Row, CliError> {
     let s = Scenario::from_file_for(scenario, &p.overrides(), std::slice::from_ref(&p.variant))?;
     let spec = s
         .runs
@@ -315,7 +323,28 @@ fn run_point(scenario: &Path, p: &Point, stability: bool) -> Result<Row, CliErro
         .find(|r| r.name == p.variant)
         .expect("checked when the sweep was read");
     let wall = std::time::Instant::now();
-    let (mut metrics, mut failure) = match run(spec, scenario, &models_dir(), &mut |_| {}) {
+    let models = models_dir();
+    let mut log = logs.map(|dir| {
+        let (object, gains) = super::run::params(spec);
+        let info = logbook::LogInfo {
+            scenario: &s.name,
+            scenario_file: scenario,
+            spec,
+            models_dir: &models,
+            parameters: serde_json::json!({ "object": object, "gains": gains }),
+        };
+        logbook::VariantLog::open(&dir.join(p.index.to_string()), &info)
+    });
+    let result = run(spec, scenario, &models, &mut |tick| {
+        if let Some(l) = log.as_mut() {
+            l.tick(tick);
+        }
+    });
+    if let Some(l) = log {
+        l.finish()
+            .map_err(|e| CliError::Io(format!("point {}: log: {e}", p.index)))?;
+    }
+    let (mut metrics, mut failure) = match result {
         Ok(o) => (Some(Metrics::of(&o)), None),
         Err(
             e @ (RunError::Diverged { .. } | RunError::Control { .. } | RunError::Analysis { .. }),
@@ -436,7 +465,8 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
     let results: Vec<Result<f64, CliError>> = pool.install(|| {
         todo.par_iter()
             .map(|p| {
-                let row = run_point(&scenario, p, sweep.spec.stability)?;
+                let logs = args.keep_logs.then(|| dir.join("logs"));
+                let row = run_point(&scenario, p, sweep.spec.stability, logs.as_deref())?;
                 let text = serde_json::to_vec_pretty(&row).expect("plain data serialises");
                 write_atomic(&dir.join(format!("points/{}.json", p.index)), &text)?;
                 bar.iter().for_each(|b| b.inc(1));
