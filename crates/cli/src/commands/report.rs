@@ -154,6 +154,11 @@ pub fn run_report(args: &Args) -> Result<(), CliError> {
     kinematic_section(&mut md, &figure)?;
     let table = regulation_sections(&mut md, &figure)?;
     alpha_zero_section(&mut md, &figure)?;
+    let scratch = std::env::temp_dir().join(format!("testbed-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&scratch);
+    let studies = super::sweep::report_studies(&scratch, &figures_dir);
+    let _ = std::fs::remove_dir_all(&scratch);
+    md.push_str(&studies?);
     let _ = writeln!(
         md,
         "## Steady-state internal forces\n\nMean over the last 0.5 s of each run, true wrenches. The rigid force-loop variants do not settle: through a rigid contact the force loop is a sampled loop of gain K_f = 3.5 > 1 (it settles, at α (1 + K_f)⁻¹ of the α = 1 force, for K_f < 1; see `tests/cli_scenarios.rs`).\n\n{table}"
