@@ -79,45 +79,54 @@ fn rows_are_the_single_runs_whatever_the_jobs_or_the_shards() {
     let o = sweep(&["merge", &merged[0], &merged[1], &merged[2]]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(t, table(&parts[0]), "merged shards");
-    // Point 1 is (α, K_f) = (0.25, 2.0): the same numbers as the single run with those --set.
-    let single = dir.join("single");
-    let o = run(&[
-        "compress-5mm",
-        "--variant",
-        "joint-a05-loop",
-        "--set",
-        "controller.alpha=0.25",
-        "--set",
-        "controller.k_f=2.0",
-        "--out",
-        single.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(single.join("compress-5mm/summary.json")).unwrap(),
-    )
-    .unwrap();
-    let v = &summary["variants"][0];
+    // Every point: the same numbers as the single run with its --set.
     let header: Vec<&str> = t.lines().next().unwrap().split(',').collect();
-    let row: Vec<&str> = t.lines().nth(2).unwrap().split(',').collect();
-    let cell = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
-    assert_eq!(
-        (
-            cell("index"),
-            cell("controller.alpha"),
-            cell("controller.k_f")
-        ),
-        ("1", "0.25", "2.0")
-    );
-    for (col, path, k) in [
-        ("f_int_x", "steady_state", 0),
-        ("mu_int_z", "steady_state", 2),
-        ("predicted_f_int_x", "predicted", 0),
-    ] {
-        let want = v[path]["internal_force_planar"][k].as_f64().unwrap();
-        assert_eq!(cell(col).parse::<f64>().unwrap(), want, "{col}");
+    for (n, line) in t.lines().skip(1).enumerate() {
+        let row: Vec<&str> = line.split(',').collect();
+        let cell = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+        assert_eq!(cell("index"), n.to_string());
+        let single = dir.join(format!("single-{n}"));
+        let (alpha, k_f) = (
+            format!("controller.alpha={}", cell("controller.alpha")),
+            format!("controller.k_f={}", cell("controller.k_f")),
+        );
+        let o = run(&[
+            "compress-5mm",
+            "--variant",
+            "joint-a05-loop",
+            "--set",
+            &alpha,
+            "--set",
+            &k_f,
+            "--out",
+            single.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(single.join("compress-5mm/summary.json")).unwrap(),
+        )
+        .unwrap();
+        let v = &summary["variants"][0];
+        for (col, path, k) in [
+            ("f_int_x", "steady_state", 0),
+            ("mu_int_z", "steady_state", 2),
+            ("predicted_f_int_x", "predicted", 0),
+        ] {
+            let want = v[path]["internal_force_planar"][k].as_f64().unwrap();
+            assert_eq!(cell(col).parse::<f64>().unwrap(), want, "point {n}, {col}");
+        }
+        for (col, k) in [("e_rel_x", 0), ("e_abs_y", 1)] {
+            let key = if col.starts_with("e_rel") {
+                "relative_error"
+            } else {
+                "absolute_error"
+            };
+            let want = v["steady_state"][key][k].as_f64().unwrap();
+            assert_eq!(cell(col).parse::<f64>().unwrap(), want, "point {n}, {col}");
+        }
+        assert_eq!(cell("settled"), v["settled"].to_string());
     }
-    assert_eq!(cell("settled"), v["settled"].to_string());
+    assert_eq!(t.lines().nth(2).unwrap().split(',').nth(2), Some("0.25"));
 }
 
 #[test]
