@@ -9,6 +9,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::{root, run, scratch, stderr};
+use testbed::commands::sweep::csv_rows;
 
 fn write_sweep(dir: &Path, body: &str) -> PathBuf {
     let scenario = root().join("scenarios/compress-5mm.toml");
@@ -469,24 +470,6 @@ fn a_sweep_records_the_spectral_radius_of_the_stability_command() {
     let rho = spectra[0]["spectral_radius"].as_f64().unwrap();
     assert_eq!(cell("spectral_radius").parse::<f64>().unwrap(), rho);
     assert!(rho > 1.0, "the flutter of finding (e): ρ = {rho}");
-}
-
-/// The cells of a CSV text (quoted cells may hold commas).
-fn csv_rows(text: &str) -> Vec<Vec<String>> {
-    text.lines()
-        .map(|line| {
-            let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
-            for c in line.chars() {
-                match c {
-                    '"' => quoted = !quoted,
-                    ',' if !quoted => cells.push(std::mem::take(&mut cell)),
-                    c => cell.push(c),
-                }
-            }
-            cells.push(cell);
-            cells
-        })
-        .collect()
 }
 
 #[test]

@@ -20,6 +20,16 @@ pub fn scenarios_dir() -> PathBuf {
     project_dir("scenarios", "cell.toml")
 }
 
+/// The `sweeps/` folder.
+pub fn sweeps_dir() -> PathBuf {
+    project_dir("sweeps", "alpha-kf.toml")
+}
+
+/// A sweep given as a name in `sweeps/` or as a path to a `.toml` file.
+pub fn resolve_sweep(name: &str) -> Result<PathBuf, CliError> {
+    resolve(name, "toml", &sweeps_dir(), "sweep")
+}
+
 /// The `models/` folder.
 pub fn models_dir() -> PathBuf {
     project_dir("models", "smart3s_6ax.toml")

@@ -28,6 +28,18 @@ pub(crate) fn columns(v: &[f64], width: usize) -> String {
         .join(" ")
 }
 
+/// A pool of `jobs` threads (the available cores when `None`) for runs in parallel.
+pub(crate) fn pool(jobs: Option<usize>) -> Result<(usize, rayon::ThreadPool), CliError> {
+    let jobs = jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Io(e.to_string()))?;
+    Ok((jobs, pool))
+}
+
 /// The exit code of a run that failed: bad input and refused states 2, divergence 3, an
 /// analysis that could not be completed 1.
 pub(crate) fn run_failed(e: RunError) -> CliError {

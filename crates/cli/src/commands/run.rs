@@ -166,14 +166,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
             runs.len()
         )));
     }
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| CliError::Io(e.to_string()))?;
+    let (_, pool) = super::pool(args.jobs)?;
     let bars = std::io::stderr()
         .is_terminal()
         .then(indicatif::MultiProgress::new);

@@ -9,14 +9,14 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use scenario::Scenario;
 use scenario::run::{Outcome, RunError, run};
 use scenario::sweep::{Point, Sweep, SweepSpec};
+use scenario::{RunSpec, Scenario};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::CliError;
-use crate::models::{models_dir, resolve_scenario};
+use crate::models::{models_dir, resolve_scenario, resolve_sweep};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -158,31 +158,6 @@ const METRIC_COLUMNS: [&str; 25] = [
     "failure",
 ];
 
-fn sweeps_dir() -> PathBuf {
-    let local = PathBuf::from("sweeps");
-    if local.is_dir() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps")
-    }
-}
-
-fn resolve_sweep(name: &str) -> Result<PathBuf, CliError> {
-    let p = PathBuf::from(name);
-    if name.ends_with(".toml") || p.components().count() > 1 {
-        return Ok(p);
-    }
-    let p = sweeps_dir().join(format!("{name}.toml"));
-    if p.is_file() {
-        Ok(p)
-    } else {
-        Err(CliError::BadInput(format!(
-            "sweep `{name}`: no {} (or give a path to a .toml file)",
-            p.display()
-        )))
-    }
-}
-
 /// The scenario file a sweep names: a path relative to the sweep file, or a scenario name.
 fn scenario_path(name: &str, sweep: &Path) -> Result<PathBuf, CliError> {
     if name.ends_with(".toml") {
@@ -310,24 +285,22 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
 }
 
 /// Runs one point.
+/// Runs one point: `spec` is its variant with its overrides (read when the sweep was checked),
+/// of the scenario `name` in the file `scenario`.
 fn run_point(
     scenario: &Path,
+    name: &str,
     p: &Point,
+    spec: &RunSpec,
     stability: bool,
     logs: Option<&Path>,
 ) -> Result<Row, CliError> {
-    let s = Scenario::from_file_for(scenario, &p.overrides(), std::slice::from_ref(&p.variant))?;
-    let spec = s
-        .runs
-        .iter()
-        .find(|r| r.name == p.variant)
-        .expect("checked when the sweep was read");
     let wall = std::time::Instant::now();
     let models = models_dir();
     let mut log = logs.map(|dir| {
         let (object, gains) = super::run::params(spec);
         let info = logbook::LogInfo {
-            scenario: &s.name,
+            scenario: name,
             scenario_file: scenario,
             spec,
             models_dir: &models,
@@ -396,16 +369,24 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         .map(|r| r.name)
         .collect();
     let sweep = Sweep::new(spec, text, &path, &all)?;
-    // Every point reads before anything runs: a bad key or value is named now.
+    // Every point reads before anything runs: a bad key or value is named now, and the specs
+    // read here are the ones that run.
+    let mut scenario_name = String::new();
+    let mut specs: Vec<RunSpec> = Vec::with_capacity(sweep.points.len());
     for p in &sweep.points {
         let s =
             Scenario::from_file_for(&scenario, &p.overrides(), std::slice::from_ref(&p.variant))
                 .map_err(|e| {
                     CliError::BadInput(format!("{}: point {}: {e}", path.display(), p.index))
                 })?;
+        scenario_name = s.name;
+        let spec = s
+            .runs
+            .into_iter()
+            .find(|r| r.name == p.variant)
+            .expect("checked: the variant is the scenario's");
         if sweep.spec.stability
-            && let Some(spec) = s.runs.iter().find(|r| r.name == p.variant)
-            && let Err((field, why)) = scenario::stability::analysable(spec)
+            && let Err((field, why)) = scenario::stability::analysable(&spec)
         {
             return Err(CliError::BadInput(format!(
                 "{}: stability: point {} (`{}`): {field}: {why}",
@@ -414,6 +395,7 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
                 p.variant
             )));
         }
+        specs.push(spec);
     }
     let dir = args.out.join(&sweep.spec.name);
     let manifest = Manifest {
@@ -443,14 +425,7 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         .iter()
         .filter(|p| p.index % n == k && !done.contains(&p.index))
         .collect();
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| CliError::Io(e.to_string()))?;
+    let (jobs, pool) = super::pool(args.jobs)?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(todo.len() as u64);
         b.set_style(
@@ -466,7 +441,14 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         todo.par_iter()
             .map(|p| {
                 let logs = args.keep_logs.then(|| dir.join("logs"));
-                let row = run_point(&scenario, p, sweep.spec.stability, logs.as_deref())?;
+                let row = run_point(
+                    &scenario,
+                    &scenario_name,
+                    p,
+                    &specs[p.index],
+                    sweep.spec.stability,
+                    logs.as_deref(),
+                )?;
                 let text = serde_json::to_vec_pretty(&row).expect("plain data serialises");
                 write_atomic(&dir.join(format!("points/{}.json", p.index)), &text)?;
                 bar.iter().for_each(|b| b.inc(1));
@@ -592,7 +574,7 @@ fn slurm(args: &Args, sweep_file: &Path, dir: &Path, sweep: &Sweep) -> Result<()
 }
 
 /// The cells of a CSV text written by [`write_outputs`] (quoted cells may hold commas).
-fn csv_rows(text: &str) -> Vec<Vec<String>> {
+pub fn csv_rows(text: &str) -> Vec<Vec<String>> {
     text.lines()
         .map(|line| {
             let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
