@@ -88,7 +88,7 @@ pub struct Telemetry {
 }
 
 /// Writes `values` into the command of `arm` as torques (reusing its buffer).
-pub(crate) fn write_torque(cmd: &mut Command, arm: usize, values: &[f64]) {
+pub fn write_torque(cmd: &mut Command, arm: usize, values: &[f64]) {
     match &mut cmd.arms[arm] {
         ArmCommand::Torque(t) if t.len() == values.len() => {
             t.as_mut_slice().copy_from_slice(values)

@@ -48,4 +48,8 @@ pub enum ControlError {
         "steady-state predictor did not converge: residual {residual:.3e} after {iterations} iterations"
     )]
     NoConvergence { iterations: usize, residual: f64 },
+    /// A law written outside the crates (the Python package's `controller=`) failed; `reason`
+    /// is its own message.
+    #[error("the external law failed: {reason}")]
+    External { reason: String },
 }

@@ -46,7 +46,7 @@ pub mod singular_values;
 pub mod steady_state;
 pub mod task_space_filtering;
 
-pub use controller::{Controller, Telemetry, TelemetrySpace};
+pub use controller::{Controller, Telemetry, TelemetrySpace, write_torque};
 pub use error::ControlError;
 pub use gains::ThesisGains;
 pub use grasp::{GraspMaps, Pair};

@@ -179,6 +179,16 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
         })
     }
 
+    /// The branch of the on-line inverse kinematics (default [`Elbow::Up`]).
+    pub fn with_elbow(mut self, elbow: Elbow) -> Self {
+        self.elbow = elbow;
+        self
+    }
+
+    pub fn elbow(&self) -> Elbow {
+        self.elbow
+    }
+
     /// Replaces the grasp (e.g. [`PlanarGrasp::at_sticks`]).
     pub fn with_grasp(mut self, grasp: PlanarGrasp) -> Self {
         self.grasp = grasp;
@@ -204,6 +214,11 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
 
     pub fn grasp(&self) -> &PlanarGrasp {
         &self.grasp
+    }
+
+    /// The estimated object-gravity wrench `ĝ_e` at `C` (planar).
+    pub fn object_gravity(&self) -> &Vector3<f64> {
+        &self.object_gravity
     }
 
     /// Planar kinematics of the last evaluation.

@@ -11,7 +11,7 @@ use control::{
 use cooperative::Grasp;
 use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
-use nalgebra::Vector6;
+use nalgebra::{DVector, Vector6};
 use ports::{Command, Measurement};
 use sim::{Plant, PlantConfig, Truth};
 
@@ -69,7 +69,8 @@ pub fn regulator(
     // returned cell is the true one, for the predictor.
     let estimate = model.with_scaled_dynamics(estimates.arm_mass);
     let reg = PlanarRegulator::new(estimate, law, &q0, estimates.object_mass.unwrap_or(mass))
-        .map_err(|e| bad("controller", e.to_string()))?;
+        .map_err(|e| bad("controller", e.to_string()))?
+        .with_elbow(cell.elbow);
     Ok((model, reg))
 }
 
@@ -95,14 +96,40 @@ pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
 /// The regulator of a planar run, whatever its scheme.
 pub type Regulator = PlanarRegulator<Box<dyn PlanarScheme>>;
 
+/// A planar law written outside the crates (the Python package's `controller=`): every control
+/// period the same [`Measurement`] the crate's laws get and the task's reference in, the joint
+/// torques of both arms out. The run's own regulator still evaluates the variant's law beside
+/// it, for the telemetry (task and joint errors, internal wrench) and the predictor, which
+/// therefore predicts the *variant's* law.
+pub trait ExternalLaw: Send + std::fmt::Debug {
+    /// Writes the torques of both arms (joints 2, 3, 5 of each planar arm) into `tau`, whose
+    /// lengths are the arms' free joints. A failure stops the run as a
+    /// [`ControlError::External`] at the measurement's time.
+    fn torques(
+        &mut self,
+        m: &Measurement,
+        reference: &PlanarCooperative,
+        tau: &mut [DVector<f64>; 2],
+    ) -> Result<(), ControlError>;
+}
+
 /// A planar regulator following its task: at each control instant the task's reference, then
 /// the law. [`Self::hold`] fixes the reference instead (the goal, for a linearisation).
-#[derive(Debug, Clone)]
+/// With an [`ExternalLaw`] the external law's torques are what the plant gets.
+#[derive(Debug)]
 pub struct PlanarTasked {
     pub law: Regulator,
     task: PlanarTask,
     held: Option<PlanarCooperative>,
     reference: PlanarCooperative,
+    external: Option<External>,
+}
+
+/// An external law and the torque buffers it writes.
+#[derive(Debug)]
+struct External {
+    law: Box<dyn ExternalLaw>,
+    tau: [DVector<f64>; 2],
 }
 
 impl PlanarTasked {
@@ -113,7 +140,15 @@ impl PlanarTasked {
             task,
             held: None,
             reference,
+            external: None,
         }
+    }
+
+    /// The plant gets `external`'s torques instead of the regulator's.
+    pub fn with_external(mut self, external: Box<dyn ExternalLaw>) -> Self {
+        let tau = self.law.dofs().map(DVector::zeros);
+        self.external = Some(External { law: external, tau });
+        self
     }
 
     /// From now on the reference is `reference`, whatever the time.
@@ -139,7 +174,14 @@ impl Controller for PlanarTasked {
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
         self.reference = self.held.unwrap_or_else(|| self.task.at(m.time).0);
         self.law.set_reference(self.reference);
-        self.law.update(m, cmd)
+        self.law.update(m, cmd)?;
+        if let Some(External { law, tau }) = &mut self.external {
+            law.torques(m, &self.reference, tau)?;
+            for (arm, t) in tau.iter().enumerate() {
+                control::write_torque(cmd, arm, t.as_slice());
+            }
+        }
+        Ok(())
     }
 
     fn telemetry(&self) -> &Telemetry {
@@ -157,7 +199,7 @@ pub(crate) fn predict(
     model: &PlanarCell,
     controller: &Regulator,
     task: &PlanarTask,
-    truth: &Truth,
+    time: f64,
 ) -> Result<Steady, RunError> {
     let Some(object) = planar_object(spec, cell) else {
         return Ok(Steady::default());
@@ -172,7 +214,7 @@ pub(crate) fn predict(
     let ss =
         predict_planar(model, &object, &q0, &mut reg, None).map_err(|e| RunError::Control {
             variant: spec.name.clone(),
-            time: truth.time,
+            time,
             error: e,
         })?;
     let mut s = Steady::default();
@@ -195,6 +237,20 @@ pub(crate) fn predict(
     let mu = nrm * ss.internal_wrench[2];
     s.internal_force_world = [f.x, f.y, f.z, mu.x, mu.y, mu.z];
     Ok(s)
+}
+
+/// The predictor's steady state of a planar variant at its goal, without running it (what its
+/// run's `predicted` holds). `file` is the scenario file, `models_dir` where model names resolve.
+pub fn predict_variant(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Steady, RunError> {
+    let cell = variant_cell(spec, file, models_dir)?;
+    let (model, reg) = regulator(spec, &cell, file)?;
+    predict(spec, &cell, &model, &reg, &task(spec, &cell), 0.0)
+}
+
+/// The cell of a variant (its `cell` file, relative to the scenario file).
+pub fn variant_cell(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Cell, InputError> {
+    let dir = file.parent().unwrap_or(Path::new("."));
+    Cell::from_file(&dir.join(&spec.cell), models_dir)
 }
 
 /// The predictor's model of the run's object; `None` without an object.
@@ -276,9 +332,17 @@ pub(crate) struct PlanarRun<'a> {
 }
 
 impl<'a> PlanarRun<'a> {
-    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
+    pub(crate) fn new(
+        spec: &'a RunSpec,
+        cell: &'a Cell,
+        file: &Path,
+        external: Option<Box<dyn ExternalLaw>>,
+    ) -> Result<Self, RunError> {
         let (model, regulator) = regulator(spec, cell, file)?;
-        let law = PlanarTasked::new(regulator, task(spec, cell));
+        let mut law = PlanarTasked::new(regulator, task(spec, cell));
+        if let Some(external) = external {
+            law = law.with_external(external);
+        }
         let period = ports::CONTROL_PERIOD;
         let ticks = (spec.duration / period).round() as usize;
         Ok(Self {
@@ -382,7 +446,14 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         }) && (9..15).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
         let truth = lp.plant.truth();
         let law = &lp.controller;
-        let predicted = predict(spec, self.cell, &self.model, &law.law, law.task(), truth)?;
+        let predicted = predict(
+            spec,
+            self.cell,
+            &self.model,
+            &law.law,
+            law.task(),
+            truth.time,
+        )?;
         Ok(Outcome {
             name: spec.name.clone(),
             description: spec.description.clone(),

@@ -10,10 +10,9 @@ use std::time::Instant;
 use sim::Plant;
 
 pub use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
-pub use crate::planar::internal_world;
+pub use crate::planar::{ExternalLaw, internal_world};
 
 use crate::InputError;
-use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
 use crate::spec::{ControllerKind, RunSpec};
@@ -65,18 +64,39 @@ pub fn run(
     models_dir: &Path,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
+    run_with(spec, file, models_dir, None, on_tick)
+}
+
+/// Runs one variant, the plant driven by `external` instead of the variant's law when given
+/// (planar regulation variants only; see [`ExternalLaw`]).
+pub fn run_with(
+    spec: &RunSpec,
+    file: &Path,
+    models_dir: &Path,
+    external: Option<Box<dyn ExternalLaw>>,
+    on_tick: &mut dyn FnMut(&Tick),
+) -> Result<Outcome, RunError> {
     let wall = Instant::now();
-    let dir = file.parent().unwrap_or(Path::new("."));
-    let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
+    let cell = crate::planar::variant_cell(spec, file, models_dir)?;
     let mut outcome = match spec.controller.kind {
-        ControllerKind::Kinematic => drive(
-            crate::kinematic::KinematicRun::new(spec, &cell, file)?,
-            spec,
-            file,
-            on_tick,
-        )?,
+        ControllerKind::Kinematic => {
+            if external.is_some() {
+                return Err(InputError::new(
+                    file,
+                    format!("variants (`{}`).controller.kind", spec.name),
+                    "an external law drives planar regulation variants; this one is kinematic (CLIK)",
+                )
+                .into());
+            }
+            drive(
+                crate::kinematic::KinematicRun::new(spec, &cell, file)?,
+                spec,
+                file,
+                on_tick,
+            )?
+        }
         _ => drive(
-            crate::planar::PlanarRun::new(spec, &cell, file)?,
+            crate::planar::PlanarRun::new(spec, &cell, file, external)?,
             spec,
             file,
             on_tick,

@@ -88,8 +88,62 @@ pub struct Diverged {
     pub cause: String,
 }
 
+/// The entry of `summary.json` for one variant's result: the outcome with the parameters it ran
+/// with, or when and why it diverged; any other failure is handed back.
+pub fn variant_summary(
+    spec: &scenario::RunSpec,
+    result: Result<Outcome, RunError>,
+) -> Result<VariantSummary, RunError> {
+    match result {
+        Ok(outcome) => {
+            let (object_params, gains) = params(spec);
+            let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
+            Ok(VariantSummary::Finished {
+                outcome: Box::new(outcome),
+                object_params,
+                gains,
+                real_time_factor,
+            })
+        }
+        Err(RunError::Diverged {
+            variant,
+            divergence,
+        }) => Ok(VariantSummary::Diverged {
+            name: variant,
+            diverged: Diverged {
+                time_s: divergence.time,
+                cause: divergence.to_string(),
+            },
+        }),
+        Err(e) => Err(e),
+    }
+}
+
+/// The MCAP log of one variant, `<out_dir>/<variant>.mcap`, with the parameters the summary
+/// prints (errors surface at [`logbook::VariantLog::finish`]).
+pub fn open_log(
+    scenario: &str,
+    file: &Path,
+    spec: &scenario::RunSpec,
+    out_dir: &Path,
+) -> logbook::VariantLog {
+    let (object, gains) = params(spec);
+    let info = logbook::LogInfo {
+        scenario,
+        scenario_file: file,
+        spec,
+        models_dir: &models_dir(),
+        parameters: serde_json::json!({ "object": object, "gains": gains }),
+    };
+    logbook::VariantLog::open(out_dir, &info)
+}
+
+/// The sign convention `summary.json` states.
+pub const SIGN_CONVENTION: &str =
+    "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W";
+
 /// The object's parameters and the resolved controller, as the summary and the log print them.
-pub(crate) fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
+pub fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
     let gains = spec.controller();
     (
         spec.object.params(),
@@ -98,7 +152,7 @@ pub(crate) fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json
 }
 
 /// The output folder of a scenario, refusing names that would leave `out`.
-fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> {
+pub fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> {
     let rel = Path::new(name);
     if name.is_empty() || rel.components().any(|c| !matches!(c, Component::Normal(_))) {
         return Err(CliError::BadInput(format!(
@@ -110,7 +164,7 @@ fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> 
 }
 
 /// The `--set` overrides with `--duration` folded in (the steady-state window follows it).
-pub(crate) fn overrides(set: &[String], duration: Option<f64>) -> Result<Vec<String>, CliError> {
+pub fn overrides(set: &[String], duration: Option<f64>) -> Result<Vec<String>, CliError> {
     let mut sets = set.to_vec();
     if let Some(d) = duration {
         if !(d.is_finite() && d > 0.0) {
@@ -188,15 +242,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
                     b.set_prefix(spec.name.clone());
                     b
                 });
-                let (object, gains) = params(spec);
-                let info = logbook::LogInfo {
-                    scenario: &scenario.name,
-                    scenario_file: &path,
-                    spec,
-                    models_dir: &models,
-                    parameters: serde_json::json!({ "object": object, "gains": gains }),
-                };
-                let mut log = logbook::VariantLog::open(&out_dir, &info);
+                let mut log = open_log(&scenario.name, &path, spec, &out_dir);
                 if args.live {
                     match log.serve_live(args.port, args.pace == Pace::Realtime) {
                         Ok(port) => eprintln!(
@@ -233,32 +279,11 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     let mut diverged = Vec::new();
     let mut entries = Vec::new();
     for (r, spec) in results.into_iter().zip(&runs) {
-        match r {
-            Ok(outcome) => {
-                let (object_params, gains) = params(spec);
-                let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
-                entries.push(VariantSummary::Finished {
-                    outcome: Box::new(outcome),
-                    object_params,
-                    gains,
-                    real_time_factor,
-                });
-            }
-            Err(RunError::Diverged {
-                variant,
-                divergence,
-            }) => {
-                diverged.push(format!("{variant}: {divergence}"));
-                entries.push(VariantSummary::Diverged {
-                    name: variant,
-                    diverged: Diverged {
-                        time_s: divergence.time,
-                        cause: divergence.to_string(),
-                    },
-                });
-            }
-            Err(e) => return Err(super::run_failed(e)),
+        let entry = variant_summary(spec, r).map_err(super::run_failed)?;
+        if let VariantSummary::Diverged { name, diverged: d } = &entry {
+            diverged.push(format!("{name}: {}", d.cause));
         }
+        entries.push(entry);
     }
     if let Some(e) = log_errors
         .into_inner()
@@ -271,7 +296,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     let summary = Summary {
         scenario: scenario.name.clone(),
         description: scenario.description.clone(),
-        sign_convention: "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W",
+        sign_convention: SIGN_CONVENTION,
         variants: entries,
     };
     std::fs::create_dir_all(&out_dir)

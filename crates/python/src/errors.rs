@@ -1,0 +1,58 @@
+//! The package's exceptions and the mapping of the crates' errors onto them. Every failure a
+//! user can cause is one of these (or a `TypeError` from argument conversion), never a panic.
+
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use scenario::run::RunError;
+use testbed::CliError;
+
+create_exception!(
+    coop_testbed,
+    InputError,
+    PyValueError,
+    "Bad input: an unknown name, a bad key or value, a wrong shape. The message names the file \
+     or argument, the field and the reason (the CLI's exit code 2)."
+);
+create_exception!(
+    coop_testbed,
+    DivergedError,
+    PyRuntimeError,
+    "The simulation diverged (the CLI's exit code 3). `.time` and `.cause` say when and why; \
+     `.result` holds the run up to then."
+);
+create_exception!(
+    coop_testbed,
+    ControllerError,
+    PyRuntimeError,
+    "The control law refused a state or failed (a singular Jacobian, an exception raised by a \
+     Python law: then `__cause__` is that exception, with its traceback)."
+);
+create_exception!(
+    coop_testbed,
+    AnalysisError,
+    PyRuntimeError,
+    "An analysis (an output folder, a sweep table) could not be completed."
+);
+
+/// `InputError(message)`.
+pub fn input(message: impl Into<String>) -> PyErr {
+    InputError::new_err(message.into())
+}
+
+pub fn from_cli(e: CliError) -> PyErr {
+    match e {
+        CliError::BadInput(m) => InputError::new_err(m),
+        CliError::Diverged(m) => DivergedError::new_err(m),
+        CliError::Io(m) | CliError::Failed(m) => AnalysisError::new_err(m),
+    }
+}
+
+pub fn from_run(e: RunError) -> PyErr {
+    match &e {
+        RunError::Input(_) => InputError::new_err(e.to_string()),
+        RunError::Diverged { .. } => DivergedError::new_err(e.to_string()),
+        RunError::Control { .. } => ControllerError::new_err(e.to_string()),
+        RunError::Analysis { .. } => AnalysisError::new_err(e.to_string()),
+    }
+}
