@@ -23,7 +23,8 @@ impl Model {
         let n = self.model.dof();
         vector(obj, n, what).map_err(|e| {
             input(format!(
-                "{e} (`{}` has {n} joints: {})",
+                "{} (`{}` has {n} joints: {})",
+                e.value(obj.py()),
                 self.model.name,
                 self.model.joint_names().join(", ")
             ))

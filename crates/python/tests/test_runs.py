@@ -1,0 +1,98 @@
+"""Runs from Python are the CLI's runs: the same `summary.json` entry (wall-clock fields aside),
+the same MCAP bytes, the same numbers from threads as serially; sweeps give the CLI's table."""
+
+import concurrent.futures as cf
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import coop_testbed as ct
+
+WALL = {"wall_time_s", "real_time_factor"}
+
+
+def without_wall(entry):
+    return {k: v for k, v in entry.items() if k not in WALL}
+
+
+@pytest.mark.parametrize("plant", ["reference", "rapier"])
+@pytest.mark.parametrize(
+    "scenario,variant",
+    [("compress-5mm", "joint-a05-loop"), ("compress-5mm", "operational-a1-rigid"),
+     ("compress-5mm", "master-slave"), ("clik-singular", None)],
+)
+def test_summary_and_log_equal_the_cli(cli, tmp_path, scenario, variant, plant):
+    sc = ct.Scenario.load(scenario)
+    variant = variant or sc.variants[0]
+    cli(scenario, "--variant", variant, "--plant", plant, "--duration", 0.6, "--out", tmp_path / "cli")
+    want = json.loads((tmp_path / "cli" / scenario / "summary.json").read_text())["variants"]
+    assert len(want) == 1
+    r = sc.run(variant, plant=plant, duration=0.6, logs=tmp_path / "py")
+    assert without_wall(r.summary) == without_wall(want[0])
+    assert r.summary["wall_time_s"] > 0
+    log = tmp_path / "py" / scenario / f"{variant}.mcap"
+    assert r.log == str(log)
+    assert log.read_bytes() == (tmp_path / "cli" / scenario / f"{variant}.mcap").read_bytes()
+    # The signals are the run's: one row per control tick, the last state the summary's.
+    s = r.signals
+    assert s["t"].shape == (300,) and s["q"][0].shape[0] == 300
+    np.testing.assert_allclose(np.diff(s["t"]), ct.CONTROL_PERIOD, rtol=0, atol=1e-12)
+    if "steady_state" in r.summary and r.summary.get("kinematic") is None:
+        window = s["t"] >= 0.6 - 0.5 - 1e-9
+        mean = s["h_int_planar"][window].mean(axis=0)
+        np.testing.assert_allclose(mean, r.summary["steady_state"]["internal_force_planar"],
+                                   rtol=1e-12, atol=1e-9)
+
+
+def test_threads_give_the_serial_numbers():
+    sc = ct.Scenario.load("compress-5mm")
+    variants = ["joint-a1", "joint-a05-loop", "operational-a1", "operational-a05-loop-rigid"]
+
+    def run(v):
+        return sc.run(v, plant="rapier", duration=0.5)
+
+    serial = [run(v) for v in variants]
+    with cf.ThreadPoolExecutor(2) as pool:
+        threaded = list(pool.map(run, variants))
+    for a, b in zip(serial, threaded):
+        assert without_wall(a.summary) == without_wall(b.summary)
+        for key, value in a.signals.items():
+            for x, y in zip(value if isinstance(value, tuple) else [value],
+                            b.signals[key] if isinstance(value, tuple) else [b.signals[key]]):
+                np.testing.assert_array_equal(x, y)
+
+
+def test_sweep_equals_the_cli(cli, root, tmp_path):
+    sweep = tmp_path / "tiny.toml"
+    sweep.write_text(f'''name = "tiny"
+description = "two values of alpha on the reference plant, 0.6 s"
+scenario = "{root / 'scenarios' / 'compress-5mm.toml'}"
+variants = ["joint-a1"]
+
+[[axes]]
+key = "controller.alpha"
+values = [0.5, 1.0]
+
+[[axes]]
+key = "duration"
+values = [0.6]
+
+[[axes]]
+key = "plant.kind"
+values = ["reference"]
+''')
+    table = ct.sweep(str(sweep), jobs=2, out=tmp_path / "py")
+    cli("sweep", sweep, "--jobs", 1, "--out", tmp_path / "cli")
+    with open(tmp_path / "cli" / "tiny" / "table.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 and set(table) == set(rows[0])
+    for key, column in table.items():
+        want = [r[key] for r in rows]
+        if isinstance(column, np.ndarray):
+            np.testing.assert_array_equal(column, np.array(want, dtype=float))
+        else:
+            assert column == want
+    assert (tmp_path / "py" / "tiny" / "table.csv").read_bytes() == \
+        (tmp_path / "cli" / "tiny" / "table.csv").read_bytes()
