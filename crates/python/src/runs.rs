@@ -501,15 +501,16 @@ fn log_dir(logs: Option<&Bound<'_, PyAny>>) -> PyResult<Option<PathBuf>> {
 /// `jobs` cores, one shard `"K/N"` if given — and returns its table: one entry per column,
 /// NumPy arrays for numeric columns, lists of strings otherwise.
 #[pyfunction]
-#[pyo3(signature = (sweep, jobs = None, out = PathBuf::from("out/sweeps"), shard = None, keep_logs = false))]
+#[pyo3(signature = (sweep, jobs = None, out = None, shard = None, keep_logs = false))]
 pub fn sweep<'py>(
     py: Python<'py>,
     sweep: &str,
     jobs: Option<usize>,
-    out: PathBuf,
+    out: Option<PathBuf>,
     shard: Option<String>,
     keep_logs: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let out = out.unwrap_or_else(|| PathBuf::from("out/sweeps"));
     let path = testbed::models::resolve_sweep(sweep).map_err(from_cli)?;
     let (spec, _) =
         scenario::sweep::SweepSpec::from_file(&path).map_err(|e| input(e.to_string()))?;

@@ -1,0 +1,88 @@
+"""Costs of the Python package, measured on this machine (README, "Python"):
+
+1. cost per control tick of a whole run, the Rust law beside the Python re-implementation of
+   the same law (tests/laws.py: (4.26) with (4.5), α = 0.5), on both plants; the Python law's
+   call alone on one recorded measurement;
+2. a whole compress-5mm variant (4 s simulated) with the Python law: its real-time factor;
+3. the twelve joint/operational variants from 2 Python threads against serially (Rust laws: the GIL is released).
+
+Rounds are interleaved; min / median / max are printed.
+
+    python crates/python/bench/bench.py [--rounds 5]
+"""
+
+import argparse
+import concurrent.futures as cf
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import coop_testbed as ct  # noqa: E402
+from laws import JointSpaceFiltering  # noqa: E402
+
+VARIANT = "joint-a05-loop"
+# The twelve joint- and operational-space variants (compliant and rigid object).
+PARALLEL = [f"{law}-{v}{obj}" for obj in ["", "-rigid"] for law in ["joint", "operational"]
+            for v in ["a1", "a1-loop", "a05-loop"]]
+
+
+def fmt(xs, unit, scale=1.0):
+    xs = sorted(x * scale for x in xs)
+    return f"{xs[0]:.2f} / {statistics.median(xs):.2f} / {xs[-1]:.2f} {unit}"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rounds", type=int, default=5)
+    a = ap.parse_args()
+    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    print(f"machine: {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"coop_testbed {ct.__version__}; load {os.getloadavg()[0]:.2f}")
+    sc = ct.Scenario.load("compress-5mm")
+    law = JointSpaceFiltering(sc.planar_cell(VARIANT), sc.gains(VARIANT))
+    ticks = len(sc.run(VARIANT, plant="reference").signals["t"])
+
+    # One recorded measurement, to time the law's call alone.
+    seen = []
+    sc.run(VARIANT, plant="reference", duration=0.01, controller=lambda m: seen.append(m) or law(m))
+    m = seen[-1]
+
+    runs = {(p, k): [] for p in ["reference", "rapier"] for k in ["rust", "python"]}
+    call, serial, threaded = [], [], []
+    for _ in range(a.rounds):
+        for plant in ["reference", "rapier"]:
+            for kind in ["rust", "python"]:
+                t = time.perf_counter()
+                sc.run(VARIANT, plant=plant, controller=law if kind == "python" else None)
+                runs[plant, kind].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        for _ in range(1000):
+            law(m)
+        call.append((time.perf_counter() - t) / 1000)
+        t = time.perf_counter()
+        for v in PARALLEL:
+            sc.run(v, plant="rapier")
+        serial.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        with cf.ThreadPoolExecutor(2) as pool:
+            list(pool.map(lambda v: sc.run(v, plant="rapier"), PARALLEL))
+        threaded.append(time.perf_counter() - t)
+
+    print(f"\n{VARIANT}, {ticks} ticks (4 s simulated), whole run per control tick (min / median / max):")
+    for plant in ["reference", "rapier"]:
+        rust, py = runs[plant, "rust"], runs[plant, "python"]
+        print(f"  {plant:<9} Rust law {fmt(rust, 'µs', 1e6 / ticks)}   Python law {fmt(py, 'µs', 1e6 / ticks)}"
+              f"   real-time factor with the Python law {4.0 / statistics.median(py):.1f}×")
+    print(f"  the Python law's call alone: {fmt(call, 'µs', 1e6)}")
+    ratio = [t / s for t, s in zip(threaded, serial)]
+    print(f"\n{len(PARALLEL)} compress-5mm variants on Rapier (Rust laws): serial {fmt(serial, 's')}, "
+          f"2 threads {fmt(threaded, 's')}; threads / serial {fmt(ratio, '')}")
+
+
+if __name__ == "__main__":
+    main()
