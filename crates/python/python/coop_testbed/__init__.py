@@ -14,38 +14,7 @@ one); wrenches are ``[f; mu]``, what the end effector exerts on the object; the 
 is ``x = +y_W, y = +z_W``; ``h_int = V† h``, compression negative.
 """
 
-from ._native import (
-    CONTROL_PERIOD,
-    AnalysisError,
-    ControllerError,
-    DivergedError,
-    Grasp,
-    InputError,
-    Measurement,
-    Model,
-    PlanarCell,
-    PlanarKinematics,
-    RunResult,
-    Scenario,
-    __version__,
-    cooperative_variables,
-    sweep,
-)
+from . import _native
+from ._native import *  # noqa: F403  (the names of _native.__all__)
 
-__all__ = [
-    "CONTROL_PERIOD",
-    "AnalysisError",
-    "ControllerError",
-    "DivergedError",
-    "Grasp",
-    "InputError",
-    "Measurement",
-    "Model",
-    "PlanarCell",
-    "PlanarKinematics",
-    "RunResult",
-    "Scenario",
-    "__version__",
-    "cooperative_variables",
-    "sweep",
-]
+__all__ = list(_native.__all__)
