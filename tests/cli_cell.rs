@@ -54,3 +54,31 @@ fn cell_rejects_an_unknown_scenario() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no-such-scenario"));
 }
+
+#[test]
+fn cell_takes_a_scenario_and_reports_its_cell_and_start() {
+    let bare = run(&["cell", "cell", "--json"]);
+    let bare: serde_json::Value = serde_json::from_slice(&bare.stdout).unwrap();
+    for scenario in ["compress-5mm", "scenarios/abs-move.toml", "clik-singular"] {
+        let o = run(&["cell", scenario, "--json"]);
+        assert!(
+            o.status.success(),
+            "{scenario}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let mut v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["scenario"], scenario);
+        v["scenario"] = bare["scenario"].clone();
+        assert_eq!(
+            v, bare,
+            "{scenario}: the scenarios of the thesis share scenarios/cell.toml"
+        );
+    }
+}
+
+#[test]
+fn cell_of_a_missing_scenario_names_it() {
+    let o = run(&["cell", "no-such", "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no-such"));
+}

@@ -545,3 +545,15 @@ fn keep_logs_writes_one_log_per_point_and_changes_no_number() {
     assert!(!without.join("study/logs").exists());
     assert_eq!(table(&with), table(&without));
 }
+
+#[test]
+fn zero_jobs_is_refused() {
+    for args in [
+        &["compress-5mm", "--jobs", "0"][..],
+        &["sweep", "gravity-error", "--jobs", "0"][..],
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("--jobs: 0"), "{args:?}: {}", stderr(&o));
+    }
+}

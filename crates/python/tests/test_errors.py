@@ -124,15 +124,15 @@ def test_the_interpreter_goes_on(sc):
 
 
 def test_a_diverging_run_raises_with_the_run_so_far(sc):
-    # Full torque on arm 1 with nothing holding it: the reference plant reports the joint
-    # passing its limit (Rapier's hard stops hold it: issue "runaway detection").
+    # Full torque on arm 1 with nothing holding it: the runaway detector stops it (kinetic
+    # energy pumped in, before a joint reaches its limit).
     def push(m):
         return [np.array([3000.0, 3000.0, 300.0]), np.zeros(3)]
 
     with pytest.raises(ct.DivergedError) as e:
         sc.run("joint-a1", plant="reference", duration=3.0, controller=push)
     err = e.value
-    assert "beyond its limits" in err.cause and 0 < err.time < 3.0
+    assert "runaway: the arms' kinetic energy rose" in err.cause and 0 < err.time < 3.0
     assert err.result.summary["diverged"]["time_s"] == err.time
     t = err.result.signals["t"]
     assert t[-1] < err.time and np.all(np.isfinite(err.result.signals["q"][0]))

@@ -588,6 +588,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             predicted: Steady::default(),
             sensor_saturated: false,
             torque_saturations: truth.torque_saturations,
+            runaway_peaks: lp.plant.core().runaway.peaks,
             sim_time_s: truth.time,
             wall_time_s: 0.0,
             kinematic: Some(out),

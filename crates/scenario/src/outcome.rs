@@ -75,6 +75,8 @@ pub struct Outcome {
     pub predicted: Steady,
     pub sensor_saturated: bool,
     pub torque_saturations: [u64; 2],
+    /// The largest value of each runaway check over the run (its limits: `plant.runaway`).
+    pub runaway_peaks: sim::runaway::RunawayPeaks,
     pub sim_time_s: f64,
     /// Wall-clock time (varies from run to run).
     pub wall_time_s: f64,

@@ -469,6 +469,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             predicted,
             sensor_saturated: self.saturated,
             torque_saturations: truth.torque_saturations,
+            runaway_peaks: lp.plant.core().runaway.peaks,
             sim_time_s: truth.time,
             wall_time_s: 0.0,
             kinematic: None,

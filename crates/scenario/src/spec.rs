@@ -99,6 +99,10 @@ pub struct PlantSpec {
     /// `−ω` for the inertia `M_jj(q₀)` ([`sim::servo_gains`]).
     #[serde(default = "c3g_bandwidth")]
     pub servo_bandwidth: f64,
+    /// When a run that stays finite counts as a runaway and stops with exit 3 (a hard stop
+    /// held, an internal force, kinetic energy pumped in, a saturation held): `sim::runaway`.
+    #[serde(default)]
+    pub runaway: sim::RunawayLimits,
 }
 
 fn c3g_bandwidth() -> f64 {
@@ -345,6 +349,7 @@ impl RunSpec {
         };
         config.friction = self.plant.friction;
         config.servo_bandwidth = self.plant.servo_bandwidth;
+        config.runaway = self.plant.runaway;
         config.resolver_quantum = self.sensor.resolver_quantum;
         config.ft_sensor = sim::FtSensor {
             noise_std: self.sensor.noise,
@@ -572,6 +577,22 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     if run.plant.substeps == 0 {
         return Err(("plant.substeps".into(), "must be ≥ 1".into()));
     }
+    let r = &run.plant.runaway;
+    positive("plant.runaway.hard_stop_margin", r.hard_stop_margin)?;
+    for (field, v) in [
+        ("hard_stop_time", r.hard_stop_time),
+        ("internal_force", r.internal_force),
+        ("energy_growth", r.energy_growth),
+        ("saturation_time", r.saturation_time),
+    ] {
+        if v.is_nan() || v <= 0.0 {
+            return Err((
+                format!("plant.runaway.{field}"),
+                format!("must be > 0 (inf switches the check off), got {v}"),
+            ));
+        }
+    }
+    positive("plant.runaway.energy_window", r.energy_window)?;
     let c = &run.controller;
     if matches!(c.kind, ControllerKind::Joint | ControllerKind::Operational) {
         for (field, given) in [

@@ -123,6 +123,8 @@ pub struct PlantConfig {
     pub joint_limit_tolerance: f64,
     /// Rigid object: closure residual (m, rad) that counts as divergence.
     pub closure_tolerance: (f64, f64),
+    /// When a run that stays finite counts as a runaway ([`crate::runaway`]).
+    pub runaway: RunawayLimits,
 }
 
 impl PlantConfig {
@@ -139,6 +141,42 @@ impl PlantConfig {
             servo_bandwidth: 50.0,
             joint_limit_tolerance: 0.05,
             closure_tolerance: (1e-3, 1e-2),
+            runaway: RunawayLimits::default(),
+        }
+    }
+}
+
+/// When a run counts as a runaway: the scenario's `[plant.runaway]`, every field optional.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunawayLimits {
+    /// A joint within this distance of a position limit, or beyond it, is at its hard stop
+    /// (rad; m for a slide).
+    pub hard_stop_margin: f64,
+    /// Longest contact with a hard stop, s.
+    pub hard_stop_time: f64,
+    /// Largest force of the true internal wrench `|f_int|`, N.
+    pub internal_force: f64,
+    /// Largest rise of the arms' kinetic energy above its minimum of the last
+    /// [`Self::energy_window`] s, J. Kinetic, not mechanical: a commanded motion legitimately
+    /// trades hundreds of joules of potential energy, never more than a few of kinetic.
+    pub energy_growth: f64,
+    pub energy_window: f64,
+    /// Longest time one joint's torque stays saturated, s.
+    pub saturation_time: f64,
+}
+
+impl Default for RunawayLimits {
+    /// Defaults chosen beyond every thesis scenario on both plants (their largest values are in
+    /// the README's table) and far below what a runaway reaches.
+    fn default() -> Self {
+        Self {
+            hard_stop_margin: 0.01,
+            hard_stop_time: 0.02,
+            internal_force: 2000.0,
+            energy_growth: 500.0,
+            energy_window: 1.0,
+            saturation_time: 10.0,
         }
     }
 }

@@ -19,6 +19,29 @@ pub enum DivergenceCause {
     },
     /// The rigid closure opened beyond its tolerance.
     Closure { position: f64, angle: f64 },
+    /// A joint held at a hard stop (within the margin of its limit) for `duration` s.
+    HardStop {
+        arm: String,
+        joint: String,
+        value: f64,
+        limit: f64,
+        duration: f64,
+    },
+    /// A joint's torque held saturated at `effort` for `duration` s.
+    TorqueSaturation {
+        arm: String,
+        joint: String,
+        effort: f64,
+        duration: f64,
+    },
+    /// The true internal force beyond its bound, N.
+    InternalForce { force: f64, limit: f64 },
+    /// The arms' kinetic energy risen by `growth` J within `window` s (now `energy` J).
+    EnergyGrowth {
+        energy: f64,
+        growth: f64,
+        window: f64,
+    },
 }
 
 /// A diverged simulation: when and why.
@@ -44,6 +67,31 @@ fn describe(c: &DivergenceCause) -> String {
         DivergenceCause::Closure { position, angle } => {
             format!("rigid closure residual {position:.3e} m, {angle:.3e} rad")
         }
+        DivergenceCause::HardStop {
+            arm,
+            joint,
+            value,
+            limit,
+            duration,
+        } => format!(
+            "runaway: {arm} {joint} against its hard stop at {limit} (q = {value:.4}) for {duration:.3} s"
+        ),
+        DivergenceCause::TorqueSaturation {
+            arm,
+            joint,
+            effort,
+            duration,
+        } => format!("runaway: {arm} {joint} torque saturated at ±{effort} for {duration:.3} s"),
+        DivergenceCause::InternalForce { force, limit } => {
+            format!("runaway: internal force {force:.1} N beyond its bound {limit} N")
+        }
+        DivergenceCause::EnergyGrowth {
+            energy,
+            growth,
+            window,
+        } => format!(
+            "runaway: the arms' kinetic energy rose by {growth:.1} J within {window} s (now {energy:.1} J)"
+        ),
     }
 }
 

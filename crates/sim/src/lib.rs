@@ -25,10 +25,11 @@ pub mod ft_sensor;
 pub mod object;
 pub mod rapier;
 pub mod reference;
+pub mod runaway;
 pub mod sensing;
 
 pub use arm_kinematics::ArmKinematics;
-pub use config::{ArmPlant, ObjectFactory, ObjectModel, PlantConfig, Timing};
+pub use config::{ArmPlant, ObjectFactory, ObjectModel, PlantConfig, RunawayLimits, Timing};
 pub use divergence::{Divergence, DivergenceCause};
 pub use drives::{AXIS_LOOP_RATE_HZ, Drives, JointPid, servo_gains};
 pub use error::PlantError;
@@ -84,6 +85,7 @@ pub struct PlantCore {
     pub truth: Truth,
     /// Physics steps taken since the start.
     pub steps: u64,
+    pub runaway: runaway::RunawayMonitor,
 }
 
 impl PlantCore {
@@ -101,6 +103,7 @@ impl PlantCore {
             config: config.clone(),
             drives,
             steps: 0,
+            runaway: runaway::RunawayMonitor::new(config),
         })
     }
 }
@@ -136,7 +139,8 @@ pub trait Plant {
         let core = self.core_mut();
         core.truth.time = core.steps as f64 * dt;
         core.truth.torque = applied;
-        divergence::check(&core.config, &core.truth)
+        divergence::check(&core.config, &core.truth)?;
+        core.runaway.check(&core.config, &core.truth, torques)
     }
 
     /// Advances by `duration` holding `cmd`: torques as they are; position references through

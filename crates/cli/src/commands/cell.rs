@@ -8,7 +8,9 @@ use cooperative::planar::{PlanarCooperative, planar_cooperative, planar_pose, un
 use cooperative::relative_pose::{relative_pose, relative_position};
 use cooperative::task_space::phi_matrix;
 use nalgebra::{Dim, Matrix, RawStorage};
-use scenario::Cell;
+use std::path::{Path, PathBuf};
+
+use scenario::{Cell, Scenario};
 use serde::Serialize;
 
 use crate::CliError;
@@ -16,7 +18,8 @@ use crate::models::{models_dir, resolve_scenario};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A scenario name in scenarios/ (`cell` for the bare layout) or a path to a .toml file.
+    /// A scenario (its variants' cell and start) or a cell file: a name in scenarios/ (`cell`
+    /// for the bare layout) or a path to a .toml file.
     pub scenario: String,
     /// Machine-readable output.
     #[arg(long)]
@@ -78,8 +81,35 @@ pub fn planar_of(
     planar_cooperative(&poses[0], &poses[1])
 }
 
+/// The cell file `path` names: itself when it is a cell file, else (a scenario) the `cell` its
+/// variants refer to, which must be one.
+fn cell_file(path: &Path) -> Result<PathBuf, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::BadInput(format!("{}: cannot read: {e}", path.display())))?;
+    let is_scenario = toml::from_str::<toml::Table>(&text)
+        .is_ok_and(|t| t.contains_key("variants") || t.contains_key("cell"));
+    if !is_scenario {
+        return Ok(path.to_path_buf());
+    }
+    let scenario = Scenario::from_file(path, &[])?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut cells = scenario.runs.iter().map(|r| dir.join(&r.cell));
+    let first = cells
+        .next()
+        .ok_or_else(|| CliError::BadInput(format!("{}: variants: none", path.display())))?;
+    if let Some(other) = cells.find(|c| c != &first) {
+        return Err(CliError::BadInput(format!(
+            "{}: cell: the variants use different cells ({} and {}): give the cell file",
+            path.display(),
+            first.display(),
+            other.display()
+        )));
+    }
+    Ok(first)
+}
+
 pub fn report(args: &Args) -> Result<Report, CliError> {
-    let path = resolve_scenario(&args.scenario)?;
+    let path = cell_file(&resolve_scenario(&args.scenario)?)?;
     let cell = Cell::from_file(&path, &models_dir())?;
     let start = cell
         .start_pose(&cell.start)

@@ -30,9 +30,12 @@ pub(crate) fn columns(v: &[f64], width: usize) -> String {
 
 /// A pool of `jobs` threads (the available cores when `None`) for runs in parallel.
 pub(crate) fn pool(jobs: Option<usize>) -> Result<(usize, rayon::ThreadPool), CliError> {
-    let jobs = jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    if jobs == Some(0) {
+        return Err(CliError::BadInput(
+            "--jobs: 0 would run nothing: give 1 or more (default: the available cores)".into(),
+        ));
+    }
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()

@@ -88,6 +88,10 @@ struct Row {
     metrics: Option<Metrics>,
     /// When and why it diverged or failed.
     failure: Option<String>,
+    /// Spectral radius of the linearised sampled loop (with `stability = true`): about the
+    /// predicted equilibrium, so known for a point whose run diverged too.
+    #[serde(default)]
+    spectral_radius: Option<f64>,
     /// Wall-clock time of the run itself, s (not in the table: it varies from run to run).
     #[serde(default)]
     wall_time_s: f64,
@@ -107,9 +111,6 @@ struct Metrics {
     drift: [f64; 3],
     window_std: [f64; 3],
     torque_saturations: [u64; 2],
-    /// Spectral radius of the linearised sampled loop (with `stability = true`).
-    #[serde(default)]
-    spectral_radius: Option<f64>,
 }
 
 impl Metrics {
@@ -125,7 +126,6 @@ impl Metrics {
             drift: o.drift.internal_force_planar,
             window_std: o.window_std,
             torque_saturations: o.torque_saturations,
-            spectral_radius: None,
         }
     }
 }
@@ -264,14 +264,11 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
                     cells.extend(v.iter().map(|x| x.to_string()));
                 }
                 cells.extend(m.torque_saturations.iter().map(|x| x.to_string()));
-                cells.push(m.spectral_radius.map_or(String::new(), |r| r.to_string()));
-                cells.push("false".into());
             }
-            None => {
-                cells.extend(std::iter::repeat_n(String::new(), 23));
-                cells.push("true".into());
-            }
+            None => cells.extend(std::iter::repeat_n(String::new(), 22)),
         }
+        cells.push(r.spectral_radius.map_or(String::new(), |x| x.to_string()));
+        cells.push(r.metrics.is_none().to_string());
         cells.push(csv_cell(r.failure.as_deref().unwrap_or("")));
         out.push_str(&cells.join(","));
         out.push('\n');
@@ -297,17 +294,8 @@ fn run_point(
 ) -> Result<Row, CliError> {
     let wall = std::time::Instant::now();
     let models = models_dir();
-    let mut log = logs.map(|dir| {
-        let (object, gains) = super::run::params(spec);
-        let info = logbook::LogInfo {
-            scenario: name,
-            scenario_file: scenario,
-            spec,
-            models_dir: &models,
-            parameters: serde_json::json!({ "object": object, "gains": gains }),
-        };
-        logbook::VariantLog::open(&dir.join(p.index.to_string()), &info)
-    });
+    let mut log =
+        logs.map(|dir| super::run::open_log(name, scenario, spec, &dir.join(p.index.to_string())));
     let result = run(spec, scenario, &models, &mut |tick| {
         if let Some(l) = log.as_mut() {
             l.tick(tick);
@@ -317,17 +305,21 @@ fn run_point(
         l.finish()
             .map_err(|e| CliError::Io(format!("point {}: log: {e}", p.index)))?;
     }
-    let (mut metrics, mut failure) = match result {
+    let (metrics, mut failure) = match result {
         Ok(o) => (Some(Metrics::of(&o)), None),
         Err(
             e @ (RunError::Diverged { .. } | RunError::Control { .. } | RunError::Analysis { .. }),
         ) => (None, Some(e.to_string())),
         Err(e) => return Err(super::run_failed(e)),
     };
-    if stability && let Some(m) = metrics.as_mut() {
+    let mut spectral_radius = None;
+    if stability {
         match scenario::stability::spectrum(spec, scenario, &models_dir(), ports::CONTROL_PERIOD) {
-            Ok(s) => m.spectral_radius = Some(s.spectral_radius),
-            Err(e) => failure = Some(format!("stability: {e}")),
+            Ok(s) => spectral_radius = Some(s.spectral_radius),
+            Err(e) => {
+                let why = format!("stability: {e}");
+                failure = Some(failure.map_or(why.clone(), |f| format!("{f}; {why}")));
+            }
         }
     }
     Ok(Row {
@@ -336,6 +328,7 @@ fn run_point(
         values: p.values.iter().map(|(_, v)| v.to_string()).collect(),
         metrics,
         failure,
+        spectral_radius,
         wall_time_s: wall.elapsed().as_secs_f64(),
     })
 }
@@ -354,6 +347,7 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         )));
     }
     let (k, n) = shard(args.shard.as_deref())?;
+    let (jobs, pool) = super::pool(args.jobs)?;
     if args.slurm && args.shard.is_some() {
         return Err(CliError::BadInput(
             "--slurm: the job array picks the shards itself: leave --shard out".into(),
@@ -425,7 +419,6 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         .iter()
         .filter(|p| p.index % n == k && !done.contains(&p.index))
         .collect();
-    let (jobs, pool) = super::pool(args.jobs)?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(todo.len() as u64);
         b.set_style(

@@ -289,6 +289,7 @@ impl PlantState for ReferencePlant {
                 expected: 2 * (n[0] + n[1]),
             });
         }
+        self.core.runaway.reset();
         let [a1, a2] = &mut self.arms;
         let mut at = 0;
         for v in [&mut a1.q, &mut a2.q, &mut a1.qd, &mut a2.qd] {
