@@ -5,7 +5,7 @@ Usage: validate_logs.py TICKS FILE_OR_DIR...
 
 Reads every log with the `mcap` package (indexed reader: the summary must be there), decodes the
 protobuf topics with `mcap-protobuf-support`, validates every JSON message against its channel's
-JSON schema with `jsonschema`, and checks: the expected topics and schema names, TICKS messages on
+JSON schema with `jsonschema` (and checks that Foxglove Studio 1.48 can read the schema), and checks: the expected topics and schema names, TICKS messages on
 every per-tick topic and one on /robot_description and /parameters, increasing log times, the
 URDF (parsed with xml.etree) naming the same links as the /tf frames, the attachment and the
 metadata record. With URDF_OUT set, writes the combined URDF there (for check_urdf). Exits 1 on the first log with a problem, listing every problem of that log.
@@ -38,6 +38,28 @@ ONCE_TOPICS = {
     "/parameters": "testbed.RunParameters",
 }
 EXTRA_FRAMES = {"planar", "object"}
+FORCE_ARROWS = "forces (3 mm per N)"
+
+
+def foxglove_readable(schema: dict, at: str) -> list[str]:
+    """What Foxglove Studio 1.48's parseJsonSchema refuses: an object without `properties`, an
+    array without typed `items` (booleans, numbers, strings, objects), a `null` type."""
+    bad = []
+    if schema.get("type") != "object" or not isinstance(schema.get("properties"), dict):
+        return [f"{at}: an object without properties"]
+    for name, field in schema["properties"].items():
+        kind = field.get("type")
+        if kind == "object":
+            bad += foxglove_readable(field, f"{at}.{name}")
+        elif kind == "array":
+            items = field.get("items") or {}
+            if items.get("type") == "object":
+                bad += foxglove_readable(items, f"{at}.{name}[]")
+            elif items.get("type") not in ("boolean", "number", "integer", "string"):
+                bad.append(f"{at}.{name}: array items of type {items.get('type')}")
+        elif kind not in ("boolean", "number", "integer", "string") and "oneOf" not in field:
+            bad.append(f"{at}.{name}: type {kind}")
+    return bad
 
 
 def validate(path: Path, ticks: int) -> list[str]:
@@ -68,6 +90,7 @@ def validate(path: Path, ticks: int) -> list[str]:
                 if topic not in validators:
                     s = json.loads(schema.data)
                     jsonschema.Draft7Validator.check_schema(s)
+                    bad += foxglove_readable(s, f"{topic} schema")
                     validators[topic] = jsonschema.Draft7Validator(s)
                 doc = json.loads(message.data)
                 errors = list(validators[topic].iter_errors(doc))
@@ -84,7 +107,7 @@ def validate(path: Path, ticks: int) -> list[str]:
                         tf_frames.update([t.parent_frame_id, t.child_frame_id])
                 if topic == "/scene" and counts[topic] == 1:
                     ids = sorted(e.id for e in msg.entities)
-                    if ids != ["forces", "object"]:
+                    if ids != sorted([FORCE_ARROWS, "object"]):
                         bad.append(f"/scene: entities {ids}")
             else:
                 bad.append(f"{topic}: message encoding {channel.message_encoding}")

@@ -426,7 +426,7 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
             Box::new(r("cell = \"cell.toml\"", "cell = \"nowhere.toml\"")),
             Box::new(same),
             vec![],
-            vec!["nowhere.toml", "cannot read"],
+            vec!["nowhere.toml", ".cell", "no such cell file"],
         ),
         (
             "output path escaping the output folder",
@@ -766,4 +766,11 @@ fn finding_c_compliance_lets_the_unfiltered_references_be_partly_reached() {
         "{}",
         rel_x("joint-a1-rigid")
     );
+}
+
+#[test]
+fn a_negative_duration_is_named() {
+    let o = run(&["compress-5mm", "--variant", "joint-a1", "--duration", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--duration: must be finite and > 0, got -1"), "{}", stderr(&o));
 }

@@ -186,6 +186,15 @@ impl Cell {
             } else {
                 models_dir.join(format!("{}.urdf", a.model))
             };
+            if !urdf.is_file() {
+                return Err(err(
+                    at("model"),
+                    format!(
+                        "`{}`: no such model (a name in models/ or a .urdf path relative to the cell file)",
+                        urdf.display()
+                    ),
+                ));
+            }
             let model = Model::from_urdf_file(&urdf)?;
             let ee_frame = model.frame_index(&a.ee_frame).ok_or_else(|| {
                 err(

@@ -13,7 +13,7 @@
 //! | `/robot_description` | `std_msgs/msg/String` (JSON) | the combined URDF, once at t = 0 |
 //! | `/parameters` | `testbed.RunParameters` (JSON) | scenario and controller parameters, once |
 //! | `/tf` | `foxglove.FrameTransforms` | one transform per URDF joint, `planar`, `object` |
-//! | `/scene` | `foxglove.SceneUpdate` | the object and the arms' force arrows |
+//! | `/scene` | `foxglove.SceneUpdate` | the object and the arms' force arrows (3 mm per N) |
 //! | `/arm1/joints`, `/arm2/joints` | `testbed.ArmJoints.armN` (JSON) | per joint: q, q̇, τ, reference, error |
 //! | `/arm1/wrench`, `/arm2/wrench` | `testbed.SensorWrench` (JSON) | F/T in the sensor frame + saturation |
 //! | `/object/wrench` | `testbed.ObjectWrenches` (JSON) | internal / external wrenches, frame named |
@@ -34,8 +34,8 @@ use std::sync::Arc;
 
 use cooperative::Grasp;
 use foxglove::schemas::{
-    ArrowPrimitive, Color, CubePrimitive, FrameTransforms, Pose, Quaternion, SceneEntity,
-    SceneUpdate, Timestamp, Vector3 as FgVector3,
+    ArrowPrimitive, Color, CubePrimitive, FrameTransforms, KeyValuePair, Pose, Quaternion,
+    SceneEntity, SceneUpdate, Timestamp, Vector3 as FgVector3,
 };
 use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -52,6 +52,13 @@ pub use mcap;
 
 /// A chunk is closed and flushed to the file every this many ticks (0.2 s simulated).
 pub const FLUSH_TICKS: u64 = 100;
+
+/// Length of a force arrow per newton, m: a 30 N squeeze draws 9 cm beside the 10 cm object.
+pub const FORCE_ARROW_SCALE: f64 = 0.003;
+/// Height of the force arrows above the end effectors, m (W's `z` is up).
+pub const FORCE_ARROW_LIFT: f64 = 0.15;
+/// The arrows' entity in `/scene`; its name says the scale.
+pub const FORCE_ARROWS: &str = "forces (3 mm per N)";
 
 /// The topics written once per tick.
 pub const TICK_TOPICS: [&str; 10] = [
@@ -204,6 +211,7 @@ impl Logbook {
                 .map(|j| j.name.clone())
                 .collect::<Vec<_>>()
         });
+        let cell_json = cell_json(&cell);
         let setup::Channels {
             tf,
             scene,
@@ -215,8 +223,12 @@ impl Logbook {
             reference,
             description,
             parameters,
-        } = setup::channels(&context, &joint_names, path)?;
-        let cell_json = cell_json(&cell);
+        } = setup::channels(
+            &context,
+            &joint_names,
+            &messages::parameters_schema(&info.parameters, &cell_json),
+            path,
+        )?;
         let spec_text = format!("{:#?}", info.spec);
         let once = setup::log_once(
             description,
@@ -466,20 +478,34 @@ impl Logbook {
                 a: 0.7,
             }),
         });
-        // Force arrows: what each end effector exerts on the object, 1 mm per N.
-        let mut arrows = entity("forces");
+        // Force arrows: what each end effector exerts on the object, at `FORCE_ARROW_SCALE`,
+        // drawn `FORCE_ARROW_LIFT` above the end effector (the object, the sensors and the
+        // wrists would hide them at its height): a push into the object ends above the end
+        // effector, a pull starts there.
+        let mut arrows = entity(FORCE_ARROWS);
+        arrows.metadata.push(KeyValuePair {
+            key: "scale".into(),
+            value: format!("{} mm per N", 1000.0 * FORCE_ARROW_SCALE),
+        });
         for (k, rgb) in [(0, (0.9, 0.2, 0.2)), (1, (0.2, 0.8, 0.2))] {
             let f = tick.truth.wrench[k].fixed_rows::<3>(0).into_owned();
-            let len = 0.001 * f.norm();
+            let len = FORCE_ARROW_SCALE * f.norm();
             let dir = UnitQuaternion::rotation_between(&Vector3::x(), &f)
                 .unwrap_or_else(UnitQuaternion::identity);
             let at = tick.truth.ee[k].translation.vector;
+            let into_object = f.dot(&(centre - at)) > 0.0;
+            let ee = at + Vector3::z() * FORCE_ARROW_LIFT;
+            let tail = if into_object && f.norm() > 0.0 {
+                ee - f * (len / f.norm())
+            } else {
+                ee
+            };
             arrows.arrows.push(ArrowPrimitive {
-                pose: Some(fg_pose(&Isometry3::from_parts(at.into(), dir))),
-                shaft_length: 0.8 * len,
-                shaft_diameter: 0.01,
-                head_length: 0.2 * len,
-                head_diameter: 0.025,
+                pose: Some(fg_pose(&Isometry3::from_parts(tail.into(), dir))),
+                shaft_length: 0.75 * len,
+                shaft_diameter: 0.015,
+                head_length: 0.25 * len,
+                head_diameter: 0.04,
                 color: Some(Color {
                     r: rgb.0,
                     g: rgb.1,

@@ -231,8 +231,12 @@ pub fn string_schema() -> Value {
     })
 }
 
-/// The schema of `/parameters`.
-pub fn parameters_schema() -> Value {
+/// The schema of `/parameters` for this run's `parameters` and `cell` (what they hold varies
+/// with the law and the object, so their part of the schema is derived from the values).
+pub fn parameters_schema(parameters: &Value, cell: &Value) -> Value {
+    let object = |v: &Value| {
+        value_schema(v).unwrap_or_else(|| json!({ "type": "object", "properties": {} }))
+    };
     json!({
         "$schema": "http://json-schema.org/draft-07/schema#",
         "title": "RunParameters",
@@ -242,10 +246,39 @@ pub fn parameters_schema() -> Value {
             "variant": { "type": "string" },
             "description": { "type": "string" },
             "duration_s": { "type": "number" },
-            "parameters": { "type": "object" },
-            "cell": { "type": "object" },
+            "parameters": object(parameters),
+            "cell": object(cell),
             "spec": { "type": "string", "description": "the variant's full specification (Rust debug form)" }
         },
         "required": ["scenario", "variant", "description", "duration_s", "parameters", "cell", "spec"]
+    })
+}
+
+/// A JSON schema `v` satisfies, in the subset both Foxglove builds read: every object with its
+/// `properties` (Studio 1.48 fails on an object without), arrays of booleans, numbers, strings
+/// or objects. A value outside it (`null`, an empty, mixed or nested array) gets no schema: its
+/// field is left out of its object's `properties` (the message still carries it).
+pub fn value_schema(v: &Value) -> Option<Value> {
+    Some(match v {
+        Value::Null => return None,
+        Value::Bool(_) => json!({ "type": "boolean" }),
+        Value::Number(_) => json!({ "type": "number" }),
+        Value::String(_) => json!({ "type": "string" }),
+        Value::Array(a) => {
+            let items = value_schema(a.first()?)?;
+            if items["type"] == "array"
+                || a.iter().any(|x| value_schema(x).as_ref() != Some(&items))
+            {
+                return None;
+            }
+            json!({ "type": "array", "items": items })
+        }
+        Value::Object(m) => {
+            let props: serde_json::Map<String, Value> = m
+                .iter()
+                .filter_map(|(k, x)| Some((k.clone(), value_schema(x)?)))
+                .collect();
+            json!({ "type": "object", "properties": props })
+        }
     })
 }

@@ -88,6 +88,7 @@ fn json_channel(
 pub(crate) fn channels(
     context: &Arc<Context>,
     joint_names: &[Vec<String>; 2],
+    parameters_schema: &serde_json::Value,
     path: &Path,
 ) -> Result<Channels, LogError> {
     let json = |topic: &str, schema_name: &str, schema: &serde_json::Value| {
@@ -128,7 +129,7 @@ pub(crate) fn channels(
         "std_msgs/msg/String",
         &string_schema(),
     )?;
-    let parameters = json("/parameters", "testbed.RunParameters", &parameters_schema())?;
+    let parameters = json("/parameters", "testbed.RunParameters", parameters_schema)?;
     let tf = context.channel_builder("/tf").build::<FrameTransforms>();
     let scene = context.channel_builder("/scene").build::<SceneUpdate>();
     Ok(Channels {

@@ -471,6 +471,16 @@ impl Scenario {
                     "two variants with this name".into(),
                 ));
             }
+            let cell = path.parent().unwrap_or(Path::new(".")).join(&run.cell);
+            if !cell.is_file() {
+                return Err(err(
+                    format!("{at}.cell"),
+                    format!(
+                        "`{}`: no such cell file (relative to the scenario file)",
+                        cell.display()
+                    ),
+                ));
+            }
             runs.push(run);
         }
         Ok(Self {
@@ -554,6 +564,11 @@ fn positive(field: &str, v: f64) -> Result<(), (String, String)> {
     }
 }
 
+/// Most physics steps per 2 ms control period (`plant.dt` ≥ 10 µs).
+pub const MAX_STEPS_PER_PERIOD: f64 = 200.0;
+/// Most solver substeps per physics step (Rapier).
+pub const MAX_SUBSTEPS: usize = 100;
+
 fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     positive("duration", run.duration)?;
     positive("steady_state_window", run.steady_state_window)?;
@@ -567,15 +582,25 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
         ));
     }
     positive("plant.dt", run.plant.dt)?;
+    // At most MAX_STEPS_PER_PERIOD physics steps per control period: a smaller step is no
+    // longer a simulation one waits for (found by tests/fuzz.rs: 1e-300 s "divides" 2 ms).
     let per_period = ports::CONTROL_PERIOD / run.plant.dt;
-    if (per_period - per_period.round()).abs() > 1e-9 {
+    if !(1.0..=MAX_STEPS_PER_PERIOD).contains(&per_period.round())
+        || (per_period - per_period.round()).abs() > 1e-9
+    {
         return Err((
             "plant.dt".into(),
-            format!("{} s does not divide the 2 ms control period", run.plant.dt),
+            format!(
+                "{} s must divide the 2 ms control period into 1 to {MAX_STEPS_PER_PERIOD} steps",
+                run.plant.dt
+            ),
         ));
     }
-    if run.plant.substeps == 0 {
-        return Err(("plant.substeps".into(), "must be ≥ 1".into()));
+    if !(1..=MAX_SUBSTEPS).contains(&run.plant.substeps) {
+        return Err((
+            "plant.substeps".into(),
+            format!("must be 1 to {MAX_SUBSTEPS}, got {}", run.plant.substeps),
+        ));
     }
     let r = &run.plant.runaway;
     positive("plant.runaway.hard_stop_margin", r.hard_stop_margin)?;

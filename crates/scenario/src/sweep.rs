@@ -218,6 +218,11 @@ impl Sweep {
             (Some(d), true) => design(d).map_err(|(f, why)| err(&f, why))?,
             (None, false) => axes(&spec.axes, spec.combine).map_err(|(f, why)| err(&f, why))?,
         };
+        let n = variants.len().checked_mul(combos.len());
+        if n.is_none_or(|n| n > MAX_POINTS) {
+            let (f, why) = too_many("variants".into(), n);
+            return Err(err(&f, why));
+        }
         let mut points = Vec::with_capacity(variants.len() * combos.len());
         for v in &variants {
             for c in &combos {
@@ -239,6 +244,18 @@ impl Sweep {
 }
 
 type Field = (String, String);
+
+/// Most points a sweep may have (a hundred thousand runs is days on a workstation; a typo like
+/// `num = 1e9` must be refused, not allocated).
+pub const MAX_POINTS: usize = 100_000;
+
+fn too_many(field: String, n: Option<usize>) -> Field {
+    let n = n.map_or("more than 2^64".to_string(), |n| n.to_string());
+    (
+        field,
+        format!("{n} points: a sweep may have at most {MAX_POINTS}"),
+    )
+}
 
 fn axes(
     axes: &[AxisSpec],
@@ -275,6 +292,9 @@ fn axes(
             };
             if range.num == 0 {
                 return Err((at(&format!("{name}.num")), "at least one value".into()));
+            }
+            if range.num > MAX_POINTS {
+                return Err(too_many(at(&format!("{name}.num")), Some(range.num)));
             }
             if !(range.start.is_finite() && range.stop.is_finite()) {
                 return Err((at(name), "bounds must be finite".into()));
@@ -313,6 +333,12 @@ fn axes(
                 .collect()
         }
         Combine::Product => {
+            let n = columns
+                .iter()
+                .try_fold(1usize, |n, c| n.checked_mul(c.len()));
+            if n.is_none_or(|n| n > MAX_POINTS) {
+                return Err(too_many("axes".into(), n));
+            }
             let mut out: Vec<Vec<toml::Value>> = vec![Vec::new()];
             for c in &columns {
                 out = out
@@ -335,6 +361,9 @@ fn axes(
 fn design(d: &DesignSpec) -> Result<(Vec<String>, Vec<Vec<toml::Value>>), Field> {
     if d.points == 0 {
         return Err(("design.points".into(), "at least one point".into()));
+    }
+    if d.points > MAX_POINTS {
+        return Err(too_many("design.points".into(), Some(d.points)));
     }
     if d.ranges.is_empty() {
         return Err(("design.ranges".into(), "at least one range".into()));

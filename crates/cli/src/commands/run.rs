@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(PlantKind::ALL.map(PlantKind::name)))]
     pub plant: Option<String>,
     /// Override the simulated duration, s.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Override any field of every variant, e.g. `--set controller.alpha=0.25` (TOML values).
     #[arg(long = "set", value_name = "KEY=VALUE")]

@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Override the simulated duration before the linearisation, s.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<f64>,
     /// Control period of the analysed loop, s (the thesis': 0.002). The plant step (plant.dt)
     /// must divide it.

@@ -333,38 +333,35 @@ fn run_point(
     })
 }
 
-pub fn run_sweep(args: &Args) -> Result<(), CliError> {
-    if args.sweep == "merge" {
-        return merge(&args.dirs);
-    }
-    if args.sweep == "plot" {
-        return plot(args);
-    }
-    if !args.dirs.is_empty() {
+/// A sweep file read and every point of it read too, before anything runs.
+pub struct Checked {
+    pub sweep: Sweep,
+    /// The scenario file the sweep names, and its name.
+    pub scenario: PathBuf,
+    pub scenario_name: String,
+    /// The variant of each point with its overrides, in point order: what runs.
+    pub specs: Vec<RunSpec>,
+}
+
+/// Reads the sweep file `path` and every point's variant (a bad key or value is named now,
+/// and the specs read here are the ones that run).
+pub fn check(path: &Path) -> Result<Checked, CliError> {
+    let (spec, text) = SweepSpec::from_file(path)?;
+    let scenario = scenario_path(&spec.scenario, path)
+        .map_err(|e| CliError::BadInput(format!("{}: scenario: {e}", path.display())))?;
+    if !scenario.is_file() {
         return Err(CliError::BadInput(format!(
-            "sweep {}: unexpected arguments {:?} (folders go after `sweep merge`)",
-            args.sweep, args.dirs
+            "{}: scenario: `{}`: no such scenario file",
+            path.display(),
+            scenario.display()
         )));
     }
-    let (k, n) = shard(args.shard.as_deref())?;
-    let (jobs, pool) = super::pool(args.jobs)?;
-    if args.slurm && args.shard.is_some() {
-        return Err(CliError::BadInput(
-            "--slurm: the job array picks the shards itself: leave --shard out".into(),
-        ));
-    }
-    let path = resolve_sweep(&args.sweep)?;
-    let (spec, text) = SweepSpec::from_file(&path)?;
-    let scenario = scenario_path(&spec.scenario, &path)
-        .map_err(|e| CliError::BadInput(format!("{}: scenario: {e}", path.display())))?;
     let all: Vec<String> = Scenario::from_file(&scenario, &[])?
         .runs
         .into_iter()
         .map(|r| r.name)
         .collect();
-    let sweep = Sweep::new(spec, text, &path, &all)?;
-    // Every point reads before anything runs: a bad key or value is named now, and the specs
-    // read here are the ones that run.
+    let sweep = Sweep::new(spec, text, path, &all)?;
     let mut scenario_name = String::new();
     let mut specs: Vec<RunSpec> = Vec::with_capacity(sweep.points.len());
     for p in &sweep.points {
@@ -391,6 +388,41 @@ pub fn run_sweep(args: &Args) -> Result<(), CliError> {
         }
         specs.push(spec);
     }
+    Ok(Checked {
+        sweep,
+        scenario,
+        scenario_name,
+        specs,
+    })
+}
+
+pub fn run_sweep(args: &Args) -> Result<(), CliError> {
+    if args.sweep == "merge" {
+        return merge(&args.dirs);
+    }
+    if args.sweep == "plot" {
+        return plot(args);
+    }
+    if !args.dirs.is_empty() {
+        return Err(CliError::BadInput(format!(
+            "sweep {}: unexpected arguments {:?} (folders go after `sweep merge`)",
+            args.sweep, args.dirs
+        )));
+    }
+    let (k, n) = shard(args.shard.as_deref())?;
+    let (jobs, pool) = super::pool(args.jobs)?;
+    if args.slurm && args.shard.is_some() {
+        return Err(CliError::BadInput(
+            "--slurm: the job array picks the shards itself: leave --shard out".into(),
+        ));
+    }
+    let path = resolve_sweep(&args.sweep)?;
+    let Checked {
+        sweep,
+        scenario,
+        scenario_name,
+        specs,
+    } = check(&path)?;
     let dir = args.out.join(&sweep.spec.name);
     let manifest = Manifest {
         name: sweep.spec.name.clone(),
