@@ -772,5 +772,9 @@ fn finding_c_compliance_lets_the_unfiltered_references_be_partly_reached() {
 fn a_negative_duration_is_named() {
     let o = run(&["compress-5mm", "--variant", "joint-a1", "--duration", "-1"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--duration: must be finite and > 0, got -1"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--duration: must be finite and > 0, got -1"),
+        "{}",
+        stderr(&o)
+    );
 }

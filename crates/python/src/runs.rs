@@ -36,11 +36,7 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(v.extract::<i64>()?.to_string());
     }
     if v.is_instance_of::<PyFloat>() {
-        let x: f64 = v.extract()?;
-        if !x.is_finite() {
-            return Err(input(format!("set: `{key}` = {x}: not a finite number")));
-        }
-        return Ok(format!("{x:?}"));
+        return Ok(toml_float(v.extract()?));
     }
     if let Ok(s) = v.cast::<PyString>() {
         return Ok(serde_json::to_string(&s.to_str()?.to_string()).expect("a string serialises"));
@@ -64,12 +60,24 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
     }
     // NumPy scalars and other numbers.
     if let Ok(x) = v.extract::<f64>() {
-        return Ok(format!("{x:?}"));
+        return Ok(toml_float(x));
     }
     Err(input(format!(
         "set: `{key}`: a {} has no scenario-file form (numbers, booleans, strings, lists, dicts)",
         type_name(v)
     )))
+}
+
+/// A float in TOML syntax: `inf` switches a runaway check off; the scenario's checks decide
+/// where a non-finite value is refused.
+fn toml_float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x:?}")
+    }
 }
 
 fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {

@@ -96,3 +96,11 @@ values = ["reference"]
             assert column == want
     assert (tmp_path / "py" / "tiny" / "table.csv").read_bytes() == \
         (tmp_path / "cli" / "tiny" / "table.csv").read_bytes()
+
+
+def test_set_takes_non_finite_floats_as_toml():
+    sc = ct.Scenario.load("compress-5mm")
+    off = sc.set({"plant.runaway.energy_growth": float("inf")}, variants=["joint-a1"])
+    assert "plant.runaway.energy_growth=inf" in off.overrides
+    with pytest.raises(ct.InputError, match="NaN is outside"):
+        sc.set({"controller.alpha": float("nan")}, variants=["joint-a1"])
