@@ -30,6 +30,8 @@ use common::{root, scratch};
 
 /// Longest a case may take (parse + a 0.1 s simulation take milliseconds).
 const CASE_TIME_LIMIT: Duration = Duration::from_secs(60);
+/// The name of the threads that run the cases.
+const CASE_THREAD: &str = "fuzz-case";
 
 /// One edit of a file.
 #[derive(Debug, Clone)]
@@ -570,7 +572,13 @@ fn overrides_of(
 
 /// Runs `cases` cases of every target; returns the tallies and the failures found.
 fn campaign(cases: u32, seed: u64) -> (Vec<(Target, Tally)>, Vec<String>) {
-    std::panic::set_hook(Box::new(|_| {}));
+    // The cases' panics are findings, reported below; any other thread's still print.
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() != Some(CASE_THREAD) {
+            default(info);
+        }
+    }));
     let base = scratch("fuzz", &format!("seed{seed}"));
     let mut failures = Vec::new();
     let mut tallies = Vec::new();
@@ -598,11 +606,14 @@ fn campaign(cases: u32, seed: u64) -> (Vec<(Target, Tally)>, Vec<String>) {
             let (tx, rx) = mpsc::channel();
             let (m, s, d, tg) = (mutated.clone(), set.clone(), dir.clone(), *target);
             let mut local = tally;
-            std::thread::spawn(move || {
-                let started = Instant::now();
-                let r = catch_unwind(AssertUnwindSafe(|| case(tg, &m, &s, &d, &mut local)));
-                let _ = tx.send((r, local, started.elapsed()));
-            });
+            std::thread::Builder::new()
+                .name(CASE_THREAD.into())
+                .spawn(move || {
+                    let started = Instant::now();
+                    let r = catch_unwind(AssertUnwindSafe(|| case(tg, &m, &s, &d, &mut local)));
+                    let _ = tx.send((r, local, started.elapsed()));
+                })
+                .expect("a thread");
             let failure = match rx.recv_timeout(CASE_TIME_LIMIT) {
                 Ok((Ok(Ok(())), t, _)) => {
                     tally = t;
@@ -632,7 +643,6 @@ fn campaign(cases: u32, seed: u64) -> (Vec<(Target, Tally)>, Vec<String>) {
         }
         tallies.push((*target, tally));
     }
-    let _ = std::panic::take_hook();
     (tallies, failures)
 }
 
