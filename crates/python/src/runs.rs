@@ -399,7 +399,8 @@ impl Scenario {
     }
 
     /// Runs `variant` and returns a `RunResult`. The GIL is released while it runs (a Python
-    /// `controller` takes it back every tick).
+    /// `controller` takes it back every tick: runs with Python laws parallelise across
+    /// processes, not threads).
     ///
     /// * `plant`: `"rapier"` or `"reference"` (default: the variant's);
     /// * `duration`: simulated seconds (the steady-state window follows, as `--duration`);

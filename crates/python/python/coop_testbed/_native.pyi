@@ -261,7 +261,8 @@ class Scenario:
         logs: bool | str | PathLike[str] | None = None,
         controller: _Law | Callable[[Measurement], Sequence[_ArrayLike]] | None = None,
     ) -> RunResult:
-        """Runs ``variant`` with the GIL released (threads run variants in parallel).
+        """Runs ``variant`` with the GIL released (threads run variants with Rust laws in
+        parallel; a Python ``controller`` takes the GIL every tick: run those in processes).
         ``plant``: ``"rapier"`` or ``"reference"``; ``duration``: simulated s (the
         steady-state window follows, as ``--duration``); ``logs``: ``True`` writes
         ``out/<scenario>/<variant>.mcap``, a path another folder; ``controller``: a Python law
