@@ -225,11 +225,7 @@ impl PlanarCell {
     ) -> Vector3<f64> {
         let f = kin.rotation[arm] * w.fixed_rows::<3>(0).into_owned();
         let mu = kin.rotation[arm] * w.fixed_rows::<3>(3).into_owned();
-        Vector3::new(
-            f.dot(self.plane.x_axis()),
-            f.dot(self.plane.y_axis()),
-            mu.dot(&self.plane.normal()),
-        )
+        self.plane.wrench(&f, &mu)
     }
 
     /// The planar object-gravity wrench `g_e = [−m_e g; 0]` at `C` (it holds the weight up).

@@ -555,14 +555,14 @@ impl Logbook {
         let int = tick.internal_world;
         let plane = &self.cell.plane;
         let planar = |w: &[f64]| {
-            let (f, mu) = (
-                Vector3::from_column_slice(&w[..3]),
-                Vector3::from_column_slice(&w[3..6]),
+            let p = plane.wrench(
+                &Vector3::from_column_slice(&w[..3]),
+                &Vector3::from_column_slice(&w[3..6]),
             );
             PlanarWrench {
-                f_x: f.dot(plane.x_axis()),
-                f_y: f.dot(plane.y_axis()),
-                mu_z: mu.dot(&plane.normal()),
+                f_x: p.x,
+                f_y: p.y,
+                mu_z: p.z,
             }
         };
         let tel = tick.telemetry;

@@ -229,12 +229,11 @@ impl Recorder {
         }
         let w = &k.internal_world;
         self.h_int_world.extend(w.iter());
-        let (f, mu) = (w.fixed_rows::<3>(0), w.fixed_rows::<3>(3));
-        self.h_int_planar.extend([
-            f.dot(self.plane.x_axis()),
-            f.dot(self.plane.y_axis()),
-            mu.dot(&self.plane.normal()),
-        ]);
+        self.h_int_planar.extend(
+            self.plane
+                .wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into())
+                .iter(),
+        );
         self.h_int_measured
             .extend(&tel.internal_wrench[..self.wrench_len]);
         self.task_error.extend(&tel.task_error[..self.task_len]);
@@ -434,7 +433,7 @@ impl Scenario {
             let mut log = out_dir
                 .as_ref()
                 .map(|d| testbed::commands::run::open_log(&self.inner.name, &self.path, &spec, d));
-            let r = run_with(&spec, &self.path, &models, external, &mut |tick| {
+            let r = run_with(&spec, &self.path, &cell, external, &mut |tick| {
                 rec.tick(tick);
                 if let Some(l) = &mut log {
                     l.tick(tick);

@@ -47,6 +47,16 @@ impl PlanarFrame {
     }
 
     /// Normal `n̂ = x̂ × ŷ`; planar angles are counter-clockwise about it.
+    /// A wrench `[f; μ]` (base frame) as a planar wrench `[f_x, f_y, μ_z]`: the force on the
+    /// in-plane axes and the moment about the normal.
+    pub fn wrench(&self, f: &Vector3<f64>, mu: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(
+            f.dot(&self.x_axis),
+            f.dot(&self.y_axis),
+            mu.dot(&self.normal()),
+        )
+    }
+
     pub fn normal(&self) -> Vector3<f64> {
         self.x_axis.cross(&self.y_axis)
     }

@@ -279,12 +279,12 @@ fn steady_of(
 ) -> Steady {
     let mut s = Steady::default();
     s.internal_force_world.copy_from_slice(world.as_slice());
-    let (f, mu) = (world.fixed_rows::<3>(0), world.fixed_rows::<3>(3));
-    s.internal_force_planar = [
-        f.dot(plane.x_axis()),
-        f.dot(plane.y_axis()),
-        mu.dot(&plane.normal()),
-    ];
+    s.internal_force_planar = plane
+        .wrench(
+            &world.fixed_rows::<3>(0).into(),
+            &world.fixed_rows::<3>(3).into(),
+        )
+        .into();
     s.absolute_error.copy_from_slice(&telemetry.task_error[..3]);
     s.relative_error
         .copy_from_slice(&telemetry.task_error[3..6]);

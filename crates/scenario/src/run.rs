@@ -13,6 +13,7 @@ pub use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Stea
 pub use crate::planar::{ExternalLaw, internal_world};
 
 use crate::InputError;
+use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
 use crate::spec::{ControllerKind, RunSpec};
@@ -64,20 +65,24 @@ pub fn run(
     models_dir: &Path,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
-    run_with(spec, file, models_dir, None, on_tick)
+    let wall = Instant::now();
+    let cell = crate::planar::variant_cell(spec, file, models_dir)?;
+    let mut outcome = run_with(spec, file, &cell, None, on_tick)?;
+    outcome.wall_time_s = wall.elapsed().as_secs_f64();
+    Ok(outcome)
 }
 
-/// Runs one variant, the plant driven by `external` instead of the variant's law when given
-/// (planar regulation variants only; see [`ExternalLaw`]).
+/// Runs one variant in its `cell` (read by [`crate::planar::variant_cell`]), the plant driven
+/// by `external` instead of the variant's law when given (planar regulation variants only; see
+/// [`ExternalLaw`]).
 pub fn run_with(
     spec: &RunSpec,
     file: &Path,
-    models_dir: &Path,
+    cell: &Cell,
     external: Option<Box<dyn ExternalLaw>>,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
-    let cell = crate::planar::variant_cell(spec, file, models_dir)?;
     let mut outcome = match spec.controller.kind {
         ControllerKind::Kinematic => {
             if external.is_some() {
@@ -89,14 +94,14 @@ pub fn run_with(
                 .into());
             }
             drive(
-                crate::kinematic::KinematicRun::new(spec, &cell, file)?,
+                crate::kinematic::KinematicRun::new(spec, cell, file)?,
                 spec,
                 file,
                 on_tick,
             )?
         }
         _ => drive(
-            crate::planar::PlanarRun::new(spec, &cell, file, external)?,
+            crate::planar::PlanarRun::new(spec, cell, file, external)?,
             spec,
             file,
             on_tick,
