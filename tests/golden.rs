@@ -13,6 +13,12 @@
 //!
 //! After a change that is *meant* to change outputs, rewrite them with
 //! `GOLDEN_UPDATE=1 cargo test --release --test golden` and say why in the commit.
+//!
+//! A change meant to move numbers only at rounding level (a faster plant doing the same
+//! arithmetic in another order) is checked first with `GOLDEN_TOLERANCE=1e-9`: every number of
+//! the summaries and of the stability JSON within `tol · max(1, |golden|)` of the golden one
+//! (the largest deviation printed), the log digests and the text tables not compared; then the
+//! goldens are rewritten.
 
 mod common;
 
@@ -38,6 +44,54 @@ fn golden(name: &str) -> std::path::PathBuf {
 
 fn updating() -> bool {
     std::env::var_os("GOLDEN_UPDATE").is_some()
+}
+
+/// The tolerance of `GOLDEN_TOLERANCE`, when set.
+fn tolerance() -> Option<f64> {
+    let t = std::env::var("GOLDEN_TOLERANCE").ok()?;
+    Some(t.parse().expect("GOLDEN_TOLERANCE: a number"))
+}
+
+/// The largest deviation `|a − g| / max(1, |g|)` between two JSON documents of one shape, and
+/// where; `Err` when their shapes or any non-number differ.
+fn deviation(golden: &Value, actual: &Value, at: &str) -> Result<(f64, String), String> {
+    match (golden, actual) {
+        (Value::Number(g), Value::Number(a)) => {
+            let (g, a) = (g.as_f64().unwrap(), a.as_f64().unwrap());
+            Ok(((a - g).abs() / g.abs().max(1.0), at.to_string()))
+        }
+        (Value::Array(g), Value::Array(a)) if g.len() == a.len() => g
+            .iter()
+            .zip(a)
+            .enumerate()
+            .try_fold((0.0, String::new()), |worst, (i, (g, a))| {
+                let d = deviation(g, a, &format!("{at}[{i}]"))?;
+                Ok(if d.0 > worst.0 { d } else { worst })
+            }),
+        (Value::Object(g), Value::Object(a)) if g.len() == a.len() => {
+            g.iter().try_fold((0.0, String::new()), |worst, (k, gv)| {
+                let av = a.get(k).ok_or_else(|| format!("{at}.{k}: missing"))?;
+                let d = deviation(gv, av, &format!("{at}.{k}"))?;
+                Ok(if d.0 > worst.0 { d } else { worst })
+            })
+        }
+        (g, a) if g == a => Ok((0.0, String::new())),
+        (g, a) => Err(format!("{at}: golden {g}, now {a}")),
+    }
+}
+
+/// Under `GOLDEN_TOLERANCE`: compares JSON `actual` with the golden file `name` numerically.
+fn check_within(name: &str, actual: &str, tol: f64) -> Option<String> {
+    let path = golden(name);
+    let expected: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let actual: Value = serde_json::from_str(actual).unwrap();
+    match deviation(&expected, &actual, name) {
+        Ok((d, at)) => {
+            println!("{name}: largest deviation {d:.2e} at {at}");
+            (d > tol).then(|| format!("{name}: {d:.3e} > {tol:e} at {at}"))
+        }
+        Err(e) => Some(e),
+    }
 }
 
 /// Compares `actual` with the golden file `name` (or writes it when updating); returns a
@@ -114,7 +168,13 @@ fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
             let dir = out.join(scenario);
             let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
             let summary = deterministic(serde_json::from_str(&text).unwrap());
-            failures.extend(check(&format!("{scenario}.{plant}.summary.json"), &summary));
+            let name = format!("{scenario}.{plant}.summary.json");
+            if let Some(tol) = tolerance() {
+                failures.extend(check_within(&name, &summary, tol));
+                let _ = std::fs::remove_dir_all(&out);
+                continue;
+            }
+            failures.extend(check(&name, &summary));
             let mut logs: Vec<_> = std::fs::read_dir(&dir)
                 .unwrap()
                 .map(|e| e.unwrap().path())
@@ -148,6 +208,13 @@ fn stability_tables_are_the_golden_ones() {
             }
             let o = run(&args);
             assert!(o.status.success(), "stability {scenario}: {}", stderr(&o));
+            if let Some(tol) = tolerance() {
+                if json {
+                    let name = format!("{scenario}.stability.json");
+                    failures.extend(check_within(&name, &stdout(&o), tol));
+                }
+                continue;
+            }
             failures.extend(check(
                 &format!("{scenario}.stability.{suffix}"),
                 &stdout(&o),
@@ -177,6 +244,9 @@ fn files(dir: &Path) -> Vec<std::path::PathBuf> {
 
 #[test]
 fn the_report_regenerates_identical_to_docs_report() {
+    if tolerance().is_some() {
+        return;
+    }
     let out = scratch("golden", "report");
     let o = run(&["report", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "report: {}", stderr(&o));

@@ -325,7 +325,11 @@ pub(crate) struct PlanarRun<'a> {
     resolved: ResolvedController,
     window_start: usize,
     sum: Vec<f64>,
-    sum_sq: [f64; 3],
+    /// Sums of the planar internal force's deviations from its first value in the window and
+    /// of their squares: the variance without the cancellation of `E[x²] − E[x]²` (which, at
+    /// 400 N, leaves a few µN of rounding as "standard deviation").
+    sum_dev: [f64; 3],
+    sum_dev_sq: [f64; 3],
     first: Option<Vec<f64>>,
     last: Vec<f64>,
     saturated: bool,
@@ -355,7 +359,8 @@ impl<'a> PlanarRun<'a> {
             window_start: ticks
                 .saturating_sub((spec.steady_state_window / period).round() as usize),
             sum: vec![0.0; 21],
-            sum_sq: [0.0; 3],
+            sum_dev: [0.0; 3],
+            sum_dev_sq: [0.0; 3],
             first: None,
             last: vec![0.0; 21],
             saturated: false,
@@ -405,11 +410,12 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
                 &self.cell.plane,
             ));
             self.sum.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
-            self.sum_sq
-                .iter_mut()
-                .zip(&v[6..9])
-                .for_each(|(s, x)| *s += x * x);
-            self.first.get_or_insert_with(|| v.clone());
+            let first = self.first.get_or_insert_with(|| v.clone());
+            for k in 0..3 {
+                let d = v[6 + k] - first[6 + k];
+                self.sum_dev[k] += d;
+                self.sum_dev_sq[k] += d * d;
+            }
             self.last = v;
         }
     }
@@ -434,7 +440,8 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             .map(|(l, f)| l - f)
             .collect();
         let window_std = [0, 1, 2].map(|k| {
-            (self.sum_sq[k] / n - mean[6 + k] * mean[6 + k])
+            let mean_dev = self.sum_dev[k] / n;
+            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
                 .max(0.0)
                 .sqrt()
         });
