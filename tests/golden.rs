@@ -52,26 +52,49 @@ fn tolerance() -> Option<f64> {
     Some(t.parse().expect("GOLDEN_TOLERANCE: a number"))
 }
 
-/// The largest deviation `|a − g| / max(1, |g|)` between two JSON documents of one shape, and
-/// where; `Err` when their shapes or any non-number differ.
-fn deviation(golden: &Value, actual: &Value, at: &str) -> Result<(f64, String), String> {
+/// The largest deviation `|a − g| / max(scale, |g|)` between two JSON documents of one shape,
+/// and where (`force_scale` for the fields that hold forces, 1 otherwise); `Err` when their
+/// shapes or any non-number differ.
+fn deviation(
+    golden: &Value,
+    actual: &Value,
+    at: &str,
+    force_scale: f64,
+) -> Result<(f64, String), String> {
     match (golden, actual) {
         (Value::Number(g), Value::Number(a)) => {
             let (g, a) = (g.as_f64().unwrap(), a.as_f64().unwrap());
-            Ok(((a - g).abs() / g.abs().max(1.0), at.to_string()))
+            let force = ["internal_force", "window_std", "wrench"]
+                .iter()
+                .any(|k| at.contains(k));
+            // The linearisation's eigenvalues: its central differences resolve the Jacobian to
+            // ≈ 1e-9 (scenario::stability), and a pair 0.008 apart amplifies that a hundredfold.
+            let scale = if force {
+                force_scale
+            } else if at.contains("eigenvalues") {
+                100.0
+            } else {
+                1.0
+            };
+            Ok(((a - g).abs() / g.abs().max(scale), at.to_string()))
         }
-        (Value::Array(g), Value::Array(a)) if g.len() == a.len() => g
-            .iter()
-            .zip(a)
-            .enumerate()
-            .try_fold((0.0, String::new()), |worst, (i, (g, a))| {
-                let d = deviation(g, a, &format!("{at}[{i}]"))?;
-                Ok(if d.0 > worst.0 { d } else { worst })
-            }),
+        (Value::Array(g), Value::Array(a)) if g.len() == a.len() => {
+            g.iter()
+                .zip(a)
+                .enumerate()
+                .try_fold((0.0, String::new()), |worst, (i, (g, a))| {
+                    // A summary's variant: its forces on the scale of its peak internal force.
+                    let scale = g["runaway_peaks"]["internal_force"]
+                        .as_f64()
+                        .map_or(force_scale, |f| f.max(1.0));
+                    let d = deviation(g, a, &format!("{at}[{i}]"), scale)?;
+                    Ok(if d.0 > worst.0 { d } else { worst })
+                })
+        }
         (Value::Object(g), Value::Object(a)) if g.len() == a.len() => {
             g.iter().try_fold((0.0, String::new()), |worst, (k, gv)| {
                 let av = a.get(k).ok_or_else(|| format!("{at}.{k}: missing"))?;
-                let d = deviation(gv, av, &format!("{at}.{k}"))?;
+                let d = deviation(gv, av, &format!("{at}.{k}"), force_scale)?;
                 Ok(if d.0 > worst.0 { d } else { worst })
             })
         }
@@ -85,7 +108,7 @@ fn check_within(name: &str, actual: &str, tol: f64) -> Option<String> {
     let path = golden(name);
     let expected: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let actual: Value = serde_json::from_str(actual).unwrap();
-    match deviation(&expected, &actual, name) {
+    match deviation(&expected, &actual, name, 1.0) {
         Ok((d, at)) => {
             println!("{name}: largest deviation {d:.2e} at {at}");
             (d > tol).then(|| format!("{name}: {d:.3e} > {tol:e} at {at}"))

@@ -73,7 +73,8 @@ impl From<robot::RobotError> for CliError {
         run-scenario model smart3s_7ax --q 0.4,1.57,0,0,0,0,0 --frame flange --json\n  \
         run-scenario cell cell                         the cell's start: p_a, R_a, p_r, R_r¹, W, V†, Φ\n  \
         run-scenario stability alpha0-drift            spectral radius of each variant's sampled loop\n  \
-        run-scenario sweep alpha-kf --jobs 2           every point of sweeps/alpha-kf.toml, resumably"
+        run-scenario sweep alpha-kf --jobs 2           every point of sweeps/alpha-kf.toml, resumably\n  \
+        run-scenario bench --rounds 5                  µs per physics step of both plants (bench/peers: beside MuJoCo)"
 )]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Cli {
@@ -101,6 +102,8 @@ pub enum Command {
     Stability(commands::stability::Args),
     /// Run every point of a sweep (sweeps/<name>.toml) on the cores, resumably; `sweep merge <dir>…` joins shards.
     Sweep(commands::sweep::Args),
+    /// Time both plants' physics step on the cell (planar and spatial, rigid and compliant), with the closure residual.
+    Bench(commands::bench::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -126,6 +129,7 @@ where
         Some(Command::Cell(a)) => commands::cell::run(&a),
         Some(Command::Stability(a)) => commands::stability::run(&a),
         Some(Command::Sweep(a)) => commands::sweep::run_sweep(&a),
+        Some(Command::Bench(a)) => commands::bench::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

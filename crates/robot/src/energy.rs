@@ -2,7 +2,8 @@
 
 use nalgebra::{Matrix6, Matrix6xX};
 
-use crate::{Model, Workspace, crba, forward_kinematics};
+use crate::spatial::{Motion, act_inv_motion, inertia_times};
+use crate::{Model, Workspace, forward_kinematics};
 
 /// Potential energy of the moving bodies, `−Σ m_i gᵀ c_i` (zero at the base origin), J.
 pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &[f64]) -> f64 {
@@ -20,14 +21,16 @@ pub fn potential_energy(model: &Model, ws: &mut Workspace, q: &[f64]) -> f64 {
         .sum()
 }
 
-/// Kinetic energy `½ q̇ᵀ M(q) q̇` (armature included), J.
+/// Kinetic energy `½ q̇ᵀ M(q) q̇` (armature included), J, in O(n): the bodies' energies
+/// `½ v_iᵀ I_i v_i` from the velocity recursion, plus the rotors' `½ J_a q̇²`, without forming `M`.
 pub fn kinetic_energy(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
-    let m = crba(model, ws, q);
+    let mut v = Motion::zero();
     let mut e = 0.0;
-    for i in 0..qd.len() {
-        for k in 0..qd.len() {
-            e += qd[i] * m[(i, k)] * qd[k];
-        }
+    for (i, joint) in model.joints.iter().enumerate() {
+        let local = joint.local_placement(q[i]);
+        ws.local[i] = local;
+        v = act_inv_motion(&local, &v).add(&crate::joint_motion_subspace(joint).scaled(qd[i]));
+        e += v.dot(&inertia_times(&joint.body, &v)) + joint.armature * qd[i] * qd[i];
     }
     0.5 * e
 }

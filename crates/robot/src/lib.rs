@@ -3,11 +3,12 @@
 //!
 //! The [`Model`] holds constant data loaded from a URDF; a [`Workspace`] holds scratch buffers.
 //! Each algorithm is a plain function in its own module, Pinocchio style:
-//! [`forward_kinematics`], [`frame_jacobian`], [`rnea`], [`gravity`], [`bias`], [`crba`],
+//! [`forward_kinematics`], [`frame_jacobian`], [`all_terms`] (one pass: poses, `M`, `b`, `J̇q̇`), [`rnea`], [`gravity`], [`bias`], [`crba`],
 //! [`coriolis_matrix`], [`frame_acceleration`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
 //! [`planar::PlanarArm`] solves the planar 3R inverse kinematics. `spec` and `urdf_gen` turn
 //! the TOML description of `models/` into URDF.
 
+mod all_terms;
 mod coriolis;
 mod crba;
 pub mod dh;
@@ -28,11 +29,14 @@ mod urdf_gen;
 mod urdf_load;
 mod workspace;
 
+pub use all_terms::{all_terms, all_terms_at_placements, frame_drift};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, manipulability, potential_energy};
 pub use error::{ModelError, RobotError};
-pub use forward_kinematics::{forward_kinematics, frame_placement};
+pub use forward_kinematics::{
+    forward_kinematics, forward_kinematics_bodies, frame_placement, update_frame_placement,
+};
 pub use frame_acceleration::frame_acceleration;
 pub use jacobian::frame_jacobian;
 pub use lock::lock_joints;

@@ -111,3 +111,49 @@ pub fn inertia_times(i: &Inertia, v: &Motion) -> Force {
         ang: i.inertia * v.ang + i.com.cross(&lin),
     }
 }
+
+/// A rigid body's spatial inertia about the base origin, base axes: mass, first moment `m c` and
+/// rotational inertia about the origin. These add up linearly (composite bodies).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseInertia {
+    pub mass: f64,
+    pub first_moment: Vector3<f64>,
+    pub about_origin: nalgebra::Matrix3<f64>,
+}
+
+impl BaseInertia {
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            first_moment: Vector3::zeros(),
+            about_origin: nalgebra::Matrix3::zeros(),
+        }
+    }
+
+    /// Body `i` (inertia `body` in its own frame) at `placement` in the base.
+    pub fn of(body: &Inertia, placement: &Isometry3<f64>) -> Self {
+        let r = placement.rotation.to_rotation_matrix();
+        let c = placement.transform_point(&body.com.into()).coords;
+        Self {
+            mass: body.mass,
+            first_moment: c * body.mass,
+            about_origin: r.matrix() * body.inertia * r.matrix().transpose()
+                + crate::inertia::parallel_axis(body.mass, &c),
+        }
+    }
+
+    pub fn add(&mut self, o: &Self) {
+        self.mass += o.mass;
+        self.first_moment += o.first_moment;
+        self.about_origin += o.about_origin;
+    }
+
+    /// Momentum `I v` of a motion `v` (both about the base origin): `p = m v + ω × h`,
+    /// `L_O = I_O ω + h × v`.
+    pub fn times(&self, v: &Motion) -> Force {
+        Force {
+            lin: v.lin * self.mass + v.ang.cross(&self.first_moment),
+            ang: self.about_origin * v.ang + self.first_moment.cross(&v.lin),
+        }
+    }
+}

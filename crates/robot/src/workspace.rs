@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector, Isometry3};
 
 use crate::model::Model;
-use crate::spatial::{Force, Motion};
+use crate::spatial::{BaseInertia, Force, Motion};
 
 #[derive(Debug, Clone)]
 pub struct Workspace {
@@ -24,6 +24,8 @@ pub struct Workspace {
     pub(crate) f: Vec<Force>,
     pub(crate) s_world: Vec<Motion>,
     pub(crate) v_world: Vec<Motion>,
+    pub(crate) a_world: Vec<Motion>,
+    pub(crate) inertia_world: Vec<BaseInertia>,
 }
 
 impl Workspace {
@@ -41,6 +43,8 @@ impl Workspace {
             f: vec![Force::zero(); n],
             s_world: vec![Motion::zero(); n],
             v_world: vec![Motion::zero(); n],
+            a_world: vec![Motion::zero(); n],
+            inertia_world: vec![BaseInertia::zero(); n],
         }
     }
 }

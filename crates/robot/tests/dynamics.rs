@@ -210,3 +210,71 @@ fn mass_matrix_equals_the_lagrangian_sum_over_bodies() {
         }
     }
 }
+
+#[test]
+fn all_terms_equals_each_algorithm() {
+    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale.max(1.0);
+    for name in ROBOTS {
+        let model = model(name);
+        let (mut ws, mut each) = (Workspace::new(&model), Workspace::new(&model));
+        let mut rng = Rng::new(23);
+        let mut worst = 0.0f64;
+        for _ in 0..50 {
+            let q = rng.config(&model);
+            let qd: Vec<f64> = (0..q.len()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            robot::all_terms(&model, &mut ws, &q, &qd);
+            let mut again = Workspace::new(&model);
+            robot::forward_kinematics_bodies(&model, &mut again, &q);
+            robot::all_terms_at_placements(&model, &mut again, &qd);
+            assert_eq!(again.mass_matrix, ws.mass_matrix, "{name}: M at placements");
+            assert_eq!(again.tau, ws.tau, "{name}: b at placements");
+            let m = crba(&model, &mut each, &q).clone();
+            let scale = m.amax();
+            for (a, b) in ws.mass_matrix.iter().zip(m.iter()) {
+                assert!(close(*a, *b, scale), "{name}: M {a} vs {b}");
+                worst = worst.max((a - b).abs() / scale);
+            }
+            let b = bias(&model, &mut each, &q, &qd).clone();
+            for (x, y) in ws.tau.iter().zip(b.iter()) {
+                assert!(close(*x, *y, b.amax()), "{name}: b {x} vs {y}");
+            }
+            forward_kinematics(&model, &mut each, &q);
+            assert_eq!(ws.body_placements, each.body_placements, "{name}: bodies");
+            let zero = vec![0.0; q.len()];
+            for frame in 0..model.frames.len() {
+                let x = robot::update_frame_placement(&model, &mut ws, frame);
+                assert_eq!(x, each.frame_placements[frame], "{name}: frame {frame}");
+                let want = robot::frame_acceleration(&model, &mut each, &q, &qd, &zero, frame);
+                let got = robot::frame_drift(&model, &ws, frame);
+                for (a, b) in [(got.0, want.0), (got.1, want.1)] {
+                    assert!(
+                        (a - b).amax() <= 1e-12 * b.amax().max(1.0),
+                        "{name}: J̇q̇ {a} vs {b}"
+                    );
+                }
+            }
+        }
+        println!("{name}: largest |M_all_terms − M_crba| / max|M| = {worst:.1e}");
+    }
+}
+
+#[test]
+fn kinetic_energy_equals_half_qd_m_qd() {
+    for name in ROBOTS {
+        let model = model(name);
+        let mut ws = Workspace::new(&model);
+        let mut rng = Rng::new(5);
+        for _ in 0..50 {
+            let q = rng.config(&model);
+            let qd: Vec<f64> = (0..q.len()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let m = crba(&model, &mut ws, &q).clone();
+            let v = nalgebra::DVector::from_column_slice(&qd);
+            let want = 0.5 * (v.transpose() * &m * &v)[0];
+            let got = kinetic_energy(&model, &mut ws, &q, &qd);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                "{name}: {got} vs {want}"
+            );
+        }
+    }
+}

@@ -47,6 +47,8 @@ fn kinematics_and_dynamics_calls_do_not_allocate() {
         sink += bias(&model, &mut ws, &q, &qd)[2];
         sink += crba(&model, &mut ws, &q)[(0, 0)];
         sink += coriolis_matrix(&model, &mut ws, &q, &qd)[(1, 1)];
+        robot::all_terms(&model, &mut ws, &q, &qd);
+        sink += robot::frame_drift(&model, &ws, ee).0.x;
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());

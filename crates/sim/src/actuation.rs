@@ -5,15 +5,20 @@ use nalgebra::DVector;
 
 use crate::config::PlantConfig;
 
-/// The torques actually applied: `torques` clipped at the effort limits, each clip counted in
-/// `saturations[arm]`.
+/// The torques actually applied, into `applied` (resized only when its length differs):
+/// `torques` clipped at the effort limits, each clip counted in `saturations[arm]`.
 pub fn saturate(
     config: &PlantConfig,
     torques: [&DVector<f64>; 2],
     saturations: &mut [u64; 2],
-) -> [DVector<f64>; 2] {
-    let mut applied = [torques[0].clone(), torques[1].clone()];
+    applied: &mut [DVector<f64>; 2],
+) {
     for (k, t) in applied.iter_mut().enumerate() {
+        if t.len() == torques[k].len() {
+            t.copy_from(torques[k]);
+        } else {
+            *t = torques[k].clone();
+        }
         let arm = &config.arms[k];
         assert_eq!(
             t.len(),
@@ -29,5 +34,4 @@ pub fn saturate(
             }
         }
     }
-    applied
 }

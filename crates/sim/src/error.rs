@@ -66,6 +66,12 @@ pub enum PlantError {
     FixedEndEffector { arm: String },
     #[error("the reference plant does not model spherical grasps (rigid grasps only)")]
     SphericalGraspsUnsupported,
+    #[error("arm {arm}: {dofs} free joints, the reference plant takes at most {max} per arm")]
+    TooManyJoints {
+        arm: String,
+        dofs: usize,
+        max: usize,
+    },
     #[error("the state of a rigid closed chain is constrained: not settable")]
     RigidStateNotSettable,
     #[error("a state of {got} values, expected {expected}")]
@@ -218,6 +224,14 @@ mod tests {
             (
                 E::SphericalGraspsUnsupported,
                 "the reference plant does not model spherical grasps (rigid grasps only)".into(),
+            ),
+            (
+                E::TooManyJoints {
+                    arm: arm(),
+                    dofs: 8,
+                    max: 7,
+                },
+                format!("arm {}: 8 free joints, the reference plant takes at most 7 per arm", arm()),
             ),
             (
                 E::RigidStateNotSettable,

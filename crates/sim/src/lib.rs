@@ -133,8 +133,14 @@ pub trait Plant {
             (steps as f64 * dt - duration).abs() <= 1e-9 * duration.max(dt),
             "duration {duration} s is not a whole number of {dt} s steps"
         );
-        let applied =
-            actuation::saturate(&core.config, torques, &mut core.truth.torque_saturations);
+        // The last period's buffers take the new torques: an advance allocates nothing.
+        let mut applied = std::mem::take(&mut core.truth.torque);
+        actuation::saturate(
+            &core.config,
+            torques,
+            &mut core.truth.torque_saturations,
+            &mut applied,
+        );
         self.integrate([&applied[0], &applied[1]], steps);
         let core = self.core_mut();
         core.truth.time = core.steps as f64 * dt;

@@ -22,7 +22,9 @@ pub struct RunawayMonitor {
     /// Per arm and joint: since when (s) the joint is at a hard stop / saturated.
     at_stop: [Vec<Option<f64>>; 2],
     saturated: [Vec<Option<f64>>; 2],
-    /// `(time, kinetic energy)` over the last window.
+    /// `(time, kinetic energy)` of the window's running minimum: times increasing, energies
+    /// strictly increasing (a sample with a later, lower or equal sample can never be the
+    /// window's minimum again), so the front is the minimum over the last window in O(1).
     energy: VecDeque<(f64, f64)>,
     ws: [Workspace; 2],
     /// The largest value each check has seen so far (the summary's `runaway_peaks`: how close
@@ -125,6 +127,10 @@ impl RunawayMonitor {
                     )
                 })
                 .sum();
+            while self.energy.back().is_some_and(|(_, b)| *b >= e) {
+                self.energy.pop_back();
+            }
+            self.energy.push_back((t, e));
             while self
                 .energy
                 .front()
@@ -132,12 +138,7 @@ impl RunawayMonitor {
             {
                 self.energy.pop_front();
             }
-            self.energy.push_back((t, e));
-            let low = self
-                .energy
-                .iter()
-                .map(|(_, e)| *e)
-                .fold(f64::INFINITY, f64::min);
+            let low = self.energy.front().map_or(e, |(_, low)| *low);
             self.peaks.energy_growth = self.peaks.energy_growth.max(e - low);
             if e - low > l.energy_growth {
                 return fail(DivergenceCause::EnergyGrowth {

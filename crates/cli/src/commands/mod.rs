@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod cell;
 pub mod gen_urdf;
 pub mod model;

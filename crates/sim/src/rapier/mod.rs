@@ -56,6 +56,8 @@ struct Payload {
     centre_in_ee: Vector3<f64>,
     /// Velocity of C and angular velocity (W) before the last Rapier step.
     before: Option<[Vector3<f64>; 2]>,
+    /// The same at the state of the truth (the last refresh), the next call's start.
+    at_truth: Option<[Vector3<f64>; 2]>,
     /// Acceleration of C and angular acceleration (W) over the last Rapier step.
     acceleration: [Vector3<f64>; 2],
 }
@@ -368,6 +370,22 @@ impl RapierPlant {
             self.kin[1].update(self.core.truth.q[1].as_slice()),
         ];
         self.core.truth.ee = x;
+        // The object's acceleration over the last Rapier step, for end effector 1's share of
+        // its inertial wrench (first order in the step; exact at rest), from the twist at the
+        // new truth state (end effector 1's kinematics were just updated there).
+        if let Object::Rigid {
+            payload: Some(pl), ..
+        } = &mut self.object
+        {
+            let v = self.kin[0].twist(self.core.truth.qd[0].as_slice());
+            let omega = v.fixed_rows::<3>(3).into_owned();
+            let lever = x[0].rotation * pl.centre_in_ee;
+            let now = [v.fixed_rows::<3>(0) + omega.cross(&lever), omega];
+            if let Some(before) = pl.before.take() {
+                pl.acceleration = [0, 1].map(|i| (now[i] - before[i]) / self.params.dt);
+            }
+            pl.at_truth = Some(now);
+        }
         let p = [x[0].translation.vector, x[1].translation.vector];
         let h = self.params.dt / self.params.num_solver_iterations as f64;
         match &self.object {
@@ -557,7 +575,14 @@ impl Plant for RapierPlant {
         'outer: for step in 0..steps {
             for sub in 0..self.rapier_steps {
                 if step + 1 == steps && sub + 1 == self.rapier_steps {
-                    let before = self.payload_twist();
+                    // The twist before the last Rapier step: at the call's start, the truth's.
+                    let first = step == 0 && sub == 0;
+                    let before = match &self.object {
+                        Object::Rigid {
+                            payload: Some(pl), ..
+                        } if first => pl.at_truth,
+                        _ => self.payload_twist(),
+                    };
                     if let Object::Rigid {
                         payload: Some(pl), ..
                     } = &mut self.object
@@ -575,19 +600,6 @@ impl Plant for RapierPlant {
                     break 'outer;
                 }
             }
-        }
-        // The object's acceleration over the last Rapier step, for end effector 1's share of
-        // its inertial wrench (first order in the step; exact at rest).
-        let after = self.payload_twist();
-        if let (
-            Object::Rigid {
-                payload: Some(pl), ..
-            },
-            Some(after),
-        ) = (&mut self.object, after)
-            && let Some(before) = pl.before.take()
-        {
-            pl.acceleration = [0, 1].map(|i| (after[i] - before[i]) / params.dt);
         }
         self.refresh_truth();
     }

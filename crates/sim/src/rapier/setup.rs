@@ -190,6 +190,7 @@ fn merge_payload(
             .inverse_transform_point(&centre.translation.vector.into())
             .coords,
         before: None,
+        at_truth: None,
         acceleration: [Vector3::zeros(); 2],
     })
 }

@@ -5,64 +5,93 @@
 //! In the planar experiments the arms move in one plane and half of the six closure equations
 //! hold identically (their rows of `A` vanish): the multipliers are solved in the range of `A`
 //! at the start (`selector`, from its SVD), the out-of-plane wrench being carried by the brakes.
+//!
+//! The KKT system `[[M, Aᵀ], [A, 0]] [q̈; λ] = [τ − b − τ_f; −Ȧ q̇]` is solved by its Schur
+//! complement on the closure rows, each arm's `M = L Lᵀ` factored once per step (and reused by
+//! the velocity projection): `Z = L⁻¹ Aᵀ`, `w = L⁻¹ (τ − b − τ_f)`, `(Zᵀ Z) λ = Zᵀ w + Ȧ q̇`,
+//! `q̈ = L⁻ᵀ (w − Z λ)` (one forward solve per closure row, one backward solve per arm). Everything is 6 × 7 per arm (rows beyond the rank r are zero, and the
+//! Schur complement gets an identity block there, so their multipliers are zero).
 
-use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Vector3, Vector6};
+use nalgebra::{DMatrix, Isometry3, Matrix6, Vector3, Vector6};
 
-use super::Arm;
+use super::arm::{Arm, Jacobian, JacobianT, JointVector, MAX_DOF};
+use super::dense;
 use crate::object::stack;
 
 pub(crate) struct Closure {
     /// `X1⁻¹ X2` at rest.
     pub rest: Isometry3<f64>,
-    /// Rows spanning the range of `A` (r × 6, orthonormal).
-    selector: DMatrix<f64>,
+    /// Orthonormal rows spanning the range of `A` (the first `rank` rows; the others zero).
+    selector: Matrix6<f64>,
+    rank: usize,
 }
 
-fn gj(
+/// The closure Jacobian's blocks `S G_1 J_1` and `S G_2 J_2 = S J_2` at `x1` (rows beyond the
+/// rank and columns beyond each arm's `n` are zero).
+fn blocks(
+    selector: &Matrix6<f64>,
     x1: &Isometry3<f64>,
     rest: &Isometry3<f64>,
-    j1: &nalgebra::Matrix6xX<f64>,
-    j2: &nalgebra::Matrix6xX<f64>,
-) -> DMatrix<f64> {
-    let (n1, n2) = (j1.ncols(), j2.ncols());
+    j1: &Jacobian,
+    j2: &Jacobian,
+) -> [Jacobian; 2] {
     let d = x1.rotation * rest.translation.vector;
-    let mut a = DMatrix::zeros(6, n1 + n2);
-    for c in 0..n1 {
+    let mut g1j1 = Jacobian::zeros();
+    for c in 0..j1.ncols() {
         let v = j1.fixed_view::<3, 1>(0, c).into_owned();
         let w = j1.fixed_view::<3, 1>(3, c).into_owned();
-        a.fixed_view_mut::<3, 1>(0, c)
+        g1j1.fixed_view_mut::<3, 1>(0, c)
             .copy_from(&(-v + d.cross(&w)));
-        a.fixed_view_mut::<3, 1>(3, c).copy_from(&-w);
+        g1j1.fixed_view_mut::<3, 1>(3, c).copy_from(&-w);
     }
-    for c in 0..n2 {
-        a.fixed_view_mut::<3, 1>(0, n1 + c)
-            .copy_from(&j2.fixed_view::<3, 1>(0, c));
-        a.fixed_view_mut::<3, 1>(3, n1 + c)
-            .copy_from(&j2.fixed_view::<3, 1>(3, c));
+    [selector * g1j1, selector * j2]
+}
+
+/// `Z_k = L_k⁻¹ A_kᵀ` of both arms (a column per closure row; the first `rank` are non-zero).
+fn forward_columns(arms: &[&mut Arm; 2], a: &[Jacobian; 2], rank: usize) -> [JacobianT; 2] {
+    [0, 1].map(|k| {
+        let mut z = a[k].transpose();
+        for r in 0..rank {
+            arms[k].forward(&mut z.as_mut_slice()[r * MAX_DOF..(r + 1) * MAX_DOF]);
+        }
+        z
+    })
+}
+
+/// `b ← S⁻¹ b` on the leading `rank` block of a Schur complement (factored in place); false
+/// when it is not positive definite.
+fn solve_rank(schur: &mut Matrix6<f64>, rank: usize, b: &mut Vector6<f64>) -> bool {
+    if !dense::cholesky(schur, rank) {
+        return false;
     }
-    a
+    dense::solve(schur, rank, b.as_mut_slice());
+    true
 }
 
 impl Closure {
-    pub fn new(
-        x1: &Isometry3<f64>,
-        x2: &Isometry3<f64>,
-        j1: &nalgebra::Matrix6xX<f64>,
-        j2: &nalgebra::Matrix6xX<f64>,
-    ) -> Self {
+    pub fn new(arms: [&Arm; 2]) -> Self {
+        let (x1, x2) = (arms[0].x, arms[1].x);
         let rest = x1.inverse() * x2;
-        let a = gj(x1, &rest, j1, j2);
-        let svd = a.clone().svd(true, false);
+        let (n1, n2) = (arms[0].n, arms[1].n);
+        let [a1, a2] = blocks(&Matrix6::identity(), &x1, &rest, &arms[0].jac, &arms[1].jac);
+        let mut a = DMatrix::zeros(6, n1 + n2);
+        a.columns_mut(0, n1).copy_from(&a1.columns(0, n1));
+        a.columns_mut(n1, n2).copy_from(&a2.columns(0, n2));
+        let svd = a.svd(true, false);
         let u = svd.u.expect("requested");
         let tol = 1e-9 * svd.singular_values.max();
         let rows: Vec<usize> = (0..svd.singular_values.len())
             .filter(|&k| svd.singular_values[k] > tol)
             .collect();
-        let mut selector = DMatrix::zeros(rows.len(), 6);
+        let mut selector = Matrix6::zeros();
         for (r, &k) in rows.iter().enumerate() {
             selector.row_mut(r).copy_from(&u.column(k).transpose());
         }
-        Self { rest, selector }
+        Self {
+            rest,
+            selector,
+            rank: rows.len(),
+        }
     }
 
     /// Closure error in W: `[p2 − p1 − R1 p_r,0¹; R1 log(R1ᵀ R2 R_r,0ᵀ)]`.
@@ -75,14 +104,21 @@ impl Closure {
         stack(&p, &o)
     }
 
-    /// `Ȧ q̇`: the closure's acceleration at `q̈ = 0`.
-    fn velocity_product(&self, arms: &mut [&mut Arm; 2], x1: &Isometry3<f64>) -> Vector6<f64> {
-        let zero1 = vec![0.0; arms[0].kin.model.dof()];
-        let zero2 = vec![0.0; arms[1].kin.model.dof()];
-        let (e1, e2) = (arms[0].kin.ee, arms[1].kin.ee);
-        let b1 = arms[0].acceleration(&zero1, e1);
-        let b2 = arms[1].acceleration(&zero2, e2);
-        let d = x1.rotation * self.rest.translation.vector;
+    /// `S G J` of both arms at their current kinematics.
+    fn jacobian(&self, arms: &[&mut Arm; 2]) -> [Jacobian; 2] {
+        blocks(
+            &self.selector,
+            &arms[0].x,
+            &self.rest,
+            &arms[0].jac,
+            &arms[1].jac,
+        )
+    }
+
+    /// `Ȧ q̇`: the closure's acceleration at `q̈ = 0`, from the arms' drift accelerations.
+    fn velocity_product(&self, arms: &[&mut Arm; 2]) -> Vector6<f64> {
+        let (b1, b2) = (arms[0].drift, arms[1].drift);
+        let d = arms[0].x.rotation * self.rest.translation.vector;
         let w1: Vector3<f64> = arms[0].twist().fixed_rows::<3>(3).into_owned();
         let (a1, a2) = (
             b1.fixed_rows::<3>(0).into_owned(),
@@ -99,110 +135,72 @@ impl Closure {
     }
 
     /// Joint accelerations of both arms and the multipliers `λ` (the wrench end effector 2
-    /// exerts on the object, W), from the KKT system. Uses each arm's `mass` and `rhs`.
-    pub fn accelerations(
-        &mut self,
-        mut arms: [&mut Arm; 2],
-        x: &[Isometry3<f64>; 2],
-    ) -> ([DVector<f64>; 2], Vector6<f64>) {
-        let n1 = arms[0].kin.model.dof();
-        let a = &self.selector * gj(&x[0], &self.rest, &arms[0].kin.jac, &arms[1].kin.jac);
-        let c = &self.selector * self.velocity_product(&mut arms, &x[0]);
-        let (m1, m2) = match (
-            Cholesky::new(arms[0].mass.clone()),
-            Cholesky::new(arms[1].mass.clone()),
-        ) {
-            (Some(a), Some(b)) => (a, b),
-            _ => {
-                return (
-                    [0, 1].map(|k| DVector::from_element(arms[k].kin.model.dof(), f64::NAN)),
-                    Vector6::repeat(f64::NAN),
-                );
-            }
-        };
-        let solve = |x: &DMatrix<f64>| -> DMatrix<f64> {
-            let (top, bottom) = (
-                x.rows(0, n1).into_owned(),
-                x.rows(n1, x.nrows() - n1).into_owned(),
-            );
-            let mut out = DMatrix::zeros(x.nrows(), x.ncols());
-            out.rows_mut(0, n1).copy_from(&m1.solve(&top));
-            out.rows_mut(n1, x.nrows() - n1)
-                .copy_from(&m2.solve(&bottom));
-            out
-        };
-        let mut rhs = DMatrix::zeros(n1 + arms[1].kin.model.dof(), 1);
-        rhs.rows_mut(0, n1).copy_from(&arms[0].rhs);
-        rhs.rows_mut(n1, arms[1].kin.model.dof())
-            .copy_from(&arms[1].rhs);
-        let free = solve(&rhs);
-        let y = solve(&a.transpose());
-        let s = &a * &y;
-        let lambda_r = match Cholesky::new(s) {
-            Some(ch) => {
-                ch.solve(&(&a * &free + DMatrix::from_column_slice(c.len(), 1, c.as_slice())))
-            }
-            None => DMatrix::from_element(a.nrows(), 1, f64::NAN),
-        };
-        let qdd = free - y * &lambda_r;
-        let lambda = self.selector.transpose() * lambda_r;
-        let split = [
-            DVector::from_column_slice(&qdd.as_slice()[..n1]),
-            DVector::from_column_slice(&qdd.as_slice()[n1..]),
-        ];
-        (split, Vector6::from_column_slice(lambda.as_slice()))
+    /// exerts on the object, W), from the KKT system, with the arms' terms of this step.
+    pub fn accelerations(&self, arms: [&mut Arm; 2]) -> ([JointVector; 2], Vector6<f64>) {
+        let r = self.rank;
+        let a = self.jacobian(&arms);
+        let z = forward_columns(&arms, &a, r);
+        let mut w = [arms[0].rhs, arms[1].rhs];
+        for (arm, wk) in arms.iter().zip(w.iter_mut()) {
+            arm.forward(&mut wk.as_mut_slice()[..arm.n]);
+        }
+        let mut schur = z[0].tr_mul(&z[0]) + z[1].tr_mul(&z[1]);
+        let mut lambda_r =
+            z[0].tr_mul(&w[0]) + z[1].tr_mul(&w[1]) + self.selector * self.velocity_product(&arms);
+        if !solve_rank(&mut schur, r, &mut lambda_r) {
+            lambda_r = Vector6::repeat(f64::NAN);
+        }
+        let qdd = [0, 1].map(|k| {
+            let mut v = w[k] - z[k] * lambda_r;
+            arms[k].backward(&mut v);
+            v
+        });
+        (qdd, self.selector.tr_mul(&lambda_r))
     }
 
     /// `h = Gᵀ λ`: the wrenches both end effectors exert on the object (W).
-    pub fn wrenches(&self, lambda: &Vector6<f64>, x: &[Isometry3<f64>; 2]) -> [Vector6<f64>; 2] {
+    pub fn wrenches(&self, lambda: &Vector6<f64>, x1: &Isometry3<f64>) -> [Vector6<f64>; 2] {
         let f = lambda.fixed_rows::<3>(0).into_owned();
         let m = lambda.fixed_rows::<3>(3).into_owned();
-        let d = x[0].rotation * self.rest.translation.vector;
+        let d = x1.rotation * self.rest.translation.vector;
         [stack(&-f, &(-d.cross(&f) - m)), *lambda]
     }
 
     /// Moves positions back onto `c(q) = 0` (Newton, least-norm steps) and velocities onto
     /// `A q̇ = 0`, weighted by the mass matrices of the step (so no kinetic energy is added).
-    pub fn project(&mut self, arms: [&mut Arm; 2]) {
-        let n1 = arms[0].kin.model.dof();
-        let mut a;
-        let mut iterations = 0;
-        loop {
-            let x = [arms[0].kinematics(), arms[1].kinematics()];
-            a = &self.selector * gj(&x[0], &self.rest, &arms[0].kin.jac, &arms[1].kin.jac);
-            let e = &self.selector * self.residual(&x[0], &x[1]);
-            if e.amax() < 1e-13 || iterations == 4 {
+    /// Leaves both arms' kinematics current at the projected positions.
+    pub fn project(&self, mut arms: [&mut Arm; 2]) {
+        let r = self.rank;
+        for iteration in 0..=4 {
+            let (x1, x2) = (arms[0].pose(), arms[1].pose());
+            let mut e = self.selector * self.residual(&x1, &x2);
+            arms[0].jacobian();
+            arms[1].jacobian();
+            if e.amax() < 1e-13 || iteration == 4 {
                 break;
             }
-            let Some(ch) = Cholesky::new(&a * a.transpose()) else {
+            let a = self.jacobian(&arms);
+            let mut aat = a[0] * a[0].transpose() + a[1] * a[1].transpose();
+            if !solve_rank(&mut aat, r, &mut e) {
                 return;
-            };
-            let dq = a.transpose() * ch.solve(&e);
-            arms[0].q -= dq.rows(0, n1);
-            arms[1].q -= dq.rows(n1, dq.nrows() - n1);
-            iterations += 1;
+            }
+            for (arm, ak) in arms.iter_mut().zip(&a) {
+                arm.q -= ak.tr_mul(&e);
+                arm.moved();
+            }
         }
-        let mut qd = DVector::zeros(a.ncols());
-        qd.rows_mut(0, n1).copy_from(&arms[0].qd);
-        qd.rows_mut(n1, a.ncols() - n1).copy_from(&arms[1].qd);
-        let (Some(m1), Some(m2)) = (
-            Cholesky::new(arms[0].mass.clone()),
-            Cholesky::new(arms[1].mass.clone()),
-        ) else {
+        let a = self.jacobian(&arms);
+        let z = forward_columns(&arms, &a, r);
+        let mut schur = z[0].tr_mul(&z[0]) + z[1].tr_mul(&z[1]);
+        let mut correction = a[0] * arms[0].qd + a[1] * arms[1].qd;
+        if !solve_rank(&mut schur, r, &mut correction) {
             return;
-        };
-        let at = a.transpose();
-        let mut y = DMatrix::zeros(at.nrows(), at.ncols());
-        y.rows_mut(0, n1)
-            .copy_from(&m1.solve(&at.rows(0, n1).into_owned()));
-        y.rows_mut(n1, at.nrows() - n1)
-            .copy_from(&m2.solve(&at.rows(n1, at.nrows() - n1).into_owned()));
-        let Some(ch) = Cholesky::new(&a * &y) else {
-            return;
-        };
-        let correction = &y * ch.solve(&(&a * &qd));
-        qd -= correction;
-        arms[0].qd.copy_from(&qd.rows(0, n1));
-        arms[1].qd.copy_from(&qd.rows(n1, qd.nrows() - n1));
+        }
+        for (arm, zk) in arms.iter_mut().zip(&z) {
+            let mut v = zk * correction;
+            arm.backward(&mut v);
+            // Velocities only: the placements and kinematics of q stay current.
+            arm.qd -= v;
+        }
     }
 }

@@ -11,79 +11,23 @@
 //! semi-implicit Euler with, for the rigid object, projection of positions (Newton) and
 //! velocities (mass-weighted) onto the constraint after every step.
 
+mod arm;
 mod closure;
+mod dense;
 
-use nalgebra::{Cholesky, DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
+use nalgebra::{DVector, Isometry3, Matrix3, Vector3, Vector6};
 use robot::inertia::Inertia;
-use robot::{Frame, Workspace, bias, crba, frame_acceleration};
+use robot::{Frame, Model};
 
-use crate::arm_kinematics::ArmKinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
 use crate::object::{HeldObject, closure_residual, stack};
 use crate::{Plant, PlantCore, PlantState};
 
+use arm::{Arm, JointVector};
 use closure::Closure;
 
-/// One arm's kinematics and state; vectors are the free joints.
-struct Arm {
-    kin: ArmKinematics,
-    q: DVector<f64>,
-    qd: DVector<f64>,
-    /// `M` and `τ − b − τ_f` of the last evaluation.
-    mass: DMatrix<f64>,
-    rhs: DVector<f64>,
-}
-
-impl Arm {
-    fn new(config: &crate::config::ArmPlant, gravity: &Vector3<f64>) -> Self {
-        let n = config.model.dof();
-        Self {
-            kin: ArmKinematics::new(config, gravity),
-            q: config.q0.clone(),
-            qd: DVector::zeros(n),
-            mass: DMatrix::zeros(n, n),
-            rhs: DVector::zeros(n),
-        }
-    }
-
-    /// Forward kinematics, W Jacobian of the end effector and its pose in W.
-    fn kinematics(&mut self) -> Isometry3<f64> {
-        self.kin.update(self.q.as_slice())
-    }
-
-    fn twist(&self) -> Vector6<f64> {
-        self.kin.twist(self.qd.as_slice())
-    }
-
-    /// `M` and `τ − b − τ_f` at the current state, for applied torques `tau`.
-    fn dynamics(&mut self, tau: &DVector<f64>, friction: bool) {
-        let (model, ws) = (&self.kin.model, &mut self.kin.ws);
-        self.mass.copy_from(crba(model, ws, self.q.as_slice()));
-        let b = bias(model, ws, self.q.as_slice(), self.qd.as_slice());
-        self.rhs.copy_from(tau);
-        self.rhs -= b;
-        if friction {
-            for (i, joint) in model.joints.iter().enumerate() {
-                self.rhs[i] -= joint.friction.torque(self.qd[i]);
-            }
-        }
-    }
-
-    /// Classical acceleration `[p̈; ω̇]` of a frame (W) at joint accelerations `qdd`.
-    fn acceleration(&mut self, qdd: &[f64], frame: usize) -> Vector6<f64> {
-        let (lin, ang) = frame_acceleration(
-            &self.kin.model,
-            &mut self.kin.ws,
-            self.q.as_slice(),
-            self.qd.as_slice(),
-            qdd,
-            frame,
-        );
-        let r = self.kin.base.rotation;
-        stack(&(r * lin), &(r * ang))
-    }
-}
+pub use arm::MAX_DOF;
 
 /// A rigid object's mass, carried by arm 1 (at frame `frame` of its model, the object centre).
 struct Payload {
@@ -97,12 +41,13 @@ enum Object {
     None,
     Compliant(Box<dyn HeldObject>),
     Rigid {
-        closure: Closure,
+        closure: Box<Closure>,
         payload: Option<Payload>,
     },
 }
 
-/// The reference integrator as a [`Plant`].
+/// The reference integrator as a [`Plant`]. A step allocates nothing (the counting-allocator
+/// test of the plants checks it).
 pub struct ReferencePlant {
     core: PlantCore,
     arms: [Arm; 2],
@@ -110,12 +55,13 @@ pub struct ReferencePlant {
 }
 
 impl ReferencePlant {
+    /// Arms of at most [`MAX_DOF`] free joints each.
     pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
         let mut arms = [
-            Arm::new(&config.arms[0], &config.gravity),
-            Arm::new(&config.arms[1], &config.gravity),
+            Arm::new(&config.arms[0], &config.gravity)?,
+            Arm::new(&config.arms[1], &config.gravity)?,
         ];
-        let x = [arms[0].kinematics(), arms[1].kinematics()];
+        let x = [arms[0].x, arms[1].x];
         let object = match &config.object {
             ObjectModel::None => Object::None,
             ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => Object::Compliant(
@@ -131,9 +77,19 @@ impl ReferencePlant {
                 return Err(PlantError::SphericalGraspsUnsupported);
             }
             ObjectModel::Rigid { mass, inertia, .. } => {
-                let payload = (*mass > 0.0)
-                    .then(|| attach_payload(&mut arms[0], &x[0], &x[1], *mass, inertia));
-                let closure = Closure::new(&x[0], &x[1], &arms[0].kin.jac, &arms[1].kin.jac);
+                let payload = (*mass > 0.0).then(|| {
+                    let p = attach_payload(
+                        &mut arms[0].model,
+                        arms[0].ee,
+                        &x[0],
+                        &x[1],
+                        *mass,
+                        inertia,
+                    );
+                    arms[0].model_changed();
+                    p
+                });
+                let closure = Box::new(Closure::new([&arms[0], &arms[1]]));
                 Object::Rigid { closure, payload }
             }
         };
@@ -146,10 +102,9 @@ impl ReferencePlant {
 
     /// One physics step of length `dt` with torques `tau` (already saturated).
     fn step(&mut self, tau: [&DVector<f64>; 2], dt: f64) {
-        let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
         let friction = self.core.config.friction;
         for (arm, t) in self.arms.iter_mut().zip(tau) {
-            arm.dynamics(t, friction);
+            arm.terms(t, friction);
         }
         let (qdd, wrench) = match &mut self.object {
             Object::None => (
@@ -157,25 +112,24 @@ impl ReferencePlant {
                 [Vector6::zeros(); 2],
             ),
             Object::Compliant(spring) => {
-                let h = spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist());
+                let [a1, a2] = &self.arms;
+                let h = spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist());
                 (self.free_accelerations(&h), h)
             }
             Object::Rigid { closure, payload } => {
                 let [a1, a2] = &mut self.arms;
-                let (qdd, lambda) = closure.accelerations([a1, a2], &x);
-                let mut h = closure.wrenches(&lambda, &x);
+                let (qdd, lambda) = closure.accelerations([a1, a2]);
+                let mut h = closure.wrenches(&lambda, &a1.x);
                 if let Some(p) = payload {
-                    h[0] += payload_wrench(a1, &qdd[0], p, &x[0], &self.core.config.gravity);
+                    h[0] += payload_wrench(a1, &qdd[0], p, &self.core.config.gravity);
                 }
                 (qdd, h)
             }
         };
         for (arm, a) in self.arms.iter_mut().zip(&qdd) {
-            arm.qd.axpy(dt, a, 1.0);
-            let qd = arm.qd.clone();
-            arm.q.axpy(dt, &qd, 1.0);
+            arm.integrate(a, dt);
         }
-        if let Object::Rigid { closure, .. } = &mut self.object {
+        if let Object::Rigid { closure, .. } = &self.object {
             let [a1, a2] = &mut self.arms;
             closure.project([a1, a2]);
         }
@@ -183,23 +137,25 @@ impl ReferencePlant {
     }
 
     /// `q̈_i = M_i⁻¹ (τ − b − τ_f − J_iᵀ h_i)` for known wrenches.
-    fn free_accelerations(&mut self, h: &[Vector6<f64>; 2]) -> [DVector<f64>; 2] {
+    fn free_accelerations(&self, h: &[Vector6<f64>; 2]) -> [JointVector; 2] {
         [0, 1].map(|k| {
-            let arm = &mut self.arms[k];
-            let rhs = &arm.rhs - arm.kin.jac.transpose() * h[k];
-            match Cholesky::new(arm.mass.clone()) {
-                Some(c) => c.solve(&rhs),
-                None => DVector::from_element(rhs.len(), f64::NAN),
-            }
+            let arm = &self.arms[k];
+            let mut qdd = arm.rhs - arm.jac.tr_mul(&h[k]);
+            arm.solve(&mut qdd);
+            qdd
         })
     }
 
     fn refresh_truth(&mut self) {
-        let x = [self.arms[0].kinematics(), self.arms[1].kinematics()];
-        for k in 0..2 {
-            self.core.truth.q[k].copy_from(&self.arms[k].q);
-            self.core.truth.qd[k].copy_from(&self.arms[k].qd);
+        for (k, arm) in self.arms.iter_mut().enumerate() {
+            // The pose is enough here; the next step computes the Jacobian with the rest.
+            if !arm.placements_current() {
+                arm.pose();
+            }
+            self.core.truth.q[k].copy_from_slice(arm.q());
+            self.core.truth.qd[k].copy_from_slice(arm.qd());
         }
+        let x = [self.arms[0].x, self.arms[1].x];
         self.core.truth.ee = x;
         self.core.truth.closure_residual = match &self.object {
             Object::Rigid { closure, .. } => closure_residual(&closure.rest, &x[0], &x[1]),
@@ -208,16 +164,18 @@ impl ReferencePlant {
     }
 }
 
-/// Merges the object's mass into arm 1's end-effector body and adds a frame at its centre C.
+/// Merges the object's mass into the end-effector body of `model` (arm 1's, end-effector
+/// frame `ee`) and adds a frame at its centre C.
 fn attach_payload(
-    arm: &mut Arm,
+    model: &mut Model,
+    ee: usize,
     x1: &Isometry3<f64>,
     x2: &Isometry3<f64>,
     mass: f64,
     inertia_w: &Matrix3<f64>,
 ) -> Payload {
     let c = 0.5 * (x1.translation.vector + x2.translation.vector);
-    let ee = &arm.kin.model.frames[arm.kin.ee];
+    let ee = &model.frames[ee];
     let body = ee.body.expect("the end-effector frame moves");
     // Object frame: at C with the end-effector's axes; its pose in the body frame.
     let local_c = x1.inverse_transform_point(&c.into()).coords;
@@ -230,16 +188,15 @@ fn attach_payload(
         com: nalgebra::Vector3::zeros(),
         inertia: inertia_ee,
     };
-    let j = &mut arm.kin.model.joints[body];
+    let j = &mut model.joints[body];
     j.body = j.body.combined(&local.transformed(&in_body));
-    arm.kin.model.frames.push(Frame {
+    model.frames.push(Frame {
         name: "object".into(),
         body: Some(body),
         placement: in_body,
     });
-    arm.kin.ws = Workspace::new(&arm.kin.model);
     Payload {
-        frame: arm.kin.model.frames.len() - 1,
+        frame: model.frames.len() - 1,
         mass,
         inertia: inertia_ee,
     }
@@ -247,28 +204,31 @@ fn attach_payload(
 
 /// The wrench end effector 1 spends on the object itself (Newton–Euler of the object about C,
 /// moved to the end-effector origin): `f = m (a_C − g)`, `μ = I α + ω × I ω + (C − p1) × f`.
+/// C rides on the end-effector body: `a_C = p̈_1 + α × r + ω × (ω × r)`, `r = C − p1`, with
+/// `[p̈_1; α] = J_1 q̈ + J̇_1 q̇` of this step.
 fn payload_wrench(
     arm: &mut Arm,
-    qdd: &DVector<f64>,
+    qdd: &JointVector,
     p: &Payload,
-    x1: &Isometry3<f64>,
     gravity: &Vector3<f64>,
 ) -> Vector6<f64> {
-    let acc = arm.acceleration(qdd.as_slice(), p.frame);
-    let placement = arm.kin.base * arm.kin.ws.frame_placements[p.frame];
+    let ee_acc = arm.jac * qdd + arm.drift;
+    let placement = arm.base * robot::update_frame_placement(&arm.model, &mut arm.ws, p.frame);
+    let lever = placement.translation.vector - arm.x.translation.vector;
+    let omega = arm.twist().fixed_rows::<3>(3).into_owned();
+    let alpha = ee_acc.fixed_rows::<3>(3).into_owned();
+    let acc_c = ee_acc.fixed_rows::<3>(0) + alpha.cross(&lever) + omega.cross(&omega.cross(&lever));
     let r = placement.rotation.to_rotation_matrix();
     let inertia = r.matrix() * p.inertia * r.matrix().transpose();
-    let omega = arm.twist().fixed_rows::<3>(3).into_owned();
-    let f = p.mass * (acc.fixed_rows::<3>(0) - gravity);
-    let moment_c = inertia * acc.fixed_rows::<3>(3) + omega.cross(&(inertia * omega));
-    let lever = placement.translation.vector - x1.translation.vector;
+    let f = p.mass * (acc_c - gravity);
+    let moment_c = inertia * alpha + omega.cross(&(inertia * omega));
     stack(&f, &(moment_c + lever.cross(&f)))
 }
 
 impl PlantState for ReferencePlant {
     fn state(&self) -> DVector<f64> {
         let [a1, a2] = &self.arms;
-        let parts = [&a1.q, &a2.q, &a1.qd, &a2.qd];
+        let parts = [a1.q(), a2.q(), a1.qd(), a2.qd()];
         DVector::from_iterator(
             parts.iter().map(|v| v.len()).sum(),
             parts.iter().flat_map(|v| v.iter().copied()),
@@ -282,7 +242,7 @@ impl PlantState for ReferencePlant {
         if matches!(self.object, Object::Rigid { .. }) {
             return Err(PlantError::RigidStateNotSettable);
         }
-        let n = [self.arms[0].q.len(), self.arms[1].q.len()];
+        let n = [self.arms[0].n, self.arms[1].n];
         if x.len() != 2 * (n[0] + n[1]) {
             return Err(PlantError::StateLength {
                 got: x.len(),
@@ -290,18 +250,22 @@ impl PlantState for ReferencePlant {
             });
         }
         self.core.runaway.reset();
-        let [a1, a2] = &mut self.arms;
         let mut at = 0;
-        for v in [&mut a1.q, &mut a2.q, &mut a1.qd, &mut a2.qd] {
-            let len = v.len();
-            v.copy_from(&x.rows(at, len));
-            at += len;
+        for part in 0..4 {
+            let arm = &mut self.arms[part % 2];
+            let n = arm.n;
+            let v = if part < 2 { &mut arm.q } else { &mut arm.qd };
+            v.rows_mut(0, n).copy_from(&x.rows(at, n));
+            at += n;
+            arm.moved();
         }
         self.refresh_truth();
         self.core.truth.wrench = match &self.object {
             Object::Compliant(spring) => {
-                let x = &self.core.truth.ee;
-                spring.wrenches(&x[0], &x[1], &self.arms[0].twist(), &self.arms[1].twist())
+                let [a1, a2] = &mut self.arms;
+                a1.jacobian();
+                a2.jacobian();
+                spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist())
             }
             _ => [Vector6::zeros(); 2],
         };
@@ -323,11 +287,7 @@ impl Plant for ReferencePlant {
         for _ in 0..steps {
             self.step(applied, dt);
             self.core.steps += 1;
-            if !self
-                .arms
-                .iter()
-                .all(|a| a.q.iter().chain(a.qd.iter()).all(|v| v.is_finite()))
-            {
+            if !self.arms.iter().all(Arm::is_finite) {
                 break;
             }
         }

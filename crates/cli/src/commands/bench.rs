@@ -1,0 +1,509 @@
+//! `run-scenario bench`: physics steps per second of both plants on the cell of
+//! `scenarios/cell.toml`, planar (3 + 3 free joints) and spatial (6 + 7), rigid and compliant
+//! object, with the closure residual of the rigid object under a squeeze beside the speed.
+//!
+//! Each case starts at the compress-5mm start at rest and holds the static torques
+//! `τ_i = g_i(q0) + J_iᵀ h_i` (eq. (2.50) at rest): `h_1 = ½ m g↑ + F u`, `h_2 = ½ m g↑ − F u`,
+//! `u` the unit vector from end effector 1 to 2, so the arms stay where they are and a rigid
+//! object carries an internal squeeze of `F` (the object's weight shared equally; the compliant
+//! object is massless and unsqueezed, `F = 0`). One round, after a warm-up, times `steps` calls
+//! of [`Plant::integrate`] for one step (the physics step with the state and the constraint
+//! wrenches read back: the peer of MuJoCo's `mj_step`), then `steps` calls of
+//! `advance_torques(τ, dt)` (the same plus saturation, divergence and runaway checks, as a run
+//! calls it), in episodes of `--episode` steps from rest (see [`time`]). `bench/peers/` runs
+//! the same cases in MuJoCo, interleaved with these rounds.
+
+use std::time::Instant;
+
+use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
+use scenario::Cell;
+use serde::Serialize;
+use sim::rapier::RapierPlant;
+use sim::reference::ReferencePlant;
+use sim::{ArmKinematics, ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
+
+use crate::CliError;
+use crate::models::{models_dir, scenarios_dir};
+
+/// The rigid object of the cases (compress-5mm's rigid variants carry the thesis' massless
+/// object; a mass exercises the payload path the plants have).
+pub const OBJECT_MASS: f64 = 3.0;
+/// Its inertia about the centre, W axes: a 0.1 m bar of 3 kg, roughly.
+pub const OBJECT_INERTIA: [f64; 3] = [2.7e-3, 6e-4, 2.7e-3];
+/// compress-5mm's compliant object: stiffness and damping, absolute-frame axes.
+pub const SPRING_STIFFNESS: [f64; 6] = [3e4, 3e4, 3e4, 3e3, 3e3, 3e3];
+pub const SPRING_DAMPING: [f64; 6] = [100.0, 100.0, 100.0, 5.0, 5.0, 5.0];
+/// The internal squeeze of the rigid cases, N (the α = 1 rigid squeeze of compress-5mm).
+pub const SQUEEZE: f64 = 400.0;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Timed physics steps per case and round.
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: u64,
+    /// Steps per episode: each episode starts from a plant built at rest (untimed).
+    #[arg(long, default_value_t = 1000)]
+    pub episode: u64,
+    /// Rounds (the table shows min/median/max over them).
+    #[arg(long, default_value_t = 3)]
+    pub rounds: usize,
+    /// Only this case (repeatable): planar-rigid, planar-compliant, spatial-rigid, spatial-compliant.
+    #[arg(long)]
+    pub case: Vec<String>,
+    /// Only this plant (repeatable): reference, rapier.
+    #[arg(long)]
+    pub plant: Vec<String>,
+    /// Rapier substeps per 1 ms step (repeatable; default 1 and 4).
+    #[arg(long)]
+    pub substeps: Vec<usize>,
+    /// Print the rounds and the cases' set-up (joints, torques, poses) as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub const CASES: [&str; 4] = [
+    "planar-rigid",
+    "planar-compliant",
+    "spatial-rigid",
+    "spatial-compliant",
+];
+pub const DT: f64 = 0.001;
+
+/// One arm of a case as a peer must rebuild it.
+#[derive(Debug, Serialize)]
+pub struct ArmSetup {
+    pub name: String,
+    pub model: String,
+    pub urdf: String,
+    pub base_xyz: [f64; 3],
+    /// Base orientation, quaternion `[w, x, y, z]`.
+    pub base_quat_wxyz: [f64; 4],
+    /// The free joints, in the order of `q0` and `tau`.
+    pub free_joints: Vec<String>,
+    /// The braked joints and their positions.
+    pub braked: Vec<(String, f64)>,
+    pub q0: Vec<f64>,
+    pub tau: Vec<f64>,
+    /// Reflected rotor inertia of each free joint (the models' `armature`).
+    pub armature: Vec<f64>,
+    /// End-effector pose at `q0` (W): origin and quaternion `[w, x, y, z]`.
+    pub ee_xyz: [f64; 3],
+    pub ee_quat_wxyz: [f64; 4],
+    /// Joint-space mass matrix at `q0` (free joints, armature included), row-major.
+    pub mass_matrix: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct CaseSetup {
+    pub case: String,
+    pub dt: f64,
+    pub gravity: [f64; 3],
+    pub arms: Vec<ArmSetup>,
+    /// `rigid` (mass on end effector 1, at the centre C) or `compliant` (massless spring).
+    pub object: String,
+    pub object_mass: f64,
+    /// Object centre C (W) and inertia about C (W axes, diagonal).
+    pub object_centre: [f64; 3],
+    pub object_inertia: [f64; 3],
+    pub spring_stiffness: [f64; 6],
+    pub spring_damping: [f64; 6],
+    pub squeeze_n: f64,
+    pub friction: bool,
+}
+
+#[derive(Debug, Serialize, Clone)]
+pub struct Timing {
+    pub case: String,
+    pub plant: String,
+    pub substeps: usize,
+    pub round: usize,
+    pub steps: u64,
+    /// One physics step ([`Plant::integrate`]), µs.
+    pub us_per_step: f64,
+    /// One `advance_torques` of one step (with the checks), µs.
+    pub us_per_advance: f64,
+    /// Largest closure residual over the timed steps (rigid object), m and rad.
+    pub closure_m: f64,
+    pub closure_rad: f64,
+    /// Internal force ‖(h_1 − h_2)/2‖ at the end, N.
+    pub internal_force_n: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    machine: String,
+    setups: Vec<CaseSetup>,
+    rounds: Vec<Timing>,
+}
+
+fn cell() -> Result<Cell, CliError> {
+    let path = scenarios_dir().join("cell.toml");
+    Cell::from_file(&path, &models_dir()).map_err(|e| CliError::BadInput(e.to_string()))
+}
+
+/// The plant configuration and the held torques of `case`.
+pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]), CliError> {
+    let (spatial, rigid) = match case {
+        "planar-rigid" => (false, true),
+        "planar-compliant" => (false, false),
+        "spatial-rigid" => (true, true),
+        "spatial-compliant" => (true, false),
+        other => {
+            return Err(CliError::BadInput(format!(
+                "--case: unknown case '{other}' (one of {})",
+                CASES.join(", ")
+            )));
+        }
+    };
+    let start = cell
+        .start_pose(&cell.start)
+        .map_err(|e| CliError::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
+    let arms = [0, 1].map(|k| {
+        let a = &cell.arms[k];
+        let (model, q0) = if spatial {
+            (a.model.clone(), DVector::from_row_slice(&start.q_full[k]))
+        } else {
+            (
+                a.planar_model.clone(),
+                DVector::from_row_slice(&start.q_planar[k]),
+            )
+        };
+        ArmPlant {
+            name: a.name.clone(),
+            model,
+            base: a.base,
+            ee_frame: a.ee_frame,
+            q0,
+            urdf: None,
+        }
+    });
+    let object = if rigid {
+        ObjectModel::Rigid {
+            mass: OBJECT_MASS,
+            inertia: Matrix3::from_diagonal(&Vector3::from(OBJECT_INERTIA)),
+            spherical_grasps: false,
+        }
+    } else {
+        ObjectModel::Compliant {
+            stiffness: Matrix6::from_diagonal(&Vector6::from(SPRING_STIFFNESS)),
+            damping: Matrix6::from_diagonal(&Vector6::from(SPRING_DAMPING)),
+        }
+    };
+    let mut config = PlantConfig::new(arms, object);
+    config.ft_sensor = FtSensor::ideal();
+    config.timing.dt = DT;
+    let tau = static_torques(&config, rigid);
+    Ok((config, tau))
+}
+
+/// `τ_i = g_i(q0) + J_iᵀ h_i` with the wrenches of the module's doc.
+fn static_torques(config: &PlantConfig, rigid: bool) -> [DVector<f64>; 2] {
+    let mut kin = config
+        .arms
+        .each_ref()
+        .map(|a| ArmKinematics::new(a, &config.gravity));
+    let x = [0, 1].map(|k| kin[k].update(config.arms[k].q0.as_slice()));
+    let u = (x[1].translation.vector - x[0].translation.vector).normalize();
+    let (weight, squeeze) = if rigid {
+        (-0.5 * OBJECT_MASS * config.gravity, SQUEEZE)
+    } else {
+        (Vector3::zeros(), 0.0)
+    };
+    let f = [weight + squeeze * u, weight - squeeze * u];
+    [0, 1].map(|k| {
+        let h = Vector6::new(f[k].x, f[k].y, f[k].z, 0.0, 0.0, 0.0);
+        let g = kin[k].gravity(config.arms[k].q0.as_slice());
+        g + kin[k].jac.transpose() * h
+    })
+}
+
+fn setup(cell: &Cell, name: &str, config: &PlantConfig, tau: &[DVector<f64>; 2]) -> CaseSetup {
+    let rigid = matches!(config.object, ObjectModel::Rigid { .. });
+    let mut ee = [nalgebra::Isometry3::identity(); 2];
+    let arms = (0..2)
+        .map(|k| {
+            let a = &config.arms[k];
+            let full = &cell.arms[k];
+            let mut kin = ArmKinematics::new(a, &config.gravity);
+            let x = kin.update(a.q0.as_slice());
+            ee[k] = x;
+            let mut ws = robot::Workspace::new(&kin.model);
+            let m = robot::crba(&kin.model, &mut ws, a.q0.as_slice());
+            let braked = if a.model.dof() == full.model.dof() {
+                Vec::new()
+            } else {
+                full.braked
+                    .iter()
+                    .map(|&(i, v)| (full.model.joints[i].name.clone(), v))
+                    .collect()
+            };
+            let q = a.base.rotation;
+            let r = x.rotation;
+            ArmSetup {
+                name: a.name.clone(),
+                model: full.model.name.clone(),
+                urdf: full.urdf.display().to_string(),
+                base_xyz: a.base.translation.vector.into(),
+                base_quat_wxyz: [q.w, q.i, q.j, q.k],
+                free_joints: a.model.joints.iter().map(|j| j.name.clone()).collect(),
+                braked,
+                q0: a.q0.iter().copied().collect(),
+                tau: tau[k].iter().copied().collect(),
+                armature: a.model.joints.iter().map(|j| j.armature).collect(),
+                ee_xyz: x.translation.vector.into(),
+                ee_quat_wxyz: [r.w, r.i, r.j, r.k],
+                mass_matrix: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
+            }
+        })
+        .collect();
+    CaseSetup {
+        case: name.to_string(),
+        dt: DT,
+        gravity: config.gravity.into(),
+        arms,
+        object: if rigid { "rigid" } else { "compliant" }.into(),
+        object_mass: if rigid { OBJECT_MASS } else { 0.0 },
+        object_centre: (0.5 * (ee[0].translation.vector + ee[1].translation.vector)).into(),
+        object_inertia: OBJECT_INERTIA,
+        spring_stiffness: SPRING_STIFFNESS,
+        spring_damping: SPRING_DAMPING,
+        squeeze_n: if rigid { SQUEEZE } else { 0.0 },
+        friction: config.friction,
+    }
+}
+
+/// What one round of one case on one plant measured.
+pub struct Round {
+    /// µs per physics step, µs per checked advance.
+    pub step: f64,
+    pub advance: f64,
+    /// Largest closure residual over both passes, m and rad.
+    pub closure: (f64, f64),
+    /// Internal force at the end of the last episode, N.
+    pub internal_force: f64,
+}
+
+/// One round: `steps` physics steps in episodes of `episode` steps, each from a plant built
+/// fresh at rest (untimed: the held rest is an unstable equilibrium of the frictionless
+/// squeezed chain, and a long episode would time arms swinging off it), after one untimed
+/// episode of warm-up; then the same for the checked advances.
+pub fn time<P: Plant>(
+    make: impl Fn() -> Result<P, CliError>,
+    tau: &[DVector<f64>; 2],
+    steps: u64,
+    episode: u64,
+) -> Result<Round, CliError> {
+    let diverged = |e: sim::Divergence| CliError::Diverged(e.to_string());
+    let mut worst = (0.0_f64, 0.0_f64);
+    let mut track = |t: &sim::Truth| {
+        let (m, rad) = t.closure_residual;
+        worst = (worst.0.max(m), worst.1.max(rad));
+    };
+    let mut warm = make()?;
+    for _ in 0..episode.min(steps) {
+        warm.integrate([&tau[0], &tau[1]], 1);
+    }
+    let mut internal_force = 0.0;
+    let mut elapsed = [0.0; 2];
+    for (pass, total) in elapsed.iter_mut().enumerate() {
+        let mut left = steps;
+        while left > 0 {
+            let n = left.min(episode);
+            left -= n;
+            let mut plant = make()?;
+            let t0 = Instant::now();
+            if pass == 0 {
+                for _ in 0..n {
+                    plant.integrate([&tau[0], &tau[1]], 1);
+                    track(plant.truth());
+                }
+                // Untimed below: the checks read the clock the bare steps did not move.
+                *total += t0.elapsed().as_secs_f64();
+                let core = plant.core_mut();
+                core.truth.time = core.steps as f64 * DT;
+                divergence_check(&plant)?;
+            } else {
+                for _ in 0..n {
+                    plant
+                        .advance_torques([&tau[0], &tau[1]], DT)
+                        .map_err(diverged)?;
+                    track(plant.truth());
+                }
+                *total += t0.elapsed().as_secs_f64();
+            }
+            internal_force = self::internal_force(plant.truth());
+        }
+    }
+    Ok(Round {
+        step: elapsed[0] * 1e6 / steps as f64,
+        advance: elapsed[1] * 1e6 / steps as f64,
+        closure: worst,
+        internal_force,
+    })
+}
+
+/// The bare steps are checked afterwards, so that a timing of a run gone wrong is refused.
+fn divergence_check<P: Plant>(plant: &P) -> Result<(), CliError> {
+    let core = plant.core();
+    sim::divergence::check(&core.config, &core.truth).map_err(|e| CliError::Diverged(e.to_string()))
+}
+
+fn internal_force(truth: &sim::Truth) -> f64 {
+    let d = truth.wrench[0] - truth.wrench[1];
+    0.5 * d.fixed_rows::<3>(0).norm()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    if args.steps == 0 || args.rounds == 0 || args.episode == 0 {
+        return Err(CliError::BadInput(
+            "--steps, --rounds and --episode: give 1 or more".into(),
+        ));
+    }
+    for p in &args.plant {
+        if p != "reference" && p != "rapier" {
+            return Err(CliError::BadInput(format!(
+                "--plant: unknown plant '{p}' (reference or rapier)"
+            )));
+        }
+    }
+    if let Some(&s) = args.substeps.iter().find(|&&s| s == 0 || s > 100) {
+        return Err(CliError::BadInput(format!(
+            "--substeps: {s} is not in 1..=100"
+        )));
+    }
+    let cell = cell()?;
+    let cases: Vec<&str> = if args.case.is_empty() {
+        CASES.to_vec()
+    } else {
+        args.case.iter().map(String::as_str).collect()
+    };
+    let wants = |p: &str| args.plant.is_empty() || args.plant.iter().any(|x| x == p);
+    let substeps = if args.substeps.is_empty() {
+        vec![1, 4]
+    } else {
+        args.substeps.clone()
+    };
+    let mut setups = Vec::new();
+    let mut rounds = Vec::new();
+    let built: Vec<_> = cases
+        .iter()
+        .map(|&c| case(&cell, c).map(|(config, tau)| (c, config, tau)))
+        .collect::<Result<_, _>>()?;
+    for (name, config, tau) in &built {
+        setups.push(setup(&cell, name, config, tau));
+    }
+    let plant_error = |e: sim::PlantError| CliError::Failed(e.to_string());
+    for round in 0..args.rounds {
+        for (name, config, tau) in &built {
+            let row = |plant: &str, substeps, r: Round| Timing {
+                case: name.to_string(),
+                plant: plant.into(),
+                substeps,
+                round,
+                steps: args.steps,
+                us_per_step: r.step,
+                us_per_advance: r.advance,
+                closure_m: r.closure.0,
+                closure_rad: r.closure.1,
+                internal_force_n: r.internal_force,
+            };
+            if wants("reference") {
+                let make = || ReferencePlant::new(config).map_err(plant_error);
+                rounds.push(row(
+                    "reference",
+                    1,
+                    time(make, tau, args.steps, args.episode)?,
+                ));
+            }
+            if wants("rapier") {
+                for &s in &substeps {
+                    let mut c = config.clone();
+                    c.timing.substeps = s;
+                    let make = || RapierPlant::new(&c).map_err(plant_error);
+                    rounds.push(row("rapier", s, time(make, tau, args.steps, args.episode)?));
+                }
+            }
+        }
+    }
+    if args.json {
+        super::print_json(&Report {
+            machine: machine(),
+            setups,
+            rounds,
+        });
+        return Ok(());
+    }
+    println!(
+        "{} rounds of {} steps of {} ms on {}",
+        args.rounds,
+        args.steps,
+        DT * 1e3,
+        machine()
+    );
+    println!(
+        "{:<18} {:<10} {:>4}  {:>24}  {:>9}  {:>11}  {:>9}  {:>8}  {:>8}",
+        "case",
+        "plant",
+        "sub",
+        "µs/step min/median/max",
+        "steps/s",
+        "+checks µs",
+        "closure m",
+        "rad",
+        "h_int N"
+    );
+    let mut keys: Vec<(String, String, usize)> = Vec::new();
+    for r in &rounds {
+        let k = (r.case.clone(), r.plant.clone(), r.substeps);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    for (case, plant, sub) in keys {
+        let rs: Vec<&Timing> = rounds
+            .iter()
+            .filter(|r| r.case == case && r.plant == plant && r.substeps == sub)
+            .collect();
+        let mut us: Vec<f64> = rs.iter().map(|r| r.us_per_step).collect();
+        let med = median(&mut us);
+        let mut adv: Vec<f64> = rs.iter().map(|r| r.us_per_advance).collect();
+        let adv = median(&mut adv);
+        let closure = rs.iter().fold((0.0_f64, 0.0_f64), |a, r| {
+            (a.0.max(r.closure_m), a.1.max(r.closure_rad))
+        });
+        let last = rs.last().expect("one round at least");
+        println!(
+            "{:<18} {:<10} {:>4}  {:>24}  {:>9.0}  {:>11.2}  {:>9.1e}  {:>8.1e}  {:>8.1}",
+            case,
+            plant,
+            sub,
+            format!("{:.2}/{:.2}/{:.2}", us[0], med, us[us.len() - 1]),
+            1e6 / med,
+            adv,
+            closure.0,
+            closure.1,
+            last.internal_force_n
+        );
+    }
+    Ok(())
+}
+
+/// The CPU model and core count, from `/proc/cpuinfo` where there is one.
+pub fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    format!("{model}, {cores} cores")
+}
