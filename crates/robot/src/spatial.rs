@@ -132,12 +132,12 @@ impl BaseInertia {
 
     /// Body `i` (inertia `body` in its own frame) at `placement` in the base.
     pub fn of(body: &Inertia, placement: &Isometry3<f64>) -> Self {
-        let r = placement.rotation.to_rotation_matrix();
-        let c = placement.transform_point(&body.com.into()).coords;
+        let r = *placement.rotation.to_rotation_matrix().matrix();
+        let c = r * body.com + placement.translation.vector;
         Self {
             mass: body.mass,
             first_moment: c * body.mass,
-            about_origin: r.matrix() * body.inertia * r.matrix().transpose()
+            about_origin: r * body.inertia * r.transpose()
                 + crate::inertia::parallel_axis(body.mass, &c),
         }
     }

@@ -56,7 +56,6 @@ fn bench(cr: &mut Criterion) {
     for (name, spatial, collisions) in cases {
         for substeps in [1, 4] {
             let c = config(spatial, substeps, collisions);
-            let mut plant = RapierPlant::new(&c).expect("the plant builds");
             let tau: Vec<DVector<f64>> = (0..2)
                 .map(|k| DVector::zeros(c.arms[k].model.dof()))
                 .collect();
@@ -70,11 +69,25 @@ fn bench(cr: &mut Criterion) {
                 })
                 .collect();
             let dt = c.timing.dt;
+            // Episodes of 1000 steps from rest, each on a plant built afresh (untimed): held
+            // open-loop, the arms drift off their rest and would reach a hard stop.
             group.bench_function(format!("{name}_substeps{substeps}"), |b| {
-                b.iter(|| {
-                    plant
-                        .advance_torques([&g[0], &g[1]], dt)
-                        .expect("no divergence")
+                b.iter_custom(|iters| {
+                    let mut total = std::time::Duration::ZERO;
+                    let mut left = iters;
+                    while left > 0 {
+                        let n = left.min(1000);
+                        left -= n;
+                        let mut plant = RapierPlant::new(&c).expect("the plant builds");
+                        let t0 = std::time::Instant::now();
+                        for _ in 0..n {
+                            plant
+                                .advance_torques([&g[0], &g[1]], dt)
+                                .expect("no divergence");
+                        }
+                        total += t0.elapsed();
+                    }
+                    total
                 })
             });
         }

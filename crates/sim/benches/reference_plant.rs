@@ -1,5 +1,7 @@
 //! Physics steps per second of the reference integrator: planar rigid-object cell (3 + 3 DOF)
-//! and the spatial 13-DOF cell (6 + 7 DOF) with a rigid object.
+//! and the spatial 13-DOF cell (6 + 7 DOF) with a rigid object, gravity held. Timed in
+//! episodes of 1000 steps from rest, each on a plant built afresh (untimed): held open-loop,
+//! the arms drift off their rest and would reach a hard stop in a long run.
 //! `cargo bench -p sim --bench reference_plant`
 
 use std::path::Path;
@@ -54,7 +56,6 @@ fn configs() -> [(&'static str, PlantConfig); 2] {
 fn benches(c: &mut Criterion) {
     for (name, mut config) in configs() {
         config.timing.dt = 0.001;
-        let mut plant = ReferencePlant::new(&config).unwrap();
         let tau = [0, 1].map(|k| {
             gravity(
                 &config.arms[k].model,
@@ -64,7 +65,21 @@ fn benches(c: &mut Criterion) {
             .clone()
         });
         c.bench_function(&format!("reference step, {name}"), |b| {
-            b.iter(|| plant.advance_torques([&tau[0], &tau[1]], 0.001).unwrap())
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let n = left.min(1000);
+                    left -= n;
+                    let mut plant = ReferencePlant::new(&config).unwrap();
+                    let t0 = std::time::Instant::now();
+                    for _ in 0..n {
+                        plant.advance_torques([&tau[0], &tau[1]], 0.001).unwrap();
+                    }
+                    total += t0.elapsed();
+                }
+                total
+            })
         });
     }
 }

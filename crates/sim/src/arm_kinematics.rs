@@ -2,7 +2,7 @@
 //! Jacobian from the `robot` crate, shared by both plants (and their tests).
 
 use nalgebra::{Isometry3, Matrix6xX, Vector3, Vector6};
-use robot::{Model, Workspace, forward_kinematics, frame_jacobian};
+use robot::{Model, Workspace, forward_kinematics_bodies, frame_jacobian, update_frame_placement};
 
 use crate::config::ArmPlant;
 
@@ -33,7 +33,7 @@ impl ArmKinematics {
     /// Forward kinematics and the end-effector Jacobian at `q`; returns the end-effector pose
     /// in W.
     pub fn update(&mut self, q: &[f64]) -> Isometry3<f64> {
-        forward_kinematics(&self.model, &mut self.ws, q);
+        let x = self.pose(q);
         frame_jacobian(&self.model, &self.ws, self.ee, &mut self.jac);
         let r = self.base.rotation;
         for c in 0..self.jac.ncols() {
@@ -42,7 +42,14 @@ impl ArmKinematics {
             self.jac.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
             self.jac.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
         }
-        self.base * self.ws.frame_placements[self.ee]
+        x
+    }
+
+    /// The end-effector pose in W at `q` only (the bodies' placements and the end-effector
+    /// frame's; the Jacobian is left as it was).
+    pub fn pose(&mut self, q: &[f64]) -> Isometry3<f64> {
+        forward_kinematics_bodies(&self.model, &mut self.ws, q);
+        self.base * update_frame_placement(&self.model, &mut self.ws, self.ee)
     }
 
     /// End-effector twist `[ṗ; ω]` (W) from the Jacobian of the last update.

@@ -365,10 +365,19 @@ impl RapierPlant {
             self.core.truth.q[k] = q;
             self.core.truth.qd[k] = qd;
         }
-        let x = [
-            self.kin[0].update(self.core.truth.q[0].as_slice()),
-            self.kin[1].update(self.core.truth.q[1].as_slice()),
+        // The Jacobians only where a twist is read: the compliant object's, the payload's.
+        let twists = [
+            !matches!(self.object, Object::Rigid { payload: None, .. }),
+            matches!(self.object, Object::Compliant(_)),
         ];
+        let x = [0, 1].map(|k| {
+            let q = self.core.truth.q[k].as_slice();
+            if twists[k] {
+                self.kin[k].update(q)
+            } else {
+                self.kin[k].pose(q)
+            }
+        });
         self.core.truth.ee = x;
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest), from the twist at the
@@ -469,11 +478,14 @@ impl RapierPlant {
             return None;
         };
         let c_in_ee = pl.centre_in_ee;
-        let n = self.core.truth.q[0].len();
-        let (mut q, mut qd) = (DVector::zeros(n), DVector::zeros(n));
+        let (mut q, mut qd) = (
+            std::mem::take(&mut self.scratch_q[0]),
+            std::mem::take(&mut self.scratch_qd[0]),
+        );
         self.read_joints(0, &mut q, &mut qd);
         let x = self.kin[0].update(q.as_slice());
         let v = self.kin[0].twist(qd.as_slice());
+        (self.scratch_q[0], self.scratch_qd[0]) = (q, qd);
         let omega = v.fixed_rows::<3>(3).into_owned();
         let lever = x.rotation * c_in_ee;
         Some([v.fixed_rows::<3>(0) + omega.cross(&lever), omega])

@@ -49,8 +49,9 @@ pub(crate) struct Arm {
     singular: bool,
     /// `τ − b − τ_f` at the state of the last [`Arm::terms`].
     pub rhs: JointVector,
-    /// The base's rotation (W), as a matrix for the Jacobian's columns.
-    base_rotation: Matrix3<f64>,
+    /// The base's rotation (W), as a matrix for the Jacobian's columns; `None` when the base
+    /// is not rotated (arm 1's is W).
+    base_rotation: Option<Matrix3<f64>>,
 }
 
 impl Arm {
@@ -69,7 +70,8 @@ impl Arm {
         q.rows_mut(0, n).copy_from(&config.q0);
         let mut arm = Self {
             ws: Workspace::new(&model),
-            base_rotation: *config.base.rotation.to_rotation_matrix().matrix(),
+            base_rotation: (config.base.rotation != nalgebra::UnitQuaternion::identity())
+                .then(|| *config.base.rotation.to_rotation_matrix().matrix()),
             model,
             base: config.base,
             ee: config.ee_frame,
@@ -121,10 +123,12 @@ impl Arm {
     /// The Jacobian (W) from the placements of the last [`Arm::pose`] or [`Arm::terms`].
     pub fn jacobian(&mut self) {
         frame_jacobian(&self.model, &self.ws, self.ee, &mut self.jac);
-        let lin = self.base_rotation * self.jac.fixed_rows::<3>(0);
-        let ang = self.base_rotation * self.jac.fixed_rows::<3>(3);
-        self.jac.fixed_rows_mut::<3>(0).copy_from(&lin);
-        self.jac.fixed_rows_mut::<3>(3).copy_from(&ang);
+        if let Some(r) = &self.base_rotation {
+            let lin = r * self.jac.fixed_rows::<3>(0);
+            let ang = r * self.jac.fixed_rows::<3>(3);
+            self.jac.fixed_rows_mut::<3>(0).copy_from(&lin);
+            self.jac.fixed_rows_mut::<3>(3).copy_from(&ang);
+        }
         self.kinematics_current = true;
     }
 
@@ -215,6 +219,6 @@ impl Arm {
     }
 
     pub fn is_finite(&self) -> bool {
-        self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite())
+        self.q.iter().all(|v| v.is_finite()) && self.qd.iter().all(|v| v.is_finite())
     }
 }

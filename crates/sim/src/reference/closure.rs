@@ -21,15 +21,17 @@ use crate::object::stack;
 pub(crate) struct Closure {
     /// `X1⁻¹ X2` at rest.
     pub rest: Isometry3<f64>,
-    /// Orthonormal rows spanning the range of `A` (the first `rank` rows; the others zero).
-    selector: Matrix6<f64>,
+    /// Orthonormal rows spanning the range of `A` (the first `rank` rows; the others zero);
+    /// `None` at full rank (the spatial cell): every row as it is (`λ = Sᵀ λ_r` is the same for
+    /// any orthonormal `S`, and the identity costs no products).
+    selector: Option<Matrix6<f64>>,
     rank: usize,
 }
 
 /// The closure Jacobian's blocks `S G_1 J_1` and `S G_2 J_2 = S J_2` at `x1` (rows beyond the
 /// rank and columns beyond each arm's `n` are zero).
 fn blocks(
-    selector: &Matrix6<f64>,
+    selector: Option<&Matrix6<f64>>,
     x1: &Isometry3<f64>,
     rest: &Isometry3<f64>,
     j1: &Jacobian,
@@ -44,18 +46,21 @@ fn blocks(
             .copy_from(&(-v + d.cross(&w)));
         g1j1.fixed_view_mut::<3, 1>(3, c).copy_from(&-w);
     }
-    [selector * g1j1, selector * j2]
+    match selector {
+        None => [g1j1, *j2],
+        Some(s) => [s * g1j1, s * j2],
+    }
 }
 
 /// `Z_k = L_k⁻¹ A_kᵀ` of both arms (a column per closure row; the first `rank` are non-zero).
 fn forward_columns(arms: &[&mut Arm; 2], a: &[Jacobian; 2], rank: usize) -> [JacobianT; 2] {
-    [0, 1].map(|k| {
-        let mut z = a[k].transpose();
+    let mut z = [a[0].transpose(), a[1].transpose()];
+    for (arm, zk) in arms.iter().zip(z.iter_mut()) {
         for r in 0..rank {
-            arms[k].forward(&mut z.as_mut_slice()[r * MAX_DOF..(r + 1) * MAX_DOF]);
+            arm.forward(&mut zk.as_mut_slice()[r * MAX_DOF..(r + 1) * MAX_DOF]);
         }
-        z
-    })
+    }
+    z
 }
 
 /// `b ← S⁻¹ b` on the leading `rank` block of a Schur complement (factored in place); false
@@ -73,7 +78,7 @@ impl Closure {
         let (x1, x2) = (arms[0].x, arms[1].x);
         let rest = x1.inverse() * x2;
         let (n1, n2) = (arms[0].n, arms[1].n);
-        let [a1, a2] = blocks(&Matrix6::identity(), &x1, &rest, &arms[0].jac, &arms[1].jac);
+        let [a1, a2] = blocks(None, &x1, &rest, &arms[0].jac, &arms[1].jac);
         let mut a = DMatrix::zeros(6, n1 + n2);
         a.columns_mut(0, n1).copy_from(&a1.columns(0, n1));
         a.columns_mut(n1, n2).copy_from(&a2.columns(0, n2));
@@ -83,14 +88,25 @@ impl Closure {
         let rows: Vec<usize> = (0..svd.singular_values.len())
             .filter(|&k| svd.singular_values[k] > tol)
             .collect();
-        let mut selector = Matrix6::zeros();
-        for (r, &k) in rows.iter().enumerate() {
-            selector.row_mut(r).copy_from(&u.column(k).transpose());
-        }
+        let selector = (rows.len() < 6).then(|| {
+            let mut s = Matrix6::zeros();
+            for (r, &k) in rows.iter().enumerate() {
+                s.row_mut(r).copy_from(&u.column(k).transpose());
+            }
+            s
+        });
         Self {
             rest,
             selector,
             rank: rows.len(),
+        }
+    }
+
+    /// `S v`: the closure rows in the range's basis.
+    fn select(&self, v: &Vector6<f64>) -> Vector6<f64> {
+        match &self.selector {
+            None => *v,
+            Some(s) => s * v,
         }
     }
 
@@ -107,7 +123,7 @@ impl Closure {
     /// `S G J` of both arms at their current kinematics.
     fn jacobian(&self, arms: &[&mut Arm; 2]) -> [Jacobian; 2] {
         blocks(
-            &self.selector,
+            self.selector.as_ref(),
             &arms[0].x,
             &self.rest,
             &arms[0].jac,
@@ -146,16 +162,19 @@ impl Closure {
         }
         let mut schur = z[0].tr_mul(&z[0]) + z[1].tr_mul(&z[1]);
         let mut lambda_r =
-            z[0].tr_mul(&w[0]) + z[1].tr_mul(&w[1]) + self.selector * self.velocity_product(&arms);
+            z[0].tr_mul(&w[0]) + z[1].tr_mul(&w[1]) + self.select(&self.velocity_product(&arms));
         if !solve_rank(&mut schur, r, &mut lambda_r) {
             lambda_r = Vector6::repeat(f64::NAN);
         }
-        let qdd = [0, 1].map(|k| {
-            let mut v = w[k] - z[k] * lambda_r;
-            arms[k].backward(&mut v);
-            v
-        });
-        (qdd, self.selector.tr_mul(&lambda_r))
+        let mut qdd = [w[0] - z[0] * lambda_r, w[1] - z[1] * lambda_r];
+        for (arm, v) in arms.iter().zip(qdd.iter_mut()) {
+            arm.backward(v);
+        }
+        let lambda = match &self.selector {
+            None => lambda_r,
+            Some(s) => s.tr_mul(&lambda_r),
+        };
+        (qdd, lambda)
     }
 
     /// `h = Gᵀ λ`: the wrenches both end effectors exert on the object (W).
@@ -173,7 +192,7 @@ impl Closure {
         let r = self.rank;
         for iteration in 0..=4 {
             let (x1, x2) = (arms[0].pose(), arms[1].pose());
-            let mut e = self.selector * self.residual(&x1, &x2);
+            let mut e = self.select(&self.residual(&x1, &x2));
             arms[0].jacobian();
             arms[1].jacobian();
             if e.amax() < 1e-13 || iteration == 4 {

@@ -138,12 +138,11 @@ impl ReferencePlant {
 
     /// `q̈_i = M_i⁻¹ (τ − b − τ_f − J_iᵀ h_i)` for known wrenches.
     fn free_accelerations(&self, h: &[Vector6<f64>; 2]) -> [JointVector; 2] {
-        [0, 1].map(|k| {
-            let arm = &self.arms[k];
-            let mut qdd = arm.rhs - arm.jac.tr_mul(&h[k]);
-            arm.solve(&mut qdd);
-            qdd
-        })
+        let [a1, a2] = &self.arms;
+        let mut qdd = [a1.rhs - a1.jac.tr_mul(&h[0]), a2.rhs - a2.jac.tr_mul(&h[1])];
+        a1.solve(&mut qdd[0]);
+        a2.solve(&mut qdd[1]);
+        qdd
     }
 
     fn refresh_truth(&mut self) {
