@@ -9,8 +9,9 @@
 //! The KKT system `[[M, Aᵀ], [A, 0]] [q̈; λ] = [τ − b − τ_f; −Ȧ q̇]` is solved by its Schur
 //! complement on the closure rows, each arm's `M = L Lᵀ` factored once per step (and reused by
 //! the velocity projection): `Z = L⁻¹ Aᵀ`, `w = L⁻¹ (τ − b − τ_f)`, `(Zᵀ Z) λ = Zᵀ w + Ȧ q̇`,
-//! `q̈ = L⁻ᵀ (w − Z λ)` (one forward solve per closure row, one backward solve per arm). Everything is 6 × 7 per arm (rows beyond the rank r are zero, and the
-//! Schur complement gets an identity block there, so their multipliers are zero).
+//! `q̈ = L⁻ᵀ (w − Z λ)` (one forward solve per closure row, one backward solve per arm). The
+//! blocks are 6 × 7 per arm: rows beyond the rank r and columns beyond an arm's joints are zero,
+//! and the Schur complement is factored and solved on its leading r × r block.
 
 use nalgebra::{DMatrix, Isometry3, Matrix6, Vector3, Vector6};
 

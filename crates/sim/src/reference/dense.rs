@@ -3,7 +3,8 @@
 //! complement (rank r ≤ 6). Written by hand because nalgebra's decompositions own a matrix of
 //! one size: on the heap for dynamic sizes (an allocation per factorisation), or the padded
 //! fixed size, which for the planar cell's 3-joint arms and 3 closure rows does several times
-//! the work (measured: the planar rigid step took 32 k instructions padded).
+//! the work (measured with callgrind: the planar rigid step took 32 k instructions padded to
+//! 7 × 7, 25 k on the active blocks).
 
 use nalgebra::SMatrix;
 
