@@ -14,12 +14,7 @@ use crate::{Model, Workspace};
 /// Mass matrix at `q`, stored (both triangles) in `ws.mass_matrix`; also leaves the body
 /// placements of `q` in `ws`.
 pub fn crba<'w>(model: &Model, ws: &'w mut Workspace, q: &[f64]) -> &'w DMatrix<f64> {
-    let mut parent = nalgebra::Isometry3::identity();
-    for (i, joint) in model.joints.iter().enumerate() {
-        ws.local[i] = joint.local_placement(q[i]);
-        parent *= ws.local[i];
-        ws.body_placements[i] = parent;
-    }
+    crate::forward_kinematics_bodies(model, ws, q);
     base_frame_bodies(model, ws);
     composite_rigid_body(model, ws);
     &ws.mass_matrix

@@ -34,12 +34,9 @@ pub fn update_frame_placement(model: &Model, ws: &mut Workspace, frame: usize) -
 }
 
 /// Frame placements from the body placements in `ws`.
-pub(crate) fn frame_placements(model: &Model, ws: &mut Workspace) {
-    for (k, frame) in model.frames.iter().enumerate() {
-        ws.frame_placements[k] = match frame.body {
-            Some(b) => ws.body_placements[b] * frame.placement,
-            None => frame.placement,
-        };
+fn frame_placements(model: &Model, ws: &mut Workspace) {
+    for k in 0..model.frames.len() {
+        update_frame_placement(model, ws, k);
     }
 }
 

@@ -32,16 +32,6 @@ pub fn frame_acceleration(
         ws.v[i] = v;
         ws.a[i] = a;
     }
-    classical(model, ws, frame)
-}
-
-/// Classical acceleration of `frame` from the body velocities and spatial accelerations in `ws`
-/// (base-frame axes).
-pub(crate) fn classical(
-    model: &Model,
-    ws: &Workspace,
-    frame: usize,
-) -> (Vector3<f64>, Vector3<f64>) {
     let f = &model.frames[frame];
     let Some(b) = f.body else {
         return (Vector3::zeros(), Vector3::zeros());

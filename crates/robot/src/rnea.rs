@@ -82,7 +82,7 @@ pub fn bias<'w>(model: &Model, ws: &'w mut Workspace, q: &[f64], qd: &[f64]) -> 
 
 /// Projects body forces on the joint axes and passes them to the parents; `qdd` (empty for no
 /// acceleration) adds the armature term.
-pub(crate) fn backward_pass(model: &Model, ws: &mut Workspace, qdd: &[f64]) {
+fn backward_pass(model: &Model, ws: &mut Workspace, qdd: &[f64]) {
     for i in (0..model.dof()).rev() {
         let joint = &model.joints[i];
         let fi: Force = ws.f[i];

@@ -1,17 +1,18 @@
 //! Physics steps per second of the reference integrator: planar rigid-object cell (3 + 3 DOF)
-//! and the spatial 13-DOF cell (6 + 7 DOF) with a rigid object, gravity held. Timed in
-//! episodes of 1000 steps from rest, each on a plant built afresh (untimed): held open-loop,
-//! the arms drift off their rest and would reach a hard stop in a long run.
+//! and the spatial 13-DOF cell (6 + 7 DOF) with a rigid object, gravity held, in episodes from
+//! rest (`common`).
 //! `cargo bench -p sim --bench reference_plant`
+
+mod common;
 
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DVector, Matrix3};
-use robot::{Workspace, gravity};
+use nalgebra::Matrix3;
 use scenario::Cell;
+use scenario::spec::plant_arm;
 use sim::reference::ReferencePlant;
-use sim::{ArmPlant, ObjectModel, Plant, PlantConfig};
+use sim::{ArmPlant, ObjectModel, PlantConfig};
 
 fn configs() -> [(&'static str, PlantConfig); 2] {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -24,22 +25,12 @@ fn configs() -> [(&'static str, PlantConfig); 2] {
     };
     let arm = |k: usize, planar: bool| {
         let a = &cell.arms[k];
-        ArmPlant {
-            name: a.name.clone(),
-            model: if planar {
-                a.planar_model.clone()
-            } else {
-                a.model.clone()
-            },
-            base: a.base,
-            ee_frame: a.ee_frame,
-            q0: DVector::from_column_slice(if planar {
-                &start.q_planar[k]
-            } else {
-                &start.q_full[k]
-            }),
-            urdf: None,
-        }
+        let arm = if planar {
+            plant_arm(a, &a.planar_model, &start.q_planar[k])
+        } else {
+            plant_arm(a, &a.model, &start.q_full[k])
+        };
+        ArmPlant { urdf: None, ..arm }
     };
     [
         (
@@ -57,28 +48,13 @@ fn benches(c: &mut Criterion) {
     for (name, mut config) in configs() {
         config.timing.dt = 0.001;
         let tau = [0, 1].map(|k| {
-            gravity(
-                &config.arms[k].model,
-                &mut Workspace::new(&config.arms[k].model),
-                config.arms[k].q0.as_slice(),
-            )
-            .clone()
+            sim::ArmKinematics::new(&config.arms[k], &config.gravity)
+                .gravity(config.arms[k].q0.as_slice())
         });
         c.bench_function(&format!("reference step, {name}"), |b| {
             b.iter_custom(|iters| {
-                let mut total = std::time::Duration::ZERO;
-                let mut left = iters;
-                while left > 0 {
-                    let n = left.min(1000);
-                    left -= n;
-                    let mut plant = ReferencePlant::new(&config).unwrap();
-                    let t0 = std::time::Instant::now();
-                    for _ in 0..n {
-                        plant.advance_torques([&tau[0], &tau[1]], 0.001).unwrap();
-                    }
-                    total += t0.elapsed();
-                }
-                total
+                let make = || ReferencePlant::new(&config).unwrap();
+                common::advance_in_episodes(iters, make, [&tau[0], &tau[1]], 0.001)
             })
         });
     }

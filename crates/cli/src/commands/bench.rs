@@ -17,6 +17,7 @@ use std::time::Instant;
 
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 use scenario::Cell;
+use scenario::spec::plant_arm;
 use serde::Serialize;
 use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
@@ -158,24 +159,15 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
     let start = cell
         .start_pose(&cell.start)
         .map_err(|e| CliError::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
+    // No collision geometry: the peer runs without contacts.
     let arms = [0, 1].map(|k| {
         let a = &cell.arms[k];
-        let (model, q0) = if spatial {
-            (a.model.clone(), DVector::from_row_slice(&start.q_full[k]))
+        let arm = if spatial {
+            plant_arm(a, &a.model, &start.q_full[k])
         } else {
-            (
-                a.planar_model.clone(),
-                DVector::from_row_slice(&start.q_planar[k]),
-            )
+            plant_arm(a, &a.planar_model, &start.q_planar[k])
         };
-        ArmPlant {
-            name: a.name.clone(),
-            model,
-            base: a.base,
-            ee_frame: a.ee_frame,
-            q0,
-            urdf: None,
-        }
+        ArmPlant { urdf: None, ..arm }
     });
     let object = if rigid {
         ObjectModel::Rigid {

@@ -111,6 +111,18 @@ fn ang_basis(q1: &UnitQuaternion<f64>, q2: &UnitQuaternion<f64>) -> Matrix3<f64>
     (d * 0.5).transpose()
 }
 
+/// Velocity of the object centre C and angular velocity (W), C riding on end effector 1 at
+/// `centre_in_ee` (its frame): `[ṗ_1 + ω × R_1 c; ω]` from end effector 1's twist `v` at `x1`.
+fn centre_twist(
+    v: &Vector6<f64>,
+    x1: &Isometry3<f64>,
+    centre_in_ee: &Vector3<f64>,
+) -> [Vector3<f64>; 2] {
+    let omega = v.fixed_rows::<3>(3).into_owned();
+    let lever = x1.rotation * centre_in_ee;
+    [v.fixed_rows::<3>(0) + omega.cross(&lever), omega]
+}
+
 /// Moves a wrench's moment from point `from` to point `to`: `μ_to = μ_from + (from − to) × f`.
 fn shift(w: &Vector6<f64>, from: &Vector3<f64>, to: &Vector3<f64>) -> Vector6<f64> {
     let f = w.fixed_rows::<3>(0).into_owned();
@@ -387,9 +399,7 @@ impl RapierPlant {
         } = &mut self.object
         {
             let v = self.kin[0].twist(self.core.truth.qd[0].as_slice());
-            let omega = v.fixed_rows::<3>(3).into_owned();
-            let lever = x[0].rotation * pl.centre_in_ee;
-            let now = [v.fixed_rows::<3>(0) + omega.cross(&lever), omega];
+            let now = centre_twist(&v, &x[0], &pl.centre_in_ee);
             if let Some(before) = pl.before.take() {
                 pl.acceleration = [0, 1].map(|i| (now[i] - before[i]) / self.params.dt);
             }
@@ -486,9 +496,7 @@ impl RapierPlant {
         let x = self.kin[0].update(q.as_slice());
         let v = self.kin[0].twist(qd.as_slice());
         (self.scratch_q[0], self.scratch_qd[0]) = (q, qd);
-        let omega = v.fixed_rows::<3>(3).into_owned();
-        let lever = x.rotation * c_in_ee;
-        Some([v.fixed_rows::<3>(0) + omega.cross(&lever), omega])
+        Some(centre_twist(&v, &x, &c_in_ee))
     }
 
     /// Number of collider pairs in contact (self-collisions inside an arm; the two arms never
