@@ -77,6 +77,11 @@ impl Spring {
         }
     }
 
+    /// The absolute frame at rest (W): the axes of the stiffness and damping.
+    pub fn rest_absolute(&self) -> UnitQuaternion<f64> {
+        self.rest_absolute
+    }
+
     fn absolute(&self, x1: &Isometry3<f64>) -> UnitQuaternion<f64> {
         x1.rotation * self.absolute_in_1
     }
