@@ -73,3 +73,43 @@ pub fn uniform(
         damping_ratio,
     }
 }
+
+/// Where a beam's pieces come from: the thesis' object (laid out over whatever grasp distance
+/// the cell gives) or the user's pieces.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pieces {
+    Thesis,
+    Given(Vec<Piece>),
+}
+
+/// A beam before the grasp distance is known: its pieces, segments and damping.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamDesign {
+    pub pieces: Pieces,
+    pub segments: usize,
+    pub damping_ratio: f64,
+}
+
+impl BeamDesign {
+    /// The spec over the grasp distance `length`, m.
+    pub fn spec(&self, length: f64) -> BeamSpec {
+        BeamSpec {
+            pieces: match &self.pieces {
+                Pieces::Thesis => thesis(length).pieces,
+                Pieces::Given(p) => p.clone(),
+            },
+            segments: self.segments,
+            damping_ratio: self.damping_ratio,
+        }
+    }
+
+    /// Discretised between end-effector frames `x1`, `x2` (W).
+    pub fn build(
+        &self,
+        x1: &nalgebra::Isometry3<f64>,
+        x2: &nalgebra::Isometry3<f64>,
+    ) -> Result<crate::Beam, crate::BeamError> {
+        let length = (x2.translation.vector - x1.translation.vector).norm();
+        crate::Beam::new(&self.spec(length), length)
+    }
+}

@@ -16,7 +16,8 @@
 //!     of the rest configuration and carried by arm 1, `K_W = R̄ K R̄ᵀ`,
 //!     `R̄ = blockdiag(Rot(ϑ_1 − ϑ_1,0), 1)`; EE 2 exerts `[f_2; μ_2] = K_W δ` (moment about its
 //!     origin), EE 1 the opposite force and `μ_1 = −μ_2 − (p_2 − p_1) × f_2`, so the spring
-//!     adds no external wrench; the object's weight is shared as `W† g_e`. Pulling the EEs
+//!     adds no external wrench; the object's weight is shared as `W† g_e`, plus for an elastic
+//!     object the constant internal part of its weight's reactions at rest (a beam's sag). Pulling the EEs
 //!     apart gives tension, `h_int,x > 0`; a squeeze gives compression, negative.
 //!
 //! The Jacobian of the residual is taken by central differences: it only steers Newton, the
@@ -40,8 +41,15 @@ pub enum PlanarObject {
     Rigid { mass: f64 },
     /// Compliant: a linear spring between the EE frames (planar stiffness `[x, y, ϑ]` in the
     /// planar axes of the rest configuration, carried by arm 1; N/m and N·m/rad). The `sim`
-    /// plant's compliant object is massless: use `mass: 0` to match it.
-    Compliant { mass: f64, stiffness: Matrix3<f64> },
+    /// plant's compliant object is massless: use `mass: 0` to match it. `weight`: how an
+    /// elastic object's own weight reaches the grasps at rest (planar `h_1`, `h_2`: a clamped
+    /// beam's reactions), in place of the rigid share `W† g_e`; the difference is a constant
+    /// internal wrench (a beam's sag moments), `None` for the share alone.
+    Compliant {
+        mass: f64,
+        stiffness: Matrix3<f64>,
+        weight: Option<Pair<3>>,
+    },
 }
 
 impl PlanarObject {
@@ -86,6 +94,8 @@ struct Problem<'a> {
     rest_rel: Vector3<f64>,
     rest: PlanarKinematics,
     g_e: Vector3<f64>,
+    /// The object's weight reactions beyond `W† g_e` at rest (see [`PlanarObject::Compliant`]).
+    sag: Pair<3>,
     ws: PlanarWorkspace,
     kin: PlanarKinematics,
 }
@@ -139,7 +149,8 @@ impl Problem<'_> {
             PlanarObject::Compliant { .. } => {
                 let share = maps.share_external(&self.g_e);
                 let spring = self.spring();
-                [share[0] + spring[0], share[1] + spring[1]]
+                let sag = self.sag;
+                [share[0] + spring[0] + sag[0], share[1] + spring[1] + sag[1]]
             }
         };
         let zero = [Vector3::zeros(); 2];
@@ -183,9 +194,18 @@ pub fn predict_planar<L: PlanarScheme + Clone>(
         rest_rel: relative_in_frame1(&rest_kin),
         rest: rest_kin,
         g_e: plant.object_gravity(object.mass()),
+        sag: [Vector3::zeros(); 2],
         ws,
         kin: rest_kin,
     };
+    if let PlanarObject::Compliant {
+        weight: Some(w), ..
+    } = object
+    {
+        // The weight's reactions beyond the rigid share, at rest: purely internal.
+        let share = p.grasp.maps(&p.rest).share_external(&p.g_e);
+        p.sag = [w[0] - share[0], w[1] - share[1]];
+    }
     let references = regulator.law().uses_joint_references();
     let start = match guess {
         Some(g) => *g,

@@ -24,6 +24,7 @@ fn compliant() -> PlanarObject {
     PlanarObject::Compliant {
         mass: OBJECT_MASS,
         stiffness: Matrix3::from_diagonal(&Vector3::new(2.0e5, 5.0e5, 2.0e3)),
+        weight: None,
     }
 }
 

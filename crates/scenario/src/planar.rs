@@ -63,6 +63,11 @@ pub fn regulator(
     let q0 = start.q_planar.map(nalgebra::Vector3::from);
     let mass = match spec.object {
         ObjectSpec::Rigid { mass, .. } => mass,
+        ObjectSpec::Beam { .. } => spec
+            .object
+            .beam_design()
+            .and_then(|d| d.build(&start.ee[0], &start.ee[1]).ok())
+            .map_or(0.0, |b| b.mass()),
         _ => 0.0,
     };
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
@@ -258,6 +263,31 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
     Some(match &spec.object {
         ObjectSpec::None => return None,
         ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
+        ObjectSpec::Beam { .. } => {
+            // The beam condensed onto its grasps: its static stiffness, its mass, and its
+            // weight's reactions at rest (exact statics of the discretised beam).
+            let start = cell
+                .start_pose(&cell.start)
+                .expect("checked when the cell was loaded");
+            let (x1, x2) = (&start.ee[0], &start.ee[1]);
+            let beam = spec.object.beam_design()?.build(x1, x2).ok()?;
+            let gravity = nalgebra::Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
+            let condensed = beam::condensed::CondensedBeam::new(&beam, x1, x2, gravity);
+            let weight = condensed.weight_wrenches(x1).map(|h| {
+                cell.plane.wrench(
+                    &h.fixed_rows::<3>(0).into_owned(),
+                    &h.fixed_rows::<3>(3).into_owned(),
+                )
+            });
+            PlanarObject::Compliant {
+                mass: condensed.mass(),
+                stiffness: cooperative::held_object::HeldObject::planar_stiffness(
+                    &condensed,
+                    &cell.plane,
+                ),
+                weight: Some(weight),
+            }
+        }
         deformable => {
             // The plants' object at its rest poses, reduced to the plane (massless, as there).
             let start = cell
@@ -267,6 +297,7 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
             PlanarObject::Compliant {
                 mass: 0.0,
                 stiffness: object.planar_stiffness(&cell.plane),
+                weight: None,
             }
         }
     })

@@ -117,7 +117,7 @@ fn yes() -> bool {
     true
 }
 
-/// The object: `kind = "none" | "rigid" | "compliant"`.
+/// The object: `kind = "none" | "rigid" | "compliant" | "beam"`.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectSpec {
@@ -136,6 +136,111 @@ pub enum ObjectSpec {
         /// Diagonal damping, N·s/m and N·m·s/rad.
         damping: [f64; 6],
     },
+    /// An elastic beam from grasp 1 to grasp 2 ([`beam`]): the thesis' object (`preset =
+    /// "thesis"`, the default) or the user's `pieces`, in `segments` rigid segments.
+    Beam {
+        #[serde(default)]
+        preset: Option<BeamPreset>,
+        #[serde(default)]
+        pieces: Option<Vec<PieceSpec>>,
+        #[serde(default = "default_segments")]
+        segments: usize,
+        /// ζ at the held beam's first mode.
+        #[serde(default = "default_damping_ratio")]
+        damping_ratio: f64,
+        /// θ of the implicit step: 1 backward Euler (default), ½ trapezoidal.
+        #[serde(default = "backward_euler")]
+        theta: f64,
+        /// The beam condensed onto its grasps: a massless 6-DOF spring of its static stiffness
+        /// carrying its weight (no modes), for comparison with the beam itself.
+        #[serde(default)]
+        condensed: bool,
+    },
+}
+
+fn default_segments() -> usize {
+    beam::presets::DEFAULT_SEGMENTS
+}
+
+fn default_damping_ratio() -> f64 {
+    0.02
+}
+
+fn backward_euler() -> f64 {
+    1.0
+}
+
+/// A beam preset.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BeamPreset {
+    /// Bronze bars in an aluminium clamp between aluminium flanges ([`beam::presets`]).
+    Thesis,
+}
+
+/// One piece of a user's beam.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PieceSpec {
+    /// m; omitted on the one piece that fills the rest of the grasp distance.
+    #[serde(default)]
+    pub length: Option<f64>,
+    pub material: MaterialSpec,
+    pub section: SectionSpec,
+}
+
+/// `"bronze"`, `"aluminium"` or `{ young, shear, density }` (Pa, Pa, kg/m³).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum MaterialSpec {
+    Named(MaterialName),
+    Custom {
+        young: f64,
+        shear: f64,
+        density: f64,
+    },
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialName {
+    Bronze,
+    Aluminium,
+}
+
+/// `{ kind = "rectangle", width, height }` or `{ kind = "circle", diameter }`, m.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SectionSpec {
+    Rectangle { width: f64, height: f64 },
+    Circle { diameter: f64 },
+}
+
+impl PieceSpec {
+    fn piece(&self) -> beam::Piece {
+        beam::Piece {
+            length: self.length,
+            material: match self.material {
+                MaterialSpec::Named(MaterialName::Bronze) => beam::Material::BRONZE,
+                MaterialSpec::Named(MaterialName::Aluminium) => beam::Material::ALUMINIUM,
+                MaterialSpec::Custom {
+                    young,
+                    shear,
+                    density,
+                } => beam::Material {
+                    young,
+                    shear,
+                    density,
+                },
+            },
+            section: match self.section {
+                SectionSpec::Rectangle { width, height } => {
+                    beam::Section::Rectangle { width, height }
+                }
+                SectionSpec::Circle { diameter } => beam::Section::Circle { diameter },
+            },
+        }
+    }
 }
 
 use crate::controllers::{ControllerContext, ResolvedController};
@@ -148,6 +253,7 @@ pub enum ObjectKind {
     None,
     Rigid,
     Compliant,
+    Beam,
 }
 
 impl std::fmt::Display for ObjectKind {
@@ -156,6 +262,7 @@ impl std::fmt::Display for ObjectKind {
             ObjectKind::None => "none",
             ObjectKind::Rigid => "rigid",
             ObjectKind::Compliant => "compliant",
+            ObjectKind::Beam => "beam",
         })
     }
 }
@@ -166,7 +273,29 @@ impl ObjectSpec {
             ObjectSpec::None => ObjectKind::None,
             ObjectSpec::Rigid { .. } => ObjectKind::Rigid,
             ObjectSpec::Compliant { .. } => ObjectKind::Compliant,
+            ObjectSpec::Beam { .. } => ObjectKind::Beam,
         }
+    }
+
+    /// A beam's design (pieces, segments, damping); `None` for the other objects.
+    pub fn beam_design(&self) -> Option<beam::presets::BeamDesign> {
+        let ObjectSpec::Beam {
+            pieces,
+            segments,
+            damping_ratio,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        Some(beam::presets::BeamDesign {
+            pieces: match pieces {
+                Some(p) => beam::presets::Pieces::Given(p.iter().map(PieceSpec::piece).collect()),
+                None => beam::presets::Pieces::Thesis,
+            },
+            segments: *segments,
+            damping_ratio: *damping_ratio,
+        })
     }
 
     /// The object as the plants and the predictor model it: a rigid closure, or the compliant
@@ -186,6 +315,13 @@ impl ObjectSpec {
                 stiffness: diag6(stiffness),
                 damping: diag6(damping),
             },
+            ObjectSpec::Beam {
+                theta, condensed, ..
+            } => sim::ObjectModel::Beam {
+                design: self.beam_design().expect("a beam"),
+                theta: *theta,
+                condensed: *condensed,
+            },
         }
     }
 
@@ -200,7 +336,44 @@ impl ObjectSpec {
             ObjectSpec::Compliant { stiffness, damping } => serde_json::json!({
                 "kind": "compliant", "mass": 0.0, "stiffness": stiffness, "damping": damping
             }),
+            ObjectSpec::Beam {
+                pieces,
+                segments,
+                damping_ratio,
+                theta,
+                condensed,
+                ..
+            } => serde_json::json!({
+                "kind": "beam",
+                "condensed": condensed,
+                "preset": if pieces.is_some() { "none" } else { "thesis" },
+                "pieces": pieces.as_ref().map(|p| p.iter().map(|p| {
+                    let piece = p.piece();
+                    serde_json::json!({
+                        "length": piece.length,
+                        "young": piece.material.young,
+                        "shear": piece.material.shear,
+                        "density": piece.material.density,
+                        "section": format!("{:?}", piece.section),
+                    })
+                }).collect::<Vec<_>>()),
+                "segments": segments,
+                "damping_ratio": damping_ratio,
+                "theta": theta,
+            }),
         }
+    }
+}
+
+fn self_design(
+    pieces: &[PieceSpec],
+    segments: usize,
+    damping_ratio: f64,
+) -> beam::presets::BeamDesign {
+    beam::presets::BeamDesign {
+        pieces: beam::presets::Pieces::Given(pieces.iter().map(PieceSpec::piece).collect()),
+        segments,
+        damping_ratio,
     }
 }
 
@@ -755,6 +928,53 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
                     "object.damping".into(),
                     format!("every entry must be finite and ≥ 0, got {v}"),
                 ));
+            }
+        }
+        ObjectSpec::Beam {
+            preset,
+            pieces,
+            segments,
+            damping_ratio,
+            theta,
+            ..
+        } => {
+            if preset.is_some() && pieces.is_some() {
+                return Err((
+                    "object.pieces".into(),
+                    "give a preset or pieces, not both".into(),
+                ));
+            }
+            if !(1..=1000).contains(segments) {
+                return Err((
+                    "object.segments".into(),
+                    format!("must be between 1 and 1000, got {segments}"),
+                ));
+            }
+            if !(damping_ratio.is_finite() && *damping_ratio >= 0.0) {
+                return Err((
+                    "object.damping_ratio".into(),
+                    format!("must be finite and ≥ 0, got {damping_ratio}"),
+                ));
+            }
+            if !(0.5..=1.0).contains(theta) {
+                return Err((
+                    "object.theta".into(),
+                    format!("must be in [0.5, 1] (the implicit step's stable range), got {theta}"),
+                ));
+            }
+            // Sizes and lengths: built over a nominal grasp distance of the pieces' own total
+            // (the cell's distance is checked when the plant is built).
+            if let Some(p) = pieces {
+                let design = self_design(p, *segments, *damping_ratio);
+                let given: f64 = p.iter().filter_map(|p| p.length).sum();
+                let length = if p.iter().any(|p| p.length.is_none()) {
+                    given + 1.0
+                } else {
+                    given
+                };
+                if let Err(e) = beam::Beam::new(&design.spec(length), length) {
+                    return Err(("object.pieces".into(), e.to_string()));
+                }
             }
         }
     }

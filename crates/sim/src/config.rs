@@ -6,6 +6,7 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3, Matrix3, Matrix6, Vector3};
 use robot::Model;
 
+use crate::error::PlantError;
 use crate::ft_sensor::FtSensor;
 use crate::object::{HeldObject, Spring};
 
@@ -50,6 +51,15 @@ pub enum ObjectModel {
     },
     /// Any other deformable object: built at rest in the initial end-effector poses.
     Deformable(ObjectFactory),
+    /// An elastic beam between the end-effector frames ([`beam`]), its segments moving with
+    /// the arms; `theta` the θ of its implicit step (1: backward Euler). `condensed`: the
+    /// beam condensed onto its grasps instead ([`beam::condensed::CondensedBeam`], massless,
+    /// its static stiffness and weight), a [`HeldObject`] like the compliant spring.
+    Beam {
+        design: beam::presets::BeamDesign,
+        theta: f64,
+        condensed: bool,
+    },
 }
 
 /// A function building a deformable object at rest in the end-effector poses `x1`, `x2` (W).
@@ -67,20 +77,42 @@ impl std::fmt::Debug for ObjectFactory {
 }
 
 impl ObjectModel {
-    /// The deformable object at rest in `x1`, `x2`; `None` for no object or a rigid one (a
-    /// closure, which each plant makes itself).
+    /// The deformable object at rest in `x1`, `x2`; `None` for no object, a rigid one (a
+    /// closure) or a beam (bodies of its own), which each plant makes itself.
     pub fn held_object(
         &self,
         x1: &Isometry3<f64>,
         x2: &Isometry3<f64>,
     ) -> Option<Box<dyn HeldObject>> {
         match self {
-            ObjectModel::None | ObjectModel::Rigid { .. } => None,
+            ObjectModel::None | ObjectModel::Rigid { .. } | ObjectModel::Beam { .. } => None,
             ObjectModel::Compliant { stiffness, damping } => {
                 Some(Box::new(Spring::new(*stiffness, *damping, x1, x2)))
             }
             ObjectModel::Deformable(factory) => Some((factory.0)(x1, x2)),
         }
+    }
+
+    /// The condensed beam at rest in `x1`, `x2` under `gravity`; `None` unless the object is a
+    /// condensed beam.
+    pub fn condensed_beam(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+        gravity: Vector3<f64>,
+    ) -> Option<Result<Box<dyn HeldObject>, PlantError>> {
+        let ObjectModel::Beam {
+            design,
+            condensed: true,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        Some(design.build(x1, x2).map_err(PlantError::from).map(|b| {
+            Box::new(beam::condensed::CondensedBeam::new(&b, x1, x2, gravity))
+                as Box<dyn HeldObject>
+        }))
     }
 }
 

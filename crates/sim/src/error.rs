@@ -78,6 +78,16 @@ pub enum PlantError {
     StateLength { got: usize, expected: usize },
     #[error("servo bandwidth {bandwidth} rad/s: the axis loops need a finite bandwidth > 0")]
     ServoBandwidth { bandwidth: f64 },
+    #[error("beam object: {0}")]
+    Beam(#[from] beam::BeamError),
+    #[error("beam object: θ = {0} is not in [0.5, 1] (the implicit step is stable there)")]
+    BeamTheta(f64),
+    #[error(
+        "the beam object's segments have a state of their own: a joint state alone does not set it"
+    )]
+    BeamStateNotSettable,
+    #[error("the Rapier plant does not model the beam object yet: use the reference plant")]
+    BeamUnsupported,
 }
 
 /// The message, for callers whose errors carry their reason as text (the scenario crate's

@@ -35,6 +35,13 @@ pub(super) fn object(
 ) -> Result<Object, PlantError> {
     let (mass, inertia, spherical_grasps) = match &config.object {
         ObjectModel::None => return Ok(Object::None),
+        ObjectModel::Beam {
+            condensed: true, ..
+        } => {
+            let held = config.object.condensed_beam(&x[0], &x[1], config.gravity);
+            return Ok(Object::Compliant(held.expect("a condensed beam")?));
+        }
+        ObjectModel::Beam { .. } => return Err(PlantError::BeamUnsupported),
         ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => {
             let held = config.object.held_object(&x[0], &x[1]);
             return Ok(Object::Compliant(held.expect("a deformable object")));

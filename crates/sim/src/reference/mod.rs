@@ -15,7 +15,8 @@ mod arm;
 mod closure;
 mod dense;
 
-use nalgebra::{DVector, Isometry3, Matrix3, Vector3, Vector6};
+use beam::dynamics::{BeamBody, End};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
 use robot::inertia::Inertia;
 use robot::{Frame, Model};
 
@@ -40,6 +41,8 @@ struct Payload {
 enum Object {
     None,
     Compliant(Box<dyn HeldObject>),
+    /// The beam's segments, integrated with the arms in one implicit step.
+    Beam(Box<BeamBody>),
     Rigid {
         closure: Box<Closure>,
         payload: Option<Payload>,
@@ -70,6 +73,23 @@ impl ReferencePlant {
                     .held_object(&x[0], &x[1])
                     .expect("a deformable object"),
             ),
+            ObjectModel::Beam {
+                condensed: true, ..
+            } => Object::Compliant(
+                config
+                    .object
+                    .condensed_beam(&x[0], &x[1], config.gravity)
+                    .expect("a condensed beam")?,
+            ),
+            ObjectModel::Beam { design, theta, .. } => {
+                if !(0.5..=1.0).contains(theta) {
+                    return Err(PlantError::BeamTheta(*theta));
+                }
+                let mut body =
+                    BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
+                body.theta = *theta;
+                Object::Beam(Box::new(body))
+            }
             ObjectModel::Rigid {
                 spherical_grasps: true,
                 ..
@@ -107,6 +127,11 @@ impl ReferencePlant {
             arm.terms(t, friction);
         }
         let (qdd, wrench) = match &mut self.object {
+            Object::Beam(body) => {
+                // The arms move with the beam in its implicit step.
+                self.core.truth.wrench = beam_step(&mut self.arms, body, dt);
+                return;
+            }
             Object::None => (
                 self.free_accelerations(&[Vector6::zeros(); 2]),
                 [Vector6::zeros(); 2],
@@ -161,6 +186,52 @@ impl ReferencePlant {
             _ => (0.0, 0.0),
         };
     }
+}
+
+/// One implicit step of the arms and the beam together ([`BeamBody::step`]): each arm joins
+/// the chain at its end with `M q̈ = τ − b − τ_f − Jᵀ h`; then `q̇ += Δq̇`,
+/// `q += dt (q̇_old + θ Δq̇)`. Returns the grasps' wrenches at the step's start.
+// The arms' blocks go to the beam's solver as dynamic matrices: a few small allocations per
+// step, on the beam path only (the counting-allocator test covers the other objects).
+fn beam_step(arms: &mut [Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<f64>; 2] {
+    let parts = arms.each_ref().map(|a| {
+        let n = a.n;
+        (
+            a.ws.mass_matrix.clone(),
+            DVector::from_column_slice(&a.rhs.as_slice()[..n]),
+            DMatrix::from_fn(6, n, |r, c| a.jac[(r, c)]),
+            DVector::from_column_slice(a.qd()),
+            a.twist(),
+        )
+    });
+    let mut delta = arms.each_ref().map(|a| DVector::zeros(a.n));
+    let poses = [arms[0].x, arms[1].x];
+    let h = {
+        let [d1, d2] = &mut delta;
+        let mut ends = [(0, d1), (1, d2)].map(|(k, d)| {
+            let (mass, force, jacobian, velocity, twist) = &parts[k];
+            End::Attached {
+                pose: poses[k],
+                twist: *twist,
+                mass,
+                force,
+                jacobian,
+                velocity,
+                delta: d,
+            }
+        });
+        body.step(&mut ends, dt)
+    };
+    let theta = body.theta;
+    for (arm, d) in arms.iter_mut().zip(&delta) {
+        let n = arm.n;
+        for i in 0..n {
+            arm.q[i] += dt * (arm.qd[i] + theta * d[i]);
+            arm.qd[i] += d[i];
+        }
+        arm.moved();
+    }
+    h
 }
 
 /// Merges the object's mass into the end-effector body of `model` (arm 1's, end-effector
@@ -238,8 +309,10 @@ impl PlantState for ReferencePlant {
     /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
     /// closure would have to be projected back onto its constraint: refused.
     fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError> {
-        if matches!(self.object, Object::Rigid { .. }) {
-            return Err(PlantError::RigidStateNotSettable);
+        match self.object {
+            Object::Rigid { .. } => return Err(PlantError::RigidStateNotSettable),
+            Object::Beam(_) => return Err(PlantError::BeamStateNotSettable),
+            _ => {}
         }
         let n = [self.arms[0].n, self.arms[1].n];
         if x.len() != 2 * (n[0] + n[1]) {
@@ -286,7 +359,11 @@ impl Plant for ReferencePlant {
         for _ in 0..steps {
             self.step(applied, dt);
             self.core.steps += 1;
-            if !self.arms.iter().all(Arm::is_finite) {
+            let beam_finite = match &self.object {
+                Object::Beam(body) => body.is_finite(),
+                _ => true,
+            };
+            if !self.arms.iter().all(Arm::is_finite) || !beam_finite {
                 break;
             }
         }
