@@ -131,6 +131,22 @@ impl Beam {
         (r.stiffness, r.mass)
     }
 
+    /// The cross-section at `x` (m from grasp 1).
+    pub fn section_at(&self, x: f64) -> crate::Section {
+        self.spans
+            .iter()
+            .find(|(a, b, _)| x >= *a && x < *b)
+            .unwrap_or(self.spans.last().expect("a piece"))
+            .2
+            .section
+    }
+
+    /// Segment `i`'s extent along the beam, `[start, end)`, m from grasp 1.
+    pub fn segment_span(&self, i: usize) -> (f64, f64) {
+        let l = self.length / self.segments.len() as f64;
+        (i as f64 * l, (i + 1) as f64 * l)
+    }
+
     /// Along-axis position of body node `b` (0 = grasp 1, `1..=N` segments, `N + 1` = grasp 2).
     pub fn node_position(&self, b: usize) -> f64 {
         let n = self.segments.len();

@@ -117,6 +117,8 @@ pub struct Piece {
 /// Per-length constants of a piece: the stiffnesses of beam theory and the inertia.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Rigidities {
+    /// The section they come from (for drawing).
+    pub section: Section,
     /// `[EA, κGA, κGA, GJ, EI_y, EI_z]`: axial, the two shears, torsion, the two bendings.
     pub stiffness: [f64; 6],
     /// ρA, kg/m.
@@ -132,6 +134,7 @@ impl Piece {
         let [iy, iz] = s.second_moments();
         let kga = s.shear_coefficient(m.poisson()) * m.shear * a;
         Rigidities {
+            section: self.section,
             stiffness: [
                 m.young * a,
                 kga,

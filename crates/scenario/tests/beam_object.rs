@@ -1,7 +1,6 @@
 //! The elastic beam object in compress-5mm-beam: the settled laws' steady states against the
 //! predictor (the beam condensed onto its grasps: its static stiffness and its weight's
-//! reactions), the beam against its condensed 6-DOF spring, and the condensed spring on both
-//! plants.
+//! reactions), the beam against its condensed 6-DOF spring, and both on both plants.
 
 use std::path::{Path, PathBuf};
 
@@ -71,10 +70,15 @@ fn the_beam_settles_where_the_predictor_and_its_condensed_spring_say() {
 }
 
 #[test]
-fn the_condensed_beam_gives_the_same_steady_state_on_both_plants() {
-    for variant in ["joint-a1-condensed", "operational-a1-condensed"] {
-        let reference = outcome(variant, &[]);
-        let rapier = outcome(variant, &["plant.kind=\"rapier\"".to_string()]);
+fn both_plants_agree_on_the_beam_and_on_its_condensed_spring() {
+    for variant in [
+        "joint-a1",
+        "operational-a1",
+        "joint-a1-condensed",
+        "operational-a1-condensed",
+    ] {
+        let rapier = outcome(variant, &[]);
+        let reference = outcome(variant, &["plant.kind=\"reference\"".to_string()]);
         let (a, b) = (
             reference.steady_state.internal_force_planar,
             rapier.steady_state.internal_force_planar,
@@ -85,16 +89,4 @@ fn the_condensed_beam_gives_the_same_steady_state_on_both_plants() {
             "{variant}: reference {a:?} against rapier {b:?}"
         );
     }
-}
-
-#[test]
-fn the_rapier_plant_refuses_the_beam_with_a_reason_instead_of_running_without_it() {
-    let e = run(
-        &spec("joint-a1", &["plant.kind=\"rapier\"".to_string()]),
-        &file(),
-        &root().join("models"),
-        &mut |_| {},
-    )
-    .unwrap_err();
-    assert!(e.to_string().contains("does not model the beam"), "{e}");
 }

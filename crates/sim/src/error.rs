@@ -86,8 +86,6 @@ pub enum PlantError {
         "the beam object's segments have a state of their own: a joint state alone does not set it"
     )]
     BeamStateNotSettable,
-    #[error("the Rapier plant does not model the beam object yet: use the reference plant")]
-    BeamUnsupported,
 }
 
 /// The message, for callers whose errors carry their reason as text (the scenario crate's

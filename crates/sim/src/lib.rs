@@ -56,6 +56,8 @@ pub struct Truth {
     pub torque_saturations: [u64; 2],
     /// Rigid object: closure error `(position m, angle rad)` of the relative end-effector pose.
     pub closure_residual: (f64, f64),
+    /// A beam object: its segments' centre-of-mass frames (W, beam axes); empty otherwise.
+    pub object_segments: Vec<Isometry3<f64>>,
 }
 
 impl Truth {
@@ -71,6 +73,7 @@ impl Truth {
             torque: dofs.map(DVector::zeros),
             torque_saturations: [0; 2],
             closure_residual: (0.0, 0.0),
+            object_segments: Vec::new(),
         }
     }
 }

@@ -12,7 +12,18 @@
 //!   divided by `h`;
 //! - a compliant object (or none) runs `timing.substeps` Rapier steps of `dt / substeps` with one
 //!   solver substep each, re-evaluating the spring–damper wrench and the friction before each
-//!   (an explicit force held over several solver substeps pumps energy).
+//!   (an explicit force held over several solver substeps pumps energy);
+//! - a beam runs the same Rapier steps, and before each one the beam's own implicit step
+//!   ([`beam::dynamics::BeamBody::step`]) with each arm joining the chain's end through its
+//!   joint-space model (`M`, `b` from the `robot` crate, the step's torques): the step gives the
+//!   arms' velocity change `Δq̇` consistent with the beam, and the beam's torque on each arm,
+//!   `τ_beam = M Δq̇ / h − (τ − τ_f − b)`, goes to Rapier as joint torques. Rapier integrates the
+//!   arms; the beam's stiffness is carried implicitly, so the thesis' metal object (end joints
+//!   of ≈ 5e10 N/m) runs at Rapier's usual steps. Rapier's own joints cannot carry it: as a
+//!   chain of motorised impulse joints (force-based motors of the beam joints' gains) its PGS
+//!   solver does not converge on 31 stiff joints (compress-5mm-beam, α = 1: 28 N of the 373 N
+//!   squeeze at 4 substeps, 236 N with 50 internal iterations); coupled explicitly (the grasp
+//!   wrenches as forces) it diverges within 2 ms even at 0.1 ms steps.
 //!
 //! Rapier's default multibody damping is zeroed, its dry friction unused (friction is explicit,
 //! eq. (6.4), like the reference plant); the reflected motor inertia goes in as `armature`.
@@ -23,7 +34,7 @@ mod build;
 mod convert;
 mod setup;
 
-use nalgebra::{DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
 use rapier3d_f64::prelude::*;
 use robot::JointKind;
 
@@ -34,6 +45,7 @@ use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
 use crate::object::{HeldObject, closure_residual, stack};
 use crate::{Plant, PlantCore};
+use beam::dynamics::End;
 
 /// How the rigid object is attached.
 enum Closure {
@@ -65,6 +77,12 @@ struct Payload {
 enum Object {
     None,
     Compliant(Box<dyn HeldObject>),
+    /// The beam's segments, advanced by its own step before each Rapier step; `wrench` the
+    /// grasps' wrenches applied over the last Rapier step.
+    Beam {
+        body: Box<beam::dynamics::BeamBody>,
+        wrench: [Vector6<f64>; 2],
+    },
     Rigid {
         rest: Isometry3<f64>,
         closure: Closure,
@@ -310,6 +328,44 @@ impl RapierPlant {
                 }
             }
         }
+        if let Object::Beam { body, wrench } = &mut self.object {
+            let h = self.params.dt;
+            let parts = [0, 1].map(|k| {
+                let kin = &mut self.kin[k];
+                let x = kin.update(q[k].as_slice());
+                let v = kin.twist(qd[k].as_slice());
+                robot::all_terms(&kin.model, &mut kin.ws, q[k].as_slice(), qd[k].as_slice());
+                let force = &self.tau[k] - &kin.ws.tau;
+                (
+                    x,
+                    v,
+                    kin.ws.mass_matrix.clone(),
+                    force,
+                    DMatrix::from_fn(6, kin.jac.ncols(), |r, c| kin.jac[(r, c)]),
+                )
+            });
+            let mut delta = [0, 1].map(|k| DVector::zeros(q[k].len()));
+            {
+                let [d1, d2] = &mut delta;
+                let mut ends = [(0, d1), (1, d2)].map(|(k, d)| {
+                    let (x, v, mass, force, jacobian) = &parts[k];
+                    End::Attached {
+                        pose: *x,
+                        twist: *v,
+                        mass,
+                        force,
+                        jacobian,
+                        velocity: &qd[k],
+                        delta: d,
+                    }
+                });
+                *wrench = body.step(&mut ends, h);
+            }
+            for k in 0..2 {
+                let (_, _, mass, force, _) = &parts[k];
+                self.tau[k] += mass * &delta[k] / h - force;
+            }
+        }
         for k in 0..2 {
             let rig = &self.arms[k];
             for i in 0..rig.links.len() {
@@ -333,7 +389,7 @@ impl RapierPlant {
                 }
             }
         }
-        if let Object::Compliant(spring) = &self.object {
+        if matches!(self.object, Object::Compliant(_)) {
             let x = [
                 self.kin[0].update(q[0].as_slice()),
                 self.kin[1].update(q[1].as_slice()),
@@ -342,7 +398,10 @@ impl RapierPlant {
                 self.kin[0].twist(qd[0].as_slice()),
                 self.kin[1].twist(qd[1].as_slice()),
             ];
-            let h = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+            let h = match &self.object {
+                Object::Compliant(spring) => spring.wrenches(&x[0], &x[1], &v[0], &v[1]),
+                _ => [Vector6::zeros(); 2],
+            };
             for k in 0..2 {
                 // The object pushes back on end effector k with −h_k at the end-effector origin.
                 let b = self.arms[k].ee_body;
@@ -411,6 +470,11 @@ impl RapierPlant {
             Object::None => {
                 self.core.truth.wrench = [Vector6::zeros(); 2];
                 self.core.truth.closure_residual = (0.0, 0.0);
+            }
+            Object::Beam { wrench, body } => {
+                self.core.truth.wrench = *wrench;
+                self.core.truth.closure_residual = (0.0, 0.0);
+                self.core.truth.object_segments.clone_from(&body.poses);
             }
             Object::Compliant(spring) => {
                 let v = [

@@ -12,6 +12,7 @@ use super::convert::{na_pose, pose, vec};
 use super::{Closure, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 use crate::error::PlantError;
+use beam::dynamics::BeamBody;
 
 /// Both arms, arm 1 first (collision groups 0 and 1).
 pub(super) fn arms(
@@ -41,7 +42,17 @@ pub(super) fn object(
             let held = config.object.condensed_beam(&x[0], &x[1], config.gravity);
             return Ok(Object::Compliant(held.expect("a condensed beam")?));
         }
-        ObjectModel::Beam { .. } => return Err(PlantError::BeamUnsupported),
+        ObjectModel::Beam { design, theta, .. } => {
+            if !(0.5..=1.0).contains(theta) {
+                return Err(PlantError::BeamTheta(*theta));
+            }
+            let mut body = BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
+            body.theta = *theta;
+            return Ok(Object::Beam {
+                body: Box::new(body),
+                wrench: [nalgebra::Vector6::zeros(); 2],
+            });
+        }
         ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => {
             let held = config.object.held_object(&x[0], &x[1]);
             return Ok(Object::Compliant(held.expect("a deformable object")));

@@ -185,6 +185,9 @@ impl ReferencePlant {
             Object::Rigid { closure, .. } => closure_residual(&closure.rest, &x[0], &x[1]),
             _ => (0.0, 0.0),
         };
+        if let Object::Beam(body) = &self.object {
+            self.core.truth.object_segments.clone_from(&body.poses);
+        }
     }
 }
 
