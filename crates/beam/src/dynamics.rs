@@ -98,6 +98,8 @@ pub struct BeamBody {
     pub twists: Vec<Vector6<f64>>,
     /// Beam axes at each grasp, in that end effector's frame.
     grasp_in_ee: [UnitQuaternion<f64>; 2],
+    /// The beam's rest frame's rotation (W): every segment's at rest.
+    rest_rotation: UnitQuaternion<f64>,
     /// One spring per joint, at rest.
     springs: Vec<Spring>,
 }
@@ -164,6 +166,7 @@ impl BeamBody {
             ],
             springs,
             beam,
+            rest_rotation: frame.rotation,
         }
     }
 
@@ -295,80 +298,30 @@ impl BeamBody {
     pub fn step(&mut self, ends: &mut [End<'_>; 2], h: f64) -> [Vector6<f64>; 2] {
         let n = self.beam.segments.len();
         let theta = self.theta;
-        let frames = [ends[0].frame(), ends[1].frame()];
-        let frames = [
-            frames[0].map(|(x, v)| (*x, *v)),
-            frames[1].map(|(x, v)| (*x, *v)),
-        ];
+        let frames = ends.each_ref().map(|e| e.frame().map(|(x, v)| (*x, *v)));
         let refs = [
             frames[0].as_ref().map(|(x, v)| (x, v)),
             frames[1].as_ref().map(|(x, v)| (x, v)),
         ];
         let joints = self.joint_wrenches(&refs);
-        // Unknown blocks: [end 1 if attached] segments [end 2 if attached].
-        let attached = ends.each_ref().map(|e| matches!(e, End::Attached { .. }));
-        let first = usize::from(attached[0]);
-        let blocks = first + n + usize::from(attached[1]);
-        let size = |b: usize| -> usize {
-            if b < first || b >= first + n {
-                let k = if b < first { 0 } else { 1 };
-                match &ends[k] {
-                    End::Attached { mass, .. } => mass.nrows(),
-                    _ => unreachable!("only attached ends are blocks"),
-                }
-            } else {
-                6
-            }
-        };
-        let mut diag: Vec<DMatrix<f64>> = (0..blocks)
-            .map(|b| DMatrix::zeros(size(b), size(b)))
-            .collect();
-        // sub[b] couples block b + 1 with block b.
-        let mut sub: Vec<DMatrix<f64>> = (0..blocks.saturating_sub(1))
-            .map(|b| DMatrix::zeros(size(b + 1), size(b)))
-            .collect();
-        let mut rhs: Vec<DVector<f64>> = (0..blocks).map(|b| DVector::zeros(size(b))).collect();
-        let mut velocity: Vec<DVector<f64>> =
-            (0..blocks).map(|b| DVector::zeros(size(b))).collect();
-        let mut grasp = [Vector6::zeros(); 2];
-        // Inertia, weight, gyroscopic and the ends' own forces.
+        // The chain's blocks: the segments' 6 × 6 (fixed size), the attached ends' own.
+        let mut chain = Chain::new(n, ends, h);
         for i in 0..n {
-            let b = first + i;
             let m = self.beam.segments[i].mass;
             let iw = self.inertia_w(i);
             let w = self.twists[i].fixed_rows::<3>(3).into_owned();
-            let d = &mut diag[b];
+            let d = &mut chain.diag[i];
+            *d = Matrix6::zeros();
             for a in 0..3 {
                 d[(a, a)] = m;
             }
-            d.view_mut((3, 3), (3, 3)).copy_from(&iw);
+            d.fixed_view_mut::<3, 3>(3, 3).copy_from(&iw);
             let gyro = -w.cross(&(iw * w));
             let f = self.gravity * m;
-            rhs[b].copy_from(&(Vector6::new(f.x, f.y, f.z, gyro.x, gyro.y, gyro.z) * h));
-            velocity[b].copy_from(&self.twists[i]);
+            chain.rhs[i] = Vector6::new(f.x, f.y, f.z, gyro.x, gyro.y, gyro.z) * h;
         }
-        for (k, end) in ends.iter().enumerate() {
-            if let End::Attached {
-                mass,
-                force,
-                velocity: u,
-                ..
-            } = end
-            {
-                let b = if k == 0 { 0 } else { blocks - 1 };
-                diag[b].copy_from(mass);
-                rhs[b].copy_from(&(*force * h));
-                velocity[b].copy_from(u);
-            }
-        }
-        // The joints: their forces and their stiffness and damping in the step's matrix.
-        let block_of = |side: Side| -> Option<usize> {
-            match side {
-                Side::Segment(i) => Some(first + i),
-                Side::Grasp(0) => attached[0].then_some(0),
-                Side::Grasp(_) => attached[1].then_some(blocks - 1),
-            }
-        };
+        let mut grasp = [Vector6::zeros(); 2];
+        let sign = [-1.0, 1.0];
         for (j, hj, levers, r) in &joints {
             let sides = self.sides(*j);
             let joint = &self.beam.joints[*j];
@@ -376,20 +329,8 @@ impl BeamBody {
             let k_w = rb * Matrix6::from_diagonal(&joint.stiffness) * rb.transpose();
             let d_w = rb * Matrix6::from_diagonal(&joint.damping) * rb.transpose();
             let gain = d_w * (h * theta) + k_w * (h * h * theta * theta);
-            // The map from each side's velocities to its twist at the joint, `P_s`, and its
-            // sign in the relative twist (side b's minus side a's).
-            let sign = [-1.0, 1.0];
-            let maps: [DMatrix<f64>; 2] = [0, 1].map(|s| match sides[s] {
-                Side::Segment(_) => {
-                    DMatrix::from_column_slice(6, 6, point_map(&levers[s]).as_slice())
-                }
-                Side::Grasp(k) => match &ends[k] {
-                    End::Attached { jacobian, .. } => (*jacobian).clone(),
-                    _ => DMatrix::zeros(6, 0),
-                },
-            });
-            // Relative twist of the joint from every side that moves (a prescribed grasp
-            // moves with its given twist).
+            // Relative twist of the joint from every side that moves (a prescribed grasp with
+            // its given twist), and the stiffness term `h²θ K_W rel`.
             let mut rel = Vector6::zeros();
             for s in 0..2 {
                 match sides[s] {
@@ -402,45 +343,59 @@ impl BeamBody {
                 }
             }
             let stiff = k_w * rel * (h * h * theta);
-            let gain = DMatrix::from_column_slice(6, 6, gain.as_slice());
             for s in 0..2 {
-                if let Side::Grasp(k) = sides[s] {
-                    grasp[k] = hj[s];
-                }
-                let Some(bs) = block_of(sides[s]) else {
-                    continue;
-                };
-                // The joint pushes side s with −h_s at the joint point; the stiffness term
-                // `−h²θ σ_s P_sᵀ K_W rel`.
+                // The joint pushes side s with −h_s at the joint point, less the stiffness term.
                 let force = -hj[s] * h - stiff * sign[s];
-                rhs[bs] += maps[s].transpose() * DVector::from_column_slice(force.as_slice());
-                for t in 0..2 {
-                    let Some(bt) = block_of(sides[t]) else {
-                        continue;
-                    };
-                    let block = maps[s].transpose() * &gain * &maps[t] * (sign[s] * sign[t]);
-                    if bs == bt {
-                        diag[bs] += block;
-                    } else if bs == bt + 1 {
-                        sub[bt] += block;
+                match sides[s] {
+                    Side::Segment(i) => {
+                        let p = point_map(&levers[s]);
+                        chain.rhs[i] += p.transpose() * force;
+                        chain.diag[i] += p.transpose() * gain * p;
+                    }
+                    Side::Grasp(k) => {
+                        grasp[k] = hj[s];
+                        if let Some(e) = chain.ends[k].as_mut() {
+                            e.rhs += e
+                                .jacobian
+                                .tr_mul(&DVector::from_column_slice(force.as_slice()));
+                            let gj =
+                                DMatrix::from_column_slice(6, 6, gain.as_slice()) * &e.jacobian;
+                            e.diag += e.jacobian.tr_mul(&gj);
+                        }
                     }
                 }
             }
+            // The coupling block of the two sides (σ_a σ_b = −1).
+            match sides {
+                [Side::Segment(a), Side::Segment(b)] => {
+                    debug_assert_eq!(b, a + 1);
+                    let (pa, pb) = (point_map(&levers[0]), point_map(&levers[1]));
+                    chain.sub[a] -= pb.transpose() * gain * pa;
+                }
+                [Side::Grasp(k), Side::Segment(_)] | [Side::Segment(_), Side::Grasp(k)] => {
+                    let at = if k == 0 { 1 } else { 0 };
+                    let p = point_map(&levers[at]);
+                    if let Some(e) = chain.ends[k].as_mut() {
+                        let pg =
+                            DMatrix::from_column_slice(6, 6, (p.transpose() * gain).as_slice());
+                        e.coupling -= pg * &e.jacobian;
+                    }
+                }
+                [Side::Grasp(_), Side::Grasp(_)] => {}
+            }
         }
-        let delta = solve_block_tridiagonal(diag, sub, rhs);
+        let (segments, ends_delta) = chain.solve();
         // Advance the segments; hand the ends their Δu.
-        for i in 0..n {
-            let dv = Vector6::from_column_slice(delta[first + i].as_slice());
+        for (i, dv) in segments.iter().enumerate() {
             let mid = self.twists[i] + dv * theta;
             let p = self.poses[i].translation.vector + mid.fixed_rows::<3>(0) * h;
             let turn = UnitQuaternion::from_scaled_axis(mid.fixed_rows::<3>(3) * h);
             self.poses[i] = Isometry3::from_parts(p.into(), turn * self.poses[i].rotation);
             self.twists[i] += dv;
         }
-        for (k, end) in ends.iter_mut().enumerate() {
-            if let End::Attached { delta: out, .. } = end {
-                let b = if k == 0 { 0 } else { blocks - 1 };
-                out.copy_from(&delta[b]);
+        for (end, d) in ends.iter_mut().zip(ends_delta) {
+            if let (End::Attached { delta: out, .. }, Some(d)) = (end, d) {
+                out.copy_from(&d);
             }
         }
         grasp
@@ -491,42 +446,189 @@ impl BeamBody {
     }
 }
 
-/// `A x = r` for the symmetric positive-definite block-tridiagonal `A` with diagonal blocks
-/// `diag` and sub-diagonal blocks `sub` (`sub[b]` = `A_{b+1, b}`): block Cholesky, O(blocks).
-fn solve_block_tridiagonal(
-    mut diag: Vec<DMatrix<f64>>,
-    sub: Vec<DMatrix<f64>>,
-    mut rhs: Vec<DVector<f64>>,
-) -> Vec<DVector<f64>> {
-    let k = diag.len();
-    let mut factors = Vec::with_capacity(k);
-    for b in 0..k {
-        if b > 0 {
-            // A_b −= C A_{b−1}⁻¹ Cᵀ, r_b −= C A_{b−1}⁻¹ r_{b−1}, C = sub[b − 1].
-            let chol: &nalgebra::Cholesky<f64, nalgebra::Dyn> = &factors[b - 1];
-            let ct = sub[b - 1].transpose();
-            let x = chol.solve(&ct);
-            diag[b] -= &sub[b - 1] * x;
-            let y = chol.solve(&rhs[b - 1]);
-            let update = &sub[b - 1] * y;
-            rhs[b] -= update;
+/// An attached end's blocks: its own (`n × n`), its coupling with the adjacent segment
+/// (`6 × n`: that segment's rows), its right-hand side and its map `J`.
+struct EndBlocks {
+    diag: DMatrix<f64>,
+    coupling: DMatrix<f64>,
+    rhs: DVector<f64>,
+    jacobian: DMatrix<f64>,
+}
+
+/// The step's symmetric positive-definite block-tridiagonal system along
+/// `[end 1, segments, end 2]`: the segments' blocks fixed-size, `sub[i]` coupling segment
+/// `i + 1` with segment `i`.
+struct Chain {
+    diag: Vec<Matrix6<f64>>,
+    sub: Vec<Matrix6<f64>>,
+    rhs: Vec<Vector6<f64>>,
+    ends: [Option<EndBlocks>; 2],
+}
+
+impl Chain {
+    /// Zero joint terms: the attached ends' mass and own forces (times `h`) in place.
+    fn new(n: usize, ends: &[End<'_>; 2], h: f64) -> Self {
+        let end = |e: &End<'_>| match e {
+            End::Attached {
+                mass,
+                force,
+                jacobian,
+                ..
+            } => Some(EndBlocks {
+                diag: (*mass).clone(),
+                coupling: DMatrix::zeros(6, mass.nrows()),
+                rhs: *force * h,
+                jacobian: (*jacobian).clone(),
+            }),
+            _ => None,
+        };
+        Self {
+            diag: vec![Matrix6::zeros(); n],
+            sub: vec![Matrix6::zeros(); n.saturating_sub(1)],
+            rhs: vec![Vector6::zeros(); n],
+            ends: [end(&ends[0]), end(&ends[1])],
         }
-        let chol = diag[b].clone().cholesky().unwrap_or_else(|| {
-            nalgebra::Cholesky::new_unchecked(DMatrix::from_element(
-                diag[b].nrows(),
-                diag[b].ncols(),
-                f64::NAN,
-            ))
+    }
+
+    /// Block Cholesky elimination in chain order, then back-substitution: the segments' `Δν`
+    /// and the attached ends' `Δu`.
+    fn solve(mut self) -> (Vec<Vector6<f64>>, [Option<DVector<f64>>; 2]) {
+        let n = self.diag.len();
+        let nan6 = || Matrix6::from_element(f64::NAN);
+        let chol_dyn = |m: &DMatrix<f64>| {
+            m.clone().cholesky().unwrap_or_else(|| {
+                nalgebra::Cholesky::new_unchecked(DMatrix::from_element(
+                    m.nrows(),
+                    m.ncols(),
+                    f64::NAN,
+                ))
+            })
+        };
+        // End 1 into segment 0.
+        let first = self.ends[0].as_ref().map(|e| {
+            let c = chol_dyn(&e.diag);
+            let ct = e.coupling.transpose();
+            let x = c.solve(&ct);
+            let y = c.solve(&e.rhs);
+            (c, x, y)
         });
-        factors.push(chol);
-    }
-    let mut x: Vec<DVector<f64>> = vec![DVector::zeros(0); k];
-    for b in (0..k).rev() {
-        let mut r = rhs[b].clone();
-        if b + 1 < k {
-            r -= sub[b].transpose() * &x[b + 1];
+        if let (Some((_, x, y)), Some(e)) = (&first, &self.ends[0]) {
+            let update = &e.coupling * x;
+            self.diag[0] -= Matrix6::from_column_slice(update.as_slice());
+            self.rhs[0] -= Vector6::from_column_slice((&e.coupling * y).as_slice());
         }
-        x[b] = factors[b].solve(&r);
+        // Along the segments.
+        let mut factors: Vec<nalgebra::Cholesky<f64, nalgebra::Const<6>>> = Vec::with_capacity(n);
+        for i in 0..n {
+            if i > 0 {
+                let f = &factors[i - 1];
+                let s = self.sub[i - 1];
+                let x = f.solve(&s.transpose());
+                self.diag[i] -= s * x;
+                let y = f.solve(&self.rhs[i - 1]);
+                self.rhs[i] -= s * y;
+            }
+            factors.push(
+                self.diag[i]
+                    .cholesky()
+                    .unwrap_or_else(|| nalgebra::Cholesky::new_unchecked(nan6())),
+            );
+        }
+        // Segment N − 1 into end 2.
+        let last = self.ends[1].as_mut().map(|e| {
+            let f = &factors[n - 1];
+            let x = f.solve(&Matrix6::identity());
+            let x = DMatrix::from_column_slice(6, 6, x.as_slice());
+            let cx = e.coupling.tr_mul(&x);
+            e.diag -= &cx * &e.coupling;
+            let r = DVector::from_column_slice(self.rhs[n - 1].as_slice());
+            e.rhs -= &cx * r;
+            let c = chol_dyn(&e.diag);
+            c.solve(&e.rhs)
+        });
+        // Back-substitution.
+        let mut dv = vec![Vector6::zeros(); n];
+        for i in (0..n).rev() {
+            let mut r = self.rhs[i];
+            if i + 1 < n {
+                r -= self.sub[i].transpose() * dv[i + 1];
+            } else if let (Some(x), Some(e)) = (&last, &self.ends[1]) {
+                r -= Vector6::from_column_slice((&e.coupling * x).as_slice());
+            }
+            dv[i] = factors[i].solve(&r);
+        }
+        let first = first.map(|(c, _, _)| {
+            let e = self.ends[0].as_ref().expect("attached");
+            let r = &e.rhs
+                - e.coupling
+                    .tr_mul(&DVector::from_column_slice(dv[0].as_slice()));
+            c.solve(&r)
+        });
+        (dv, [first, last])
     }
-    x
+}
+
+/// The segments' state as a vector, for linearisations: per segment `[p; r; v; ω]` (12), `r`
+/// the rotation vector of the segment's rotation relative to the beam's rest frame (W).
+impl BeamBody {
+    /// Length of [`BeamBody::state`].
+    pub fn state_len(&self) -> usize {
+        12 * self.poses.len()
+    }
+
+    pub fn state(&self) -> DVector<f64> {
+        let mut x = DVector::zeros(self.state_len());
+        for (i, (p, t)) in self.poses.iter().zip(&self.twists).enumerate() {
+            let r = (p.rotation * self.rest_rotation.inverse()).scaled_axis();
+            x.fixed_rows_mut::<3>(12 * i)
+                .copy_from(&p.translation.vector);
+            x.fixed_rows_mut::<3>(12 * i + 3).copy_from(&r);
+            x.fixed_rows_mut::<6>(12 * i + 6).copy_from(t);
+        }
+        x
+    }
+
+    /// Puts the segments at `x` (the layout of [`BeamBody::state`]; length checked by the
+    /// caller).
+    pub fn set_state(&mut self, x: &[f64]) {
+        for i in 0..self.poses.len() {
+            let v = |k: usize| Vector3::new(x[12 * i + k], x[12 * i + k + 1], x[12 * i + k + 2]);
+            self.poses[i] = Isometry3::from_parts(
+                v(0).into(),
+                UnitQuaternion::from_scaled_axis(v(3)) * self.rest_rotation,
+            );
+            self.twists[i] = Vector6::from_column_slice(&x[12 * i + 6..12 * i + 12]);
+        }
+    }
+
+    /// Brings the segments to rest in static equilibrium between end effectors held at `x1`,
+    /// `x2`: backward-Euler steps of one second with the grasps fixed (each one a damped Newton
+    /// step of the statics), until the segments move less than 1e-12 m / rad in a step.
+    /// Returns the last step's largest move.
+    pub fn settle(&mut self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> f64 {
+        let theta = std::mem::replace(&mut self.theta, 1.0);
+        let zero = Vector6::zeros();
+        let mut moved = f64::INFINITY;
+        for _ in 0..200 {
+            let before = self.state();
+            let mut ends = [
+                End::Prescribed {
+                    pose: *x1,
+                    twist: zero,
+                },
+                End::Prescribed {
+                    pose: *x2,
+                    twist: zero,
+                },
+            ];
+            self.step(&mut ends, 1.0);
+            self.twists.iter_mut().for_each(|t| *t = Vector6::zeros());
+            moved = (self.state() - before).amax();
+            if moved < 1e-12 {
+                break;
+            }
+        }
+        self.theta = theta;
+        moved
+    }
 }

@@ -41,4 +41,8 @@ pub enum BeamError {
     NoSegments,
     #[error("damping ratio {0} is not a non-negative number")]
     DampingRatio(f64),
+    #[error(
+        "the pieces' sizes and moduli give stiffnesses or inertias beyond floating point (a clamped beam that is not positive definite)"
+    )]
+    Degenerate,
 }

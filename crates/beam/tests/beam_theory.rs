@@ -155,3 +155,34 @@ fn the_first_three_bending_frequencies_are_within_two_percent_of_beam_theory() {
         }
     }
 }
+
+/// The thesis' object's condensed stiffness — what the predictor and the steady states see —
+/// depends on N only through the discretisation: N = 30 is within 1 % of N = 120 on every
+/// diagonal entry, and the in-plane bending entries converge (successive differences N = 15 →
+/// 30 → 60 shrink by more than 4: the pieces' ends fall inside segments, which a finer N
+/// resolves too, so the rate is not the uniform bar's clean second order).
+#[test]
+fn the_condensed_stiffness_converges_in_n() {
+    let length = 0.0984;
+    let k = |n: usize| {
+        let mut spec = beam::presets::thesis(length);
+        spec.segments = n;
+        beam::statics::condense(&Beam::new(&spec, length).unwrap()).end_to_end()
+    };
+    let (k15, k30, k60, k120) = (k(15), k(30), k(60), k(120));
+    for i in 0..6 {
+        let e = relative(k30[(i, i)], k120[(i, i)]);
+        eprintln!(
+            "K[{i},{i}]: N = 30 {:.6e}, N = 120 {:.6e} ({e:.2e})",
+            k30[(i, i)],
+            k120[(i, i)]
+        );
+        assert!(e < 0.01, "entry {i}: {e:e}");
+    }
+    // In-plane bending: deflection along z, rotation about y (entries 2 and 4).
+    for i in [2, 4] {
+        let ratio = (k15[(i, i)] - k30[(i, i)]) / (k30[(i, i)] - k60[(i, i)]);
+        eprintln!("K[{i},{i}]: successive differences shrink by {ratio:.2}");
+        assert!(ratio > 4.0, "entry {i}: ratio {ratio}");
+    }
+}

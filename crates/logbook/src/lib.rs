@@ -13,7 +13,7 @@
 //! | `/robot_description` | `std_msgs/msg/String` (JSON) | the combined URDF, once at t = 0 |
 //! | `/parameters` | `testbed.RunParameters` (JSON) | scenario and controller parameters, once |
 //! | `/tf` | `foxglove.FrameTransforms` | one transform per URDF joint, `planar`, `object` |
-//! | `/scene` | `foxglove.SceneUpdate` | the object and the arms' force arrows (3 mm per N) |
+//! | `/scene` | `foxglove.SceneUpdate` | the object (a beam: its segments) and the arms' force arrows (3 mm per N) |
 //! | `/arm1/joints`, `/arm2/joints` | `testbed.ArmJoints.armN` (JSON) | per joint: q, q̇, τ, reference, error |
 //! | `/arm1/wrench`, `/arm2/wrench` | `testbed.SensorWrench` (JSON) | F/T in the sensor frame + saturation |
 //! | `/object/wrench` | `testbed.ObjectWrenches` (JSON) | internal / external wrenches, frame named |
@@ -23,6 +23,7 @@
 
 pub mod live;
 pub mod messages;
+mod segments;
 mod setup;
 pub mod urdf;
 pub mod verify;
@@ -94,6 +95,9 @@ pub enum LogError {
     Urdf(String),
     #[error(transparent)]
     Input(#[from] scenario::InputError),
+    /// The beam object could not be laid out for `/scene` (the plant cannot build it either).
+    #[error("beam object: {0}")]
+    Beam(#[from] beam::BeamError),
     /// Asked of a [`VariantLog`] that an earlier error stopped: that error's message (the error
     /// itself stays for [`VariantLog::finish`]).
     #[error("{0}")]
@@ -123,6 +127,8 @@ pub struct Logbook {
     writer: Option<Writer>,
     cell: Cell,
     robot: CombinedRobot,
+    /// A beam object's segments as `/scene` draws them; empty for the other objects.
+    beam: Vec<segments::SegmentShape>,
     tf: Channel<FrameTransforms>,
     scene: Channel<SceneUpdate>,
     joints: [Arc<RawChannel>; 2],
@@ -202,6 +208,7 @@ impl Logbook {
         let cell_file = dir.join(&info.spec.cell);
         let cell = Cell::from_file(&cell_file, info.models_dir)?;
         let robot = combined_robot(&cell)?;
+        let beam = segments::shapes(info.spec, &cell, &cell_file)?;
         let (context, writer) = setup::open_writer(path)?;
         let joint_names = [0, 1].map(|k| {
             cell.arms[k]
@@ -253,6 +260,7 @@ impl Logbook {
             writer: Some(writer),
             cell,
             robot,
+            beam,
             tf,
             scene,
             joints,
@@ -464,20 +472,24 @@ impl Logbook {
             ..SceneEntity::default()
         };
         let mut object = entity("object");
-        object.cubes.push(CubePrimitive {
-            pose: Some(fg_pose(&Isometry3::from_parts(centre.into(), along))),
-            size: Some(FgVector3 {
-                x: 0.08,
-                y: 0.08,
-                z: d.norm(),
-            }),
-            color: Some(Color {
-                r: 0.2,
-                g: 0.5,
-                b: 0.9,
-                a: 0.7,
-            }),
-        });
+        // A beam run draws its segments where the plant has them; any other object one box
+        // between the end effectors, as it always has (the goldens hold those logs' bytes).
+        if !segments::draw(&self.beam, &tick.truth.object_segments, &mut object) {
+            object.cubes.push(CubePrimitive {
+                pose: Some(fg_pose(&Isometry3::from_parts(centre.into(), along))),
+                size: Some(FgVector3 {
+                    x: 0.08,
+                    y: 0.08,
+                    z: d.norm(),
+                }),
+                color: Some(Color {
+                    r: 0.2,
+                    g: 0.5,
+                    b: 0.9,
+                    a: 0.7,
+                }),
+            });
+        }
         // Force arrows: what each end effector exerts on the object, at `FORCE_ARROW_SCALE`,
         // drawn `FORCE_ARROW_LIFT` above the end effector (the object, the sensors and the
         // wrists would hide them at its height): a push into the object ends above the end

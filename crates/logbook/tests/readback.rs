@@ -5,11 +5,12 @@
 use std::path::{Path, PathBuf};
 
 use foxglove::Decode;
-use foxglove::schemas::FrameTransforms;
+use foxglove::schemas::{FrameTransforms, Pose, SceneEntity, SceneUpdate, Vector3 as FgVector3};
 use logbook::verify::{check, scan};
 use logbook::{LogInfo, Logbook};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use scenario::Scenario;
+use scenario::run::Tick;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -25,7 +26,23 @@ fn scratch(name: &str) -> PathBuf {
 /// Runs `variant` of compress-5mm for `duration` s into `path`; the number of ticks and the
 /// end-effector poses at the last tick.
 fn log_run(variant: &str, duration: f64, path: &Path) -> (u64, [Isometry3<f64>; 2]) {
-    let file = root().join("scenarios/compress-5mm.toml");
+    let mut ee = [Isometry3::identity(); 2];
+    let ticks = log_scenario("compress-5mm", variant, duration, path, &mut |t| {
+        ee = t.truth.ee;
+    });
+    (ticks, ee)
+}
+
+/// Runs `variant` of `scenario` for `duration` s into `path`, `on_tick` seeing every tick
+/// after the log; the number of ticks.
+fn log_scenario(
+    scenario: &str,
+    variant: &str,
+    duration: f64,
+    path: &Path,
+    on_tick: &mut dyn FnMut(&Tick),
+) -> u64 {
+    let file = root().join(format!("scenarios/{scenario}.toml"));
     let sets = [
         format!("duration={duration}"),
         format!("steady_state_window={duration}"),
@@ -41,15 +58,14 @@ fn log_run(variant: &str, duration: f64, path: &Path) -> (u64, [Isometry3<f64>; 
         parameters: serde_json::json!({ "test": true }),
     };
     let mut log = Logbook::create(path, &info).unwrap();
-    let mut ee = [Isometry3::identity(); 2];
     scenario::run::run(spec, &file, &models, &mut |t| {
         log.tick(t).unwrap();
-        ee = t.truth.ee;
+        on_tick(t);
     })
     .unwrap();
     let ticks = log.ticks();
     log.finish().unwrap();
-    (ticks, ee)
+    ticks
 }
 
 #[test]
@@ -118,6 +134,122 @@ fn tf_reproduces_the_plants_end_effector_poses() {
     let c = pose_in_world(&tf, "object").translation.vector;
     let mid = 0.5 * (ee[0].translation.vector + ee[1].translation.vector);
     assert!((c - mid).norm() < 1e-12);
+}
+
+/// The `/scene` messages of the log at `path`, in order.
+fn scenes(path: &Path) -> Vec<SceneUpdate> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == "/scene")
+        .map(|m| SceneUpdate::decode(&m.data[..]).unwrap())
+        .collect()
+}
+
+/// The `object` entity of a `/scene` message.
+fn object_entity(scene: &SceneUpdate) -> &SceneEntity {
+    scene.entities.iter().find(|e| e.id == "object").unwrap()
+}
+
+fn isometry(p: &Pose) -> Isometry3<f64> {
+    let (t, q) = (p.position.unwrap(), p.orientation.unwrap());
+    Isometry3::from_parts(
+        Translation3::new(t.x, t.y, t.z),
+        UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z)),
+    )
+}
+
+fn size(v: Option<FgVector3>) -> [f64; 3] {
+    let v = v.unwrap();
+    [v.x, v.y, v.z]
+}
+
+#[test]
+fn a_beam_run_draws_each_segment_at_the_plants_segment_frame() {
+    let dir = scratch("beam");
+    let path = dir.join("joint-a1.mcap");
+    let mut frames = Vec::new();
+    let ticks = log_scenario("compress-5mm-beam", "joint-a1", 0.1, &path, &mut |t| {
+        frames.push(t.truth.object_segments.clone());
+    });
+    // The beam as the plant built it: the run's design between the end effectors at the start.
+    let file = root().join("scenarios/compress-5mm-beam.toml");
+    let scenario = Scenario::from_file(&file, &[]).unwrap();
+    let spec = scenario.runs.iter().find(|r| r.name == "joint-a1").unwrap();
+    let cell = scenario::planar::variant_cell(spec, &file, &root().join("models")).unwrap();
+    let start = cell.start_pose(&cell.start).unwrap();
+    let beam = spec
+        .object
+        .beam_design()
+        .unwrap()
+        .build(&start.ee[0], &start.ee[1])
+        .unwrap();
+    let n = beam.segments.len();
+    let scenes = scenes(&path);
+    assert_eq!(scenes.len() as u64, ticks);
+    assert_eq!(frames.len() as u64, ticks);
+    let mut kinds = [0; 2];
+    for (scene, frames) in scenes.iter().zip(&frames) {
+        assert_eq!(frames.len(), n, "the plant reports every segment");
+        let object = object_entity(scene);
+        assert_eq!(object.cubes.len() + object.cylinders.len(), n);
+        let (mut cubes, mut cylinders) = (object.cubes.iter(), object.cylinders.iter());
+        for (i, frame) in frames.iter().enumerate() {
+            let (a, b) = beam.segment_span(i);
+            let mid = 0.5 * (a + b);
+            // On the span's centre, in the segment's axes (x along the beam).
+            let want = frame * Translation3::new(mid - beam.segments[i].com, 0.0, 0.0);
+            let (pose, got_size, want_size, axis) = match beam.section_at(mid) {
+                beam::Section::Rectangle { width, height } => {
+                    kinds[0] += 1;
+                    let c = cubes.next().unwrap();
+                    (c.pose, c.size, [b - a, width, height], Vector3::x())
+                }
+                beam::Section::Circle { diameter } => {
+                    kinds[1] += 1;
+                    let c = cylinders.next().unwrap();
+                    // A cylinder's axis is its z.
+                    (c.pose, c.size, [diameter, diameter, b - a], Vector3::z())
+                }
+            };
+            let got = isometry(&pose.unwrap());
+            let dp = (got.translation.vector - want.translation.vector).norm();
+            let da = (got.rotation * axis - want.rotation * Vector3::x()).norm();
+            assert!(dp < 1e-12 && da < 1e-12, "segment {i}: {dp:e} m, {da:e}");
+            if axis == Vector3::x() {
+                assert!(got.rotation.angle_to(&want.rotation) < 1e-12, "segment {i}");
+            }
+            assert_eq!(size(got_size), want_size, "segment {i}");
+        }
+    }
+    // The thesis' object: bars and clamp (boxes) between round flanges (cylinders).
+    assert!(kinds[0] > 0 && kinds[1] > 0, "{kinds:?}");
+}
+
+#[test]
+fn other_objects_keep_their_one_box_between_the_end_effectors() {
+    let dir = scratch("box");
+    let path = dir.join("joint-a1.mcap");
+    let mut ees = Vec::new();
+    log_scenario("compress-5mm", "joint-a1", 0.1, &path, &mut |t| {
+        assert!(t.truth.object_segments.is_empty());
+        ees.push(t.truth.ee);
+    });
+    let scenes = scenes(&path);
+    assert_eq!(scenes.len(), ees.len());
+    for (scene, ee) in scenes.iter().zip(&ees) {
+        let object = object_entity(scene);
+        assert!(object.cylinders.is_empty() && object.cubes.len() == 1);
+        let cube = &object.cubes[0];
+        let (p1, p2) = (ee[0].translation.vector, ee[1].translation.vector);
+        let got = isometry(&cube.pose.unwrap());
+        assert!((got.translation.vector - 0.5 * (p1 + p2)).norm() < 1e-12);
+        assert!((got.rotation * Vector3::z() - (p2 - p1).normalize()).norm() < 1e-12);
+        assert_eq!(size(cube.size), [0.08, 0.08, (p2 - p1).norm()]);
+        let c = cube.color.unwrap();
+        assert_eq!([c.r, c.g, c.b, c.a], [0.2, 0.5, 0.9, 0.7]);
+    }
 }
 
 #[test]

@@ -90,6 +90,12 @@ pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
             theta_a: p.theta_a,
             p_r: p.p_r.into(),
             theta_r: p.theta_r,
+            profile: match p.profile {
+                crate::spec::ProfileSpec::Quintic => crate::task::Profile::Quintic,
+                crate::spec::ProfileSpec::Chirp { f0, f1 } => {
+                    crate::task::Profile::Chirp { f0, f1 }
+                }
+            },
         })
         .collect();
     PlanarTask {

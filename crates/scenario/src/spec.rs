@@ -393,6 +393,22 @@ pub struct PhaseSpec {
     pub p_r: [f64; 2],
     #[serde(default)]
     pub theta_r: f64,
+    /// `{ kind = "quintic" }` (the default) or `{ kind = "chirp", f0, f1 }` (Hz): the
+    /// displacements as the amplitudes of a frequency sweep that ends where it began.
+    #[serde(default)]
+    pub profile: ProfileSpec,
+}
+
+/// A phase's time profile ([`crate::task::Profile`]).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProfileSpec {
+    #[default]
+    Quintic,
+    Chirp {
+        f0: f64,
+        f1: f64,
+    },
 }
 
 /// The `[spatial]` table: the start and the phases of a spatial task (the CLIK's own
@@ -980,6 +996,10 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     }
     for (k, p) in run.phases.iter().enumerate() {
         positive(&format!("phases[{k}].duration"), p.duration)?;
+        if let ProfileSpec::Chirp { f0, f1 } = p.profile {
+            positive(&format!("phases[{k}].profile.f0"), f0)?;
+            positive(&format!("phases[{k}].profile.f1"), f1)?;
+        }
         let all = p.p_a.iter().chain(&p.p_r).chain([&p.theta_a, &p.theta_r]);
         if all.into_iter().any(|v| !v.is_finite()) {
             return Err((format!("phases[{k}]"), "non-finite displacement".into()));

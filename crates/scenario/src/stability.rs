@@ -35,6 +35,11 @@ const STEP: f64 = 1e-6;
 /// Central-difference step on queued torques (N·m, N): the map is affine in them.
 const TORQUE_STEP: f64 = 1e-3;
 
+/// A predicted equilibrium whose one-period residual `‖F(x) − x‖∞` exceeds this is refined by
+/// Newton steps before the linearisation (the compliant spring's are exact to 1e-14 and stay as
+/// they are; a beam's come from its linear statics).
+const REFINE_ABOVE: f64 = 1e-9;
+
 /// Eigenvalues within this distance of 1 count as neutral (drift) modes.
 pub const NEUTRAL: f64 = 1e-6;
 
@@ -61,6 +66,24 @@ pub struct Spectrum {
     pub about: &'static str,
     /// `‖F(x*) − x*‖∞` at the linearisation point: how far it is from an equilibrium.
     pub fixed_point_residual: f64,
+    /// A beam object: what the slowest-decaying (or fastest-growing) mode is made of.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dominant_mode: Option<DominantMode>,
+}
+
+/// The dominant eigenvalue's mode of a loop holding a beam, named by where its kinetic energy
+/// sits and by the held beam's nearest mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct DominantMode {
+    /// `|arg λ| / 2πT`, Hz (aliased above the loop's Nyquist frequency `1/2T`).
+    pub frequency_hz: f64,
+    /// `ln |λ| / T`, 1/s (> 0: growing).
+    pub growth_per_s: f64,
+    /// Share of the eigenvector's kinetic energy in the beam's segments (the rest in the arms):
+    /// near 1 a beam mode, near 0 the arms moving against the beam's static stiffness.
+    pub beam_energy_fraction: f64,
+    /// The held (clamped–clamped) beam's mode nearest in frequency: `(kind, Hz)`.
+    pub nearest_beam_mode: (String, f64),
 }
 
 /// Whether [`spectrum`] can analyse the variant; if not, the field and the reason.
@@ -131,6 +154,7 @@ pub fn spectrum(
             period,
         ),
         dofs,
+        plant_len: 2 * (dofs[0] + dofs[1]),
         name: &spec.name,
     };
     let (x0, about) = match planar_object(spec, &cell) {
@@ -154,8 +178,12 @@ pub fn spectrum(
                 reason: reason.to_string(),
             })?;
             let q: Vec<f64> = ss.q.iter().flat_map(|q| q.iter().copied()).collect();
-            let rest_at = q.iter().copied().chain(std::iter::repeat_n(0.0, q.len()));
-            let x = DVector::from_iterator(2 * q.len(), rest_at);
+            let x = loop_
+                .lp
+                .plant
+                .rest_state(&q)
+                .map_err(|e| bad("plant", e.to_string()))?;
+            loop_.plant_len = x.len();
             (loop_.at_rest(&x)?, "predicted equilibrium")
         }
         None => {
@@ -167,13 +195,53 @@ pub fn spectrum(
             (loop_.state(), "final state of the run")
         }
     };
-    let fx0 = loop_.map(&x0)?;
-    let a = one_period_jacobian(&mut loop_, &x0)?;
+    let mut x0 = x0;
+    let mut fx0 = loop_.map(&x0)?;
+    let mut a = one_period_jacobian(&mut loop_, &x0)?;
+    if (&fx0 - &x0).amax() > REFINE_ABOVE {
+        // A beam's equilibrium is predicted from its linear statics (condensed): Newton on
+        // `F(x) = x` with the map's Jacobian takes it the rest of the way.
+        // Only steps that lower the residual are kept (an unstable loop's map is steep).
+        for _ in 0..4 {
+            let r = &fx0 - &x0;
+            let n = x0.len();
+            let Some(dx) = (&a - DMatrix::identity(n, n)).lu().solve(&-&r) else {
+                break;
+            };
+            let x = &x0 + dx;
+            match loop_.map(&x) {
+                Ok(fx) if (&fx - &x).amax() < r.amax() => (x0, fx0) = (x, fx),
+                _ => break,
+            }
+        }
+        a = one_period_jacobian(&mut loop_, &x0)?;
+    }
+    let raw = a.clone();
+    balance(&mut a);
     let eigenvalues = eigenvalues(a).ok_or_else(|| RunError::Analysis {
         variant: spec.name.clone(),
         reason: "the Schur iteration on the one-period map did not converge".into(),
     })?;
     let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
+    let dominant_mode = match (&spec.object, eigenvalues.first()) {
+        (
+            ObjectSpec::Beam {
+                condensed: false, ..
+            },
+            Some(&l),
+        ) => {
+            let start = cell
+                .start_pose(&cell.start)
+                .expect("checked when the cell was loaded");
+            let beam = spec
+                .object
+                .beam_design()
+                .and_then(|d| d.build(&start.ee[0], &start.ee[1]).ok());
+            let axes = beam::dynamics::beam_frame(&start.ee[0], &start.ee[1]).rotation;
+            beam.and_then(|b| dominant_mode(&raw, l, period, &config.arms, dofs, &x0, (&b, &axes)))
+        }
+        _ => None,
+    };
     let resolved = spec.controller();
     Ok(Spectrum {
         name: spec.name.clone(),
@@ -192,6 +260,89 @@ pub fn spectrum(
         spectral_radius,
         eigenvalues,
         fixed_point_residual: (fx0 - x0).amax(),
+        dominant_mode,
+    })
+}
+
+/// The mode of eigenvalue `l = (re, im)` of the one-period map `a` (unbalanced) at `x0`: its
+/// eigenvector by inverse iteration, its kinetic energy split between the arms
+/// (`½ q̇ᵀ M(q) q̇`) and the beam's segments (`½ Σ m |v|² + ωᵀ I ω`, at rest orientation), both
+/// from the velocity part of the vector (`|Re|² + |Im|²`).
+fn dominant_mode(
+    a: &DMatrix<f64>,
+    l: (f64, f64),
+    period: f64,
+    arms: &[sim::ArmPlant; 2],
+    dofs: [usize; 2],
+    x0: &DVector<f64>,
+    (beam, axes): (&beam::Beam, &nalgebra::UnitQuaternion<f64>),
+) -> Option<DominantMode> {
+    use nalgebra::Complex;
+    let n = a.nrows();
+    let lambda = Complex::new(l.0, l.1);
+    // Shifted off the eigenvalue so that the solve is regular; a few iterations converge.
+    let shift = lambda * (1.0 + 1e-9);
+    let m = DMatrix::from_fn(n, n, |r, c| {
+        Complex::new(a[(r, c)], 0.0)
+            - if r == c {
+                shift
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+    });
+    let lu = m.lu();
+    let mut v = DVector::from_element(n, Complex::new(1.0, 0.0));
+    for _ in 0..4 {
+        v = lu.solve(&v)?;
+        let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v /= Complex::new(norm, 0.0);
+    }
+    let joints = dofs[0] + dofs[1];
+    let mut arm_energy = 0.0;
+    for (k, arm) in arms.iter().enumerate() {
+        let at = if k == 0 { 0 } else { dofs[0] };
+        let q: Vec<f64> = (0..dofs[k]).map(|i| x0[at + i]).collect();
+        let mut ws = robot::Workspace::new(&arm.model);
+        for part in [|z: &Complex<f64>| z.re, |z: &Complex<f64>| z.im] {
+            let qd: Vec<f64> = (0..dofs[k]).map(|i| part(&v[joints + at + i])).collect();
+            arm_energy += robot::kinetic_energy(&arm.model, &mut ws, &q, &qd);
+        }
+    }
+    let mut beam_energy = 0.0;
+    let r = axes.to_rotation_matrix();
+    for (i, s) in beam.segments.iter().enumerate() {
+        let at = 2 * joints + 12 * i;
+        let inertia =
+            r.matrix() * nalgebra::Matrix3::from_diagonal(&s.inertia) * r.matrix().transpose();
+        let velocity: f64 = (6..9).map(|k| v[at + k].norm_sqr()).sum();
+        let spin = |part: fn(&Complex<f64>) -> f64| {
+            let w = Vector3::new(part(&v[at + 9]), part(&v[at + 10]), part(&v[at + 11]));
+            w.dot(&(inertia * w))
+        };
+        beam_energy += 0.5 * s.mass * velocity + 0.5 * (spin(|z| z.re) + spin(|z| z.im));
+    }
+    let total = arm_energy + beam_energy;
+    let frequency_hz = l.1.atan2(l.0).abs() / (std::f64::consts::TAU * period);
+    let held = beam::modes::modes(beam, beam::modes::Boundary::ClampedClamped);
+    let nearest = held.iter().min_by(|p, q| {
+        let d = |m: &beam::modes::Mode| (m.omega / std::f64::consts::TAU - frequency_hz).abs();
+        d(p).total_cmp(&d(q))
+    })?;
+    Some(DominantMode {
+        frequency_hz,
+        growth_per_s: l.0.hypot(l.1).ln() / period,
+        beam_energy_fraction: if total > 0.0 {
+            beam_energy / total
+        } else {
+            0.0
+        },
+        nearest_beam_mode: (
+            format!("{:?}", nearest.kind),
+            nearest.omega / std::f64::consts::TAU,
+        ),
     })
 }
 
@@ -212,7 +363,7 @@ fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), S
     Ok(())
 }
 
-/// `∂F/∂x` at `x0` by central differences, balanced (a similar matrix: the same eigenvalues).
+/// `∂F/∂x` at `x0` by central differences.
 fn one_period_jacobian<P: Plant + PlantState>(
     loop_: &mut SampledLoop<P>,
     x0: &DVector<f64>,
@@ -228,7 +379,6 @@ fn one_period_jacobian<P: Plant + PlantState>(
         let minus = loop_.map(&x)?;
         a.set_column(j, &((plus - minus) / (2.0 * h)));
     }
-    balance(&mut a);
     Ok(a)
 }
 
@@ -300,6 +450,8 @@ fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
 struct SampledLoop<'a, P: Plant + PlantState> {
     lp: ClosedLoop<P, PlanarTasked>,
     dofs: [usize; 2],
+    /// Length of the plant's part of the state (joints, then an object's own bodies).
+    plant_len: usize,
     name: &'a str,
 }
 
@@ -325,7 +477,7 @@ impl<P: Plant + PlantState> SampledLoop<'_, P> {
     }
 
     fn plant_len(&self) -> usize {
-        2 * (self.dofs[0] + self.dofs[1])
+        self.plant_len
     }
 
     /// The loop's state with the plant at its current state.

@@ -1,5 +1,6 @@
 //! Tasks as phases: displacements of the cooperative variables, each over a duration with a
-//! smooth (quintic) time profile, chained from a start pose.
+//! smooth (quintic) time profile, chained from a start pose; or an oscillation about the pose
+//! (a chirp) that ends where it began.
 
 use cooperative::planar::PlanarCooperative;
 use nalgebra::Vector2;
@@ -13,6 +14,44 @@ pub fn quintic(tau: f64) -> (f64, f64) {
     (s, ds)
 }
 
+/// The time profile `s(τ)` of a phase's displacements, `τ ∈ [0, 1]` over its duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Profile {
+    /// [`quintic`]: from 0 to 1.
+    Quintic,
+    /// A linear chirp from `f0` to `f1` Hz in a Hann window, `s = sin²(πτ) sin φ`,
+    /// `φ = 2π T (f0 τ + (f1 − f0) τ²/2)`: the displacements are its amplitudes, and the
+    /// phase ends where it began (a frequency sweep of the reference).
+    Chirp { f0: f64, f1: f64 },
+}
+
+impl Profile {
+    /// `(s, ds/dτ)` at `τ ∈ [0, 1]` of a phase lasting `duration` s.
+    pub fn at(&self, tau: f64, duration: f64) -> (f64, f64) {
+        match *self {
+            Profile::Quintic => quintic(tau),
+            Profile::Chirp { f0, f1 } => {
+                let t = tau.clamp(0.0, 1.0);
+                let tau_2pi = std::f64::consts::TAU * duration;
+                let phi = tau_2pi * (f0 * t + 0.5 * (f1 - f0) * t * t);
+                let dphi = tau_2pi * (f0 + (f1 - f0) * t);
+                let (sw, cw) = (std::f64::consts::PI * t).sin_cos();
+                let w = sw * sw;
+                let dw = 2.0 * std::f64::consts::PI * sw * cw;
+                (w * phi.sin(), dw * phi.sin() + w * dphi * phi.cos())
+            }
+        }
+    }
+
+    /// `s` once the phase is over.
+    pub fn end(&self) -> f64 {
+        match self {
+            Profile::Quintic => 1.0,
+            Profile::Chirp { .. } => 0.0,
+        }
+    }
+}
+
 /// One phase of a planar task: displacements of the planar cooperative variables (6.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanarPhase {
@@ -21,6 +60,7 @@ pub struct PlanarPhase {
     pub theta_a: f64,
     pub p_r: Vector2<f64>,
     pub theta_r: f64,
+    pub profile: Profile,
 }
 
 /// A planar task: a start pose and phases run one after the other, then held.
@@ -48,11 +88,11 @@ impl PlanarTask {
         let mut t0 = 0.0;
         for ph in &self.phases {
             let (s, ds) = if t >= t0 + ph.duration {
-                (1.0, 0.0)
+                (ph.profile.end(), 0.0)
             } else if t <= t0 {
                 (0.0, 0.0)
             } else {
-                quintic((t - t0) / ph.duration)
+                ph.profile.at((t - t0) / ph.duration, ph.duration)
             };
             x.p_a += ph.p_a * s;
             x.theta_a += ph.theta_a * s;

@@ -105,7 +105,7 @@ fn bad_cell_files_name_the_field() {
 
 #[test]
 fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
-    use scenario::task::{PlanarPhase, PlanarTask, quintic};
+    use scenario::task::{PlanarPhase, PlanarTask, Profile, quintic};
     assert_eq!(quintic(0.0), (0.0, 0.0));
     assert_eq!(quintic(1.0), (1.0, 0.0));
     // ds/dτ is the derivative of s: central difference.
@@ -121,6 +121,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
         theta_a: 0.0,
         p_r: nalgebra::Vector2::new(-0.005, 0.0),
         theta_r: 0.0,
+        profile: Profile::Quintic,
     };
     let turn = PlanarPhase {
         duration: 2.0,
@@ -154,7 +155,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
 
 #[test]
 fn relative_position_turns_with_the_absolute_rotation() {
-    use scenario::task::{PlanarPhase, PlanarTask};
+    use scenario::task::{PlanarPhase, PlanarTask, Profile};
     let start = cell().start;
     let turn = PlanarPhase {
         duration: 1.0,
@@ -162,6 +163,7 @@ fn relative_position_turns_with_the_absolute_rotation() {
         theta_a: 0.3,
         p_r: nalgebra::Vector2::zeros(),
         theta_r: 0.0,
+        profile: Profile::Quintic,
     };
     let task = PlanarTask {
         start,

@@ -189,10 +189,21 @@ pub trait Plant {
 }
 
 /// A plant whose state can be read and set: the joint positions and velocities
-/// `[q_1; q_2; q̇_1; q̇_2]` (free joints), for the linearisation of a closed loop.
+/// `[q_1; q_2; q̇_1; q̇_2]` (free joints), then a beam object's segments
+/// ([`beam::dynamics::BeamBody::state`]), for the linearisation of a closed loop.
 pub trait PlantState {
     fn state(&self) -> DVector<f64>;
     /// Puts the plant at `x` (the layout of [`Self::state`]); refused where the state is
     /// constrained (a rigid closure) or `x` has the wrong length.
     fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError>;
+
+    /// The state at rest with the joints at `q = [q_1; q_2]`: velocities zero and the object's
+    /// own bodies, if it has any (a beam's segments), in static equilibrium between the end
+    /// effectors there.
+    fn rest_state(&mut self, q: &[f64]) -> Result<DVector<f64>, PlantError> {
+        Ok(DVector::from_iterator(
+            2 * q.len(),
+            q.iter().copied().chain(std::iter::repeat_n(0.0, q.len())),
+        ))
+    }
 }

@@ -109,6 +109,18 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             s.fixed_point_residual,
         );
     }
+    for s in spectra.iter().filter(|s| s.dominant_mode.is_some()) {
+        let m = s.dominant_mode.as_ref().expect("filtered");
+        println!(
+            "{:<w$} dominant mode: {:.2} Hz, growth {:+.3}/s, {:.1} % of its kinetic energy in the beam; nearest held beam mode {} at {:.1} Hz",
+            s.name,
+            m.frequency_hz,
+            m.growth_per_s,
+            100.0 * m.beam_energy_fraction,
+            m.nearest_beam_mode.0,
+            m.nearest_beam_mode.1,
+        );
+    }
     println!(
         "ρ < 1: asymptotically stable there; neutral: eigenvalues within {NEUTRAL:.0e} of 1, directions the state can rest anywhere along (drift)"
     );

@@ -301,27 +301,34 @@ fn payload_wrench(
 impl PlantState for ReferencePlant {
     fn state(&self) -> DVector<f64> {
         let [a1, a2] = &self.arms;
-        let parts = [a1.q(), a2.q(), a1.qd(), a2.qd()];
+        let beam = match &self.object {
+            Object::Beam(body) => body.state(),
+            _ => DVector::zeros(0),
+        };
+        let parts = [a1.q(), a2.q(), a1.qd(), a2.qd(), beam.as_slice()];
         DVector::from_iterator(
             parts.iter().map(|v| v.len()).sum(),
             parts.iter().flat_map(|v| v.iter().copied()),
         )
     }
 
-    /// The compliant object's wrench, which the sensors read next, is that of the new state
-    /// (while stepping they read the wrench of the last physics step, 1 ms older). A rigid
-    /// closure would have to be projected back onto its constraint: refused.
+    /// The object's wrench, which the sensors read next, is that of the new state (while
+    /// stepping they read the wrench of the last physics step, 1 ms older). A rigid closure
+    /// would have to be projected back onto its constraint: refused.
     fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError> {
-        match self.object {
-            Object::Rigid { .. } => return Err(PlantError::RigidStateNotSettable),
-            Object::Beam(_) => return Err(PlantError::BeamStateNotSettable),
-            _ => {}
+        if matches!(self.object, Object::Rigid { .. }) {
+            return Err(PlantError::RigidStateNotSettable);
         }
         let n = [self.arms[0].n, self.arms[1].n];
-        if x.len() != 2 * (n[0] + n[1]) {
+        let beam = match &self.object {
+            Object::Beam(body) => body.state_len(),
+            _ => 0,
+        };
+        let expected = 2 * (n[0] + n[1]) + beam;
+        if x.len() != expected {
             return Err(PlantError::StateLength {
                 got: x.len(),
-                expected: 2 * (n[0] + n[1]),
+                expected,
             });
         }
         self.core.runaway.reset();
@@ -334,17 +341,51 @@ impl PlantState for ReferencePlant {
             at += n;
             arm.moved();
         }
+        if let Object::Beam(body) = &mut self.object {
+            body.set_state(&x.as_slice()[at..]);
+        }
         self.refresh_truth();
+        let [a1, a2] = &mut self.arms;
+        a1.jacobian();
+        a2.jacobian();
         self.core.truth.wrench = match &self.object {
-            Object::Compliant(spring) => {
-                let [a1, a2] = &mut self.arms;
-                a1.jacobian();
-                a2.jacobian();
-                spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist())
-            }
+            Object::Compliant(spring) => spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist()),
+            Object::Beam(body) => body.grasp_wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist()),
             _ => [Vector6::zeros(); 2],
         };
         Ok(())
+    }
+
+    /// A beam's segments settled between the end effectors at `q` ([`BeamBody::settle`]).
+    fn rest_state(&mut self, q: &[f64]) -> Result<DVector<f64>, PlantError> {
+        let n = [self.arms[0].n, self.arms[1].n];
+        if q.len() != n[0] + n[1] {
+            return Err(PlantError::StateLength {
+                got: q.len(),
+                expected: n[0] + n[1],
+            });
+        }
+        let mut joints = DVector::zeros(2 * q.len());
+        joints.rows_mut(0, q.len()).copy_from_slice(q);
+        let Object::Beam(body) = &self.object else {
+            return Ok(joints);
+        };
+        // The end effectors at q, from fresh arms (a beam adds no payload to the models).
+        let mut x = [Isometry3::identity(); 2];
+        for (k, xk) in x.iter_mut().enumerate() {
+            let mut probe = Arm::new(&self.core.config.arms[k], &self.core.config.gravity)?;
+            let at = if k == 0 { 0 } else { n[0] };
+            probe.q.rows_mut(0, n[k]).copy_from_slice(&q[at..at + n[k]]);
+            probe.moved();
+            *xk = probe.pose();
+        }
+        let mut settled = body.as_ref().clone();
+        settled.settle(&x[0], &x[1]);
+        let beam = settled.state();
+        Ok(DVector::from_iterator(
+            joints.len() + beam.len(),
+            joints.iter().copied().chain(beam.iter().copied()),
+        ))
     }
 }
 
