@@ -22,7 +22,7 @@ fn dependencies(krate: &str) -> BTreeSet<String> {
 
 #[test]
 fn each_crate_depends_only_on_the_rooms_below_it() {
-    let forbidden: [(&str, &[&str]); 6] = [
+    let forbidden: [(&str, &[&str]); 7] = [
         (
             "robot",
             &[
@@ -40,6 +40,10 @@ fn each_crate_depends_only_on_the_rooms_below_it() {
             &["cell", "control", "sim", "scenario", "logbook"],
         ),
         ("cell", &["control", "sim", "scenario", "logbook"]),
+        (
+            "beam",
+            &["cell", "control", "sim", "scenario", "logbook", "ports"],
+        ),
         ("ports", &["robot", "control", "sim", "scenario"]),
         (
             "control",

@@ -28,15 +28,21 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 5] = [
+const SCENARIOS: [&str; 6] = [
     "compress-5mm",
+    "compress-5mm-beam",
     "abs-move",
     "alpha0-drift",
     "clik-redundant",
     "clik-singular",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
-const STABILITY: [&str; 3] = ["compress-5mm", "abs-move", "alpha0-drift"];
+const STABILITY: [&str; 4] = [
+    "compress-5mm",
+    "abs-move",
+    "alpha0-drift",
+    "compress-5mm-beam",
+];
 
 fn golden(name: &str) -> std::path::PathBuf {
     root().join("tests/golden").join(name)

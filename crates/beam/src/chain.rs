@@ -15,8 +15,8 @@
 
 use nalgebra::{Vector3, Vector6};
 
+use crate::BeamError;
 use crate::section::{Piece, Rigidities};
-use crate::{BeamError, modes};
 
 /// What the user gives: the pieces from grasp 1 to grasp 2, the segment count, the damping.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,8 +64,9 @@ pub struct Beam {
 }
 
 impl Beam {
-    /// The spec discretised over the grasp distance `length`.
-    pub fn new(spec: &BeamSpec, length: f64) -> Result<Self, BeamError> {
+    /// The spec's segments and joints over the grasp distance `length`, without damping and
+    /// unchecked ([`Beam::new`] finishes it).
+    pub(crate) fn raw(spec: &BeamSpec, length: f64) -> Result<Self, BeamError> {
         let spans = lay_out(spec, length)?;
         let n = spec.segments;
         if n == 0 {
@@ -98,38 +99,13 @@ impl Beam {
                 }
             })
             .collect();
-        let mut beam = Self {
+        Ok(Self {
             length,
             segments,
             joints,
             beta: 0.0,
             spans,
-        };
-        // Extreme (finite) inputs can still give stiffnesses or inertias that are not usable
-        // numbers, or a clamped stiffness that is not positive definite in floating point.
-        let normal = |v: f64| v.is_normal() && v > 0.0;
-        let sound = beam
-            .joints
-            .iter()
-            .all(|j| j.stiffness.iter().all(|&k| normal(k)))
-            && beam
-                .segments
-                .iter()
-                .all(|s| normal(s.mass) && s.inertia.iter().all(|&i| normal(i)));
-        let clamped = crate::statics::assembled(&beam, false)
-            .view((6, 6), (6 * n, 6 * n))
-            .into_owned();
-        if !sound || clamped.iter().any(|v| !v.is_finite()) || clamped.cholesky().is_none() {
-            return Err(BeamError::Degenerate);
-        }
-        if spec.damping_ratio > 0.0 {
-            let first = modes::modes(&beam, modes::Boundary::ClampedClamped)[0].omega;
-            beam.beta = 2.0 * spec.damping_ratio / first;
-            for j in &mut beam.joints {
-                j.damping = j.stiffness * beam.beta;
-            }
-        }
-        Ok(beam)
+        })
     }
 
     /// Total mass, kg.

@@ -84,7 +84,8 @@ impl End<'_> {
     }
 }
 
-/// The beam with its state: built at rest between the grasps, then moved by [`BeamBody::step`].
+/// The beam with its state: built straight between the grasps (settle it under its weight with
+/// [`BeamBody::settle`]), then moved by [`BeamBody::step`].
 #[derive(Debug, Clone)]
 pub struct BeamBody {
     pub beam: Beam,

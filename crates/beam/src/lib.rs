@@ -11,6 +11,7 @@
 //! grasp 2 ([`dynamics::beam_frame`]). Wrenches follow the project's sign: `h_k` is what end
 //! effector `k` exerts on the beam, moment about its own origin.
 
+mod build;
 pub mod chain;
 pub mod condensed;
 pub mod dynamics;

@@ -90,3 +90,77 @@ fn both_plants_agree_on_the_beam_and_on_its_condensed_spring() {
         );
     }
 }
+
+/// beam-modes' tap on both plants: the internal moment rings at the held beam's first bending
+/// frequency (the clamped–clamped mode of `beam::modes`, the arms being far heavier than the
+/// 11 g beam) within 2 %, the two plants' frequencies within 0.1 % of each other. Their
+/// ring-downs' amplitudes (RMS about the rest value over the 0.3 s after the tap) differ by
+/// 1.0 %: the ring starts from the tap's forced response through the arms, which the plants
+/// integrate differently (Rapier's multibodies at its own semi-implicit step, the reference's
+/// in the beam's θ-step; θ = ½ leaves the 1.0 % as it is) — asserted below 2 %, not 0.5 %.
+#[test]
+fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
+    let file = root().join("scenarios/beam-modes.toml");
+    let cell =
+        scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
+            .unwrap();
+    let normal = cell.plane.normal();
+    let ring = |plant: &str| -> (f64, f64) {
+        let sets = [
+            format!("plant.kind=\"{plant}\""),
+            "duration=0.4".to_string(),
+        ];
+        let s = Scenario::from_file(&file, &sets).unwrap();
+        let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
+        let mut mu = Vec::new();
+        run(&spec, &file, &root().join("models"), &mut |t| {
+            mu.push((t.time, t.internal_world.fixed_rows::<3>(3).dot(&normal)));
+        })
+        .unwrap();
+        let after: Vec<(f64, f64)> = mu
+            .into_iter()
+            .filter(|p| p.0 > 0.012 && p.0 < 0.312)
+            .collect();
+        let rest = after.iter().rev().take(20).map(|p| p.1).sum::<f64>() / 20.0;
+        let mut crossings = Vec::new();
+        for w in after.windows(2) {
+            let (a, b) = (w[0].1 - rest, w[1].1 - rest);
+            if a.signum() != b.signum() && a != 0.0 {
+                crossings.push(w[0].0 + (w[1].0 - w[0].0) * a / (a - b));
+            }
+        }
+        // The first ten half-periods, while the ring is well above the noise of the settling.
+        let half = (crossings[10] - crossings[0]) / 10.0;
+        let rms =
+            (after.iter().map(|p| (p.1 - rest).powi(2)).sum::<f64>() / after.len() as f64).sqrt();
+        (1.0 / (2.0 * half), rms)
+    };
+    let design = Scenario::from_file(&file, &[]).unwrap().runs[0]
+        .object
+        .beam_design()
+        .unwrap();
+    let start = cell.start_pose(&cell.start).unwrap();
+    let beam = design.build(&start.ee[0], &start.ee[1]).unwrap();
+    let held = beam::modes::frequencies(
+        &beam,
+        beam::modes::Boundary::ClampedClamped,
+        beam::modes::ModeKind::BendingXz,
+        1,
+    )[0] / std::f64::consts::TAU;
+    let (reference, rapier) = (ring("reference"), ring("rapier"));
+    eprintln!("held mode {held:.2} Hz; reference {reference:?}, rapier {rapier:?}");
+    for (plant, (f, _)) in [("reference", reference), ("rapier", rapier)] {
+        assert!(
+            (f / held - 1.0).abs() < 0.02,
+            "{plant}: {f} Hz against {held} Hz"
+        );
+    }
+    assert!(
+        (reference.0 / rapier.0 - 1.0).abs() < 1e-3,
+        "{reference:?} {rapier:?}"
+    );
+    assert!(
+        (reference.1 / rapier.1 - 1.0).abs() < 0.02,
+        "{reference:?} {rapier:?}"
+    );
+}

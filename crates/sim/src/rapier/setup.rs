@@ -47,10 +47,14 @@ pub(super) fn object(
                 return Err(PlantError::BeamTheta(*theta));
             }
             let mut body = BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
+            // At rest means sagged under its own weight, not straight.
+            body.settle(&x[0], &x[1]);
             body.theta = *theta;
+            let zero = nalgebra::Vector6::zeros();
+            let wrench = body.grasp_wrenches(&x[0], &x[1], &zero, &zero);
             return Ok(Object::Beam {
                 body: Box::new(body),
-                wrench: [nalgebra::Vector6::zeros(); 2],
+                wrench,
             });
         }
         ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => {

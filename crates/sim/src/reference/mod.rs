@@ -87,6 +87,8 @@ impl ReferencePlant {
                 }
                 let mut body =
                     BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
+                // At rest means sagged under its own weight, not straight.
+                body.settle(&x[0], &x[1]);
                 body.theta = *theta;
                 Object::Beam(Box::new(body))
             }
@@ -113,11 +115,14 @@ impl ReferencePlant {
                 Object::Rigid { closure, payload }
             }
         };
-        Ok(Self {
-            core: PlantCore::new(config, x)?,
-            arms,
-            object,
-        })
+        let mut core = PlantCore::new(config, x)?;
+        if let Object::Beam(body) = &object {
+            // The settled beam's weight on the grasps from the start, as the sensors read it.
+            let zero = Vector6::zeros();
+            core.truth.wrench = body.grasp_wrenches(&x[0], &x[1], &zero, &zero);
+            core.truth.object_segments.clone_from(&body.poses);
+        }
+        Ok(Self { core, arms, object })
     }
 
     /// One physics step of length `dt` with torques `tau` (already saturated).
