@@ -354,7 +354,14 @@ impl ObjectSpec {
                         "young": piece.material.young,
                         "shear": piece.material.shear,
                         "density": piece.material.density,
-                        "section": format!("{:?}", piece.section),
+                        "section": match piece.section {
+                            beam::Section::Rectangle { width, height } => serde_json::json!({
+                                "kind": "rectangle", "width": width, "height": height
+                            }),
+                            beam::Section::Circle { diameter } => serde_json::json!({
+                                "kind": "circle", "diameter": diameter
+                            }),
+                        },
                     })
                 }).collect::<Vec<_>>()),
                 "segments": segments,

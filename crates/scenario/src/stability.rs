@@ -198,7 +198,7 @@ pub fn spectrum(
     let mut x0 = x0;
     let mut fx0 = loop_.map(&x0)?;
     let mut a = one_period_jacobian(&mut loop_, &x0)?;
-    if (&fx0 - &x0).amax() > REFINE_ABOVE {
+    if about == "predicted equilibrium" && (&fx0 - &x0).amax() > REFINE_ABOVE {
         // A beam's equilibrium is predicted from its linear statics (condensed): Newton on
         // `F(x) = x` with the map's Jacobian takes it the rest of the way.
         // Only steps that lower the residual are kept (an unstable loop's map is steep).

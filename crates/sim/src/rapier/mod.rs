@@ -19,7 +19,10 @@
 //!   arms' velocity change `Δq̇` consistent with the beam, and the beam's torque on each arm,
 //!   `τ_beam = M Δq̇ / h − (τ − τ_f − b)`, goes to Rapier as joint torques. Rapier integrates the
 //!   arms; the beam's stiffness is carried implicitly, so the thesis' metal object (end joints
-//!   of ≈ 5e10 N/m) runs at Rapier's usual steps. Rapier's own joints cannot carry it: as a
+//!   of ≈ 5e10 N/m) runs at Rapier's usual steps. Rapier then applies `M Δq̇/h + b` in all: its
+//!   arms follow the `robot` model's `Δq̇` within each step, its own `M` and `b` entering only
+//!   through their difference from the model's, so on the beam the two plants check the
+//!   coupling, Rapier's integration and its joints' state, not two independent arm dynamics. Rapier's own joints cannot carry it: as a
 //!   chain of motorised impulse joints (force-based motors of the beam joints' gains) its PGS
 //!   solver does not converge on 31 stiff joints (compress-5mm-beam, α = 1: 28 N of the 373 N
 //!   squeeze at 4 substeps, 236 N with 50 internal iterations); coupled explicitly (the grasp
