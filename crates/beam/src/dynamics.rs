@@ -65,10 +65,8 @@ pub enum End<'a> {
         mass: &'a DMatrix<f64>,
         /// n, every force on the body but the beam's.
         force: &'a DVector<f64>,
-        /// 6 × n: `u̇ ↦` the grasp's twist (W).
+        /// 6 × n: `u̇ ↦` the grasp's twist (W), `twist = J u̇`.
         jacobian: &'a DMatrix<f64>,
-        /// n.
-        velocity: &'a DVector<f64>,
         delta: &'a mut DVector<f64>,
     },
 }

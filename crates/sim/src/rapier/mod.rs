@@ -358,7 +358,6 @@ impl RapierPlant {
                         mass,
                         force,
                         jacobian,
-                        velocity: &qd[k],
                         delta: d,
                     }
                 });

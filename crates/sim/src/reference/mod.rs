@@ -208,7 +208,6 @@ fn beam_step(arms: &mut [Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<f64>
             a.ws.mass_matrix.clone(),
             DVector::from_column_slice(&a.rhs.as_slice()[..n]),
             DMatrix::from_fn(6, n, |r, c| a.jac[(r, c)]),
-            DVector::from_column_slice(a.qd()),
             a.twist(),
         )
     });
@@ -217,14 +216,13 @@ fn beam_step(arms: &mut [Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<f64>
     let h = {
         let [d1, d2] = &mut delta;
         let mut ends = [(0, d1), (1, d2)].map(|(k, d)| {
-            let (mass, force, jacobian, velocity, twist) = &parts[k];
+            let (mass, force, jacobian, twist) = &parts[k];
             End::Attached {
                 pose: poses[k],
                 twist: *twist,
                 mass,
                 force,
                 jacobian,
-                velocity,
                 delta: d,
             }
         });
