@@ -113,17 +113,6 @@ impl Beam {
         self.segments.iter().map(|s| s.mass).sum()
     }
 
-    /// The beam-theory rigidities `[EA, κGA, κGA, GJ, EI_y, EI_z]` and ρA at `x` (m from grasp 1).
-    pub fn rigidities_at(&self, x: f64) -> ([f64; 6], f64) {
-        let r = &self
-            .spans
-            .iter()
-            .find(|(a, b, _)| x >= *a && x < *b)
-            .unwrap_or(self.spans.last().expect("a piece"))
-            .2;
-        (r.stiffness, r.mass)
-    }
-
     /// The cross-section at `x` (m from grasp 1).
     pub fn section_at(&self, x: f64) -> crate::Section {
         self.spans

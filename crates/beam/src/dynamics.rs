@@ -25,6 +25,7 @@ use nalgebra::{
 };
 
 use crate::chain::Beam;
+use crate::statics::point_map;
 
 /// The beam's rest frame in W for grasps at `x1`, `x2`: origin at grasp 1, `x` towards grasp 2,
 /// `y` and `z` the nearest of grasp 1's axes turned with it (for grasp 2 on grasp 1's `z`, the
@@ -101,13 +102,6 @@ pub struct BeamBody {
     rest_rotation: UnitQuaternion<f64>,
     /// One spring per joint, at rest.
     springs: Vec<Spring>,
-}
-
-/// The velocity map of a segment at a point `r` from its centre (W): `[v + ω × r; ω]`.
-fn point_map(r: &Vector3<f64>) -> Matrix6<f64> {
-    let mut g = Matrix6::identity();
-    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&-r.cross_matrix());
-    g
 }
 
 /// `blockdiag(R, R)`: a rotation acting on a twist or wrench.
@@ -264,26 +258,6 @@ impl BeamBody {
         h
     }
 
-    /// The joints' forces on each segment, `[f; μ_c]` (W), without weight or inertia, for the
-    /// grasps at `ends` (`None`: a free end).
-    pub fn elastic_loads(
-        &self,
-        ends: &[Option<(&Isometry3<f64>, &Vector6<f64>)>; 2],
-    ) -> Vec<Vector6<f64>> {
-        let mut loads = vec![Vector6::zeros(); self.poses.len()];
-        for (j, h, levers, _) in self.joint_wrenches(ends) {
-            for (s, side) in self.sides(j).into_iter().enumerate() {
-                if let Side::Segment(i) = side {
-                    // The joint pushes the segment with −h at the joint point.
-                    let f = -h[s].fixed_rows::<3>(0).into_owned();
-                    let m = -h[s].fixed_rows::<3>(3).into_owned() + levers[s].cross(&f);
-                    loads[i] += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
-                }
-            }
-        }
-        loads
-    }
-
     /// Segment `i`'s inertia about its centre of mass in W.
     fn inertia_w(&self, i: usize) -> Matrix3<f64> {
         let r = self.poses[i].rotation.to_rotation_matrix();
@@ -425,15 +399,6 @@ impl BeamBody {
             }
         }
         e
-    }
-
-    /// Potential energy of the segments' weight, J (zero at W's origin).
-    pub fn gravity_energy(&self) -> f64 {
-        self.poses
-            .iter()
-            .zip(&self.beam.segments)
-            .map(|(p, s)| -s.mass * self.gravity.dot(&p.translation.vector))
-            .sum()
     }
 
     pub fn is_finite(&self) -> bool {

@@ -7,16 +7,22 @@
 //! motion of the two bodies' points at `x_j`: `G_b [u_b; θ_b] − G_a [u_a; θ_a]`,
 //! `G = [[I, −S(r)], [O, I]]`, `r = (x_j − x_node) e_x`.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, SMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, SMatrix, Vector3, Vector6};
 
 use crate::chain::Beam;
 
-/// `G` of a node whose reference point is `r` behind the joint (`r = x_j − x_node`, along x).
-pub(crate) fn point_map(r: f64) -> Matrix6<f64> {
+/// `G = [[I, −S(r)], [O, I]]`: the motion `[u + θ × r; θ]` (or twist `[v + ω × r; ω]`) of the
+/// point `r` from a body's reference point. Here `r = (x_j − x_node) e_x` in beam axes; the
+/// moving beam uses it in W ([`crate::dynamics`]).
+pub(crate) fn point_map(r: &Vector3<f64>) -> Matrix6<f64> {
     let mut g = Matrix6::identity();
-    let s = Vector3::new(r, 0.0, 0.0).cross_matrix();
-    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&-s);
+    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&-r.cross_matrix());
     g
+}
+
+/// [`point_map`] of a point `r` along the beam axis.
+fn along(r: f64) -> Matrix6<f64> {
+    point_map(&Vector3::new(r, 0.0, 0.0))
 }
 
 /// The stiffness of every joint in node coordinates (6 per node, `N + 2` nodes, grasps
@@ -31,8 +37,8 @@ pub fn assembled(beam: &Beam, damping: bool) -> DMatrix<f64> {
             &joint.stiffness
         });
         let g = [
-            -point_map(joint.at - beam.node_position(j)),
-            point_map(joint.at - beam.node_position(j + 1)),
+            -along(joint.at - beam.node_position(j)),
+            along(joint.at - beam.node_position(j + 1)),
         ];
         for a in 0..2 {
             for b in 0..2 {
@@ -113,27 +119,4 @@ pub fn condense(beam: &Beam) -> Condensed {
 pub fn cantilever_tip(beam: &Beam, load: &Vector6<f64>) -> Vector6<f64> {
     let k = condense(beam).end_to_end();
     k.cholesky().expect("positive definite").solve(load)
-}
-
-/// The segments' displacements (6 per segment, beam axes) of the clamped–clamped beam under
-/// the grasp displacements `ends = [grasp 1; grasp 2]` and the interior loads `f` (6 per
-/// segment).
-pub fn clamped_solution(beam: &Beam, ends: &[Vector6<f64>; 2], f: &DVector<f64>) -> DVector<f64> {
-    let k = assembled(beam, false);
-    let n = 6 * beam.segments.len();
-    let mut rhs = f.clone();
-    let total = n + 12;
-    for (e, at) in ends.iter().zip([0, total - 6]) {
-        rhs -= k.view((6, at), (n, 6)) * e;
-    }
-    k.view((6, 6), (n, n))
-        .into_owned()
-        .cholesky()
-        .expect("positive definite")
-        .solve(&rhs)
-}
-
-/// `S(a)`, for callers building point maps.
-pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
-    a.cross_matrix()
 }
