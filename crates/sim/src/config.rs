@@ -6,6 +6,8 @@ use std::sync::Arc;
 use nalgebra::{DVector, Isometry3, Matrix3, Matrix6, Vector3};
 use robot::Model;
 
+use beam::dynamics::BeamBody;
+
 use crate::error::PlantError;
 use crate::ft_sensor::FtSensor;
 use crate::object::{HeldObject, Spring};
@@ -91,6 +93,33 @@ impl ObjectModel {
             }
             ObjectModel::Deformable(factory) => Some((factory.0)(x1, x2)),
         }
+    }
+
+    /// The beam's segments at rest between `x1`, `x2` (W): sagged under `gravity`, not straight,
+    /// and stepped with the model's θ; `None` unless the object is a beam (not condensed).
+    pub fn beam_body(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+        gravity: Vector3<f64>,
+    ) -> Option<Result<BeamBody, PlantError>> {
+        let ObjectModel::Beam {
+            design,
+            theta,
+            condensed: false,
+        } = self
+        else {
+            return None;
+        };
+        if !(0.5..=1.0).contains(theta) {
+            return Some(Err(PlantError::BeamTheta(*theta)));
+        }
+        Some(design.build(x1, x2).map_err(PlantError::from).map(|b| {
+            let mut body = BeamBody::new(b, x1, x2, gravity);
+            body.settle(x1, x2);
+            body.theta = *theta;
+            body
+        }))
     }
 
     /// The condensed beam at rest in `x1`, `x2` under `gravity`; `None` unless the object is a

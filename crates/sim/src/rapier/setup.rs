@@ -12,7 +12,6 @@ use super::convert::{na_pose, pose, vec};
 use super::{Closure, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 use crate::error::PlantError;
-use beam::dynamics::BeamBody;
 
 /// Both arms, arm 1 first (collision groups 0 and 1).
 pub(super) fn arms(
@@ -42,14 +41,9 @@ pub(super) fn object(
             let held = config.object.condensed_beam(&x[0], &x[1], config.gravity);
             return Ok(Object::Compliant(held.expect("a condensed beam")?));
         }
-        ObjectModel::Beam { design, theta, .. } => {
-            if !(0.5..=1.0).contains(theta) {
-                return Err(PlantError::BeamTheta(*theta));
-            }
-            let mut body = BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
-            // At rest means sagged under its own weight, not straight.
-            body.settle(&x[0], &x[1]);
-            body.theta = *theta;
+        ObjectModel::Beam { .. } => {
+            let body = config.object.beam_body(&x[0], &x[1], config.gravity);
+            let body = body.expect("a beam")?;
             let zero = nalgebra::Vector6::zeros();
             let wrench = body.grasp_wrenches(&x[0], &x[1], &zero, &zero);
             return Ok(Object::Beam {

@@ -81,17 +81,12 @@ impl ReferencePlant {
                     .condensed_beam(&x[0], &x[1], config.gravity)
                     .expect("a condensed beam")?,
             ),
-            ObjectModel::Beam { design, theta, .. } => {
-                if !(0.5..=1.0).contains(theta) {
-                    return Err(PlantError::BeamTheta(*theta));
-                }
-                let mut body =
-                    BeamBody::new(design.build(&x[0], &x[1])?, &x[0], &x[1], config.gravity);
-                // At rest means sagged under its own weight, not straight.
-                body.settle(&x[0], &x[1]);
-                body.theta = *theta;
-                Object::Beam(Box::new(body))
-            }
+            ObjectModel::Beam { .. } => Object::Beam(Box::new(
+                config
+                    .object
+                    .beam_body(&x[0], &x[1], config.gravity)
+                    .expect("a beam")?,
+            )),
             ObjectModel::Rigid {
                 spherical_grasps: true,
                 ..
