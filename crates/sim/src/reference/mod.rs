@@ -23,7 +23,7 @@ use robot::{Frame, Model};
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
 use crate::object::{HeldObject, closure_residual, stack};
-use crate::{Plant, PlantCore, PlantState};
+use crate::{ArmKinematics, Plant, PlantCore, PlantState};
 
 use arm::{Arm, JointVector};
 use closure::Closure;
@@ -368,15 +368,12 @@ impl PlantState for ReferencePlant {
         let Object::Beam(body) = &self.object else {
             return Ok(joints);
         };
-        // The end effectors at q, from fresh arms (a beam adds no payload to the models).
-        let mut x = [Isometry3::identity(); 2];
-        for (k, xk) in x.iter_mut().enumerate() {
-            let mut probe = Arm::new(&self.core.config.arms[k], &self.core.config.gravity)?;
+        // The end effectors at q (a beam adds no payload to the models).
+        let config = &self.core.config;
+        let x = [0, 1].map(|k| {
             let at = if k == 0 { 0 } else { n[0] };
-            probe.q.rows_mut(0, n[k]).copy_from_slice(&q[at..at + n[k]]);
-            probe.moved();
-            *xk = probe.pose();
-        }
+            ArmKinematics::new(&config.arms[k], &config.gravity).pose(&q[at..at + n[k]])
+        });
         let mut settled = body.as_ref().clone();
         settled.settle(&x[0], &x[1]);
         let beam = settled.state();
