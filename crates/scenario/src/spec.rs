@@ -372,18 +372,6 @@ impl ObjectSpec {
     }
 }
 
-fn self_design(
-    pieces: &[PieceSpec],
-    segments: usize,
-    damping_ratio: f64,
-) -> beam::presets::BeamDesign {
-    beam::presets::BeamDesign {
-        pieces: beam::presets::Pieces::Given(pieces.iter().map(PieceSpec::piece).collect()),
-        segments,
-        damping_ratio,
-    }
-}
-
 /// The longest computation delay a scenario may ask for, in control periods.
 pub const MAX_DELAY: usize = 10;
 
@@ -987,8 +975,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             }
             // Sizes and lengths: built over a nominal grasp distance of the pieces' own total
             // (the cell's distance is checked when the plant is built).
-            if let Some(p) = pieces {
-                let design = self_design(p, *segments, *damping_ratio);
+            if let (Some(p), Some(design)) = (pieces, run.object.beam_design()) {
                 let given: f64 = p.iter().filter_map(|p| p.length).sum();
                 let length = if p.iter().any(|p| p.length.is_none()) {
                     given + 1.0
