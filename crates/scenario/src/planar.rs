@@ -29,10 +29,7 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
     let start = cell
         .start_pose(&cell.start)
         .expect("checked when the cell was loaded");
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        crate::spec::plant_arm(a, &a.planar_model, &start.q_planar[k])
-    });
+    let arms = crate::spec::start_arms(cell, &start, false);
     spec.plant_config(arms, spec.object.model())
 }
 

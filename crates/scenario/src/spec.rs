@@ -496,6 +496,23 @@ impl SensorSpec {
     }
 }
 
+/// Both arms of `cell` at rest at its start pose `start`: the braked planar models at
+/// `q_planar`, or (`spatial`) the full ones at `q_full` ([`plant_arm`]).
+pub fn start_arms(
+    cell: &crate::Cell,
+    start: &cell::StartPose,
+    spatial: bool,
+) -> [sim::ArmPlant; 2] {
+    [0, 1].map(|k| {
+        let a = &cell.arms[k];
+        if spatial {
+            plant_arm(a, &a.model, &start.q_full[k])
+        } else {
+            plant_arm(a, &a.planar_model, &start.q_planar[k])
+        }
+    })
+}
+
 /// An arm of the cell as a plant sees it: `model` (the full or the braked one) at rest at
 /// `q0`, with the URDF's collision geometry.
 pub fn plant_arm(arm: &crate::ArmSetup, model: &robot::Model, q0: &[f64]) -> sim::ArmPlant {

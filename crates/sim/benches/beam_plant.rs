@@ -18,7 +18,7 @@ use beam::presets::{BeamDesign, Pieces};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{DVector, Isometry3, Matrix6, Vector6};
 use scenario::Cell;
-use scenario::spec::plant_arm;
+use scenario::spec::start_arms;
 use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
 use sim::{ArmKinematics, ArmPlant, FtSensor, ObjectModel, PlantConfig};
@@ -55,11 +55,7 @@ fn planar(object: ObjectModel) -> PlantConfig {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let cell = Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).unwrap();
     let start = cell.start_pose(&cell.start).unwrap();
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        let arm = plant_arm(a, &a.planar_model, &start.q_planar[k]);
-        ArmPlant { urdf: None, ..arm }
-    });
+    let arms = start_arms(&cell, &start, false).map(|arm| ArmPlant { urdf: None, ..arm });
     let mut c = PlantConfig::new(arms, object);
     c.ft_sensor = FtSensor::ideal();
     c.timing.dt = DT;

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix3, Vector3};
 use scenario::cell::Cell;
-use scenario::spec::plant_arm;
+use scenario::spec::start_arms;
 use sim::rapier::RapierPlant;
 use sim::{ArmPlant, FtSensor, ObjectModel, PlantConfig};
 
@@ -18,17 +18,9 @@ fn config(spatial: bool, substeps: usize, collisions: bool) -> PlantConfig {
     let cell =
         Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).expect("the cell");
     let start = cell.start_pose(&cell.start).expect("the start");
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        let arm = if spatial {
-            plant_arm(a, &a.model, &start.q_full[k])
-        } else {
-            plant_arm(a, &a.planar_model, &start.q_planar[k])
-        };
-        ArmPlant {
-            urdf: collisions.then_some(a.urdf.clone()),
-            ..arm
-        }
+    let arms = start_arms(&cell, &start, spatial).map(|arm| ArmPlant {
+        urdf: arm.urdf.filter(|_| collisions),
+        ..arm
     });
     let object = ObjectModel::Rigid {
         mass: 3.0,

@@ -10,7 +10,7 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Matrix3;
 use scenario::Cell;
-use scenario::spec::plant_arm;
+use scenario::spec::start_arms;
 use sim::reference::ReferencePlant;
 use sim::{ArmPlant, ObjectModel, PlantConfig};
 
@@ -23,23 +23,17 @@ fn configs() -> [(&'static str, PlantConfig); 2] {
         inertia: Matrix3::identity() * 3e-3,
         spherical_grasps: false,
     };
-    let arm = |k: usize, planar: bool| {
-        let a = &cell.arms[k];
-        let arm = if planar {
-            plant_arm(a, &a.planar_model, &start.q_planar[k])
-        } else {
-            plant_arm(a, &a.model, &start.q_full[k])
-        };
-        ArmPlant { urdf: None, ..arm }
+    let arms = |spatial: bool| {
+        start_arms(&cell, &start, spatial).map(|arm| ArmPlant { urdf: None, ..arm })
     };
     [
         (
             "planar rigid (3+3 DOF)",
-            PlantConfig::new([arm(0, true), arm(1, true)], object.clone()),
+            PlantConfig::new(arms(false), object.clone()),
         ),
         (
             "spatial rigid (6+7 DOF)",
-            PlantConfig::new([arm(0, false), arm(1, false)], object),
+            PlantConfig::new(arms(true), object),
         ),
     ]
 }

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 use scenario::Cell;
-use scenario::spec::plant_arm;
+use scenario::spec::start_arms;
 use serde::Serialize;
 use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
@@ -160,15 +160,7 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
         .start_pose(&cell.start)
         .map_err(|e| CliError::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
     // No collision geometry: the peer runs without contacts.
-    let arms = [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        let arm = if spatial {
-            plant_arm(a, &a.model, &start.q_full[k])
-        } else {
-            plant_arm(a, &a.planar_model, &start.q_planar[k])
-        };
-        ArmPlant { urdf: None, ..arm }
-    });
+    let arms = start_arms(cell, &start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
     let object = if rigid {
         ObjectModel::Rigid {
             mass: OBJECT_MASS,
