@@ -331,8 +331,7 @@ impl BeamBody {
                             e.rhs += e
                                 .jacobian
                                 .tr_mul(&DVector::from_column_slice(force.as_slice()));
-                            let gj =
-                                DMatrix::from_column_slice(6, 6, gain.as_slice()) * &e.jacobian;
+                            let gj = DMatrix::from_column_slice(6, 6, gain.as_slice()) * e.jacobian;
                             e.diag += e.jacobian.tr_mul(&gj);
                         }
                     }
@@ -351,7 +350,7 @@ impl BeamBody {
                     if let Some(e) = chain.ends[k].as_mut() {
                         let pg =
                             DMatrix::from_column_slice(6, 6, (p.transpose() * gain).as_slice());
-                        e.coupling -= pg * &e.jacobian;
+                        e.coupling -= pg * e.jacobian;
                     }
                 }
                 [Side::Grasp(_), Side::Grasp(_)] => {}
@@ -412,27 +411,27 @@ impl BeamBody {
 
 /// An attached end's blocks: its own (`n × n`), its coupling with the adjacent segment
 /// (`6 × n`: that segment's rows), its right-hand side and its map `J`.
-struct EndBlocks {
+struct EndBlocks<'a> {
     diag: DMatrix<f64>,
     coupling: DMatrix<f64>,
     rhs: DVector<f64>,
-    jacobian: DMatrix<f64>,
+    jacobian: &'a DMatrix<f64>,
 }
 
 /// The step's symmetric positive-definite block-tridiagonal system along
 /// `[end 1, segments, end 2]`: the segments' blocks fixed-size, `sub[i]` coupling segment
 /// `i + 1` with segment `i`.
-struct Chain {
+struct Chain<'a> {
     diag: Vec<Matrix6<f64>>,
     sub: Vec<Matrix6<f64>>,
     rhs: Vec<Vector6<f64>>,
-    ends: [Option<EndBlocks>; 2],
+    ends: [Option<EndBlocks<'a>>; 2],
 }
 
-impl Chain {
+impl<'a> Chain<'a> {
     /// Zero joint terms: the attached ends' mass and own forces (times `h`) in place.
-    fn new(n: usize, ends: &[End<'_>; 2], h: f64) -> Self {
-        let end = |e: &End<'_>| match e {
+    fn new(n: usize, ends: &[End<'a>; 2], h: f64) -> Self {
+        let end = |e: &End<'a>| match e {
             End::Attached {
                 mass,
                 force,
@@ -442,7 +441,7 @@ impl Chain {
                 diag: (*mass).clone(),
                 coupling: DMatrix::zeros(6, mass.nrows()),
                 rhs: *force * h,
-                jacobian: (*jacobian).clone(),
+                jacobian,
             }),
             _ => None,
         };
