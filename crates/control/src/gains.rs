@@ -72,6 +72,22 @@ fn asymmetry<const M: usize>(k: &SMatrix<f64, M, M>) -> f64 {
     (k - k.transpose()).abs().max() / scale
 }
 
+/// Both arms' (or both task blocks') `K_p` and `K_d` positive definite, and α in [0, 1]: what
+/// every filtered PD law checks of its gains.
+pub fn check_filtered_pd<const M: usize>(
+    kp: &crate::grasp::BlockPair<M, M>,
+    kd: &crate::grasp::BlockPair<M, M>,
+    alpha: f64,
+) -> Result<(), ControlError> {
+    for k in kp {
+        check_positive_definite("K_p", k)?;
+    }
+    for k in kd {
+        check_positive_definite("K_d", k)?;
+    }
+    check_alpha(alpha)
+}
+
 /// `k` must be finite, symmetric and positive definite (Cholesky succeeds).
 pub fn check_positive_definite<const M: usize>(
     name: &'static str,

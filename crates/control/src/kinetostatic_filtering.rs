@@ -8,7 +8,7 @@
 use nalgebra::SMatrix;
 
 use crate::error::ControlError;
-use crate::gains::{check_alpha, check_positive_definite};
+use crate::gains::check_filtered_pd;
 use crate::grasp::{BlockPair, Pair};
 use crate::regulation::{
     InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, solve_transpose,
@@ -30,13 +30,7 @@ pub struct KinetostaticFiltering<const M: usize> {
 impl<const M: usize> KinetostaticFiltering<M> {
     /// The law (4.5); rejects non-positive-definite gains and α outside [0, 1].
     pub fn new(kp: BlockPair<M, M>, kd: BlockPair<M, M>, alpha: f64) -> Result<Self, ControlError> {
-        for k in &kp {
-            check_positive_definite("K_p", k)?;
-        }
-        for k in &kd {
-            check_positive_definite("K_d", k)?;
-        }
-        check_alpha(alpha)?;
+        check_filtered_pd(&kp, &kd, alpha)?;
         Ok(Self {
             kp,
             kd,

@@ -45,6 +45,7 @@ pub mod regulation;
 pub mod singular_values;
 pub mod steady_state;
 pub mod task_space_filtering;
+pub mod trajectory_tracking;
 
 pub use controller::{Controller, Telemetry, TelemetrySpace, write_torque};
 pub use error::ControlError;
@@ -54,7 +55,10 @@ pub use kinetostatic_filtering::KinetostaticFiltering;
 pub use leader_follower::LeaderFollower;
 pub use master_slave::MasterSlave;
 pub use planar::{PlanarCell, PlanarGrasp};
-pub use planar_regulator::{ArmAnswer, PlanarLaw, PlanarRegulator, PlanarScheme, SchemeInputs};
+pub use planar_regulator::{
+    ArmAnswer, Needs, PlanarLaw, PlanarRegulator, PlanarScheme, SchemeInputs,
+};
 pub use regulation::{InternalForceLoop, RegulationInputs};
 pub use steady_state::{PlanarObject, SteadyState, predict_planar};
 pub use task_space_filtering::{Damping, TaskSpaceFiltering};
+pub use trajectory_tracking::{Feedback, TrackingSpace, TrajectoryTracking};

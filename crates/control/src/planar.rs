@@ -15,7 +15,10 @@ use cooperative::planar::{
 };
 use nalgebra::{Isometry3, Matrix2, Matrix6xX, SMatrix, UnitQuaternion, Vector2, Vector3, Vector6};
 use robot::planar::{Elbow, PlanarArm};
-use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
+use robot::{
+    Model, Workspace, all_terms, forward_kinematics, frame_drift, frame_jacobian, gravity,
+    lock_joints,
+};
 
 use crate::error::ControlError;
 use crate::grasp::{BlockPair, GraspMaps, Pair};
@@ -69,6 +72,90 @@ pub struct PlanarKinematics {
     pub jacobian: BlockPair<3, 3>,
     /// Gravity torques `g_i(q_i)` of the cell's models.
     pub gravity: Pair<3>,
+}
+
+/// The arms' joint-space dynamics (2.50) at one state, from the controller's model: what the
+/// model-based laws ([`crate::trajectory_tracking`]) need beside [`PlanarKinematics`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanarDynamics {
+    /// `M̂_i(q_i)`, reflected motor inertias included.
+    pub mass: BlockPair<3, 3>,
+    /// `Ĉ_i(q_i, q̇_i) q̇_i` (the bias `b̂ = Ĉ q̇ + ĝ` less the gravity torques).
+    pub coriolis: Pair<3>,
+    /// Planar drift `J̇_i q̇_i`: rows `ẍ, ÿ, ϑ̈` of the end effector at `q̈_i = 0`.
+    pub drift: Pair<3>,
+}
+
+impl PlanarDynamics {
+    pub fn zeros() -> Self {
+        Self {
+            mass: [SMatrix::zeros(); 2],
+            coriolis: [Vector3::zeros(); 2],
+            drift: [Vector3::zeros(); 2],
+        }
+    }
+}
+
+/// Rates and accelerations of the desired cooperative variables (planar frame; both
+/// [`PlanarCooperative`]s hold `d/dt` and `d²/dt²` of `p_a, ϑ_a, p_r, ϑ_r`). All zero for a
+/// set point. A task follower gives the acceleration at the middle of the control period the
+/// torques are held for (`crate`'s users: `scenario::planar::PlanarTasked`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceMotion {
+    pub rate: PlanarCooperative,
+    pub acceleration: PlanarCooperative,
+}
+
+impl ReferenceMotion {
+    pub const AT_REST: Self = Self {
+        rate: cooperative_zero(),
+        acceleration: cooperative_zero(),
+    };
+
+    /// End-effector rates `[ẋ_i, ẏ_i, ϑ̇_i]`, `T⁻¹` of (2.37): `v_{1,2} = v_a ∓ ½ v_r`.
+    pub fn ee_rates(&self) -> Pair<3> {
+        ee_of(&self.rate)
+    }
+
+    /// End-effector accelerations, the same map (`T` is constant in the plane).
+    pub fn ee_accelerations(&self) -> Pair<3> {
+        ee_of(&self.acceleration)
+    }
+}
+
+const fn cooperative_zero() -> PlanarCooperative {
+    PlanarCooperative {
+        p_a: Vector2::new(0.0, 0.0),
+        theta_a: 0.0,
+        p_r: Vector2::new(0.0, 0.0),
+        theta_r: 0.0,
+    }
+}
+
+fn ee_of(c: &PlanarCooperative) -> Pair<3> {
+    crate::grasp::task_to_ee_twist(&[
+        Vector3::new(c.p_a.x, c.p_a.y, c.theta_a),
+        Vector3::new(c.p_r.x, c.p_r.y, c.theta_r),
+    ])
+}
+
+/// Joint positions, velocities and accelerations of a desired motion (on-line inverse
+/// kinematics and its first two derivatives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointMotion {
+    pub q: Pair<3>,
+    pub qd: Pair<3>,
+    pub qdd: Pair<3>,
+}
+
+impl JointMotion {
+    pub fn zeros() -> Self {
+        Self {
+            q: [Vector3::zeros(); 2],
+            qd: [Vector3::zeros(); 2],
+            qdd: [Vector3::zeros(); 2],
+        }
+    }
 }
 
 impl PlanarKinematics {
@@ -154,14 +241,27 @@ impl PlanarCell {
         })
     }
 
-    /// The same cell with every link's mass and inertia scaled by `factor[i]` (an estimate of
-    /// the dynamic parameters, for the imperfect arm-gravity compensation of (4.24)).
+    /// The same cell with every link's mass and inertia (and the reflected motor inertias)
+    /// scaled by `factor[i]`: an estimate of the dynamic parameters, for the imperfect
+    /// arm-gravity compensation of (4.24) and the model-based laws' `M̂`, `Ĉ`.
     pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
         let mut out = self.clone();
         for (arm, f) in out.arms.iter_mut().zip(factor) {
             for j in &mut arm.model.joints {
                 j.body.mass *= f;
                 j.body.inertia *= f;
+                j.armature *= f;
+            }
+        }
+        out
+    }
+
+    /// The same cell without joint friction (the model of a frictionless plant).
+    pub fn without_friction(&self) -> Self {
+        let mut out = self.clone();
+        for arm in &mut out.arms {
+            for j in &mut arm.model.joints {
+                j.friction = robot::model::Friction::NONE;
             }
         }
         out
@@ -214,6 +314,64 @@ impl PlanarCell {
             let g = gravity(&arm.model, &mut ws.ws[i], qi);
             out.gravity[i] = Vector3::new(g[0], g[1], g[2]);
         }
+    }
+
+    /// The dynamics of both arms at `(q, q̇)` (allocation-free); `kin` is the
+    /// [`Self::kinematics`] of the same `q` (its gravity torques are taken off the bias).
+    pub fn dynamics(
+        &self,
+        ws: &mut PlanarWorkspace,
+        q: &Pair<3>,
+        qd: &Pair<3>,
+        kin: &PlanarKinematics,
+        out: &mut PlanarDynamics,
+    ) {
+        for i in 0..2 {
+            let arm = &self.arms[i];
+            let w = &mut ws.ws[i];
+            all_terms(&arm.model, w, q[i].as_slice(), qd[i].as_slice());
+            out.mass[i] = SMatrix::from_fn(|r, c| w.mass_matrix[(r, c)]);
+            out.coriolis[i] = Vector3::new(w.tau[0], w.tau[1], w.tau[2]) - kin.gravity[i];
+            let (lin, ang) = frame_drift(&arm.model, w, arm.ee);
+            let [ax, ay, an] = &arm.axes;
+            out.drift[i] = Vector3::new(ax.dot(&lin), ay.dot(&lin), an.dot(&ang));
+        }
+    }
+
+    /// Joint friction of the model, eq. (6.4), at the joint velocities `qd` of each arm.
+    pub fn friction(&self, qd: &Pair<3>) -> Pair<3> {
+        [0, 1].map(|i| {
+            let joints = &self.arms[i].model.joints;
+            Vector3::from_fn(|k, _| joints[k].friction.torque(qd[i][k]))
+        })
+    }
+
+    /// The joint motion of a desired motion of the cooperative variables: `q_d` by the
+    /// analytic inverse kinematics of `x`, `q̇_d = J(q_d)⁻¹ ẋ_d`,
+    /// `q̈_d = J(q_d)⁻¹ (ẍ_d − J̇(q_d) q̇_d)` per arm. `ws`, `kin` and `dynamics` are scratch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn joint_motion(
+        &self,
+        x: &PlanarCooperative,
+        motion: &ReferenceMotion,
+        elbow: Elbow,
+        ws: &mut PlanarWorkspace,
+        kin: &mut PlanarKinematics,
+        dynamics: &mut PlanarDynamics,
+        out: &mut JointMotion,
+    ) -> Result<(), ControlError> {
+        out.q = self.inverse_kinematics(x, elbow)?;
+        self.kinematics(ws, &out.q, kin);
+        let (v, a) = (motion.ee_rates(), motion.ee_accelerations());
+        for i in 0..2 {
+            out.qd[i] = crate::regulation::solve_jacobian(i, &kin.jacobian[i], &out.q[i], &v[i])?;
+        }
+        self.dynamics(ws, &out.q, &out.qd, kin, dynamics);
+        for i in 0..2 {
+            let rhs = a[i] - dynamics.drift[i];
+            out.qdd[i] = crate::regulation::solve_jacobian(i, &kin.jacobian[i], &out.q[i], &rhs)?;
+        }
+        Ok(())
     }
 
     /// A sensor wrench `[f; μ]` in the EE frame of `arm` as a planar wrench `[f_x, f_y, μ_z]`.

@@ -21,7 +21,8 @@ use crate::error::ControlError;
 use crate::grasp::Pair;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
 use crate::planar::{
-    PlanarCell, PlanarGrasp, PlanarKinematics, PlanarWorkspace, planar_task_error,
+    JointMotion, PlanarCell, PlanarDynamics, PlanarGrasp, PlanarKinematics, PlanarWorkspace,
+    ReferenceMotion, planar_task_error,
 };
 use crate::regulation::{RegulationInputs, sigma_min};
 use crate::task_space_filtering::TaskSpaceFiltering;
@@ -48,6 +49,26 @@ pub struct SchemeInputs<'a> {
     /// The controller's model of the cell (inverse kinematics, grasp geometry).
     pub cell: &'a PlanarCell,
     pub elbow: Elbow,
+    /// Rates and accelerations of the reference (zero for a set point).
+    pub motion: &'a ReferenceMotion,
+    /// The arms' dynamics at the measured state: evaluated only for a scheme whose
+    /// [`PlanarScheme::needs`] asks for it (zero otherwise).
+    pub dynamics: &'a PlanarDynamics,
+    /// The joint motion of the reference (inverse kinematics of `p, ṗ, p̈`): evaluated only when
+    /// asked for (zero otherwise).
+    pub desired: &'a JointMotion,
+    /// The controller's estimate of the object's mass `m̂_e` (kg) and of its moment of inertia
+    /// about `C` and the plane's normal (kg·m²).
+    pub object_inertia: (f64, f64),
+}
+
+/// What a scheme wants evaluated beside the kinematics, each control period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Needs {
+    /// [`SchemeInputs::dynamics`].
+    pub dynamics: bool,
+    /// [`SchemeInputs::desired`].
+    pub joint_motion: bool,
 }
 
 impl SchemeInputs<'_> {
@@ -67,6 +88,11 @@ pub trait PlanarScheme: std::fmt::Debug + Send + Sync {
     /// predictor then starts its search there and reports the joint errors against them.
     fn uses_joint_references(&self) -> bool;
 
+    /// What the scheme reads beyond the kinematics (the regulation laws: nothing).
+    fn needs(&self) -> Needs {
+        Needs::default()
+    }
+
     fn clone_box(&self) -> Box<dyn PlanarScheme>;
 }
 
@@ -83,6 +109,10 @@ impl PlanarScheme for Box<dyn PlanarScheme> {
 
     fn uses_joint_references(&self) -> bool {
         (**self).uses_joint_references()
+    }
+
+    fn needs(&self) -> Needs {
+        (**self).needs()
     }
 
     fn clone_box(&self) -> Box<dyn PlanarScheme> {
@@ -129,13 +159,26 @@ pub struct PlanarRegulator<L: PlanarScheme = PlanarLaw> {
     grasp: PlanarGrasp,
     law: L,
     object_gravity: Vector3<f64>,
+    object_inertia: (f64, f64),
     elbow: Elbow,
     reference: PlanarCooperative,
+    motion: ReferenceMotion,
     ws: PlanarWorkspace,
     kin: PlanarKinematics,
     inputs: RegulationInputs<3>,
     q_d: Pair<3>,
     telemetry: Telemetry,
+    model: Box<ModelTerms>,
+}
+
+/// The model-based schemes' evaluations and their scratch.
+#[derive(Debug, Clone)]
+struct ModelTerms {
+    dynamics: PlanarDynamics,
+    desired: JointMotion,
+    ws: PlanarWorkspace,
+    kin: PlanarKinematics,
+    dynamics_d: PlanarDynamics,
 }
 
 impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
@@ -164,18 +207,28 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
             dofs: [3, 3],
             ..Telemetry::default()
         };
+        let model = Box::new(ModelTerms {
+            dynamics: PlanarDynamics::zeros(),
+            desired: JointMotion::zeros(),
+            ws: cell.workspace(),
+            kin: cell.kinematics_buffer(),
+            dynamics_d: PlanarDynamics::zeros(),
+        });
         Ok(Self {
             cell,
             grasp,
             law,
             object_gravity,
+            object_inertia: (object_mass_estimate, 0.0),
             elbow: Elbow::Up,
             reference,
+            motion: ReferenceMotion::AT_REST,
             ws,
             kin,
             inputs: RegulationInputs::zeros(),
             q_d: *q0,
             telemetry,
+            model,
         })
     }
 
@@ -195,9 +248,21 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
         self
     }
 
+    /// The estimated moment of inertia of the object about `C` and the plane's normal, kg·m²
+    /// (0 unless given; the mass estimate is [`Self::new`]'s).
+    pub fn with_object_inertia(mut self, inertia: f64) -> Self {
+        self.object_inertia.1 = inertia;
+        self
+    }
+
     /// Desired cooperative variables `{p_a,d, ϑ_a,d, p_r,d, ϑ_r,d}` (planar frame).
     pub fn set_reference(&mut self, reference: PlanarCooperative) {
         self.reference = reference;
+    }
+
+    /// Rates and accelerations of the desired variables (a set point until set).
+    pub fn set_motion(&mut self, motion: ReferenceMotion) {
+        self.motion = motion;
     }
 
     pub fn reference(&self) -> &PlanarCooperative {
@@ -249,6 +314,24 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
     fn finish(&mut self, h: &Pair<3>) -> Result<[ArmAnswer; 2], ControlError> {
         self.inputs.wrench = *h;
         let e_t = planar_task_error(&self.kin.cooperative(), &self.reference);
+        let needs = self.law.needs();
+        let m = &mut *self.model;
+        if needs.dynamics {
+            let (q, qd) = (&self.inputs.q, &self.inputs.qd);
+            self.cell
+                .dynamics(&mut self.ws, q, qd, &self.kin, &mut m.dynamics);
+        }
+        if needs.joint_motion {
+            self.cell.joint_motion(
+                &self.reference,
+                &self.motion,
+                self.elbow,
+                &mut m.ws,
+                &mut m.kin,
+                &mut m.dynamics_d,
+                &mut m.desired,
+            )?;
+        }
         let inputs = SchemeInputs {
             state: &self.inputs,
             kinematics: &self.kin,
@@ -256,6 +339,10 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
             task_error: &e_t,
             cell: &self.cell,
             elbow: self.elbow,
+            motion: &self.motion,
+            dynamics: &m.dynamics,
+            desired: &m.desired,
+            object_inertia: self.object_inertia,
         };
         let answer = self.law.answer(&inputs, &mut self.q_d)?;
         let t = &mut self.telemetry;

@@ -63,6 +63,28 @@ pub fn solve_transpose<const M: usize>(
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
 ) -> Result<SVector<f64, M>, ControlError> {
+    solve_checked(arm, j, &j.transpose(), q, x)
+}
+
+/// `J_i⁻¹ x`, or [`ControlError::SingularJacobian`] (the inverse kinematics of velocities and
+/// accelerations).
+pub fn solve_jacobian<const M: usize>(
+    arm: usize,
+    j: &SMatrix<f64, M, M>,
+    q: &SVector<f64, M>,
+    x: &SVector<f64, M>,
+) -> Result<SVector<f64, M>, ControlError> {
+    solve_checked(arm, j, j, q, x)
+}
+
+/// `a x = b` for `a` = `J` or `Jᵀ`, refused when `J` is singular.
+fn solve_checked<const M: usize>(
+    arm: usize,
+    j: &SMatrix<f64, M, M>,
+    a: &SMatrix<f64, M, M>,
+    q: &SVector<f64, M>,
+    x: &SVector<f64, M>,
+) -> Result<SVector<f64, M>, ControlError> {
     let s = sigma_min(j);
     let singular = || ControlError::SingularJacobian {
         arm,
@@ -73,7 +95,7 @@ pub fn solve_transpose<const M: usize>(
     if s.is_nan() || s < SINGULAR_TOLERANCE {
         return Err(singular());
     }
-    crate::linalg::solve(&j.transpose(), x).ok_or_else(singular)
+    crate::linalg::solve(a, x).ok_or_else(singular)
 }
 
 /// The internal-force loop of eqs. (4.26) and (5.46): the wrench term

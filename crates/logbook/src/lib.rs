@@ -78,6 +78,22 @@ pub const TICK_TOPICS: [&str; 10] = [
 /// The topics written once, at the start.
 pub const ONCE_TOPICS: [&str; 2] = ["/robot_description", "/parameters"];
 
+/// `error` and every cause below it: the MCAP writer's message alone ("I/O error from
+/// writing …") hides the operating system's reason (a full disk, say).
+fn with_causes(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        let more = c.to_string();
+        if !text.contains(&more) {
+            text.push_str(": ");
+            text.push_str(&more);
+        }
+        cause = c.source();
+    }
+    text
+}
+
 /// Why a log could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
@@ -86,7 +102,7 @@ pub enum LogError {
         path: PathBuf,
         error: std::io::Error,
     },
-    #[error("{path}: {error}")]
+    #[error("{path}: {}", with_causes(error))]
     Mcap {
         path: PathBuf,
         error: foxglove::FoxgloveError,

@@ -10,8 +10,8 @@
 use control::kinetostatic_filtering::same_for_both;
 use control::task_space_filtering::Damping;
 use control::{
-    ControlError, InternalForceLoop, KinetostaticFiltering, LeaderFollower, MasterSlave, PlanarLaw,
-    PlanarScheme, TaskSpaceFiltering, ThesisGains,
+    ControlError, Feedback, InternalForceLoop, KinetostaticFiltering, LeaderFollower, MasterSlave,
+    PlanarLaw, PlanarScheme, TaskSpaceFiltering, ThesisGains, TrackingSpace, TrajectoryTracking,
 };
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -37,6 +37,11 @@ pub enum ControllerKind {
     /// Leader/follower (§1): arm 1 position-controlled, arm 2 tracking arm 1 through the grasp
     /// ([`control::LeaderFollower`]).
     LeaderFollower,
+    /// Model-based trajectory tracking in joint space with kinetostatic filtering
+    /// ([`control::TrajectoryTracking`]).
+    JointTracking,
+    /// Model-based trajectory tracking in operational space with kinetostatic filtering.
+    OperationalTracking,
 }
 
 impl ControllerKind {
@@ -48,6 +53,8 @@ impl ControllerKind {
             ControllerKind::Kinematic => "kinematic",
             ControllerKind::MasterSlave => "master_slave",
             ControllerKind::LeaderFollower => "leader_follower",
+            ControllerKind::JointTracking => "joint_tracking",
+            ControllerKind::OperationalTracking => "operational_tracking",
         }
     }
 }
@@ -117,6 +124,25 @@ pub struct ControllerSpec {
     /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
     #[serde(default)]
     pub object_mass_estimate: Option<f64>,
+    /// The tracking laws' estimate of the object's moment of inertia about `C` and the plane's
+    /// normal, kg·m²; the true one when omitted.
+    #[serde(default)]
+    pub object_inertia_estimate: Option<f64>,
+    /// Tracking laws: `"inertia"` (the default: computed torque, gains from `bandwidth` and
+    /// `damping_ratio`) or `"stiffness"` (the thesis' PD gains `kp`, `kd`, …).
+    #[serde(default)]
+    pub feedback: Option<FeedbackKind>,
+    /// Tracking laws with inertia feedback: the error dynamics' natural frequency ω, rad/s
+    /// (`K_p = ω² I`, 40 when omitted).
+    #[serde(default)]
+    pub bandwidth: Option<f64>,
+    /// Tracking laws with inertia feedback: ζ (`K_d = 2ζω I`, 1 when omitted).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+    /// Tracking laws: the model terms `M̂ q̈_d + Ĉ q̇ + F̂(q̇_d)` and the object's `M̂_o a`
+    /// (on when omitted; off with stiffness feedback and a set point is the thesis' regulator).
+    #[serde(default)]
+    pub feedforward: Option<bool>,
     /// Where the law's joint velocities come from: `exact` (the default) or `difference`,
     /// backward differences of the resolver positions over the 2 ms period ([`crate::sampling`]).
     #[serde(default)]
@@ -131,15 +157,33 @@ fn exact_arms() -> [f64; 2] {
     [1.0, 1.0]
 }
 
+/// How a tracking law's feedback becomes torques ([`control::Feedback`]).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedbackKind {
+    Inertia,
+    Stiffness,
+}
+
+/// The tracking laws' default natural frequency of the error dynamics, rad/s: at the 2 ms
+/// period `ωT = 0.08`, well inside the sampled loop's stable range, and the errors of a
+/// 0.1 m circle in 1 s stay below 1e-4 m (README, "Tracking").
+pub const TRACKING_BANDWIDTH: f64 = 40.0;
+
 /// Fields every kind takes.
-const SHARED: [&str; 6] = [
+const SHARED: [&str; 7] = [
     "kind",
     "space",
     "arm_mass_estimate",
     "object_mass_estimate",
+    "object_inertia_estimate",
     "velocity",
     "delay",
 ];
+
+/// The gains of stiffness feedback, refused with inertia feedback (and the reverse).
+const STIFFNESS_GAINS: [&str; 4] = ["kp", "kd", "kp_absolute", "kp_relative"];
+const INERTIA_GAINS: [&str; 2] = ["bandwidth", "damping_ratio"];
 
 /// The fields of `[controller]` a kind takes beyond [`SHARED`].
 pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
@@ -156,6 +200,29 @@ pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
         ControllerKind::Kinematic => &["k", "k_c", "damped", "epsilon", "lambda_max"],
         ControllerKind::MasterSlave => &["k_f", "kd", "h_int_d"],
         ControllerKind::LeaderFollower => &["kp", "kd"],
+        ControllerKind::JointTracking => &[
+            "alpha",
+            "force_loop",
+            "k_f",
+            "feedback",
+            "feedforward",
+            "bandwidth",
+            "damping_ratio",
+            "kp",
+            "kd",
+        ],
+        ControllerKind::OperationalTracking => &[
+            "alpha",
+            "force_loop",
+            "k_f",
+            "feedback",
+            "feedforward",
+            "bandwidth",
+            "damping_ratio",
+            "kp_absolute",
+            "kp_relative",
+            "kd",
+        ],
     }
 }
 
@@ -186,6 +253,23 @@ pub fn check_fields(table: &toml::Table) -> Result<(), (String, String)> {
             "`space` is the old name of `kind`: give one of them".into(),
         ));
     }
+    if matches!(
+        kind,
+        ControllerKind::JointTracking | ControllerKind::OperationalTracking
+    ) {
+        let stiffness = c.get("feedback").and_then(|v| v.as_str()) == Some("stiffness");
+        let (refused, other) = if stiffness {
+            (&INERTIA_GAINS[..], "inertia")
+        } else {
+            (&STIFFNESS_GAINS[..], "stiffness")
+        };
+        if let Some(key) = c.keys().find(|k| refused.contains(&k.as_str())) {
+            return Err((
+                format!("controller.{key}"),
+                format!("a gain of `feedback = \"{other}\"`, not of this law's feedback"),
+            ));
+        }
+    }
     let own = fields(kind);
     for key in c.keys() {
         if !is_shared(key) && !own.contains(&key.as_str()) && is_known(key) {
@@ -214,6 +298,8 @@ fn is_known(key: &str) -> bool {
         ControllerKind::Kinematic,
         ControllerKind::MasterSlave,
         ControllerKind::LeaderFollower,
+        ControllerKind::JointTracking,
+        ControllerKind::OperationalTracking,
     ]
     .into_iter()
     .any(|k| fields(k).contains(&key))
@@ -235,6 +321,10 @@ pub struct Estimates {
     pub arm_mass: [f64; 2],
     /// Object mass, kg; `null`: the true mass.
     pub object_mass: Option<f64>,
+    /// Object moment of inertia about the plane's normal, kg·m² (tracking laws); `null`: the
+    /// true one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object_inertia: Option<f64>,
 }
 
 /// The sampling between plant and law ([`crate::sampling`]).
@@ -300,6 +390,31 @@ pub enum ResolvedController {
         estimates: Estimates,
         sampling: SamplingParams,
     },
+    /// [`control::TrajectoryTracking`]. Gains: inertia feedback `K_p = ω² I` (s⁻²),
+    /// `K_d = 2ζω I` (s⁻¹) on every row of both blocks; stiffness feedback the thesis' (joint
+    /// `K_p` per arm, or the task's `[absolute, relative]`, and the joint damping).
+    /// `k_f` is 0 without the loop.
+    Tracking {
+        space: TrackingSpaceName,
+        feedback: FeedbackKind,
+        feedforward: bool,
+        k_p: [[f64; 3]; 2],
+        k_d: [f64; 3],
+        alpha: f64,
+        k_f: f64,
+        #[serde(skip)]
+        force_loop: bool,
+        estimates: Estimates,
+        sampling: SamplingParams,
+    },
+}
+
+/// The space of a tracking law in summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackingSpaceName {
+    Joint,
+    Operational,
 }
 
 fn diag(m: Matrix3<f64>) -> [f64; 3] {
@@ -326,6 +441,7 @@ impl ResolvedController {
         let estimates = Estimates {
             arm_mass: c.arm_mass_estimate,
             object_mass: c.object_mass_estimate,
+            object_inertia: c.object_inertia_estimate,
         };
         let sampling = SamplingParams {
             velocity: c.velocity,
@@ -386,13 +502,56 @@ impl ResolvedController {
                 estimates,
                 sampling,
             },
+            ControllerKind::JointTracking | ControllerKind::OperationalTracking => {
+                let joint = c.kind == ControllerKind::JointTracking;
+                let feedback = c.feedback.unwrap_or(FeedbackKind::Inertia);
+                let (k_p, k_d) = match feedback {
+                    FeedbackKind::Inertia => {
+                        let w = c.bandwidth.unwrap_or(TRACKING_BANDWIDTH);
+                        let z = c.damping_ratio.unwrap_or(1.0);
+                        ([[w * w; 3]; 2], [2.0 * z * w; 3])
+                    }
+                    FeedbackKind::Stiffness if joint => {
+                        let kp = c.kp.unwrap_or(diag(ThesisGains::joint_kp()));
+                        ([kp, kp], kd)
+                    }
+                    FeedbackKind::Stiffness => {
+                        let [kpa, kpr] = ThesisGains::task_kp();
+                        (
+                            [
+                                c.kp_absolute.unwrap_or(diag(kpa)),
+                                c.kp_relative.unwrap_or(diag(kpr)),
+                            ],
+                            kd,
+                        )
+                    }
+                };
+                Self::Tracking {
+                    space: if joint {
+                        TrackingSpaceName::Joint
+                    } else {
+                        TrackingSpaceName::Operational
+                    },
+                    feedback,
+                    feedforward: c.feedforward.unwrap_or(true),
+                    k_p,
+                    k_d,
+                    alpha,
+                    k_f: loop_gain,
+                    force_loop,
+                    estimates,
+                    sampling,
+                }
+            }
         }
     }
 
     /// The filtering constant α (1, no filtering, for the laws without one).
     pub fn alpha(&self) -> f64 {
         match self {
-            Self::Joint { alpha, .. } | Self::Operational { alpha, .. } => *alpha,
+            Self::Joint { alpha, .. }
+            | Self::Operational { alpha, .. }
+            | Self::Tracking { alpha, .. } => *alpha,
             _ => 1.0,
         }
     }
@@ -400,7 +559,9 @@ impl ResolvedController {
     /// Whether the internal-force loop (4.26)/(5.46) is on.
     pub fn force_loop(&self) -> bool {
         match self {
-            Self::Joint { force_loop, .. } | Self::Operational { force_loop, .. } => *force_loop,
+            Self::Joint { force_loop, .. }
+            | Self::Operational { force_loop, .. }
+            | Self::Tracking { force_loop, .. } => *force_loop,
             _ => false,
         }
     }
@@ -411,7 +572,8 @@ impl ResolvedController {
             Self::Joint { estimates, .. }
             | Self::Operational { estimates, .. }
             | Self::MasterSlave { estimates, .. }
-            | Self::LeaderFollower { estimates, .. } => Some(estimates),
+            | Self::LeaderFollower { estimates, .. }
+            | Self::Tracking { estimates, .. } => Some(estimates),
             Self::Kinematic { .. } => None,
         }
     }
@@ -479,6 +641,39 @@ impl ResolvedController {
                 LeaderFollower::new(matrix(k_p_follower), matrix(k_d_follower))
                     .map_err(at("controller"))?,
             ),
+            Self::Tracking {
+                space,
+                feedback,
+                feedforward,
+                k_p,
+                k_d,
+                alpha,
+                k_f,
+                force_loop: on,
+                ..
+            } => {
+                let space = match space {
+                    TrackingSpaceName::Joint => TrackingSpace::Joint,
+                    TrackingSpaceName::Operational => TrackingSpace::Operational,
+                };
+                let feedback = match feedback {
+                    FeedbackKind::Inertia => Feedback::Inertia,
+                    FeedbackKind::Stiffness => Feedback::Stiffness,
+                };
+                let mut law = TrajectoryTracking::new(
+                    space,
+                    feedback,
+                    [matrix(k_p[0]), matrix(k_p[1])],
+                    same_for_both(matrix(k_d)),
+                    alpha,
+                    feedforward,
+                )
+                .map_err(at("controller"))?;
+                if on {
+                    law = law.with_force_loop(force_loop(k_f)?);
+                }
+                Box::new(law)
+            }
             Self::Kinematic { .. } => {
                 return Err((
                     "controller.kind",

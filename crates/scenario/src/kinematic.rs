@@ -592,6 +592,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             sim_time_s: truth.time,
             wall_time_s: 0.0,
             kinematic: Some(out),
+            motion: None,
         })
     }
 }

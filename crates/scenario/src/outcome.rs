@@ -52,6 +52,64 @@ pub struct Steady {
     pub joint_error: [f64; 6],
 }
 
+/// Root mean square and peak of a magnitude over a window.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct RmsPeak {
+    pub rms: f64,
+    pub peak: f64,
+}
+
+/// Running sums of [`RmsPeak`].
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct RmsPeakSum {
+    sum_sq: f64,
+    peak: f64,
+    n: usize,
+}
+
+impl RmsPeakSum {
+    pub(crate) fn add(&mut self, x: f64) {
+        self.sum_sq += x * x;
+        self.peak = self.peak.max(x.abs());
+        self.n += 1;
+    }
+
+    pub(crate) fn figures(&self) -> RmsPeak {
+        RmsPeak {
+            rms: (self.sum_sq / self.n.max(1) as f64).sqrt(),
+            peak: self.peak,
+        }
+    }
+}
+
+/// Figures of a planar run *during* its motion (the control ticks after the first, up to the
+/// end of the last phase), not only at the steady state: how well the law tracks and what internal force the
+/// motion costs. Planar frame; angles in rad (`2 asin` of the errors (6.2)).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct MotionFigures {
+    /// Length of the window, s.
+    pub window_s: f64,
+    /// `|p_a,d − p_a|`, m.
+    pub absolute_position_error: RmsPeak,
+    /// `|ϑ_a,d − ϑ_a|`.
+    pub absolute_orientation_error: RmsPeak,
+    /// `|p_r,d − p_r|`, m.
+    pub relative_position_error: RmsPeak,
+    /// `|ϑ_r,d − ϑ_r|`.
+    pub relative_orientation_error: RmsPeak,
+    /// `|[f_x, f_y]|` of the true internal wrench, N.
+    pub internal_force: RmsPeak,
+    /// `|μ_z|` of the true internal wrench, N·m.
+    pub internal_moment: RmsPeak,
+    /// `|m a_C|` of the object (its true mass, the acceleration of the midpoint of the true end
+    /// effectors by second differences), N: the external force the motion needs.
+    pub inertial_force: RmsPeak,
+    /// `|h_ext − g_e − m a_C|` of the true external force at `C` (`g_e` the weight held up), N:
+    /// what the grasp's resultant misses of Newton's law (0 for a rigid object up to the
+    /// differences' error; a compliant object's spring is massless).
+    pub external_residual: RmsPeak,
+}
+
 /// What one run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct Outcome {
@@ -83,6 +141,9 @@ pub struct Outcome {
     /// Kinematic runs (`space = "kinematic"`): errors, singular values, manipulability.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kinematic: Option<KinematicOutcome>,
+    /// Planar runs: tracking errors and internal force during the motion.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionFigures>,
 }
 
 /// One control tick, for logs and progress.

@@ -19,7 +19,7 @@ use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
-use crate::outcome::{Outcome, RunError, Steady, Tick};
+use crate::outcome::{MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick};
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
@@ -58,22 +58,39 @@ pub fn regulator(
         .start_pose(&cell.start)
         .expect("checked when the cell was loaded");
     let q0 = start.q_planar.map(nalgebra::Vector3::from);
-    let mass = match spec.object {
-        ObjectSpec::Rigid { mass, .. } => mass,
-        ObjectSpec::Beam { .. } => spec
-            .object
-            .beam_design()
-            .and_then(|d| d.build(&start.ee[0], &start.ee[1]).ok())
-            .map_or(0.0, |b| b.mass()),
-        _ => 0.0,
-    };
+    let (mass, inertia) = object_inertia(spec, &start);
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
-    let estimate = model.with_scaled_dynamics(estimates.arm_mass);
+    // Its friction model (the tracking laws' F̂) is the plant's: none on a frictionless plant.
+    let mut estimate = model.with_scaled_dynamics(estimates.arm_mass);
+    if !spec.plant.friction {
+        estimate = estimate.without_friction();
+    }
     let reg = PlanarRegulator::new(estimate, law, &q0, estimates.object_mass.unwrap_or(mass))
         .map_err(|e| bad("controller", e.to_string()))?
-        .with_elbow(cell.elbow);
+        .with_elbow(cell.elbow)
+        .with_object_inertia(estimates.object_inertia.unwrap_or(inertia));
     Ok((model, reg))
+}
+
+/// The object's true mass (kg) and moment of inertia about `C` and the plane's normal (kg·m²):
+/// the rigid object's inertia is about `C` in W axes (the normal is W's x); a beam of length `L`
+/// between the grasps, `m L²/12`; the compliant spring is massless.
+pub fn object_inertia(spec: &RunSpec, start: &cell::StartPose) -> (f64, f64) {
+    match spec.object {
+        ObjectSpec::Rigid { mass, inertia } => (mass, inertia[0]),
+        ObjectSpec::Beam { .. } => {
+            let (x1, x2) = (&start.ee[0], &start.ee[1]);
+            let length = (x2.translation.vector - x1.translation.vector).norm();
+            spec.object
+                .beam_design()
+                .and_then(|d| d.build(x1, x2).ok())
+                .map_or((0.0, 0.0), |b| {
+                    (b.mass(), b.mass() * length * length / 12.0)
+                })
+        }
+        _ => (0.0, 0.0),
+    }
 }
 
 /// The planar task of a run: the cell's start and the file's phases.
@@ -82,6 +99,7 @@ pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
         .phases
         .iter()
         .map(|p| PlanarPhase {
+            start: p.start,
             duration: p.duration,
             p_a: p.p_a.into(),
             theta_a: p.theta_a,
@@ -91,6 +109,9 @@ pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
                 crate::spec::ProfileSpec::Quintic => crate::task::Profile::Quintic,
                 crate::spec::ProfileSpec::Chirp { f0, f1 } => {
                     crate::task::Profile::Chirp { f0, f1 }
+                }
+                crate::spec::ProfileSpec::Periodic { period, ramp } => {
+                    crate::task::Profile::Periodic { period, ramp }
                 }
             },
         })
@@ -130,6 +151,7 @@ pub struct PlanarTasked {
     task: PlanarTask,
     held: Option<PlanarCooperative>,
     reference: PlanarCooperative,
+    motion: control::planar::ReferenceMotion,
     external: Option<External>,
 }
 
@@ -148,6 +170,7 @@ impl PlanarTasked {
             task,
             held: None,
             reference,
+            motion: control::planar::ReferenceMotion::AT_REST,
             external: None,
         }
     }
@@ -169,6 +192,11 @@ impl PlanarTasked {
         &self.reference
     }
 
+    /// The rates and accelerations of the last update's reference.
+    pub fn motion(&self) -> &control::planar::ReferenceMotion {
+        &self.motion
+    }
+
     pub fn task(&self) -> &PlanarTask {
         &self.task
     }
@@ -180,8 +208,31 @@ impl Controller for PlanarTasked {
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
-        self.reference = self.held.unwrap_or_else(|| self.task.at(m.time).0);
+        let r = match self.held {
+            Some(x) => crate::task::PlanarReference {
+                x,
+                rate: crate::task::AT_REST,
+                acceleration: crate::task::AT_REST,
+            },
+            None => self.task.at(m.time),
+        };
+        // The torques are held for one period (ZOH): the acceleration feedforward is the
+        // reference's at the middle of that period, its mean over the period to O(T²).
+        let acceleration = match self.held {
+            Some(_) => r.acceleration,
+            None => {
+                self.task
+                    .at(m.time + 0.5 * ports::CONTROL_PERIOD)
+                    .acceleration
+            }
+        };
+        self.reference = r.x;
+        self.motion = control::planar::ReferenceMotion {
+            rate: r.rate,
+            acceleration,
+        };
         self.law.set_reference(self.reference);
+        self.law.set_motion(self.motion);
         self.law.update(m, cmd)?;
         if let Some(External { law, tau }) = &mut self.external {
             law.torques(m, &self.reference, tau)?;
@@ -367,6 +418,84 @@ pub(crate) struct PlanarRun<'a> {
     first: Option<Vec<f64>>,
     last: Vec<f64>,
     saturated: bool,
+    motion: MotionSums,
+}
+
+/// The sums behind [`MotionFigures`] (ticks in `(0, until]`) and the last two ticks' object
+/// centre and external force (the acceleration at a tick needs the next one).
+struct MotionSums {
+    until: f64,
+    mass: f64,
+    errors: [RmsPeakSum; 4],
+    internal: [RmsPeakSum; 2],
+    inertial: RmsPeakSum,
+    residual: RmsPeakSum,
+    /// `(p_C, h_ext − g_e)` of the last two ticks, planar.
+    history: Vec<(nalgebra::Vector2<f64>, nalgebra::Vector2<f64>)>,
+}
+
+impl MotionSums {
+    fn observe(
+        &mut self,
+        tick: &Tick,
+        plane: &cooperative::planar::PlanarFrame,
+        gravity: f64,
+        period: f64,
+    ) {
+        // From the first tick after a step: at t = 0 the plants' wrenches are their initial
+        // guesses, before any solve of the closure (Rapier's hangs a rigid object's weight on
+        // arm 1 alone).
+        if tick.time <= 0.0 || tick.time > self.until + 1e-9 {
+            return;
+        }
+        let e = &tick.telemetry.task_error;
+        let angle = |s: f64| 2.0 * s.clamp(-1.0, 1.0).asin();
+        self.errors[0].add(e[0].hypot(e[1]));
+        self.errors[1].add(angle(e[2]));
+        self.errors[2].add(e[3].hypot(e[4]));
+        self.errors[3].add(angle(e[5]));
+        let w = &tick.internal_world;
+        let h = plane.wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into());
+        self.internal[0].add(h.x.hypot(h.y));
+        self.internal[1].add(h.z);
+        let truth = tick.truth;
+        let (p1, p2) = (
+            truth.ee[0].translation.vector,
+            truth.ee[1].translation.vector,
+        );
+        let c = 0.5 * (p1 + p2);
+        let grasp = Grasp::from_positions(&p1, &p2, &c);
+        let mut stacked = cooperative::Vector12::zeros();
+        stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
+        stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
+        let ext = cooperative::grasp_matrix::external_wrench(&grasp, &stacked);
+        let f = plane.wrench(
+            &ext.fixed_rows::<3>(0).into(),
+            &ext.fixed_rows::<3>(3).into(),
+        );
+        let held = nalgebra::Vector2::new(f.x, f.y - self.mass * gravity);
+        self.history.push((plane.project(&c), held));
+        if let [(a, _), (b, held_b), (c, _)] = self.history[..] {
+            let m_a = (a - 2.0 * b + c) * (self.mass / (period * period));
+            self.inertial.add(m_a.norm());
+            self.residual.add((held_b - m_a).norm());
+            self.history.remove(0);
+        }
+    }
+
+    fn figures(&self) -> Option<MotionFigures> {
+        (self.until > 0.0).then(|| MotionFigures {
+            window_s: self.until,
+            absolute_position_error: self.errors[0].figures(),
+            absolute_orientation_error: self.errors[1].figures(),
+            relative_position_error: self.errors[2].figures(),
+            relative_orientation_error: self.errors[3].figures(),
+            internal_force: self.internal[0].figures(),
+            internal_moment: self.internal[1].figures(),
+            inertial_force: self.inertial.figures(),
+            external_residual: self.residual.figures(),
+        })
+    }
 }
 
 impl<'a> PlanarRun<'a> {
@@ -377,7 +506,20 @@ impl<'a> PlanarRun<'a> {
         external: Option<Box<dyn ExternalLaw>>,
     ) -> Result<Self, RunError> {
         let (model, regulator) = regulator(spec, cell, file)?;
-        let mut law = PlanarTasked::new(regulator, task(spec, cell));
+        let task = task(spec, cell);
+        let start = cell
+            .start_pose(&cell.start)
+            .expect("checked when the cell was loaded");
+        let motion = MotionSums {
+            until: task.motion_time().min(spec.duration),
+            mass: object_inertia(spec, &start).0,
+            errors: Default::default(),
+            internal: Default::default(),
+            inertial: RmsPeakSum::default(),
+            residual: RmsPeakSum::default(),
+            history: Vec::with_capacity(3),
+        };
+        let mut law = PlanarTasked::new(regulator, task);
         if let Some(external) = external {
             law = law.with_external(external);
         }
@@ -398,6 +540,7 @@ impl<'a> PlanarRun<'a> {
             first: None,
             last: vec![0.0; 21],
             saturated: false,
+            motion,
         })
     }
 }
@@ -427,7 +570,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         let m = &lp.measurement;
         let world = internal_world(lp.plant.truth());
         self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
-        on_tick(&Tick {
+        let tick_view = Tick {
             time: m.time,
             measurement: m,
             telemetry: lp.controller.telemetry(),
@@ -436,7 +579,14 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             spatial_reference: None,
             command: &lp.command,
             internal_world: world,
-        });
+        };
+        self.motion.observe(
+            &tick_view,
+            &self.cell.plane,
+            robot::model::STANDARD_GRAVITY,
+            ports::CONTROL_PERIOD,
+        );
+        on_tick(&tick_view);
         if tick >= self.window_start {
             let v = flatten(&steady_of(
                 lp.controller.telemetry(),
@@ -514,6 +664,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             sim_time_s: truth.time,
             wall_time_s: 0.0,
             kinematic: None,
+            motion: self.motion.figures(),
         })
     }
 }

@@ -9,7 +9,9 @@ use std::time::Instant;
 
 use sim::Plant;
 
-pub use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
+pub use crate::outcome::{
+    KinematicOutcome, MotionFigures, Outcome, PhaseFigures, RmsPeak, RunError, Steady, Tick,
+};
 pub use crate::planar::{ExternalLaw, internal_world};
 
 use crate::InputError;

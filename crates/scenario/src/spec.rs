@@ -379,6 +379,9 @@ pub const MAX_DELAY: usize = 10;
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PhaseSpec {
+    /// When the phase begins, s (default: when the previous one ends); overlapping phases add.
+    #[serde(default)]
+    pub start: Option<f64>,
     pub duration: f64,
     #[serde(default)]
     pub p_a: [f64; 2],
@@ -388,8 +391,10 @@ pub struct PhaseSpec {
     pub p_r: [f64; 2],
     #[serde(default)]
     pub theta_r: f64,
-    /// `{ kind = "quintic" }` (the default) or `{ kind = "chirp", f0, f1 }` (Hz): the
-    /// displacements as the amplitudes of a frequency sweep that ends where it began.
+    /// `{ kind = "quintic" }` (the default), `{ kind = "chirp", f0, f1 }` (Hz: the
+    /// displacements as the amplitudes of a frequency sweep that ends where it began) or
+    /// `{ kind = "periodic", period, ramp }` (s: `p_a` to the centre of a circle of the object
+    /// centre, the rest as sinusoid amplitudes; [`crate::task::Profile::Periodic`]).
     #[serde(default)]
     pub profile: ProfileSpec,
 }
@@ -403,6 +408,11 @@ pub enum ProfileSpec {
     Chirp {
         f0: f64,
         f1: f64,
+    },
+    Periodic {
+        period: f64,
+        #[serde(default)]
+        ramp: f64,
     },
 }
 
@@ -820,7 +830,29 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     }
     positive("plant.runaway.energy_window", r.energy_window)?;
     let c = &run.controller;
-    if matches!(c.kind, ControllerKind::Joint | ControllerKind::Operational) {
+    for (field, value) in [
+        ("bandwidth", c.bandwidth),
+        ("damping_ratio", c.damping_ratio),
+    ] {
+        if let Some(v) = value {
+            positive(&format!("controller.{field}"), v)?;
+        }
+    }
+    if let Some(v) = c.object_inertia_estimate
+        && !(v.is_finite() && v >= 0.0)
+    {
+        return Err((
+            "controller.object_inertia_estimate".into(),
+            format!("must be finite and ≥ 0 kg·m², got {v}"),
+        ));
+    }
+    if matches!(
+        c.kind,
+        ControllerKind::Joint
+            | ControllerKind::Operational
+            | ControllerKind::JointTracking
+            | ControllerKind::OperationalTracking
+    ) {
         for (field, given) in [
             ("alpha", c.alpha.is_some()),
             ("force_loop", c.force_loop.is_some()),
@@ -1010,6 +1042,26 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
         if let ProfileSpec::Chirp { f0, f1 } = p.profile {
             positive(&format!("phases[{k}].profile.f0"), f0)?;
             positive(&format!("phases[{k}].profile.f1"), f1)?;
+        }
+        if let ProfileSpec::Periodic { period, ramp } = p.profile {
+            positive(&format!("phases[{k}].profile.period"), period)?;
+            if !(ramp.is_finite() && ramp >= 0.0 && 2.0 * ramp <= p.duration) {
+                return Err((
+                    format!("phases[{k}].profile.ramp"),
+                    format!(
+                        "must be in [0, duration/2] = [0, {}] s (up and down), got {ramp}",
+                        0.5 * p.duration
+                    ),
+                ));
+            }
+        }
+        if let Some(t0) = p.start
+            && !(t0.is_finite() && t0 >= 0.0)
+        {
+            return Err((
+                format!("phases[{k}].start"),
+                format!("must be a time ≥ 0 s, got {t0}"),
+            ));
         }
         let all = p.p_a.iter().chain(&p.p_r).chain([&p.theta_a, &p.theta_r]);
         if all.into_iter().any(|v| !v.is_finite()) {

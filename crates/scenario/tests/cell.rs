@@ -116,6 +116,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
     }
     let start = cell().start;
     let squeeze = PlanarPhase {
+        start: None,
         duration: 1.0,
         p_a: nalgebra::Vector2::zeros(),
         theta_a: 0.0,
@@ -133,7 +134,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
         start,
         phases: vec![squeeze, turn],
     };
-    let (mid, rate) = task.at(0.5);
+    let scenario::task::PlanarReference { x: mid, rate, .. } = task.at(0.5);
     assert!(
         (mid.p_r.x - (start.p_r.x - 0.0025)).abs() < 1e-15,
         "half-way at half time (symmetric profile)"
@@ -158,6 +159,7 @@ fn relative_position_turns_with_the_absolute_rotation() {
     use scenario::task::{PlanarPhase, PlanarTask, Profile};
     let start = cell().start;
     let turn = PlanarPhase {
+        start: None,
         duration: 1.0,
         p_a: nalgebra::Vector2::zeros(),
         theta_a: 0.3,
@@ -170,14 +172,101 @@ fn relative_position_turns_with_the_absolute_rotation() {
         phases: vec![turn],
     };
     for t in [0.0, 0.3, 0.5, 1.0, 2.0] {
-        let (x, rate) = task.at(t);
+        let scenario::task::PlanarReference { x, rate, .. } = task.at(t);
         // The length of p_r is kept and its angle follows ϑ_a: a rigid motion of the object.
         assert!((x.p_r.norm() - start.p_r.norm()).abs() < 1e-15);
         let angle = x.p_r.y.atan2(x.p_r.x) - start.p_r.y.atan2(start.p_r.x);
         assert!((angle - (x.theta_a - start.theta_a)).abs() < 1e-12);
         // The rate is the derivative of the pose (central difference).
         let h = 1e-6;
-        let d = (task.at(t + h).0.p_r - task.at(t - h).0.p_r) / (2.0 * h);
+        let d = (task.at(t + h).x.p_r - task.at(t - h).x.p_r) / (2.0 * h);
         assert!((d - rate.p_r).norm() < 1e-8, "t = {t}: {d} vs {}", rate.p_r);
     }
+}
+
+/// The flat vector `[p_a, ϑ_a, p_r, ϑ_r]` of cooperative variables (or their rates).
+fn flat(c: &cooperative::planar::PlanarCooperative) -> [f64; 6] {
+    [c.p_a.x, c.p_a.y, c.theta_a, c.p_r.x, c.p_r.y, c.theta_r]
+}
+
+#[test]
+fn every_profile_gives_rates_and_accelerations_that_are_the_derivatives_of_its_pose() {
+    use scenario::task::{PlanarPhase, PlanarTask, Profile};
+    let start = cell().start;
+    let base = PlanarPhase {
+        start: None,
+        duration: 1.0,
+        p_a: nalgebra::Vector2::zeros(),
+        theta_a: 0.0,
+        p_r: nalgebra::Vector2::zeros(),
+        theta_r: 0.0,
+        profile: Profile::Quintic,
+    };
+    // A squeeze and a rotation (p_r carried by ϑ_a), a chirp, and a ramped circle with a
+    // sinusoidal rotation overlapping a squeeze.
+    let task = PlanarTask {
+        start,
+        phases: vec![
+            PlanarPhase {
+                p_r: nalgebra::Vector2::new(-0.005, 0.001),
+                theta_a: 0.3,
+                ..base
+            },
+            PlanarPhase {
+                duration: 2.0,
+                p_r: nalgebra::Vector2::new(0.002, 0.0),
+                theta_r: 0.01,
+                profile: Profile::Chirp { f0: 1.0, f1: 4.0 },
+                ..base
+            },
+            PlanarPhase {
+                duration: 2.5,
+                p_a: nalgebra::Vector2::new(0.0, 0.1),
+                theta_a: 0.2,
+                profile: Profile::Periodic {
+                    period: 1.0,
+                    ramp: 0.5,
+                },
+                ..base
+            },
+            PlanarPhase {
+                start: Some(3.5),
+                p_r: nalgebra::Vector2::new(-0.005, 0.0),
+                ..base
+            },
+        ],
+    };
+    assert_eq!(task.motion_time(), 5.5);
+    let h = 1e-5;
+    for k in 1..110 {
+        let t = k as f64 * 0.05 + 0.0123;
+        let r = task.at(t);
+        let (x0, xp, xm) = (flat(&r.x), flat(&task.at(t + h).x), flat(&task.at(t - h).x));
+        let (v, a) = (flat(&r.rate), flat(&r.acceleration));
+        for i in 0..6 {
+            let d1 = (xp[i] - xm[i]) / (2.0 * h);
+            let d2 = (xp[i] - 2.0 * x0[i] + xm[i]) / (h * h);
+            assert!(
+                (d1 - v[i]).abs() < 1e-6,
+                "t = {t}, rate {i}: {d1} vs {}",
+                v[i]
+            );
+            assert!(
+                (d2 - a[i]).abs() < 2e-3,
+                "t = {t}, acceleration {i}: {d2} vs {}",
+                a[i]
+            );
+        }
+    }
+    // The ramped circle: back at its start after 2 turns (duration − ramp = 2 periods), at rest
+    // at both ends; at full speed 2π r / period in between.
+    let before = flat(&task.at(2.999).x);
+    let after = flat(&task.at(5.5).x);
+    let mid = task.at(4.25);
+    assert!((mid.rate.p_a.norm() - std::f64::consts::TAU * 0.1).abs() < 1e-9);
+    assert!(task.at(5.5).rate.p_a.norm() < 1e-12 && task.at(3.0).rate.p_a.norm() < 1e-12);
+    assert!(
+        ((after[0] - before[0]).abs() + (after[1] - before[1]).abs()) < 1e-6,
+        "{before:?} {after:?}"
+    );
 }
