@@ -28,13 +28,16 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 6] = [
+const SCENARIOS: [&str; 9] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
     "alpha0-drift",
     "clik-redundant",
     "clik-singular",
+    "track-circle",
+    "abs-move-fast",
+    "squeeze-while-moving",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
 const STABILITY: [&str; 4] = [

@@ -1,5 +1,8 @@
 //! Cost of one 2 ms control tick: the planar joint-space (4.26) and operational-space (5.46)
-//! regulators, and the spatial 13-DOF CLIK with DLS and redundancy resolution.
+//! regulators, the planar model-based trajectory-tracking laws
+//! ([`control::trajectory_tracking`], joint/operational space × inertia shaping/stiffness
+//! feedback, feedforward on, on a moving reference), and the spatial 13-DOF CLIK with DLS and
+//! redundancy resolution.
 
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
@@ -7,13 +10,15 @@ use std::path::PathBuf;
 
 use control::clik::{Clik, ClikParams, SpatialArm};
 use control::kinetostatic_filtering::same_for_both;
+use control::planar::ReferenceMotion;
 use control::steady_state::compress_5mm_reference;
+use control::trajectory_tracking::diagonal_pair;
 use control::{
-    Controller, Damping, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
-    PlanarRegulator, TaskSpaceFiltering, ThesisGains,
+    Controller, Damping, Feedback, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
+    PlanarRegulator, TaskSpaceFiltering, ThesisGains, TrackingSpace, TrajectoryTracking,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DVector, Isometry3, Vector3, Vector6};
+use nalgebra::{DVector, Isometry3, Vector2, Vector3, Vector6};
 use ports::{ArmMeasurement, Measurement};
 use robot::planar::Elbow;
 
@@ -60,6 +65,65 @@ fn per_tick(c: &mut Criterion) {
     ] {
         let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
         reg.set_reference(compress_5mm_reference(&start));
+        let mut cmd = reg.new_command();
+        c.bench_function(name, |b| {
+            b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())
+        });
+    }
+
+    // The tracking laws on a moving reference (p_a: 0.3, 0.2 m/s; 1.0, -2.0 m/s²), so that
+    // the joint-motion inverse kinematics (joint space) and the dynamics are evaluated every
+    // tick. Inertia shaping: K_p = 1600 I s⁻², K_d = 80 I s⁻¹; stiffness feedback: the thesis'
+    // gains of the regulators above. Same force loop as the regulators.
+    let mut motion = ReferenceMotion::AT_REST;
+    motion.rate.p_a = Vector2::new(0.3, 0.2);
+    motion.acceleration.p_a = Vector2::new(1.0, -2.0);
+    let inertia = |space, alpha| {
+        TrajectoryTracking::new(
+            space,
+            Feedback::Inertia,
+            diagonal_pair([1600.0; 3]),
+            diagonal_pair([80.0; 3]),
+            alpha,
+            true,
+        )
+        .unwrap()
+        .with_force_loop(fl)
+    };
+    let stiffness = |space, kp| {
+        TrajectoryTracking::new(space, Feedback::Stiffness, kp, kd, 0.5, true)
+            .unwrap()
+            .with_force_loop(fl)
+    };
+    for (name, law) in [
+        (
+            "tick/joint_tracking_inertia_a05",
+            inertia(TrackingSpace::Joint, 0.5),
+        ),
+        (
+            "tick/joint_tracking_inertia_a1",
+            inertia(TrackingSpace::Joint, 1.0),
+        ),
+        (
+            "tick/joint_tracking_stiffness_a05",
+            stiffness(TrackingSpace::Joint, same_for_both(ThesisGains::joint_kp())),
+        ),
+        (
+            "tick/operational_tracking_inertia_a05",
+            inertia(TrackingSpace::Operational, 0.5),
+        ),
+        (
+            "tick/operational_tracking_inertia_a1",
+            inertia(TrackingSpace::Operational, 1.0),
+        ),
+        (
+            "tick/operational_tracking_stiffness_a05",
+            stiffness(TrackingSpace::Operational, ThesisGains::task_kp()),
+        ),
+    ] {
+        let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
+        reg.set_reference(compress_5mm_reference(&start));
+        reg.set_motion(motion);
         let mut cmd = reg.new_command();
         c.bench_function(name, |b| {
             b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())

@@ -120,7 +120,8 @@ impl TrajectoryTracking {
         self
     }
 
-    /// Joint torques of both arms at `s`.
+    /// Joint torques of both arms at `s`; in joint space `q_d` gets the joint references (the
+    /// operational-space law, like (5.20), leaves it).
     pub fn torque(&self, s: &SchemeInputs, q_d: &mut Pair<3>) -> Result<Pair<3>, ControlError> {
         let st = s.state;
         let dynamics = s.dynamics;
@@ -157,7 +158,6 @@ impl TrajectoryTracking {
                 (y, damping, d.qd, d.qdd, a_obj)
             }
             TrackingSpace::Operational => {
-                *q_d = st.q;
                 let e_t = s.task_error;
                 let v = [st.jacobian[0] * st.qd[0], st.jacobian[1] * st.qd[1]];
                 let v_t = ee_to_task(&v);

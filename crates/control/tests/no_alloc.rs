@@ -74,6 +74,40 @@ fn controllers_do_not_allocate_per_tick() {
         let mut m = measurement([q[0].as_slice(), q[1].as_slice()]);
         assert_eq!(count(&mut reg, &mut m), 0, "planar regulator allocated");
     }
+    // The tracking laws, with a moving reference: the inverse kinematics of its motion and the
+    // arms' dynamics are evaluated every tick.
+    use control::trajectory_tracking::{
+        Feedback, TrackingSpace, TrajectoryTracking, diagonal_pair,
+    };
+    for space in [TrackingSpace::Joint, TrackingSpace::Operational] {
+        for feedback in [Feedback::Inertia, Feedback::Stiffness] {
+            let law = TrajectoryTracking::new(
+                space,
+                feedback,
+                diagonal_pair([1600.0; 3]),
+                diagonal_pair([80.0; 3]),
+                0.5,
+                true,
+            )
+            .unwrap()
+            .with_force_loop(force_loop(control::ThesisGains::kf(), Vector3::zeros()));
+            let mut reg =
+                control::PlanarRegulator::new(cell.clone(), law, &q0, OBJECT_MASS).unwrap();
+            reg.set_reference(control::steady_state::compress_5mm_reference(
+                &compress_5mm_start(),
+            ));
+            let mut motion = control::planar::ReferenceMotion::AT_REST;
+            motion.rate.p_a = nalgebra::Vector2::new(0.3, 0.2);
+            motion.acceleration.p_a = nalgebra::Vector2::new(1.0, -2.0);
+            reg.set_motion(motion);
+            let mut m = measurement([q[0].as_slice(), q[1].as_slice()]);
+            assert_eq!(
+                count(&mut reg, &mut m),
+                0,
+                "{space:?} {feedback:?} tracking law allocated"
+            );
+        }
+    }
     let load =
         |n: &str| robot::Model::from_urdf_file(&models_dir().join(format!("{n}.urdf"))).unwrap();
     let arms = [

@@ -45,6 +45,18 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// The laws with kinetostatic filtering (their `alpha` and `force_loop` are required): every
+    /// arm torque-controlled, so the sampled loop's linearisation holds their whole state.
+    pub fn filters(self) -> bool {
+        matches!(
+            self,
+            ControllerKind::Joint
+                | ControllerKind::Operational
+                | ControllerKind::JointTracking
+                | ControllerKind::OperationalTracking
+        )
+    }
+
     /// The kind's name in scenario files and summaries.
     pub fn name(self) -> &'static str {
         match self {

@@ -846,13 +846,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and ≥ 0 kg·m², got {v}"),
         ));
     }
-    if matches!(
-        c.kind,
-        ControllerKind::Joint
-            | ControllerKind::Operational
-            | ControllerKind::JointTracking
-            | ControllerKind::OperationalTracking
-    ) {
+    if c.kind.filters() {
         for (field, given) in [
             ("alpha", c.alpha.is_some()),
             ("force_loop", c.force_loop.is_some()),

@@ -88,13 +88,10 @@ pub struct DominantMode {
 
 /// Whether [`spectrum`] can analyse the variant; if not, the field and the reason.
 pub fn analysable(spec: &RunSpec) -> Result<(), (&'static str, &'static str)> {
-    if !matches!(
-        spec.controller.kind,
-        ControllerKind::Joint | ControllerKind::Operational
-    ) {
+    if !spec.controller.kind.filters() {
         return Err((
             "controller.kind",
-            "stability is analysed for the filtering laws (joint or operational): the axis loops of a position-controlled arm carry a state the linearisation does not hold",
+            "stability is analysed for the torque-controlled filtering laws (regulators and tracking laws): the axis loops of a position-controlled arm carry a state the linearisation does not hold",
         ));
     }
     if matches!(spec.object, ObjectSpec::Rigid { .. }) {

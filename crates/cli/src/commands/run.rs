@@ -7,7 +7,7 @@ use std::path::{Component, Path, PathBuf};
 use rayon::prelude::*;
 use scenario::Scenario;
 use scenario::run::{Outcome, RunError, run};
-use scenario::spec::PlantKind;
+use scenario::spec::{ControllerKind, PlantKind};
 use serde::Serialize;
 
 use crate::CliError;
@@ -293,6 +293,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         return Err(CliError::Io(format!("log: {e}")));
     }
     print_table(&scenario, &entries);
+    print_motion_table(&entries);
     let summary = Summary {
         scenario: scenario.name.clone(),
         description: scenario.description.clone(),
@@ -328,8 +329,9 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
     println!(
         "steady state = mean over the last window; internal force h_int in the planar frame, compression negative\n"
     );
+    let w = name_width(entries);
     println!(
-        "{:<28} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>10} {:>10} {:>7} {:>5} {:>7} {:>6}",
+        "{:<w$} {:>10} {:>10} {:>7} {:>9} {:>9} {:>7} {:>10} {:>10} {:>7} {:>5} {:>7} {:>6}",
         "variant",
         "f_int,x N",
         "predicted",
@@ -348,7 +350,7 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
         let o = match entry {
             VariantSummary::Finished { outcome, .. } => outcome,
             VariantSummary::Diverged { name, diverged } => {
-                println!("{name:<28} DIVERGED: {}", diverged.cause);
+                println!("{name:<w$} DIVERGED: {}", diverged.cause);
                 continue;
             }
         };
@@ -362,7 +364,7 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
         };
         let norm = |v: &[f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         println!(
-            "{:<28} {:>10.3} {:>10.3} {:>7} {:>9.4} {:>9.4} {:>7} {:>10.3e} {:>10.3e} {:>7} {:>5} {:>7.2} {:>6.1}",
+            "{:<w$} {:>10.3} {:>10.3} {:>7} {:>9.4} {:>9.4} {:>7} {:>10.3e} {:>10.3e} {:>7} {:>5} {:>7.2} {:>6.1}",
             o.name,
             s.internal_force_planar[0],
             p.internal_force_planar[0],
@@ -376,6 +378,58 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
             if o.sensor_saturated { "yes" } else { "no" },
             o.wall_time_s,
             o.sim_time_s / o.wall_time_s.max(1e-9),
+        );
+    }
+}
+
+/// The variant column's width: 28, or the longest name.
+fn name_width(entries: &[VariantSummary]) -> usize {
+    entries
+        .iter()
+        .map(|e| match e {
+            VariantSummary::Finished { outcome, .. } => outcome.name.chars().count(),
+            VariantSummary::Diverged { name, .. } => name.chars().count(),
+        })
+        .max()
+        .unwrap_or(0)
+        .max(28)
+}
+
+/// With a tracking law among the variants: the figures of the motion (RMS and peak over the
+/// phases) for every variant, after the steady-state table.
+fn print_motion_table(entries: &[VariantSummary]) {
+    let tracking = entries.iter().any(|e| {
+        matches!(e, VariantSummary::Finished { outcome, .. }
+            if matches!(outcome.space, ControllerKind::JointTracking | ControllerKind::OperationalTracking))
+    });
+    if !tracking {
+        return;
+    }
+    let w = name_width(entries);
+    println!("\nduring the motion (from the first tick to the end of the last phase): RMS / peak");
+    println!(
+        "{:<w$} {:>21} {:>21} {:>17} {:>17}",
+        "variant", "|e_abs| m", "|e_rel| m", "|f_int| N", "|μ_int| N·m"
+    );
+    for entry in entries {
+        let VariantSummary::Finished { outcome: o, .. } = entry else {
+            continue;
+        };
+        let Some(m) = &o.motion else { continue };
+        let pair = |f: &scenario::run::RmsPeak, e: bool| {
+            if e {
+                format!("{:.2e} / {:.2e}", f.rms, f.peak)
+            } else {
+                format!("{:.3} / {:.3}", f.rms, f.peak)
+            }
+        };
+        println!(
+            "{:<w$} {:>21} {:>21} {:>17} {:>17}",
+            o.name,
+            pair(&m.absolute_position_error, true),
+            pair(&m.relative_position_error, true),
+            pair(&m.internal_force, false),
+            pair(&m.internal_moment, false),
         );
     }
 }
@@ -458,10 +512,17 @@ fn print_kinematic_table(scenario: &Scenario, entries: &[VariantSummary]) {
 /// `run-scenario list`: every scenario file with its one-line description.
 pub fn list() -> Result<(), CliError> {
     let dir = crate::models::scenarios_dir();
-    for name in crate::models::model_names(&dir) {
+    let names = crate::models::model_names(&dir);
+    let w = names
+        .iter()
+        .map(|n| n.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(16);
+    for name in names {
         if name == "cell" {
             println!(
-                "{:<16} the shared cell layout and the compress-5mm start (for `run-scenario cell`)",
+                "{:<w$} the shared cell layout and the compress-5mm start (for `run-scenario cell`)",
                 name
             );
             continue;
@@ -469,12 +530,12 @@ pub fn list() -> Result<(), CliError> {
         let path = dir.join(format!("{name}.toml"));
         match Scenario::from_file(&path, &[]) {
             Ok(s) => println!(
-                "{:<16} {} ({} variants)",
+                "{:<w$} {} ({} variants)",
                 s.name,
                 s.description,
                 s.runs.len()
             ),
-            Err(e) => println!("{:<16} (invalid: {e})", name),
+            Err(e) => println!("{:<w$} (invalid: {e})", name),
         }
     }
     Ok(())

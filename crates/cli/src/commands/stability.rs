@@ -80,8 +80,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .max()
         .unwrap_or(0)
         .max(7);
+    let sw = spectra
+        .iter()
+        .map(|s| s.space.to_string().chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(12);
     println!(
-        "{:<w$} {:<12} {:>4} {:>5} {:<10} {:>12} {:>10} {:>12} {:>8} {:>10}",
+        "{:<w$} {:<sw$} {:>4} {:>5} {:<10} {:>12} {:>10} {:>12} {:>8} {:>10}",
         "variant",
         "space",
         "α",
@@ -95,7 +101,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     );
     for s in &spectra {
         println!(
-            "{:<w$} {:<12} {:>4} {:>5} {:<10} {:>12.9} {:>10.2e} {:>12} {:>8} {:>10.1e}",
+            "{:<w$} {:<sw$} {:>4} {:>5} {:<10} {:>12.9} {:>10.2e} {:>12} {:>8} {:>10.1e}",
             s.name,
             s.space,
             s.alpha,

@@ -111,6 +111,9 @@ struct Metrics {
     drift: [f64; 3],
     window_std: [f64; 3],
     torque_saturations: [u64; 2],
+    /// During the motion: RMS and peak of `|e_a|`, `|e_r|` (position), `|f_int|`, `|μ_int|`.
+    #[serde(default)]
+    motion: Option<[f64; 8]>,
 }
 
 impl Metrics {
@@ -126,11 +129,24 @@ impl Metrics {
             drift: o.drift.internal_force_planar,
             window_std: o.window_std,
             torque_saturations: o.torque_saturations,
+            motion: o.motion.map(|m| {
+                let figures = [
+                    m.absolute_position_error,
+                    m.relative_position_error,
+                    m.internal_force,
+                    m.internal_moment,
+                ];
+                let mut v = [0.0; 8];
+                for (k, f) in figures.iter().enumerate() {
+                    (v[2 * k], v[2 * k + 1]) = (f.rms, f.peak);
+                }
+                v
+            }),
         }
     }
 }
 
-const METRIC_COLUMNS: [&str; 25] = [
+const METRIC_COLUMNS: [&str; 33] = [
     "settled",
     "sensor_saturated",
     "f_int_x",
@@ -156,6 +172,14 @@ const METRIC_COLUMNS: [&str; 25] = [
     "spectral_radius",
     "diverged",
     "failure",
+    "motion_e_abs_rms",
+    "motion_e_abs_peak",
+    "motion_e_rel_rms",
+    "motion_e_rel_peak",
+    "motion_f_int_rms",
+    "motion_f_int_peak",
+    "motion_mu_int_rms",
+    "motion_mu_int_peak",
 ];
 
 /// The scenario file a sweep names: a path relative to the sweep file, or a scenario name.
@@ -270,6 +294,10 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, CliError> 
         cells.push(r.spectral_radius.map_or(String::new(), |x| x.to_string()));
         cells.push(r.metrics.is_none().to_string());
         cells.push(csv_cell(r.failure.as_deref().unwrap_or("")));
+        match r.metrics.as_ref().and_then(|m| m.motion) {
+            Some(v) => cells.extend(v.iter().map(|x| x.to_string())),
+            None => cells.extend(std::iter::repeat_n(String::new(), 8)),
+        }
         out.push_str(&cells.join(","));
         out.push('\n');
     }
