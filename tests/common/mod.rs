@@ -27,10 +27,40 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// An empty folder of this test process: `<tmp>/testbed-<group>-<pid>-<name>`.
+/// An empty folder of this test process: `<tmp>/testbed-<group>-<pid>-<name>`. The first call
+/// of a process removes the folders of earlier test processes that have ended (kept until then
+/// for a look after a failure), so that runs do not pile logs up in the temporary folder.
 pub fn scratch(group: &str, name: &str) -> PathBuf {
+    static SWEPT: std::sync::Once = std::sync::Once::new();
+    SWEPT.call_once(remove_ended_scratch);
     let dir = std::env::temp_dir().join(format!("testbed-{group}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// Removes `<tmp>/testbed-<group>-<pid>-…` folders whose process has ended (Linux: no
+/// `/proc/<pid>`; elsewhere nothing is removed).
+fn remove_ended_scratch() {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let mut parts = name.splitn(4, '-');
+        let (Some("testbed"), Some(_group), Some(pid), Some(_)) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
 }
