@@ -93,25 +93,30 @@ pub fn object_inertia(spec: &RunSpec, start: &cell::StartPose) -> (f64, f64) {
     }
 }
 
-/// The planar task of a run: the cell's start and the file's phases.
+/// The planar task of a run: the cell's start and the file's phases, run `speed` times faster.
 pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
+    let k = spec.speed;
     let phases = spec
         .phases
         .iter()
         .map(|p| PlanarPhase {
-            start: p.start,
-            duration: p.duration,
+            start: p.start.map(|t| t / k),
+            duration: p.duration / k,
             p_a: p.p_a.into(),
             theta_a: p.theta_a,
             p_r: p.p_r.into(),
             theta_r: p.theta_r,
             profile: match p.profile {
                 crate::spec::ProfileSpec::Quintic => crate::task::Profile::Quintic,
-                crate::spec::ProfileSpec::Chirp { f0, f1 } => {
-                    crate::task::Profile::Chirp { f0, f1 }
-                }
+                crate::spec::ProfileSpec::Chirp { f0, f1 } => crate::task::Profile::Chirp {
+                    f0: f0 * k,
+                    f1: f1 * k,
+                },
                 crate::spec::ProfileSpec::Periodic { period, ramp } => {
-                    crate::task::Profile::Periodic { period, ramp }
+                    crate::task::Profile::Periodic {
+                        period: period / k,
+                        ramp: ramp / k,
+                    }
                 }
             },
         })

@@ -34,6 +34,11 @@ pub struct RunSpec {
     pub controller: ControllerSpec,
     /// The task: displacements of the planar cooperative variables from the start.
     pub phases: Vec<PhaseSpec>,
+    /// The planar phases run this many times faster (1 when omitted): their starts, durations,
+    /// periods and ramps divided by it, chirp frequencies multiplied; the run's `duration` is
+    /// kept. A sweep axis for "how fast may the object move".
+    #[serde(default = "unit_speed")]
+    pub speed: f64,
     #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
     /// The spatial task of kinematic control (ch. 3, `controller.kind = "kinematic"`): the
@@ -45,6 +50,10 @@ pub struct RunSpec {
 
 fn default_window() -> f64 {
     0.5
+}
+
+fn unit_speed() -> f64 {
+    1.0
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
@@ -782,6 +791,13 @@ pub const MAX_SUBSTEPS: usize = 100;
 
 fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     positive("duration", run.duration)?;
+    positive("speed", run.speed)?;
+    if run.speed != 1.0 && run.controller.kind == ControllerKind::Kinematic {
+        return Err((
+            "speed".into(),
+            "scales the planar phases; a kinematic run's task is the `[spatial]` one".into(),
+        ));
+    }
     positive("steady_state_window", run.steady_state_window)?;
     if run.steady_state_window > run.duration {
         return Err((

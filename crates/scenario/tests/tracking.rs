@@ -329,3 +329,19 @@ fn both_plants_give_the_same_rms_figures_on_the_circle() {
         assert!(worst < 0.005, "{name}: {a:?} against {b:?}");
     }
 }
+
+/// `speed = 2` runs the phases twice as fast: task 2 at 1× with `speed = 2` is, to the last
+/// bit, the 2× variant whose phase is written 1 s long.
+#[test]
+fn speed_runs_the_phases_faster_exactly() {
+    let mut fast = spec("abs-move-fast", "joint-tracking-a1-1x", &[]);
+    fast.speed = 2.0;
+    fast.duration = 3.0;
+    let written = spec("abs-move-fast", "joint-tracking-a1-2x", &[]);
+    assert_eq!(written.duration, 3.0);
+    let file = scenario_file("abs-move-fast");
+    let [a, b] = [&fast, &written].map(|s| run(s, &file, &models(), &mut |_| {}).unwrap());
+    assert_eq!(a.motion, b.motion);
+    assert_eq!(a.steady_state, b.steady_state);
+    assert!(a.motion.unwrap().internal_force.peak > 0.0);
+}
