@@ -65,6 +65,7 @@ impl From<robot::RobotError> for CliError {
         Examples:\n  \
         run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 16 variants\n  \
         run-scenario compress-5mm --variant joint-a1 --plant reference --duration 2\n  \
+        run-scenario track-circle                      model-based tracking laws against the regulators on a 0.1 m circle\n  \
         run-scenario list                              the scenarios, one line each\n  \
         run-scenario report                            every scenario: figures 6.6–6.18 and the steady-state table\n  \
         run-scenario plot out/compress-5mm/joint-a1.mcap /object/wrench.internal_planar.f_x\n  \

@@ -44,8 +44,15 @@
 //! `F̂`, `M̂_o a`), `τ_D = −K_d q̇` and the law is (4.5) in joint space and (5.20) with the joint
 //! damping (5.38) in operational space, term for term; with the loop, (4.26)/(5.46).
 //!
+//! "`M̂ = 0` gives (4.5)" holds for stiffness feedback only: with inertia shaping `M̂` also
+//! scales the feedback, which it would switch off.
+//!
 //! Friction is compensated at the desired velocity `q̇_d` (smooth; the measured `q̇` is a
-//! difference quotient), with the model's eq. (6.4).
+//! difference quotient), with the model's eq. (6.4); while `q̇` is far from `q̇_d` (a transient
+//! from an initial error) the plant's friction at `q̇`, in its steep stick zone, is not the one
+//! compensated. Frames and signs are those of [`crate::planar`] (planar frame, wrenches the end
+//! effectors exert on the object, compression negative). The task follower gives `ẍ_d` at the
+//! middle of the 2 ms period the torques are held (`scenario::planar::PlanarTasked`).
 
 use nalgebra::{Matrix3, Vector3};
 
