@@ -22,7 +22,7 @@ fn edited_urdf(name: &str, edit: impl Fn(String) -> String) -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("models/smart3s_6ax.urdf"),
     )
     .unwrap();
-    let path = scratch("cli", name).join("robot.urdf");
+    let path = scratch("cli", name).keep().join("robot.urdf");
     std::fs::write(&path, edit(text)).unwrap();
     path
 }

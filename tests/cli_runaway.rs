@@ -11,7 +11,7 @@ use common::{run, scratch, stderr};
 use logbook::verify::{check, scan};
 
 /// Runs `args` into a fresh folder; expects exit 3 and returns stderr and the folder.
-fn runaway(name: &str, args: &[&str]) -> (String, std::path::PathBuf) {
+fn runaway(name: &str, args: &[&str]) -> (String, common::Scratch) {
     let out = scratch("runaway", name);
     let o = run(&[args, &["--out", out.to_str().unwrap()]].concat());
     assert_eq!(o.status.code(), Some(3), "{name}: {}", stderr(&o));

@@ -305,10 +305,10 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
         ),
         (
             "unknown top-level field",
-            Box::new(r("duration = 4.0", "duration = 4.0\nspeed = 2")),
+            Box::new(r("duration = 4.0", "duration = 4.0\ntempo = 2")),
             Box::new(same),
             vec![],
-            vec!["unknown field `speed`"],
+            vec!["unknown field `tempo`"],
         ),
         (
             "unknown controller field",

@@ -282,6 +282,10 @@ fn bad_sweep_files_exit_2_naming_the_file_and_the_field() {
         std::fs::create_dir_all(&case_dir).unwrap();
         let file = write_sweep(&case_dir, body);
         let out = case_dir.join("out");
+        // What the output folder already holds stays as it was.
+        let earlier = out.join("earlier-results.txt");
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(&earlier, "kept").unwrap();
         let mut args = vec![file.to_str().unwrap(), "--out", out.to_str().unwrap()];
         args.extend(extra.iter());
         let o = sweep(&args);
@@ -300,6 +304,11 @@ fn bad_sweep_files_exit_2_naming_the_file_and_the_field() {
         assert!(
             !out.join("study/table.csv").exists(),
             "{name}: nothing written"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&earlier).ok().as_deref(),
+            Some("kept"),
+            "{name}: nothing lost"
         );
     }
     // Merging two different sweeps is refused, and the first folder keeps its table.

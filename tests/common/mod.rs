@@ -27,16 +27,58 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// An empty folder of this test process: `<tmp>/testbed-<group>-<pid>-<name>`. The first call
-/// of a process removes the folders of earlier test processes that have ended (kept until then
-/// for a look after a failure), so that runs do not pile logs up in the temporary folder.
-pub fn scratch(group: &str, name: &str) -> PathBuf {
+/// An empty folder of this test process: `<tmp>/testbed-<group>-<pid>-<name>`, removed when the
+/// guard drops unless the test is failing (kept for a look). The first call of a process also
+/// removes the folders that earlier test processes left (failed tests, or a kill), so that runs
+/// do not pile logs up in the temporary folder: a full run writes ≈ 250 MB of logs.
+pub fn scratch(group: &str, name: &str) -> Scratch {
     static SWEPT: std::sync::Once = std::sync::Once::new();
     SWEPT.call_once(remove_ended_scratch);
     let dir = std::env::temp_dir().join(format!("testbed-{group}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch { dir, keep: false }
+}
+
+/// A scratch folder, used as a `Path`; see [`scratch`].
+pub struct Scratch {
+    dir: PathBuf,
+    keep: bool,
+}
+
+impl Scratch {
+    /// The folder, left in place after the guard (until the next run's first `scratch`).
+    pub fn keep(mut self) -> PathBuf {
+        self.keep = true;
+        self.dir.clone()
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.dir
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.dir
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.dir.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !self.keep && !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
 }
 
 /// Removes `<tmp>/testbed-<group>-<pid>-…` folders whose process has ended (Linux: no

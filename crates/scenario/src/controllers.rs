@@ -57,6 +57,17 @@ impl ControllerKind {
         )
     }
 
+    /// The laws that answer (some) arms with position references, held by the plant's 1 kHz
+    /// axis loops: the plant step must divide the loops' period.
+    pub fn answers_positions(self) -> bool {
+        matches!(
+            self,
+            ControllerKind::Kinematic
+                | ControllerKind::MasterSlave
+                | ControllerKind::LeaderFollower
+        )
+    }
+
     /// The kind's name in scenario files and summaries.
     pub fn name(self) -> &'static str {
         match self {

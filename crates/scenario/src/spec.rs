@@ -890,10 +890,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
         ));
     }
     // Position references are held by the 1 kHz axis loops: their period must be whole steps.
-    if matches!(
-        c.kind,
-        ControllerKind::Kinematic | ControllerKind::MasterSlave | ControllerKind::LeaderFollower
-    ) {
+    if c.kind.answers_positions() {
         let per_half = 0.5 * ports::CONTROL_PERIOD / run.plant.dt;
         if (per_half - per_half.round()).abs() > 1e-9 || per_half.round() < 1.0 {
             return Err((

@@ -104,6 +104,40 @@ fn master_slave_holds_the_desired_internal_force_and_leaves_the_relative_variabl
     }
 }
 
+#[test]
+fn master_slave_holds_a_nonzero_desired_internal_force() {
+    // The same statics with h_int,d ≠ 0: at rest (exact gravity, massless object) the slave
+    // holds h₂ = h₂,d = [V h_int,d]₂, and arm 1 carries the opposite, so the object carries
+    // h_int = h_int,d exactly, whatever its stiffness (here 80 N of compression and 2 N·m of
+    // torsion, soft and rigid object). The compliant object then deflects by its compliance:
+    // the relative variables are no longer the rest ones, which the predictor (Newton on the
+    // same statics) gives.
+    let h_int_d = [-80.0, 0.0, 2.0];
+    for variant in ["master-slave", "master-slave-rigid"] {
+        for plant in ["rapier", "reference"] {
+            let mut c = case("compress-5mm", variant, plant);
+            c.spec.controller.h_int_d = Some(h_int_d);
+            let o = outcome(&c);
+            let h = &o.steady_state.internal_force_planar;
+            let what = format!("{variant} on {plant}");
+            for (k, (got, want)) in h.iter().zip(h_int_d).enumerate() {
+                // The settled criterion's resolution (0.5 N; 0.05 N·m on the moment).
+                let tol = if k == 2 { 0.1 } else { 1.0 } * FORCE_RESOLUTION;
+                assert!(
+                    (got - want).abs() < tol,
+                    "{what}: h_int[{k}] = {got}, desired {want}"
+                );
+            }
+            for (got, want) in o.predicted.internal_force_planar.iter().zip(h_int_d) {
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "{what}: predicted {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
 /// The planar pose of EE 2 that the rigid closure allows when EE 1 is at `x1`: the relative
 /// pose of the start carried by EE 1.
 fn closure_pose(start: &[PlanarPose; 2], x1: &PlanarPose) -> PlanarPose {
