@@ -8,9 +8,9 @@
 //! * when accepted, run a 0.1 s simulation of its first variants (or evaluate the model) without
 //!   a panic — a divergence or a refused state is an answer, not a crash.
 //!
-//! `FUZZ_CASES` cases per target (default 400: about 3 000 in all, a fixed seed, in every
+//! `FUZZ_CASES` cases per target (default 400: 8 000 over the 20 targets, a fixed seed, in every
 //! `cargo test`); `FUZZ_SEED` another seed. The campaign of the README:
-//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (104 000 cases). What the campaigns found
+//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (160 000 cases). What the campaigns found
 //! is in `crates/*/tests` and below as regression tests.
 
 mod common;
@@ -362,12 +362,17 @@ enum Target {
     Sweep(&'static str),
 }
 
-const TARGETS: [Target; 13] = [
+const TARGETS: [Target; 20] = [
     Target::Scenario("compress-5mm"),
     Target::Scenario("abs-move"),
     Target::Scenario("alpha0-drift"),
     Target::Scenario("clik-singular"),
     Target::Scenario("clik-redundant"),
+    Target::Scenario("compress-5mm-beam"),
+    Target::Scenario("beam-modes"),
+    Target::Scenario("track-circle"),
+    Target::Scenario("abs-move-fast"),
+    Target::Scenario("squeeze-while-moving"),
     Target::Cell,
     Target::ModelToml("smart3s_6ax"),
     Target::ModelToml("smart3s_7ax"),
@@ -376,6 +381,8 @@ const TARGETS: [Target; 13] = [
     Target::Set,
     Target::Sweep("alpha-kf"),
     Target::Sweep("stiffness-stability"),
+    Target::Sweep("gravity-error"),
+    Target::Sweep("tracking-speed"),
 ];
 
 fn source(t: Target) -> PathBuf {
@@ -456,7 +463,7 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
             let file = dir.join("sweep.toml");
             // Name the shipped scenario by path, relative to the sweep file.
             std::fs::copy(root().join("scenarios/cell.toml"), &cell).unwrap();
-            for n in ["compress-5mm", "alpha0-drift"] {
+            for n in ["compress-5mm", "alpha0-drift", "abs-move-fast"] {
                 std::fs::copy(
                     root().join(format!("scenarios/{n}.toml")),
                     dir.join(format!("{n}.toml")),
@@ -465,7 +472,8 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
             }
             let text = text
                 .replace("\"compress-5mm\"", "\"compress-5mm.toml\"")
-                .replace("\"alpha0-drift\"", "\"alpha0-drift.toml\"");
+                .replace("\"alpha0-drift\"", "\"alpha0-drift.toml\"")
+                .replace("\"abs-move-fast\"", "\"abs-move-fast.toml\"");
             std::fs::write(&file, &text).unwrap();
             match testbed::commands::sweep::check(&file) {
                 Err(e) => {
@@ -643,6 +651,10 @@ fn campaign(cases: u32, seed: u64) -> (Vec<(Target, Tally)>, Vec<String>) {
         }
         tallies.push((*target, tally));
     }
+    if !failures.is_empty() {
+        // The findings' inputs stay for a look.
+        let _ = base.keep();
+    }
     (tallies, failures)
 }
 
@@ -699,27 +711,38 @@ fn fuzzed_inputs_are_answered_never_crash() {
 fn regressions_found_by_the_campaigns() {
     let cases = [
         // A step that "divides" 2 ms only because the quotient is infinite or huge: a hang.
-        ("plant.dt=8.68937685216005e-310", "plant.dt"),
-        ("plant.dt=1e-300", "plant.dt"),
-        ("plant.dt=1e-9", "plant.dt"),
+        ("compress-5mm", "plant.dt=8.68937685216005e-310", "plant.dt"),
+        ("compress-5mm", "plant.dt=1e-300", "plant.dt"),
+        ("compress-5mm", "plant.dt=1e-9", "plant.dt"),
         // A million Rapier substeps per step: a hang.
-        ("plant.substeps=1000000", "plant.substeps"),
-        ("plant.substeps=1000000000000", "plant.substeps"),
+        ("compress-5mm", "plant.substeps=1000000", "plant.substeps"),
+        (
+            "compress-5mm",
+            "plant.substeps=1000000000000",
+            "plant.substeps",
+        ),
         // A cell file that does not exist: the scenario's `cell` is the field at fault.
-        ("cell=\"joint\"", ".cell"),
-        ("cell=\"cel\u{feff}l.toml\"", ".cell"),
+        ("compress-5mm", "cell=\"joint\"", ".cell"),
+        ("compress-5mm", "cell=\"cel\u{feff}l.toml\"", ".cell"),
+        // A beam of 1 000 segments: its dense set-up took longer than the case's minute.
+        ("beam-modes", "object.segments=1_000", "object.segments"),
     ];
-    for (set, field) in cases {
+    for (scenario, set, field) in cases {
         let e = Scenario::from_file(
-            &root().join("scenarios/compress-5mm.toml"),
+            &root().join(format!("scenarios/{scenario}.toml")),
             &[set.to_string()],
         )
         .expect_err(set);
         assert!(e.field.contains(field), "{set}: {e}");
-        let o = common::run(&["compress-5mm", "--variant", "joint-a1", "--set", set]);
+        let variant = Scenario::from_file(&root().join(format!("scenarios/{scenario}.toml")), &[])
+            .unwrap()
+            .runs[0]
+            .name
+            .clone();
+        let o = common::run(&[scenario, "--variant", &variant, "--set", set]);
         assert_eq!(o.status.code(), Some(2), "{set}");
         assert!(
-            common::stderr(&o).contains("compress-5mm.toml"),
+            common::stderr(&o).contains(&format!("{scenario}.toml")),
             "{set}: {}",
             common::stderr(&o)
         );

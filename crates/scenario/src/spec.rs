@@ -167,6 +167,10 @@ pub enum ObjectSpec {
     },
 }
 
+/// The most segments a beam may have (N = 30, the default, is within 6e-4 of N = 120 on the
+/// thesis' object's condensed stiffness).
+pub const MAX_SEGMENTS: usize = 200;
+
 fn default_segments() -> usize {
     beam::presets::DEFAULT_SEGMENTS
 }
@@ -1011,10 +1015,14 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
                     "give a preset or pieces, not both".into(),
                 ));
             }
-            if !(1..=1000).contains(segments) {
+            // The beam's set-up is dense in its 6N coordinates (the first held mode for the
+            // damping, the sag and the condensation): N = 200 takes ≈ 10 s, N = 1000 hours.
+            if !(1..=MAX_SEGMENTS).contains(segments) {
                 return Err((
                     "object.segments".into(),
-                    format!("must be between 1 and 1000, got {segments}"),
+                    format!(
+                        "must be between 1 and {MAX_SEGMENTS} (the set-up is dense in 6N), got {segments}"
+                    ),
                 ));
             }
             if !(damping_ratio.is_finite() && *damping_ratio >= 0.0) {

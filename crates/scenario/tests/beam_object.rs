@@ -93,11 +93,12 @@ fn both_plants_agree_on_the_beam_and_on_its_condensed_spring() {
 
 /// beam-modes' tap on both plants: the internal moment rings at the held beam's first bending
 /// frequency (the clamped–clamped mode of `beam::modes`, the arms being far heavier than the
-/// 11 g beam) within 2 %, the two plants' frequencies within 0.1 % of each other. Their
-/// ring-downs' amplitudes (RMS about the rest value over the 0.3 s after the tap) differ by
-/// 1.0 %: the ring starts from the tap's forced response through the arms, which the plants
-/// integrate differently (Rapier's multibodies at its own semi-implicit step, the reference's
-/// in the beam's θ-step; θ = ½ leaves the 1.0 % as it is) — asserted below 2 %, not 0.5 %.
+/// 11 g beam) within 2 %, the two plants' frequencies within 0.1 % of each other and their
+/// ring-downs' amplitudes (RMS about the rest value over the 0.3 s after the tap) within 0.5 %.
+/// The amplitudes' difference is the plants' step error (the ring starts from the tap's forced
+/// response through the arms, Rapier's multibodies at its own semi-implicit step, the
+/// reference's in the beam's θ-step): 1.0 % at 0.1 ms, 0.27 % at the scenario's 0.05 ms, and it
+/// falls again when both steps are halved.
 #[test]
 fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
     let file = root().join("scenarios/beam-modes.toml");
@@ -105,11 +106,12 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
         scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
             .unwrap();
     let normal = cell.plane.normal();
-    let ring = |plant: &str| -> (f64, f64) {
-        let sets = [
+    let ring = |plant: &str, dt: Option<f64>| -> (f64, f64) {
+        let mut sets = vec![
             format!("plant.kind=\"{plant}\""),
             "duration=0.4".to_string(),
         ];
+        sets.extend(dt.map(|dt| format!("plant.dt={dt}")));
         let s = Scenario::from_file(&file, &sets).unwrap();
         let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
         let mut mu = Vec::new();
@@ -147,7 +149,7 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
         beam::modes::ModeKind::BendingXz,
         1,
     )[0] / std::f64::consts::TAU;
-    let (reference, rapier) = (ring("reference"), ring("rapier"));
+    let (reference, rapier) = (ring("reference", None), ring("rapier", None));
     eprintln!("held mode {held:.2} Hz; reference {reference:?}, rapier {rapier:?}");
     for (plant, (f, _)) in [("reference", reference), ("rapier", rapier)] {
         assert!(
@@ -159,8 +161,12 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
         (reference.0 / rapier.0 - 1.0).abs() < 1e-3,
         "{reference:?} {rapier:?}"
     );
-    assert!(
-        (reference.1 / rapier.1 - 1.0).abs() < 0.02,
-        "{reference:?} {rapier:?}"
-    );
+    let apart = (reference.1 / rapier.1 - 1.0).abs();
+    assert!(apart < 0.005, "{reference:?} {rapier:?}");
+    // A step error: halving both steps brings the plants closer still.
+    let dt = Scenario::from_file(&file, &[]).unwrap().runs[0].plant.dt / 2.0;
+    let (reference, rapier) = (ring("reference", Some(dt)), ring("rapier", Some(dt)));
+    let halved = (reference.1 / rapier.1 - 1.0).abs();
+    eprintln!("at {dt} s: reference {reference:?}, rapier {rapier:?}: {halved:.2e} vs {apart:.2e}");
+    assert!(halved < 0.5 * apart, "{halved} vs {apart}");
 }
