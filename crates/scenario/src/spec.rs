@@ -1016,7 +1016,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
                 ));
             }
             // The beam's set-up is dense in its 6N coordinates (the first held mode for the
-            // damping, the sag and the condensation): N = 200 takes ≈ 10 s, N = 1000 hours.
+            // damping, the sag and the condensation): N = 200 takes ≈ 10 s, and it grows as N³.
             if !(1..=MAX_SEGMENTS).contains(segments) {
                 return Err((
                     "object.segments".into(),

@@ -69,6 +69,40 @@ fn the_beam_settles_where_the_predictor_and_its_condensed_spring_say() {
     }
 }
 
+/// The four force-loop schemes through the stiff beam at a gain the sampled loop allows
+/// (K_f = 0.5 < 1; the scenario's 3.5 is unstable through so stiff an object, as through the
+/// rigid one). α = 0.5: within 1 % of the predictor on both plants. α = 1: the squeeze goes
+/// beyond the F/T sensors' ±130 N, so the loop feeds back the saturated reading and holds more
+/// than the predictor's ideal sensors say — the run reports the saturation.
+#[test]
+fn the_force_loop_through_the_beam_settles_at_a_stable_gain_as_the_predictor_says() {
+    for plant in ["rapier", "reference"] {
+        let sets = [
+            "controller.k_f=0.5".to_string(),
+            format!("plant.kind=\"{plant}\""),
+        ];
+        for law in ["joint", "operational"] {
+            let o = outcome(&format!("{law}-a05-loop"), &sets);
+            let (b, p) = (
+                o.steady_state.internal_force_planar,
+                o.predicted.internal_force_planar,
+            );
+            eprintln!("{law}-a05-loop on {plant}: {b:?}, predicted {p:?}");
+            assert!(!o.sensor_saturated, "{law} on {plant}");
+            assert!(
+                close(&b, &p, 0.01),
+                "{law}-a05-loop on {plant}: {b:?} against the predictor {p:?}"
+            );
+            let o = outcome(&format!("{law}-a1-loop"), &sets);
+            assert!(o.sensor_saturated, "{law}-a1-loop on {plant}: saturated");
+            assert!(
+                o.steady_state.internal_force_planar[0] < o.predicted.internal_force_planar[0],
+                "{law}-a1-loop on {plant}: more squeeze than the ideal sensors' predictor"
+            );
+        }
+    }
+}
+
 #[test]
 fn both_plants_agree_on_the_beam_and_on_its_condensed_spring() {
     for variant in [
