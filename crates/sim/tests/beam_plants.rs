@@ -54,13 +54,12 @@ fn a_held_beam_hangs_from_both_end_effectors_alike_on_both_plants() {
         );
         wrenches.push(h);
     }
-    for k in 0..2 {
-        let d = (wrenches[0][k] - wrenches[1][k]).norm();
+    for (k, (a, b)) in wrenches[0].iter().zip(&wrenches[1]).enumerate() {
         assert!(
-            d < 5e-3 * wrenches[0][k].norm(),
+            (a - b).norm() < 5e-3 * a.norm(),
             "EE {k}: reference {:?}, rapier {:?}",
-            wrenches[0][k].as_slice(),
-            wrenches[1][k].as_slice()
+            a.as_slice(),
+            b.as_slice()
         );
     }
 }
