@@ -43,6 +43,7 @@ pub mod planar;
 pub mod planar_regulator;
 pub mod regulation;
 pub mod singular_values;
+pub mod spatial;
 pub mod steady_state;
 pub mod task_space_filtering;
 pub mod trajectory_tracking;

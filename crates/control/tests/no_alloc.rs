@@ -127,4 +127,47 @@ fn controllers_do_not_allocate_per_tick() {
     .unwrap();
     let mut m = measurement([&q1, &q2]);
     assert_eq!(count(&mut clik, &mut m), 0, "CLIK allocated");
+    assert_eq!(
+        spatial_kinematics_and_law_allocations(),
+        0,
+        "spatial kinematics and law allocated"
+    );
+}
+
+/// The spatial cell's kinematics and the law of dimension 6 (one test with the controllers': the
+/// allocation counter is global to the process).
+fn spatial_kinematics_and_law_allocations() -> usize {
+    use control::kinetostatic_filtering::same_for_both;
+    use control::spatial::{SpatialCell, SpatialGrasp, SpatialKinematics, regulation_inputs};
+    use control::{KinetostaticFiltering, Pair};
+    use nalgebra::{Matrix6, SVector};
+    let cell = SpatialCell::from_cell(&thesis_cell()).unwrap();
+    let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::zeros());
+    let q: Pair<6> = [
+        SVector::<f64, 6>::new(1.5, -0.3, 0.4, 0.1, 0.8, 1.4),
+        SVector::<f64, 6>::new(1.6, -0.2, 0.5, -0.1, 0.7, -1.5),
+    ];
+    let law = KinetostaticFiltering::new(
+        same_for_both(Matrix6::identity() * 4000.0),
+        same_for_both(Matrix6::identity() * 40.0),
+        0.5,
+    )
+    .unwrap();
+    cell.kinematics(&mut ws, &q, &mut kin);
+    let grasp = SpatialGrasp::sticks_to_midpoint(&kin);
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for _ in 0..20 {
+        cell.kinematics(&mut ws, &q, &mut kin);
+        let s = regulation_inputs(
+            &kin,
+            &q,
+            &q,
+            &grasp,
+            3.0,
+            &cell.gravity,
+            &[SVector::zeros(); 2],
+        );
+        std::hint::black_box(law.torque(&s, &q).unwrap());
+    }
+    ALLOCATIONS.load(Ordering::SeqCst) - before
 }

@@ -1,0 +1,267 @@
+//! The spatial cell of the regulation laws on the whole arms (chapter 7's first open question:
+//! the laws of ch. 4–5 beyond the plane): both arms with their six revolute joints — the
+//! 7-axis arm's slide held by its brake at the cell's value — and what the laws of dimension
+//! `M = 6` read at one configuration: end-effector poses, geometric Jacobians, gravity torques,
+//! the grasp maps of the virtual sticks. The geometry comes from `scenarios/cell.toml` only
+//! ([`SpatialCell::from_cell`]).
+//!
+//! Frames and signs: everything is in W, world-aligned; twists and wrenches `[linear; angular]`,
+//! moments about the end-effector origin; wrenches are those the end effectors exert on the
+//! object (compression negative along the line from EE 1 to EE 2, as in [`crate::grasp`]).
+//! In a planar configuration (joints 1, 4, 6 at the cell's braked values) the grasp maps and
+//! the filter are block-diagonal between the planar components `[f_x, f_y, μ_z]` of
+//! [`crate::planar`] and the out-of-plane ones, and the Jacobians block-triangular: the planar
+//! joints move the end effector only in its plane, but the plane of motion lies 0.113 m off
+//! joint 1's axis, so joint 1 moves it in the plane too. Hence the spatial laws restricted to
+//! the plane give the planar laws' torques on joints 2, 3, 5 — which is the planar cell, its
+//! joints 1, 4, 6 braked — while on the whole arms joints 1, 4, 6 get torques of their own
+//! (`crates/control/tests/spatial.rs`).
+
+use cooperative::Grasp;
+use nalgebra::{Isometry3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6};
+use robot::model::JointKind;
+use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
+
+use crate::error::ControlError;
+use crate::grasp::{BlockPair, GraspMaps, Pair};
+use crate::planar::GRAVITY_W;
+use crate::regulation::{RegulationInputs, solve_jacobian};
+
+/// Newton's iterations of [`SpatialCell::inverse_kinematics`] at most.
+pub const IK_ITERATIONS: usize = 50;
+/// The pose error (m, rad) at which [`SpatialCell::inverse_kinematics`] has converged.
+pub const IK_TOLERANCE: f64 = 1e-13;
+
+/// One arm of the spatial cell: six revolute joints.
+#[derive(Debug, Clone)]
+pub struct SpatialArmModel {
+    /// The 6-DOF model (the slide locked); its `gravity` is W's gravity in the arm's base frame.
+    pub model: Model,
+    /// Pose of the model's base in W.
+    pub base: Isometry3<f64>,
+    /// Index of the `ee` frame.
+    pub ee: usize,
+}
+
+/// The two arms of the cell on all their revolute joints.
+#[derive(Debug, Clone)]
+pub struct SpatialCell {
+    pub arms: [SpatialArmModel; 2],
+    /// Gravity acceleration in W.
+    pub gravity: Vector3<f64>,
+}
+
+/// Scratch buffers of [`SpatialCell::kinematics`].
+#[derive(Debug, Clone)]
+pub struct SpatialWorkspace {
+    ws: [Workspace; 2],
+    j: [Matrix6xX<f64>; 2],
+}
+
+/// Kinematics and gravity of both arms at one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialKinematics {
+    /// End-effector poses in W.
+    pub pose: [Isometry3<f64>; 2],
+    /// Geometric Jacobians of the end-effector frames, world-aligned, linear rows first.
+    pub jacobian: BlockPair<6, 6>,
+    /// Gravity torques `g_i(q_i)` of the cell's models.
+    pub gravity: Pair<6>,
+}
+
+impl SpatialKinematics {
+    pub fn zeros() -> Self {
+        Self {
+            pose: [Isometry3::identity(); 2],
+            jacobian: [Matrix6::identity(); 2],
+            gravity: [SVector::zeros(); 2],
+        }
+    }
+}
+
+impl SpatialCell {
+    /// The spatial cell of `cell`: its full models and base poses, with the braked prismatic
+    /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint free.
+    pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
+        let [a1, a2] = &cell.arms;
+        Self::new(
+            [&a1.model, &a2.model],
+            [a1.base, a2.base],
+            [a1.braked.as_slice(), a2.braked.as_slice()],
+            [a1.ee_frame, a2.ee_frame],
+        )
+    }
+
+    /// A spatial cell from two full models, their base poses in W, the braked joints (of which
+    /// the prismatic ones are held) and the end-effector frames (indices in the full models).
+    /// Each arm must be left with six joints.
+    pub fn new(
+        full: [&Model; 2],
+        bases: [Isometry3<f64>; 2],
+        brakes: [&[(usize, f64)]; 2],
+        ee_frames: [usize; 2],
+    ) -> Result<Self, ControlError> {
+        let mut arms = Vec::with_capacity(2);
+        for i in 0..2 {
+            let slides: Vec<(usize, f64)> = brakes[i]
+                .iter()
+                .copied()
+                .filter(|&(j, _)| {
+                    full[i]
+                        .joints
+                        .get(j)
+                        .is_some_and(|joint| joint.kind == JointKind::Prismatic)
+                })
+                .collect();
+            let mut model = lock_joints(full[i], &slides)?;
+            if model.dof() != 6 {
+                return Err(ControlError::BadParameter {
+                    name: "spatial arm degrees of freedom",
+                    value: model.dof() as f64,
+                });
+            }
+            model.gravity = bases[i].rotation.inverse() * GRAVITY_W;
+            let name = &full[i].frames[ee_frames[i]].name;
+            let ee = model
+                .frame_index(name)
+                .ok_or_else(|| robot::RobotError::UnknownFrame(name.clone()))?;
+            arms.push(SpatialArmModel {
+                model,
+                base: bases[i],
+                ee,
+            });
+        }
+        Ok(Self {
+            arms: arms.try_into().expect("two arms"),
+            gravity: GRAVITY_W,
+        })
+    }
+
+    /// Scratch buffers for this cell.
+    pub fn workspace(&self) -> SpatialWorkspace {
+        SpatialWorkspace {
+            ws: [
+                Workspace::new(&self.arms[0].model),
+                Workspace::new(&self.arms[1].model),
+            ],
+            j: [Matrix6xX::zeros(6), Matrix6xX::zeros(6)],
+        }
+    }
+
+    /// Poses, Jacobians and gravity torques at `q` (allocation-free).
+    pub fn kinematics(&self, ws: &mut SpatialWorkspace, q: &Pair<6>, out: &mut SpatialKinematics) {
+        for i in 0..2 {
+            let arm = &self.arms[i];
+            let qi = q[i].as_slice();
+            forward_kinematics(&arm.model, &mut ws.ws[i], qi);
+            frame_jacobian(&arm.model, &ws.ws[i], arm.ee, &mut ws.j[i]);
+            out.pose[i] = arm.base * ws.ws[i].frame_placements[arm.ee];
+            let r = arm.base.rotation.to_rotation_matrix();
+            for k in 0..6 {
+                let lin = r * ws.j[i].fixed_view::<3, 1>(0, k);
+                let ang = r * ws.j[i].fixed_view::<3, 1>(3, k);
+                out.jacobian[i].fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
+                out.jacobian[i].fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
+            }
+            let g = gravity(&arm.model, &mut ws.ws[i], qi);
+            out.gravity[i] = SVector::<f64, 6>::from_column_slice(g.as_slice());
+        }
+    }
+
+    /// The joint positions that put the end effectors at `target` (W), by Newton's method on
+    /// each arm's pose error `[p_d − p; ½(R R_dᵀ … )]` — the axis-angle error of `R_d Rᵀ` —
+    /// started from `q0`, so that the branch of `q0` is kept (the configuration of a 6R arm is
+    /// one of up to eight). Converged when the error is below [`IK_TOLERANCE`] (m, rad); an
+    /// error if it is not within [`IK_ITERATIONS`] or a Jacobian is singular on the way.
+    pub fn inverse_kinematics(
+        &self,
+        ws: &mut SpatialWorkspace,
+        target: &[Isometry3<f64>; 2],
+        q0: &Pair<6>,
+    ) -> Result<Pair<6>, ControlError> {
+        let mut q = *q0;
+        let mut kin = SpatialKinematics::zeros();
+        let mut last = f64::INFINITY;
+        for _ in 0..IK_ITERATIONS {
+            self.kinematics(ws, &q, &mut kin);
+            let mut residual: f64 = 0.0;
+            for i in 0..2 {
+                let e = pose_error(&kin.pose[i], &target[i]);
+                residual = residual.max(e.amax());
+                if e.amax() > IK_TOLERANCE {
+                    q[i] += solve_jacobian(i, &kin.jacobian[i], &q[i], &e)?;
+                }
+            }
+            if residual <= IK_TOLERANCE {
+                return Ok(q);
+            }
+            last = residual;
+        }
+        Err(ControlError::NoConvergence {
+            iterations: IK_ITERATIONS,
+            residual: last,
+        })
+    }
+}
+
+/// `[p_d − p; θ u]` with `θ u` the rotation vector of `R_d Rᵀ` (W): the twist that moves `x`
+/// onto `x_d` to first order.
+pub fn pose_error(x: &Isometry3<f64>, x_d: &Isometry3<f64>) -> Vector6<f64> {
+    let dp = x_d.translation.vector - x.translation.vector;
+    let dr = (x_d.rotation * x.rotation.inverse()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// The grasp of the spatial laws: virtual sticks fixed in the end-effector frames (their
+/// EE-frame vectors `s_i`, from EE `i` to the object point `C`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialGrasp {
+    pub sticks: [Vector3<f64>; 2],
+}
+
+impl SpatialGrasp {
+    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of `kin`.
+    pub fn sticks_to_midpoint(kin: &SpatialKinematics) -> Self {
+        let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
+        Self {
+            sticks: [0, 1]
+                .map(|i| kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)),
+        }
+    }
+
+    /// `r_i`, from `C` to EE `i` (W), at `kin`.
+    pub fn vectors(&self, kin: &SpatialKinematics) -> [Vector3<f64>; 2] {
+        [0, 1].map(|i| -(kin.pose[i].rotation * self.sticks[i]))
+    }
+
+    /// Grasp maps at `kin`, eqs. (2.9)–(2.15).
+    pub fn maps(&self, kin: &SpatialKinematics) -> GraspMaps<6> {
+        let [r1, r2] = self.vectors(kin);
+        GraspMaps::spatial(&Grasp::new(r1, r2))
+    }
+}
+
+/// What a regulation law of dimension 6 reads at `(q, q̇)` with measured wrenches `wrench`
+/// (W, about the EE origins): the kinematics `kin` of `q`, the grasp `grasp`, and the
+/// controller's object-mass estimate `object_mass` (`ĝ_e = [−m̂_e g; 0]` at `C`: it holds the
+/// weight up, as [`crate::planar::PlanarCell::object_gravity`]).
+pub fn regulation_inputs(
+    kin: &SpatialKinematics,
+    q: &Pair<6>,
+    qd: &Pair<6>,
+    grasp: &SpatialGrasp,
+    object_mass: f64,
+    gravity: &Vector3<f64>,
+    wrench: &Pair<6>,
+) -> RegulationInputs<6> {
+    let weight = -gravity * object_mass;
+    RegulationInputs {
+        q: *q,
+        qd: *qd,
+        jacobian: kin.jacobian,
+        gravity: kin.gravity,
+        grasp: grasp.maps(kin),
+        object_gravity: SMatrix::<f64, 6, 1>::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0),
+        wrench: *wrench,
+    }
+}
