@@ -55,12 +55,17 @@ fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
     })
 }
 
-#[test]
-fn the_spatial_cell_starts_where_the_cell_does_and_its_jacobian_is_the_derivative_of_the_pose() {
+/// The spatial cell, the cell's start pose and its spatial joint positions.
+fn at_start() -> (SpatialCell, cell::StartPose, Pair<6>) {
     let c = thesis_cell();
-    let cell = SpatialCell::from_cell(&c).unwrap();
     let start = c.start_pose(&c.start).unwrap();
     let q0 = embed(&c, &start.q_planar.map(Vector3::from));
+    (SpatialCell::from_cell(&c).unwrap(), start, q0)
+}
+
+#[test]
+fn the_spatial_cell_starts_where_the_cell_does_and_its_jacobian_is_the_derivative_of_the_pose() {
+    let (cell, start, q0) = at_start();
     let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::zeros());
     cell.kinematics(&mut ws, &q0, &mut kin);
     for i in 0..2 {
@@ -94,10 +99,7 @@ fn the_spatial_cell_starts_where_the_cell_does_and_its_jacobian_is_the_derivativ
 
 #[test]
 fn inverse_kinematics_reaches_an_out_of_plane_goal_on_the_start_branch() {
-    let c = thesis_cell();
-    let cell = SpatialCell::from_cell(&c).unwrap();
-    let start = c.start_pose(&c.start).unwrap();
-    let q0 = embed(&c, &start.q_planar.map(Vector3::from));
+    let (cell, start, q0) = at_start();
     // spatial-squeeze's goal: the object centre 0.10 m out of the plane (+x_W) and tilted by
     // 0.2 rad about the line of the grasps (y_W); each EE carried rigidly with it.
     let centre = (start.ee[0].translation.vector + start.ee[1].translation.vector) * 0.5;
