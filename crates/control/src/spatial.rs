@@ -18,7 +18,9 @@
 //! (`crates/control/tests/spatial.rs`).
 
 use cooperative::Grasp;
-use nalgebra::{Isometry3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6};
+use cooperative::absolute_pose::absolute_orientation;
+use cooperative::orientation_error::quaternion_error_shortest;
+use nalgebra::{Isometry3, Matrix6, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use robot::model::JointKind;
 use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
 
@@ -213,19 +215,33 @@ pub fn pose_error(x: &Isometry3<f64>, x_d: &Isometry3<f64>) -> Vector6<f64> {
 }
 
 /// The grasp of the spatial laws: virtual sticks fixed in the end-effector frames (their
-/// EE-frame vectors `s_i`, from EE `i` to the object point `C`).
+/// EE-frame vectors `s_i`, from EE `i` to the object point `C`), and the grasp frames: the
+/// rotations `S_i` that turn each end-effector frame into the object's orientation it implies
+/// (`R̄_i = R_i S_i`, equal for both arms while the grasp is rigid).
+///
+/// ⚠ Why grasp frames: the absolute orientation (2.27), `R_a = R_1 Rot(k_r, ϑ_r/2)`, is
+/// singular at `ϑ_r = π`, where the axis of the half rotation flips — and the cell's start has
+/// the end effectors facing each other, `ϑ_r = π`. Referred to the grasp frames the relative
+/// orientation at rest is `I`, far from the singularity, and the errors are unchanged where
+/// both are defined (in the plane: `ϑ̄_i = ϑ_i + const`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialGrasp {
     pub sticks: [Vector3<f64>; 2],
+    pub frames: [UnitQuaternion<f64>; 2],
 }
 
 impl SpatialGrasp {
-    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of `kin`.
+    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of `kin`,
+    /// and grasp frames at EE 1's orientation of `kin` (`S_1 = I`, `S_2 = R_2ᵀ R_1`).
     pub fn sticks_to_midpoint(kin: &SpatialKinematics) -> Self {
         let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
         Self {
             sticks: [0, 1]
                 .map(|i| kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)),
+            frames: [
+                UnitQuaternion::identity(),
+                kin.pose[1].rotation.inverse() * kin.pose[0].rotation,
+            ],
         }
     }
 
@@ -264,4 +280,52 @@ pub fn regulation_inputs(
         object_gravity: SMatrix::<f64, 6, 1>::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0),
         wrench: *wrench,
     }
+}
+
+/// The cooperative variables of the spatial laws, from the end-effector positions and the
+/// grasp frames' orientations `R̄_i` ([`SpatialGrasp`]): the absolute pose `{p_a, R̄_a}`
+/// (2.26)–(2.27), the relative position `p_r = p_2 − p_1` in W (as the planar laws' (6.2);
+/// (5.14) writes the desired one in frame 1, which rotates it with EE 1) and the relative
+/// orientation `R̄_r¹ = R̄_1ᵀ R̄_2` (2.30).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialCooperative {
+    pub p_a: Vector3<f64>,
+    pub r_a: UnitQuaternion<f64>,
+    pub p_r: Vector3<f64>,
+    pub r_r: UnitQuaternion<f64>,
+    /// `R̄_1`, which maps the relative orientation error to W.
+    pub r_1: UnitQuaternion<f64>,
+}
+
+impl SpatialCooperative {
+    /// The cooperative variables of the end-effector poses `x` (W) held with `grasp`.
+    pub fn of(x: &[Isometry3<f64>; 2], grasp: &SpatialGrasp) -> Self {
+        let (p1, p2) = (x[0].translation.vector, x[1].translation.vector);
+        let [r1, r2] = [0, 1].map(|i| x[i].rotation * grasp.frames[i]);
+        Self {
+            p_a: (p1 + p2) * 0.5,
+            r_a: absolute_orientation(&r1, &r2),
+            p_r: p2 - p1,
+            r_r: r1.inverse() * r2,
+            r_1: r1,
+        }
+    }
+}
+
+/// The task error of the operational-space laws, (5.12)–(5.15) with ⚠ the corrected sign:
+/// `e_a = [p_a,d − p_a; ε̃(R̄_a, R̄_a,d)]`, `e_r = [p_r,d − p_r; R̄_1 ε̃(R̄_r¹, R̄_r,d¹)]` (W;
+/// the quaternion errors the short way round). About the normal of a planar motion it is the
+/// planar error (6.1)–(6.3): `ε̃ = sin(ϑ̃/2)`.
+pub fn spatial_task_error(actual: &SpatialCooperative, desired: &SpatialCooperative) -> Pair<6> {
+    let six = |p: Vector3<f64>, o: Vector3<f64>| Vector6::new(p.x, p.y, p.z, o.x, o.y, o.z);
+    [
+        six(
+            desired.p_a - actual.p_a,
+            quaternion_error_shortest(&actual.r_a, &desired.r_a),
+        ),
+        six(
+            desired.p_r - actual.p_r,
+            actual.r_1 * quaternion_error_shortest(&actual.r_r, &desired.r_r),
+        ),
+    ]
 }
