@@ -141,3 +141,12 @@ pub fn check_positive(name: &'static str, value: f64) -> Result<(), ControlError
         Err(ControlError::BadParameter { name, value })
     }
 }
+
+/// A non-negative, finite scalar (a mass estimate).
+pub fn check_non_negative(name: &'static str, value: f64) -> Result<(), ControlError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::BadParameter { name, value })
+    }
+}

@@ -19,6 +19,9 @@
 //! * [`task_space_filtering`]: (5.10), (5.20), (5.38), (5.39), (5.46).
 //! * [`planar`], [`planar_regulator`]: the planar cell and the regulators of §6.4, around one
 //!   [`PlanarScheme`] trait; [`master_slave`], [`leader_follower`]: the classic schemes of §1.
+//! * [`spatial`], [`spatial_regulator`], [`spatial_steady_state`]: the same laws of dimension 6
+//!   on the whole arms (the 7-axis slide braked), with on-line inverse kinematics, quaternion
+//!   errors and their predictor (compliant object).
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's
@@ -44,6 +47,8 @@ pub mod planar_regulator;
 pub mod regulation;
 pub mod singular_values;
 pub mod spatial;
+pub mod spatial_regulator;
+pub mod spatial_steady_state;
 pub mod steady_state;
 pub mod task_space_filtering;
 pub mod trajectory_tracking;
@@ -60,6 +65,8 @@ pub use planar_regulator::{
     ArmAnswer, Needs, PlanarLaw, PlanarRegulator, PlanarScheme, SchemeInputs,
 };
 pub use regulation::{InternalForceLoop, RegulationInputs};
+pub use spatial::SpatialCell;
+pub use spatial_regulator::{SpatialLaw, SpatialRegulator};
 pub use steady_state::{PlanarObject, SteadyState, predict_planar};
 pub use task_space_filtering::{Damping, TaskSpaceFiltering};
 pub use trajectory_tracking::{Feedback, TrackingSpace, TrajectoryTracking};

@@ -190,12 +190,7 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
         q0: &Pair<3>,
         object_mass_estimate: f64,
     ) -> Result<Self, ControlError> {
-        if !(object_mass_estimate.is_finite() && object_mass_estimate >= 0.0) {
-            return Err(ControlError::BadParameter {
-                name: "object mass estimate",
-                value: object_mass_estimate,
-            });
-        }
+        crate::gains::check_non_negative("object mass estimate", object_mass_estimate)?;
         let mut ws = cell.workspace();
         let mut kin = cell.kinematics_buffer();
         cell.kinematics(&mut ws, q0, &mut kin);

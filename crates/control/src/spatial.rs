@@ -51,6 +51,11 @@ pub struct SpatialCell {
     pub arms: [SpatialArmModel; 2],
     /// Gravity acceleration in W.
     pub gravity: Vector3<f64>,
+    /// The full models' indices of each arm's six joints.
+    pub joints: [[usize; 6]; 2],
+    /// Where the planar cell's free joints (2, 3, 5: not braked in the planar set-up) sit among
+    /// the six.
+    pub planar_joints: [[usize; 3]; 2],
 }
 
 /// Scratch buffers of [`SpatialCell::kinematics`].
@@ -104,7 +109,27 @@ impl SpatialCell {
         ee_frames: [usize; 2],
     ) -> Result<Self, ControlError> {
         let mut arms = Vec::with_capacity(2);
+        let mut joints = [[0; 6]; 2];
+        let mut planar_joints = [[0; 3]; 2];
         for i in 0..2 {
+            let kept: Vec<usize> = (0..full[i].dof())
+                .filter(|&j| full[i].joints[j].kind != JointKind::Prismatic)
+                .collect();
+            let free: Vec<usize> = (0..kept.len())
+                .filter(|&s| brakes[i].iter().all(|b| b.0 != kept[s]))
+                .collect();
+            let dofs = |n: usize| ControlError::BadParameter {
+                name: "spatial arm degrees of freedom",
+                value: n as f64,
+            };
+            joints[i] = kept.clone().try_into().map_err(|_| dofs(kept.len()))?;
+            planar_joints[i] = free
+                .clone()
+                .try_into()
+                .map_err(|_| ControlError::BadParameter {
+                    name: "planar joints of a spatial arm",
+                    value: free.len() as f64,
+                })?;
             let slides: Vec<(usize, f64)> = brakes[i]
                 .iter()
                 .copied()
@@ -117,10 +142,7 @@ impl SpatialCell {
                 .collect();
             let mut model = lock_joints(full[i], &slides)?;
             if model.dof() != 6 {
-                return Err(ControlError::BadParameter {
-                    name: "spatial arm degrees of freedom",
-                    value: model.dof() as f64,
-                });
+                return Err(dofs(model.dof()));
             }
             model.gravity = bases[i].rotation.inverse() * GRAVITY_W;
             let name = &full[i].frames[ee_frames[i]].name;
@@ -136,7 +158,25 @@ impl SpatialCell {
         Ok(Self {
             arms: arms.try_into().expect("two arms"),
             gravity: GRAVITY_W,
+            joints,
+            planar_joints,
         })
+    }
+
+    /// The six joints of each arm out of the full models' joint positions `q_full`.
+    pub fn from_full(&self, q_full: &[Vec<f64>; 2]) -> Pair<6> {
+        [0, 1].map(|i| SVector::<f64, 6>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
+    }
+
+    /// `q` with the planar joints set to `q_planar` (joints 2, 3, 5 of the planar cell).
+    pub fn with_planar(&self, q: &Pair<6>, q_planar: &Pair<3>) -> Pair<6> {
+        let mut out = *q;
+        for i in 0..2 {
+            for (p, &s) in self.planar_joints[i].iter().enumerate() {
+                out[i][s] = q_planar[i][p];
+            }
+        }
+        out
     }
 
     /// Scratch buffers for this cell.
@@ -214,9 +254,18 @@ pub fn pose_error(x: &Isometry3<f64>, x_d: &Isometry3<f64>) -> Vector6<f64> {
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
 }
 
-/// The grasp of the spatial laws: virtual sticks fixed in the end-effector frames (their
-/// EE-frame vectors `s_i`, from EE `i` to the object point `C`), and the grasp frames: the
-/// rotations `S_i` that turn each end-effector frame into the object's orientation it implies
+/// Where the virtual sticks point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sticks {
+    /// At the midpoint of the end-effector origins at every instant, `r_i = ∓½ p_r`
+    /// (the planar regulators' default, [`crate::planar::PlanarGrasp::Midpoint`]).
+    Midpoint,
+    /// Fixed in the end-effector frames: their EE-frame vectors `s_i`, from EE `i` to `C`.
+    Fixed([Vector3<f64>; 2]),
+}
+
+/// The grasp of the spatial laws: the virtual sticks, and the grasp frames — the rotations
+/// `S_i` that turn each end-effector frame into the object's orientation it implies
 /// (`R̄_i = R_i S_i`, equal for both arms while the grasp is rigid).
 ///
 /// ⚠ Why grasp frames: the absolute orientation (2.27), `R_a = R_1 Rot(k_r, ϑ_r/2)`, is
@@ -226,18 +275,16 @@ pub fn pose_error(x: &Isometry3<f64>, x_d: &Isometry3<f64>) -> Vector6<f64> {
 /// both are defined (in the plane: `ϑ̄_i = ϑ_i + const`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialGrasp {
-    pub sticks: [Vector3<f64>; 2],
+    pub sticks: Sticks,
     pub frames: [UnitQuaternion<f64>; 2],
 }
 
 impl SpatialGrasp {
-    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of `kin`,
-    /// and grasp frames at EE 1's orientation of `kin` (`S_1 = I`, `S_2 = R_2ᵀ R_1`).
-    pub fn sticks_to_midpoint(kin: &SpatialKinematics) -> Self {
-        let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
+    /// Midpoint sticks, and grasp frames at EE 1's orientation of `kin` (`S_1 = I`,
+    /// `S_2 = R_2ᵀ R_1`).
+    pub fn midpoint(kin: &SpatialKinematics) -> Self {
         Self {
-            sticks: [0, 1]
-                .map(|i| kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)),
+            sticks: Sticks::Midpoint,
             frames: [
                 UnitQuaternion::identity(),
                 kin.pose[1].rotation.inverse() * kin.pose[0].rotation,
@@ -245,9 +292,28 @@ impl SpatialGrasp {
         }
     }
 
+    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of
+    /// `kin`, and the grasp frames of [`Self::midpoint`].
+    pub fn sticks_to_midpoint(kin: &SpatialKinematics) -> Self {
+        let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
+        Self {
+            sticks: Sticks::Fixed(
+                [0, 1]
+                    .map(|i| kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)),
+            ),
+            ..Self::midpoint(kin)
+        }
+    }
+
     /// `r_i`, from `C` to EE `i` (W), at `kin`.
     pub fn vectors(&self, kin: &SpatialKinematics) -> [Vector3<f64>; 2] {
-        [0, 1].map(|i| -(kin.pose[i].rotation * self.sticks[i]))
+        match &self.sticks {
+            Sticks::Midpoint => {
+                let half = (kin.pose[1].translation.vector - kin.pose[0].translation.vector) * 0.5;
+                [-half, half]
+            }
+            Sticks::Fixed(s) => [0, 1].map(|i| -(kin.pose[i].rotation * s[i])),
+        }
     }
 
     /// Grasp maps at `kin`, eqs. (2.9)–(2.15).

@@ -21,42 +21,17 @@ use control::{
     Damping, InternalForceLoop, KinetostaticFiltering, Pair, TaskSpaceFiltering, ThesisGains,
 };
 use nalgebra::{Isometry3, Matrix3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3};
-use robot::model::JointKind;
 
-/// The joints of each arm the spatial model keeps (every revolute one) and, among them, the
-/// positions of the planar model's free joints (2, 3, 5).
+/// Where joints 2, 3, 5 sit among each arm's six.
 fn joint_maps(cell: &cell::Cell) -> [[usize; 3]; 2] {
-    [0, 1].map(|k| {
-        let full = &cell.arms[k].model;
-        let kept: Vec<usize> = (0..full.dof())
-            .filter(|&j| full.joints[j].kind != JointKind::Prismatic)
-            .collect();
-        let braked: Vec<usize> = cell.arms[k].braked.iter().map(|b| b.0).collect();
-        let planar: Vec<usize> = (0..full.dof()).filter(|j| !braked.contains(j)).collect();
-        let at: Vec<usize> = planar
-            .iter()
-            .map(|j| kept.iter().position(|x| x == j).unwrap())
-            .collect();
-        [at[0], at[1], at[2]]
-    })
+    SpatialCell::from_cell(cell).unwrap().planar_joints
 }
 
 /// The spatial joint positions of the start with the planar joints at `q_planar`.
 fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
+    let spatial = SpatialCell::from_cell(cell).unwrap();
     let start = cell.start_pose(&cell.start).unwrap();
-    let maps = joint_maps(cell);
-    [0, 1].map(|k| {
-        let full = &cell.arms[k].model;
-        let kept: Vec<f64> = (0..full.dof())
-            .filter(|&j| full.joints[j].kind != JointKind::Prismatic)
-            .map(|j| start.q_full[k][j])
-            .collect();
-        let mut q = SVector::<f64, 6>::from_column_slice(&kept);
-        for (p, &s) in maps[k].iter().enumerate() {
-            q[s] = q_planar[k][p];
-        }
-        q
-    })
+    spatial.with_planar(&spatial.from_full(&start.q_full), q_planar)
 }
 
 /// The spatial cell, the cell's start pose and its spatial joint positions.
