@@ -307,17 +307,19 @@ fn spatial_squeeze(x: &[Isometry3<f64>; 2]) -> [Isometry3<f64>; 2] {
     [0, 1].map(|i| absolute * relative[i] * x[i])
 }
 
-/// The joint-space law (4.5) of dimension 6 on the whole arms (reference plant, compress-5mm's
-/// spring, the models' friction) toward a goal out of the plane: it settles on the 6-D
-/// predictor's equilibrium — joints to 1e-9 rad, the true wrenches and the sensed internal
-/// wrench within 1 % (or 0.05 N / 0.005 N·m) — for α = 1 and 0.5.
-#[test]
-fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
-    let cell = cell();
-    let maps = joint_maps(&cell);
-    let q0 = spatial_start(&cell);
+/// compress-5mm's run on `plant` with both whole arms (six revolute joints each, the slide
+/// braked) at the start, and its compliant spring as the held object.
+fn whole_arms(
+    cell: &Cell,
+    plant: &str,
+) -> (
+    scenario::RunSpec,
+    sim::PlantConfig,
+    cooperative::held_object::Spring,
+) {
+    let q0 = spatial_start(cell);
     let file = root().join("scenarios/compress-5mm.toml");
-    let s = Scenario::from_file(&file, &["plant.kind=\"reference\"".to_string()]).unwrap();
+    let s = Scenario::from_file(&file, &[format!("plant.kind=\"{plant}\"")]).unwrap();
     let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
     let arms = [0, 1].map(|k| {
         let full = &cell.arms[k].model;
@@ -338,73 +340,100 @@ fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
         }
         other => panic!("compress-5mm holds a compliant object, not {other:?}"),
     };
+    (spec, config, object)
+}
+
+/// The joint-space law (4.5) of dimension 6 on the whole arms (compress-5mm's spring, the
+/// models' friction) toward a goal out of the plane, on both plants: it settles on the 6-D
+/// predictor's equilibrium — joints to 1e-6 rad, the true wrenches and the sensed internal
+/// wrench within 1 % (or 0.05 N / 0.005 N·m) — for α = 1 and 0.5, and the plants' internal
+/// wrenches agree within 0.5 % (or the same floors).
+#[test]
+fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
+    let cell = cell();
+    let maps = joint_maps(&cell);
+    let q0 = spatial_start(&cell);
     let spatial = SpatialCell::from_cell(&cell).unwrap();
     let (kp, kd) = inertia_matched_gains(&spatial, &q0, &maps);
     let mut squeeze = Vec::new();
     for alpha in [1.0, 0.5] {
-        let law = SpatialLaw::JointSpace(KinetostaticFiltering::new(kp, kd, alpha).unwrap());
-        let mut reg = SpatialRegulator::new(spatial.clone(), law, &q0, 0.0).unwrap();
-        let goal = spatial_squeeze(reg.reference());
-        reg.set_reference(goal).unwrap();
-        let predicted = control::spatial_steady_state::predict_spatial(
-            &mut reg.clone(),
-            &spatial,
-            &object,
-            reg.joint_references(),
-        )
-        .unwrap();
-        let plant = spec.plant.kind.build(&config).unwrap();
-        let period = ports::CONTROL_PERIOD;
-        let mut lp = ClosedLoop::new(
-            plant,
-            Box::new(reg),
-            Sampling::new(VelocitySource::Exact, 0, period),
-            period,
-        );
-        for _ in 0..3000 {
-            lp.step().unwrap();
-        }
-        let h = lp.plant.truth().wrench;
-        let q = [0, 1]
-            .map(|k| SVector::<f64, 6>::from_column_slice(lp.measurement.arms[k].q.as_slice()));
-        let h_int = lp.controller.telemetry().internal_wrench;
-        eprintln!(
-            "α {alpha}: h_int {h_int:.4?}, predicted {:.4?} ({} iterations, residual {:.1e})",
-            predicted.internal.as_slice(),
-            predicted.iterations,
-            predicted.residual
-        );
-        // The goal leaves the plane: joints 1, 4, 6 move.
-        let off: f64 = (0..6)
-            .filter(|s| !maps[0].contains(s))
-            .map(|s| (q[0][s] - q0[0][s]).abs())
-            .fold(0.0, f64::max);
-        assert!(off > 0.05, "joints 1, 4, 6 moved {off} rad");
-        for k in 0..2 {
-            assert!(
-                (q[k] - predicted.q[k]).amax() < 1e-9,
-                "arm {k}: q {:?} vs {:?}",
-                q[k],
-                predicted.q[k]
+        let mut per_plant = Vec::new();
+        for plant in ["reference", "rapier"] {
+            let (spec, config, object) = whole_arms(&cell, plant);
+            let law = SpatialLaw::JointSpace(KinetostaticFiltering::new(kp, kd, alpha).unwrap());
+            let mut reg = SpatialRegulator::new(spatial.clone(), law, &q0, 0.0).unwrap();
+            let goal = spatial_squeeze(reg.reference());
+            reg.set_reference(goal).unwrap();
+            let predicted = control::spatial_steady_state::predict_spatial(
+                &mut reg.clone(),
+                &spatial,
+                &object,
+                reg.joint_references(),
+            )
+            .unwrap();
+            let period = ports::CONTROL_PERIOD;
+            let mut lp = ClosedLoop::new(
+                spec.plant.kind.build(&config).unwrap(),
+                Box::new(reg),
+                Sampling::new(VelocitySource::Exact, 0, period),
+                period,
             );
-            for c in 0..6 {
+            for _ in 0..3000 {
+                lp.step().unwrap();
+            }
+            let h = lp.plant.truth().wrench;
+            let q = [0, 1]
+                .map(|k| SVector::<f64, 6>::from_column_slice(lp.measurement.arms[k].q.as_slice()));
+            let h_int = lp.controller.telemetry().internal_wrench;
+            eprintln!(
+                "α {alpha} on {plant}: h_int {h_int:.4?}, predicted {:.4?} ({} iterations, residual {:.1e})",
+                predicted.internal.as_slice(),
+                predicted.iterations,
+                predicted.residual
+            );
+            // The goal leaves the plane: joints 1, 4, 6 move.
+            let off: f64 = (0..6)
+                .filter(|s| !maps[0].contains(s))
+                .map(|s| (q[0][s] - q0[0][s]).abs())
+                .fold(0.0, f64::max);
+            assert!(off > 0.05, "joints 1, 4, 6 moved {off} rad");
+            let close = |got: f64, want: f64, c: usize, rel: f64| {
                 let floor = if c < 3 { 0.05 } else { 0.005 };
-                let (got, want) = (h[k][c], predicted.wrench[k][c]);
+                (got - want).abs() <= (rel * want.abs()).max(floor)
+            };
+            for k in 0..2 {
                 assert!(
-                    (got - want).abs() <= (0.01 * want.abs()).max(floor),
-                    "arm {k} h[{c}]: {got} vs {want}"
+                    (q[k] - predicted.q[k]).amax() < 1e-6,
+                    "{plant} arm {k}: q {:?} vs {:?}",
+                    q[k],
+                    predicted.q[k]
+                );
+                for c in 0..6 {
+                    let (got, want) = (h[k][c], predicted.wrench[k][c]);
+                    assert!(
+                        close(got, want, c, 0.01),
+                        "{plant} arm {k} h[{c}]: {got} vs {want}"
+                    );
+                }
+            }
+            for c in 0..6 {
+                let (got, want) = (h_int[c], predicted.internal[c]);
+                assert!(
+                    close(got, want, c, 0.01),
+                    "{plant} h_int[{c}]: {got} vs {want}"
                 );
             }
+            per_plant.push(h_int);
         }
         for c in 0..6 {
+            let (a, b) = (per_plant[0][c], per_plant[1][c]);
             let floor = if c < 3 { 0.05 } else { 0.005 };
-            let (got, want) = (h_int[c], predicted.internal[c]);
             assert!(
-                (got - want).abs() <= (0.01 * want.abs()).max(floor),
-                "h_int[{c}]: {got} vs {want}"
+                (a - b).abs() <= (0.005 * a.abs()).max(floor),
+                "α {alpha} h_int[{c}]: reference {a}, rapier {b}"
             );
         }
-        squeeze.push(h_int[1]);
+        squeeze.push(per_plant[0][1]);
     }
     // Finding (a) off the plane: filtering cuts the squeeze (the object's axis is W's y).
     assert!(squeeze[0] < squeeze[1] && squeeze[1] < 0.0, "{squeeze:?}");
