@@ -28,7 +28,7 @@ use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
 use crate::sampling::Sampling;
 use crate::spec::{ControllerKind, ObjectKind, ObjectSpec, RunSpec};
-use control::predict_planar;
+use control::{Controller, predict_planar};
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
 const STEP: f64 = 1e-6;
@@ -261,6 +261,50 @@ pub fn spectrum(
     })
 }
 
+/// The eigenvalues (by decreasing modulus) of the one-period map of any torque-controlled
+/// `controller` on any `plant` whose state can be set, linearised about the rest state at the
+/// joint positions `q` (both arms stacked; exact velocities, no delay), and the fixed-point
+/// residual `‖F(x*) − x*‖` there: a loop the scenario files do not describe yet (the spatial
+/// laws on the whole arms) analysed as [`spectrum`] analyses a variant.
+pub fn rest_spectrum<P: Plant + PlantState, C: Controller>(
+    plant: P,
+    controller: C,
+    q: &[f64],
+    period: f64,
+    name: &str,
+) -> Result<(Vec<(f64, f64)>, f64), RunError> {
+    let dofs = controller.dofs();
+    let mut loop_ = SampledLoop {
+        lp: ClosedLoop::new(
+            Box::new(plant),
+            Box::new(controller),
+            Sampling::new(crate::sampling::VelocitySource::Exact, 0, period),
+            period,
+        ),
+        dofs,
+        plant_len: 2 * (dofs[0] + dofs[1]),
+        name,
+    };
+    let analysis = |reason: String| RunError::Analysis {
+        variant: name.to_string(),
+        reason,
+    };
+    let x = loop_
+        .lp
+        .plant
+        .rest_state(q)
+        .map_err(|e| analysis(e.to_string()))?;
+    loop_.plant_len = x.len();
+    let x0 = loop_.at_rest(&x)?;
+    let fx0 = loop_.map(&x0)?;
+    let mut a = one_period_jacobian(&mut loop_, &x0)?;
+    balance(&mut a);
+    let eigenvalues = eigenvalues(a).ok_or_else(|| {
+        analysis("the Schur iteration on the one-period map did not converge".into())
+    })?;
+    Ok((eigenvalues, (fx0 - x0).amax()))
+}
+
 /// The mode of eigenvalue `l = (re, im)` of the one-period map `a` (unbalanced) at `x0`: its
 /// eigenvector by inverse iteration, its kinetic energy split between the arms
 /// (`½ q̇ᵀ M(q) q̇`) and the beam's segments (`½ Σ m |v|² + ωᵀ I ω`, at rest orientation), both
@@ -361,8 +405,8 @@ fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), S
 }
 
 /// `∂F/∂x` at `x0` by central differences.
-fn one_period_jacobian<P: Plant + PlantState>(
-    loop_: &mut SampledLoop<P>,
+fn one_period_jacobian<P: Plant + PlantState, C: Controller + ?Sized>(
+    loop_: &mut SampledLoop<P, C>,
     x0: &DVector<f64>,
 ) -> Result<DMatrix<f64>, RunError> {
     let n = x0.len();
@@ -444,15 +488,15 @@ fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
 /// The [`ClosedLoop`] of a run seen as a map of its state: the plant's `[q; q̇]` followed by
 /// the [`Sampling`] state (previous positions, queued torques). Any plant whose state can be
 /// set ([`PlantState`]) will do.
-struct SampledLoop<'a, P: Plant + PlantState> {
-    lp: ClosedLoop<P, PlanarTasked>,
+struct SampledLoop<'a, P: Plant + PlantState, C: Controller + ?Sized = PlanarTasked> {
+    lp: ClosedLoop<P, C>,
     dofs: [usize; 2],
     /// Length of the plant's part of the state (joints, then an object's own bodies).
     plant_len: usize,
     name: &'a str,
 }
 
-impl<P: Plant + PlantState> SampledLoop<'_, P> {
+impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
     /// Sense, sample and run the law: the torques it computes at the plant's current state
     /// (the analysable laws answer torques: [`analysable`]).
     fn answer(&mut self) -> Result<Vec<f64>, RunError> {

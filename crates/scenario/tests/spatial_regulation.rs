@@ -307,6 +307,35 @@ fn spatial_squeeze(x: &[Isometry3<f64>; 2]) -> [Isometry3<f64>; 2] {
     [0, 1].map(|i| absolute * relative[i] * x[i])
 }
 
+/// The spatial joint law (4.5) with `gains` and `alpha`, from `q0` toward [`spatial_squeeze`],
+/// and its predicted equilibrium holding `object`.
+fn squeezing(
+    spatial: &SpatialCell,
+    gains: (
+        control::grasp::BlockPair<6, 6>,
+        control::grasp::BlockPair<6, 6>,
+    ),
+    alpha: f64,
+    q0: &Pair<6>,
+    object: &cooperative::held_object::Spring,
+) -> (
+    SpatialRegulator,
+    control::spatial_steady_state::SpatialSteadyState,
+) {
+    let law = SpatialLaw::JointSpace(KinetostaticFiltering::new(gains.0, gains.1, alpha).unwrap());
+    let mut reg = SpatialRegulator::new(spatial.clone(), law, q0, 0.0).unwrap();
+    let goal = spatial_squeeze(reg.reference());
+    reg.set_reference(goal).unwrap();
+    let predicted = control::spatial_steady_state::predict_spatial(
+        &mut reg.clone(),
+        spatial,
+        object,
+        reg.joint_references(),
+    )
+    .unwrap();
+    (reg, predicted)
+}
+
 /// compress-5mm's run on `plant` with both whole arms (six revolute joints each, the slide
 /// braked) at the start, and its compliant spring as the held object.
 fn whole_arms(
@@ -360,17 +389,7 @@ fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
         let mut per_plant = Vec::new();
         for plant in ["reference", "rapier"] {
             let (spec, config, object) = whole_arms(&cell, plant);
-            let law = SpatialLaw::JointSpace(KinetostaticFiltering::new(kp, kd, alpha).unwrap());
-            let mut reg = SpatialRegulator::new(spatial.clone(), law, &q0, 0.0).unwrap();
-            let goal = spatial_squeeze(reg.reference());
-            reg.set_reference(goal).unwrap();
-            let predicted = control::spatial_steady_state::predict_spatial(
-                &mut reg.clone(),
-                &spatial,
-                &object,
-                reg.joint_references(),
-            )
-            .unwrap();
+            let (reg, predicted) = squeezing(&spatial, (kp, kd), alpha, &q0, &object);
             let period = ports::CONTROL_PERIOD;
             let mut lp = ClosedLoop::new(
                 spec.plant.kind.build(&config).unwrap(),
@@ -437,4 +456,67 @@ fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
     }
     // Finding (a) off the plane: filtering cuts the squeeze (the object's axis is W's y).
     assert!(squeeze[0] < squeeze[1] && squeeze[1] < 0.0, "{squeeze:?}");
+}
+
+/// The same role's thesis gains unscaled on joints 1, 4, 6 (joint 2's on joint 1, joint 5's on
+/// joints 4 and 6): what the inertia matching replaces.
+fn unscaled_gains(
+    maps: &[[usize; 3]; 2],
+) -> (
+    control::grasp::BlockPair<6, 6>,
+    control::grasp::BlockPair<6, 6>,
+) {
+    let diag = |k: &[f64; 3]| {
+        let mut d = [k[0], 0.0, 0.0, k[2], 0.0, k[2]];
+        for (p, &s) in maps[0].iter().enumerate() {
+            d[s] = k[p];
+        }
+        Matrix6::from_diagonal(&SVector::<f64, 6>::from(d))
+    };
+    (
+        same_for_both(diag(&ThesisGains::JOINT_KP)),
+        same_for_both(diag(&ThesisGains::JOINT_KD)),
+    )
+}
+
+/// The 2 ms sampled loop of the spatial joint law on the whole arms (reference plant,
+/// compress-5mm's spring, ideal sensors), linearised about the 6-D predictor's equilibrium of
+/// the out-of-plane goal: spectral radius < 1 with the inertia-matched gains of joints 1, 4, 6,
+/// and > 1 with joint 5's gains as they are on the wrists — why the matching.
+#[test]
+fn the_inertia_matched_gains_keep_the_sampled_spatial_loop_stable() {
+    let cell = cell();
+    let maps = joint_maps(&cell);
+    let q0 = spatial_start(&cell);
+    let spatial = SpatialCell::from_cell(&cell).unwrap();
+    let (_, mut config, object) = whole_arms(&cell, "reference");
+    config.ft_sensor = sim::FtSensor::ideal();
+    config.resolver_quantum = None;
+    for (gains, stable) in [
+        (inertia_matched_gains(&spatial, &q0, &maps), true),
+        (unscaled_gains(&maps), false),
+    ] {
+        for alpha in [1.0, 0.5] {
+            let (reg, predicted) = squeezing(&spatial, gains, alpha, &q0, &object);
+            let q: Vec<f64> = predicted.q.iter().flat_map(|q| q.iter().copied()).collect();
+            let plant = sim::reference::ReferencePlant::new(&config).unwrap();
+            let (eigenvalues, residual) = scenario::stability::rest_spectrum(
+                plant,
+                reg,
+                &q,
+                ports::CONTROL_PERIOD,
+                "spatial joint law",
+            )
+            .unwrap();
+            let rho = eigenvalues[0].0.hypot(eigenvalues[0].1);
+            eprintln!(
+                "matched {stable} α {alpha}: ρ = {rho:.6} ({} eigenvalues), ‖F(x*) − x*‖ = {residual:.1e}",
+                eigenvalues.len()
+            );
+            assert_eq!(eigenvalues.len(), 24, "[q; q̇] of twelve joints");
+            // The predictor's equilibrium is the loop's fixed point.
+            assert!(residual < 1e-9, "{residual}");
+            assert_eq!(rho < 1.0, stable, "ρ = {rho}");
+        }
+    }
 }
