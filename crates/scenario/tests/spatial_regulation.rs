@@ -307,22 +307,23 @@ fn spatial_squeeze(x: &[Isometry3<f64>; 2]) -> [Isometry3<f64>; 2] {
     [0, 1].map(|i| absolute * relative[i] * x[i])
 }
 
-/// The spatial joint law (4.5) with `gains` and `alpha`, from `q0` toward [`spatial_squeeze`],
-/// and its predicted equilibrium holding `object`.
+/// The end-effector poses at `q`.
+fn start_poses(spatial: &SpatialCell, q: &Pair<6>) -> [Isometry3<f64>; 2] {
+    let (mut ws, mut kin) = (spatial.workspace(), SpatialKinematics::zeros());
+    spatial.kinematics(&mut ws, q, &mut kin);
+    kin.pose
+}
+
+/// `law` from `q0` toward [`spatial_squeeze`], and its predicted equilibrium holding `object`.
 fn squeezing(
     spatial: &SpatialCell,
-    gains: (
-        control::grasp::BlockPair<6, 6>,
-        control::grasp::BlockPair<6, 6>,
-    ),
-    alpha: f64,
+    law: SpatialLaw,
     q0: &Pair<6>,
     object: &cooperative::held_object::Spring,
 ) -> (
     SpatialRegulator,
     control::spatial_steady_state::SpatialSteadyState,
 ) {
-    let law = SpatialLaw::JointSpace(KinetostaticFiltering::new(gains.0, gains.1, alpha).unwrap());
     let mut reg = SpatialRegulator::new(spatial.clone(), law, q0, 0.0).unwrap();
     let goal = spatial_squeeze(reg.reference());
     reg.set_reference(goal).unwrap();
@@ -334,6 +335,59 @@ fn squeezing(
     )
     .unwrap();
     (reg, predicted)
+}
+
+/// The spatial laws of the whole-arm checks: joint space (4.5) with the inertia-matched joint
+/// gains, or operational space (5.20) + (5.38) with the thesis' task gains (isotropic: the
+/// planar position gain on all three axes, the planar orientation gain about all three) and the
+/// inertia-matched joint damping.
+fn whole_arm_law(spatial: &SpatialCell, q0: &Pair<6>, operational: bool, alpha: f64) -> SpatialLaw {
+    let (kp, kd) = inertia_matched_gains(spatial, q0, &spatial.planar_joints);
+    if operational {
+        let kp6 =
+            ThesisGains::task_kp().map(|k| position_orientation_block::<6>(k[(0, 0)], k[(2, 2)]));
+        SpatialLaw::TaskSpace(TaskSpaceFiltering::new(kp6, Damping::Joint(kd), alpha).unwrap())
+    } else {
+        SpatialLaw::JointSpace(KinetostaticFiltering::new(kp, kd, alpha).unwrap())
+    }
+}
+
+/// A regulator whose reference moves from `from` to its own (the goal) on a quintic over
+/// `duration` s (as the scenario files' phases do), then stays.
+struct Ramped {
+    inner: SpatialRegulator,
+    from: [Isometry3<f64>; 2],
+    goal: [Isometry3<f64>; 2],
+    duration: f64,
+}
+
+impl Ramped {
+    fn new(inner: SpatialRegulator, from: [Isometry3<f64>; 2], duration: f64) -> Self {
+        Self {
+            goal: *inner.reference(),
+            inner,
+            from,
+            duration,
+        }
+    }
+}
+
+impl Controller for Ramped {
+    fn dofs(&self) -> [usize; 2] {
+        [6, 6]
+    }
+
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
+        let u = (m.time / self.duration).clamp(0.0, 1.0);
+        let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+        let target = [0, 1].map(|i| self.from[i].lerp_slerp(&self.goal[i], s));
+        self.inner.set_reference(target)?;
+        self.inner.update(m, cmd)
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        self.inner.telemetry()
+    }
 }
 
 /// compress-5mm's run on `plant` with both whole arms (six revolute joints each, the slide
@@ -372,90 +426,114 @@ fn whole_arms(
     (spec, config, object)
 }
 
-/// The joint-space law (4.5) of dimension 6 on the whole arms (compress-5mm's spring, the
-/// models' friction) toward a goal out of the plane, on both plants: it settles on the 6-D
-/// predictor's equilibrium — joints to 1e-6 rad, the true wrenches and the sensed internal
-/// wrench within 1 % (or 0.05 N / 0.005 N·m) — for α = 1 and 0.5, and the plants' internal
-/// wrenches agree within 0.5 % (or the same floors).
+/// The laws of dimension 6 on the whole arms (compress-5mm's spring, the models' friction)
+/// toward a goal out of the plane, the reference ramped over 1 s, on both plants: they settle on
+/// the 6-D predictor's equilibrium — joints to 1e-6 rad, the true wrenches and internal wrench
+/// within 1 % (or 0.05 N / 0.005 N·m), the sensed one too where the sensors are in range — and
+/// the plants' internal wrenches agree within 0.5 % (or the same floors).
 #[test]
-fn the_spatial_joint_law_settles_on_the_whole_arms_where_its_predictor_says() {
+fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
     let cell = cell();
     let maps = joint_maps(&cell);
     let q0 = spatial_start(&cell);
     let spatial = SpatialCell::from_cell(&cell).unwrap();
-    let (kp, kd) = inertia_matched_gains(&spatial, &q0, &maps);
-    let mut squeeze = Vec::new();
-    for alpha in [1.0, 0.5] {
-        let mut per_plant = Vec::new();
-        for plant in ["reference", "rapier"] {
-            let (spec, config, object) = whole_arms(&cell, plant);
-            let (reg, predicted) = squeezing(&spatial, (kp, kd), alpha, &q0, &object);
-            let period = ports::CONTROL_PERIOD;
-            let mut lp = ClosedLoop::new(
-                spec.plant.kind.build(&config).unwrap(),
-                Box::new(reg),
-                Sampling::new(VelocitySource::Exact, 0, period),
-                period,
-            );
-            for _ in 0..3000 {
-                lp.step().unwrap();
-            }
-            let h = lp.plant.truth().wrench;
-            let q = [0, 1]
-                .map(|k| SVector::<f64, 6>::from_column_slice(lp.measurement.arms[k].q.as_slice()));
-            let h_int = lp.controller.telemetry().internal_wrench;
-            eprintln!(
-                "α {alpha} on {plant}: h_int {h_int:.4?}, predicted {:.4?} ({} iterations, residual {:.1e})",
-                predicted.internal.as_slice(),
-                predicted.iterations,
-                predicted.residual
-            );
-            // The goal leaves the plane: joints 1, 4, 6 move.
-            let off: f64 = (0..6)
-                .filter(|s| !maps[0].contains(s))
-                .map(|s| (q[0][s] - q0[0][s]).abs())
-                .fold(0.0, f64::max);
-            assert!(off > 0.05, "joints 1, 4, 6 moved {off} rad");
-            let close = |got: f64, want: f64, c: usize, rel: f64| {
-                let floor = if c < 3 { 0.05 } else { 0.005 };
-                (got - want).abs() <= (rel * want.abs()).max(floor)
-            };
-            for k in 0..2 {
-                assert!(
-                    (q[k] - predicted.q[k]).amax() < 1e-6,
-                    "{plant} arm {k}: q {:?} vs {:?}",
-                    q[k],
-                    predicted.q[k]
+    // Operational space at α = 1 only: at α = 0.5 it stops ≈ 3e-3 rad (joint 6) short of the
+    // predicted equilibrium within the run, and without friction it does not settle at all —
+    // the spatial operational gains are still open (README, "Beyond the plane").
+    for (operational, alphas) in [(false, &[1.0, 0.5][..]), (true, &[1.0][..])] {
+        let mut squeeze = Vec::new();
+        for &alpha in alphas {
+            let mut per_plant = Vec::new();
+            for plant in ["reference", "rapier"] {
+                let (spec, config, object) = whole_arms(&cell, plant);
+                let law = whole_arm_law(&spatial, &q0, operational, alpha);
+                let (reg, predicted) = squeezing(&spatial, law, &q0, &object);
+                let period = ports::CONTROL_PERIOD;
+                let from = start_poses(&spatial, &q0);
+                let mut lp = ClosedLoop::new(
+                    spec.plant.kind.build(&config).unwrap(),
+                    Box::new(Ramped::new(reg, from, 1.0)),
+                    Sampling::new(VelocitySource::Exact, 0, period),
+                    period,
                 );
+                for _ in 0..3000 {
+                    lp.step().unwrap();
+                }
+                let h = lp.plant.truth().wrench;
+                let q = [0, 1].map(|k| {
+                    SVector::<f64, 6>::from_column_slice(lp.measurement.arms[k].q.as_slice())
+                });
+                // The true internal wrench (the regulator's grasp at the final state); the
+                // sensed one too where the F/T sensors are within range.
+                let sensed = lp.controller.telemetry().internal_wrench;
+                let saturated = lp.controller.telemetry().wrench_saturated.contains(&true);
+                let h_int = lp
+                    .controller
+                    .inner
+                    .inputs_at(&q, &[SVector::zeros(); 2], &h)
+                    .grasp
+                    .internal(&h);
+                eprintln!(
+                    "operational {operational} α {alpha} on {plant}: h_int {h_int:.4?}, predicted {:.4?} ({} iterations, residual {:.1e})",
+                    predicted.internal.as_slice(),
+                    predicted.iterations,
+                    predicted.residual
+                );
+                // The goal leaves the plane: joints 1, 4, 6 move.
+                let off: f64 = (0..6)
+                    .filter(|s| !maps[0].contains(s))
+                    .map(|s| (q[0][s] - q0[0][s]).abs())
+                    .fold(0.0, f64::max);
+                assert!(off > 0.05, "joints 1, 4, 6 moved {off} rad");
+                let close = |got: f64, want: f64, c: usize, rel: f64| {
+                    let floor = if c < 3 { 0.05 } else { 0.005 };
+                    (got - want).abs() <= (rel * want.abs()).max(floor)
+                };
+                for k in 0..2 {
+                    assert!(
+                        (q[k] - predicted.q[k]).amax() < 1e-6,
+                        "{plant} arm {k}: q {:?} vs {:?}",
+                        q[k],
+                        predicted.q[k]
+                    );
+                    for c in 0..6 {
+                        let (got, want) = (h[k][c], predicted.wrench[k][c]);
+                        assert!(
+                            close(got, want, c, 0.01),
+                            "{plant} arm {k} h[{c}]: {got} vs {want}"
+                        );
+                    }
+                }
                 for c in 0..6 {
-                    let (got, want) = (h[k][c], predicted.wrench[k][c]);
+                    let (got, want) = (h_int[c], predicted.internal[c]);
                     assert!(
                         close(got, want, c, 0.01),
-                        "{plant} arm {k} h[{c}]: {got} vs {want}"
+                        "{plant} h_int[{c}]: {got} vs {want}"
+                    );
+                    assert!(
+                        saturated || close(sensed[c], want, c, 0.01),
+                        "{plant} sensed h_int[{c}]: {} vs {want}",
+                        sensed[c]
                     );
                 }
+                per_plant.push(h_int);
             }
             for c in 0..6 {
-                let (got, want) = (h_int[c], predicted.internal[c]);
+                let (a, b) = (per_plant[0][c], per_plant[1][c]);
+                let floor = if c < 3 { 0.05 } else { 0.005 };
                 assert!(
-                    close(got, want, c, 0.01),
-                    "{plant} h_int[{c}]: {got} vs {want}"
+                    (a - b).abs() <= (0.005 * a.abs()).max(floor),
+                    "α {alpha} h_int[{c}]: reference {a}, rapier {b}"
                 );
             }
-            per_plant.push(h_int);
+            squeeze.push(per_plant[0][1]);
         }
-        for c in 0..6 {
-            let (a, b) = (per_plant[0][c], per_plant[1][c]);
-            let floor = if c < 3 { 0.05 } else { 0.005 };
-            assert!(
-                (a - b).abs() <= (0.005 * a.abs()).max(floor),
-                "α {alpha} h_int[{c}]: reference {a}, rapier {b}"
-            );
-        }
-        squeeze.push(per_plant[0][1]);
+        // Finding (a) off the plane: filtering cuts the squeeze (the object's axis is W's y).
+        assert!(
+            squeeze.len() < 2 || (squeeze[0] < squeeze[1] && squeeze[1] < 0.0),
+            "operational {operational}: {squeeze:?}"
+        );
     }
-    // Finding (a) off the plane: filtering cuts the squeeze (the object's axis is W's y).
-    assert!(squeeze[0] < squeeze[1] && squeeze[1] < 0.0, "{squeeze:?}");
 }
 
 /// The same role's thesis gains unscaled on joints 1, 4, 6 (joint 2's on joint 1, joint 5's on
@@ -492,12 +570,32 @@ fn the_inertia_matched_gains_keep_the_sampled_spatial_loop_stable() {
     let (_, mut config, object) = whole_arms(&cell, "reference");
     config.ft_sensor = sim::FtSensor::ideal();
     config.resolver_quantum = None;
-    for (gains, stable) in [
-        (inertia_matched_gains(&spatial, &q0, &maps), true),
-        (unscaled_gains(&maps), false),
-    ] {
-        for alpha in [1.0, 0.5] {
-            let (reg, predicted) = squeezing(&spatial, gains, alpha, &q0, &object);
+    let joint = |gains: (
+        control::grasp::BlockPair<6, 6>,
+        control::grasp::BlockPair<6, 6>,
+    ),
+                 alpha| {
+        SpatialLaw::JointSpace(KinetostaticFiltering::new(gains.0, gains.1, alpha).unwrap())
+    };
+    for alpha in [1.0, 0.5] {
+        for (name, stable, law) in [
+            (
+                "joint, matched",
+                true,
+                joint(inertia_matched_gains(&spatial, &q0, &maps), alpha),
+            ),
+            (
+                "joint, joint 5's gains on the wrists",
+                false,
+                joint(unscaled_gains(&maps), alpha),
+            ),
+            (
+                "operational",
+                true,
+                whole_arm_law(&spatial, &q0, true, alpha),
+            ),
+        ] {
+            let (reg, predicted) = squeezing(&spatial, law, &q0, &object);
             let q: Vec<f64> = predicted.q.iter().flat_map(|q| q.iter().copied()).collect();
             let plant = sim::reference::ReferencePlant::new(&config).unwrap();
             let (eigenvalues, residual) = scenario::stability::rest_spectrum(
@@ -510,13 +608,13 @@ fn the_inertia_matched_gains_keep_the_sampled_spatial_loop_stable() {
             .unwrap();
             let rho = eigenvalues[0].0.hypot(eigenvalues[0].1);
             eprintln!(
-                "matched {stable} α {alpha}: ρ = {rho:.6} ({} eigenvalues), ‖F(x*) − x*‖ = {residual:.1e}",
+                "{name} α {alpha}: ρ = {rho:.6} ({} eigenvalues), ‖F(x*) − x*‖ = {residual:.1e}",
                 eigenvalues.len()
             );
             assert_eq!(eigenvalues.len(), 24, "[q; q̇] of twelve joints");
             // The predictor's equilibrium is the loop's fixed point.
             assert!(residual < 1e-9, "{residual}");
-            assert_eq!(rho < 1.0, stable, "ρ = {rho}");
+            assert_eq!(rho < 1.0, stable, "{name}: ρ = {rho}");
         }
     }
 }
