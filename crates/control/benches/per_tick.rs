@@ -2,7 +2,8 @@
 //! regulators, the planar model-based trajectory-tracking laws
 //! ([`control::trajectory_tracking`], joint/operational space × inertia shaping/stiffness
 //! feedback, feedforward on, on a moving reference), and the spatial 13-DOF CLIK with DLS and
-//! redundancy resolution.
+//! redundancy resolution, and the laws of dimension 6 on the whole arms
+//! ([`control::spatial_regulator`]).
 
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
@@ -12,13 +13,15 @@ use control::clik::{Clik, ClikParams, SpatialArm};
 use control::kinetostatic_filtering::same_for_both;
 use control::planar::ReferenceMotion;
 use control::steady_state::compress_5mm_reference;
+use control::task_space_filtering::position_orientation_block;
 use control::trajectory_tracking::diagonal_pair;
 use control::{
     Controller, Damping, Feedback, InternalForceLoop, KinetostaticFiltering, PlanarCell, PlanarLaw,
-    PlanarRegulator, TaskSpaceFiltering, ThesisGains, TrackingSpace, TrajectoryTracking,
+    PlanarRegulator, SpatialCell, SpatialLaw, SpatialRegulator, TaskSpaceFiltering, ThesisGains,
+    TrackingSpace, TrajectoryTracking,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DVector, Isometry3, Vector2, Vector3, Vector6};
+use nalgebra::{DVector, Isometry3, Matrix6, SVector, Vector2, Vector3, Vector6};
 use ports::{ArmMeasurement, Measurement};
 use robot::planar::Elbow;
 
@@ -151,6 +154,45 @@ fn per_tick(c: &mut Criterion) {
     c.bench_function("spatial 13-DOF CLIK, DLS + redundancy (3.8)-(3.11)", |b| {
         b.iter(|| clik.update(black_box(&m), &mut cmd).unwrap())
     });
+
+    // The laws of dimension 6 on the whole arms (12 DOF), α = 0.5 with the loop, at the start.
+    let spatial = SpatialCell::from_cell(&layout).unwrap();
+    let full = layout.start_pose(&layout.start).unwrap();
+    let q6 = spatial.from_full(&full.q_full);
+    let fl6 = InternalForceLoop::new(Matrix6::identity() * 3.5, SVector::zeros()).unwrap();
+    let kp6 = same_for_both(Matrix6::from_diagonal(&SVector::from([
+        30e3, 30e3, 20e3, 4.5e3, 6e3, 0.7e3,
+    ])));
+    let kd6 = same_for_both(Matrix6::from_diagonal(&SVector::from([
+        2e3, 2e3, 400.0, 60.0, 80.0, 10.0,
+    ])));
+    let task6 =
+        ThesisGains::task_kp().map(|k| position_orientation_block::<6>(k[(0, 0)], k[(2, 2)]));
+    let m6 = measurement([q6[0].as_slice(), q6[1].as_slice()]);
+    for (name, law) in [
+        (
+            "tick/spatial_joint_a05_loop",
+            SpatialLaw::JointSpace(
+                KinetostaticFiltering::new(kp6, kd6, 0.5)
+                    .unwrap()
+                    .with_force_loop(fl6),
+            ),
+        ),
+        (
+            "tick/spatial_operational_a05_loop",
+            SpatialLaw::TaskSpace(
+                TaskSpaceFiltering::new(task6, Damping::Joint(kd6), 0.5)
+                    .unwrap()
+                    .with_force_loop(fl6),
+            ),
+        ),
+    ] {
+        let mut reg = SpatialRegulator::new(spatial.clone(), law, &q6, 3.0).unwrap();
+        let mut cmd = reg.new_command();
+        c.bench_function(name, |b| {
+            b.iter(|| reg.update(black_box(&m6), &mut cmd).unwrap())
+        });
+    }
 }
 
 criterion_group!(benches, per_tick);
