@@ -211,8 +211,8 @@ impl SpatialCell {
     }
 
     /// The joint positions that put the end effectors at `target` (W), by Newton's method on
-    /// each arm's pose error `[p_d − p; ½(R R_dᵀ … )]` — the axis-angle error of `R_d Rᵀ` —
-    /// started from `q0`, so that the branch of `q0` is kept (the configuration of a 6R arm is
+    /// each arm's pose error ([`pose_error`]: `[p_d − p; θ u]`, `θ u` the rotation vector of
+    /// `R_d Rᵀ`) started from `q0`, so that the branch of `q0` is kept (the configuration of a 6R arm is
     /// one of up to eight). Converged when the error is below [`IK_TOLERANCE`] (m, rad); an
     /// error if it is not within [`IK_ITERATIONS`] or a Jacobian is singular on the way.
     pub fn inverse_kinematics(

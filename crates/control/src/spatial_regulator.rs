@@ -93,8 +93,9 @@ impl SpatialRegulator {
     /// New desired end-effector poses (W); the joint references follow by inverse kinematics
     /// from the last ones. On an error the reference is left as it was.
     pub fn set_reference(&mut self, target: [Isometry3<f64>; 2]) -> Result<(), ControlError> {
-        let mut ws = self.cell.workspace();
-        self.q_d = self.cell.inverse_kinematics(&mut ws, &target, &self.q_d)?;
+        self.q_d = self
+            .cell
+            .inverse_kinematics(&mut self.ws, &target, &self.q_d)?;
         self.reference = target;
         self.desired = SpatialCooperative::of(&target, &self.grasp);
         Ok(())
