@@ -121,6 +121,11 @@ impl SpatialRegulator {
     /// The law's inputs at `(q, q̇)` with the end-effector wrenches `h` already in W.
     pub fn inputs_at(&mut self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> RegulationInputs<6> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);
+        self.inputs(q, qd, h)
+    }
+
+    /// The law's inputs with `self.kin` already the kinematics of `q`.
+    fn inputs(&self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> RegulationInputs<6> {
         regulation_inputs(
             &self.kin,
             q,
@@ -140,7 +145,13 @@ impl SpatialRegulator {
         qd: &Pair<6>,
         h: &Pair<6>,
     ) -> Result<Pair<6>, ControlError> {
-        let s = self.inputs_at(q, qd, h);
+        self.cell.kinematics(&mut self.ws, q, &mut self.kin);
+        self.torque(q, qd, h)
+    }
+
+    /// [`Self::torque_at`] with `self.kin` already the kinematics of `q`.
+    fn torque(&mut self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> Result<Pair<6>, ControlError> {
+        let s = self.inputs(q, qd, h);
         let e_t = spatial_task_error(
             &SpatialCooperative::of(&self.kin.pose, &self.grasp),
             &self.desired,
@@ -189,7 +200,8 @@ impl Controller for SpatialRegulator {
             let mu: Vector3<f64> = r * w.fixed_rows::<3>(3).into_owned();
             SVector::<f64, 6>::new(f.x, f.y, f.z, mu.x, mu.y, mu.z)
         });
-        let tau = self.torque_at(&q, &qd, &h)?;
+        // The kinematics of `q` are those just computed.
+        let tau = self.torque(&q, &qd, &h)?;
         self.telemetry.time = m.time;
         for (i, t) in tau.iter().enumerate() {
             write_torque(cmd, i, t.as_slice());
