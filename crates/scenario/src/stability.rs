@@ -142,18 +142,14 @@ pub fn spectrum(
     let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e.to_string()))?;
     let (model, regulator) = regulator(spec, &cell, file)?;
     let task = task(spec, &cell);
-    let dofs = config.arms.each_ref().map(|a| a.model.dof());
-    let mut loop_ = SampledLoop {
-        lp: ClosedLoop::new(
-            Box::new(plant),
-            Box::new(PlanarTasked::new(regulator, task.clone())),
-            Sampling::new(spec.controller.velocity, spec.controller.delay, period),
-            period,
-        ),
-        dofs,
-        plant_len: 2 * (dofs[0] + dofs[1]),
-        name: &spec.name,
-    };
+    let mut loop_ = SampledLoop::new(
+        plant,
+        PlanarTasked::new(regulator, task.clone()),
+        Sampling::new(spec.controller.velocity, spec.controller.delay, period),
+        period,
+        &spec.name,
+    );
+    let dofs = loop_.dofs;
     let (x0, about) = match planar_object(spec, &cell) {
         Some(object) => {
             loop_.lp.controller.hold(task.goal());
@@ -214,11 +210,7 @@ pub fn spectrum(
         a = one_period_jacobian(&mut loop_, &x0)?;
     }
     let raw = a.clone();
-    balance(&mut a);
-    let eigenvalues = eigenvalues(a).ok_or_else(|| RunError::Analysis {
-        variant: spec.name.clone(),
-        reason: "the Schur iteration on the one-period map did not converge".into(),
-    })?;
+    let eigenvalues = balanced_eigenvalues(a, &spec.name)?;
     let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
     let dominant_mode = match (&spec.object, eigenvalues.first()) {
         (
@@ -273,36 +265,26 @@ pub fn rest_spectrum<P: Plant + PlantState, C: Controller>(
     period: f64,
     name: &str,
 ) -> Result<(Vec<(f64, f64)>, f64), RunError> {
-    let dofs = controller.dofs();
-    let mut loop_ = SampledLoop {
-        lp: ClosedLoop::new(
-            Box::new(plant),
-            Box::new(controller),
-            Sampling::new(crate::sampling::VelocitySource::Exact, 0, period),
-            period,
-        ),
-        dofs,
-        plant_len: 2 * (dofs[0] + dofs[1]),
+    let mut loop_ = SampledLoop::new(
+        plant,
+        controller,
+        Sampling::new(crate::sampling::VelocitySource::Exact, 0, period),
+        period,
         name,
-    };
-    let analysis = |reason: String| RunError::Analysis {
-        variant: name.to_string(),
-        reason,
-    };
+    );
     let x = loop_
         .lp
         .plant
         .rest_state(q)
-        .map_err(|e| analysis(e.to_string()))?;
+        .map_err(|e| RunError::Analysis {
+            variant: name.to_string(),
+            reason: e.to_string(),
+        })?;
     loop_.plant_len = x.len();
     let x0 = loop_.at_rest(&x)?;
     let fx0 = loop_.map(&x0)?;
-    let mut a = one_period_jacobian(&mut loop_, &x0)?;
-    balance(&mut a);
-    let eigenvalues = eigenvalues(a).ok_or_else(|| {
-        analysis("the Schur iteration on the one-period map did not converge".into())
-    })?;
-    Ok((eigenvalues, (fx0 - x0).amax()))
+    let a = one_period_jacobian(&mut loop_, &x0)?;
+    Ok((balanced_eigenvalues(a, name)?, (fx0 - x0).amax()))
 }
 
 /// The mode of eigenvalue `l = (re, im)` of the one-period map `a` (unbalanced) at `x0`: its
@@ -464,6 +446,15 @@ fn balance(a: &mut DMatrix<f64>) {
     }
 }
 
+/// The eigenvalues of the one-period map `a` of `name`, balanced first ([`balance`]).
+fn balanced_eigenvalues(mut a: DMatrix<f64>, name: &str) -> Result<Vec<(f64, f64)>, RunError> {
+    balance(&mut a);
+    eigenvalues(a).ok_or_else(|| RunError::Analysis {
+        variant: name.to_string(),
+        reason: "the Schur iteration on the one-period map did not converge".into(),
+    })
+}
+
 /// Eigenvalues by decreasing modulus; `None` if the Schur iteration does not converge.
 fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
     // Deflation at 1e-12 relative, else 1e-10: below the ≈ 1e-9 the central differences
@@ -494,6 +485,20 @@ struct SampledLoop<'a, P: Plant + PlantState, C: Controller + ?Sized = PlanarTas
     /// Length of the plant's part of the state (joints, then an object's own bodies).
     plant_len: usize,
     name: &'a str,
+}
+
+impl<'a, P: Plant + PlantState, C: Controller> SampledLoop<'a, P, C> {
+    /// `controller` on `plant` with `sampling`, every `period` s; the plant's part of the
+    /// state is `[q; q̇]` until a rest state says otherwise (an object's own bodies).
+    fn new(plant: P, controller: C, sampling: Sampling, period: f64, name: &'a str) -> Self {
+        let dofs = controller.dofs();
+        Self {
+            lp: ClosedLoop::new(Box::new(plant), Box::new(controller), sampling, period),
+            dofs,
+            plant_len: 2 * (dofs[0] + dofs[1]),
+            name,
+        }
+    }
 }
 
 impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
