@@ -318,6 +318,23 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
             vec!["controller", "unknown field `gain`"],
         ),
         (
+            "the whole arms without a spatial task",
+            Box::new(r(
+                "cell = \"cell.toml\"",
+                "cell = \"cell.toml\"\narms = \"whole\"",
+            )),
+            Box::new(same),
+            vec![],
+            vec!["spatial", "needs a [spatial] task"],
+        ),
+        (
+            "a torsion gain on the planar arms",
+            Box::new(r("k_f = 3.5", "k_f = 3.5\nk_f_torsion = 2.0")),
+            Box::new(same),
+            vec![],
+            vec!["controller.k_f_torsion", "only with `arms = \"whole\"`"],
+        ),
+        (
             "wrong type",
             Box::new(r(
                 "controller = { kind = \"joint\", alpha = 1.0, force_loop = true }",

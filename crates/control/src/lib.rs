@@ -47,6 +47,7 @@ pub mod planar_regulator;
 pub mod regulation;
 pub mod singular_values;
 pub mod spatial;
+pub mod spatial_gains;
 pub mod spatial_regulator;
 pub mod spatial_steady_state;
 pub mod steady_state;

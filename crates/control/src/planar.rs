@@ -247,11 +247,7 @@ impl PlanarCell {
     pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
         let mut out = self.clone();
         for (arm, f) in out.arms.iter_mut().zip(factor) {
-            for j in &mut arm.model.joints {
-                j.body.mass *= f;
-                j.body.inertia *= f;
-                j.armature *= f;
-            }
+            scale_dynamics(&mut arm.model, f);
         }
         out
     }
@@ -482,4 +478,14 @@ pub fn planar_task_error(actual: &PlanarCooperative, desired: &PlanarCooperative
 pub fn relative_in_frame1(kin: &PlanarKinematics) -> Vector3<f64> {
     let d = rot(-kin.pose[0].theta) * (kin.pose[1].position() - kin.pose[0].position());
     Vector3::new(d.x, d.y, kin.pose[1].theta - kin.pose[0].theta)
+}
+
+/// Scales a model's link masses, inertias and rotor inertias by `factor`: a controller's
+/// estimate of the arm dynamics, (4.24) (the gravity and the inertia scale alike).
+pub(crate) fn scale_dynamics(model: &mut robot::Model, factor: f64) {
+    for j in &mut model.joints {
+        j.body.mass *= factor;
+        j.body.inertia *= factor;
+        j.armature *= factor;
+    }
 }

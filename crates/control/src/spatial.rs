@@ -163,6 +163,17 @@ impl SpatialCell {
         })
     }
 
+    /// The same cell with each arm's link masses, inertias and rotor inertias scaled by
+    /// `factor` (a controller's model of the dynamics, (4.24); as
+    /// [`crate::PlanarCell::with_scaled_dynamics`]).
+    pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
+        let mut out = self.clone();
+        for (arm, f) in out.arms.iter_mut().zip(factor) {
+            crate::planar::scale_dynamics(&mut arm.model, f);
+        }
+        out
+    }
+
     /// The six joints of each arm out of the full models' joint positions `q_full`.
     pub fn from_full(&self, q_full: &[Vec<f64>; 2]) -> Pair<6> {
         [0, 1].map(|i| SVector::<f64, 6>::from_fn(|s, _| q_full[i][self.joints[i][s]]))

@@ -118,6 +118,10 @@ impl SpatialRegulator {
         &self.grasp
     }
 
+    pub fn law(&self) -> &SpatialLaw {
+        &self.law
+    }
+
     /// The law's inputs at `(q, q̇)` with the end-effector wrenches `h` already in W.
     pub fn inputs_at(&mut self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> RegulationInputs<6> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);

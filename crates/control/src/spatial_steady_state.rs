@@ -5,25 +5,36 @@
 //! Equations (signs of the plant, as the planar predictor's, [`crate::steady_state`]): for each
 //! arm `τ_i(q, q̇ = 0, h) − g_i(q_i) − J_iᵀ h_i = 0` (2.50), `τ_i` the law with the measured
 //! wrenches equal to the true ones, `g_i` and `J_i` the true cell's, and `h = [h_1, h_2]` the
-//! wrenches the end effectors exert on the object at their poses (the object's own
-//! [`HeldObject::wrenches`] at rest: the very model both plants use). A compliant object only:
-//! the rigid one adds the closure and `h_int` as unknowns.
+//! wrenches the end effectors exert on the object at their poses:
+//! * **compliant** ([`SpatialObject::Held`]): the object's own [`HeldObject::wrenches`] at rest
+//!   — the very model both plants use; twelve unknowns, the joints;
+//! * **rigid** ([`SpatialObject::Rigid`]): `h = W† g_e + V h_int` (2.13) with `C` at the
+//!   midpoint of the EE origins, `g_e = [−m_e g; 0]` (the arms hold the weight up), `h_int`
+//!   six more unknowns, and six more equations: the closure keeps the pose of EE 2 in the frame
+//!   of EE 1 at its rest value, `R_1ᵀ(p_2 − p_1) − p_r,0¹ = 0` and the rotation vector of
+//!   `R_1ᵀR_2 (R_r,0¹)ᵀ` zero.
 //!
 //! The Jacobian of the residual is taken by central differences: it steers Newton, the answer
 //! is as accurate as the residual (≈ 1e-10 N·m).
 
 use cooperative::held_object::HeldObject;
-use nalgebra::{SMatrix, SVector, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, SVector, Vector3, Vector6};
 
 use crate::error::ControlError;
 use crate::grasp::Pair;
-use crate::spatial::{SpatialCell, SpatialKinematics};
+use crate::spatial::{SpatialCell, SpatialGrasp, SpatialKinematics, Sticks};
 use crate::spatial_regulator::SpatialRegulator;
 
 /// Newton's iterations at most.
 const ITERATIONS: usize = 60;
 /// Converged when the largest torque residual is below this, N·m.
 const TOLERANCE: f64 = 1e-9;
+
+/// The closure's residual (m, rad) enters Newton's residual, and its line search, weighted by
+/// this (N·m per m or rad: of the order of the arms' stiffness at the end effector, so that a
+/// step that closes the chain is not refused for the torques it leaves); converged, it is below
+/// `TOLERANCE / CLOSURE_WEIGHT` = 1e-12 m, rad.
+const CLOSURE_WEIGHT: f64 = 1e3;
 
 /// The predicted equilibrium.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,37 +45,78 @@ pub struct SpatialSteadyState {
     pub wrench: Pair<6>,
     /// Internal wrench `h_int = V† h` with the regulator's grasp (W, compression negative).
     pub internal: Vector6<f64>,
-    /// Largest torque residual at `q`, N·m.
+    /// Largest torque residual at `q`, N·m (and, rigid object, the closure's, weighted).
     pub residual: f64,
     pub iterations: usize,
 }
 
-/// The residual of both arms' statics at `q`, and the wrenches and kinematics it used.
+/// The object of a spatial equilibrium.
+#[derive(Debug, Clone, Copy)]
+pub enum SpatialObject<'a> {
+    /// A deformable object: its wrenches from the end-effector poses.
+    Held(&'a dyn HeldObject),
+    /// A rigid object of mass `mass` (kg, its centre at the midpoint of the EE origins), grasped
+    /// rigidly at the end-effector poses `rest` (W).
+    Rigid {
+        mass: f64,
+        rest: [Isometry3<f64>; 2],
+    },
+}
+
+impl SpatialObject<'_> {
+    fn unknowns(&self) -> usize {
+        match self {
+            SpatialObject::Held(_) => 12,
+            SpatialObject::Rigid { .. } => 18,
+        }
+    }
+}
+
+/// The residual at `x` (`[q_1; q_2]`, then `h_int` for a rigid object): both arms' statics, and
+/// for a rigid object the closure (m, rad); also the wrenches it used.
 fn residual(
     reg: &mut SpatialRegulator,
     truth: &SpatialCell,
-    object: &dyn HeldObject,
-    q: &Pair<6>,
-) -> Result<(SVector<f64, 12>, Pair<6>), ControlError> {
+    object: &SpatialObject,
+    x: &DVector<f64>,
+) -> Result<(DVector<f64>, Pair<6>), ControlError> {
+    let q = split(x);
     let mut ws = truth.workspace();
     let mut kin = SpatialKinematics::zeros();
-    truth.kinematics(&mut ws, q, &mut kin);
+    truth.kinematics(&mut ws, &q, &mut kin);
     let zero = Vector6::zeros();
-    let h = object.wrenches(&kin.pose[0], &kin.pose[1], &zero, &zero);
-    let tau = reg.torque_at(q, &[SVector::zeros(); 2], &h)?;
-    let mut r = SVector::<f64, 12>::zeros();
+    let h = match object {
+        SpatialObject::Held(held) => held.wrenches(&kin.pose[0], &kin.pose[1], &zero, &zero),
+        SpatialObject::Rigid { mass, .. } => {
+            let grasp = SpatialGrasp {
+                sticks: Sticks::Midpoint,
+                frames: [nalgebra::UnitQuaternion::identity(); 2],
+            };
+            let weight = -truth.gravity * *mass;
+            let g_e = Vector6::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0);
+            let h_int = Vector6::from_iterator(x.rows(12, 6).iter().copied());
+            grasp.maps(&kin).compose(&g_e, &h_int)
+        }
+    };
+    let tau = reg.torque_at(&q, &[SVector::zeros(); 2], &h)?;
+    let mut r = DVector::zeros(object.unknowns());
     for i in 0..2 {
         let need = kin.gravity[i] + kin.jacobian[i].tr_mul(&h[i]);
-        r.fixed_rows_mut::<6>(6 * i).copy_from(&(tau[i] - need));
+        r.rows_mut(6 * i, 6).copy_from(&(tau[i] - need));
+    }
+    if let SpatialObject::Rigid { rest, .. } = object {
+        let in_1 = |x: &[Isometry3<f64>; 2]| x[0].inverse() * x[1];
+        let (now, then) = (in_1(&kin.pose), in_1(rest));
+        let dp: Vector3<f64> = now.translation.vector - then.translation.vector;
+        let dr = (now.rotation * then.rotation.inverse()).scaled_axis();
+        r.rows_mut(12, 3).copy_from(&(dp * CLOSURE_WEIGHT));
+        r.rows_mut(15, 3).copy_from(&(dr * CLOSURE_WEIGHT));
     }
     Ok((r, h))
 }
 
-fn split(x: &SVector<f64, 12>) -> Pair<6> {
-    [
-        x.fixed_rows::<6>(0).into_owned(),
-        x.fixed_rows::<6>(6).into_owned(),
-    ]
+fn split(x: &DVector<f64>) -> Pair<6> {
+    [0, 6].map(|k| SVector::<f64, 6>::from_iterator(x.rows(k, 6).iter().copied()))
 }
 
 /// The equilibrium of `reg` on the true cell `truth` holding `object`, from `guess` (the
@@ -73,17 +125,14 @@ fn split(x: &SVector<f64, 12>) -> Pair<6> {
 pub fn predict_spatial(
     reg: &mut SpatialRegulator,
     truth: &SpatialCell,
-    object: &dyn HeldObject,
+    object: &SpatialObject,
     guess: &Pair<6>,
 ) -> Result<SpatialSteadyState, ControlError> {
-    let stack = |q: &Pair<6>| {
-        let mut x = SVector::<f64, 12>::zeros();
-        x.fixed_rows_mut::<6>(0).copy_from(&q[0]);
-        x.fixed_rows_mut::<6>(6).copy_from(&q[1]);
-        x
-    };
-    let mut x = stack(guess);
-    let (mut r, mut h) = residual(reg, truth, object, &split(&x))?;
+    let n = object.unknowns();
+    let mut x = DVector::zeros(n);
+    x.rows_mut(0, 6).copy_from(&guess[0]);
+    x.rows_mut(6, 6).copy_from(&guess[1]);
+    let (mut r, mut h) = residual(reg, truth, object, &x)?;
     for iteration in 0..ITERATIONS {
         if r.amax() < TOLERANCE {
             let q = split(&x);
@@ -99,25 +148,26 @@ pub fn predict_spatial(
                 iterations: iteration,
             });
         }
-        let step = 1e-7;
-        let mut jac = SMatrix::<f64, 12, 12>::zeros();
-        for k in 0..12 {
-            let (mut xp, mut xm) = (x, x);
+        // Joints in rad, internal wrenches in N: steps of their scales.
+        let mut jac = DMatrix::zeros(n, n);
+        for k in 0..n {
+            let step = if k < 12 { 1e-7 } else { 1e-4 };
+            let (mut xp, mut xm) = (x.clone(), x.clone());
             xp[k] += step;
             xm[k] -= step;
-            let (rp, _) = residual(reg, truth, object, &split(&xp))?;
-            let (rm, _) = residual(reg, truth, object, &split(&xm))?;
+            let (rp, _) = residual(reg, truth, object, &xp)?;
+            let (rm, _) = residual(reg, truth, object, &xm)?;
             jac.set_column(k, &((rp - rm) / (2.0 * step)));
         }
-        let dx = jac.lu().solve(&(-r)).ok_or(ControlError::NoConvergence {
+        let dx = jac.lu().solve(&(-&r)).ok_or(ControlError::NoConvergence {
             iterations: iteration,
             residual: r.amax(),
         })?;
         // Backtracking: the full step unless it makes the residual worse.
         let mut scale = 1.0;
         loop {
-            let trial = x + dx * scale;
-            let (rt, ht) = residual(reg, truth, object, &split(&trial))?;
+            let trial = &x + &dx * scale;
+            let (rt, ht) = residual(reg, truth, object, &trial)?;
             if rt.amax() < r.amax() || scale < 1e-3 {
                 (x, r, h) = (trial, rt, ht);
                 break;

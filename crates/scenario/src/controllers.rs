@@ -106,6 +106,11 @@ pub struct ControllerSpec {
     /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
     #[serde(default)]
     pub k_f: Option<f64>,
+    /// The whole arms' loop (`arms = "whole"`): `K_f`'s gain on the torsion about the object's
+    /// axis (the line from EE 1 to EE 2 at the start), `min(k_f, 2)` when omitted
+    /// ([`SPATIAL_TORSION_KF`]); `k_f` on the five other components.
+    #[serde(default)]
+    pub k_f_torsion: Option<f64>,
     /// Joint-space `K_p` of joints 2, 3, 5 (both arms; leader/follower: the follower's),
     /// N·m/rad; the thesis' when omitted.
     #[serde(default)]
@@ -211,11 +216,12 @@ const INERTIA_GAINS: [&str; 2] = ["bandwidth", "damping_ratio"];
 /// The fields of `[controller]` a kind takes beyond [`SHARED`].
 pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
     match kind {
-        ControllerKind::Joint => &["alpha", "force_loop", "k_f", "kp", "kd"],
+        ControllerKind::Joint => &["alpha", "force_loop", "k_f", "k_f_torsion", "kp", "kd"],
         ControllerKind::Operational => &[
             "alpha",
             "force_loop",
             "k_f",
+            "k_f_torsion",
             "kp_absolute",
             "kp_relative",
             "kd",
@@ -335,6 +341,8 @@ pub struct ControllerContext {
     pub servo_bandwidth: f64,
     /// `sensor.resolver_quantum`.
     pub resolver_quantum: Option<f64>,
+    /// `arms = "whole"`: the laws of dimension 6 (their loop has a torsion gain).
+    pub whole_arms: bool,
 }
 
 /// The controller's estimates of the dynamics, (4.17) and (4.24).
@@ -363,12 +371,14 @@ pub struct SamplingParams {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ResolvedController {
-    /// (4.5)/(4.26). `k_f` is 0 without the loop.
+    /// (4.5)/(4.26). `k_f` is 0 without the loop; `k_f_torsion` only on the whole arms.
     Joint {
         k_p: [f64; 3],
         k_d: [f64; 3],
         alpha: f64,
         k_f: f64,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        k_f_torsion: Option<f64>,
         #[serde(skip)]
         force_loop: bool,
         estimates: Estimates,
@@ -381,6 +391,8 @@ pub enum ResolvedController {
         k_d_joint: [f64; 3],
         alpha: f64,
         k_f: f64,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        k_f_torsion: Option<f64>,
         #[serde(skip)]
         force_loop: bool,
         estimates: Estimates,
@@ -479,12 +491,20 @@ impl ResolvedController {
             0.0
         };
         let servo_bandwidth = context.servo_bandwidth;
+        let k_f_torsion = context.whole_arms.then(|| {
+            if force_loop {
+                c.k_f_torsion.unwrap_or(loop_gain.min(SPATIAL_TORSION_KF))
+            } else {
+                0.0
+            }
+        });
         match c.kind {
             ControllerKind::Joint => Self::Joint {
                 k_p: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
                 k_d: kd,
                 alpha,
                 k_f: loop_gain,
+                k_f_torsion,
                 force_loop,
                 estimates,
                 sampling,
@@ -497,6 +517,7 @@ impl ResolvedController {
                     k_d_joint: kd,
                     alpha,
                     k_f: loop_gain,
+                    k_f_torsion,
                     force_loop,
                     estimates,
                     sampling,
@@ -709,6 +730,14 @@ impl ResolvedController {
         })
     }
 }
+
+/// The whole arms' default gain of the internal-force loop on the torsion about the object's
+/// axis (when `k_f` is above it). The thesis' 3.5 on all six components makes the 2 ms sampled
+/// loop of spatial-squeeze unstable, through the torsion alone: `run-scenario stability
+/// spatial-squeeze` with the torsion's gain at 3.5 gives ρ = 1.054 (joint, α = 1) and 1.176
+/// (operational), and the operational loop turns unstable between 2.8 and 3.0; at 2 every loop
+/// variant's ρ is its α = 1 law's (0.9718, 0.9836): the torsion mode no longer dominates.
+pub const SPATIAL_TORSION_KF: f64 = 2.0;
 
 /// The slave's default force feedback: below 1, where the sampled loop through a rigid contact
 /// is stable (see [`control::master_slave`]).

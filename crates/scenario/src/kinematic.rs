@@ -51,6 +51,19 @@ pub struct SpatialPhase {
     pub secondary_task: bool,
 }
 
+impl From<&crate::spec::SpatialPhaseSpec> for SpatialPhase {
+    fn from(p: &crate::spec::SpatialPhaseSpec) -> Self {
+        Self {
+            duration: p.duration,
+            p_a: p.p_a.into(),
+            rot_a: p.rot_a.into(),
+            p_r: p.p_r.into(),
+            rot_r: p.rot_r.into(),
+            secondary_task: p.secondary_task,
+        }
+    }
+}
+
 /// A spatial task: the start `{p_a, R_a}` (W), `{p_r¹, R_r¹}` (frame 1) and phases run one
 /// after the other with the quintic time law, then held.
 #[derive(Debug, Clone, PartialEq)]
@@ -205,7 +218,11 @@ impl KinematicSetup {
                 ee: a.ee_frame,
             }
         });
-        let seed = [&kin.start.q_arm1, &kin.start.q_arm2];
+        let start = kin
+            .start
+            .as_ref()
+            .ok_or_else(|| bad("spatial.start", "missing".into()))?;
+        let seed = [&start.q_arm1, &start.q_arm2];
         for (k, (q, arm)) in seed.iter().zip(&arms).enumerate() {
             if q.len() != arm.model.dof() {
                 return Err(bad(
@@ -220,7 +237,7 @@ impl KinematicSetup {
             }
         }
         let seed = seed.map(|q| DVector::from_column_slice(q));
-        let (q0, start_residual) = match &kin.start.pose {
+        let (q0, start_residual) = match &start.pose {
             None => (seed, 0.0),
             Some(p) => {
                 let (a, r) = pose_of(p);
@@ -253,18 +270,7 @@ impl KinematicSetup {
         let clik = Clik::new(arms.clone(), params, q0.clone())
             .map_err(|e| bad("controller", e.to_string()))?;
         let (absolute, relative) = clik.cooperative_pose();
-        let phases = kin
-            .phases
-            .iter()
-            .map(|p| SpatialPhase {
-                duration: p.duration,
-                p_a: p.p_a.into(),
-                rot_a: p.rot_a.into(),
-                p_r: p.p_r.into(),
-                rot_r: p.rot_r.into(),
-                secondary_task: p.secondary_task,
-            })
-            .collect();
+        let phases = kin.phases.iter().map(SpatialPhase::from).collect();
         Ok(Self {
             arms,
             params,
@@ -593,6 +599,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             wall_time_s: 0.0,
             kinematic: Some(out),
             motion: None,
+            spatial: None,
         })
     }
 }

@@ -9,6 +9,7 @@ pub mod outcome;
 pub mod planar;
 pub mod run;
 pub mod sampling;
+pub mod spatial;
 pub mod spec;
 pub mod stability;
 pub mod sweep;

@@ -3,6 +3,8 @@
 //! handed to logs and progress bars, and why a run stopped.
 
 use control::{ControlError, Telemetry};
+use cooperative::Grasp;
+use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
 use nalgebra::Vector6;
 use ports::Measurement;
@@ -144,6 +146,10 @@ pub struct Outcome {
     /// Planar runs: tracking errors and internal force during the motion.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motion: Option<MotionFigures>,
+    /// Spatial regulation runs (`arms = "whole"`): the 6-D errors, the six components' spread,
+    /// the predictor's state.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spatial: Option<SpatialFigures>,
 }
 
 /// One control tick, for logs and progress.
@@ -220,4 +226,40 @@ pub struct KinematicOutcome {
     pub servo_kp: [Vec<f64>; 2],
     pub servo_ki: [Vec<f64>; 2],
     pub servo_kd: [Vec<f64>; 2],
+}
+
+/// What a spatial regulation run (`arms = "whole"`, [`crate::spatial`]) measured beside the common [`Steady`] figures (whose planar
+/// entries are the projections of these on the thesis' plane). Means over the final window.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SpatialFigures {
+    /// `[e_a; e_r]` of (5.12)–(5.15) (W; orientation parts the quaternion errors' vectors).
+    pub task_error: [f64; 12],
+    /// `q_d − q` of the six joints of arm 1, then arm 2 (rad).
+    pub joint_error: [f64; 12],
+    /// Standard deviation of each of the six components of `h_int` (W) over the window.
+    pub window_std: [f64; 6],
+    /// The predictor's: joints, internal wrench (W), task and joint errors, its residual.
+    pub predicted_q: [f64; 12],
+    pub predicted_task_error: [f64; 12],
+    pub predicted_joint_error: [f64; 12],
+    pub predictor_residual: f64,
+    pub predictor_iterations: usize,
+    /// Root mean square and peak of each component of the true `h_int` (W) during the motion
+    /// (the ticks after the first up to the end of the last phase): what the laws' tracking
+    /// errors cost the object while it moves.
+    pub motion_internal: [RmsPeak; 6],
+}
+
+/// `h_int = V† h` at the midpoint of the end effectors, W, from the plant's true wrenches (the
+/// sensors may saturate; their readings are what the controller sees).
+pub fn internal_world(truth: &Truth) -> Vector6<f64> {
+    let (p1, p2) = (
+        truth.ee[0].translation.vector,
+        truth.ee[1].translation.vector,
+    );
+    let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
+    let mut stacked = cooperative::Vector12::zeros();
+    stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
+    stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
+    internal_wrench(&grasp, &stacked)
 }

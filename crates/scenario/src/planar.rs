@@ -9,17 +9,16 @@ use control::{
     predict_planar,
 };
 use cooperative::Grasp;
-use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
 use nalgebra::{DVector, Vector6};
 use ports::{Command, Measurement};
-use sim::{Plant, PlantConfig, Truth};
+use sim::{Plant, PlantConfig};
 
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
-use crate::outcome::{MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick};
+use crate::outcome::{MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick, internal_world};
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
@@ -43,6 +42,12 @@ pub fn regulator(
     let bad = |field: &str, e: String| {
         InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
     };
+    if spec.arms == crate::spec::ArmsSpec::Whole {
+        return Err(bad(
+            "arms",
+            "a planar regulator drives the planar arms; this variant runs the whole arms".into(),
+        ));
+    }
     let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
     let resolved = spec.controller();
     let law = resolved
@@ -305,8 +310,12 @@ pub(crate) fn predict(
 
 /// The predictor's steady state of a planar variant at its goal, without running it (what its
 /// run's `predicted` holds). `file` is the scenario file, `models_dir` where model names resolve.
+/// A spatial variant (`arms = "whole"`) gets the 6-D predictor's ([`crate::spatial`]).
 pub fn predict_variant(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Steady, RunError> {
     let cell = variant_cell(spec, file, models_dir)?;
+    if spec.arms == crate::spec::ArmsSpec::Whole {
+        return crate::spatial::predict_steady(spec, &cell, file);
+    }
     let (model, reg) = regulator(spec, &cell, file)?;
     predict(spec, &cell, &model, &reg, &task(spec, &cell), 0.0)
 }
@@ -670,19 +679,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             wall_time_s: 0.0,
             kinematic: None,
             motion: self.motion.figures(),
+            spatial: None,
         })
     }
-}
-/// `h_int = V† h` at the midpoint of the end effectors, W, from the plant's true wrenches (the
-/// sensors may saturate; their readings are what the controller sees).
-pub fn internal_world(truth: &Truth) -> Vector6<f64> {
-    let (p1, p2) = (
-        truth.ee[0].translation.vector,
-        truth.ee[1].translation.vector,
-    );
-    let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
-    let mut stacked = cooperative::Vector12::zeros();
-    stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
-    stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
-    internal_wrench(&grasp, &stacked)
 }

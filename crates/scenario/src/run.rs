@@ -1,24 +1,25 @@
 //! One run of a scenario variant, for every kind of experiment: the plant built from the
 //! variant's configuration ([`crate::spec::PlantKind::build`]), the [`ClosedLoop`] driven for the
 //! run's duration, and the experiment's own figures ([`Experiment`]): the steady state of a
-//! planar regulation run ([`crate::planar`]), the errors of a kinematic run
-//! ([`crate::kinematic`]).
+//! planar regulation run ([`crate::planar`]), of a spatial one ([`crate::spatial`]), the errors
+//! of a kinematic run ([`crate::kinematic`]).
 
 use std::path::Path;
 use std::time::Instant;
 
 use sim::Plant;
 
+pub use crate::outcome::internal_world;
 pub use crate::outcome::{
     KinematicOutcome, MotionFigures, Outcome, PhaseFigures, RmsPeak, RunError, Steady, Tick,
 };
-pub use crate::planar::{ExternalLaw, internal_world};
+pub use crate::planar::ExternalLaw;
 
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
-use crate::spec::{ControllerKind, RunSpec};
+use crate::spec::{ArmsSpec, ControllerKind, RunSpec};
 
 /// A failed control period as the run's error.
 pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
@@ -85,6 +86,24 @@ pub fn run_with(
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
+    if spec.arms == ArmsSpec::Whole {
+        if external.is_some() {
+            return Err(InputError::new(
+                file,
+                format!("variants (`{}`).arms", spec.name),
+                "an external law drives planar regulation variants; this one runs the whole arms",
+            )
+            .into());
+        }
+        let mut outcome = drive(
+            crate::spatial::SpatialRun::new(spec, cell, file)?,
+            spec,
+            file,
+            on_tick,
+        )?;
+        outcome.wall_time_s = wall.elapsed().as_secs_f64();
+        return Ok(outcome);
+    }
     let mut outcome = match spec.controller.kind {
         ControllerKind::Kinematic => {
             if external.is_some() {

@@ -46,6 +46,21 @@ pub struct RunSpec {
     /// planar `phases`).
     #[serde(default)]
     pub spatial: Option<SpatialTaskSpec>,
+    /// Which joints the regulation laws drive: `"planar"` (the default, the thesis' set-up:
+    /// joints 2, 3, 5, the others braked) or `"whole"` (the six revolute joints of each arm, the
+    /// 7-axis arm's slide braked; the laws of dimension 6, the task the `[spatial]` phases from
+    /// the cell's start: [`crate::spatial`]).
+    #[serde(default)]
+    pub arms: ArmsSpec,
+}
+
+/// The `arms` of a run.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmsSpec {
+    #[default]
+    Planar,
+    Whole,
 }
 
 fn default_window() -> f64 {
@@ -434,7 +449,10 @@ pub enum ProfileSpec {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialTaskSpec {
-    pub start: SpatialStartSpec,
+    /// Required by kinematic control; spatial regulation (`arms = "whole"`) starts from the
+    /// cell's start and refuses it.
+    #[serde(default)]
+    pub start: Option<SpatialStartSpec>,
     /// Displacements from the start, one after the other, then held.
     pub phases: Vec<SpatialPhaseSpec>,
 }
@@ -555,6 +573,7 @@ impl RunSpec {
         let context = ControllerContext {
             servo_bandwidth: self.plant.servo_bandwidth,
             resolver_quantum: self.sensor.resolver_quantum,
+            whole_arms: self.arms == ArmsSpec::Whole,
         };
         ResolvedController::resolve(&self.controller, &context)
     }
@@ -754,7 +773,8 @@ fn fill_kinematic_defaults(table: &mut toml::Table) {
         .and_then(|c| c.get("kind").or_else(|| c.get("space")))
         .and_then(|s| s.as_str())
         == Some("kinematic");
-    if kinematic {
+    let whole = table.get("arms").and_then(|a| a.as_str()) == Some("whole");
+    if kinematic || whole {
         table
             .entry("phases")
             .or_insert_with(|| toml::Value::Array(Vec::new()));
@@ -1115,7 +1135,100 @@ fn finite3(field: &str, v: &[f64; 3]) -> Result<(), (String, String)> {
     }
 }
 
+/// The spatial phases (kinematic control and spatial regulation read them alike).
+fn validate_spatial_phases(phases: &[SpatialPhaseSpec]) -> Result<(), (String, String)> {
+    if phases.is_empty() {
+        return Err(("spatial.phases".into(), "at least one phase".into()));
+    }
+    for (k, p) in phases.iter().enumerate() {
+        let at = format!("spatial.phases[{k}]");
+        positive(&format!("{at}.duration"), p.duration)?;
+        finite3(&format!("{at}.p_a"), &p.p_a)?;
+        finite3(&format!("{at}.rot_a"), &p.rot_a)?;
+        finite3(&format!("{at}.p_r"), &p.p_r)?;
+        finite3(&format!("{at}.rot_r"), &p.rot_r)?;
+    }
+    Ok(())
+}
+
+/// Spatial regulation (`arms = "whole"`): a joint or operational law, the `[spatial]` phases
+/// from the cell's start, a compliant or rigid object.
+fn validate_whole_arms(run: &RunSpec) -> Result<(), (String, String)> {
+    if !matches!(
+        run.controller.kind,
+        ControllerKind::Joint | ControllerKind::Operational
+    ) {
+        return Err((
+            "arms".into(),
+            format!(
+                "the whole arms run the regulators of dimension 6 (`controller.kind = \"joint\"` or `\"operational\"`), not `{}`",
+                run.controller.kind
+            ),
+        ));
+    }
+    let Some(task) = &run.spatial else {
+        return Err((
+            "spatial".into(),
+            "missing: `arms = \"whole\"` needs a [spatial] task (its phases)".into(),
+        ));
+    };
+    if task.start.is_some() {
+        return Err((
+            "spatial.start".into(),
+            "spatial regulation starts from the cell's start: leave `start` out".into(),
+        ));
+    }
+    if !run.phases.is_empty() {
+        return Err((
+            "phases".into(),
+            "planar phases do not apply to the whole arms: use [[spatial.phases]]".into(),
+        ));
+    }
+    if run.speed != 1.0 {
+        return Err((
+            "speed".into(),
+            "scales the planar phases; a spatial run's task is the `[spatial]` one".into(),
+        ));
+    }
+    if let Some(k) = task.phases.iter().position(|p| p.secondary_task) {
+        return Err((
+            format!("spatial.phases[{k}].secondary_task"),
+            "a redundancy task of kinematic control; the whole arms have six joints each".into(),
+        ));
+    }
+    if !matches!(
+        run.object,
+        ObjectSpec::Compliant { .. } | ObjectSpec::Rigid { .. }
+    ) {
+        return Err((
+            "object.kind".into(),
+            format!(
+                "the spatial runs hold a compliant or a rigid object (their predictor's), not `{}`",
+                run.object.kind()
+            ),
+        ));
+    }
+    if let Some(k) = run.controller.k_f_torsion
+        && !(k.is_finite() && k >= 0.0)
+    {
+        return Err((
+            "controller.k_f_torsion".into(),
+            format!("must be finite and ≥ 0, got {k}"),
+        ));
+    }
+    validate_spatial_phases(&task.phases)
+}
+
 fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
+    if run.arms == ArmsSpec::Whole {
+        return validate_whole_arms(run);
+    }
+    if run.controller.k_f_torsion.is_some() {
+        return Err((
+            "controller.k_f_torsion".into(),
+            "the planar laws have no torsion component: only with `arms = \"whole\"`".into(),
+        ));
+    }
     let kin = match (run.controller.kind, &run.spatial) {
         (ControllerKind::Kinematic, Some(k)) => k,
         (ControllerKind::Kinematic, None) => {
@@ -1173,7 +1286,12 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
             "a phase has `secondary_task = true`: k_c must be > 0".into(),
         ));
     }
-    let s = &kin.start;
+    let Some(s) = &kin.start else {
+        return Err((
+            "spatial.start".into(),
+            "missing: kinematic control starts from its own joint positions".into(),
+        ));
+    };
     for (field, q) in [("q_arm1", &s.q_arm1), ("q_arm2", &s.q_arm2)] {
         if q.iter().any(|v| !v.is_finite()) {
             return Err((
@@ -1188,16 +1306,5 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
         finite3("spatial.start.pose.p_r", &p.p_r)?;
         finite3("spatial.start.pose.rot_r", &p.rot_r)?;
     }
-    if kin.phases.is_empty() {
-        return Err(("spatial.phases".into(), "at least one phase".into()));
-    }
-    for (k, p) in kin.phases.iter().enumerate() {
-        let at = format!("spatial.phases[{k}]");
-        positive(&format!("{at}.duration"), p.duration)?;
-        finite3(&format!("{at}.p_a"), &p.p_a)?;
-        finite3(&format!("{at}.rot_a"), &p.rot_a)?;
-        finite3(&format!("{at}.p_r"), &p.p_r)?;
-        finite3(&format!("{at}.rot_r"), &p.rot_r)?;
-    }
-    Ok(())
+    validate_spatial_phases(&kin.phases)
 }

@@ -27,7 +27,7 @@ use crate::outcome::RunError;
 use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
 use crate::sampling::Sampling;
-use crate::spec::{ControllerKind, ObjectKind, ObjectSpec, RunSpec};
+use crate::spec::{ArmsSpec, ControllerKind, ObjectKind, ObjectSpec, RunSpec};
 use control::{Controller, predict_planar};
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
@@ -136,6 +136,9 @@ pub fn spectrum(
     }
     let dir = file.parent().unwrap_or(Path::new("."));
     let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
+    if spec.arms == ArmsSpec::Whole {
+        return spatial_spectrum(spec, &cell, file, period);
+    }
     let mut config = plant_config(spec, &cell);
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
@@ -211,7 +214,6 @@ pub fn spectrum(
     }
     let raw = a.clone();
     let eigenvalues = balanced_eigenvalues(a, &spec.name)?;
-    let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
     let dominant_mode = match (&spec.object, eigenvalues.first()) {
         (
             ObjectSpec::Beam {
@@ -231,26 +233,115 @@ pub fn spectrum(
         }
         _ => None,
     };
-    let resolved = spec.controller();
-    Ok(Spectrum {
-        name: spec.name.clone(),
-        space: spec.controller.kind,
-        alpha: resolved.alpha(),
-        force_loop: resolved.force_loop(),
-        object: spec.object.kind(),
-        neutral_modes: eigenvalues
-            .iter()
-            .filter(|l| (l.0 - 1.0).hypot(l.1) < NEUTRAL)
-            .count(),
-        slowest_time_constant_s: (spectral_radius < 1.0 - NEUTRAL)
-            .then(|| -period / spectral_radius.ln()),
-        period_s: period,
-        about,
-        spectral_radius,
+    Ok(Spectrum::of(
+        spec,
         eigenvalues,
-        fixed_point_residual: (fx0 - x0).amax(),
+        period,
+        about,
+        (fx0 - x0).amax(),
         dominant_mode,
-    })
+    ))
+}
+
+impl Spectrum {
+    /// The spectrum of `spec`'s loop from its eigenvalues (by decreasing modulus).
+    fn of(
+        spec: &RunSpec,
+        eigenvalues: Vec<(f64, f64)>,
+        period: f64,
+        about: &'static str,
+        fixed_point_residual: f64,
+        dominant_mode: Option<DominantMode>,
+    ) -> Self {
+        let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
+        let resolved = spec.controller();
+        Spectrum {
+            name: spec.name.clone(),
+            space: spec.controller.kind,
+            alpha: resolved.alpha(),
+            force_loop: resolved.force_loop(),
+            object: spec.object.kind(),
+            neutral_modes: eigenvalues
+                .iter()
+                .filter(|l| (l.0 - 1.0).hypot(l.1) < NEUTRAL)
+                .count(),
+            slowest_time_constant_s: (spectral_radius < 1.0 - NEUTRAL)
+                .then(|| -period / spectral_radius.ln()),
+            period_s: period,
+            about,
+            spectral_radius,
+            eigenvalues,
+            fixed_point_residual,
+            dominant_mode,
+        }
+    }
+}
+
+/// [`spectrum`] of a spatial variant (`arms = "whole"`): the sampled loop of the law of
+/// dimension 6 on the whole arms, about the 6-D predictor's equilibrium of the goal.
+fn spatial_spectrum(
+    spec: &RunSpec,
+    cell: &Cell,
+    file: &Path,
+    period: f64,
+) -> Result<Spectrum, RunError> {
+    let fail = |error| RunError::Control {
+        variant: spec.name.clone(),
+        time: 0.0,
+        error,
+    };
+    let setup = crate::spatial::SpatialSetup::new(spec, cell, file)?;
+    let mut config = setup.config.clone();
+    config.ft_sensor = FtSensor::ideal();
+    config.resolver_quantum = None;
+    let plant = ReferencePlant::new(&config).map_err(|e| {
+        RunError::Input(InputError::new(
+            file,
+            format!("variants (`{}`).plant", spec.name),
+            e.to_string(),
+        ))
+    })?;
+    let mut law = setup.law.clone();
+    law.hold().map_err(fail)?;
+    let predicted = setup.predict(&law).map_err(fail)?;
+    check_limits(&config.arms, &predicted.state.q).map_err(|reason| RunError::Analysis {
+        variant: spec.name.clone(),
+        reason: reason.to_string(),
+    })?;
+    let q: Vec<f64> = predicted
+        .state
+        .q
+        .iter()
+        .flat_map(|q| q.iter().copied())
+        .collect();
+    let mut loop_ = SampledLoop::new(
+        plant,
+        law,
+        Sampling::new(spec.controller.velocity, spec.controller.delay, period),
+        period,
+        &spec.name,
+    );
+    let x = loop_
+        .lp
+        .plant
+        .rest_state(&q)
+        .map_err(|e| RunError::Analysis {
+            variant: spec.name.clone(),
+            reason: e.to_string(),
+        })?;
+    loop_.plant_len = x.len();
+    let x0 = loop_.at_rest(&x)?;
+    let fx0 = loop_.map(&x0)?;
+    let a = one_period_jacobian(&mut loop_, &x0)?;
+    let eigenvalues = balanced_eigenvalues(a, &spec.name)?;
+    Ok(Spectrum::of(
+        spec,
+        eigenvalues,
+        period,
+        "predicted equilibrium",
+        (fx0 - x0).amax(),
+        None,
+    ))
 }
 
 /// The eigenvalues (by decreasing modulus) of the one-period map of any torque-controlled
@@ -370,7 +461,10 @@ fn dominant_mode(
 }
 
 /// The predicted joint positions `q` inside every joint's limits, or which one is not.
-fn check_limits(arms: &[sim::ArmPlant; 2], q: &control::Pair<3>) -> Result<(), String> {
+fn check_limits<const N: usize>(
+    arms: &[sim::ArmPlant; 2],
+    q: &control::Pair<N>,
+) -> Result<(), String> {
     for (arm, q) in arms.iter().zip(q) {
         for (joint, &v) in arm.model.joints.iter().zip(q.iter()) {
             let l = &joint.limits;

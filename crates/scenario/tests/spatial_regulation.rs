@@ -18,7 +18,6 @@ use control::{
 use cooperative::planar::planar_poses_from_cooperative;
 use nalgebra::{Isometry3, Matrix3, Matrix6, SVector, Translation3, Unit, UnitQuaternion, Vector3};
 use ports::{ArmMeasurement, Command, Measurement};
-use robot::model::JointKind;
 use scenario::closed_loop::ClosedLoop;
 use scenario::sampling::{Sampling, VelocitySource};
 use scenario::{Cell, Scenario};
@@ -243,40 +242,20 @@ fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
     }
 }
 
-/// Gains of joints 1, 4, 6 matched to the thesis' for the joint of the same role, by the
-/// inertia each joint sees at `q0` (the diagonal of `M(q0)`, rotor inertia included): joint 1
-/// gets joint 2's `K/M_jj`, joints 4 and 6 joint 5's, so that each has the closed-loop
-/// frequency and damping of its planar counterpart. Provisional: not yet checked by a spatial
-/// linearisation (the wrists' inertias are far below joint 5's, so joint 5's gains as they are
-/// make the 2 ms loop unstable on joints 4 and 6).
+/// The inertia-matched gains of the whole arms ([`control::spatial_gains`]) with the thesis'
+/// planar joint gains.
 fn inertia_matched_gains(
     cell: &SpatialCell,
     q0: &Pair<6>,
-    maps: &[[usize; 3]; 2],
 ) -> (
     control::grasp::BlockPair<6, 6>,
     control::grasp::BlockPair<6, 6>,
 ) {
-    let (kp, kd) = (ThesisGains::JOINT_KP, ThesisGains::JOINT_KD);
-    let per_arm = |k: usize, gains: &[f64; 3]| {
-        let arm = &cell.arms[k];
-        let mut ws = robot::Workspace::new(&arm.model);
-        let m = robot::crba(&arm.model, &mut ws, q0[k].as_slice()).clone();
-        let [j2, _, j5] = maps[k];
-        let mut d = [0.0; 6];
-        for (p, &s) in maps[k].iter().enumerate() {
-            d[s] = gains[p];
-        }
-        for s in (0..6).filter(|s| !maps[k].contains(s)) {
-            let like = if s == 0 { j2 } else { j5 };
-            let p = maps[k].iter().position(|&x| x == like).unwrap();
-            d[s] = gains[p] * m[(s, s)] / m[(like, like)];
-        }
-        Matrix6::from_diagonal(&SVector::<f64, 6>::from(d))
-    };
-    (
-        [per_arm(0, &kp), per_arm(1, &kp)],
-        [per_arm(0, &kd), per_arm(1, &kd)],
+    control::spatial_gains::inertia_matched_gains(
+        cell,
+        q0,
+        &ThesisGains::JOINT_KP,
+        &ThesisGains::JOINT_KD,
     )
 }
 
@@ -330,7 +309,7 @@ fn squeezing(
     let predicted = control::spatial_steady_state::predict_spatial(
         &mut reg.clone(),
         spatial,
-        object,
+        &control::spatial_steady_state::SpatialObject::Held(object),
         reg.joint_references(),
     )
     .unwrap();
@@ -342,7 +321,7 @@ fn squeezing(
 /// planar position gain on all three axes, the planar orientation gain about all three) and the
 /// inertia-matched joint damping.
 fn whole_arm_law(spatial: &SpatialCell, q0: &Pair<6>, operational: bool, alpha: f64) -> SpatialLaw {
-    let (kp, kd) = inertia_matched_gains(spatial, q0, &spatial.planar_joints);
+    let (kp, kd) = inertia_matched_gains(spatial, q0);
     if operational {
         let kp6 =
             ThesisGains::task_kp().map(|k| position_orientation_block::<6>(k[(0, 0)], k[(2, 2)]));
@@ -404,17 +383,7 @@ fn whole_arms(
     let file = root().join("scenarios/compress-5mm.toml");
     let s = Scenario::from_file(&file, &[format!("plant.kind=\"{plant}\"")]).unwrap();
     let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
-    let arms = [0, 1].map(|k| {
-        let full = &cell.arms[k].model;
-        let slides: Vec<(usize, f64)> = cell.arms[k]
-            .braked
-            .iter()
-            .copied()
-            .filter(|&(j, _)| full.joints[j].kind == JointKind::Prismatic)
-            .collect();
-        let model = robot::lock_joints(full, &slides).unwrap();
-        scenario::spec::plant_arm(&cell.arms[k], &model, q0[k].as_slice())
-    });
+    let arms = scenario::spatial::whole_arm_plants(cell, &q0);
     let config = spec.plant_config(arms, spec.object.model());
     let object = match &config.object {
         sim::ObjectModel::Compliant { stiffness, damping } => {
@@ -582,7 +551,7 @@ fn the_inertia_matched_gains_keep_the_sampled_spatial_loop_stable() {
             (
                 "joint, matched",
                 true,
-                joint(inertia_matched_gains(&spatial, &q0, &maps), alpha),
+                joint(inertia_matched_gains(&spatial, &q0), alpha),
             ),
             (
                 "joint, joint 5's gains on the wrists",

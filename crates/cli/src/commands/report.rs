@@ -175,6 +175,7 @@ pub fn run_report(args: &Args) -> Result<(), CliError> {
         "## Steady-state internal forces\n\nMean over the last 0.5 s of each run, true wrenches. The rigid force-loop variants do not settle: through a rigid contact the force loop is a sampled loop of gain K_f = 3.5 > 1 (it settles, at α (1 + K_f)⁻¹ of the α = 1 force, for K_f < 1; see `tests/cli_scenarios.rs`).\n\n{table}"
     );
     beam_section(&mut md, &figure)?;
+    spatial_section(&mut md)?;
     let tracking = tracking
         .join()
         .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
@@ -788,6 +789,54 @@ fn beam_steady_states(md: &mut String) -> Result<(), CliError> {
             pct(f, fp),
             difference(mu, mup, "N·m"),
             if o.settled { "yes" } else { "**no**" }
+        );
+    }
+    let _ = writeln!(md);
+    Ok(())
+}
+
+/// spatial-squeeze on both plants: the six components of the internal wrench of every variant
+/// beside the 6-D predictor's.
+fn spatial_section(md: &mut String) -> Result<(), CliError> {
+    let mut rows = Vec::new();
+    let mut order = Vec::new();
+    for plant in ["rapier", "reference"] {
+        let (scenario, runs) = run_variants(
+            "spatial-squeeze",
+            &[format!("plant.kind=\"{plant}\"")],
+            &[],
+            None,
+        )?;
+        order = scenario.runs.iter().map(|r| r.name.clone()).collect();
+        rows.extend(runs.into_iter().map(|(o, _)| o));
+    }
+    rows.sort_by_key(|o| order.iter().position(|v| *v == o.name));
+    let _ = writeln!(
+        md,
+        "## Beyond the plane: spatial-squeeze on the whole arms\n\nThe laws of dimension 6 on both arms' six revolute joints (`arms = \"whole\"`, the slide braked): 5 mm of squeeze and 0.005 rad of twist about the object's axis, the object 0.10 m out of the plane and turned 0.2 rad about the vertical. The internal wrench `h_int` in W (N, N·m; the object's axis is W's y, compression negative), mean over the last 0.5 s, true wrenches; second line of each pair: the 6-D predictor. The rigid force loops with K_f = 3.5 do not settle, as in the plane.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| variant | plant | f_x | f_y | f_z | μ_x | μ_y | μ_z | settled |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let six = |v: &[f64; 6]| {
+        format!(
+            "{:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4}",
+            v[0], v[1], v[2], v[3], v[4], v[5]
+        )
+    };
+    for o in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |\n| | predicted | {} | |",
+            variant_cell(&o.name),
+            match o.plant {
+                scenario::spec::PlantKind::Rapier => "Rapier",
+                scenario::spec::PlantKind::Reference => "reference",
+            },
+            six(&o.steady_state.internal_force_world),
+            if o.settled { "yes" } else { "**no**" },
+            six(&o.predicted.internal_force_world),
         );
     }
     let _ = writeln!(md);

@@ -325,6 +325,12 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
     if kinematic {
         return print_kinematic_table(scenario, entries);
     }
+    let spatial = entries.iter().any(
+        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.spatial.is_some()),
+    );
+    if spatial {
+        return print_spatial_table(scenario, entries);
+    }
     println!("{} — {}", scenario.name, scenario.description);
     println!(
         "steady state = mean over the last window; internal force h_int in the planar frame, compression negative\n"
@@ -378,6 +384,91 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
             if o.sensor_saturated { "yes" } else { "no" },
             o.wall_time_s,
             o.sim_time_s / o.wall_time_s.max(1e-9),
+        );
+    }
+}
+
+/// The spatial form (`arms = "whole"`): the six components of `h_int` (W) beside the 6-D
+/// predictor's, the largest difference against the 1 % / 0.05 N / 0.005 N·m criterion, the
+/// 6-D task errors and the peak internal wrench during the motion.
+fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
+    println!("{} — {}", scenario.name, scenario.description);
+    println!(
+        "steady state = mean over the last window; h_int = [f; μ] in W (N, N·m), compression negative; \
+         second line: the 6-D predictor; worst = largest |measured − predicted| / max(1 % of it, 0.05 N or 0.005 N·m)\n"
+    );
+    let w = name_width(entries);
+    println!(
+        "{:<w$} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>6} {:>9} {:>9} {:>7} {:>5} {:>7} {:>6}",
+        "variant",
+        "f_x",
+        "f_y",
+        "f_z",
+        "μ_x",
+        "μ_y",
+        "μ_z",
+        "worst",
+        "|e_a|",
+        "|e_r|",
+        "settled",
+        "sat",
+        "wall s",
+        "RTF"
+    );
+    for entry in entries {
+        let o = match entry {
+            VariantSummary::Finished { outcome, .. } => outcome,
+            VariantSummary::Diverged { name, diverged } => {
+                println!("{name:<w$} DIVERGED: {}", diverged.cause);
+                continue;
+            }
+        };
+        let Some(f) = &o.spatial else { continue };
+        let (s, p) = (
+            &o.steady_state.internal_force_world,
+            &o.predicted.internal_force_world,
+        );
+        let worst = (0..6)
+            .map(|c| {
+                let floor = if c < 3 { 0.05 } else { 0.005 };
+                (s[c] - p[c]).abs() / (0.01 * p[c].abs()).max(floor)
+            })
+            .fold(0.0, f64::max);
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let six = |v: &[f64; 6]| {
+            format!(
+                "{:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+                v[0], v[1], v[2], v[3], v[4], v[5]
+            )
+        };
+        println!(
+            "{:<w$} {} {:>6.2} {:>9.2e} {:>9.2e} {:>7} {:>5} {:>7.2} {:>6.1}",
+            o.name,
+            six(s),
+            worst,
+            norm(&f.task_error[..6]),
+            norm(&f.task_error[6..]),
+            if o.settled { "yes" } else { "NO" },
+            if o.sensor_saturated { "yes" } else { "no" },
+            o.wall_time_s,
+            o.sim_time_s / o.wall_time_s.max(1e-9),
+        );
+        println!("{:<w$} {}", "  predicted", six(p));
+    }
+    println!("\nduring the motion: peak |h_int| component by component (W)");
+    println!(
+        "{:<w$} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+        "variant", "f_x", "f_y", "f_z", "μ_x", "μ_y", "μ_z"
+    );
+    for entry in entries {
+        let VariantSummary::Finished { outcome: o, .. } = entry else {
+            continue;
+        };
+        let Some(f) = &o.spatial else { continue };
+        let m = f.motion_internal.map(|m| m.peak);
+        println!(
+            "{:<w$} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+            o.name, m[0], m[1], m[2], m[3], m[4], m[5]
         );
     }
 }

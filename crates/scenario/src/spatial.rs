@@ -1,0 +1,592 @@
+//! Spatial regulation runs (`arms = "whole"`, chapter 7's first open question): the laws of
+//! ch. 4–5 of dimension 6 on both whole arms — six revolute joints each, the 7-axis arm's slide
+//! held by its brake at the cell's value — closed through the object, following the
+//! `[spatial]` phases from the cell's start; the steady state of all six internal components
+//! over the final window and the 6-D predictor's equilibrium beside it.
+//!
+//! The task is the `[spatial]` phases of kinematic control read the same way
+//! ([`crate::spec::SpatialPhaseSpec`]: `Δp_a`, `rot_a` in W; `Δp_r¹`, `rot_r` in frame 1), with
+//! the orientations those of the grasp frames ([`control::spatial::SpatialGrasp`]: at the
+//! start `R̄_1 = R_1`, `R̄_r = I`, away from the singularity of (2.27) at `ϑ_r = π`). The desired
+//! end-effector poses follow: `R̄_1 = R̄_a Rot(k_r, ϑ_r/2)ᵀ`, `R̄_2 = R̄_1 R̄_r`,
+//! `p_{1,2} = p_a ∓ ½ R̄_1 p_r¹`, `R_i = R̄_i S_iᵀ`.
+
+use std::path::Path;
+
+use control::spatial::SpatialKinematics;
+use control::spatial_gains::inertia_matched_gains;
+use control::spatial_steady_state::{SpatialObject, predict_spatial};
+use control::task_space_filtering::Damping;
+use control::{
+    ControlError, Controller, InternalForceLoop, KinetostaticFiltering, Pair, SpatialCell,
+    SpatialLaw, SpatialRegulator, TaskSpaceFiltering, Telemetry,
+};
+use nalgebra::{Isometry3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3};
+use ports::{Command, Measurement};
+use sim::{Plant, PlantConfig};
+
+use crate::InputError;
+use crate::cell::Cell;
+use crate::closed_loop::ClosedLoop;
+use crate::controllers::ResolvedController;
+use crate::kinematic::{SpatialPhase, SpatialTask};
+use crate::outcome::{Outcome, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, internal_world};
+use crate::sampling::Sampling;
+use crate::spec::{ObjectSpec, RunSpec};
+
+/// The desired end-effector poses of the cooperative reference `r` (grasp-frame orientations,
+/// `{p_a, R̄_a}` in W and `{p_r¹, R̄_r¹}` in frame 1) held with the grasp frames `frames`.
+pub fn end_effector_poses(
+    r: &control::clik::ClikReference,
+    frames: &[UnitQuaternion<f64>; 2],
+) -> [Isometry3<f64>; 2] {
+    let r_r = r.relative.rotation;
+    let half = UnitQuaternion::from_scaled_axis(r_r.scaled_axis() * 0.5);
+    let r1 = r.absolute.rotation * half.inverse();
+    let r2 = r1 * r_r;
+    let p_r = r1 * r.relative.translation.vector;
+    let p_a = r.absolute.translation.vector;
+    [
+        Isometry3::from_parts(
+            Translation3::from(p_a - p_r * 0.5),
+            r1 * frames[0].inverse(),
+        ),
+        Isometry3::from_parts(
+            Translation3::from(p_a + p_r * 0.5),
+            r2 * frames[1].inverse(),
+        ),
+    ]
+}
+
+/// A spatial regulator following its task: at each control instant the task's end-effector
+/// poses (inverse kinematics from the last references inside the regulator), then the law.
+#[derive(Debug, Clone)]
+pub struct SpatialTasked {
+    pub law: SpatialRegulator,
+    task: SpatialTask,
+    held: bool,
+}
+
+impl SpatialTasked {
+    pub fn new(law: SpatialRegulator, task: SpatialTask) -> Self {
+        Self {
+            law,
+            task,
+            held: false,
+        }
+    }
+
+    /// The end-effector poses the task asks at `t`.
+    pub fn poses_at(&self, t: f64) -> [Isometry3<f64>; 2] {
+        end_effector_poses(&self.task.at(t).0, &self.law.grasp().frames)
+    }
+
+    /// The poses at the end of the task.
+    pub fn goal(&self) -> [Isometry3<f64>; 2] {
+        self.poses_at(self.task.motion_time())
+    }
+
+    /// From now on the reference is the goal, whatever the time (for a linearisation).
+    pub fn hold(&mut self) -> Result<(), ControlError> {
+        self.law.set_reference(self.goal())?;
+        self.held = true;
+        Ok(())
+    }
+
+    pub fn task(&self) -> &SpatialTask {
+        &self.task
+    }
+}
+
+impl Controller for SpatialTasked {
+    fn dofs(&self) -> [usize; 2] {
+        [6, 6]
+    }
+
+    fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
+        if !self.held {
+            let target = self.poses_at(m.time);
+            if target != *self.law.reference() {
+                self.law.set_reference(target)?;
+            }
+        }
+        self.law.update(m, cmd)
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        self.law.telemetry()
+    }
+}
+
+/// The operational-space orientation gains about the two axes out of the thesis' plane (W's `y`,
+/// `z`), as a fraction of the planar orientation gain (which stays about the plane's normal).
+/// Chosen, not in the thesis: those rotations are made mostly by the wrist rolls (joints 4 and 6,
+/// 35 N·m), and the planar 130e3 N·m asks arm 2's joint 6 for more than its torque from
+/// 2.7e-4 rad of absolute orientation error on — in spatial-abs-move it stays saturated and the
+/// α = 1 law never settles. Measured over {1, 0.3, 0.1, 0.03}: 0.3 is the largest at which every
+/// operational variant of spatial-squeeze and spatial-abs-move settles on the 6-D predictor; the
+/// sampled loop keeps ρ = 0.984 (`run-scenario stability spatial-squeeze`).
+pub const OUT_OF_PLANE_ORIENTATION: f64 = 0.3;
+
+/// A planar `[x, y, ϑ]` task gain carried to the spatial axes (W): the plane's `x`, `y` (W's `y`,
+/// `z`) keep theirs, the normal (W's `x`) takes the plane's `x` (the thesis' position gains are
+/// isotropic: 130e3, 70e3 N/m); the orientation gain about the plane's normal (W's `x`), and
+/// [`OUT_OF_PLANE_ORIENTATION`] of it about W's `y` and `z`.
+fn spatial_task_gain(planar: &[f64; 3]) -> Matrix6<f64> {
+    let out = planar[2] * OUT_OF_PLANE_ORIENTATION;
+    Matrix6::from_diagonal(&SVector::<f64, 6>::from([
+        planar[0], planar[0], planar[1], planar[2], out, out,
+    ]))
+}
+
+/// `K_f` of the whole arms' loop (W): `k_f` on the forces and on the moments across `axis`,
+/// `k_f_torsion` (the resolved one; `k_f` without) on the moment about it:
+/// `blockdiag(k_f I, k_f I + (k_f,torsion − k_f) u uᵀ)`.
+fn force_gain(k_f: f64, k_f_torsion: Option<f64>, axis: Vector3<f64>) -> Matrix6<f64> {
+    let mut k = Matrix6::identity() * k_f;
+    let torsion = (k_f_torsion.unwrap_or(k_f) - k_f) * axis * axis.transpose();
+    let moments = k.fixed_view::<3, 3>(3, 3) + torsion;
+    k.fixed_view_mut::<3, 3>(3, 3).copy_from(&moments);
+    k
+}
+
+/// The 6-D law of a resolved joint or operational controller on `cell` at `q0`: the planar
+/// joint gains on joints 2, 3, 5 and their inertia-matched values on 1, 4, 6
+/// ([`inertia_matched_gains`]), `K_f` of [`force_gain`] about the object's axis at `q0`.
+pub fn spatial_law(
+    resolved: &ResolvedController,
+    cell: &SpatialCell,
+    q0: &Pair<6>,
+) -> Result<SpatialLaw, (&'static str, ControlError)> {
+    let at = |field: &'static str| move |e: ControlError| (field, e);
+    let axis = {
+        let mut ws = cell.workspace();
+        let mut kin = SpatialKinematics::zeros();
+        cell.kinematics(&mut ws, q0, &mut kin);
+        (kin.pose[1].translation.vector - kin.pose[0].translation.vector).normalize()
+    };
+    let force_loop = |k_f: f64, k_f_torsion: Option<f64>| {
+        InternalForceLoop::new(force_gain(k_f, k_f_torsion, axis), SVector::zeros())
+            .map_err(at("controller.k_f"))
+    };
+    Ok(match *resolved {
+        ResolvedController::Joint {
+            k_p,
+            k_d,
+            alpha,
+            k_f,
+            k_f_torsion,
+            force_loop: on,
+            ..
+        } => {
+            let (kp, kd) = inertia_matched_gains(cell, q0, &k_p, &k_d);
+            let mut law = KinetostaticFiltering::new(kp, kd, alpha).map_err(at("controller"))?;
+            if on {
+                law = law.with_force_loop(force_loop(k_f, k_f_torsion)?);
+            }
+            SpatialLaw::JointSpace(law)
+        }
+        ResolvedController::Operational {
+            k_p_absolute,
+            k_p_relative,
+            k_d_joint,
+            alpha,
+            k_f,
+            k_f_torsion,
+            force_loop: on,
+            ..
+        } => {
+            let (_, kd) = inertia_matched_gains(cell, q0, &[1.0; 3], &k_d_joint);
+            let kp = [
+                spatial_task_gain(&k_p_absolute),
+                spatial_task_gain(&k_p_relative),
+            ];
+            let mut law =
+                TaskSpaceFiltering::new(kp, Damping::Joint(kd), alpha).map_err(at("controller"))?;
+            if on {
+                law = law.with_force_loop(force_loop(k_f, k_f_torsion)?);
+            }
+            SpatialLaw::TaskSpace(law)
+        }
+        _ => {
+            return Err((
+                "controller.kind",
+                ControlError::BadParameter {
+                    name: "spatial law of a controller other than joint or operational",
+                    value: f64::NAN,
+                },
+            ));
+        }
+    })
+}
+
+/// Both arms as the plants see them on the whole arms: each full model with its braked prismatic
+/// joints (the 7-axis slide) locked at their values, at rest at `q0` (their six revolute joints).
+pub fn whole_arm_plants(cell: &Cell, q0: &Pair<6>) -> [sim::ArmPlant; 2] {
+    [0, 1].map(|k| {
+        let full = &cell.arms[k].model;
+        let slides: Vec<(usize, f64)> = cell.arms[k]
+            .braked
+            .iter()
+            .copied()
+            .filter(|&(j, _)| full.joints[j].kind == robot::model::JointKind::Prismatic)
+            .collect();
+        let model = robot::lock_joints(full, &slides).expect("the cell's brakes are valid");
+        crate::spec::plant_arm(&cell.arms[k], &model, q0[k].as_slice())
+    })
+}
+
+/// The set-up of a spatial regulation run: the true spatial cell, the start, the controller
+/// (its own model of the dynamics) following the task, the plant configuration.
+#[derive(Debug, Clone)]
+pub struct SpatialSetup {
+    pub truth: SpatialCell,
+    pub q0: Pair<6>,
+    pub law: SpatialTasked,
+    pub config: PlantConfig,
+    /// The object's true mass, kg.
+    pub object_mass: f64,
+}
+
+impl SpatialSetup {
+    pub fn new(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Self, InputError> {
+        let bad = |field: &str, e: String| {
+            InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
+        };
+        let truth = SpatialCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
+        let start = cell
+            .start_pose(&cell.start)
+            .expect("checked when the cell was loaded");
+        let q0 = truth.from_full(&start.q_full);
+        let resolved = spec.controller();
+        let estimates = *resolved
+            .estimates()
+            .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
+        let law = spatial_law(&resolved, &truth, &q0).map_err(|(f, e)| bad(f, e.to_string()))?;
+        let object_mass = match spec.object {
+            ObjectSpec::Rigid { mass, .. } => mass,
+            _ => 0.0,
+        };
+        let model = truth.with_scaled_dynamics(estimates.arm_mass);
+        let reg = SpatialRegulator::new(
+            model,
+            law,
+            &q0,
+            estimates.object_mass.unwrap_or(object_mass),
+        )
+        .map_err(|e| bad("controller", e.to_string()))?;
+        let task = spatial_task(spec, &reg);
+        Ok(Self {
+            config: spec.plant_config(whole_arm_plants(cell, &q0), spec.object.model()),
+            law: SpatialTasked::new(reg, task),
+            truth,
+            q0,
+            object_mass,
+        })
+    }
+
+    /// The predictor's equilibrium at the task's goal (the true cell, the plants' object).
+    pub fn predict(&self, law: &SpatialTasked) -> Result<Predicted, ControlError> {
+        let mut reg = law.law.clone();
+        reg.set_reference(law.goal())?;
+        let mut kin = SpatialKinematics::zeros();
+        self.truth
+            .kinematics(&mut self.truth.workspace(), &self.q0, &mut kin);
+        let held = self.config.object.held_object(&kin.pose[0], &kin.pose[1]);
+        let object = match &held {
+            Some(h) => SpatialObject::Held(h.as_ref()),
+            None => SpatialObject::Rigid {
+                mass: self.object_mass,
+                rest: kin.pose,
+            },
+        };
+        let guess = *reg.joint_references();
+        let ss = predict_spatial(&mut reg, &self.truth, &object, &guess)?;
+        // The law's errors at the equilibrium (its telemetry).
+        reg.torque_at(&ss.q, &[SVector::zeros(); 2], &ss.wrench)?;
+        Ok(Predicted {
+            state: ss,
+            telemetry: *reg.telemetry(),
+        })
+    }
+}
+
+/// The predictor's equilibrium and the law's telemetry there.
+#[derive(Debug, Clone)]
+pub struct Predicted {
+    pub state: control::spatial_steady_state::SpatialSteadyState,
+    pub telemetry: Telemetry,
+}
+
+/// The predictor's steady state of a spatial variant at its goal, without running it (what its
+/// run's `predicted` holds).
+pub fn predict_steady(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Steady, RunError> {
+    let setup = SpatialSetup::new(spec, cell, file)?;
+    let p = setup
+        .predict(&setup.law)
+        .map_err(|error| RunError::Control {
+            variant: spec.name.clone(),
+            time: 0.0,
+            error,
+        })?;
+    Ok(steady(
+        &sample(&p.state.internal, &p.telemetry),
+        cell,
+        &setup.truth,
+    ))
+}
+
+/// The `[spatial]` phases from the start of `reg` (its grasp frames: `R̄_a,0 = R_1,0`, `R̄_r = I`).
+fn spatial_task(spec: &RunSpec, reg: &SpatialRegulator) -> SpatialTask {
+    let x = reg.reference();
+    let frames = reg.grasp().frames;
+    let r1 = x[0].rotation * frames[0];
+    let r2 = x[1].rotation * frames[1];
+    let p_a = (x[0].translation.vector + x[1].translation.vector) * 0.5;
+    let p_r1 = r1.inverse() * (x[1].translation.vector - x[0].translation.vector);
+    let phases = spec
+        .spatial
+        .as_ref()
+        .map(|s| s.phases.iter().map(SpatialPhase::from).collect())
+        .unwrap_or_default();
+    SpatialTask {
+        absolute: Isometry3::from_parts(
+            Translation3::from(p_a),
+            cooperative::absolute_pose::absolute_orientation(&r1, &r2),
+        ),
+        relative: Isometry3::from_parts(Translation3::from(p_r1), r1.inverse() * r2),
+        phases,
+    }
+}
+
+/// Values summed over the window: `h_int` (6, W), task errors (12), joint errors (12).
+const SUMS: usize = 30;
+
+fn sample(world: &nalgebra::Vector6<f64>, t: &Telemetry) -> [f64; SUMS] {
+    let mut v = [0.0; SUMS];
+    v[..6].copy_from_slice(world.as_slice());
+    v[6..18].copy_from_slice(&t.task_error[..12]);
+    for k in 0..2 {
+        v[18 + 6 * k..24 + 6 * k].copy_from_slice(&t.joint_error[k][..6]);
+    }
+    v
+}
+
+/// The common [`Steady`] figures of 6-D values: `h_int` in W and its planar projection, the
+/// task errors projected on the plane (`[x, y]` of the position errors, the normal component
+/// of the orientation errors: `sin(ϑ̃/2)` of a planar motion), the planar joints' errors.
+fn steady(v: &[f64], cell: &Cell, truth: &SpatialCell) -> Steady {
+    let plane = &cell.plane;
+    let three = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
+    let mut s = Steady::default();
+    s.internal_force_world.copy_from_slice(&v[..6]);
+    s.internal_force_planar = plane.wrench(&three(&v[0..3]), &three(&v[3..6])).into();
+    for (k, out) in [&mut s.absolute_error, &mut s.relative_error]
+        .into_iter()
+        .enumerate()
+    {
+        let e = &v[6 + 6 * k..12 + 6 * k];
+        let p = plane.project(&three(&e[0..3]));
+        *out = [p.x, p.y, three(&e[3..6]).dot(&plane.normal())];
+    }
+    for k in 0..2 {
+        for (p, &j) in truth.planar_joints[k].iter().enumerate() {
+            s.joint_error[3 * k + p] = v[18 + 6 * k + j];
+        }
+    }
+    s
+}
+
+/// A spatial regulation run in progress.
+pub(crate) struct SpatialRun<'a> {
+    spec: &'a RunSpec,
+    cell: &'a Cell,
+    setup: SpatialSetup,
+    law: Option<SpatialTasked>,
+    resolved: ResolvedController,
+    window_start: usize,
+    sum: [f64; SUMS],
+    /// Sums of the deviations of `h_int` (W, then its planar projection) from their first
+    /// values in the window and of their squares (the variance without cancellation).
+    sum_dev: [f64; 9],
+    sum_dev_sq: [f64; 9],
+    first: Option<[f64; SUMS]>,
+    last: [f64; SUMS],
+    saturated: bool,
+    /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
+    motion_until: f64,
+    motion: [RmsPeakSum; 6],
+}
+
+impl<'a> SpatialRun<'a> {
+    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
+        let setup = SpatialSetup::new(spec, cell, file)?;
+        let period = ports::CONTROL_PERIOD;
+        let ticks = (spec.duration / period).round() as usize;
+        Ok(Self {
+            motion_until: setup.law.task().motion_time().min(spec.duration),
+            motion: Default::default(),
+            law: Some(setup.law.clone()),
+            setup,
+            spec,
+            cell,
+            resolved: spec.controller(),
+            window_start: ticks
+                .saturating_sub((spec.steady_state_window / period).round() as usize),
+            sum: [0.0; SUMS],
+            sum_dev: [0.0; 9],
+            sum_dev_sq: [0.0; 9],
+            first: None,
+            last: [0.0; SUMS],
+            saturated: false,
+        })
+    }
+}
+
+impl crate::experiment::Experiment for SpatialRun<'_> {
+    type Law = SpatialTasked;
+
+    fn plant_config(&self) -> &PlantConfig {
+        &self.setup.config
+    }
+
+    fn law(&mut self) -> Result<SpatialTasked, RunError> {
+        Ok(self.law.take().expect("the law is taken once"))
+    }
+
+    fn sampling(&self) -> Sampling {
+        let c = &self.spec.controller;
+        Sampling::new(c.velocity, c.delay, ports::CONTROL_PERIOD)
+    }
+
+    fn observe(
+        &mut self,
+        tick: usize,
+        lp: &ClosedLoop<dyn Plant, SpatialTasked>,
+        on_tick: &mut dyn FnMut(&Tick),
+    ) {
+        let m = &lp.measurement;
+        let world = internal_world(lp.plant.truth());
+        self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
+        on_tick(&Tick {
+            time: m.time,
+            measurement: m,
+            telemetry: lp.controller.telemetry(),
+            truth: lp.plant.truth(),
+            reference: &self.cell.start,
+            spatial_reference: None,
+            command: &lp.command,
+            internal_world: world,
+        });
+        // From the first tick after a step (at t = 0 the plants' wrenches are their guesses).
+        if m.time > 0.0 && m.time <= self.motion_until + 1e-9 {
+            for (sum, x) in self.motion.iter_mut().zip(world.iter()) {
+                sum.add(*x);
+            }
+        }
+        if tick >= self.window_start {
+            let v = sample(&world, lp.controller.telemetry());
+            self.sum.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
+            let first = *self.first.get_or_insert(v);
+            let planar = |v: &[f64]| -> [f64; 3] {
+                let three = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
+                self.cell
+                    .plane
+                    .wrench(&three(&v[0..3]), &three(&v[3..6]))
+                    .into()
+            };
+            let (now, then) = (planar(&v), planar(&first));
+            for k in 0..9 {
+                let d = if k < 6 {
+                    v[k] - first[k]
+                } else {
+                    now[k - 6] - then[k - 6]
+                };
+                self.sum_dev[k] += d;
+                self.sum_dev_sq[k] += d * d;
+            }
+            self.last = v;
+        }
+    }
+
+    fn finish(
+        self,
+        lp: ClosedLoop<dyn Plant, SpatialTasked>,
+        ticks: usize,
+    ) -> Result<Outcome, RunError> {
+        let spec = self.spec;
+        let n = (ticks - self.window_start).max(1) as f64;
+        let mean = self.sum.map(|s| s / n);
+        let first = self.first.unwrap_or_default();
+        let drift: Vec<f64> = self.last.iter().zip(&first).map(|(l, f)| l - f).collect();
+        let window_std = [0, 1, 2, 3, 4, 5].map(|k| {
+            let mean_dev = self.sum_dev[k] / n;
+            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
+                .max(0.0)
+                .sqrt()
+        });
+        // Settled as a planar run: each internal component steady (1 % or 0.5 N, N·m) and the
+        // task errors no longer moving (1 % of their value or 1e-4 m, rad).
+        let settled = (0..6).all(|k| {
+            let tol = (0.01 * mean[k].abs()).max(0.5);
+            window_std[k] < tol && drift[k].abs() < tol
+        }) && (6..18).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
+        let truth = lp.plant.truth();
+        let predicted = self
+            .setup
+            .predict(&lp.controller)
+            .map_err(|error| RunError::Control {
+                variant: spec.name.clone(),
+                time: truth.time,
+                error,
+            })?;
+        let p = &predicted.state;
+        let p_sample = sample(&p.internal, &predicted.telemetry);
+        let mut figures = SpatialFigures {
+            window_std,
+            predictor_residual: p.residual,
+            predictor_iterations: p.iterations,
+            motion_internal: self.motion.map(|m| m.figures()),
+            ..SpatialFigures::default()
+        };
+        figures.task_error.copy_from_slice(&mean[6..18]);
+        figures.joint_error.copy_from_slice(&mean[18..30]);
+        figures
+            .predicted_task_error
+            .copy_from_slice(&p_sample[6..18]);
+        figures
+            .predicted_joint_error
+            .copy_from_slice(&p_sample[18..30]);
+        for k in 0..2 {
+            figures.predicted_q[6 * k..6 * k + 6].copy_from_slice(p.q[k].as_slice());
+        }
+        let planar_std = [6, 7, 8].map(|k| {
+            let mean_dev = self.sum_dev[k] / n;
+            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
+                .max(0.0)
+                .sqrt()
+        });
+        Ok(Outcome {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            space: spec.controller.kind,
+            alpha: self.resolved.alpha(),
+            force_loop: self.resolved.force_loop(),
+            object: spec.object.kind(),
+            plant: spec.plant.kind,
+            steady_state: steady(&mean, self.cell, &self.setup.truth),
+            drift: steady(&drift, self.cell, &self.setup.truth),
+            window_std: planar_std,
+            settled,
+            predicted: steady(&p_sample, self.cell, &self.setup.truth),
+            sensor_saturated: self.saturated,
+            torque_saturations: truth.torque_saturations,
+            runaway_peaks: lp.plant.core().runaway.peaks,
+            sim_time_s: truth.time,
+            wall_time_s: 0.0,
+            kinematic: None,
+            motion: None,
+            spatial: Some(figures),
+        })
+    }
+}
