@@ -314,32 +314,20 @@ fn spatial_spectrum(
         .iter()
         .flat_map(|q| q.iter().copied())
         .collect();
-    let mut loop_ = SampledLoop::new(
+    let (eigenvalues, residual) = linearise_at_rest(
         plant,
         law,
+        &q,
         Sampling::new(spec.controller.velocity, spec.controller.delay, period),
         period,
         &spec.name,
-    );
-    let x = loop_
-        .lp
-        .plant
-        .rest_state(&q)
-        .map_err(|e| RunError::Analysis {
-            variant: spec.name.clone(),
-            reason: e.to_string(),
-        })?;
-    loop_.plant_len = x.len();
-    let x0 = loop_.at_rest(&x)?;
-    let fx0 = loop_.map(&x0)?;
-    let a = one_period_jacobian(&mut loop_, &x0)?;
-    let eigenvalues = balanced_eigenvalues(a, &spec.name)?;
+    )?;
     Ok(Spectrum::of(
         spec,
         eigenvalues,
         period,
         "predicted equilibrium",
-        (fx0 - x0).amax(),
+        residual,
         None,
     ))
 }
@@ -356,13 +344,27 @@ pub fn rest_spectrum<P: Plant + PlantState, C: Controller>(
     period: f64,
     name: &str,
 ) -> Result<(Vec<(f64, f64)>, f64), RunError> {
-    let mut loop_ = SampledLoop::new(
+    linearise_at_rest(
         plant,
         controller,
+        q,
         Sampling::new(crate::sampling::VelocitySource::Exact, 0, period),
         period,
         name,
-    );
+    )
+}
+
+/// The eigenvalues and the fixed-point residual of the one-period map of `controller` on
+/// `plant` through `sampling`, about the rest state at `q`.
+fn linearise_at_rest<P: Plant + PlantState, C: Controller>(
+    plant: P,
+    controller: C,
+    q: &[f64],
+    sampling: Sampling,
+    period: f64,
+    name: &str,
+) -> Result<(Vec<(f64, f64)>, f64), RunError> {
+    let mut loop_ = SampledLoop::new(plant, controller, sampling, period, name);
     let x = loop_
         .lp
         .plant
