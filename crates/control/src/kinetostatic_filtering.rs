@@ -11,7 +11,7 @@ use crate::error::ControlError;
 use crate::gains::check_filtered_pd;
 use crate::grasp::{BlockPair, Pair};
 use crate::regulation::{
-    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, solve_transpose,
+    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, solve_transpose_sigma,
 };
 
 /// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set).
@@ -53,24 +53,45 @@ impl<const M: usize> KinetostaticFiltering<M> {
         q: &Pair<M>,
         q_d: &Pair<M>,
     ) -> Result<Pair<M>, ControlError> {
+        self.proportional_wrench_sigma(jacobian, q, q_d)
+            .map(|(y, _)| y)
+    }
+
+    /// [`Self::proportional_wrench`] and the `σ_min(J_i)` its solves checked.
+    fn proportional_wrench_sigma(
+        &self,
+        jacobian: &BlockPair<M, M>,
+        q: &Pair<M>,
+        q_d: &Pair<M>,
+    ) -> Result<(Pair<M>, [f64; 2]), ControlError> {
         let mut y = [nalgebra::SVector::<f64, M>::zeros(); 2];
+        let mut sigma = [0.0; 2];
         for i in 0..2 {
             let kq = self.kp[i] * (q_d[i] - q[i]);
-            y[i] = solve_transpose(i, &jacobian[i], &q[i], &kq)?;
+            (y[i], sigma[i]) = solve_transpose_sigma(i, &jacobian[i], &q[i], &kq)?;
         }
-        Ok(y)
+        Ok((y, sigma))
     }
 
     /// Joint torques at `s` for the joint references `q_d`. Fails (no panic) if a `J_i` is
     /// singular, since the law needs `J⁻ᵀ`.
     pub fn torque(&self, s: &RegulationInputs<M>, q_d: &Pair<M>) -> Result<Pair<M>, ControlError> {
-        let y = self.proportional_wrench(&s.jacobian, &s.q, q_d)?;
+        self.torque_sigma(s, q_d).map(|(tau, _)| tau)
+    }
+
+    /// [`Self::torque`] and the `σ_min(J_i)` the law checked on the way (for a telemetry).
+    pub fn torque_sigma(
+        &self,
+        s: &RegulationInputs<M>,
+        q_d: &Pair<M>,
+    ) -> Result<(Pair<M>, [f64; 2]), ControlError> {
+        let (y, sigma) = self.proportional_wrench_sigma(&s.jacobian, &s.q, q_d)?;
         let x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let extra = [
             s.gravity[0] - self.kd[0] * s.qd[0],
             s.gravity[1] - self.kd[1] * s.qd[1],
         ];
-        Ok(map_to_joints(&s.jacobian, &x, &extra))
+        Ok((map_to_joints(&s.jacobian, &x, &extra), sigma))
     }
 }
 

@@ -63,6 +63,17 @@ pub fn solve_transpose<const M: usize>(
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
 ) -> Result<SVector<f64, M>, ControlError> {
+    solve_checked(arm, j, &j.transpose(), q, x).map(|(v, _)| v)
+}
+
+/// [`solve_transpose`] and the `σ_min(J_i)` it checked (so that a caller's telemetry need not
+/// compute it again).
+pub fn solve_transpose_sigma<const M: usize>(
+    arm: usize,
+    j: &SMatrix<f64, M, M>,
+    q: &SVector<f64, M>,
+    x: &SVector<f64, M>,
+) -> Result<(SVector<f64, M>, f64), ControlError> {
     solve_checked(arm, j, &j.transpose(), q, x)
 }
 
@@ -74,17 +85,17 @@ pub fn solve_jacobian<const M: usize>(
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
 ) -> Result<SVector<f64, M>, ControlError> {
-    solve_checked(arm, j, j, q, x)
+    solve_checked(arm, j, j, q, x).map(|(v, _)| v)
 }
 
-/// `a x = b` for `a` = `J` or `Jᵀ`, refused when `J` is singular.
+/// `a x = b` for `a` = `J` or `Jᵀ`, refused when `J` is singular; with `σ_min(J)`.
 fn solve_checked<const M: usize>(
     arm: usize,
     j: &SMatrix<f64, M, M>,
     a: &SMatrix<f64, M, M>,
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
-) -> Result<SVector<f64, M>, ControlError> {
+) -> Result<(SVector<f64, M>, f64), ControlError> {
     let s = sigma_min(j);
     let singular = || ControlError::SingularJacobian {
         arm,
@@ -95,7 +106,9 @@ fn solve_checked<const M: usize>(
     if s.is_nan() || s < SINGULAR_TOLERANCE {
         return Err(singular());
     }
-    crate::linalg::solve(a, x).ok_or_else(singular)
+    crate::linalg::solve(a, x)
+        .map(|v| (v, s))
+        .ok_or_else(singular)
 }
 
 /// The internal-force loop of eqs. (4.26) and (5.46): the wrench term

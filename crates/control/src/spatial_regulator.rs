@@ -160,9 +160,13 @@ impl SpatialRegulator {
             &SpatialCooperative::of(&self.kin.pose, &self.grasp),
             &self.desired,
         );
-        let tau = match &self.law {
-            SpatialLaw::JointSpace(law) => law.torque(&s, &self.q_d)?,
-            SpatialLaw::TaskSpace(law) => law.torque(&s, &e_t)?,
+        // The joint law checks σ_min(J_i) before its J⁻ᵀ solves: the telemetry takes those.
+        let (tau, sigma) = match &self.law {
+            SpatialLaw::JointSpace(law) => law.torque_sigma(&s, &self.q_d)?,
+            SpatialLaw::TaskSpace(law) => (
+                law.torque(&s, &e_t)?,
+                [sigma_min(&s.jacobian[0]), sigma_min(&s.jacobian[1])],
+            ),
         };
         let t = &mut self.telemetry;
         t.task_error[..6].copy_from_slice(e_t[0].as_slice());
@@ -170,7 +174,7 @@ impl SpatialRegulator {
         for i in 0..2 {
             let e = self.q_d[i] - q[i];
             t.joint_error[i][..6].copy_from_slice(e.as_slice());
-            t.sigma_min[i] = sigma_min(&s.jacobian[i]);
+            t.sigma_min[i] = sigma[i];
         }
         t.internal_wrench
             .copy_from_slice(s.grasp.internal(h).as_slice());
