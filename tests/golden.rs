@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 9] = [
+const SCENARIOS: [&str; 10] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -38,13 +38,15 @@ const SCENARIOS: [&str; 9] = [
     "track-circle",
     "abs-move-fast",
     "squeeze-while-moving",
+    "spatial-squeeze",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
-const STABILITY: [&str; 4] = [
+const STABILITY: [&str; 5] = [
     "compress-5mm",
     "abs-move",
     "alpha0-drift",
     "compress-5mm-beam",
+    "spatial-squeeze",
 ];
 
 fn golden(name: &str) -> std::path::PathBuf {

@@ -41,9 +41,10 @@ pub struct RunSpec {
     pub speed: f64,
     #[serde(default = "SensorSpec::ati")]
     pub sensor: SensorSpec,
-    /// The spatial task of kinematic control (ch. 3, `controller.kind = "kinematic"`): the
-    /// start and the phases. Required by that kind, refused by the others (whose task is the
-    /// planar `phases`).
+    /// The spatial task: of kinematic control (ch. 3, `controller.kind = "kinematic"`: its
+    /// start and phases) and of the whole arms (`arms = "whole"`: the phases, from the cell's
+    /// start). Required by those, refused by the planar laws (whose task is the planar
+    /// `phases`).
     #[serde(default)]
     pub spatial: Option<SpatialTaskSpec>,
     /// Which joints the regulation laws drive: `"planar"` (the default, the thesis' set-up:

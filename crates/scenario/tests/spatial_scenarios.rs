@@ -231,8 +231,9 @@ fn the_rigid_alpha_1_scalings_4_28_and_5_49_hold_component_wise() {
 
 /// At the 6-D predictor's equilibrium of every spatial-squeeze variant the closed forms of
 /// ch. 4–5 hold: the first lines (the external balance) vanish and the second give the internal
-/// wrench — (4.8)/(4.28) in joint space, (5.24)/(5.49) in operational space — and (4.18)/(5.40)
-/// with a 2 kg rigid object the controller thinks weighs 1 kg.
+/// wrench — (4.8)/(4.28) in joint space, (5.24)/(5.49) in operational space — (4.18)/(5.40)
+/// with a 2 kg rigid object the controller thinks weighs 1 kg, and (4.24)/(5.44) ⚠ with the
+/// arms' masses misjudged by ∓5 %.
 #[test]
 fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
     let cell = cell();
@@ -248,7 +249,17 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
     .into_iter()
     .filter(|r| r.name.ends_with("-rigid"))
     .collect();
-    for (runs, mass) in [(specs("spatial-squeeze", &[]), 0.0), (heavy, 2.0)] {
+    // The controller's arm model 5 % light on arm 1 and 5 % heavy on arm 2: (4.24)/(5.44) with
+    // the ⚠ corrected sign of their second lines.
+    let arm_error = specs(
+        "spatial-squeeze",
+        &["controller.arm_mass_estimate=[0.95, 1.05]"],
+    );
+    for (runs, mass) in [
+        (specs("spatial-squeeze", &[]), 0.0),
+        (heavy, 2.0),
+        (arm_error, 0.0),
+    ] {
         for spec in runs {
             let rigid = spec.name.ends_with("-rigid");
             let setup = SpatialSetup::new(&spec, &cell, &path).unwrap();
@@ -262,9 +273,16 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
             let estimate = if rigid && mass > 0.0 { 1.0 } else { weight };
             // g_e − ĝ_e = [−(m − m̂) g; 0], g the cell's gravity (W).
             let g = -setup.truth.gravity * (weight - estimate);
+            // g − ĝ: the true cell's gravity torques at q minus the controller's model's.
+            let gravity_at = |cell: &control::SpatialCell| {
+                let mut kin = control::spatial::SpatialKinematics::zeros();
+                cell.kinematics(&mut cell.workspace(), &q, &mut kin);
+                kin.gravity
+            };
+            let (true_g, model_g) = (gravity_at(&setup.truth), gravity_at(reg.cell()));
             let errors = GravityErrors {
                 object: Vector6::new(g.x, g.y, g.z, 0.0, 0.0, 0.0),
-                arms: [SVector::zeros(); 2],
+                arms: [true_g[0] - model_g[0], true_g[1] - model_g[1]],
             };
             let form = match reg.law() {
                 SpatialLaw::JointSpace(l) => joint_space_steady_state(
@@ -288,8 +306,9 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
             }
             .unwrap();
             let diff = (form.internal_wrench - p.state.internal).amax();
+            let arms_off = errors.arms[0].amax().max(errors.arms[1].amax());
             println!(
-                "{} (object {mass} kg): h_int {:.4?}, closed form − predictor {diff:.1e}, external residual {:.1e}",
+                "{} (object {mass} kg, |g − ĝ| {arms_off:.2} N·m): h_int {:.4?}, closed form − predictor {diff:.1e}, external residual {:.1e}",
                 spec.name,
                 p.state.internal.as_slice(),
                 form.external_residual.amax()
