@@ -21,7 +21,8 @@ def without_wall(entry):
 @pytest.mark.parametrize(
     "scenario,variant",
     [("compress-5mm", "joint-a05-loop"), ("compress-5mm", "operational-a1-rigid"),
-     ("compress-5mm", "master-slave"), ("clik-singular", None)],
+     ("compress-5mm", "master-slave"), ("clik-singular", None),
+     ("spatial-squeeze", "joint-a05-loop")],
 )
 def test_summary_and_log_equal_the_cli(cli, tmp_path, scenario, variant, plant):
     sc = ct.Scenario.load(scenario)
@@ -44,6 +45,15 @@ def test_summary_and_log_equal_the_cli(cli, tmp_path, scenario, variant, plant):
         mean = s["h_int_planar"][window].mean(axis=0)
         np.testing.assert_allclose(mean, r.summary["steady_state"]["internal_force_planar"],
                                    rtol=1e-12, atol=1e-9)
+
+
+def test_a_spatial_variant_predicts_what_its_summary_holds():
+    # arms = "whole": the 6-D predictor answers `predict`, as the run's `predicted`.
+    sc = ct.Scenario.load("spatial-squeeze")
+    r = sc.run("operational-a1-rigid", plant="reference", duration=0.4)
+    p = sc.predict("operational-a1-rigid")
+    assert p["internal_force_world"] == r.summary["predicted"]["internal_force_world"]
+    assert r.summary["spatial"]["predictor_residual"] < 1e-9
 
 
 def test_threads_give_the_serial_numbers():

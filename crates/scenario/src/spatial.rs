@@ -532,9 +532,11 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
             window_std[k] < tol && drift[k].abs() < tol
         }) && (6..18).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
         let truth = lp.plant.truth();
+        // From the set-up's law, not the run's (whose inverse kinematics started from other
+        // references): the prediction is the variant's alone, as `predict_steady` gives it.
         let predicted = self
             .setup
-            .predict(&lp.controller)
+            .predict(&self.setup.law)
             .map_err(|error| RunError::Control {
                 variant: spec.name.clone(),
                 time: truth.time,

@@ -54,3 +54,14 @@ pub(crate) fn run_failed(e: RunError) -> CliError {
         e @ RunError::Analysis { .. } => CliError::Failed(e.to_string()),
     }
 }
+
+/// `x` for printing with `decimals` decimals: 0 when it rounds to zero, so that a component
+/// computed as ±1e-15 prints as `0.000` whichever sign its last bits have (reports and tables
+/// compared as text stay stable).
+pub(crate) fn tidy(x: f64, decimals: i32) -> f64 {
+    if x.abs() < 0.5 * 10f64.powi(-decimals) {
+        0.0
+    } else {
+        x
+    }
+}

@@ -438,7 +438,12 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
         let six = |v: &[f64; 6]| {
             format!(
                 "{:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
-                v[0], v[1], v[2], v[3], v[4], v[5]
+                super::tidy(v[0], 3),
+                super::tidy(v[1], 3),
+                super::tidy(v[2], 3),
+                super::tidy(v[3], 4),
+                super::tidy(v[4], 4),
+                super::tidy(v[5], 4)
             )
         };
         println!(
