@@ -387,10 +387,18 @@ impl Logbook {
         Ok(())
     }
 
+    /// The joints of arm `k`'s full model that a plant arm of `n` joints moves: all of them, all
+    /// but the braked slides (the whole arms of a spatial run), or the unbraked ones (planar).
     fn free_joints(&self, k: usize, n: usize) -> impl Iterator<Item = usize> + '_ {
         let arm = &self.cell.arms[k];
-        let all = n == arm.model.dof();
-        (0..arm.model.dof()).filter(move |i| all || !arm.braked.iter().any(|b| b.0 == *i))
+        let dof = arm.model.dof();
+        let slide = move |i: usize| arm.model.joints[i].kind == robot::model::JointKind::Prismatic;
+        let slides = arm.braked.iter().filter(|b| slide(b.0)).count();
+        let whole = n == dof - slides;
+        (0..dof).filter(move |&i| {
+            let braked = arm.braked.iter().any(|b| b.0 == i);
+            n == dof || !braked || (whole && !slide(i))
+        })
     }
 
     fn fill_joints(&mut self, tick: &Tick) {

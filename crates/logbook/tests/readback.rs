@@ -136,6 +136,54 @@ fn tf_reproduces_the_plants_end_effector_poses() {
     assert!((c - mid).norm() < 1e-12);
 }
 
+/// A whole-arm run (`arms = "whole"`: six revolute joints each, arm 2's slide braked): `/tf`
+/// puts both end effectors where the plant has them after the arms left the plane, and every
+/// one of the twelve joints carries its law's error.
+#[test]
+fn tf_reproduces_the_whole_arms_end_effector_poses() {
+    let dir = scratch("tf-whole");
+    let path = dir.join("joint-a05-loop.mcap");
+    let mut ee = [Isometry3::identity(); 2];
+    let mut errors = [[0.0; 6]; 2];
+    log_scenario("spatial-squeeze", "joint-a05-loop", 1.0, &path, &mut |t| {
+        ee = t.truth.ee;
+        for (e, t) in errors.iter_mut().zip(&t.telemetry.joint_error) {
+            e.copy_from_slice(&t[..6]);
+        }
+    });
+    let bytes = std::fs::read(&path).unwrap();
+    let last = |topic: &str| {
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(Result::unwrap)
+            .filter(|m| m.channel.topic == topic)
+            .last()
+            .unwrap()
+    };
+    let tf = FrameTransforms::decode(&last("/tf").data[..]).unwrap();
+    for (k, want) in ee.iter().enumerate() {
+        let got = pose_in_world(&tf, &format!("arm{}_ee", k + 1));
+        let dp = (got.translation.vector - want.translation.vector).norm();
+        let dr = got.rotation.angle_to(&want.rotation);
+        assert!(dp < 1e-9 && dr < 1e-9, "arm{}: {dp:e} m, {dr:e} rad", k + 1);
+    }
+    // Arm 2's joints as logged (its slide first, braked) carry the law's six errors.
+    let joints: serde_json::Value = serde_json::from_slice(&last("/arm2/joints").data).unwrap();
+    let logged: Vec<(bool, f64)> = joints
+        .as_object()
+        .unwrap()
+        .values()
+        .filter_map(|j| Some((j.get("braked")?.as_bool()?, j.get("error")?.as_f64()?)))
+        .collect();
+    assert_eq!(logged.iter().filter(|j| j.0).count(), 1, "{logged:?}");
+    let mut free: Vec<f64> = logged.iter().filter(|j| !j.0).map(|j| j.1).collect();
+    let mut want = errors[1].to_vec();
+    free.sort_by(f64::total_cmp);
+    want.sort_by(f64::total_cmp);
+    assert_eq!(free, want);
+    assert!(want.iter().all(|e| *e != 0.0), "{want:?}");
+}
+
 /// The `/scene` messages of the log at `path`, in order.
 fn scenes(path: &Path) -> Vec<SceneUpdate> {
     let bytes = std::fs::read(path).unwrap();
