@@ -112,6 +112,97 @@ pub struct MotionFigures {
     pub external_residual: RmsPeak,
 }
 
+/// Running sums over a run's steady-state window (the ticks from `start` on) of a sample vector:
+/// its mean, its drift (last minus first value) and the spread of the entries `spread` — from
+/// the sums of their deviations from their first value and of their squares, the variance
+/// without the cancellation of `E[x²] − E[x]²` (which, at 400 N, leaves a few µN of rounding as
+/// "standard deviation").
+#[derive(Debug, Clone)]
+pub(crate) struct WindowSums {
+    start: usize,
+    sum: Vec<f64>,
+    first: Option<Vec<f64>>,
+    last: Vec<f64>,
+    spread: Vec<usize>,
+    dev: Vec<f64>,
+    dev_sq: Vec<f64>,
+}
+
+impl WindowSums {
+    /// The last `window` s of a run of `ticks` control periods of `period` s, samples of `len`
+    /// entries, the spread of the entries `spread`.
+    pub(crate) fn new(
+        ticks: usize,
+        window: f64,
+        period: f64,
+        len: usize,
+        spread: &[usize],
+    ) -> Self {
+        Self {
+            start: ticks.saturating_sub((window / period).round() as usize),
+            sum: vec![0.0; len],
+            first: None,
+            last: vec![0.0; len],
+            spread: spread.to_vec(),
+            dev: vec![0.0; spread.len()],
+            dev_sq: vec![0.0; spread.len()],
+        }
+    }
+
+    /// The first tick of the window.
+    pub(crate) fn start(&self) -> usize {
+        self.start
+    }
+
+    /// Adds the sample `v` of tick `tick` (ignored before the window).
+    pub(crate) fn add(&mut self, tick: usize, v: &[f64]) {
+        if tick < self.start {
+            return;
+        }
+        self.sum.iter_mut().zip(v).for_each(|(s, x)| *s += x);
+        let first = self.first.get_or_insert_with(|| v.to_vec());
+        for (j, &k) in self.spread.iter().enumerate() {
+            let d = v[k] - first[k];
+            self.dev[j] += d;
+            self.dev_sq[j] += d * d;
+        }
+        self.last.copy_from_slice(v);
+    }
+
+    /// Ticks in the window of a run of `ticks` (at least 1).
+    fn count(&self, ticks: usize) -> f64 {
+        (ticks - self.start).max(1) as f64
+    }
+
+    pub(crate) fn mean(&self, ticks: usize) -> Vec<f64> {
+        let n = self.count(ticks);
+        self.sum.iter().map(|s| s / n).collect()
+    }
+
+    /// Last minus first value (the last value when the window saw no tick).
+    pub(crate) fn drift(&self) -> Vec<f64> {
+        let first = self.first.as_deref().unwrap_or_default();
+        self.last
+            .iter()
+            .zip(first.iter().chain(std::iter::repeat(&0.0)))
+            .map(|(l, f)| l - f)
+            .collect()
+    }
+
+    /// Standard deviation of each of the `spread` entries, in their order.
+    pub(crate) fn std(&self, ticks: usize) -> Vec<f64> {
+        let n = self.count(ticks);
+        self.dev
+            .iter()
+            .zip(&self.dev_sq)
+            .map(|(d, d2)| {
+                let mean_dev = d / n;
+                (d2 / n - mean_dev * mean_dev).max(0.0).sqrt()
+            })
+            .collect()
+    }
+}
+
 /// What one run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct Outcome {

@@ -18,7 +18,9 @@ use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
-use crate::outcome::{MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick, internal_world};
+use crate::outcome::{
+    MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick, WindowSums, internal_world,
+};
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
@@ -422,15 +424,9 @@ pub(crate) struct PlanarRun<'a> {
     config: PlantConfig,
     law: Option<PlanarTasked>,
     resolved: ResolvedController,
-    window_start: usize,
-    sum: Vec<f64>,
-    /// Sums of the planar internal force's deviations from its first value in the window and
-    /// of their squares: the variance without the cancellation of `E[x²] − E[x]²` (which, at
-    /// 400 N, leaves a few µN of rounding as "standard deviation").
-    sum_dev: [f64; 3],
-    sum_dev_sq: [f64; 3],
-    first: Option<Vec<f64>>,
-    last: Vec<f64>,
+    /// The window's sums of [`flatten`]ed steady figures, the spread of the planar internal
+    /// force (entries 6..9).
+    window: WindowSums,
     saturated: bool,
     motion: MotionSums,
 }
@@ -546,13 +542,7 @@ impl<'a> PlanarRun<'a> {
             config: plant_config(spec, cell),
             law: Some(law),
             resolved: spec.controller(),
-            window_start: ticks
-                .saturating_sub((spec.steady_state_window / period).round() as usize),
-            sum: vec![0.0; 21],
-            sum_dev: [0.0; 3],
-            sum_dev_sq: [0.0; 3],
-            first: None,
-            last: vec![0.0; 21],
+            window: WindowSums::new(ticks, spec.steady_state_window, period, 21, &[6, 7, 8]),
             saturated: false,
             motion,
         })
@@ -601,20 +591,13 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             ports::CONTROL_PERIOD,
         );
         on_tick(&tick_view);
-        if tick >= self.window_start {
+        if tick >= self.window.start() {
             let v = flatten(&steady_of(
                 lp.controller.telemetry(),
                 &world,
                 &self.cell.plane,
             ));
-            self.sum.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
-            let first = self.first.get_or_insert_with(|| v.clone());
-            for k in 0..3 {
-                let d = v[6 + k] - first[6 + k];
-                self.sum_dev[k] += d;
-                self.sum_dev_sq[k] += d * d;
-            }
-            self.last = v;
+            self.window.add(tick, &v);
         }
     }
 
@@ -624,25 +607,10 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         ticks: usize,
     ) -> Result<Outcome, RunError> {
         let spec = self.spec;
-        let n = (ticks - self.window_start).max(1) as f64;
-        let mean: Vec<f64> = self.sum.iter().map(|s| s / n).collect();
-        let drift: Vec<f64> = self
-            .last
-            .iter()
-            .zip(
-                self.first
-                    .unwrap_or_default()
-                    .iter()
-                    .chain(std::iter::repeat(&0.0)),
-            )
-            .map(|(l, f)| l - f)
-            .collect();
-        let window_std = [0, 1, 2].map(|k| {
-            let mean_dev = self.sum_dev[k] / n;
-            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
-                .max(0.0)
-                .sqrt()
-        });
+        let mean = self.window.mean(ticks);
+        let drift = self.window.drift();
+        let spread = self.window.std(ticks);
+        let window_std = [spread[0], spread[1], spread[2]];
         // Settled: the internal force steady (1 % or 0.5 N) and the task errors no longer moving
         // (their drift over the window below 1 % of their value, or 0.1 mm / 0.1 mrad).
         let settled = (0..3).all(|k| {

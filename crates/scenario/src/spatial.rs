@@ -21,6 +21,7 @@ use control::{
     ControlError, Controller, InternalForceLoop, KinetostaticFiltering, Pair, SpatialCell,
     SpatialLaw, SpatialRegulator, TaskSpaceFiltering, Telemetry,
 };
+use cooperative::planar::PlanarFrame;
 use nalgebra::{Isometry3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
 use sim::{Plant, PlantConfig};
@@ -30,7 +31,9 @@ use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
 use crate::kinematic::{SpatialPhase, SpatialTask};
-use crate::outcome::{Outcome, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, internal_world};
+use crate::outcome::{
+    Outcome, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, WindowSums, internal_world,
+};
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 
@@ -330,7 +333,7 @@ pub fn predict_steady(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Steady
             error,
         })?;
     Ok(steady(
-        &sample(&p.state.internal, &p.telemetry),
+        &sample(&p.state.internal, &p.telemetry, &cell.plane),
         cell,
         &setup.truth,
     ))
@@ -359,16 +362,24 @@ fn spatial_task(spec: &RunSpec, reg: &SpatialRegulator) -> SpatialTask {
     }
 }
 
-/// Values summed over the window: `h_int` (6, W), task errors (12), joint errors (12).
-const SUMS: usize = 30;
+/// Values summed over the window: `h_int` (6, W), task errors (12), joint errors (12), and
+/// `h_int`'s planar projection (3: for the spread of the planar components).
+const SUMS: usize = 33;
+/// The entries whose spread over the window is kept: `h_int` in W, then its planar projection.
+const SPREAD: [usize; 9] = [0, 1, 2, 3, 4, 5, 30, 31, 32];
 
-fn sample(world: &nalgebra::Vector6<f64>, t: &Telemetry) -> [f64; SUMS] {
+fn sample(world: &nalgebra::Vector6<f64>, t: &Telemetry, plane: &PlanarFrame) -> [f64; SUMS] {
     let mut v = [0.0; SUMS];
     v[..6].copy_from_slice(world.as_slice());
     v[6..18].copy_from_slice(&t.task_error[..12]);
     for k in 0..2 {
         v[18 + 6 * k..24 + 6 * k].copy_from_slice(&t.joint_error[k][..6]);
     }
+    let planar = plane.wrench(
+        &world.fixed_rows::<3>(0).into_owned(),
+        &world.fixed_rows::<3>(3).into_owned(),
+    );
+    v[30..].copy_from_slice(planar.as_slice());
     v
 }
 
@@ -404,14 +415,8 @@ pub(crate) struct SpatialRun<'a> {
     setup: SpatialSetup,
     law: Option<SpatialTasked>,
     resolved: ResolvedController,
-    window_start: usize,
-    sum: [f64; SUMS],
-    /// Sums of the deviations of `h_int` (W, then its planar projection) from their first
-    /// values in the window and of their squares (the variance without cancellation).
-    sum_dev: [f64; 9],
-    sum_dev_sq: [f64; 9],
-    first: Option<[f64; SUMS]>,
-    last: [f64; SUMS],
+    /// The window's sums of [`sample`]s, the spread of [`SPREAD`].
+    window: WindowSums,
     saturated: bool,
     /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
     motion_until: f64,
@@ -431,13 +436,7 @@ impl<'a> SpatialRun<'a> {
             spec,
             cell,
             resolved: spec.controller(),
-            window_start: ticks
-                .saturating_sub((spec.steady_state_window / period).round() as usize),
-            sum: [0.0; SUMS],
-            sum_dev: [0.0; 9],
-            sum_dev_sq: [0.0; 9],
-            first: None,
-            last: [0.0; SUMS],
+            window: WindowSums::new(ticks, spec.steady_state_window, period, SUMS, &SPREAD),
             saturated: false,
         })
     }
@@ -484,28 +483,9 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
                 sum.add(*x);
             }
         }
-        if tick >= self.window_start {
-            let v = sample(&world, lp.controller.telemetry());
-            self.sum.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
-            let first = *self.first.get_or_insert(v);
-            let planar = |v: &[f64]| -> [f64; 3] {
-                let three = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
-                self.cell
-                    .plane
-                    .wrench(&three(&v[0..3]), &three(&v[3..6]))
-                    .into()
-            };
-            let (now, then) = (planar(&v), planar(&first));
-            for k in 0..9 {
-                let d = if k < 6 {
-                    v[k] - first[k]
-                } else {
-                    now[k - 6] - then[k - 6]
-                };
-                self.sum_dev[k] += d;
-                self.sum_dev_sq[k] += d * d;
-            }
-            self.last = v;
+        if tick >= self.window.start() {
+            let v = sample(&world, lp.controller.telemetry(), &self.cell.plane);
+            self.window.add(tick, &v);
         }
     }
 
@@ -515,16 +495,10 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
         ticks: usize,
     ) -> Result<Outcome, RunError> {
         let spec = self.spec;
-        let n = (ticks - self.window_start).max(1) as f64;
-        let mean = self.sum.map(|s| s / n);
-        let first = self.first.unwrap_or_default();
-        let drift: Vec<f64> = self.last.iter().zip(&first).map(|(l, f)| l - f).collect();
-        let window_std = [0, 1, 2, 3, 4, 5].map(|k| {
-            let mean_dev = self.sum_dev[k] / n;
-            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
-                .max(0.0)
-                .sqrt()
-        });
+        let mean = self.window.mean(ticks);
+        let drift = self.window.drift();
+        let spread = self.window.std(ticks);
+        let window_std: [f64; 6] = spread[..6].try_into().expect("six components");
         // Settled as a planar run: each internal component steady (1 % or 0.5 N, N·m) and the
         // task errors no longer moving (1 % of their value or 1e-4 m, rad).
         let settled = (0..6).all(|k| {
@@ -543,7 +517,7 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
                 error,
             })?;
         let p = &predicted.state;
-        let p_sample = sample(&p.internal, &predicted.telemetry);
+        let p_sample = sample(&p.internal, &predicted.telemetry, &self.cell.plane);
         let mut figures = SpatialFigures {
             window_std,
             predictor_residual: p.residual,
@@ -562,12 +536,7 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
         for k in 0..2 {
             figures.predicted_q[6 * k..6 * k + 6].copy_from_slice(p.q[k].as_slice());
         }
-        let planar_std = [6, 7, 8].map(|k| {
-            let mean_dev = self.sum_dev[k] / n;
-            (self.sum_dev_sq[k] / n - mean_dev * mean_dev)
-                .max(0.0)
-                .sqrt()
-        });
+        let planar_std = [spread[6], spread[7], spread[8]];
         Ok(Outcome {
             name: spec.name.clone(),
             description: spec.description.clone(),
