@@ -809,6 +809,14 @@ fn positive(field: &str, v: f64) -> Result<(), (String, String)> {
     }
 }
 
+fn non_negative(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((field.into(), format!("must be finite and ≥ 0, got {v}")))
+    }
+}
+
 /// Most physics steps per 2 ms control period (`plant.dt` ≥ 10 µs).
 pub const MAX_STEPS_PER_PERIOD: f64 = 200.0;
 /// Most solver substeps per physics step (Rapier).
@@ -954,13 +962,8 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             ),
         ));
     }
-    if let Some(m) = c.object_mass_estimate
-        && !(m.is_finite() && m >= 0.0)
-    {
-        return Err((
-            "controller.object_mass_estimate".into(),
-            format!("must be finite and ≥ 0, got {m}"),
-        ));
+    if let Some(m) = c.object_mass_estimate {
+        non_negative("controller.object_mass_estimate", m)?;
     }
     if c.delay > MAX_DELAY {
         return Err((
@@ -976,13 +979,8 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and > 0, got {q}"),
         ));
     }
-    if let Some(k_f) = c.k_f
-        && !(k_f.is_finite() && k_f >= 0.0)
-    {
-        return Err((
-            "controller.k_f".into(),
-            format!("must be finite and ≥ 0, got {k_f}"),
-        ));
+    if let Some(k_f) = c.k_f {
+        non_negative("controller.k_f", k_f)?;
     }
     if let Some(h) = c.h_int_d
         && h.iter().any(|v| !v.is_finite())
@@ -995,12 +993,7 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     match &run.object {
         ObjectSpec::None => {}
         ObjectSpec::Rigid { mass, inertia } => {
-            if !(mass.is_finite() && *mass >= 0.0) {
-                return Err((
-                    "object.mass".into(),
-                    format!("must be finite and ≥ 0, got {mass}"),
-                ));
-            }
+            non_negative("object.mass", *mass)?;
             if inertia.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
                 return Err((
                     "object.inertia".into(),
@@ -1209,13 +1202,8 @@ fn validate_whole_arms(run: &RunSpec) -> Result<(), (String, String)> {
             ),
         ));
     }
-    if let Some(k) = run.controller.k_f_torsion
-        && !(k.is_finite() && k >= 0.0)
-    {
-        return Err((
-            "controller.k_f_torsion".into(),
-            format!("must be finite and ≥ 0, got {k}"),
-        ));
+    if let Some(k) = run.controller.k_f_torsion {
+        non_negative("controller.k_f_torsion", k)?;
     }
     validate_spatial_phases(&task.phases)
 }
@@ -1275,12 +1263,7 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
         }
     }
     let k_c = c.k_c.unwrap_or(0.0);
-    if !(k_c.is_finite() && k_c >= 0.0) {
-        return Err((
-            "controller.k_c".into(),
-            format!("must be finite and ≥ 0, got {k_c}"),
-        ));
-    }
+    non_negative("controller.k_c", k_c)?;
     if k_c == 0.0 && kin.phases.iter().any(|p| p.secondary_task) {
         return Err((
             "controller.k_c".into(),
