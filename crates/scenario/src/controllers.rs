@@ -734,9 +734,10 @@ impl ResolvedController {
 /// The whole arms' default gain of the internal-force loop on the torsion about the object's
 /// axis (when `k_f` is above it). The thesis' 3.5 on all six components makes the 2 ms sampled
 /// loop of spatial-squeeze unstable, through the torsion alone: `run-scenario stability
-/// spatial-squeeze` with the torsion's gain at 3.5 gives ρ = 1.054 (joint, α = 1) and 1.176
-/// (operational), and the operational loop turns unstable between 2.8 and 3.0; at 2 every loop
-/// variant's ρ is its α = 1 law's (0.9718, 0.9836): the torsion mode no longer dominates.
+/// spatial-squeeze --set controller.k_f_torsion=3.5` gives ρ = 1.054 (joint, α = 1) and 1.084
+/// (operational); the operational loop turns unstable between 3.2 and 3.3, the joint one
+/// between 3.3 and 3.4. At 2, with a margin, every loop variant's ρ is within 4e-4 of its α = 1
+/// law's (0.9718 joint, 0.984 operational): the torsion mode no longer dominates.
 pub const SPATIAL_TORSION_KF: f64 = 2.0;
 
 /// The slave's default force feedback: below 1, where the sampled loop through a rigid contact
