@@ -86,33 +86,30 @@ pub fn run_with(
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
-    if spec.arms == ArmsSpec::Whole {
-        if external.is_some() {
-            return Err(InputError::new(
-                file,
-                format!("variants (`{}`).arms", spec.name),
-                "an external law drives planar regulation variants; this one runs the whole arms",
-            )
-            .into());
-        }
-        let mut outcome = drive(
-            crate::spatial::SpatialRun::new(spec, cell, file)?,
-            spec,
+    // An external law replaces a planar regulator; the other kinds refuse it.
+    let refuse = |field: &str, what: &str| -> RunError {
+        InputError::new(
             file,
-            on_tick,
-        )?;
-        outcome.wall_time_s = wall.elapsed().as_secs_f64();
-        return Ok(outcome);
-    }
-    let mut outcome = match spec.controller.kind {
-        ControllerKind::Kinematic => {
+            format!("variants (`{}`).{field}", spec.name),
+            format!("an external law drives planar regulation variants; this one {what}"),
+        )
+        .into()
+    };
+    let mut outcome = match (spec.arms, spec.controller.kind) {
+        (ArmsSpec::Whole, _) => {
             if external.is_some() {
-                return Err(InputError::new(
-                    file,
-                    format!("variants (`{}`).controller.kind", spec.name),
-                    "an external law drives planar regulation variants; this one is kinematic (CLIK)",
-                )
-                .into());
+                return Err(refuse("arms", "runs the whole arms"));
+            }
+            drive(
+                crate::spatial::SpatialRun::new(spec, cell, file)?,
+                spec,
+                file,
+                on_tick,
+            )?
+        }
+        (_, ControllerKind::Kinematic) => {
+            if external.is_some() {
+                return Err(refuse("controller.kind", "is kinematic (CLIK)"));
             }
             drive(
                 crate::kinematic::KinematicRun::new(spec, cell, file)?,
