@@ -60,6 +60,13 @@ fn each_crate_depends_only_on_the_rooms_below_it() {
             );
         }
     }
+    // The runner is the library both fronts call: neither the figures nor a front below it.
+    for n in ["report", "testbed", "coop-testbed-python"] {
+        assert!(
+            !dependencies("runner").contains(n),
+            "runner must not depend on {n}"
+        );
+    }
     // The controllers meet the plant only through the ports.
     assert!(dependencies("control").contains("ports"));
     assert!(dependencies("sim").contains("ports"));
@@ -179,4 +186,57 @@ fn no_crate_has_an_import_circle_between_its_modules() {
     e.insert("a".to_string(), BTreeSet::from(["b".to_string()]));
     e.insert("b".to_string(), BTreeSet::from(["a".to_string()]));
     assert_eq!(cycle(&e), Some(vec!["a".into(), "b".into(), "a".into()]));
+}
+
+/// The packages a manifest's `[dependencies]` resolve to (a renamed dependency by its
+/// `package`).
+fn dependency_packages(manifest: &str) -> BTreeSet<String> {
+    let table: toml::Table = toml::from_str(manifest).unwrap();
+    table
+        .get("dependencies")
+        .and_then(|d| d.as_table())
+        .map(|d| {
+            d.iter()
+                .map(|(k, v)| {
+                    v.get("package")
+                        .and_then(|p| p.as_str())
+                        .unwrap_or(k)
+                        .to_string()
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn no_library_crate_depends_on_the_command_line() {
+    // The root package is the command line (`run-scenario`, library `testbed`): it parses
+    // arguments, calls the library crates and prints. The Python package calls the same crates.
+    let root_manifest: toml::Table =
+        toml::from_str(&std::fs::read_to_string(root().join("Cargo.toml")).unwrap()).unwrap();
+    let cli = root_manifest["package"]["name"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let mut crates: Vec<String> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("Cargo.toml").is_file())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    crates.sort();
+    assert!(crates.contains(&"python".to_string()) && crates.contains(&"runner".to_string()));
+    for krate in crates {
+        let manifest =
+            std::fs::read_to_string(root().join(format!("crates/{krate}/Cargo.toml"))).unwrap();
+        let deps = dependency_packages(&manifest);
+        assert!(
+            !deps.contains(&cli),
+            "{krate} depends on the command-line package {cli} ({deps:?})"
+        );
+    }
+    // The check sees a renamed dependency on the command line.
+    let renamed =
+        format!("[dependencies]\ntestbed = {{ package = \"{cli}\", path = \"../..\" }}\n");
+    assert!(dependency_packages(&renamed).contains(&cli));
 }

@@ -9,7 +9,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::{root, run, scratch, stderr};
-use testbed::commands::sweep::csv_rows;
+use runner::sweep::csv_rows;
 
 fn write_sweep(dir: &Path, body: &str) -> PathBuf {
     let scenario = root().join("scenarios/compress-5mm.toml");

@@ -475,7 +475,7 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
                 .replace("\"alpha0-drift\"", "\"alpha0-drift.toml\"")
                 .replace("\"abs-move-fast\"", "\"abs-move-fast.toml\"");
             std::fs::write(&file, &text).unwrap();
-            match testbed::commands::sweep::check(&file) {
+            match runner::sweep::check(&file) {
                 Err(e) => {
                     let m = e.to_string();
                     if e.exit_code() != 2
@@ -775,7 +775,7 @@ fn a_sweep_naming_a_missing_scenario_names_its_field() {
         text.replace("\"compress-5mm\"", "\"compress-/>5mm\""),
     )
     .unwrap();
-    let e = testbed::commands::sweep::check(&file)
+    let e = runner::sweep::check(&file)
         .err()
         .expect("a missing scenario");
     assert_eq!(e.exit_code(), 2);

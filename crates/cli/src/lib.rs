@@ -4,51 +4,14 @@
 //! diverged. Errors go to stderr as one line naming the file, the field and the reason.
 
 pub mod commands;
-pub mod models;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// A failure of a command, mapped to an exit code.
-#[derive(Debug, thiserror::Error)]
-pub enum CliError {
-    /// Bad input: exit code 2.
-    #[error("{0}")]
-    BadInput(String),
-    /// Output could not be written: exit code 1.
-    #[error("{0}")]
-    Io(String),
-    /// A simulation diverged: exit code 3.
-    #[error("{0}")]
-    Diverged(String),
-    /// An analysis could not be completed: exit code 1.
-    #[error("{0}")]
-    Failed(String),
-}
-
-impl CliError {
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            CliError::BadInput(_) => 2,
-            CliError::Io(_) | CliError::Failed(_) => 1,
-            CliError::Diverged(_) => 3,
-        }
-    }
-}
-
-impl From<robot::ModelError> for CliError {
-    fn from(e: robot::ModelError) -> Self {
-        CliError::BadInput(e.to_string())
-    }
-}
-
-impl From<robot::RobotError> for CliError {
-    fn from(e: robot::RobotError) -> Self {
-        CliError::BadInput(e.to_string())
-    }
-}
+/// A failure of a command, mapped to an exit code ([`runner::Error::exit_code`]).
+pub use runner::Error as CliError;
 
 #[derive(Parser, Debug)]
 #[command(

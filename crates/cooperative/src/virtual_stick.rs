@@ -86,8 +86,3 @@ pub fn stick_twist(r: &Vector3<f64>, v: &Vector6<f64>) -> Vector6<f64> {
     let pd = v.fixed_rows::<3>(0) + r.cross(&w);
     Vector6::new(pd[0], pd[1], pd[2], w[0], w[1], w[2])
 }
-
-/// Pose of the stick-tip frame `T_s,i`: origin `p_i − r_i`, orientation `R_i`.
-pub fn stick_tip(x: &Isometry3<f64>, r: &Vector3<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts((x.translation.vector - r).into(), x.rotation)
-}

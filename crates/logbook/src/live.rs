@@ -83,10 +83,6 @@ impl Live {
             }
         }
     }
-
-    pub fn clients(&self) -> usize {
-        self.server.as_ref().map_or(0, |s| s.client_count())
-    }
 }
 
 impl Drop for Live {

@@ -4,8 +4,8 @@
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use runner::Error as CliError;
 use scenario::run::RunError;
-use testbed::CliError;
 
 create_exception!(
     coop_testbed,

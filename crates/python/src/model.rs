@@ -58,7 +58,7 @@ impl Model {
     /// URDF file.
     #[staticmethod]
     fn load(robot: &str) -> PyResult<Self> {
-        let path = testbed::models::resolve_urdf(robot).map_err(from_cli)?;
+        let path = runner::paths::resolve_urdf(robot).map_err(from_cli)?;
         let model = robot::Model::from_urdf_file(&path).map_err(|e| input(e.to_string()))?;
         Ok(Self { model, path })
     }

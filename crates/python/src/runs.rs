@@ -135,7 +135,7 @@ impl Scenario {
     ) -> PyResult<RunSpec> {
         self.spec(variant)?;
         let mut sets = self.sets.clone();
-        sets.extend(testbed::commands::run::overrides(&[], duration).map_err(from_cli)?);
+        sets.extend(runner::summary::overrides(&[], duration).map_err(from_cli)?);
         if let Some(p) = plant {
             if !PlantKind::ALL.iter().any(|k| k.name() == p) {
                 let names: Vec<&str> = PlantKind::ALL.iter().map(|k| k.name()).collect();
@@ -309,7 +309,7 @@ impl Scenario {
     /// scenario file.
     #[staticmethod]
     fn load(scenario: &str) -> PyResult<Self> {
-        let path = testbed::models::resolve_scenario(scenario).map_err(from_cli)?;
+        let path = runner::paths::resolve_scenario(scenario).map_err(from_cli)?;
         Self::load_with(path, Vec::new(), Vec::new())
     }
 
@@ -362,7 +362,7 @@ impl Scenario {
 
     /// The resolved controller of `variant` (the `gains` of `summary.json`).
     fn gains<'py>(&self, py: Python<'py>, variant: &str) -> PyResult<Bound<'py, PyAny>> {
-        let (_, gains) = testbed::commands::run::params(self.spec(variant)?);
+        let (_, gains) = runner::summary::params(self.spec(variant)?);
         json_to_py(py, &gains)
     }
 
@@ -370,7 +370,7 @@ impl Scenario {
     /// and of the object's weight), for a law written in Python.
     fn planar_cell(&self, variant: &str) -> PyResult<PlanarCell> {
         let spec = self.spec(variant)?;
-        let models = testbed::models::models_dir();
+        let models = runner::paths::models_dir();
         let cell =
             planar::variant_cell(spec, &self.path, &models).map_err(|e| input(e.to_string()))?;
         let (_, reg) =
@@ -387,7 +387,7 @@ impl Scenario {
     /// `summary.json`), without running it.
     fn predict<'py>(&self, py: Python<'py>, variant: &str) -> PyResult<Bound<'py, PyAny>> {
         let spec = self.spec(variant)?;
-        let models = testbed::models::models_dir();
+        let models = runner::paths::models_dir();
         let s = py
             .detach(|| planar::predict_variant(spec, &self.path, &models))
             .map_err(from_run)?;
@@ -418,11 +418,11 @@ impl Scenario {
         controller: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<RunResult> {
         let spec = self.run_spec(variant, plant, duration)?;
-        let models = testbed::models::models_dir();
+        let models = runner::paths::models_dir();
         let cell =
             planar::variant_cell(&spec, &self.path, &models).map_err(|e| input(e.to_string()))?;
         let out_dir = log_dir(logs)?
-            .map(|out| testbed::commands::run::output_dir(&out, &self.inner.name, &self.path))
+            .map(|out| runner::summary::output_dir(&out, &self.inner.name, &self.path))
             .transpose()
             .map_err(from_cli)?;
         let law = controller.map(PyLaw::new).transpose()?;
@@ -432,7 +432,7 @@ impl Scenario {
         let (result, log) = py.detach(|| {
             let mut log = out_dir
                 .as_ref()
-                .map(|d| testbed::commands::run::open_log(&self.inner.name, &self.path, &spec, d));
+                .map(|d| runner::summary::open_log(&self.inner.name, &self.path, &spec, d));
             let r = run_with(&spec, &self.path, &cell, external, &mut |tick| {
                 rec.tick(tick);
                 if let Some(l) = &mut log {
@@ -455,7 +455,7 @@ impl Scenario {
             _ => None,
         };
         let error_text = result.as_ref().err().map(|e| e.to_string());
-        let entry = testbed::commands::run::variant_summary(&spec, result).map_err(from_run)?;
+        let entry = runner::summary::variant_summary(&spec, result).map_err(from_run)?;
         let summary = json_to_py(
             py,
             &serde_json::to_value(&entry).expect("plain numbers serialise"),
@@ -519,26 +519,18 @@ pub fn sweep<'py>(
     keep_logs: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = out.unwrap_or_else(|| PathBuf::from("out/sweeps"));
-    let path = testbed::models::resolve_sweep(sweep).map_err(from_cli)?;
+    let path = runner::paths::resolve_sweep(sweep).map_err(from_cli)?;
     let (spec, _) =
         scenario::sweep::SweepSpec::from_file(&path).map_err(|e| input(e.to_string()))?;
-    let args = testbed::commands::sweep::Args {
-        sweep: path.display().to_string(),
-        dirs: Vec::new(),
+    let options = runner::sweep::SweepOptions {
         jobs,
         shard,
         out: out.clone(),
         keep_logs,
-        slurm: false,
-        shards: 1,
-        partition: None,
-        time: None,
-        submit: false,
-        x: None,
-        y: None,
-        metric: None,
+        slurm: None,
     };
-    py.detach(|| testbed::commands::sweep::run_sweep(&args))
+    let path = path.display().to_string();
+    py.detach(|| runner::sweep::run_sweep(&path, &options))
         .map_err(from_cli)?;
     read_table(py, &out.join(&spec.name).join("table.csv"))
 }
@@ -546,7 +538,7 @@ pub fn sweep<'py>(
 fn read_table<'py>(py: Python<'py>, file: &Path) -> PyResult<Bound<'py, PyDict>> {
     let text = std::fs::read_to_string(file)
         .map_err(|e| AnalysisError::new_err(format!("{}: cannot read: {e}", file.display())))?;
-    let rows = testbed::commands::sweep::csv_rows(&text);
+    let rows = runner::sweep::csv_rows(&text);
     let d = PyDict::new(py);
     let Some((header, body)) = rows.split_first() else {
         return Ok(d);

@@ -48,11 +48,6 @@ impl Inertia {
             inertia: shift(self) + shift(other),
         }
     }
-
-    /// Rotational inertia about the frame origin (not the centre of mass).
-    pub fn inertia_about_origin(&self) -> Matrix3<f64> {
-        self.inertia + parallel_axis(self.mass, &self.com)
-    }
 }
 
 /// Steiner term: inertia of a point mass `m` at offset `d`, `m (|d|² I − d dᵀ)`.

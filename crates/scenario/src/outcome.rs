@@ -231,7 +231,7 @@ pub struct Outcome {
     pub sim_time_s: f64,
     /// Wall-clock time (varies from run to run).
     pub wall_time_s: f64,
-    /// Kinematic runs (`space = "kinematic"`): errors, singular values, manipulability.
+    /// Kinematic runs (`controller.kind = "kinematic"`): errors, singular values, manipulability.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kinematic: Option<KinematicOutcome>,
     /// Planar runs: tracking errors and internal force during the motion.
@@ -249,7 +249,8 @@ pub struct Tick<'a> {
     pub measurement: &'a Measurement,
     pub telemetry: &'a Telemetry,
     pub truth: &'a Truth,
-    /// Planar runs: the planar reference (kinematic runs: the cell's planar start, unused).
+    /// Planar runs: the planar reference. Kinematic and spatial runs hand the cell's planar
+    /// start, which the log's `/reference` then holds throughout.
     pub reference: &'a PlanarCooperative,
     /// Kinematic runs: the CLIK reference of this tick.
     pub spatial_reference: Option<&'a control::clik::ClikReference>,

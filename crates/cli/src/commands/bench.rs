@@ -23,8 +23,8 @@ use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
 use sim::{ArmKinematics, ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
 
-use crate::CliError;
-use crate::models::{models_dir, scenarios_dir};
+use runner::Error;
+use runner::paths::{models_dir, scenarios_dir};
 
 /// The rigid object of the cases (compress-5mm's rigid variants carry the thesis' massless
 /// object; a mass exercises the payload path the plants have).
@@ -137,20 +137,20 @@ struct Report {
     rounds: Vec<Timing>,
 }
 
-fn cell() -> Result<Cell, CliError> {
+fn cell() -> Result<Cell, Error> {
     let path = scenarios_dir().join("cell.toml");
-    Cell::from_file(&path, &models_dir()).map_err(|e| CliError::BadInput(e.to_string()))
+    Cell::from_file(&path, &models_dir()).map_err(|e| Error::BadInput(e.to_string()))
 }
 
 /// The plant configuration and the held torques of `case`.
-pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]), CliError> {
+pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]), Error> {
     let (spatial, rigid) = match case {
         "planar-rigid" => (false, true),
         "planar-compliant" => (false, false),
         "spatial-rigid" => (true, true),
         "spatial-compliant" => (true, false),
         other => {
-            return Err(CliError::BadInput(format!(
+            return Err(Error::BadInput(format!(
                 "--case: unknown case '{other}' (one of {})",
                 CASES.join(", ")
             )));
@@ -158,7 +158,7 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
     };
     let start = cell
         .start_pose(&cell.start)
-        .map_err(|e| CliError::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
+        .map_err(|e| Error::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
     // No collision geometry: the peer runs without contacts.
     let arms = start_arms(cell, &start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
     let object = if rigid {
@@ -272,12 +272,12 @@ pub struct Round {
 /// squeezed chain, and a long episode would time arms swinging off it), after one untimed
 /// episode of warm-up; then the same for the checked advances.
 pub fn time<P: Plant>(
-    make: impl Fn() -> Result<P, CliError>,
+    make: impl Fn() -> Result<P, Error>,
     tau: &[DVector<f64>; 2],
     steps: u64,
     episode: u64,
-) -> Result<Round, CliError> {
-    let diverged = |e: sim::Divergence| CliError::Diverged(e.to_string());
+) -> Result<Round, Error> {
+    let diverged = |e: sim::Divergence| Error::Diverged(e.to_string());
     let mut worst = (0.0_f64, 0.0_f64);
     let mut track = |t: &sim::Truth| {
         let (m, rad) = t.closure_residual;
@@ -327,9 +327,9 @@ pub fn time<P: Plant>(
 }
 
 /// The bare steps are checked afterwards, so that a timing of a run gone wrong is refused.
-fn divergence_check<P: Plant>(plant: &P) -> Result<(), CliError> {
+fn divergence_check<P: Plant>(plant: &P) -> Result<(), Error> {
     let core = plant.core();
-    sim::divergence::check(&core.config, &core.truth).map_err(|e| CliError::Diverged(e.to_string()))
+    sim::divergence::check(&core.config, &core.truth).map_err(|e| Error::Diverged(e.to_string()))
 }
 
 fn internal_force(truth: &sim::Truth) -> f64 {
@@ -342,21 +342,21 @@ fn median(v: &mut [f64]) -> f64 {
     v[v.len() / 2]
 }
 
-pub fn run(args: &Args) -> Result<(), CliError> {
+pub fn run(args: &Args) -> Result<(), Error> {
     if args.steps == 0 || args.rounds == 0 || args.episode == 0 {
-        return Err(CliError::BadInput(
+        return Err(Error::BadInput(
             "--steps, --rounds and --episode: give 1 or more".into(),
         ));
     }
     for p in &args.plant {
         if p != "reference" && p != "rapier" {
-            return Err(CliError::BadInput(format!(
+            return Err(Error::BadInput(format!(
                 "--plant: unknown plant '{p}' (reference or rapier)"
             )));
         }
     }
     if let Some(&s) = args.substeps.iter().find(|&&s| s == 0 || s > 100) {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "--substeps: {s} is not in 1..=100"
         )));
     }
@@ -381,7 +381,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     for (name, config, tau) in &built {
         setups.push(setup(&cell, name, config, tau));
     }
-    let plant_error = |e: sim::PlantError| CliError::Failed(e.to_string());
+    let plant_error = |e: sim::PlantError| Error::Failed(e.to_string());
     for round in 0..args.rounds {
         for (name, config, tau) in &built {
             let row = |plant: &str, substeps, r: Round| Timing {

@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 use scenario::{Cell, Scenario};
 use serde::Serialize;
 
-use crate::CliError;
-use crate::models::{models_dir, resolve_scenario};
+use runner::Error;
+use runner::paths::{models_dir, resolve_scenario};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -83,9 +83,9 @@ pub fn planar_of(
 
 /// The cell file `path` names: itself when it is a cell file, else (a scenario) the `cell` its
 /// variants refer to, which must be one.
-fn cell_file(path: &Path) -> Result<PathBuf, CliError> {
+fn cell_file(path: &Path) -> Result<PathBuf, Error> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::BadInput(format!("{}: cannot read: {e}", path.display())))?;
+        .map_err(|e| Error::BadInput(format!("{}: cannot read: {e}", path.display())))?;
     let is_scenario = toml::from_str::<toml::Table>(&text)
         .is_ok_and(|t| t.contains_key("variants") || t.contains_key("cell"));
     if !is_scenario {
@@ -96,9 +96,9 @@ fn cell_file(path: &Path) -> Result<PathBuf, CliError> {
     let mut cells = scenario.runs.iter().map(|r| dir.join(&r.cell));
     let first = cells
         .next()
-        .ok_or_else(|| CliError::BadInput(format!("{}: variants: none", path.display())))?;
+        .ok_or_else(|| Error::BadInput(format!("{}: variants: none", path.display())))?;
     if let Some(other) = cells.find(|c| c != &first) {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "{}: cell: the variants use different cells ({} and {}): give the cell file",
             path.display(),
             first.display(),
@@ -108,12 +108,12 @@ fn cell_file(path: &Path) -> Result<PathBuf, CliError> {
     Ok(first)
 }
 
-pub fn report(args: &Args) -> Result<Report, CliError> {
+pub fn report(args: &Args) -> Result<Report, Error> {
     let path = cell_file(&resolve_scenario(&args.scenario)?)?;
     let cell = Cell::from_file(&path, &models_dir())?;
     let start = cell
         .start_pose(&cell.start)
-        .map_err(|e| CliError::BadInput(format!("{}: start: {e}", path.display())))?;
+        .map_err(|e| Error::BadInput(format!("{}: start: {e}", path.display())))?;
     let [x1, x2] = start.ee;
     let xa = absolute_pose(&x1, &x2);
     let rel = relative_pose(&x1, &x2);
@@ -152,7 +152,7 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
     })
 }
 
-pub fn run(args: &Args) -> Result<(), CliError> {
+pub fn run(args: &Args) -> Result<(), Error> {
     let r = report(args)?;
     if args.json {
         super::print_json(&r);

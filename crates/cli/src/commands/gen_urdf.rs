@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use robot::spec::RobotSpec;
 
-use crate::CliError;
-use crate::models::{model_names, models_dir};
+use runner::Error;
+use runner::paths::{model_names, models_dir};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -17,11 +17,11 @@ pub struct Args {
     pub check: bool,
 }
 
-pub fn run(args: &Args) -> Result<(), CliError> {
+pub fn run(args: &Args) -> Result<(), Error> {
     let dir = args.models.clone().unwrap_or_else(models_dir);
     let names = model_names(&dir);
     if names.is_empty() {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "{}: no <name>.toml model specifications",
             dir.display()
         )));
@@ -30,7 +30,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let spec_path = dir.join(format!("{name}.toml"));
         let spec = RobotSpec::from_file(&spec_path)?;
         if spec.name != name {
-            return Err(CliError::BadInput(format!(
+            return Err(Error::BadInput(format!(
                 "{}: name: `{}` differs from the file name `{name}`",
                 spec_path.display(),
                 spec.name
@@ -41,7 +41,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         if args.check {
             let current = std::fs::read_to_string(&out).unwrap_or_default();
             if current != urdf {
-                return Err(CliError::BadInput(format!(
+                return Err(Error::BadInput(format!(
                     "{}: out of date with {}: run `run-scenario gen-urdf`",
                     out.display(),
                     spec_path.display()
@@ -50,7 +50,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             println!("{}: up to date", out.display());
         } else {
             std::fs::write(&out, urdf)
-                .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", out.display())))?;
+                .map_err(|e| Error::Io(format!("{}: cannot write: {e}", out.display())))?;
             println!("wrote {}", out.display());
         }
     }

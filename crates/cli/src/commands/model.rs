@@ -4,8 +4,8 @@ use nalgebra::Matrix6xX;
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity};
 use serde::Serialize;
 
-use crate::CliError;
-use crate::models::resolve_urdf;
+use runner::Error;
+use runner::paths::resolve_urdf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -41,12 +41,12 @@ pub struct Report {
     pub mass_matrix: Vec<Vec<f64>>,
 }
 
-pub fn report(args: &Args) -> Result<Report, CliError> {
+pub fn report(args: &Args) -> Result<Report, Error> {
     let path = resolve_urdf(&args.robot)?;
     let model = Model::from_urdf_file(&path)?;
     let n = model.dof();
     if args.q.len() != n {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "--q: {} values given, `{}` has {n} joints ({})",
             args.q.len(),
             model.name,
@@ -54,13 +54,11 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
         )));
     }
     if let Some(v) = args.q.iter().find(|v| !v.is_finite()) {
-        return Err(CliError::BadInput(format!(
-            "--q: {v} is not a finite number"
-        )));
+        return Err(Error::BadInput(format!("--q: {v} is not a finite number")));
     }
     let frame = model.frame_index(&args.frame).ok_or_else(|| {
         let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
-        CliError::BadInput(format!(
+        Error::BadInput(format!(
             "--frame: `{}` is not a frame of `{}` (frames: {})",
             args.frame,
             model.name,
@@ -89,7 +87,7 @@ pub fn report(args: &Args) -> Result<Report, CliError> {
     })
 }
 
-pub fn run(args: &Args) -> Result<(), CliError> {
+pub fn run(args: &Args) -> Result<(), Error> {
     let r = report(args)?;
     if args.json {
         super::print_json(&r);

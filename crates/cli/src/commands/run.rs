@@ -2,16 +2,18 @@
 //! steady states beside the predictor's, and write `out/<scenario>/summary.json`.
 
 use std::io::IsTerminal;
-use std::path::{Component, Path, PathBuf};
+use std::path::PathBuf;
 
 use rayon::prelude::*;
+use runner::Error;
+use runner::paths::{models_dir, resolve_scenario};
+use runner::summary::{
+    SIGN_CONVENTION, Summary, VariantSummary, open_log, output_dir, overrides, selected,
+    variant_summary,
+};
 use scenario::Scenario;
 use scenario::run::{Outcome, RunError, run};
 use scenario::spec::{ControllerKind, PlantKind};
-use serde::Serialize;
-
-use crate::CliError;
-use crate::models::{models_dir, resolve_scenario};
 
 #[derive(clap::Args, Debug, Default)]
 pub struct Args {
@@ -54,158 +56,11 @@ pub enum Pace {
     Fast,
 }
 
-/// `summary.json`. Wall-clock fields (`wall_time_s`, `real_time_factor`) vary from run to run;
-/// everything else is deterministic.
-#[derive(Debug, Serialize)]
-pub struct Summary {
-    pub scenario: String,
-    pub description: String,
-    pub sign_convention: &'static str,
-    pub variants: Vec<VariantSummary>,
-}
-
-/// One variant in `summary.json`: its outcome, or when and why it diverged.
-#[derive(Debug, Serialize)]
-#[serde(untagged)]
-pub enum VariantSummary {
-    Finished {
-        #[serde(flatten)]
-        outcome: Box<Outcome>,
-        object_params: serde_json::Value,
-        gains: serde_json::Value,
-        /// Simulated over wall-clock time (varies from run to run).
-        real_time_factor: f64,
-    },
-    Diverged {
-        name: String,
-        diverged: Diverged,
-    },
-}
-
-#[derive(Debug, Serialize)]
-pub struct Diverged {
-    pub time_s: f64,
-    pub cause: String,
-}
-
-/// The entry of `summary.json` for one variant's result: the outcome with the parameters it ran
-/// with, or when and why it diverged; any other failure is handed back.
-pub fn variant_summary(
-    spec: &scenario::RunSpec,
-    result: Result<Outcome, RunError>,
-) -> Result<VariantSummary, RunError> {
-    match result {
-        Ok(outcome) => {
-            let (object_params, gains) = params(spec);
-            let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
-            Ok(VariantSummary::Finished {
-                outcome: Box::new(outcome),
-                object_params,
-                gains,
-                real_time_factor,
-            })
-        }
-        Err(RunError::Diverged {
-            variant,
-            divergence,
-        }) => Ok(VariantSummary::Diverged {
-            name: variant,
-            diverged: Diverged {
-                time_s: divergence.time,
-                cause: divergence.to_string(),
-            },
-        }),
-        Err(e) => Err(e),
-    }
-}
-
-/// The MCAP log of one variant, `<out_dir>/<variant>.mcap`, with the parameters the summary
-/// prints (errors surface at [`logbook::VariantLog::finish`]).
-pub fn open_log(
-    scenario: &str,
-    file: &Path,
-    spec: &scenario::RunSpec,
-    out_dir: &Path,
-) -> logbook::VariantLog {
-    let (object, gains) = params(spec);
-    let info = logbook::LogInfo {
-        scenario,
-        scenario_file: file,
-        spec,
-        models_dir: &models_dir(),
-        parameters: serde_json::json!({ "object": object, "gains": gains }),
-    };
-    logbook::VariantLog::open(out_dir, &info)
-}
-
-/// The sign convention `summary.json` states.
-pub const SIGN_CONVENTION: &str =
-    "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W";
-
-/// The object's parameters and the resolved controller, as the summary and the log print them.
-pub fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
-    let gains = spec.controller();
-    (
-        spec.object.params(),
-        serde_json::to_value(&gains).expect("plain numbers and strings serialise"),
-    )
-}
-
-/// The output folder of a scenario, refusing names that would leave `out`.
-pub fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, CliError> {
-    let rel = Path::new(name);
-    if name.is_empty() || rel.components().any(|c| !matches!(c, Component::Normal(_))) {
-        return Err(CliError::BadInput(format!(
-            "{}: name: `{name}` would write outside the output folder",
-            file.display()
-        )));
-    }
-    Ok(out.join(rel))
-}
-
-/// The `--set` overrides with `--duration` folded in (the steady-state window follows it).
-pub fn overrides(set: &[String], duration: Option<f64>) -> Result<Vec<String>, CliError> {
-    let mut sets = set.to_vec();
-    if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(CliError::BadInput(format!(
-                "--duration: must be finite and > 0, got {d}"
-            )));
-        }
-        sets.push(format!("duration={d}"));
-        sets.push(format!("steady_state_window={}", d.min(0.5)));
-    }
-    Ok(sets)
-}
-
-/// The variants picked with `--variant` (all when none is given), in the order given.
-pub(crate) fn selected<'a>(
-    scenario: &'a Scenario,
-    variants: &[String],
-) -> Result<Vec<&'a scenario::RunSpec>, CliError> {
-    if variants.is_empty() {
-        return Ok(scenario.runs.iter().collect());
-    }
-    variants
-        .iter()
-        .map(|v| {
-            scenario.runs.iter().find(|r| &r.name == v).ok_or_else(|| {
-                let names: Vec<&str> = scenario.runs.iter().map(|r| r.name.as_str()).collect();
-                CliError::BadInput(format!(
-                    "--variant: `{v}` is not a variant of {} ({})",
-                    scenario.name,
-                    names.join(", ")
-                ))
-            })
-        })
-        .collect()
-}
-
-pub fn run_scenario(args: &Args) -> Result<(), CliError> {
+pub fn run_scenario(args: &Args) -> Result<(), Error> {
     let name = args
         .scenario
         .as_deref()
-        .ok_or_else(|| CliError::BadInput("no scenario given: see `run-scenario list`".into()))?;
+        .ok_or_else(|| Error::BadInput("no scenario given: see `run-scenario list`".into()))?;
     let path = resolve_scenario(name)?;
     let mut sets = overrides(&args.set, args.duration)?;
     if let Some(p) = &args.plant {
@@ -215,12 +70,12 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
     let runs = selected(&scenario, &args.variant)?;
     if args.live && runs.len() != 1 {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "--live: serves one variant, {} selected: pick one with --variant",
             runs.len()
         )));
     }
-    let (_, pool) = super::pool(args.jobs)?;
+    let (_, pool) = runner::pool(args.jobs)?;
     let bars = std::io::stderr()
         .is_terminal()
         .then(indicatif::MultiProgress::new);
@@ -279,7 +134,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
     let mut diverged = Vec::new();
     let mut entries = Vec::new();
     for (r, spec) in results.into_iter().zip(&runs) {
-        let entry = variant_summary(spec, r).map_err(super::run_failed)?;
+        let entry = variant_summary(spec, r).map_err(Error::from)?;
         if let VariantSummary::Diverged { name, diverged: d } = &entry {
             diverged.push(format!("{name}: {}", d.cause));
         }
@@ -290,7 +145,7 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         .expect("no panics while held")
         .first()
     {
-        return Err(CliError::Io(format!("log: {e}")));
+        return Err(Error::Io(format!("log: {e}")));
     }
     print_table(&scenario, &entries);
     print_motion_table(&entries);
@@ -301,19 +156,19 @@ pub fn run_scenario(args: &Args) -> Result<(), CliError> {
         variants: entries,
     };
     std::fs::create_dir_all(&out_dir)
-        .map_err(|e| CliError::Io(format!("{}: cannot create: {e}", out_dir.display())))?;
+        .map_err(|e| Error::Io(format!("{}: cannot create: {e}", out_dir.display())))?;
     let file = out_dir.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
     std::fs::write(&file, text)
-        .map_err(|e| CliError::Io(format!("{}: cannot write: {e}", file.display())))?;
+        .map_err(|e| Error::Io(format!("{}: cannot write: {e}", file.display())))?;
     println!("\nwrote {}", file.display());
     println!(
         "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
         out_dir.display()
     );
     if !diverged.is_empty() {
-        return Err(CliError::Diverged(diverged.join("; ")));
+        return Err(Error::Diverged(diverged.join("; ")));
     }
     Ok(())
 }
@@ -438,12 +293,12 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
         let six = |v: &[f64; 6]| {
             format!(
                 "{:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
-                super::tidy(v[0], 3),
-                super::tidy(v[1], 3),
-                super::tidy(v[2], 3),
-                super::tidy(v[3], 4),
-                super::tidy(v[4], 4),
-                super::tidy(v[5], 4)
+                report::tidy(v[0], 3),
+                report::tidy(v[1], 3),
+                report::tidy(v[2], 3),
+                report::tidy(v[3], 4),
+                report::tidy(v[4], 4),
+                report::tidy(v[5], 4)
             )
         };
         println!(
@@ -606,9 +461,9 @@ fn print_kinematic_table(scenario: &Scenario, entries: &[VariantSummary]) {
 }
 
 /// `run-scenario list`: every scenario file with its one-line description.
-pub fn list() -> Result<(), CliError> {
-    let dir = crate::models::scenarios_dir();
-    let names = crate::models::model_names(&dir);
+pub fn list() -> Result<(), Error> {
+    let dir = runner::paths::scenarios_dir();
+    let names = runner::paths::model_names(&dir);
     let w = names
         .iter()
         .map(|n| n.chars().count())

@@ -5,8 +5,8 @@ use rayon::prelude::*;
 use scenario::Scenario;
 use scenario::stability::{NEUTRAL, Spectrum, analysable, spectrum};
 
-use crate::CliError;
-use crate::models::{models_dir, resolve_scenario};
+use runner::Error;
+use runner::paths::{models_dir, resolve_scenario};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -31,17 +31,17 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: &Args) -> Result<(), CliError> {
+pub fn run(args: &Args) -> Result<(), Error> {
     if !(args.period.is_finite() && args.period > 0.0) {
-        return Err(CliError::BadInput(format!(
+        return Err(Error::BadInput(format!(
             "--period: must be finite and > 0, got {}",
             args.period
         )));
     }
     let path = resolve_scenario(&args.scenario)?;
-    let sets = super::run::overrides(&args.set, args.duration)?;
+    let sets = runner::summary::overrides(&args.set, args.duration)?;
     let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
-    let mut runs = super::run::selected(&scenario, &args.variant)?;
+    let mut runs = runner::summary::selected(&scenario, &args.variant)?;
     // Without --variant, the variants that cannot be analysed are named and left out.
     if args.variant.is_empty() {
         let (ok, skipped): (Vec<_>, Vec<_>) = runs.into_iter().partition(|r| analysable(r).is_ok());
@@ -51,7 +51,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             }
         }
         if ok.is_empty() {
-            return Err(CliError::BadInput(format!(
+            return Err(Error::BadInput(format!(
                 "{}: no variant can be analysed (planar regulation with a compliant object or none)",
                 path.display()
             )));
@@ -63,7 +63,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .par_iter()
         .map(|spec| spectrum(spec, &path, &models, args.period))
         .collect::<Result<_, _>>()
-        .map_err(super::run_failed)?;
+        .map_err(Error::from)?;
     if args.json {
         super::print_json(&spectra);
         return Ok(());

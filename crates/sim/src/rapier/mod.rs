@@ -54,12 +54,9 @@ use beam::dynamics::End;
 enum Closure {
     /// One fixed joint between the two end-effector bodies, anchored at C.
     Direct(ImpulseJointHandle),
-    /// Spherical grasps: an object body at C ball-jointed to each end-effector body at the
-    /// end-effector origins.
-    Body {
-        body: RigidBodyHandle,
-        joints: [ImpulseJointHandle; 2],
-    },
+    /// Spherical grasps: an object body at C (in the body set) ball-jointed to each
+    /// end-effector body at the end-effector origins.
+    Body { joints: [ImpulseJointHandle; 2] },
 }
 
 /// A rigid object's mass carried by end effector 1's body (rigid grasps).
@@ -625,17 +622,6 @@ impl RapierPlant {
             self.rapier_steps,
             self.params.num_solver_iterations,
         )
-    }
-
-    /// Pose (W) of the rigid object's body, when it has one.
-    pub fn object_pose(&self) -> Option<Isometry3<f64>> {
-        match &self.object {
-            Object::Rigid {
-                closure: Closure::Body { body, .. },
-                ..
-            } => Some(na_pose(self.bodies[*body].position())),
-            _ => None,
-        }
     }
 
     /// The compliant object, when there is one.

@@ -158,7 +158,7 @@ fn ball_jointed_body(
             .build();
         impulse_joints.insert(ee_body, body, joint, true)
     });
-    Closure::Body { body, joints }
+    Closure::Body { joints }
 }
 
 /// Merges the object (mass `mass`, inertia `inertia_w` about C in W axes) into the mass

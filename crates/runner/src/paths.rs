@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::CliError;
+use crate::Error;
 
 /// A project folder (`models`, `scenarios`): the one in the current directory when run from a
 /// checkout (recognised by `marker`), else the one this binary was built from.
@@ -11,7 +11,9 @@ fn project_dir(name: &str, marker: &str) -> PathBuf {
     if local.join(marker).is_file() {
         local
     } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
+        // This crate sits at `crates/runner` of the checkout it was built from.
+        let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+        crate_dir.ancestors().nth(2).unwrap_or(crate_dir).join(name)
     }
 }
 
@@ -26,7 +28,7 @@ pub fn sweeps_dir() -> PathBuf {
 }
 
 /// A sweep given as a name in `sweeps/` or as a path to a `.toml` file.
-pub fn resolve_sweep(name: &str) -> Result<PathBuf, CliError> {
+pub fn resolve_sweep(name: &str) -> Result<PathBuf, Error> {
     resolve(name, "toml", &sweeps_dir(), "sweep")
 }
 
@@ -37,7 +39,7 @@ pub fn models_dir() -> PathBuf {
 
 /// `name` as a path when it looks like one (`ext` suffix or a folder part), else
 /// `<dir>/<name>.<ext>` if that exists; `what` names the thing in the error.
-fn resolve(name: &str, ext: &str, dir: &Path, what: &str) -> Result<PathBuf, CliError> {
+fn resolve(name: &str, ext: &str, dir: &Path, what: &str) -> Result<PathBuf, Error> {
     let as_path = PathBuf::from(name);
     if name.ends_with(&format!(".{ext}")) || as_path.components().count() > 1 {
         return Ok(as_path);
@@ -47,19 +49,19 @@ fn resolve(name: &str, ext: &str, dir: &Path, what: &str) -> Result<PathBuf, Cli
         return Ok(p);
     }
     let known = model_names(dir).join(", ");
-    Err(CliError::BadInput(format!(
+    Err(Error::BadInput(format!(
         "{what} `{name}`: no {}/{name}.{ext} (known: {known}; or give a path to a .{ext} file)",
         dir.display()
     )))
 }
 
 /// A scenario given as a name in `scenarios/` or as a path to a `.toml` file.
-pub fn resolve_scenario(name: &str) -> Result<PathBuf, CliError> {
+pub fn resolve_scenario(name: &str) -> Result<PathBuf, Error> {
     resolve(name, "toml", &scenarios_dir(), "scenario")
 }
 
 /// A robot given as a model name (`smart3s_6ax`) or as a path to a URDF file.
-pub fn resolve_urdf(robot: &str) -> Result<PathBuf, CliError> {
+pub fn resolve_urdf(robot: &str) -> Result<PathBuf, Error> {
     resolve(robot, "urdf", &models_dir(), "robot")
 }
 

@@ -1,0 +1,159 @@
+//! What a run reports: `summary.json` (one entry per variant: its outcome with the object and
+//! the resolved controller it ran with, or when and why it diverged), its MCAP log opened with
+//! the same parameters, and the output folder both go to.
+
+use std::path::{Component, Path, PathBuf};
+
+use scenario::Scenario;
+use scenario::run::{Outcome, RunError};
+use serde::Serialize;
+
+use crate::Error;
+use crate::paths::models_dir;
+
+/// `summary.json`. Wall-clock fields (`wall_time_s`, `real_time_factor`) vary from run to run;
+/// everything else is deterministic.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub description: String,
+    pub sign_convention: &'static str,
+    pub variants: Vec<VariantSummary>,
+}
+
+/// One variant in `summary.json`: its outcome, or when and why it diverged.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum VariantSummary {
+    Finished {
+        #[serde(flatten)]
+        outcome: Box<Outcome>,
+        object_params: serde_json::Value,
+        gains: serde_json::Value,
+        /// Simulated over wall-clock time (varies from run to run).
+        real_time_factor: f64,
+    },
+    Diverged {
+        name: String,
+        diverged: Diverged,
+    },
+}
+
+#[derive(Debug, Serialize)]
+pub struct Diverged {
+    pub time_s: f64,
+    pub cause: String,
+}
+
+/// The entry of `summary.json` for one variant's result: the outcome with the parameters it ran
+/// with, or when and why it diverged; any other failure is handed back.
+pub fn variant_summary(
+    spec: &scenario::RunSpec,
+    result: Result<Outcome, RunError>,
+) -> Result<VariantSummary, RunError> {
+    match result {
+        Ok(outcome) => {
+            let (object_params, gains) = params(spec);
+            let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
+            Ok(VariantSummary::Finished {
+                outcome: Box::new(outcome),
+                object_params,
+                gains,
+                real_time_factor,
+            })
+        }
+        Err(RunError::Diverged {
+            variant,
+            divergence,
+        }) => Ok(VariantSummary::Diverged {
+            name: variant,
+            diverged: Diverged {
+                time_s: divergence.time,
+                cause: divergence.to_string(),
+            },
+        }),
+        Err(e) => Err(e),
+    }
+}
+
+/// The MCAP log of one variant, `<out_dir>/<variant>.mcap`, with the parameters the summary
+/// prints (errors surface at [`logbook::VariantLog::finish`]).
+pub fn open_log(
+    scenario: &str,
+    file: &Path,
+    spec: &scenario::RunSpec,
+    out_dir: &Path,
+) -> logbook::VariantLog {
+    let (object, gains) = params(spec);
+    let info = logbook::LogInfo {
+        scenario,
+        scenario_file: file,
+        spec,
+        models_dir: &models_dir(),
+        parameters: serde_json::json!({ "object": object, "gains": gains }),
+    };
+    logbook::VariantLog::open(out_dir, &info)
+}
+
+/// The sign convention `summary.json` states.
+pub const SIGN_CONVENTION: &str =
+    "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W";
+
+/// The object's parameters and the resolved controller, as the summary and the log print them.
+pub fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
+    let gains = spec.controller();
+    (
+        spec.object.params(),
+        serde_json::to_value(&gains).expect("plain numbers and strings serialise"),
+    )
+}
+
+/// The output folder of a scenario, refusing names that would leave `out`.
+pub fn output_dir(out: &Path, name: &str, file: &Path) -> Result<PathBuf, Error> {
+    let rel = Path::new(name);
+    if name.is_empty() || rel.components().any(|c| !matches!(c, Component::Normal(_))) {
+        return Err(Error::BadInput(format!(
+            "{}: name: `{name}` would write outside the output folder",
+            file.display()
+        )));
+    }
+    Ok(out.join(rel))
+}
+
+/// The `--set` overrides with `--duration` folded in (the steady-state window follows it).
+pub fn overrides(set: &[String], duration: Option<f64>) -> Result<Vec<String>, Error> {
+    let mut sets = set.to_vec();
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::BadInput(format!(
+                "--duration: must be finite and > 0, got {d}"
+            )));
+        }
+        sets.push(format!("duration={d}"));
+        sets.push(format!("steady_state_window={}", d.min(0.5)));
+    }
+    Ok(sets)
+}
+
+/// The variants picked with `--variant` (all when none is given), in the order given.
+pub fn selected<'a>(
+    scenario: &'a Scenario,
+    variants: &[String],
+) -> Result<Vec<&'a scenario::RunSpec>, Error> {
+    if variants.is_empty() {
+        return Ok(scenario.runs.iter().collect());
+    }
+    variants
+        .iter()
+        .map(|v| {
+            scenario.runs.iter().find(|r| &r.name == v).ok_or_else(|| {
+                let names: Vec<&str> = scenario.runs.iter().map(|r| r.name.as_str()).collect();
+                Error::BadInput(format!(
+                    "--variant: `{v}` is not a variant of {} ({})",
+                    scenario.name,
+                    names.join(", ")
+                ))
+            })
+        })
+        .collect()
+}
