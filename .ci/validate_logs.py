@@ -62,6 +62,22 @@ def foxglove_readable(schema: dict, at: str) -> list[str]:
     return bad
 
 
+def parameters_problems(doc: dict) -> list[str]:
+    """/parameters holds the compiled variant as JSON: the spec as read (its name the
+    variant's), the resolved controller's gains and, on the whole arms, every joint's."""
+    bad = []
+    spec = doc.get("spec")
+    if not isinstance(spec, dict) or spec.get("name") != doc.get("variant"):
+        bad.append(f"/parameters: spec is not the variant's as JSON: {str(spec)[:80]}")
+        return bad
+    gains = doc.get("parameters", {}).get("gains", {})
+    if spec.get("arms") == "whole":
+        arms = gains.get("whole_arms", {}).get("arms", [])
+        if [len(a.get("k_d", [])) for a in arms] != [6, 6]:
+            bad.append("/parameters: a whole-arm run without the gains of its twelve joints")
+    return bad
+
+
 def validate(path: Path, ticks: int) -> list[str]:
     bad = []
     counts, last_time, validators = {}, {}, {}
@@ -98,6 +114,8 @@ def validate(path: Path, ticks: int) -> list[str]:
                     bad.append(f"{topic} at {message.log_time}: {errors[0].message}")
                 if topic == "/robot_description":
                     urdf = doc["data"]
+                if topic == "/parameters":
+                    bad += parameters_problems(doc)
             elif channel.message_encoding == "protobuf":
                 decode = decoders.decoder_for(channel.message_encoding, schema)
                 msg = decode(message.data)

@@ -104,7 +104,10 @@ pub struct Cell {
     pub plane: PlanarFrame,
     pub ee_axis: EeAxis,
     pub elbow: Elbow,
+    /// The start in the planar cooperative variables (6.1), as the cell file gives it.
     pub start: PlanarCooperative,
+    /// The joint positions and end-effector poses of [`Self::start`], solved once at load.
+    pub start_config: StartPose,
 }
 
 impl Cell {
@@ -250,52 +253,62 @@ impl Cell {
             p_r: Vector2::from(s.p_r),
             theta_r: s.theta_r,
         };
-        let cell = Self {
-            arms: [load(0, a1)?, load(1, a2)?],
+        let arms = [load(0, a1)?, load(1, a2)?];
+        let start_config =
+            solve_start(&arms, elbow, &start).map_err(|why| err("start".into(), why))?;
+        Ok(Self {
+            arms,
             plane,
             ee_axis,
             elbow,
             start,
-        };
-        cell.start_pose(&cell.start)
-            .map_err(|why| err("start".into(), why))?;
-        Ok(cell)
+            start_config,
+        })
     }
 
     /// Joint positions of both arms reaching planar cooperative variables `c`, by the planar
     /// analytic inverse kinematics, and the resulting end-effector poses in W.
     pub fn start_pose(&self, c: &PlanarCooperative) -> Result<StartPose, String> {
-        let (pose1, pose2): (PlanarPose, PlanarPose) = planar_poses_from_cooperative(c);
-        let mut q_planar = [[0.0; 3]; 2];
-        let mut q_full = [Vec::new(), Vec::new()];
-        let mut ee = [Isometry3::identity(); 2];
-        for (k, (arm, pose)) in self.arms.iter().zip([pose1, pose2]).enumerate() {
-            let q = arm
-                .planar_arm
-                .inverse(&pose, self.elbow)
-                .map_err(|e| format!("{}: {e}", arm.name))?;
-            for (j, &v) in arm.planar_model.joints.iter().zip(&q) {
-                if !(v >= j.limits.lower && v <= j.limits.upper) {
-                    return Err(format!(
-                        "{}: {} = {v:.6} rad is outside its limits [{}, {}]",
-                        arm.name, j.name, j.limits.lower, j.limits.upper
-                    ));
-                }
-            }
-            let mut full = vec![0.0; arm.model.dof()];
-            arm.braked.iter().for_each(|&(i, v)| full[i] = v);
-            let free = (0..arm.model.dof()).filter(|i| !arm.braked.iter().any(|b| b.0 == *i));
-            free.zip(q).for_each(|(i, v)| full[i] = v);
-            let mut ws = Workspace::new(&arm.model);
-            forward_kinematics(&arm.model, &mut ws, &full);
-            ee[k] = arm.base * ws.frame_placements[arm.ee_frame];
-            q_planar[k] = q;
-            q_full[k] = full;
-        }
-        Ok(StartPose {
-            q_planar,
-            q_full,
-            ee,
-        })
+        solve_start(&self.arms, self.elbow, c)
     }
+}
+
+/// [`Cell::start_pose`] of `arms` on the branch `elbow`.
+fn solve_start(
+    arms: &[ArmSetup],
+    elbow: Elbow,
+    c: &PlanarCooperative,
+) -> Result<StartPose, String> {
+    let (pose1, pose2): (PlanarPose, PlanarPose) = planar_poses_from_cooperative(c);
+    let mut q_planar = [[0.0; 3]; 2];
+    let mut q_full = [Vec::new(), Vec::new()];
+    let mut ee = [Isometry3::identity(); 2];
+    for (k, (arm, pose)) in arms.iter().zip([pose1, pose2]).enumerate() {
+        let q = arm
+            .planar_arm
+            .inverse(&pose, elbow)
+            .map_err(|e| format!("{}: {e}", arm.name))?;
+        for (j, &v) in arm.planar_model.joints.iter().zip(&q) {
+            if !(v >= j.limits.lower && v <= j.limits.upper) {
+                return Err(format!(
+                    "{}: {} = {v:.6} rad is outside its limits [{}, {}]",
+                    arm.name, j.name, j.limits.lower, j.limits.upper
+                ));
+            }
+        }
+        let mut full = vec![0.0; arm.model.dof()];
+        arm.braked.iter().for_each(|&(i, v)| full[i] = v);
+        let free = (0..arm.model.dof()).filter(|i| !arm.braked.iter().any(|b| b.0 == *i));
+        free.zip(q).for_each(|(i, v)| full[i] = v);
+        let mut ws = Workspace::new(&arm.model);
+        forward_kinematics(&arm.model, &mut ws, &full);
+        ee[k] = arm.base * ws.frame_placements[arm.ee_frame];
+        q_planar[k] = q;
+        q_full[k] = full;
+    }
+    Ok(StartPose {
+        q_planar,
+        q_full,
+        ee,
+    })
 }

@@ -30,16 +30,16 @@ fn joint_maps(cell: &cell::Cell) -> [[usize; 3]; 2] {
 /// The spatial joint positions of the start with the planar joints at `q_planar`.
 fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
     let spatial = SpatialCell::from_cell(cell).unwrap();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     spatial.with_planar(&spatial.from_full(&start.q_full), q_planar)
 }
 
 /// The spatial cell, the cell's start pose and its spatial joint positions.
 fn at_start() -> (SpatialCell, cell::StartPose, Pair<6>) {
     let c = thesis_cell();
-    let start = c.start_pose(&c.start).unwrap();
+    let start = &c.start_config;
     let q0 = embed(&c, &start.q_planar.map(Vector3::from));
-    (SpatialCell::from_cell(&c).unwrap(), start, q0)
+    (SpatialCell::from_cell(&c).unwrap(), start.clone(), q0)
 }
 
 #[test]

@@ -42,7 +42,7 @@ use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 use ports::ArmCommand;
 use scenario::run::Tick;
-use scenario::{Cell, RunSpec};
+use scenario::{Cell, RunKind, Variant};
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
@@ -124,12 +124,9 @@ pub enum LogError {
 pub struct LogInfo<'a> {
     /// The scenario's name.
     pub scenario: &'a str,
-    /// The scenario file (attached to the log).
-    pub scenario_file: &'a Path,
-    /// The variant, fully specified.
-    pub spec: &'a RunSpec,
-    /// Where model names of the cell resolve.
-    pub models_dir: &'a Path,
+    /// The compiled variant: its spec, its scenario and cell files (attached to the log), its
+    /// cell.
+    pub variant: &'a Variant,
     /// Scenario and controller parameters (object, gains…) as the summary writes them.
     pub parameters: serde_json::Value,
 }
@@ -141,7 +138,9 @@ pub struct Logbook {
     path: PathBuf,
     context: Arc<Context>,
     writer: Option<Writer>,
-    cell: Cell,
+    cell: Arc<Cell>,
+    /// The kind of run: which joints of the full models the plant arms move.
+    kind: RunKind,
     robot: CombinedRobot,
     /// A beam object's segments as `/scene` draws them; empty for the other objects.
     beam: Vec<segments::SegmentShape>,
@@ -220,11 +219,11 @@ impl Logbook {
     /// Creates `path` (replacing it), writes the robot description, the parameters (as
     /// metadata, attachments and on `/parameters`).
     pub fn create(path: &Path, info: &LogInfo) -> Result<Self, LogError> {
-        let dir = info.scenario_file.parent().unwrap_or(Path::new("."));
-        let cell_file = dir.join(&info.spec.cell);
-        let cell = Cell::from_file(&cell_file, info.models_dir)?;
+        let variant = info.variant;
+        let cell_file = &variant.cell_file;
+        let cell = Arc::clone(&variant.cell);
         let robot = combined_robot(&cell)?;
-        let beam = segments::shapes(info.spec, &cell, &cell_file)?;
+        let beam = segments::shapes(&variant.spec, &cell)?;
         let (context, writer) = setup::open_writer(path)?;
         let joint_names = [0, 1].map(|k| {
             cell.arms[k]
@@ -235,6 +234,9 @@ impl Logbook {
                 .collect::<Vec<_>>()
         });
         let cell_json = cell_json(&cell);
+        // The variant as read, every field with its value (defaults filled in).
+        let spec_json =
+            serde_json::to_value(&variant.spec).expect("plain numbers and strings serialise");
         let setup::Channels {
             tf,
             scene,
@@ -249,20 +251,19 @@ impl Logbook {
         } = setup::channels(
             &context,
             &joint_names,
-            &messages::parameters_schema(&info.parameters, &cell_json),
+            &messages::parameters_schema(&info.parameters, &cell_json, &spec_json),
             path,
         )?;
-        let spec_text = format!("{:#?}", info.spec);
         let once = setup::log_once(
             description,
             parameters,
             &robot,
             info,
             &cell_json,
-            &spec_text,
+            &spec_json,
         );
-        setup::write_metadata(&writer, info, &cell_json, spec_text, path)?;
-        setup::attach_files(&writer, &robot, info, &cell_file, path)?;
+        setup::write_metadata(&writer, info, &cell_json, &spec_json, path)?;
+        setup::attach_files(&writer, &robot, info, cell_file, path)?;
         let tf_msg = setup::tf_message(&robot);
         let sensor_frames = [0, 1].map(|k| {
             let a = &cell.arms[k];
@@ -275,6 +276,7 @@ impl Logbook {
             context,
             writer: Some(writer),
             cell,
+            kind: variant.kind,
             robot,
             beam,
             tf,
@@ -387,17 +389,20 @@ impl Logbook {
         Ok(())
     }
 
-    /// The joints of arm `k`'s full model that a plant arm of `n` joints moves: all of them, all
-    /// but the braked slides (the whole arms of a spatial run), or the unbraked ones (planar).
-    fn free_joints(&self, k: usize, n: usize) -> impl Iterator<Item = usize> + '_ {
+    /// The joints of arm `k`'s full model that its plant arm moves: all of them (kinematic
+    /// control), all but the braked slides (the whole arms of a spatial run), or the unbraked
+    /// ones (planar).
+    fn free_joints(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
         let arm = &self.cell.arms[k];
-        let dof = arm.model.dof();
-        let slide = move |i: usize| arm.model.joints[i].kind == robot::model::JointKind::Prismatic;
-        let slides = arm.braked.iter().filter(|b| slide(b.0)).count();
-        let whole = n == dof - slides;
-        (0..dof).filter(move |&i| {
+        let kind = self.kind;
+        (0..arm.model.dof()).filter(move |&i| {
             let braked = arm.braked.iter().any(|b| b.0 == i);
-            n == dof || !braked || (whole && !slide(i))
+            let slide = arm.model.joints[i].kind == robot::model::JointKind::Prismatic;
+            match kind {
+                RunKind::Kinematic => true,
+                RunKind::SpatialRegulation => !(braked && slide),
+                RunKind::PlanarRegulation => !braked,
+            }
         })
     }
 
@@ -420,7 +425,7 @@ impl Logbook {
                     };
                 }
             }
-            let free: Vec<usize> = self.free_joints(k, n).collect();
+            let free: Vec<usize> = self.free_joints(k).collect();
             let tel = tick.telemetry;
             let has_error = tel.dofs[k] == free.len();
             let command = match &tick.command.arms[k] {
@@ -768,11 +773,11 @@ pub struct VariantLog {
 }
 
 impl VariantLog {
-    /// The log of variant `info.spec` in `dir`: `<dir>/<variant>.mcap`.
+    /// The log of variant `info.variant` in `dir`: `<dir>/<variant>.mcap`.
     pub fn open(dir: &Path, info: &LogInfo) -> Self {
         let name: String = info
-            .spec
-            .name
+            .variant
+            .name()
             .chars()
             .map(|c| if c == '/' || c == '\\' { '_' } else { c })
             .collect();

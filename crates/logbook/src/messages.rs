@@ -231,9 +231,9 @@ pub fn string_schema() -> Value {
     })
 }
 
-/// The schema of `/parameters` for this run's `parameters` and `cell` (what they hold varies
-/// with the law and the object, so their part of the schema is derived from the values).
-pub fn parameters_schema(parameters: &Value, cell: &Value) -> Value {
+/// The schema of `/parameters` for this run's `parameters`, `cell` and `spec` (what they hold
+/// varies with the law and the object, so their part of the schema is derived from the values).
+pub fn parameters_schema(parameters: &Value, cell: &Value, spec: &Value) -> Value {
     let object = |v: &Value| {
         value_schema(v).unwrap_or_else(|| json!({ "type": "object", "properties": {} }))
     };
@@ -248,10 +248,15 @@ pub fn parameters_schema(parameters: &Value, cell: &Value) -> Value {
             "duration_s": { "type": "number" },
             "parameters": object(parameters),
             "cell": object(cell),
-            "spec": { "type": "string", "description": "the variant's full specification (Rust debug form)" }
+            "spec": described(object(spec), "the variant as read, every default filled in")
         },
         "required": ["scenario", "variant", "description", "duration_s", "parameters", "cell", "spec"]
     })
+}
+
+fn described(mut schema: Value, description: &str) -> Value {
+    schema["description"] = json!(description);
+    schema
 }
 
 /// A JSON schema `v` satisfies, in the subset both Foxglove builds read: every object with its

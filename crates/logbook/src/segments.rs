@@ -3,11 +3,10 @@
 //! ([`sim::Truth::object_segments`]).
 
 use std::f64::consts::FRAC_PI_2;
-use std::path::Path;
 
 use foxglove::schemas::{Color, CubePrimitive, CylinderPrimitive, SceneEntity};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use scenario::{Cell, InputError, RunSpec};
+use scenario::{Cell, RunSpec};
 
 use crate::{LogError, fg_pose, fg_vec};
 
@@ -50,17 +49,11 @@ pub(crate) struct SegmentShape {
 /// The run's beam segment by segment, built between the end effectors at the cell's start as
 /// the plants build it (the run's grasp distance sets the pieces' layout); empty for the other
 /// objects.
-pub(crate) fn shapes(
-    spec: &RunSpec,
-    cell: &Cell,
-    cell_file: &Path,
-) -> Result<Vec<SegmentShape>, LogError> {
+pub(crate) fn shapes(spec: &RunSpec, cell: &Cell) -> Result<Vec<SegmentShape>, LogError> {
     let Some(design) = spec.object.beam_design() else {
         return Ok(Vec::new());
     };
-    let start = cell
-        .start_pose(&cell.start)
-        .map_err(|e| InputError::new(cell_file, "start", e))?;
+    let start = &cell.start_config;
     let beam = design.build(&start.ee[0], &start.ee[1])?;
     Ok((0..beam.segments.len())
         .map(|i| {

@@ -154,7 +154,7 @@ pub(crate) fn log_once(
     robot: &CombinedRobot,
     info: &LogInfo,
     cell_json: &serde_json::Value,
-    spec_text: &str,
+    spec_json: &serde_json::Value,
 ) -> Vec<(Arc<RawChannel>, Vec<u8>)> {
     let at0 = || PartialMetadata::with_log_time(0u64);
     let description_msg =
@@ -162,12 +162,12 @@ pub(crate) fn log_once(
     description.log_with_meta(&description_msg, at0());
     let params = serde_json::json!({
         "scenario": info.scenario,
-        "variant": info.spec.name,
-        "description": info.spec.description,
-        "duration_s": info.spec.duration,
+        "variant": info.variant.spec.name,
+        "description": info.variant.spec.description,
+        "duration_s": info.variant.spec.duration,
         "parameters": info.parameters,
         "cell": cell_json,
-        "spec": spec_text,
+        "spec": spec_json,
     });
     let parameters_msg = serde_json::to_vec(&params).expect("json");
     parameters.log_with_meta(&parameters_msg, at0());
@@ -184,22 +184,28 @@ pub(crate) fn write_metadata(
     writer: &Writer,
     info: &LogInfo,
     cell_json: &serde_json::Value,
-    spec_text: String,
+    spec_json: &serde_json::Value,
     path: &Path,
 ) -> Result<(), LogError> {
     let meta = BTreeMap::from([
         ("scenario".to_string(), info.scenario.to_string()),
-        ("variant".to_string(), info.spec.name.clone()),
-        ("description".to_string(), info.spec.description.clone()),
-        ("scenario_file".to_string(), file_name(info.scenario_file)),
-        ("duration_s".to_string(), info.spec.duration.to_string()),
+        ("variant".to_string(), info.variant.spec.name.clone()),
+        (
+            "description".to_string(),
+            info.variant.spec.description.clone(),
+        ),
+        ("scenario_file".to_string(), file_name(&info.variant.file)),
+        (
+            "duration_s".to_string(),
+            info.variant.spec.duration.to_string(),
+        ),
         (
             "control_period_s".to_string(),
             ports::CONTROL_PERIOD.to_string(),
         ),
         ("parameters".to_string(), info.parameters.to_string()),
         ("cell".to_string(), cell_json.to_string()),
-        ("spec".to_string(), spec_text),
+        ("spec".to_string(), spec_json.to_string()),
     ]);
     writer
         .write_metadata("run", meta)
@@ -236,7 +242,7 @@ pub(crate) fn attach_files(
         "application/xml",
         robot.urdf.clone().into_bytes(),
     )?;
-    for f in [info.scenario_file, cell_file] {
+    for f in [info.variant.file.as_path(), cell_file] {
         let data = std::fs::read(f).map_err(|error| LogError::Io {
             path: f.to_path_buf(),
             error,

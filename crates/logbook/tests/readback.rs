@@ -49,16 +49,14 @@ fn log_scenario(
     ];
     let scenario = Scenario::from_file(&file, &sets).unwrap();
     let spec = scenario.runs.iter().find(|r| r.name == variant).unwrap();
-    let models = root().join("models");
+    let compiled = scenario::Variant::compile(spec, &file, &root().join("models")).unwrap();
     let info = LogInfo {
         scenario: &scenario.name,
-        scenario_file: &file,
-        spec,
-        models_dir: &models,
+        variant: &compiled,
         parameters: serde_json::json!({ "test": true }),
     };
     let mut log = Logbook::create(path, &info).unwrap();
-    scenario::run::run(spec, &file, &models, &mut |t| {
+    scenario::run::run_variant(&compiled, None, &mut |t| {
         log.tick(t).unwrap();
         on_tick(t);
     })
@@ -86,7 +84,10 @@ fn logs_read_back_complete_and_valid() {
         let run = &s.metadata["run"];
         assert_eq!(run["variant"], variant);
         assert_eq!(run["scenario"], "compress-5mm");
-        assert!(run["spec"].contains("alpha"));
+        // The variant as read, as JSON (not Rust's debug text).
+        let spec: serde_json::Value = serde_json::from_str(&run["spec"]).unwrap();
+        assert_eq!(spec["name"], variant);
+        assert!(spec["controller"]["alpha"].is_number());
     }
 }
 
@@ -225,8 +226,8 @@ fn a_beam_run_draws_each_segment_at_the_plants_segment_frame() {
     let file = root().join("scenarios/compress-5mm-beam.toml");
     let scenario = Scenario::from_file(&file, &[]).unwrap();
     let spec = scenario.runs.iter().find(|r| r.name == "joint-a1").unwrap();
-    let cell = scenario::planar::variant_cell(spec, &file, &root().join("models")).unwrap();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let compiled = scenario::Variant::compile(spec, &file, &root().join("models")).unwrap();
+    let start = &compiled.cell.start_config;
     let beam = spec
         .object
         .beam_design()

@@ -7,9 +7,9 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use scenario::run::{RunError, Tick, run_with};
+use scenario::run::{RunError, Tick, run_variant};
 use scenario::spec::PlantKind;
-use scenario::{RunSpec, planar};
+use scenario::{RunSpec, Variant, planar};
 
 use crate::convert::{table, type_name, vec_out};
 use crate::errors::{AnalysisError, DivergedError, from_cli, from_run, input};
@@ -124,6 +124,16 @@ impl Scenario {
                     names.join(", ")
                 ))
             })
+    }
+
+    /// `variant` compiled ([`Variant::compile`]): its cell read, its controller resolved.
+    fn compiled(&self, variant: &str) -> PyResult<Variant> {
+        self.compile(self.spec(variant)?)
+    }
+
+    fn compile(&self, spec: &RunSpec) -> PyResult<Variant> {
+        Variant::compile(spec, &self.path, &runner::paths::models_dir())
+            .map_err(|e| input(e.to_string()))
     }
 
     /// The spec of `variant` with the run's own overrides (plant, duration) on top.
@@ -362,19 +372,15 @@ impl Scenario {
 
     /// The resolved controller of `variant` (the `gains` of `summary.json`).
     fn gains<'py>(&self, py: Python<'py>, variant: &str) -> PyResult<Bound<'py, PyAny>> {
-        let (_, gains) = runner::summary::params(self.spec(variant)?);
+        let (_, gains) = runner::summary::params(&self.compiled(variant)?);
         json_to_py(py, &gains)
     }
 
     /// The controller's model of the planar cell of `variant` (its estimates of the dynamics
     /// and of the object's weight), for a law written in Python.
     fn planar_cell(&self, variant: &str) -> PyResult<PlanarCell> {
-        let spec = self.spec(variant)?;
-        let models = runner::paths::models_dir();
-        let cell =
-            planar::variant_cell(spec, &self.path, &models).map_err(|e| input(e.to_string()))?;
         let (_, reg) =
-            planar::regulator(spec, &cell, &self.path).map_err(|e| input(e.to_string()))?;
+            planar::regulator(&self.compiled(variant)?).map_err(|e| input(e.to_string()))?;
         Ok(PlanarCell {
             cell: reg.cell().clone(),
             object_gravity: *reg.object_gravity(),
@@ -386,10 +392,9 @@ impl Scenario {
     /// The steady-state predictor's equilibrium of `variant` at its goal (the `predicted` of
     /// `summary.json`), without running it.
     fn predict<'py>(&self, py: Python<'py>, variant: &str) -> PyResult<Bound<'py, PyAny>> {
-        let spec = self.spec(variant)?;
-        let models = runner::paths::models_dir();
+        let compiled = self.compiled(variant)?;
         let s = py
-            .detach(|| planar::predict_variant(spec, &self.path, &models))
+            .detach(|| planar::predicted(&compiled))
             .map_err(from_run)?;
         json_to_py(
             py,
@@ -417,10 +422,8 @@ impl Scenario {
         logs: Option<&Bound<'py, PyAny>>,
         controller: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<RunResult> {
-        let spec = self.run_spec(variant, plant, duration)?;
-        let models = runner::paths::models_dir();
-        let cell =
-            planar::variant_cell(&spec, &self.path, &models).map_err(|e| input(e.to_string()))?;
+        let compiled = self.compile(&self.run_spec(variant, plant, duration)?)?;
+        let (spec, cell) = (&compiled.spec, &*compiled.cell);
         let out_dir = log_dir(logs)?
             .map(|out| runner::summary::output_dir(&out, &self.inner.name, &self.path))
             .transpose()
@@ -432,8 +435,8 @@ impl Scenario {
         let (result, log) = py.detach(|| {
             let mut log = out_dir
                 .as_ref()
-                .map(|d| runner::summary::open_log(&self.inner.name, &self.path, &spec, d));
-            let r = run_with(&spec, &self.path, &cell, external, &mut |tick| {
+                .map(|d| runner::summary::open_log(&self.inner.name, &compiled, d));
+            let r = run_variant(&compiled, external, &mut |tick| {
                 rec.tick(tick);
                 if let Some(l) = &mut log {
                     l.tick(tick);
@@ -455,7 +458,7 @@ impl Scenario {
             _ => None,
         };
         let error_text = result.as_ref().err().map(|e| e.to_string());
-        let entry = runner::summary::variant_summary(&spec, result).map_err(from_run)?;
+        let entry = runner::summary::variant_summary(&compiled, result).map_err(from_run)?;
         let summary = json_to_py(
             py,
             &serde_json::to_value(&entry).expect("plain numbers serialise"),

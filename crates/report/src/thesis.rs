@@ -10,7 +10,8 @@ use rayon::prelude::*;
 use runner::Error;
 use runner::paths::{models_dir, resolve_scenario};
 use scenario::Scenario;
-use scenario::run::{Outcome, run};
+use scenario::run::{Outcome, run, run_variant};
+use scenario::spec::PlantKind;
 use scenario::stability::{Spectrum, spectrum};
 
 use crate::record::Trace;
@@ -538,14 +539,13 @@ fn run_variants(
     let path = resolve_scenario(name)?;
     let only: Vec<String> = only.iter().map(|v| v.to_string()).collect();
     let scenario = Scenario::from_file_for(&path, overrides, &only)?;
-    let specs = runner::summary::selected(&scenario, &only)?;
-    let models = models_dir();
-    let out = specs
+    let variants = runner::summary::compile_selected(&scenario, &only)?;
+    let out = variants
         .par_iter()
-        .map(|spec| {
-            let plane = scenario::planar::variant_cell(spec, &path, &models)?.plane;
+        .map(|variant| {
+            let plane = variant.cell.plane;
             let mut trace = Trace::default();
-            let outcome = run(spec, &path, &models, &mut |tick| {
+            let outcome = run_variant(variant, None, &mut |tick| {
                 if let Some(f) = record {
                     f(&mut trace, tick, &plane);
                 }
@@ -707,7 +707,7 @@ fn beam_steady_states(md: &mut String) -> Result<(), Error> {
     ];
     let mut rows = Vec::new();
     let mut window = None;
-    for plant in ["rapier", "reference"] {
+    for plant in PlantKind::ALL {
         let (scenario, runs) = run_variants(
             "compress-5mm-beam",
             &[format!("plant.kind=\"{plant}\"")],
@@ -741,10 +741,7 @@ fn beam_steady_states(md: &mut String) -> Result<(), Error> {
             md,
             "| {} | {} | {f:.3} | {fp:.3} | {} | {mu:.4} | {mup:.4} | {} | {} |",
             variant_cell(&o.name),
-            match o.plant {
-                scenario::spec::PlantKind::Rapier => "Rapier",
-                scenario::spec::PlantKind::Reference => "reference",
-            },
+            o.plant.label(),
             pct(f, fp),
             difference(mu, mup, "N·m"),
             if o.settled { "yes" } else { "**no**" }
@@ -759,7 +756,7 @@ fn beam_steady_states(md: &mut String) -> Result<(), Error> {
 fn spatial_section(md: &mut String) -> Result<(), Error> {
     let mut rows = Vec::new();
     let mut order = Vec::new();
-    for plant in ["rapier", "reference"] {
+    for plant in PlantKind::ALL {
         let (scenario, runs) = run_variants(
             "spatial-squeeze",
             &[format!("plant.kind=\"{plant}\"")],
@@ -794,10 +791,7 @@ fn spatial_section(md: &mut String) -> Result<(), Error> {
             md,
             "| {} | {} | {} | {} |\n| | predicted | {} | |",
             variant_cell(&o.name),
-            match o.plant {
-                scenario::spec::PlantKind::Rapier => "Rapier",
-                scenario::spec::PlantKind::Reference => "reference",
-            },
+            o.plant.label(),
             six(&o.steady_state.internal_force_world),
             if o.settled { "yes" } else { "**no**" },
             six(&o.predicted.internal_force_world),
@@ -986,7 +980,7 @@ fn beam_stability(md: &mut String) -> Result<(), Error> {
         .map(|spec| spectrum(spec, &path, &models, period))
         .collect::<Result<_, _>>()
         .map_err(Error::from)?;
-    let mut about: Vec<&str> = spectra.iter().map(|s| s.about).collect();
+    let mut about: Vec<String> = spectra.iter().map(|s| s.about.to_string()).collect();
     about.dedup();
     let _ = writeln!(
         md,

@@ -4,8 +4,8 @@
 
 use std::path::{Component, Path, PathBuf};
 
-use scenario::Scenario;
 use scenario::run::{Outcome, RunError};
+use scenario::{Scenario, Variant};
 use serde::Serialize;
 
 use crate::Error;
@@ -48,12 +48,12 @@ pub struct Diverged {
 /// The entry of `summary.json` for one variant's result: the outcome with the parameters it ran
 /// with, or when and why it diverged; any other failure is handed back.
 pub fn variant_summary(
-    spec: &scenario::RunSpec,
+    variant: &Variant,
     result: Result<Outcome, RunError>,
 ) -> Result<VariantSummary, RunError> {
     match result {
         Ok(outcome) => {
-            let (object_params, gains) = params(spec);
+            let (object_params, gains) = params(variant);
             let real_time_factor = outcome.sim_time_s / outcome.wall_time_s.max(1e-9);
             Ok(VariantSummary::Finished {
                 outcome: Box::new(outcome),
@@ -78,18 +78,11 @@ pub fn variant_summary(
 
 /// The MCAP log of one variant, `<out_dir>/<variant>.mcap`, with the parameters the summary
 /// prints (errors surface at [`logbook::VariantLog::finish`]).
-pub fn open_log(
-    scenario: &str,
-    file: &Path,
-    spec: &scenario::RunSpec,
-    out_dir: &Path,
-) -> logbook::VariantLog {
-    let (object, gains) = params(spec);
+pub fn open_log(scenario: &str, variant: &Variant, out_dir: &Path) -> logbook::VariantLog {
+    let (object, gains) = params(variant);
     let info = logbook::LogInfo {
         scenario,
-        scenario_file: file,
-        spec,
-        models_dir: &models_dir(),
+        variant,
         parameters: serde_json::json!({ "object": object, "gains": gains }),
     };
     logbook::VariantLog::open(out_dir, &info)
@@ -100,12 +93,21 @@ pub const SIGN_CONVENTION: &str =
     "h_int = V† h = ½(h_s2 − h_s1): compression negative; planar frame x = +y_W, y = +z_W";
 
 /// The object's parameters and the resolved controller, as the summary and the log print them.
-pub fn params(spec: &scenario::RunSpec) -> (serde_json::Value, serde_json::Value) {
-    let gains = spec.controller();
+pub fn params(variant: &Variant) -> (serde_json::Value, serde_json::Value) {
     (
-        spec.object.params(),
-        serde_json::to_value(&gains).expect("plain numbers and strings serialise"),
+        variant.spec.object.params(),
+        serde_json::to_value(&variant.controller).expect("plain numbers and strings serialise"),
     )
+}
+
+/// The variants picked with `--variant` (all when none is given), in the order given, each
+/// compiled ([`Variant::compile`]): a bad cell or controller is refused before anything runs.
+pub fn compile_selected(scenario: &Scenario, variants: &[String]) -> Result<Vec<Variant>, Error> {
+    let models = models_dir();
+    selected(scenario, variants)?
+        .into_iter()
+        .map(|spec| Ok(Variant::compile(spec, &scenario.file, &models)?))
+        .collect()
 }
 
 /// The output folder of a scenario, refusing names that would leave `out`.

@@ -9,9 +9,9 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use scenario::run::{Outcome, RunError, run};
+use scenario::run::{Outcome, RunError, run_variant};
 use scenario::sweep::{Point, Sweep, SweepSpec};
-use scenario::{RunSpec, Scenario};
+use scenario::{RunSpec, Scenario, Variant};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -294,9 +294,9 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
     Ok(n)
 }
 
-/// Runs one point.
 /// Runs one point: `spec` is its variant with its overrides (read when the sweep was checked),
-/// of the scenario `name` in the file `scenario`.
+/// of the scenario `name` in the file `scenario`, compiled here once for its run and its
+/// linearisation.
 fn run_point(
     scenario: &Path,
     name: &str,
@@ -306,10 +306,10 @@ fn run_point(
     logs: Option<&Path>,
 ) -> Result<Row, Error> {
     let wall = std::time::Instant::now();
-    let models = models_dir();
-    let mut log = logs
-        .map(|dir| crate::summary::open_log(name, scenario, spec, &dir.join(p.index.to_string())));
-    let result = run(spec, scenario, &models, &mut |tick| {
+    let variant = Variant::compile(spec, scenario, &models_dir())?;
+    let mut log =
+        logs.map(|dir| crate::summary::open_log(name, &variant, &dir.join(p.index.to_string())));
+    let result = run_variant(&variant, None, &mut |tick| {
         if let Some(l) = log.as_mut() {
             l.tick(tick);
         }
@@ -327,7 +327,7 @@ fn run_point(
     };
     let mut spectral_radius = None;
     if stability {
-        match scenario::stability::spectrum(spec, scenario, &models_dir(), ports::CONTROL_PERIOD) {
+        match scenario::stability::spectrum_of(&variant, ports::CONTROL_PERIOD) {
             Ok(s) => spectral_radius = Some(s.spectral_radius),
             Err(e) => {
                 let why = format!("stability: {e}");

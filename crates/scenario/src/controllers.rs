@@ -91,7 +91,7 @@ impl std::fmt::Display for ControllerKind {
 /// The `[controller]` table as written; which fields a kind takes is checked on the table
 /// ([`check_fields`]) and the values are resolved once
 /// ([`ResolvedController`]).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     #[serde(alias = "space")]
@@ -260,20 +260,23 @@ pub fn is_shared(key: &str) -> bool {
     SHARED.contains(&key)
 }
 
-/// Refuses a field of `[controller]` that its kind does not take: `(field, reason)`.
-pub fn check_fields(table: &toml::Table) -> Result<(), (String, String)> {
-    let Some(toml::Value::Table(c)) = table.get("controller") else {
-        return Ok(());
-    };
-    let Some(kind) = c
-        .get("kind")
-        .or_else(|| c.get("space"))
-        .and_then(|k| k.as_str())
-    else {
-        return Ok(());
-    };
-    // An unknown kind is left to the strict reading, which names it.
-    let Ok(kind) = toml::Value::String(kind.to_string()).try_into::<ControllerKind>() else {
+/// The law a variant's merged table names (`controller.kind`, or its old name `space`):
+/// decoded once, before the strict reading, for the fields each law takes ([`check_fields`])
+/// and the task a kinematic run needs. `None` without a `[controller]` kind, or with one no law
+/// has (the strict reading then names it).
+pub fn table_kind(table: &toml::Table) -> Option<ControllerKind> {
+    let c = table.get("controller")?.as_table()?;
+    let kind = c.get("kind").or_else(|| c.get("space"))?.as_str()?;
+    toml::Value::String(kind.to_string()).try_into().ok()
+}
+
+/// Refuses a field of `[controller]` that its kind (`kind`, [`table_kind`]) does not take:
+/// `(field, reason)`.
+pub fn check_fields(
+    table: &toml::Table,
+    kind: Option<ControllerKind>,
+) -> Result<(), (String, String)> {
+    let (Some(toml::Value::Table(c)), Some(kind)) = (table.get("controller"), kind) else {
         return Ok(());
     };
     if c.contains_key("kind") && c.contains_key("space") {
@@ -383,6 +386,9 @@ pub enum ResolvedController {
         force_loop: bool,
         estimates: Estimates,
         sampling: SamplingParams,
+        /// On the whole arms: the gains of every joint and `K_f` as the law is built.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        whole_arms: Option<Box<WholeArmGains>>,
     },
     /// (5.20)/(5.46) with joint damping (5.38). `k_f` is 0 without the loop.
     Operational {
@@ -397,6 +403,9 @@ pub enum ResolvedController {
         force_loop: bool,
         estimates: Estimates,
         sampling: SamplingParams,
+        /// On the whole arms: the joint damping, the task gains and `K_f` as the law is built.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        whole_arms: Option<Box<WholeArmGains>>,
     },
     /// CLIK (3.1)/(3.8) with damped least squares (3.10)–(3.11) and the axis loops' bandwidth.
     Kinematic {
@@ -442,6 +451,37 @@ pub enum ResolvedController {
         estimates: Estimates,
         sampling: SamplingParams,
     },
+}
+
+/// The gains a law of dimension 6 on the whole arms is built with ([`crate::spatial::spatial_law`]),
+/// worked out once when the variant is compiled: the planar gains carried to every joint and
+/// axis, `K_f` with its torsion gain about the object's axis at the start.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WholeArmGains {
+    /// Each arm's six revolute joints (the slide braked).
+    pub arms: Vec<ArmJointGains>,
+    /// The operational law's diagonal `K_p` of the absolute, then the relative variables,
+    /// `[x, y, z, rx, ry, rz]` in W (N/m, N·m/rad); empty for the joint law.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub k_p_task: Vec<[f64; 6]>,
+    /// The internal-force loop's `K_f` (W, `[f; μ]`), row by row; zero without the loop.
+    pub k_f_matrix: [[f64; 6]; 6],
+}
+
+/// One arm's joint gains on the whole arms: the planar gains on joints 2, 3, 5, their
+/// inertia-matched values on 1, 4, 6 ([`control::spatial_gains`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ArmJointGains {
+    /// The cell's name of the arm.
+    pub arm: String,
+    /// Its six joints, in chain order.
+    pub joints: Vec<String>,
+    /// `K_p` per joint, N·m/rad (the joint law; empty for the operational law, whose stiffness
+    /// is the task's).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub k_p: Vec<f64>,
+    /// `K_d` per joint, N·m·s/rad.
+    pub k_d: Vec<f64>,
 }
 
 /// The space of a tracking law in summaries.
@@ -508,6 +548,7 @@ impl ResolvedController {
                 force_loop,
                 estimates,
                 sampling,
+                whole_arms: None,
             },
             ControllerKind::Operational => {
                 let [kpa, kpr] = ThesisGains::task_kp();
@@ -521,6 +562,7 @@ impl ResolvedController {
                     force_loop,
                     estimates,
                     sampling,
+                    whole_arms: None,
                 }
             }
             ControllerKind::Kinematic => Self::Kinematic {
@@ -587,6 +629,25 @@ impl ResolvedController {
                     sampling,
                 }
             }
+        }
+    }
+
+    /// The same controller with the gains of its law on the whole arms (a joint or operational
+    /// law; the others are returned as they are).
+    pub fn with_whole_arms(mut self, gains: WholeArmGains) -> Self {
+        if let Self::Joint { whole_arms, .. } | Self::Operational { whole_arms, .. } = &mut self {
+            *whole_arms = Some(Box::new(gains));
+        }
+        self
+    }
+
+    /// The gains of the law on the whole arms, when the variant runs them.
+    pub fn whole_arms(&self) -> Option<&WholeArmGains> {
+        match self {
+            Self::Joint { whole_arms, .. } | Self::Operational { whole_arms, .. } => {
+                whole_arms.as_deref()
+            }
+            _ => None,
         }
     }
 

@@ -16,8 +16,6 @@
 //! axis loop sees at the control instant, `q_r(t_k) − q(t_k) = q_k − q(t_k)` (the CLIK's own
 //! telemetry would report `q_{k+1} − q(t_k)`, one period of lead `T q̇_k` on top).
 
-use std::path::Path;
-
 use control::clik::{Clik, ClikParams, ClikReference, SpatialArm};
 use control::damped_least_squares::DampingSchedule;
 use control::{ControlError, Controller, Telemetry};
@@ -34,6 +32,7 @@ use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, 
 use crate::sampling::Sampling;
 use crate::spec::{CooperativePoseSpec, RunSpec, SpatialTaskSpec};
 use crate::task::quintic;
+use crate::variant::Variant;
 
 /// One phase of a spatial task (see [`crate::spec::SpatialPhaseSpec`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -192,9 +191,9 @@ pub fn solve_start(
 }
 
 impl KinematicSetup {
-    pub fn new(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Self, InputError> {
-        let at = |field: &str| format!("variants (`{}`).{field}", spec.name);
-        let bad = |field: &str, why: String| InputError::new(file, at(field), why);
+    pub fn new(variant: &Variant) -> Result<Self, InputError> {
+        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let bad = |field: &str, why: String| variant.input_error(field, why);
         let kin: &SpatialTaskSpec = spec
             .spatial
             .as_ref()
@@ -206,7 +205,7 @@ impl KinematicSetup {
             epsilon,
             lambda_max,
             ..
-        } = spec.controller()
+        } = variant.controller
         else {
             return Err(bad("controller.kind", "not a kinematic controller".into()));
         };
@@ -398,8 +397,9 @@ pub(crate) struct KinematicRun<'a> {
 }
 
 impl<'a> KinematicRun<'a> {
-    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
-        let setup = KinematicSetup::new(spec, cell, file)?;
+    pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
+        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let setup = KinematicSetup::new(variant)?;
         let config = setup.plant_config(spec, cell);
         let ticks = (spec.duration / CONTROL_PERIOD).round() as usize;
         let (a0, r0) = (setup.task.absolute, setup.task.relative);

@@ -14,10 +14,13 @@ pub mod spec;
 pub mod stability;
 pub mod sweep;
 pub mod task;
+pub mod variant;
+pub mod whole_arm_gains;
 
 /// The cell lives in its own crate (the controllers' tests read it too).
 pub use ::cell;
 pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
 /// Errors name the file, the field and the reason, like the model files'.
 pub use robot::ModelError as InputError;
-pub use spec::{RunSpec, Scenario};
+pub use spec::{RunKind, RunSpec, Scenario};
+pub use variant::Variant;

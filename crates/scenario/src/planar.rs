@@ -2,8 +2,6 @@
 //! object, a planar law following the task's phases, the steady state over the final window and
 //! the predictor's equilibrium beside it.
 
-use std::path::Path;
-
 use control::{
     ControlError, Controller, PlanarCell, PlanarObject, PlanarRegulator, PlanarScheme, Telemetry,
     predict_planar,
@@ -24,34 +22,38 @@ use crate::outcome::{
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
+use crate::variant::{RunKind, Variant};
 
 /// Builds the plant configuration of a run.
 pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
-    let start = cell
-        .start_pose(&cell.start)
-        .expect("checked when the cell was loaded");
-    let arms = crate::spec::start_arms(cell, &start, false);
+    let start = &cell.start_config;
+    let arms = crate::spec::start_arms(cell, start, false);
     spec.plant_config(arms, spec.object.model())
 }
 
 /// The regulator of a planar run (its scheme from the resolved controller) and the true model
 /// of the cell.
-pub fn regulator(
-    spec: &RunSpec,
-    cell: &Cell,
-    file: &Path,
-) -> Result<(PlanarCell, Regulator), InputError> {
-    let bad = |field: &str, e: String| {
-        InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
-    };
-    if spec.arms == crate::spec::ArmsSpec::Whole {
-        return Err(bad(
-            "arms",
-            "a planar regulator drives the planar arms; this variant runs the whole arms".into(),
-        ));
+pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputError> {
+    let (spec, cell) = (&variant.spec, &*variant.cell);
+    let bad = |field: &str, e: String| variant.input_error(field, e);
+    match variant.kind {
+        RunKind::PlanarRegulation => {}
+        RunKind::SpatialRegulation => {
+            return Err(bad(
+                "arms",
+                "a planar regulator drives the planar arms; this variant runs the whole arms"
+                    .into(),
+            ));
+        }
+        RunKind::Kinematic => {
+            return Err(bad(
+                "controller.kind",
+                "kinematic control has no planar regulator".into(),
+            ));
+        }
     }
     let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
-    let resolved = spec.controller();
+    let resolved = &variant.controller;
     let law = resolved
         .planar_scheme()
         .map_err(|(field, e)| bad(field, e.to_string()))?;
@@ -61,11 +63,9 @@ pub fn regulator(
             "kinematic control has no planar regulator".into(),
         )
     })?;
-    let start = cell
-        .start_pose(&cell.start)
-        .expect("checked when the cell was loaded");
+    let start = &cell.start_config;
     let q0 = start.q_planar.map(nalgebra::Vector3::from);
-    let (mass, inertia) = object_inertia(spec, &start);
+    let (mass, inertia) = object_inertia(spec, start);
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
     // Its friction model (the tracking laws' F̂) is the plant's: none on a frictionless plant.
@@ -275,11 +275,7 @@ pub(crate) fn predict(
     let Some(object) = planar_object(spec, cell) else {
         return Ok(Steady::default());
     };
-    let q0 = cell
-        .start_pose(&cell.start)
-        .expect("checked when the cell was loaded")
-        .q_planar
-        .map(nalgebra::Vector3::from);
+    let q0 = cell.start_config.q_planar.map(nalgebra::Vector3::from);
     let mut reg = controller.clone();
     reg.set_reference(task.goal());
     let ss =
@@ -310,22 +306,16 @@ pub(crate) fn predict(
     Ok(s)
 }
 
-/// The predictor's steady state of a planar variant at its goal, without running it (what its
-/// run's `predicted` holds). `file` is the scenario file, `models_dir` where model names resolve.
-/// A spatial variant (`arms = "whole"`) gets the 6-D predictor's ([`crate::spatial`]).
-pub fn predict_variant(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Steady, RunError> {
-    let cell = variant_cell(spec, file, models_dir)?;
-    if spec.arms == crate::spec::ArmsSpec::Whole {
-        return crate::spatial::predict_steady(spec, &cell, file);
+/// The predictor's steady state of a variant at its goal, without running it (what its run's
+/// `predicted` holds): the planar predictor's, or a spatial variant's 6-D one
+/// ([`crate::spatial`]).
+pub fn predicted(variant: &Variant) -> Result<Steady, RunError> {
+    if variant.kind == RunKind::SpatialRegulation {
+        return crate::spatial::predict_steady(variant);
     }
-    let (model, reg) = regulator(spec, &cell, file)?;
-    predict(spec, &cell, &model, &reg, &task(spec, &cell), 0.0)
-}
-
-/// The cell of a variant (its `cell` file, relative to the scenario file).
-pub fn variant_cell(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Cell, InputError> {
-    let dir = file.parent().unwrap_or(Path::new("."));
-    Cell::from_file(&dir.join(&spec.cell), models_dir)
+    let (model, reg) = regulator(variant)?;
+    let (spec, cell) = (&variant.spec, &*variant.cell);
+    predict(spec, cell, &model, &reg, &task(spec, cell), 0.0)
 }
 
 /// The predictor's model of the run's object; `None` without an object.
@@ -336,9 +326,7 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
         ObjectSpec::Beam { .. } => {
             // The beam condensed onto its grasps: its static stiffness, its mass, and its
             // weight's reactions at rest (exact statics of the discretised beam).
-            let start = cell
-                .start_pose(&cell.start)
-                .expect("checked when the cell was loaded");
+            let start = &cell.start_config;
             let (x1, x2) = (&start.ee[0], &start.ee[1]);
             let beam = spec.object.beam_design()?.build(x1, x2).ok()?;
             let gravity = nalgebra::Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
@@ -360,9 +348,7 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
         }
         deformable => {
             // The plants' object at its rest poses, reduced to the plane (massless, as there).
-            let start = cell
-                .start_pose(&cell.start)
-                .expect("checked when the cell was loaded");
+            let start = &cell.start_config;
             let object = deformable.model().held_object(&start.ee[0], &start.ee[1])?;
             PlanarObject::Compliant {
                 mass: 0.0,
@@ -510,19 +496,16 @@ impl MotionSums {
 
 impl<'a> PlanarRun<'a> {
     pub(crate) fn new(
-        spec: &'a RunSpec,
-        cell: &'a Cell,
-        file: &Path,
+        variant: &'a Variant,
         external: Option<Box<dyn ExternalLaw>>,
     ) -> Result<Self, RunError> {
-        let (model, regulator) = regulator(spec, cell, file)?;
+        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let (model, regulator) = regulator(variant)?;
         let task = task(spec, cell);
-        let start = cell
-            .start_pose(&cell.start)
-            .expect("checked when the cell was loaded");
+        let start = &cell.start_config;
         let motion = MotionSums {
             until: task.motion_time().min(spec.duration),
-            mass: object_inertia(spec, &start).0,
+            mass: object_inertia(spec, start).0,
             errors: Default::default(),
             internal: Default::default(),
             inertial: RmsPeakSum::default(),
@@ -541,7 +524,7 @@ impl<'a> PlanarRun<'a> {
             model,
             config: plant_config(spec, cell),
             law: Some(law),
-            resolved: spec.controller(),
+            resolved: variant.controller.clone(),
             window: WindowSums::new(ticks, spec.steady_state_window, period, 21, &[6, 7, 8]),
             saturated: false,
             motion,

@@ -1,5 +1,5 @@
-//! One run of a scenario variant, for every kind of experiment: the plant built from the
-//! variant's configuration ([`crate::spec::PlantKind::build`]), the [`ClosedLoop`] driven for the
+//! One run of a compiled scenario variant ([`Variant`]), for every kind of experiment: the plant
+//! built from the variant's configuration ([`crate::spec::PlantKind::build`]), the [`ClosedLoop`] driven for the
 //! run's duration, and the experiment's own figures ([`Experiment`]): the steady state of a
 //! planar regulation run ([`crate::planar`]), of a spatial one ([`crate::spatial`]), the errors
 //! of a kinematic run ([`crate::kinematic`]).
@@ -15,11 +15,10 @@ pub use crate::outcome::{
 };
 pub use crate::planar::ExternalLaw;
 
-use crate::InputError;
-use crate::cell::Cell;
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
-use crate::spec::{ArmsSpec, ControllerKind, RunSpec};
+use crate::spec::RunSpec;
+use crate::variant::{RunKind, Variant};
 
 /// A failed control period as the run's error.
 pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
@@ -38,15 +37,15 @@ pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
 
 fn drive<E: Experiment>(
     mut experiment: E,
-    spec: &RunSpec,
-    file: &Path,
+    variant: &Variant,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
+    let spec = &variant.spec;
     let plant = spec
         .plant
         .kind
         .build(experiment.plant_config())
-        .map_err(|e| InputError::new(file, format!("variants (`{}`).plant", spec.name), e))?;
+        .map_err(|e| variant.input_error("plant", e.to_string()))?;
     let law: Box<E::Law> = Box::new(experiment.law()?);
     let mut lp: ClosedLoop<dyn Plant, E::Law> =
         ClosedLoop::new(plant, law, experiment.sampling(), ports::CONTROL_PERIOD);
@@ -61,7 +60,8 @@ fn drive<E: Experiment>(
     experiment.finish(lp, ticks)
 }
 
-/// Runs one variant. `on_tick` sees every control tick (logging, progress).
+/// Compiles and runs one variant ([`Variant::compile`], [`run_variant`]). `on_tick` sees every
+/// control tick (logging, progress).
 pub fn run(
     spec: &RunSpec,
     file: &Path,
@@ -69,59 +69,49 @@ pub fn run(
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
-    let cell = crate::planar::variant_cell(spec, file, models_dir)?;
-    let mut outcome = run_with(spec, file, &cell, None, on_tick)?;
+    let variant = Variant::compile(spec, file, models_dir)?;
+    let mut outcome = run_variant(&variant, None, on_tick)?;
     outcome.wall_time_s = wall.elapsed().as_secs_f64();
     Ok(outcome)
 }
 
-/// Runs one variant in its `cell` (read by [`crate::planar::variant_cell`]), the plant driven
-/// by `external` instead of the variant's law when given (planar regulation variants only; see
-/// [`ExternalLaw`]).
-pub fn run_with(
-    spec: &RunSpec,
-    file: &Path,
-    cell: &Cell,
+/// Runs a compiled variant, the plant driven by `external` instead of the variant's law when
+/// given (planar regulation variants only; see [`ExternalLaw`]).
+pub fn run_variant(
+    variant: &Variant,
     external: Option<Box<dyn ExternalLaw>>,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
     // An external law replaces a planar regulator; the other kinds refuse it.
     let refuse = |field: &str, what: &str| -> RunError {
-        InputError::new(
-            file,
-            format!("variants (`{}`).{field}", spec.name),
-            format!("an external law drives planar regulation variants; this one {what}"),
-        )
-        .into()
+        variant
+            .input_error(
+                field,
+                format!("an external law drives planar regulation variants; this one {what}"),
+            )
+            .into()
     };
-    let mut outcome = match (spec.arms, spec.controller.kind) {
-        (ArmsSpec::Whole, _) => {
+    let mut outcome = match variant.kind {
+        RunKind::SpatialRegulation => {
             if external.is_some() {
                 return Err(refuse("arms", "runs the whole arms"));
             }
-            drive(
-                crate::spatial::SpatialRun::new(spec, cell, file)?,
-                spec,
-                file,
-                on_tick,
-            )?
+            drive(crate::spatial::SpatialRun::new(variant)?, variant, on_tick)?
         }
-        (_, ControllerKind::Kinematic) => {
+        RunKind::Kinematic => {
             if external.is_some() {
                 return Err(refuse("controller.kind", "is kinematic (CLIK)"));
             }
             drive(
-                crate::kinematic::KinematicRun::new(spec, cell, file)?,
-                spec,
-                file,
+                crate::kinematic::KinematicRun::new(variant)?,
+                variant,
                 on_tick,
             )?
         }
-        _ => drive(
-            crate::planar::PlanarRun::new(spec, cell, file, external)?,
-            spec,
-            file,
+        RunKind::PlanarRegulation => drive(
+            crate::planar::PlanarRun::new(variant, external)?,
+            variant,
             on_tick,
         )?,
     };

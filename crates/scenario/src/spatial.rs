@@ -11,10 +11,7 @@
 //! end-effector poses follow: `R̄_1 = R̄_a Rot(k_r, ϑ_r/2)ᵀ`, `R̄_2 = R̄_1 R̄_r`,
 //! `p_{1,2} = p_a ∓ ½ R̄_1 p_r¹`, `R_i = R̄_i S_iᵀ`.
 
-use std::path::Path;
-
 use control::spatial::SpatialKinematics;
-use control::spatial_gains::inertia_matched_gains;
 use control::spatial_steady_state::{SpatialObject, predict_spatial};
 use control::task_space_filtering::Damping;
 use control::{
@@ -29,13 +26,14 @@ use sim::{Plant, PlantConfig};
 use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
-use crate::controllers::ResolvedController;
+use crate::controllers::{ArmJointGains, ResolvedController};
 use crate::kinematic::{SpatialPhase, SpatialTask};
 use crate::outcome::{
     Outcome, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, WindowSums, internal_world,
 };
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
+use crate::variant::Variant;
 
 /// The desired end-effector poses of the cooperative reference `r` (grasp-frame orientations,
 /// `{p_a, R̄_a}` in W and `{p_r¹, R̄_r¹}` in frame 1) held with the grasp frames `frames`.
@@ -121,105 +119,51 @@ impl Controller for SpatialTasked {
     }
 }
 
-/// The operational-space orientation gains about the two axes out of the thesis' plane (W's `y`,
-/// `z`), as a fraction of the planar orientation gain (which stays about the plane's normal).
-/// Chosen, not in the thesis: those rotations are made mostly by the wrist rolls (joints 4 and 6,
-/// 35 N·m), and the planar 130e3 N·m asks arm 2's joint 6 for more than its torque from
-/// 2.7e-4 rad of absolute orientation error on — in spatial-abs-move it stays saturated and the
-/// α = 1 law never settles. Measured over {1, 0.3, 0.1, 0.03}: 0.3 is the largest at which every
-/// operational variant of spatial-squeeze and spatial-abs-move settles on the 6-D predictor; the
-/// sampled loop keeps ρ = 0.984 (`run-scenario stability spatial-squeeze`).
-pub const OUT_OF_PLANE_ORIENTATION: f64 = 0.3;
-
-/// A planar `[x, y, ϑ]` task gain carried to the spatial axes (W): the plane's `x`, `y` (W's `y`,
-/// `z`) keep theirs, the normal (W's `x`) takes the plane's `x` (the thesis' position gains are
-/// isotropic: 130e3, 70e3 N/m); the orientation gain about the plane's normal (W's `x`), and
-/// [`OUT_OF_PLANE_ORIENTATION`] of it about W's `y` and `z`.
-fn spatial_task_gain(planar: &[f64; 3]) -> Matrix6<f64> {
-    let out = planar[2] * OUT_OF_PLANE_ORIENTATION;
-    Matrix6::from_diagonal(&SVector::<f64, 6>::from([
-        planar[0], planar[0], planar[1], planar[2], out, out,
-    ]))
-}
-
-/// `K_f` of the whole arms' loop (W): `k_f` on the forces and on the moments across `axis`,
-/// `k_f_torsion` (the resolved one; `k_f` without) on the moment about it:
-/// `blockdiag(k_f I, k_f I + (k_f,torsion − k_f) u uᵀ)`.
-fn force_gain(k_f: f64, k_f_torsion: Option<f64>, axis: Vector3<f64>) -> Matrix6<f64> {
-    let mut k = Matrix6::identity() * k_f;
-    let torsion = (k_f_torsion.unwrap_or(k_f) - k_f) * axis * axis.transpose();
-    let moments = k.fixed_view::<3, 3>(3, 3) + torsion;
-    k.fixed_view_mut::<3, 3>(3, 3).copy_from(&moments);
-    k
-}
-
-/// The 6-D law of a resolved joint or operational controller on `cell` at `q0`: the planar
-/// joint gains on joints 2, 3, 5 and their inertia-matched values on 1, 4, 6
-/// ([`inertia_matched_gains`]), `K_f` of [`force_gain`] about the object's axis at `q0`.
+/// The 6-D law of a resolved joint or operational controller from the gains it was compiled
+/// with ([`whole_arm_gains`], [`ResolvedController::whole_arms`]).
 pub fn spatial_law(
     resolved: &ResolvedController,
-    cell: &SpatialCell,
-    q0: &Pair<6>,
 ) -> Result<SpatialLaw, (&'static str, ControlError)> {
     let at = |field: &'static str| move |e: ControlError| (field, e);
-    let axis = {
-        let mut ws = cell.workspace();
-        let mut kin = SpatialKinematics::zeros();
-        cell.kinematics(&mut ws, q0, &mut kin);
-        (kin.pose[1].translation.vector - kin.pose[0].translation.vector).normalize()
+    let gains = resolved
+        .whole_arms()
+        .ok_or_else(crate::whole_arm_gains::not_whole_arms)?;
+    let diagonal = |d: &[f64]| Matrix6::from_diagonal(&SVector::<f64, 6>::from_column_slice(d));
+    let per_arm = |f: fn(&ArmJointGains) -> &[f64]| {
+        [diagonal(f(&gains.arms[0])), diagonal(f(&gains.arms[1]))]
     };
-    let force_loop = |k_f: f64, k_f_torsion: Option<f64>| {
-        InternalForceLoop::new(force_gain(k_f, k_f_torsion, axis), SVector::zeros())
-            .map_err(at("controller.k_f"))
+    let force_loop = || {
+        let k_f = Matrix6::from_fn(|i, j| gains.k_f_matrix[i][j]);
+        InternalForceLoop::new(k_f, SVector::zeros()).map_err(at("controller.k_f"))
     };
     Ok(match *resolved {
         ResolvedController::Joint {
-            k_p,
-            k_d,
             alpha,
-            k_f,
-            k_f_torsion,
             force_loop: on,
             ..
         } => {
-            let (kp, kd) = inertia_matched_gains(cell, q0, &k_p, &k_d);
-            let mut law = KinetostaticFiltering::new(kp, kd, alpha).map_err(at("controller"))?;
+            let mut law =
+                KinetostaticFiltering::new(per_arm(|a| &a.k_p), per_arm(|a| &a.k_d), alpha)
+                    .map_err(at("controller"))?;
             if on {
-                law = law.with_force_loop(force_loop(k_f, k_f_torsion)?);
+                law = law.with_force_loop(force_loop()?);
             }
             SpatialLaw::JointSpace(law)
         }
         ResolvedController::Operational {
-            k_p_absolute,
-            k_p_relative,
-            k_d_joint,
             alpha,
-            k_f,
-            k_f_torsion,
             force_loop: on,
             ..
         } => {
-            let (_, kd) = inertia_matched_gains(cell, q0, &[1.0; 3], &k_d_joint);
-            let kp = [
-                spatial_task_gain(&k_p_absolute),
-                spatial_task_gain(&k_p_relative),
-            ];
-            let mut law =
-                TaskSpaceFiltering::new(kp, Damping::Joint(kd), alpha).map_err(at("controller"))?;
+            let kp = [diagonal(&gains.k_p_task[0]), diagonal(&gains.k_p_task[1])];
+            let mut law = TaskSpaceFiltering::new(kp, Damping::Joint(per_arm(|a| &a.k_d)), alpha)
+                .map_err(at("controller"))?;
             if on {
-                law = law.with_force_loop(force_loop(k_f, k_f_torsion)?);
+                law = law.with_force_loop(force_loop()?);
             }
             SpatialLaw::TaskSpace(law)
         }
-        _ => {
-            return Err((
-                "controller.kind",
-                ControlError::BadParameter {
-                    name: "spatial law of a controller other than joint or operational",
-                    value: f64::NAN,
-                },
-            ));
-        }
+        _ => return Err(crate::whole_arm_gains::not_whole_arms()),
     })
 }
 
@@ -252,20 +196,16 @@ pub struct SpatialSetup {
 }
 
 impl SpatialSetup {
-    pub fn new(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Self, InputError> {
-        let bad = |field: &str, e: String| {
-            InputError::new(file, format!("variants (`{}`).{field}", spec.name), e)
-        };
+    pub fn new(variant: &Variant) -> Result<Self, InputError> {
+        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let bad = |field: &str, e: String| variant.input_error(field, e);
         let truth = SpatialCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
-        let start = cell
-            .start_pose(&cell.start)
-            .expect("checked when the cell was loaded");
-        let q0 = truth.from_full(&start.q_full);
-        let resolved = spec.controller();
+        let q0 = truth.from_full(&cell.start_config.q_full);
+        let resolved = &variant.controller;
         let estimates = *resolved
             .estimates()
             .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
-        let law = spatial_law(&resolved, &truth, &q0).map_err(|(f, e)| bad(f, e.to_string()))?;
+        let law = spatial_law(resolved).map_err(|(f, e)| bad(f, e.to_string()))?;
         let object_mass = match spec.object {
             ObjectSpec::Rigid { mass, .. } => mass,
             _ => 0.0,
@@ -323,8 +263,9 @@ pub struct Predicted {
 
 /// The predictor's steady state of a spatial variant at its goal, without running it (what its
 /// run's `predicted` holds).
-pub fn predict_steady(spec: &RunSpec, cell: &Cell, file: &Path) -> Result<Steady, RunError> {
-    let setup = SpatialSetup::new(spec, cell, file)?;
+pub fn predict_steady(variant: &Variant) -> Result<Steady, RunError> {
+    let (spec, cell) = (&variant.spec, &*variant.cell);
+    let setup = SpatialSetup::new(variant)?;
     let p = setup
         .predict(&setup.law)
         .map_err(|error| RunError::Control {
@@ -424,8 +365,9 @@ pub(crate) struct SpatialRun<'a> {
 }
 
 impl<'a> SpatialRun<'a> {
-    pub(crate) fn new(spec: &'a RunSpec, cell: &'a Cell, file: &Path) -> Result<Self, RunError> {
-        let setup = SpatialSetup::new(spec, cell, file)?;
+    pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
+        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let setup = SpatialSetup::new(variant)?;
         let period = ports::CONTROL_PERIOD;
         let ticks = (spec.duration / period).round() as usize;
         Ok(Self {
@@ -435,7 +377,7 @@ impl<'a> SpatialRun<'a> {
             setup,
             spec,
             cell,
-            resolved: spec.controller(),
+            resolved: variant.controller.clone(),
             window: WindowSums::new(ticks, spec.steady_state_window, period, SUMS, &SPREAD),
             saturated: false,
         })

@@ -15,7 +15,7 @@ use crate::InputError;
 use crate::sampling::VelocitySource;
 
 /// One run: a variant of a scenario, fully specified.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
     /// Variant name (unique in the file).
@@ -53,6 +53,34 @@ pub struct RunSpec {
     /// the cell's start: [`crate::spatial`]).
     #[serde(default)]
     pub arms: ArmsSpec,
+}
+
+/// The kind of experiment a variant runs: decided once, here ([`RunKind::of`]), from the file
+/// format's `arms` and `controller.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunKind {
+    /// Regulation on the planar arms (§6.4): joints 2, 3, 5 of each arm free, the others
+    /// braked; a planar law ([`crate::planar`]).
+    PlanarRegulation,
+    /// Regulation on the whole arms (`arms = "whole"`): the laws of dimension 6
+    /// ([`crate::spatial`]).
+    SpatialRegulation,
+    /// Kinematic control (§6.3, `controller.kind = "kinematic"`): CLIK references held by the
+    /// axis loops ([`crate::kinematic`]).
+    Kinematic,
+}
+
+impl RunKind {
+    /// The kind of run of `spec` (the file format lets `arms = "whole"` take only the joint
+    /// and operational laws, and a kinematic controller only the planar `arms`).
+    pub fn of(spec: &RunSpec) -> Self {
+        match (spec.arms, spec.controller.kind) {
+            (ArmsSpec::Whole, _) => RunKind::SpatialRegulation,
+            (ArmsSpec::Planar, ControllerKind::Kinematic) => RunKind::Kinematic,
+            (ArmsSpec::Planar, _) => RunKind::PlanarRegulation,
+        }
+    }
 }
 
 /// The `arms` of a run.
@@ -104,9 +132,22 @@ impl PlantKind {
             PlantKind::Reference => "reference",
         }
     }
+
+    /// The name reports and tables print.
+    pub fn label(self) -> &'static str {
+        match self {
+            PlantKind::Rapier => "Rapier",
+            PlantKind::Reference => "reference",
+        }
+    }
+
+    /// Whether `plant.substeps` (solver substeps per physics step) means anything to it.
+    pub fn has_substeps(self) -> bool {
+        matches!(self, PlantKind::Rapier)
+    }
 }
 
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
     pub kind: PlantKind,
@@ -143,7 +184,7 @@ fn yes() -> bool {
 }
 
 /// The object: `kind = "none" | "rigid" | "compliant" | "beam"`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectSpec {
     None,
@@ -208,7 +249,7 @@ pub enum BeamPreset {
 }
 
 /// One piece of a user's beam.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PieceSpec {
     /// m; omitted on the one piece that fills the rest of the grasp distance.
@@ -219,7 +260,7 @@ pub struct PieceSpec {
 }
 
 /// `"bronze"`, `"aluminium"` or `{ young, shear, density }` (Pa, Pa, kg/m³).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum MaterialSpec {
     Named(MaterialName),
@@ -230,7 +271,7 @@ pub enum MaterialSpec {
     },
 }
 
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum MaterialName {
     Bronze,
@@ -238,7 +279,7 @@ pub enum MaterialName {
 }
 
 /// `{ kind = "rectangle", width, height }` or `{ kind = "circle", diameter }`, m.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SectionSpec {
     Rectangle { width: f64, height: f64 },
@@ -405,7 +446,7 @@ impl ObjectSpec {
 pub const MAX_DELAY: usize = 10;
 
 /// One phase: displacements of the planar cooperative variables over `duration`.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PhaseSpec {
     /// When the phase begins, s (default: when the previous one ends); overlapping phases add.
@@ -429,7 +470,7 @@ pub struct PhaseSpec {
 }
 
 /// A phase's time profile ([`crate::task::Profile`]).
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Default)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ProfileSpec {
     #[default]
@@ -447,7 +488,7 @@ pub enum ProfileSpec {
 
 /// The `[spatial]` table: the start and the phases of a spatial task (the CLIK's own
 /// parameters are the `[controller]`'s, the axis loops' bandwidth the `[plant]`'s).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialTaskSpec {
     /// Required by kinematic control; spatial regulation (`arms = "whole"`) starts from the
@@ -460,7 +501,7 @@ pub struct SpatialTaskSpec {
 
 /// The start of a spatial task: joint positions, and optionally the cooperative pose to solve
 /// for from them (CLIK with the slide of arm 2 locked at its value in `q_arm2`).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialStartSpec {
     /// Arm 1's six joints (rad): the start, or the seed of the solve.
@@ -472,7 +513,7 @@ pub struct SpatialStartSpec {
 }
 
 /// `{p_a, R_a}` (W) and `{p_r¹, R_r¹}` (frame 1); rotations as rotation vectors (axis · angle).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CooperativePoseSpec {
     pub p_a: [f64; 3],
@@ -486,7 +527,7 @@ pub struct CooperativePoseSpec {
 /// One spatial phase over `duration` (quintic time law): `Δp_a` and a rotation `rot_a` of the
 /// absolute frame about W axes (`R_a,d = Rot(s·rot_a) R_a,0`); `Δp_r¹` and a rotation `rot_r`
 /// of the relative frame about frame-1 axes (`R_r,d¹ = Rot(s·rot_r) R_r,0¹`).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialPhaseSpec {
     pub duration: f64,
@@ -504,7 +545,7 @@ pub struct SpatialPhaseSpec {
 }
 
 /// F/T sensor options (the ATI F/T 130/10 characteristics are the plant's).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// Standard deviation of additive noise per component `[fx, fy, fz, μx, μy, μz]`.
@@ -574,7 +615,7 @@ impl RunSpec {
         let context = ControllerContext {
             servo_bandwidth: self.plant.servo_bandwidth,
             resolver_quantum: self.sensor.resolver_quantum,
-            whole_arms: self.arms == ArmsSpec::Whole,
+            whole_arms: RunKind::of(self) == RunKind::SpatialRegulation,
         };
         ResolvedController::resolve(&self.controller, &context)
     }
@@ -692,14 +733,15 @@ impl Scenario {
             for o in overrides.iter().filter(|_| picked) {
                 apply_override(&mut table, o).map_err(|why| err(format!("--set {o}"), why))?;
             }
-            fill_kinematic_defaults(&mut table);
+            let kind = crate::controllers::table_kind(&table);
+            fill_kinematic_defaults(&mut table, kind);
             let at = table
                 .get("name")
                 .and_then(|v| v.as_str())
                 .map_or(format!("variants[{k}]"), |n| {
                     format!("variants[{k}] (`{n}`)")
                 });
-            crate::controllers::check_fields(&table)
+            crate::controllers::check_fields(&table, kind)
                 .map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
             let run: RunSpec = serde_path_to_error::deserialize(toml::Value::Table(table))
                 .map_err(|e| {
@@ -768,12 +810,8 @@ fn merge(into: &mut toml::Table, from: toml::Table) {
 /// Kinematic control has no planar phases: when `controller.kind = "kinematic"`, absent
 /// `phases` read as none ([`validate`] refuses any other value). The planar laws still
 /// require them.
-fn fill_kinematic_defaults(table: &mut toml::Table) {
-    let kinematic = table
-        .get("controller")
-        .and_then(|c| c.get("kind").or_else(|| c.get("space")))
-        .and_then(|s| s.as_str())
-        == Some("kinematic");
+fn fill_kinematic_defaults(table: &mut toml::Table, kind: Option<ControllerKind>) {
+    let kinematic = kind == Some(ControllerKind::Kinematic);
     let whole = table.get("arms").and_then(|a| a.as_str()) == Some("whole");
     if kinematic || whole {
         table
@@ -1209,7 +1247,8 @@ fn validate_whole_arms(run: &RunSpec) -> Result<(), (String, String)> {
 }
 
 fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
-    if run.arms == ArmsSpec::Whole {
+    let kind = RunKind::of(run);
+    if kind == RunKind::SpatialRegulation {
         return validate_whole_arms(run);
     }
     if run.controller.k_f_torsion.is_some() {
@@ -1218,9 +1257,9 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
             "the planar laws have no torsion component: only with `arms = \"whole\"`".into(),
         ));
     }
-    let kin = match (run.controller.kind, &run.spatial) {
-        (ControllerKind::Kinematic, Some(k)) => k,
-        (ControllerKind::Kinematic, None) => {
+    let kin = match (kind, &run.spatial) {
+        (RunKind::Kinematic, Some(k)) => k,
+        (RunKind::Kinematic, None) => {
             return Err((
                 "spatial".into(),
                 "missing: `controller.kind = \"kinematic\"` needs a [spatial] task".into(),

@@ -20,14 +20,13 @@ use serde::Serialize;
 use sim::reference::ReferencePlant;
 use sim::{FtSensor, Plant, PlantState};
 
-use crate::InputError;
-use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::outcome::RunError;
 use crate::planar::{PlanarTasked, planar_object, plant_config, regulator, task};
 use crate::run::step_error;
 use crate::sampling::Sampling;
-use crate::spec::{ArmsSpec, ControllerKind, ObjectKind, ObjectSpec, RunSpec};
+use crate::spec::{ControllerKind, ObjectKind, ObjectSpec, RunSpec};
+use crate::variant::{RunKind, Variant};
 use control::{Controller, predict_planar};
 
 /// Central-difference step on joint positions (rad, m) and velocities (rad/s, m/s).
@@ -62,13 +61,33 @@ pub struct Spectrum {
     /// Time constant of the slowest mode, `−T / ln ρ` (s); `None` when `ρ ≥ 1 − NEUTRAL`.
     /// `ln ρ / T` is its growth (> 0) or decay (< 0) rate, 1/s.
     pub slowest_time_constant_s: Option<f64>,
-    /// Where the map was linearised: `predicted equilibrium` or `final state of the run`.
-    pub about: &'static str,
+    /// Where the map was linearised.
+    pub about: LinearisedAbout,
     /// `‖F(x*) − x*‖∞` at the linearisation point: how far it is from an equilibrium.
     pub fixed_point_residual: f64,
     /// A beam object: what the slowest-decaying (or fastest-growing) mode is made of.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dominant_mode: Option<DominantMode>,
+}
+
+/// Where a loop's map was linearised (written as the words summaries and tables print).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum LinearisedAbout {
+    /// The steady-state predictor's equilibrium of the goal (a compliant object).
+    #[serde(rename = "predicted equilibrium")]
+    PredictedEquilibrium,
+    /// The state the run reaches at its end (no object: α = 0 leaves a continuum).
+    #[serde(rename = "final state of the run")]
+    FinalState,
+}
+
+impl std::fmt::Display for LinearisedAbout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(match self {
+            Self::PredictedEquilibrium => "predicted equilibrium",
+            Self::FinalState => "final state of the run",
+        })
+    }
 }
 
 /// The dominant eigenvalue's mode of a loop holding a beam, named by where its kinetic energy
@@ -113,13 +132,13 @@ pub fn spectrum(
     models_dir: &Path,
     period: f64,
 ) -> Result<Spectrum, RunError> {
-    let bad = |field: &str, why: String| {
-        RunError::Input(InputError::new(
-            file,
-            format!("variants (`{}`).{field}", spec.name),
-            why,
-        ))
-    };
+    spectrum_of(&Variant::compile(spec, file, models_dir)?, period)
+}
+
+/// [`spectrum`] of a compiled variant.
+pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError> {
+    let (spec, cell) = (&variant.spec, &*variant.cell);
+    let bad = |field: &str, why: String| RunError::Input(variant.input_error(field, why));
     if let Err((field, why)) = analysable(spec) {
         return Err(bad(field, why.into()));
     }
@@ -134,17 +153,15 @@ pub fn spectrum(
             ),
         ));
     }
-    let dir = file.parent().unwrap_or(Path::new("."));
-    let cell = Cell::from_file(&dir.join(&spec.cell), models_dir)?;
-    if spec.arms == ArmsSpec::Whole {
-        return spatial_spectrum(spec, &cell, file, period);
+    if variant.kind == RunKind::SpatialRegulation {
+        return spatial_spectrum(variant, period);
     }
-    let mut config = plant_config(spec, &cell);
+    let mut config = plant_config(spec, cell);
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
     let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e.to_string()))?;
-    let (model, regulator) = regulator(spec, &cell, file)?;
-    let task = task(spec, &cell);
+    let (model, regulator) = regulator(variant)?;
+    let task = task(spec, cell);
     let mut loop_ = SampledLoop::new(
         plant,
         PlanarTasked::new(regulator, task.clone()),
@@ -153,7 +170,7 @@ pub fn spectrum(
         &spec.name,
     );
     let dofs = loop_.dofs;
-    let (x0, about) = match planar_object(spec, &cell) {
+    let (x0, about) = match planar_object(spec, cell) {
         Some(object) => {
             loop_.lp.controller.hold(task.goal());
             let rest = config
@@ -180,7 +197,7 @@ pub fn spectrum(
                 .rest_state(&q)
                 .map_err(|e| bad("plant", e.to_string()))?;
             loop_.plant_len = x.len();
-            (loop_.at_rest(&x)?, "predicted equilibrium")
+            (loop_.at_rest(&x)?, LinearisedAbout::PredictedEquilibrium)
         }
         None => {
             let ticks = (spec.duration / period).round() as usize;
@@ -188,13 +205,13 @@ pub fn spectrum(
                 loop_.tick()?;
             }
             loop_.lp.controller.hold(task.goal());
-            (loop_.state(), "final state of the run")
+            (loop_.state(), LinearisedAbout::FinalState)
         }
     };
     let mut x0 = x0;
     let mut fx0 = loop_.map(&x0)?;
     let mut a = one_period_jacobian(&mut loop_, &x0)?;
-    if about == "predicted equilibrium" && (&fx0 - &x0).amax() > REFINE_ABOVE {
+    if about == LinearisedAbout::PredictedEquilibrium && (&fx0 - &x0).amax() > REFINE_ABOVE {
         // A beam's equilibrium is predicted from its linear statics (condensed): Newton on
         // `F(x) = x` with the map's Jacobian takes it the rest of the way.
         // Only steps that lower the residual are kept (an unstable loop's map is steep).
@@ -221,9 +238,7 @@ pub fn spectrum(
             },
             Some(&l),
         ) => {
-            let start = cell
-                .start_pose(&cell.start)
-                .expect("checked when the cell was loaded");
+            let start = &cell.start_config;
             let beam = spec
                 .object
                 .beam_design()
@@ -234,7 +249,7 @@ pub fn spectrum(
         _ => None,
     };
     Ok(Spectrum::of(
-        spec,
+        variant,
         eigenvalues,
         period,
         about,
@@ -246,15 +261,15 @@ pub fn spectrum(
 impl Spectrum {
     /// The spectrum of `spec`'s loop from its eigenvalues (by decreasing modulus).
     fn of(
-        spec: &RunSpec,
+        variant: &Variant,
         eigenvalues: Vec<(f64, f64)>,
         period: f64,
-        about: &'static str,
+        about: LinearisedAbout,
         fixed_point_residual: f64,
         dominant_mode: Option<DominantMode>,
     ) -> Self {
         let spectral_radius = eigenvalues.first().map_or(0.0, |l| l.0.hypot(l.1));
-        let resolved = spec.controller();
+        let (spec, resolved) = (&variant.spec, &variant.controller);
         Spectrum {
             name: spec.name.clone(),
             space: spec.controller.kind,
@@ -279,28 +294,19 @@ impl Spectrum {
 
 /// [`spectrum`] of a spatial variant (`arms = "whole"`): the sampled loop of the law of
 /// dimension 6 on the whole arms, about the 6-D predictor's equilibrium of the goal.
-fn spatial_spectrum(
-    spec: &RunSpec,
-    cell: &Cell,
-    file: &Path,
-    period: f64,
-) -> Result<Spectrum, RunError> {
+fn spatial_spectrum(variant: &Variant, period: f64) -> Result<Spectrum, RunError> {
+    let spec = &variant.spec;
     let fail = |error| RunError::Control {
         variant: spec.name.clone(),
         time: 0.0,
         error,
     };
-    let setup = crate::spatial::SpatialSetup::new(spec, cell, file)?;
+    let setup = crate::spatial::SpatialSetup::new(variant)?;
     let mut config = setup.config.clone();
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
-    let plant = ReferencePlant::new(&config).map_err(|e| {
-        RunError::Input(InputError::new(
-            file,
-            format!("variants (`{}`).plant", spec.name),
-            e.to_string(),
-        ))
-    })?;
+    let plant = ReferencePlant::new(&config)
+        .map_err(|e| RunError::Input(variant.input_error("plant", e.to_string())))?;
     let mut law = setup.law.clone();
     law.hold().map_err(fail)?;
     let predicted = setup.predict(&law).map_err(fail)?;
@@ -323,10 +329,10 @@ fn spatial_spectrum(
         &spec.name,
     )?;
     Ok(Spectrum::of(
-        spec,
+        variant,
         eigenvalues,
         period,
-        "predicted equilibrium",
+        LinearisedAbout::PredictedEquilibrium,
         residual,
         None,
     ))

@@ -175,7 +175,7 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
         .object
         .beam_design()
         .unwrap();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     let beam = design.build(&start.ee[0], &start.ee[1]).unwrap();
     let held = beam::modes::frequencies(
         &beam,

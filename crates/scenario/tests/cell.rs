@@ -17,7 +17,7 @@ fn cell() -> Cell {
 #[test]
 fn compress_5mm_start_reproduces_eq_6_6() {
     let cell = cell();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     // Planar variables of the spatial end-effector poses (3-D forward kinematics of the full
     // models, braked joints included), angles unwrapped next to ϑ_a ∓ ϑ_r/2 = 0 and π.
     let t = cell.start;

@@ -43,7 +43,8 @@ fn outcome(c: &Case) -> Outcome {
 
 /// The cell's true planar model and the goal of the task.
 fn model_and_goal(c: &Case) -> (PlanarCell, PlanarCooperative) {
-    let (model, _) = scenario::planar::regulator(&c.spec, &c.cell, &c.file).unwrap();
+    let compiled = scenario::Variant::compile(&c.spec, &c.file, &root().join("models")).unwrap();
+    let (model, _) = scenario::planar::regulator(&compiled).unwrap();
     let task = scenario::planar::task(&c.spec, &c.cell);
     (model, task.goal())
 }
@@ -166,7 +167,7 @@ fn rigid_leader_follower_squeezes_with_the_follower_stiffness_alone() {
         };
         let (model, goal) = model_and_goal(&c);
         let q_d = model.inverse_kinematics(&goal, Elbow::Up).unwrap();
-        let start_q = c.cell.start_pose(&c.cell.start).unwrap().q_planar;
+        let start_q = c.cell.start_config.q_planar;
         let (mut ws, mut kin) = (model.workspace(), model.kinematics_buffer());
         let q0: Pair<3> = start_q.map(Vector3::from);
         model.kinematics(&mut ws, &q0, &mut kin);

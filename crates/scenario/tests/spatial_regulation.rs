@@ -37,7 +37,7 @@ fn joint_maps(cell: &Cell) -> [[usize; 3]; 2] {
 
 /// The six revolute joints of each arm at the start.
 fn spatial_start(cell: &Cell) -> Pair<6> {
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     SpatialCell::from_cell(cell)
         .unwrap()
         .from_full(&start.q_full)
@@ -160,7 +160,7 @@ fn laws(cell: &Cell, operational: bool, alpha: f64, force_loop: bool) -> (Planar
 fn spatial_goal(cell: &Cell, goal: &cooperative::planar::PlanarCooperative) -> [Isometry3<f64>; 2] {
     let planar = PlanarCell::from_cell(cell).unwrap();
     let (mut ws, mut k0) = (planar.workspace(), planar.kinematics_buffer());
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     planar.kinematics(&mut ws, &start.q_planar.map(Vector3::from), &mut k0);
     let spatial = SpatialCell::from_cell(cell).unwrap();
     let (mut sws, mut s0) = (spatial.workspace(), SpatialKinematics::zeros());
@@ -204,7 +204,7 @@ fn run(controller: Box<dyn Controller>, cell: &Cell, duration: f64) -> Vec<Pair<
 #[test]
 fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
     let cell = cell();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     let goal = compress_5mm_reference(&cell.start);
     for (operational, alpha, force_loop) in [
         (false, 1.0, false),
@@ -387,7 +387,7 @@ fn whole_arms(
     let config = spec.plant_config(arms, spec.object.model());
     let object = match &config.object {
         sim::ObjectModel::Compliant { stiffness, damping } => {
-            let start = cell.start_pose(&cell.start).unwrap();
+            let start = &cell.start_config;
             cooperative::held_object::Spring::new(*stiffness, *damping, &start.ee[0], &start.ee[1])
         }
         other => panic!("compress-5mm holds a compliant object, not {other:?}"),

@@ -14,7 +14,7 @@ use control::spatial::spatial_task_error;
 use nalgebra::{SVector, Vector6};
 use scenario::outcome::Outcome;
 use scenario::spatial::SpatialSetup;
-use scenario::{Cell, RunSpec, Scenario};
+use scenario::{RunSpec, Scenario};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -22,10 +22,6 @@ fn root() -> PathBuf {
 
 fn file(name: &str) -> PathBuf {
     root().join(format!("scenarios/{name}.toml"))
-}
-
-fn cell() -> Cell {
-    Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models")).unwrap()
 }
 
 fn specs(name: &str, sets: &[&str]) -> Vec<RunSpec> {
@@ -236,7 +232,6 @@ fn the_rigid_alpha_1_scalings_4_28_and_5_49_hold_component_wise() {
 /// arms' masses misjudged by ∓5 %.
 #[test]
 fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
-    let cell = cell();
     let path = file("spatial-squeeze");
     // Every variant's object made a 2 kg rigid one; the rigid variants' are checked.
     let heavy: Vec<RunSpec> = specs(
@@ -262,7 +257,9 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
     ] {
         for spec in runs {
             let rigid = spec.name.ends_with("-rigid");
-            let setup = SpatialSetup::new(&spec, &cell, &path).unwrap();
+            let compiled =
+                scenario::Variant::compile(&spec, &path, &root().join("models")).unwrap();
+            let setup = SpatialSetup::new(&compiled).unwrap();
             let mut law = setup.law.clone();
             law.hold().unwrap();
             let p = setup.predict(&law).unwrap();

@@ -196,12 +196,9 @@ fn stiffness_asymmetry(variant: &str, sets: &[&str]) -> f64 {
     let spec = spec(variant, sets);
     let cell =
         Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models")).unwrap();
-    let (_, mut reg) = scenario::planar::regulator(&spec, &cell, &file()).unwrap();
-    let q0 = cell
-        .start_pose(&cell.start)
-        .unwrap()
-        .q_planar
-        .map(nalgebra::Vector3::from);
+    let compiled = scenario::Variant::compile(&spec, &file(), &root().join("models")).unwrap();
+    let (_, mut reg) = scenario::planar::regulator(&compiled).unwrap();
+    let q0 = cell.start_config.q_planar.map(nalgebra::Vector3::from);
     let zero = [nalgebra::Vector3::zeros(); 2];
     let mut k = nalgebra::Matrix6::zeros();
     let eps = 1e-6;

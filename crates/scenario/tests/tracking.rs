@@ -9,7 +9,7 @@ use control::Controller;
 
 use scenario::closed_loop::ClosedLoop;
 use scenario::controllers::{ControllerKind, FeedbackKind};
-use scenario::planar::{PlanarTasked, plant_config, regulator, task, variant_cell};
+use scenario::planar::{PlanarTasked, plant_config, regulator, task};
 use scenario::run::{Outcome, run};
 use scenario::sampling::Sampling;
 use scenario::{RunSpec, Scenario};
@@ -51,10 +51,11 @@ fn closed_loop(
     file: &Path,
     edit: impl FnOnce(&mut PlanarTasked),
 ) -> ClosedLoop<dyn sim::Plant, PlanarTasked> {
-    let cell = variant_cell(spec, file, &models()).unwrap();
-    let plant = spec.plant.kind.build(&plant_config(spec, &cell)).unwrap();
-    let (_, reg) = regulator(spec, &cell, file).unwrap();
-    let mut tasked = PlanarTasked::new(reg, task(spec, &cell));
+    let compiled = scenario::Variant::compile(spec, file, &models()).unwrap();
+    let cell = &*compiled.cell;
+    let plant = spec.plant.kind.build(&plant_config(spec, cell)).unwrap();
+    let (_, reg) = regulator(&compiled).unwrap();
+    let mut tasked = PlanarTasked::new(reg, task(spec, cell));
     edit(&mut tasked);
     let sampling = Sampling::new(
         spec.controller.velocity,

@@ -54,8 +54,8 @@ fn compliant() -> ObjectModel {
 fn planar(object: ObjectModel) -> PlantConfig {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let cell = Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).unwrap();
-    let start = cell.start_pose(&cell.start).unwrap();
-    let arms = start_arms(&cell, &start, false).map(|arm| ArmPlant { urdf: None, ..arm });
+    let start = &cell.start_config;
+    let arms = start_arms(&cell, start, false).map(|arm| ArmPlant { urdf: None, ..arm });
     let mut c = PlantConfig::new(arms, object);
     c.ft_sensor = FtSensor::ideal();
     c.timing.dt = DT;

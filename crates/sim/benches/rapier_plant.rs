@@ -17,8 +17,8 @@ fn config(spatial: bool, substeps: usize, collisions: bool) -> PlantConfig {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let cell =
         Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).expect("the cell");
-    let start = cell.start_pose(&cell.start).expect("the start");
-    let arms = start_arms(&cell, &start, spatial).map(|arm| ArmPlant {
+    let start = &cell.start_config;
+    let arms = start_arms(&cell, start, spatial).map(|arm| ArmPlant {
         urdf: arm.urdf.filter(|_| collisions),
         ..arm
     });

@@ -17,15 +17,14 @@ use sim::{ArmPlant, ObjectModel, PlantConfig};
 fn configs() -> [(&'static str, PlantConfig); 2] {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let cell = Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).unwrap();
-    let start = cell.start_pose(&cell.start).unwrap();
+    let start = &cell.start_config;
     let object = ObjectModel::Rigid {
         mass: 3.0,
         inertia: Matrix3::identity() * 3e-3,
         spherical_grasps: false,
     };
-    let arms = |spatial: bool| {
-        start_arms(&cell, &start, spatial).map(|arm| ArmPlant { urdf: None, ..arm })
-    };
+    let arms =
+        |spatial: bool| start_arms(&cell, start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
     [
         (
             "planar rigid (3+3 DOF)",

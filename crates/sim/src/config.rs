@@ -208,23 +208,41 @@ impl PlantConfig {
 }
 
 /// When a run counts as a runaway: the scenario's `[plant.runaway]`, every field optional.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+/// Written (logs, summaries) with an infinite limit, which switches its check off, as `"inf"`:
+/// JSON has no infinity.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RunawayLimits {
     /// A joint within this distance of a position limit, or beyond it, is at its hard stop
     /// (rad; m for a slide).
+    #[serde(serialize_with = "limit")]
     pub hard_stop_margin: f64,
     /// Longest contact with a hard stop, s.
+    #[serde(serialize_with = "limit")]
     pub hard_stop_time: f64,
     /// Largest force of the true internal wrench `|f_int|`, N.
+    #[serde(serialize_with = "limit")]
     pub internal_force: f64,
     /// Largest rise of the arms' kinetic energy above its minimum of the last
     /// [`Self::energy_window`] s, J. Kinetic, not mechanical: a commanded motion legitimately
     /// trades hundreds of joules of potential energy, never more than a few of kinetic.
+    #[serde(serialize_with = "limit")]
     pub energy_growth: f64,
+    #[serde(serialize_with = "limit")]
     pub energy_window: f64,
     /// Longest time one joint's torque stays saturated, s.
+    #[serde(serialize_with = "limit")]
     pub saturation_time: f64,
+}
+
+/// A limit as JSON: its number, or `"inf"` / `"-inf"`.
+fn limit<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    match *v {
+        v if v.is_finite() => s.serialize_f64(v),
+        v if v > 0.0 => s.serialize_str("inf"),
+        v if v < 0.0 => s.serialize_str("-inf"),
+        _ => s.serialize_str("nan"),
+    }
 }
 
 impl Default for RunawayLimits {

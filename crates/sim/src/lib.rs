@@ -188,6 +188,22 @@ pub trait Plant {
     }
 }
 
+/// A boxed plant is a plant (the registry `scenario::spec::PlantKind::build` answers them
+/// boxed): its physics is the boxed one's, every other step the trait's own.
+impl<P: Plant + ?Sized> Plant for Box<P> {
+    fn core(&self) -> &PlantCore {
+        (**self).core()
+    }
+
+    fn core_mut(&mut self) -> &mut PlantCore {
+        (**self).core_mut()
+    }
+
+    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
+        (**self).integrate(applied, steps)
+    }
+}
+
 /// A plant whose state can be read and set: the joint positions and velocities
 /// `[q_1; q_2; q̇_1; q̇_2]` (free joints), then a beam object's segments
 /// ([`beam::dynamics::BeamBody::state`]), for the linearisation of a closed loop.

@@ -16,7 +16,7 @@ use support::{PERIOD, compliant, rigid};
 /// Joint references moving smoothly (quintic, 0.5 s) from the start to the squeezed pose.
 fn squeeze_references() -> impl Fn(f64) -> [DVector<f64>; 2] {
     let cell = support::cell();
-    let q0 = cell.start_pose(&cell.start).unwrap().q_planar;
+    let q0 = cell.start_config.q_planar;
     let mut target = cell.start;
     target.p_r.x -= 0.005;
     let q1 = cell.start_pose(&target).unwrap().q_planar;

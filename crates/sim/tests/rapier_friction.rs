@@ -17,7 +17,7 @@ const PERIOD: f64 = 0.002;
 /// Both arms with only joint 6 free, at 0, the others braked at the compress-5mm start.
 fn wrist_only() -> PlantConfig {
     let cell = cell();
-    let start = cell.start_pose(&cell.start).expect("the start pose");
+    let start = &cell.start_config;
     let arms = [0, 1].map(|k| {
         let a = &cell.arms[k];
         let free = a.model.joint_index("joint6").expect("joint6");

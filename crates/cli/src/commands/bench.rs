@@ -17,10 +17,8 @@ use std::time::Instant;
 
 use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 use scenario::Cell;
-use scenario::spec::start_arms;
+use scenario::spec::{PlantKind, start_arms};
 use serde::Serialize;
-use sim::rapier::RapierPlant;
-use sim::reference::ReferencePlant;
 use sim::{ArmKinematics, ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
 
 use runner::Error;
@@ -156,11 +154,9 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
             )));
         }
     };
-    let start = cell
-        .start_pose(&cell.start)
-        .map_err(|e| Error::BadInput(format!("scenarios/cell.toml: start: {e}")))?;
+    let start = &cell.start_config;
     // No collision geometry: the peer runs without contacts.
-    let arms = start_arms(cell, &start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
+    let arms = start_arms(cell, start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
     let object = if rigid {
         ObjectModel::Rigid {
             mass: OBJECT_MASS,
@@ -349,9 +345,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         ));
     }
     for p in &args.plant {
-        if p != "reference" && p != "rapier" {
+        if !PlantKind::ALL.iter().any(|k| k.name() == p) {
+            let names: Vec<&str> = PlantKind::ALL.iter().map(|k| k.name()).collect();
             return Err(Error::BadInput(format!(
-                "--plant: unknown plant '{p}' (reference or rapier)"
+                "--plant: unknown plant '{p}' ({})",
+                names.join(" or ")
             )));
         }
     }
@@ -396,20 +394,21 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 closure_rad: r.closure.1,
                 internal_force_n: r.internal_force,
             };
-            if wants("reference") {
-                let make = || ReferencePlant::new(config).map_err(plant_error);
-                rounds.push(row(
-                    "reference",
-                    1,
-                    time(make, tau, args.steps, args.episode)?,
-                ));
-            }
-            if wants("rapier") {
-                for &s in &substeps {
+            for plant in PlantKind::ALL.into_iter().filter(|p| wants(p.name())) {
+                let steps = if plant.has_substeps() {
+                    &substeps[..]
+                } else {
+                    &[1][..]
+                };
+                for &s in steps {
                     let mut c = config.clone();
                     c.timing.substeps = s;
-                    let make = || RapierPlant::new(&c).map_err(plant_error);
-                    rounds.push(row("rapier", s, time(make, tau, args.steps, args.episode)?));
+                    let make = || plant.build(&c).map_err(plant_error);
+                    rounds.push(row(
+                        plant.name(),
+                        s,
+                        time(make, tau, args.steps, args.episode)?,
+                    ));
                 }
             }
         }

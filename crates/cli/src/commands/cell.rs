@@ -111,9 +111,7 @@ fn cell_file(path: &Path) -> Result<PathBuf, Error> {
 pub fn report(args: &Args) -> Result<Report, Error> {
     let path = cell_file(&resolve_scenario(&args.scenario)?)?;
     let cell = Cell::from_file(&path, &models_dir())?;
-    let start = cell
-        .start_pose(&cell.start)
-        .map_err(|e| Error::BadInput(format!("{}: start: {e}", path.display())))?;
+    let start = &cell.start_config;
     let [x1, x2] = start.ee;
     let xa = absolute_pose(&x1, &x2);
     let rel = relative_pose(&x1, &x2);

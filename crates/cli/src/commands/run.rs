@@ -6,13 +6,13 @@ use std::path::PathBuf;
 
 use rayon::prelude::*;
 use runner::Error;
-use runner::paths::{models_dir, resolve_scenario};
+use runner::paths::resolve_scenario;
 use runner::summary::{
-    SIGN_CONVENTION, Summary, VariantSummary, open_log, output_dir, overrides, selected,
+    SIGN_CONVENTION, Summary, VariantSummary, compile_selected, open_log, output_dir, overrides,
     variant_summary,
 };
 use scenario::Scenario;
-use scenario::run::{Outcome, RunError, run};
+use scenario::run::{Outcome, RunError, run_variant};
 use scenario::spec::{ControllerKind, PlantKind};
 
 #[derive(clap::Args, Debug, Default)]
@@ -68,7 +68,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     }
     let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
-    let runs = selected(&scenario, &args.variant)?;
+    let runs = compile_selected(&scenario, &args.variant)?;
     if args.live && runs.len() != 1 {
         return Err(Error::BadInput(format!(
             "--live: serves one variant, {} selected: pick one with --variant",
@@ -79,12 +79,12 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     let bars = std::io::stderr()
         .is_terminal()
         .then(indicatif::MultiProgress::new);
-    let models = models_dir();
     // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
     let log_errors = std::sync::Mutex::new(Vec::<String>::new());
     let results: Vec<Result<Outcome, RunError>> = pool.install(|| {
         runs.par_iter()
-            .map(|spec| {
+            .map(|variant| {
+                let spec = &variant.spec;
                 let ticks = (spec.duration / ports::CONTROL_PERIOD).round() as u64;
                 let bar = bars.as_ref().map(|m| {
                     let b = m.add(indicatif::ProgressBar::new(ticks));
@@ -97,7 +97,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     b.set_prefix(spec.name.clone());
                     b
                 });
-                let mut log = open_log(&scenario.name, &path, spec, &out_dir);
+                let mut log = open_log(&scenario.name, variant, &out_dir);
                 if args.live {
                     match log.serve_live(args.port, args.pace == Pace::Realtime) {
                         Ok(port) => eprintln!(
@@ -111,7 +111,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     }
                 }
                 let mut count = 0u64;
-                let result = run(spec, &path, &models, &mut |tick| {
+                let result = run_variant(variant, None, &mut |tick| {
                     log.tick(tick);
                     count += 1;
                     if count.is_multiple_of(50) {
@@ -133,8 +133,8 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     // the table and the summary, and the scenario then exits with 3.
     let mut diverged = Vec::new();
     let mut entries = Vec::new();
-    for (r, spec) in results.into_iter().zip(&runs) {
-        let entry = variant_summary(spec, r).map_err(Error::from)?;
+    for (r, variant) in results.into_iter().zip(&runs) {
+        let entry = variant_summary(variant, r).map_err(Error::from)?;
         if let VariantSummary::Diverged { name, diverged: d } = &entry {
             diverged.push(format!("{name}: {}", d.cause));
         }

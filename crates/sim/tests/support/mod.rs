@@ -116,7 +116,7 @@ pub fn spatial(object: ObjectModel, collisions: bool) -> PlantConfig {
 
 fn cell_config(object: ObjectModel, collisions: bool, planar: bool) -> PlantConfig {
     let cell = cell();
-    let start = cell.start_pose(&cell.start).expect("the start pose");
+    let start = &cell.start_config;
     let arms = [0, 1].map(|k| {
         let a = &cell.arms[k];
         ArmPlant {
