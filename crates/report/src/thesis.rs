@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use runner::Error;
 use runner::paths::{models_dir, resolve_scenario};
 use scenario::Scenario;
-use scenario::run::{Outcome, run, run_variant};
+use scenario::run::{Outcome, Regulation, run, run_variant};
 use scenario::spec::PlantKind;
 use scenario::stability::{Spectrum, spectrum};
 
@@ -359,7 +359,7 @@ fn regulation_sections(md: &mut String, figure: &DrawFigure<'_>) -> Result<Strin
         let (_, reference) = run_all(task, "reference", None)?;
         let _ = writeln!(md, "## {title} (§6.4)\n");
         regulation_figures(md, figure, task, fig_base, title, &rapier)?;
-        steady_state_rows(&mut table, task, &rapier, &reference);
+        steady_state_rows(&mut table, task, &rapier, &reference)?;
     }
     Ok(table)
 }
@@ -433,12 +433,12 @@ fn steady_state_rows(
     task: &str,
     rapier: &[(Outcome, Trace)],
     reference: &[(Outcome, Trace)],
-) {
+) -> Result<(), Error> {
     for ((o, _), (r, _)) in rapier.iter().zip(reference) {
         let (fr, ff, fp) = (
-            o.steady_state.internal_force_planar[0],
-            r.steady_state.internal_force_planar[0],
-            o.predicted.internal_force_planar[0],
+            regulation(o)?.steady_state.internal_force_planar[0],
+            regulation(r)?.steady_state.internal_force_planar[0],
+            regulation(o)?.predicted.internal_force_planar[0],
         );
         let _ = writeln!(
             table,
@@ -455,6 +455,14 @@ fn steady_state_rows(
             if o.sensor_saturated { "yes" } else { "no" }
         );
     }
+    Ok(())
+}
+
+/// A regulation run's steady state and prediction (the regulation sections run regulation
+/// scenarios only).
+fn regulation(o: &Outcome) -> Result<&Regulation, Error> {
+    o.regulation()
+        .ok_or_else(|| Error::Failed(format!("{}: not a regulation run", o.name)))
 }
 
 /// Finding (e) of digest §10: the alpha0-drift variants over time and their spectra.
@@ -729,13 +737,14 @@ fn beam_steady_states(md: &mut String) -> Result<(), Error> {
         "| variant | plant | f_int,x (N) | predicted (N) | difference | μ_int (N·m) | predicted (N·m) | difference | settled |\n|---|---|---|---|---|---|---|---|---|"
     );
     for o in &rows {
+        let r = regulation(o)?;
         let (f, fp) = (
-            o.steady_state.internal_force_planar[0],
-            o.predicted.internal_force_planar[0],
+            r.steady_state.internal_force_planar[0],
+            r.predicted.internal_force_planar[0],
         );
         let (mu, mup) = (
-            o.steady_state.internal_force_planar[2],
-            o.predicted.internal_force_planar[2],
+            r.steady_state.internal_force_planar[2],
+            r.predicted.internal_force_planar[2],
         );
         let _ = writeln!(
             md,
@@ -792,9 +801,9 @@ fn spatial_section(md: &mut String) -> Result<(), Error> {
             "| {} | {} | {} | {} |\n| | predicted | {} | |",
             variant_cell(&o.name),
             o.plant.label(),
-            six(&o.steady_state.internal_force_world),
+            six(&regulation(o)?.steady_state.internal_force_world),
             if o.settled { "yes" } else { "**no**" },
-            six(&o.predicted.internal_force_world),
+            six(&regulation(o)?.predicted.internal_force_world),
         );
     }
     let _ = writeln!(md);
@@ -1269,7 +1278,7 @@ fn tracking_section(
         // The motion and the first second of the hold.
         let t_max = runs
             .first()
-            .and_then(|(o, _)| o.motion)
+            .and_then(|(o, _)| o.motion())
             .map_or(f64::INFINITY, |m| m.window_s + 1.0);
         let panels = f
             .panels
@@ -1309,7 +1318,7 @@ fn tracking_section(
 fn tracking_table(md: &mut String, runs: &[(Outcome, Trace)], squeeze: bool) -> Result<(), Error> {
     let window = runs
         .first()
-        .and_then(|(o, _)| o.motion)
+        .and_then(|(o, _)| o.motion())
         .map_or(0.0, |m| m.window_s);
     let _ = writeln!(
         md,
@@ -1333,7 +1342,7 @@ fn tracking_table(md: &mut String, runs: &[(Outcome, Trace)], squeeze: bool) -> 
         if squeeze { "---|---|" } else { "" }
     );
     for (o, _) in runs {
-        let m = o.motion.ok_or_else(|| {
+        let m = o.motion().ok_or_else(|| {
             Error::Failed(format!("{}: no motion figures for the report", o.name))
         })?;
         let _ = write!(
@@ -1350,7 +1359,8 @@ fn tracking_table(md: &mut String, runs: &[(Outcome, Trace)], squeeze: bool) -> 
             let _ = write!(
                 md,
                 " {:.3} | {:.3} |",
-                o.steady_state.internal_force_planar[0], o.predicted.internal_force_planar[0]
+                regulation(o)?.steady_state.internal_force_planar[0],
+                regulation(o)?.predicted.internal_force_planar[0]
             );
         }
         let _ = writeln!(md);

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use scenario::run::{Outcome, RunError, run_variant};
 use scenario::sweep::{Point, Sweep, SweepSpec};
-use scenario::{RunSpec, Scenario, Variant};
+use scenario::{RunKind, RunSpec, Scenario, Variant};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -93,26 +93,29 @@ struct Metrics {
     /// Drift and standard deviation of the internal force over the window.
     drift: [f64; 3],
     window_std: [f64; 3],
-    torque_saturations: [u64; 2],
+    torque_saturations: Vec<u64>,
     /// During the motion: RMS and peak of `|e_a|`, `|e_r|` (position), `|f_int|`, `|μ_int|`.
     #[serde(default)]
     motion: Option<[f64; 8]>,
 }
 
 impl Metrics {
-    fn of(o: &Outcome) -> Self {
-        let s = &o.steady_state;
-        Self {
+    /// The figures of a regulation run (planar or spatial; `None` for kinematic control, which
+    /// [`check`] refuses).
+    fn of(o: &Outcome) -> Option<Self> {
+        let r = o.regulation()?;
+        let s = &r.steady_state;
+        Some(Self {
             settled: o.settled,
             sensor_saturated: o.sensor_saturated,
             internal: s.internal_force_planar,
-            predicted: o.predicted.internal_force_planar,
+            predicted: r.predicted.internal_force_planar,
             absolute_error: s.absolute_error,
             relative_error: s.relative_error,
-            drift: o.drift.internal_force_planar,
-            window_std: o.window_std,
-            torque_saturations: o.torque_saturations,
-            motion: o.motion.map(|m| {
+            drift: r.drift.internal_force_planar,
+            window_std: r.window_std,
+            torque_saturations: o.torque_saturations.clone(),
+            motion: o.motion().map(|m| {
                 let figures = [
                     m.absolute_position_error,
                     m.relative_position_error,
@@ -125,7 +128,7 @@ impl Metrics {
                 }
                 v
             }),
-        }
+        })
     }
 }
 
@@ -319,7 +322,10 @@ fn run_point(
             .map_err(|e| Error::Io(format!("point {}: log: {e}", p.index)))?;
     }
     let (metrics, mut failure) = match result {
-        Ok(o) => (Some(Metrics::of(&o)), None),
+        Ok(o) => match Metrics::of(&o) {
+            Some(m) => (Some(m), None),
+            None => (None, Some(format!("{}: not a regulation run", o.name))),
+        },
         Err(
             e @ (RunError::Diverged { .. } | RunError::Control { .. } | RunError::Analysis { .. }),
         ) => (None, Some(e.to_string())),
@@ -389,6 +395,14 @@ pub fn check(path: &Path) -> Result<Checked, Error> {
             .into_iter()
             .find(|r| r.name == p.variant)
             .expect("checked: the variant is the scenario's");
+        if RunKind::of(&spec) == RunKind::Kinematic {
+            return Err(Error::BadInput(format!(
+                "{}: point {} (`{}`): controller.kind: a sweep tabulates regulation runs (internal force, errors, the predictor); kinematic control has none of them",
+                path.display(),
+                p.index,
+                p.variant
+            )));
+        }
         if sweep.spec.stability
             && let Err((field, why)) = scenario::stability::analysable(&spec)
         {

@@ -28,7 +28,7 @@ use crate::InputError;
 use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
-use crate::outcome::{KinematicOutcome, Outcome, PhaseFigures, RunError, Steady, Tick};
+use crate::outcome::{Figures, KinematicOutcome, Outcome, PhaseFigures, RunError, Tick};
 use crate::sampling::Sampling;
 use crate::spec::{CooperativePoseSpec, RunSpec, SpatialTaskSpec};
 use crate::task::quintic;
@@ -404,13 +404,20 @@ impl<'a> KinematicRun<'a> {
         let ticks = (spec.duration / CONTROL_PERIOD).round() as usize;
         let (a0, r0) = (setup.task.absolute, setup.task.relative);
         let out = KinematicOutcome {
-            q_start: setup.q0.clone().map(|q| q.iter().copied().collect()),
+            q_start: setup
+                .q0
+                .iter()
+                .map(|q| q.iter().copied().collect())
+                .collect(),
             start_residual: setup.start_residual,
             start_p_a: a0.translation.vector.into(),
             start_rot_a: rotation_vector(&a0.rotation),
             start_p_r1: r0.translation.vector.into(),
             start_rot_r1: rotation_vector(&r0.rotation),
-            sigma_min_min: [f64::INFINITY; 2],
+            sigma_min_start: vec![0.0; 2],
+            sigma_min_min: vec![f64::INFINITY; 2],
+            sigma_estimate_start: vec![[0.0; 2]; 2],
+            max_damping: vec![0.0; 2],
             manipulability_min: f64::INFINITY,
             ..KinematicOutcome::default()
         };
@@ -501,8 +508,8 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         out.max_orientation_error = out.max_orientation_error.max(ori);
         out.final_task_error = e_norm;
         if tick == 0 {
-            out.sigma_min_start = t.sigma_min;
-            out.sigma_estimate_start = t.sigma_estimate;
+            out.sigma_min_start = t.sigma_min.to_vec();
+            out.sigma_estimate_start = t.sigma_estimate.to_vec();
             out.manipulability_start = t.manipulability;
         } else {
             for i in 0..2 {
@@ -563,15 +570,16 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         let gains = |f: fn(&sim::JointPid) -> &DVector<f64>| {
             drives
                 .pid
-                .each_ref()
+                .iter()
                 .map(|p| f(p).iter().copied().collect())
+                .collect()
         };
         let mut out = self.out;
         out.servo_kp = gains(|p| &p.kp);
         out.servo_ki = gains(|p| &p.ki);
         out.servo_kd = gains(|p| &p.kd);
         if ticks == 0 {
-            out.sigma_min_min = [0.0; 2];
+            out.sigma_min_min = vec![0.0; 2];
             out.manipulability_min = 0.0;
         }
         // Settled: over the final window the task is met (|e_t| < 1e-4) and the axes sit on
@@ -583,23 +591,17 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             name: spec.name.clone(),
             description: spec.description.clone(),
             space: spec.controller.kind,
-            alpha: 1.0,
-            force_loop: false,
             object: spec.object.kind(),
             plant: spec.plant.kind,
-            steady_state: Steady::default(),
-            drift: Steady::default(),
-            window_std: [0.0; 3],
             settled,
-            predicted: Steady::default(),
             sensor_saturated: false,
-            torque_saturations: truth.torque_saturations,
+            torque_saturations: truth.torque_saturations.to_vec(),
             runaway_peaks: lp.plant.core().runaway.peaks,
             sim_time_s: truth.time,
             wall_time_s: 0.0,
-            kinematic: Some(out),
-            motion: None,
-            spatial: None,
+            figures: Figures::Kinematic {
+                kinematic: Box::new(out),
+            },
         })
     }
 }

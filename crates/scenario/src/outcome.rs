@@ -54,6 +54,72 @@ pub struct Steady {
     pub joint_error: [f64; 6],
 }
 
+impl Steady {
+    /// Entries of [`Self::flat`]: `internal_force_world`, `internal_force_planar`,
+    /// `absolute_error`, `relative_error`, `joint_error`, one after the other.
+    pub(crate) const LEN: usize = 21;
+    /// Where [`Self::flat`] holds `internal_force_planar`.
+    pub(crate) const PLANAR_FORCE: std::ops::Range<usize> = 6..9;
+    /// Where [`Self::flat`] holds the absolute and relative task errors.
+    pub(crate) const TASK_ERRORS: std::ops::Range<usize> = 9..15;
+
+    /// The figures as one vector (for the window's sums).
+    pub(crate) fn flat(&self) -> [f64; Self::LEN] {
+        let mut v = [0.0; Self::LEN];
+        let parts: [&[f64]; 5] = [
+            &self.internal_force_world,
+            &self.internal_force_planar,
+            &self.absolute_error,
+            &self.relative_error,
+            &self.joint_error,
+        ];
+        let mut at = 0;
+        for p in parts {
+            v[at..at + p.len()].copy_from_slice(p);
+            at += p.len();
+        }
+        v
+    }
+
+    /// The figures of a vector of [`Self::flat`]'s layout.
+    pub(crate) fn from_flat(v: &[f64]) -> Self {
+        let mut s = Self::default();
+        let mut at = 0;
+        for p in [
+            &mut s.internal_force_world[..],
+            &mut s.internal_force_planar[..],
+            &mut s.absolute_error[..],
+            &mut s.relative_error[..],
+            &mut s.joint_error[..],
+        ] {
+            p.copy_from_slice(&v[at..at + p.len()]);
+            at += p.len();
+        }
+        s
+    }
+}
+
+/// Whether a regulation run settled, planar or spatial alike: over the steady-state window each
+/// internal component (`force`: its mean, standard deviation and drift) varies by less than 1 %
+/// of its mean, or 0.5 N (N·m), and each task error (`errors`: its mean and drift) drifts by less
+/// than 1 % of its value, or 1e-4 m (rad).
+pub(crate) fn regulation_settled(
+    force: (&[f64], &[f64], &[f64]),
+    errors: (&[f64], &[f64]),
+) -> bool {
+    let (mean, std, drift) = force;
+    let steady = mean.iter().zip(std).zip(drift).all(|((m, s), d)| {
+        let tol = (0.01 * m.abs()).max(0.5);
+        *s < tol && d.abs() < tol
+    });
+    let (mean, drift) = errors;
+    steady
+        && mean
+            .iter()
+            .zip(drift)
+            .all(|(m, d)| d.abs() < (0.01 * m.abs()).max(1e-4))
+}
+
 /// Root mean square and peak of a magnitude over a window.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct RmsPeak {
@@ -203,44 +269,105 @@ impl WindowSums {
     }
 }
 
-/// What one run produced.
+/// What one run produced: what every kind of run reports, then the figures of its own kind
+/// ([`Figures`]: a regulation run's steady state beside the predictor's, a kinematic run's
+/// errors — no kind carries fields it has not measured).
 #[derive(Debug, Clone, Serialize)]
 pub struct Outcome {
     pub name: String,
     pub description: String,
     /// The controller's kind.
     pub space: ControllerKind,
-    pub alpha: f64,
-    pub force_loop: bool,
     pub object: ObjectKind,
     pub plant: PlantKind,
-    pub steady_state: Steady,
-    /// Last value minus first value over the steady-state window.
-    pub drift: Steady,
-    /// Standard deviation of the planar internal force `[f_x, f_y, μ_z]` over the window.
-    pub window_std: [f64; 3],
-    /// Whether the run settled: over the window the internal force varies by less than 1 % of
-    /// its mean (or 0.5 N), and the absolute and relative errors drift by less than 1 % of their
-    /// value (or 1e-4 m, rad).
+    /// Whether the run settled, by its kind's rule (regulation: over the window the internal
+    /// force varies by less than 1 % of its mean, or 0.5 N, and the absolute and relative errors
+    /// drift by less than 1 % of their value, or 1e-4 m, rad; kinematic: the task error and the
+    /// axis loops' error small over the window).
     pub settled: bool,
-    pub predicted: Steady,
     pub sensor_saturated: bool,
-    pub torque_saturations: [u64; 2],
+    /// Per arm: control periods with a torque saturated.
+    pub torque_saturations: Vec<u64>,
     /// The largest value of each runaway check over the run (its limits: `plant.runaway`).
     pub runaway_peaks: sim::runaway::RunawayPeaks,
     pub sim_time_s: f64,
     /// Wall-clock time (varies from run to run).
     pub wall_time_s: f64,
-    /// Kinematic runs (`controller.kind = "kinematic"`): errors, singular values, manipulability.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kinematic: Option<KinematicOutcome>,
-    /// Planar runs: tracking errors and internal force during the motion.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub motion: Option<MotionFigures>,
-    /// Spatial regulation runs (`arms = "whole"`): the 6-D errors, the six components' spread,
-    /// the predictor's state.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub spatial: Option<SpatialFigures>,
+    #[serde(flatten)]
+    pub figures: Figures,
+}
+
+/// The figures of one kind of run (written into `summary.json` beside the common fields).
+#[derive(Debug, Clone, Serialize)]
+#[serde(untagged)]
+pub enum Figures {
+    /// Planar regulation: the steady state, and the figures of the motion (when the task moves).
+    Planar {
+        #[serde(flatten)]
+        regulation: Regulation,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        motion: Option<MotionFigures>,
+    },
+    /// Spatial regulation (`arms = "whole"`): the steady state (its planar entries the
+    /// projections on the thesis' plane), the 6-D errors, the six components' spread, the
+    /// predictor's state.
+    Spatial {
+        #[serde(flatten)]
+        regulation: Regulation,
+        spatial: Box<SpatialFigures>,
+    },
+    /// Kinematic control: errors, singular values, manipulability.
+    Kinematic { kinematic: Box<KinematicOutcome> },
+}
+
+/// What a regulation run measured at its steady state, beside the predictor's equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Regulation {
+    /// The filtering constant α of the law (1 for the laws without filtering).
+    pub alpha: f64,
+    pub force_loop: bool,
+    pub steady_state: Steady,
+    /// Last value minus first value over the steady-state window.
+    pub drift: Steady,
+    /// Standard deviation of the planar internal force `[f_x, f_y, μ_z]` over the window.
+    pub window_std: [f64; 3],
+    pub predicted: Steady,
+}
+
+impl Outcome {
+    /// A regulation run's steady state and prediction (planar or spatial).
+    pub fn regulation(&self) -> Option<&Regulation> {
+        match &self.figures {
+            Figures::Planar { regulation, .. } | Figures::Spatial { regulation, .. } => {
+                Some(regulation)
+            }
+            Figures::Kinematic { .. } => None,
+        }
+    }
+
+    /// A planar run's figures of the motion.
+    pub fn motion(&self) -> Option<&MotionFigures> {
+        match &self.figures {
+            Figures::Planar { motion, .. } => motion.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// A spatial run's 6-D figures.
+    pub fn spatial(&self) -> Option<&SpatialFigures> {
+        match &self.figures {
+            Figures::Spatial { spatial, .. } => Some(spatial),
+            _ => None,
+        }
+    }
+
+    /// A kinematic run's figures.
+    pub fn kinematic(&self) -> Option<&KinematicOutcome> {
+        match &self.figures {
+            Figures::Kinematic { kinematic } => Some(kinematic),
+            _ => None,
+        }
+    }
 }
 
 /// One control tick, for logs and progress.
@@ -279,7 +406,7 @@ pub struct PhaseFigures {
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct KinematicOutcome {
     /// Joint positions at the start: arm 1's six joints, arm 2's slide (m) and six joints.
-    pub q_start: [Vec<f64>; 2],
+    pub q_start: Vec<Vec<f64>>,
     /// `max(|e_a|, |e_r|)` of the start solve against the file's `start.pose`.
     pub start_residual: f64,
     /// The cooperative pose at the start: `p_a`, `R_a` (rotation vector), `p_r¹`, `R_r¹`.
@@ -303,21 +430,21 @@ pub struct KinematicOutcome {
     /// Largest measured |q̇| of a revolute joint (rad/s).
     pub max_measured_joint_speed: f64,
     /// Exact smallest singular value of each `J_i` at the start, and its minimum over the run.
-    pub sigma_min_start: [f64; 2],
-    pub sigma_min_min: [f64; 2],
+    pub sigma_min_start: Vec<f64>,
+    pub sigma_min_min: Vec<f64>,
     /// On-line estimates `[σ̂_m, σ̂_{m−1}]` at the start, and the worst |σ̂_m − σ_m| over the run.
-    pub sigma_estimate_start: [[f64; 2]; 2],
+    pub sigma_estimate_start: Vec<[f64; 2]>,
     pub max_sigma_estimate_error: f64,
     /// Largest damping λ of (3.11), per arm.
-    pub max_damping: [f64; 2],
+    pub max_damping: Vec<f64>,
     pub manipulability_start: f64,
     pub manipulability_final: f64,
     pub manipulability_min: f64,
     pub phases: Vec<PhaseFigures>,
     /// The axis-loop gains `K_p`, `K_i`, `K_d` per arm.
-    pub servo_kp: [Vec<f64>; 2],
-    pub servo_ki: [Vec<f64>; 2],
-    pub servo_kd: [Vec<f64>; 2],
+    pub servo_kp: Vec<Vec<f64>>,
+    pub servo_ki: Vec<Vec<f64>>,
+    pub servo_kd: Vec<Vec<f64>>,
 }
 
 /// What a spatial regulation run (`arms = "whole"`, [`crate::spatial`]) measured beside the common [`Steady`] figures (whose planar

@@ -17,7 +17,8 @@ use crate::cell::Cell;
 use crate::closed_loop::ClosedLoop;
 use crate::controllers::ResolvedController;
 use crate::outcome::{
-    MotionFigures, Outcome, RmsPeakSum, RunError, Steady, Tick, WindowSums, internal_world,
+    Figures, MotionFigures, Outcome, Regulation, RmsPeakSum, RunError, Steady, Tick, WindowSums,
+    internal_world, regulation_settled,
 };
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
@@ -381,27 +382,6 @@ fn steady_of(
     s
 }
 
-fn flatten(s: &Steady) -> Vec<f64> {
-    s.internal_force_world
-        .iter()
-        .chain(&s.internal_force_planar)
-        .chain(&s.absolute_error)
-        .chain(&s.relative_error)
-        .chain(&s.joint_error)
-        .copied()
-        .collect()
-}
-
-fn unflatten(v: &[f64]) -> Steady {
-    let mut s = Steady::default();
-    s.internal_force_world.copy_from_slice(&v[0..6]);
-    s.internal_force_planar.copy_from_slice(&v[6..9]);
-    s.absolute_error.copy_from_slice(&v[9..12]);
-    s.relative_error.copy_from_slice(&v[12..15]);
-    s.joint_error.copy_from_slice(&v[15..21]);
-    s
-}
-
 /// A planar regulation run in progress: its set-up and the steady-state window's sums.
 pub(crate) struct PlanarRun<'a> {
     spec: &'a RunSpec,
@@ -410,7 +390,7 @@ pub(crate) struct PlanarRun<'a> {
     config: PlantConfig,
     law: Option<PlanarTasked>,
     resolved: ResolvedController,
-    /// The window's sums of [`flatten`]ed steady figures, the spread of the planar internal
+    /// The window's sums of the steady figures ([`Steady::flat`]), the spread of the planar internal
     /// force (entries 6..9).
     window: WindowSums,
     saturated: bool,
@@ -525,7 +505,13 @@ impl<'a> PlanarRun<'a> {
             config: plant_config(spec, cell),
             law: Some(law),
             resolved: variant.controller.clone(),
-            window: WindowSums::new(ticks, spec.steady_state_window, period, 21, &[6, 7, 8]),
+            window: WindowSums::new(
+                ticks,
+                spec.steady_state_window,
+                period,
+                Steady::LEN,
+                &Steady::PLANAR_FORCE.collect::<Vec<_>>(),
+            ),
             saturated: false,
             motion,
         })
@@ -575,11 +561,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         );
         on_tick(&tick_view);
         if tick >= self.window.start() {
-            let v = flatten(&steady_of(
-                lp.controller.telemetry(),
-                &world,
-                &self.cell.plane,
-            ));
+            let v = steady_of(lp.controller.telemetry(), &world, &self.cell.plane).flat();
             self.window.add(tick, &v);
         }
     }
@@ -594,12 +576,11 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         let drift = self.window.drift();
         let spread = self.window.std(ticks);
         let window_std = [spread[0], spread[1], spread[2]];
-        // Settled: the internal force steady (1 % or 0.5 N) and the task errors no longer moving
-        // (their drift over the window below 1 % of their value, or 0.1 mm / 0.1 mrad).
-        let settled = (0..3).all(|k| {
-            let tol = (0.01 * mean[6 + k].abs()).max(0.5);
-            window_std[k] < tol && drift[6 + k].abs() < tol
-        }) && (9..15).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
+        let (force, errors) = (Steady::PLANAR_FORCE, Steady::TASK_ERRORS);
+        let settled = regulation_settled(
+            (&mean[force.clone()], &window_std, &drift[force]),
+            (&mean[errors.clone()], &drift[errors]),
+        );
         let truth = lp.plant.truth();
         let law = &lp.controller;
         let predicted = predict(
@@ -614,23 +595,25 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
             name: spec.name.clone(),
             description: spec.description.clone(),
             space: spec.controller.kind,
-            alpha: self.resolved.alpha(),
-            force_loop: self.resolved.force_loop(),
             object: spec.object.kind(),
             plant: spec.plant.kind,
-            steady_state: unflatten(&mean),
-            drift: unflatten(&drift),
-            window_std,
             settled,
-            predicted,
             sensor_saturated: self.saturated,
-            torque_saturations: truth.torque_saturations,
+            torque_saturations: truth.torque_saturations.to_vec(),
             runaway_peaks: lp.plant.core().runaway.peaks,
             sim_time_s: truth.time,
             wall_time_s: 0.0,
-            kinematic: None,
-            motion: self.motion.figures(),
-            spatial: None,
+            figures: Figures::Planar {
+                regulation: Regulation {
+                    alpha: self.resolved.alpha(),
+                    force_loop: self.resolved.force_loop(),
+                    steady_state: Steady::from_flat(&mean),
+                    drift: Steady::from_flat(&drift),
+                    window_std,
+                    predicted,
+                },
+                motion: self.motion.figures(),
+            },
         })
     }
 }

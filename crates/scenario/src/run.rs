@@ -11,7 +11,8 @@ use sim::Plant;
 
 pub use crate::outcome::internal_world;
 pub use crate::outcome::{
-    KinematicOutcome, MotionFigures, Outcome, PhaseFigures, RmsPeak, RunError, Steady, Tick,
+    Figures, KinematicOutcome, MotionFigures, Outcome, PhaseFigures, Regulation, RmsPeak, RunError,
+    SpatialFigures, Steady, Tick,
 };
 pub use crate::planar::ExternalLaw;
 

@@ -29,7 +29,8 @@ use crate::closed_loop::ClosedLoop;
 use crate::controllers::{ArmJointGains, ResolvedController};
 use crate::kinematic::{SpatialPhase, SpatialTask};
 use crate::outcome::{
-    Outcome, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, WindowSums, internal_world,
+    Figures, Outcome, Regulation, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, WindowSums,
+    internal_world, regulation_settled,
 };
 use crate::sampling::Sampling;
 use crate::spec::{ObjectSpec, RunSpec};
@@ -441,12 +442,11 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
         let drift = self.window.drift();
         let spread = self.window.std(ticks);
         let window_std: [f64; 6] = spread[..6].try_into().expect("six components");
-        // Settled as a planar run: each internal component steady (1 % or 0.5 N, N·m) and the
-        // task errors no longer moving (1 % of their value or 1e-4 m, rad).
-        let settled = (0..6).all(|k| {
-            let tol = (0.01 * mean[k].abs()).max(0.5);
-            window_std[k] < tol && drift[k].abs() < tol
-        }) && (6..18).all(|k| drift[k].abs() < (0.01 * mean[k].abs()).max(1e-4));
+        // Settled as a planar run, on all six internal components and twelve task errors.
+        let settled = regulation_settled(
+            (&mean[..6], &window_std, &drift[..6]),
+            (&mean[6..18], &drift[6..18]),
+        );
         let truth = lp.plant.truth();
         // From the set-up's law, not the run's (whose inverse kinematics started from other
         // references): the prediction is the variant's alone, as `predict_steady` gives it.
@@ -483,23 +483,25 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
             name: spec.name.clone(),
             description: spec.description.clone(),
             space: spec.controller.kind,
-            alpha: self.resolved.alpha(),
-            force_loop: self.resolved.force_loop(),
             object: spec.object.kind(),
             plant: spec.plant.kind,
-            steady_state: steady(&mean, self.cell, &self.setup.truth),
-            drift: steady(&drift, self.cell, &self.setup.truth),
-            window_std: planar_std,
             settled,
-            predicted: steady(&p_sample, self.cell, &self.setup.truth),
             sensor_saturated: self.saturated,
-            torque_saturations: truth.torque_saturations,
+            torque_saturations: truth.torque_saturations.to_vec(),
             runaway_peaks: lp.plant.core().runaway.peaks,
             sim_time_s: truth.time,
             wall_time_s: 0.0,
-            kinematic: None,
-            motion: None,
-            spatial: Some(figures),
+            figures: Figures::Spatial {
+                regulation: Regulation {
+                    alpha: self.resolved.alpha(),
+                    force_loop: self.resolved.force_loop(),
+                    steady_state: steady(&mean, self.cell, &self.setup.truth),
+                    drift: steady(&drift, self.cell, &self.setup.truth),
+                    window_std: planar_std,
+                    predicted: steady(&p_sample, self.cell, &self.setup.truth),
+                },
+                spatial: Box::new(figures),
+            },
         })
     }
 }

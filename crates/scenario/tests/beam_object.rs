@@ -46,9 +46,16 @@ fn the_beam_settles_where_the_predictor_and_its_condensed_spring_say() {
         let beam = outcome(&format!("{law}-a1"), &[]);
         let condensed = outcome(&format!("{law}-a1-condensed"), &[]);
         let (b, c, p) = (
-            beam.steady_state.internal_force_planar,
-            condensed.steady_state.internal_force_planar,
-            beam.predicted.internal_force_planar,
+            beam.regulation()
+                .unwrap()
+                .steady_state
+                .internal_force_planar,
+            condensed
+                .regulation()
+                .unwrap()
+                .steady_state
+                .internal_force_planar,
+            beam.regulation().unwrap().predicted.internal_force_planar,
         );
         eprintln!("{law}: beam {b:?}, condensed {c:?}, predicted {p:?}");
         assert!(
@@ -84,8 +91,8 @@ fn the_force_loop_through_the_beam_settles_at_a_stable_gain_as_the_predictor_say
         for law in ["joint", "operational"] {
             let o = outcome(&format!("{law}-a05-loop"), &sets);
             let (b, p) = (
-                o.steady_state.internal_force_planar,
-                o.predicted.internal_force_planar,
+                o.regulation().unwrap().steady_state.internal_force_planar,
+                o.regulation().unwrap().predicted.internal_force_planar,
             );
             eprintln!("{law}-a05-loop on {plant}: {b:?}, predicted {p:?}");
             assert!(!o.sensor_saturated, "{law} on {plant}");
@@ -96,7 +103,8 @@ fn the_force_loop_through_the_beam_settles_at_a_stable_gain_as_the_predictor_say
             let o = outcome(&format!("{law}-a1-loop"), &sets);
             assert!(o.sensor_saturated, "{law}-a1-loop on {plant}: saturated");
             assert!(
-                o.steady_state.internal_force_planar[0] < o.predicted.internal_force_planar[0],
+                o.regulation().unwrap().steady_state.internal_force_planar[0]
+                    < o.regulation().unwrap().predicted.internal_force_planar[0],
                 "{law}-a1-loop on {plant}: more squeeze than the ideal sensors' predictor"
             );
         }
@@ -114,8 +122,16 @@ fn both_plants_agree_on_the_beam_and_on_its_condensed_spring() {
         let rapier = outcome(variant, &[]);
         let reference = outcome(variant, &["plant.kind=\"reference\"".to_string()]);
         let (a, b) = (
-            reference.steady_state.internal_force_planar,
-            rapier.steady_state.internal_force_planar,
+            reference
+                .regulation()
+                .unwrap()
+                .steady_state
+                .internal_force_planar,
+            rapier
+                .regulation()
+                .unwrap()
+                .steady_state
+                .internal_force_planar,
         );
         eprintln!("{variant}: reference {a:?}, rapier {b:?}");
         assert!(

@@ -71,7 +71,7 @@ fn master_slave_holds_the_desired_internal_force_and_leaves_the_relative_variabl
             for plant in ["rapier", "reference"] {
                 let c = case(scenario, variant, plant);
                 let o = outcome(&c);
-                let s = &o.steady_state;
+                let s = &o.regulation().unwrap().steady_state;
                 let what = format!("{scenario} {variant} on {plant}");
                 assert!(
                     norm(&s.internal_force_planar[..2]) < FORCE_RESOLUTION
@@ -99,7 +99,7 @@ fn master_slave_holds_the_desired_internal_force_and_leaves_the_relative_variabl
                     s.joint_error
                 );
                 // The predictor, which solves the same statics by Newton, agrees.
-                assert!(norm(&o.predicted.internal_force_planar) < 1e-6);
+                assert!(norm(&o.regulation().unwrap().predicted.internal_force_planar) < 1e-6);
             }
         }
     }
@@ -119,7 +119,7 @@ fn master_slave_holds_a_nonzero_desired_internal_force() {
             let mut c = case("compress-5mm", variant, plant);
             c.spec.controller.h_int_d = Some(h_int_d);
             let o = outcome(&c);
-            let h = &o.steady_state.internal_force_planar;
+            let h = &o.regulation().unwrap().steady_state.internal_force_planar;
             let what = format!("{variant} on {plant}");
             for (k, (got, want)) in h.iter().zip(h_int_d).enumerate() {
                 // The settled criterion's resolution (0.5 N; 0.05 N·m on the moment).
@@ -129,7 +129,14 @@ fn master_slave_holds_a_nonzero_desired_internal_force() {
                     "{what}: h_int[{k}] = {got}, desired {want}"
                 );
             }
-            for (got, want) in o.predicted.internal_force_planar.iter().zip(h_int_d) {
+            for (got, want) in o
+                .regulation()
+                .unwrap()
+                .predicted
+                .internal_force_planar
+                .iter()
+                .zip(h_int_d)
+            {
                 assert!(
                     (got - want).abs() < 1e-6,
                     "{what}: predicted {got} vs {want}"
@@ -184,13 +191,13 @@ fn rigid_leader_follower_squeezes_with_the_follower_stiffness_alone() {
         let maps: GraspMaps<3> = PlanarGrasp::Midpoint.maps(&kin);
         let expected = maps.internal(&[h1, h2]);
         let o = outcome(&c);
-        let got = Vector3::from(o.steady_state.internal_force_planar);
+        let got = Vector3::from(o.regulation().unwrap().steady_state.internal_force_planar);
         assert!(
             (got - expected).norm() < 0.005 * expected.norm(),
             "{plant}: h_int = {got:?}, derived {expected:?}"
         );
         assert!(
-            norm(&o.steady_state.joint_error[..3]) < POSITION_RESOLUTION,
+            norm(&o.regulation().unwrap().steady_state.joint_error[..3]) < POSITION_RESOLUTION,
             "the leader on q₁,d"
         );
         forces.push(got);
@@ -212,8 +219,8 @@ fn compliant_leader_follower_settles_where_the_statics_say() {
             let c = case(scenario, "leader-follower", plant);
             let o = outcome(&c);
             let (got, predicted) = (
-                Vector3::from(o.steady_state.internal_force_planar),
-                Vector3::from(o.predicted.internal_force_planar),
+                Vector3::from(o.regulation().unwrap().steady_state.internal_force_planar),
+                Vector3::from(o.regulation().unwrap().predicted.internal_force_planar),
             );
             let tol = if loaded {
                 0.005 * predicted.norm()
@@ -226,7 +233,7 @@ fn compliant_leader_follower_settles_where_the_statics_say() {
             );
             assert_eq!(loaded, predicted.norm() > 10.0, "{scenario}: {predicted:?}");
             assert!(
-                norm(&o.steady_state.joint_error[..3]) < POSITION_RESOLUTION,
+                norm(&o.regulation().unwrap().steady_state.joint_error[..3]) < POSITION_RESOLUTION,
                 "the leader on q₁,d"
             );
             forces.push(got);

@@ -29,7 +29,7 @@ fn run_variant(name: &str, variant: &str, sets: &[&str]) -> Result<Outcome, RunE
 }
 
 fn kin(o: &Outcome) -> &KinematicOutcome {
-    o.kinematic.as_ref().expect("a kinematic outcome")
+    o.kinematic().expect("a kinematic outcome")
 }
 
 #[test]
@@ -70,7 +70,8 @@ fn both_files_parse_and_a_shortened_run_completes_on_both_plants() {
                 );
                 assert!((o.sim_time_s - 0.5).abs() < 1e-9);
                 assert!(last_sigma.iter().all(|s| s.is_finite()));
-                assert_eq!(o.steady_state.internal_force_world, [0.0; 6]);
+                // Kinematic control holds no object: its outcome has no steady state to report.
+                assert!(o.regulation().is_none());
             }
         }
     }

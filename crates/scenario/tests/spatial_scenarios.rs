@@ -77,7 +77,7 @@ fn close(got: f64, want: f64, c: usize, rel: f64) -> bool {
 }
 
 fn internal(o: &Outcome) -> [f64; 6] {
-    o.steady_state.internal_force_world
+    o.regulation().unwrap().steady_state.internal_force_world
 }
 
 /// Every settled variant's six internal components within 1 % (or 0.05 N / 0.005 N·m) of the
@@ -92,17 +92,20 @@ fn every_settled_spatial_variant_sits_on_the_6d_predictor_on_both_plants() {
         let rapier = &all[&(name.to_string(), "rapier".to_string())];
         for (variant, o) in reference {
             let rigid = variant.ends_with("-rigid");
-            let must_settle = !rigid || !o.force_loop;
+            let must_settle = !rigid || !o.regulation().unwrap().force_loop;
             for (plant, o) in [("reference", o), ("rapier", &rapier[variant])] {
                 assert_eq!(
                     o.settled, must_settle,
                     "{name} {variant} on {plant}: settled {}",
                     o.settled
                 );
-                let f = o.spatial.as_ref().unwrap();
+                let f = o.spatial().unwrap();
                 if o.settled {
                     for c in 0..6 {
-                        let (got, want) = (internal(o)[c], o.predicted.internal_force_world[c]);
+                        let (got, want) = (
+                            internal(o)[c],
+                            o.regulation().unwrap().predicted.internal_force_world[c],
+                        );
                         assert!(
                             close(got, want, c, 0.01),
                             "{name} {variant} on {plant} h_int[{c}]: {got} vs predicted {want}"
@@ -130,7 +133,7 @@ fn every_settled_spatial_variant_sits_on_the_6d_predictor_on_both_plants() {
     assert!(h[1] < -90.0 && h[4].abs() > 1.0, "{h:?}");
     let moving = &all[&("spatial-abs-move".to_string(), "reference".to_string())];
     for (variant, o) in moving {
-        let peak = o.spatial.as_ref().unwrap().motion_internal.map(|m| m.peak);
+        let peak = o.spatial().unwrap().motion_internal.map(|m| m.peak);
         assert!(
             peak[..3].iter().all(|&f| f > 1.0) && peak[3..].iter().all(|&m| m > 0.1),
             "{variant}: peaks during the motion {peak:?}"
@@ -162,7 +165,7 @@ fn findings_a_b_d_hold_in_6d() {
                 );
             }
             let e_r = |o: &Outcome| {
-                let e = &o.spatial.as_ref().unwrap().task_error[6..];
+                let e = &o.spatial().unwrap().task_error[6..];
                 e.iter().map(|x| x * x).sum::<f64>().sqrt()
             };
             let e = [a1, loop_, filtered].map(e_r);
@@ -197,9 +200,9 @@ fn the_rigid_alpha_1_scalings_4_28_and_5_49_hold_component_wise() {
             let space = o.name.split('-').next().unwrap();
             let a1 = &base[&format!("{space}-a1-rigid")];
             let reference = internal(a1);
-            let predicted = a1.predicted.internal_force_world;
+            let predicted = a1.regulation().unwrap().predicted.internal_force_world;
             let exact = if space == "joint" { 1e-6 } else { 0.01 };
-            let scale = o.alpha / 1.5;
+            let scale = o.regulation().unwrap().alpha / 1.5;
             assert!(o.settled, "{plant} {}", o.name);
             for c in 0..6 {
                 let want = scale * reference[c];
@@ -213,7 +216,10 @@ fn the_rigid_alpha_1_scalings_4_28_and_5_49_hold_component_wise() {
                     "{plant} {} [{c}]",
                     o.name
                 );
-                let (got, want) = (o.predicted.internal_force_world[c], scale * predicted[c]);
+                let (got, want) = (
+                    o.regulation().unwrap().predicted.internal_force_world[c],
+                    scale * predicted[c],
+                );
                 let floor = if c < 3 { 1e-6 } else { 1e-7 };
                 assert!(
                     (got - want).abs() <= (exact * want.abs()).max(floor),

@@ -199,7 +199,10 @@ fn the_tracking_laws_reduce_to_the_thesis_regulators_at_a_set_point() {
 /// loop) and of α = 1 stays within 1 N of h_int,d = 0, where the regulator's passes 300 N.
 #[test]
 fn on_the_1s_circle_the_tracking_laws_keep_errors_and_internal_force_down() {
-    let regulator = outcome("track-circle", "joint-a1", &[]).motion.unwrap();
+    let regulator = outcome("track-circle", "joint-a1", &[])
+        .motion()
+        .copied()
+        .unwrap();
     for variant in [
         "joint-tracking-a1",
         "joint-tracking-a05",
@@ -208,7 +211,10 @@ fn on_the_1s_circle_the_tracking_laws_keep_errors_and_internal_force_down() {
         "operational-tracking-a05",
         "operational-tracking-a05-loop",
     ] {
-        let m = outcome("track-circle", variant, &[]).motion.unwrap();
+        let m = outcome("track-circle", variant, &[])
+            .motion()
+            .copied()
+            .unwrap();
         let errors = [
             m.absolute_position_error.peak,
             m.absolute_orientation_error.peak,
@@ -239,7 +245,10 @@ fn on_the_1s_circle_the_tracking_laws_keep_errors_and_internal_force_down() {
 #[test]
 fn with_10_percent_model_errors_the_errors_stay_bounded_and_the_filter_still_cuts_the_squeeze() {
     for variant in ["joint-tracking-a1-off10", "operational-tracking-a05-off10"] {
-        let m = outcome("track-circle", variant, &[]).motion.unwrap();
+        let m = outcome("track-circle", variant, &[])
+            .motion()
+            .copied()
+            .unwrap();
         println!(
             "{variant}: peak |e_a| {:.2e} m, |e_r| {:.2e} m",
             m.absolute_position_error.peak, m.relative_position_error.peak
@@ -253,7 +262,8 @@ fn with_10_percent_model_errors_the_errors_stay_bounded_and_the_filter_still_cut
                 &format!("{space}-tracking-{alpha}-off10"),
                 &[],
             )
-            .motion
+            .motion()
+            .copied()
             .unwrap()
             .internal_force
         };
@@ -272,7 +282,8 @@ fn with_10_percent_model_errors_the_errors_stay_bounded_and_the_filter_still_cut
 #[test]
 fn the_rigid_objects_external_wrench_is_its_mass_times_acceleration() {
     let m = outcome("track-circle", "joint-tracking-a1-rigid", &[])
-        .motion
+        .motion()
+        .copied()
         .unwrap();
     println!(
         "m·a RMS {:.3} N (peak {:.3}), residual RMS {:.4} N (peak {:.4})",
@@ -304,7 +315,8 @@ fn both_plants_give_the_same_rms_figures_on_the_circle() {
     for name in &names {
         let [reference, rapier] = ["reference", "rapier"].map(|p| {
             outcome("track-circle", name, &[format!("plant.kind=\"{p}\"")])
-                .motion
+                .motion()
+                .copied()
                 .unwrap()
         });
         let rms = |m: &scenario::run::MotionFigures| {
@@ -342,7 +354,10 @@ fn speed_runs_the_phases_faster_exactly() {
     assert_eq!(written.duration, 3.0);
     let file = scenario_file("abs-move-fast");
     let [a, b] = [&fast, &written].map(|s| run(s, &file, &models(), &mut |_| {}).unwrap());
-    assert_eq!(a.motion, b.motion);
-    assert_eq!(a.steady_state, b.steady_state);
-    assert!(a.motion.unwrap().internal_force.peak > 0.0);
+    assert_eq!(a.motion().copied(), b.motion().copied());
+    assert_eq!(
+        a.regulation().unwrap().steady_state,
+        b.regulation().unwrap().steady_state
+    );
+    assert!(a.motion().copied().unwrap().internal_force.peak > 0.0);
 }

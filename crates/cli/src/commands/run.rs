@@ -175,13 +175,13 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
 
 fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
     let kinematic = entries.iter().any(
-        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.kinematic.is_some()),
+        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.kinematic().is_some()),
     );
     if kinematic {
         return print_kinematic_table(scenario, entries);
     }
     let spatial = entries.iter().any(
-        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.spatial.is_some()),
+        |e| matches!(e, VariantSummary::Finished { outcome, .. } if outcome.spatial().is_some()),
     );
     if spatial {
         return print_spatial_table(scenario, entries);
@@ -215,7 +215,8 @@ fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
                 continue;
             }
         };
-        let (s, p) = (&o.steady_state, &o.predicted);
+        let Some(r) = o.regulation() else { continue };
+        let (s, p) = (&r.steady_state, &r.predicted);
         let diff = |a: f64, b: f64| {
             if b.abs() > 1e-9 {
                 format!("{:+.2}%", 100.0 * (a - b) / b.abs())
@@ -278,10 +279,12 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
                 continue;
             }
         };
-        let Some(f) = &o.spatial else { continue };
+        let (Some(f), Some(r)) = (o.spatial(), o.regulation()) else {
+            continue;
+        };
         let (s, p) = (
-            &o.steady_state.internal_force_world,
-            &o.predicted.internal_force_world,
+            &r.steady_state.internal_force_world,
+            &r.predicted.internal_force_world,
         );
         let worst = (0..6)
             .map(|c| {
@@ -324,7 +327,7 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
         let VariantSummary::Finished { outcome: o, .. } = entry else {
             continue;
         };
-        let Some(f) = &o.spatial else { continue };
+        let Some(f) = o.spatial() else { continue };
         let m = f.motion_internal.map(|m| m.peak);
         println!(
             "{:<w$} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
@@ -366,7 +369,7 @@ fn print_motion_table(entries: &[VariantSummary]) {
         let VariantSummary::Finished { outcome: o, .. } = entry else {
             continue;
         };
-        let Some(m) = &o.motion else { continue };
+        let Some(m) = o.motion() else { continue };
         let pair = |f: &scenario::run::RmsPeak, e: bool| {
             if e {
                 format!("{:.2e} / {:.2e}", f.rms, f.peak)
@@ -408,7 +411,7 @@ fn print_kinematic_table(scenario: &Scenario, entries: &[VariantSummary]) {
     );
     for entry in entries {
         let (o, k) = match entry {
-            VariantSummary::Finished { outcome, .. } => match &outcome.kinematic {
+            VariantSummary::Finished { outcome, .. } => match outcome.kinematic() {
                 Some(k) => (outcome, k),
                 None => continue,
             },
