@@ -566,3 +566,32 @@ fn zero_jobs_is_refused() {
         assert!(stderr(&o).contains("--jobs: 0"), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// A sweep tabulates regulation figures (internal force, errors, the predictor): a point of
+/// kinematic control has none of them and is refused when the sweep is read, nothing run.
+#[test]
+fn a_sweep_of_kinematic_control_is_refused_before_it_runs() {
+    let dir = scratch("sweep", "kinematic");
+    let file = dir.join("clik.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"clik\"\ndescription = \"CLIK gains\"\nscenario = \"{}\"\nvariants = [\"thesis\"]\n[[axes]]\nkey = \"controller.k\"\nvalues = [250.0, 500.0]\n",
+            root().join("scenarios/clik-redundant.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = sweep(&[file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for needle in [
+        "clik.toml",
+        "point 0",
+        "controller.kind",
+        "kinematic control",
+    ] {
+        assert!(err.contains(needle), "`{err}` should name `{needle}`");
+    }
+    assert!(!out.join("clik").exists(), "nothing written");
+}
