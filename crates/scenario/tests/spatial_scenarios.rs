@@ -401,3 +401,117 @@ fn bad_spatial_variants_are_refused_naming_the_field() {
         assert!(text.contains(field) && text.contains(why), "{set}: {text}");
     }
 }
+
+/// What a whole-arm run reports is what its law was built with, checked against the definitions
+/// rather than the code that built it: `summary.json`'s `gains.whole_arms` holds, on joints 2, 3,
+/// 5, the planar gains the file gives (the thesis' by default); on joints 1, 4, 6 the gain of
+/// their role (the shoulder's, the wrist pitch's) scaled by `M_jj(q₀) / M_role(q₀)`, the joint
+/// space mass matrix of the full model at the start (`robot::crba`); and `K_f` that is `k_f` on
+/// the forces and on the moments across the object's axis `u` (EE 1 to EE 2 at the start) and
+/// `k_f,torsion` about it: `K_f u = k_f,torsion u`, `K_f v = k_f v` for `v ⟂ u`.
+#[test]
+fn a_whole_arm_summary_lists_the_gains_its_law_runs_with() {
+    let (path, models) = (file("spatial-squeeze"), root().join("models"));
+    for spec in specs("spatial-squeeze", &[]) {
+        let variant = scenario::Variant::compile(&spec, &path, &models).unwrap();
+        let gains = serde_json::to_value(&variant.controller).unwrap();
+        let whole = &gains["whole_arms"];
+        let cell = &variant.cell;
+        let truth = control::SpatialCell::from_cell(cell).unwrap();
+        let joint_law = gains.get("k_p").is_some();
+        let planar = |key: &str| -> Vec<f64> {
+            gains[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        };
+        let (kp, kd) = (
+            joint_law.then(|| planar("k_p")),
+            planar(if joint_law { "k_d" } else { "k_d_joint" }),
+        );
+        for k in 0..2 {
+            let arm = &whole["arms"][k];
+            assert_eq!(arm["arm"], cell.arms[k].name.as_str());
+            let listed = |key: &str| -> Vec<f64> {
+                arm[key]
+                    .as_array()
+                    .map(|a| a.iter().map(|v| v.as_f64().unwrap()).collect())
+                    .unwrap_or_default()
+            };
+            assert_eq!(listed("k_d").len(), 6, "{}: six joints", spec.name);
+            let model = &cell.arms[k].model;
+            let mut ws = robot::Workspace::new(model);
+            let m = robot::crba(model, &mut ws, &cell.start_config.q_full[k]).clone();
+            let full = truth.joints[k];
+            let roles = truth.planar_joints[k];
+            for (want, got) in [
+                (kp.clone(), listed("k_p")),
+                (Some(kd.clone()), listed("k_d")),
+            ] {
+                let Some(want) = want else {
+                    assert!(
+                        got.is_empty(),
+                        "{}: the operational law has no joint K_p",
+                        spec.name
+                    );
+                    continue;
+                };
+                for s in 0..6 {
+                    let expected = match roles.iter().position(|&r| r == s) {
+                        Some(p) => want[p],
+                        None => {
+                            let p = if s < roles[0] { 0 } else { 2 };
+                            let (j, r) = (full[s], full[roles[p]]);
+                            want[p] * m[(j, j)] / m[(r, r)]
+                        }
+                    };
+                    let joint = &arm["joints"][s];
+                    assert_eq!(joint, model.joints[full[s]].name.as_str());
+                    assert!(
+                        (got[s] - expected).abs() <= 1e-12 * expected.abs(),
+                        "{} arm {k} joint {joint}: {} listed, {expected} by definition",
+                        spec.name,
+                        got[s]
+                    );
+                }
+            }
+        }
+        let k_f = nalgebra::Matrix6::from_fn(|i, j| whole["k_f_matrix"][i][j].as_f64().unwrap());
+        let on = gains["k_f"].as_f64().unwrap() > 0.0;
+        let (k_f_force, k_f_torsion) = (
+            gains["k_f"].as_f64().unwrap(),
+            gains["k_f_torsion"].as_f64().unwrap(),
+        );
+        let [x1, x2] = cell.start_config.ee;
+        let u = (x2.translation.vector - x1.translation.vector).normalize();
+        let v = u.cross(&nalgebra::Vector3::z()).normalize();
+        let six = |f: nalgebra::Vector3<f64>, mu: nalgebra::Vector3<f64>| {
+            Vector6::new(f.x, f.y, f.z, mu.x, mu.y, mu.z)
+        };
+        let zero = nalgebra::Vector3::zeros();
+        for (h, gain) in [
+            (six(u, zero), k_f_force),
+            (six(v, zero), k_f_force),
+            (six(zero, v), k_f_force),
+            (six(zero, u), k_f_torsion),
+        ] {
+            let want = if on { h * gain } else { Vector6::zeros() };
+            assert!(
+                (k_f * h - want).norm() < 1e-12 * gain.max(1.0),
+                "{}: K_f {h:?} = {:?}, want {want:?}",
+                spec.name,
+                k_f * h
+            );
+        }
+        if !joint_law {
+            assert_eq!(
+                whole["k_p_task"].as_array().unwrap().len(),
+                2,
+                "{}",
+                spec.name
+            );
+        }
+    }
+}
