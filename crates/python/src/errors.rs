@@ -42,9 +42,14 @@ pub fn input(message: impl Into<String>) -> PyErr {
 
 pub fn from_cli(e: CliError) -> PyErr {
     match e {
-        CliError::BadInput(m) => InputError::new_err(m),
-        CliError::Diverged(m) => DivergedError::new_err(m),
-        CliError::Io(m) | CliError::Failed(m) => AnalysisError::new_err(m),
+        CliError::Input(_) | CliError::BadInput(_) => InputError::new_err(e.to_string()),
+        CliError::Run(e) => from_run(e),
+        CliError::Diverged(_) => DivergedError::new_err(e.to_string()),
+        CliError::File { .. }
+        | CliError::Figure(_)
+        | CliError::Log(_)
+        | CliError::System(_)
+        | CliError::Failed(_) => AnalysisError::new_err(e.to_string()),
     }
 }
 

@@ -158,7 +158,7 @@ pub fn plot(
         panels,
     };
     let stem = dir.join(format!("{metric}_vs_{}", x.replace(['.', '/'], "_")));
-    crate::draw(&figure, &stem).map_err(Error::Io)?;
+    crate::draw(&figure, &stem).map_err(Error::Figure)?;
     Ok(format!("wrote {}.png and .svg", stem.display()))
 }
 
@@ -248,6 +248,6 @@ fn heat_map(
         x.replace(['.', '/'], "_"),
         y.replace(['.', '/'], "_")
     ));
-    crate::draw_heatmap(&map, &stem).map_err(Error::Io)?;
+    crate::draw_heatmap(&map, &stem).map_err(Error::Figure)?;
     Ok(format!("wrote {}.png and .svg", stem.display()))
 }

@@ -1,21 +1,65 @@
-//! A failure of the runner, with the exit code the command line gives it and the exception the
-//! Python package raises for it.
+//! A failure of the runner, by what the user can do about it: each variant has its exit code
+//! ([`Error::exit_code`]) and the Python package its exception. The messages name the file, the
+//! field or the option, and the reason.
 
+use std::path::{Path, PathBuf};
+
+use scenario::InputError;
 use scenario::run::RunError;
 
-/// A failure, by what the user can do about it.
+/// What a file operation was doing when it failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileAction {
+    Read,
+    Create,
+    Write,
+}
+
+impl std::fmt::Display for FileAction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FileAction::Read => "cannot read",
+            FileAction::Create => "cannot create",
+            FileAction::Write => "cannot write",
+        })
+    }
+}
+
+/// A failure of a command or a call.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// Bad input (arguments, model, scenario or sweep files): exit code 2.
+    /// A field of a model, cell, scenario or sweep file is wrong (exit code 2).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Other bad input — an argument, an unknown name, a combination refused — told as the
+    /// argument or file at fault and why (exit code 2).
     #[error("{0}")]
     BadInput(String),
-    /// Output could not be written: exit code 1.
+    /// A run failed: bad input or a state the controller refused (exit code 2), a divergence
+    /// (3), an analysis that could not be completed (1).
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// Variants of a scenario diverged, each `name: cause` (exit code 3; the summary lists them).
+    #[error("{}", .0.join("; "))]
+    Diverged(Vec<String>),
+    /// A file or folder could not be read, created or written (exit code 1).
+    #[error("{}: {action}: {error}", path.display())]
+    File {
+        path: PathBuf,
+        action: FileAction,
+        error: std::io::Error,
+    },
+    /// A figure could not be drawn or written (exit code 1).
     #[error("{0}")]
-    Io(String),
-    /// A simulation diverged: exit code 3.
+    Figure(String),
+    /// A log could not be written (exit code 1); what has been written stays readable.
+    #[error("log: {0}")]
+    Log(#[from] logbook::LogError),
+    /// The system refused something the runner needs (threads, its own path; exit code 1).
     #[error("{0}")]
-    Diverged(String),
-    /// An analysis could not be completed: exit code 1.
+    System(String),
+    /// A program the runner calls failed (`sbatch`), or an analysis found nothing to report
+    /// (exit code 1).
     #[error("{0}")]
     Failed(String),
 }
@@ -23,34 +67,33 @@ pub enum Error {
 impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::BadInput(_) => 2,
-            Error::Io(_) | Error::Failed(_) => 1,
-            Error::Diverged(_) => 3,
+            Error::Input(_) | Error::BadInput(_) => 2,
+            Error::Run(RunError::Input(_) | RunError::Control { .. }) => 2,
+            Error::Run(RunError::Diverged { .. }) | Error::Diverged(_) => 3,
+            Error::Run(RunError::Analysis { .. })
+            | Error::File { .. }
+            | Error::Figure(_)
+            | Error::Log(_)
+            | Error::System(_)
+            | Error::Failed(_) => 1,
         }
     }
-}
 
-impl From<robot::ModelError> for Error {
-    fn from(e: robot::ModelError) -> Self {
-        Error::BadInput(e.to_string())
+    /// `path` could not be read, created or written.
+    pub fn file(path: &Path, action: FileAction) -> impl FnOnce(std::io::Error) -> Self + '_ {
+        move |error| Error::File {
+            path: path.to_path_buf(),
+            action,
+            error,
+        }
     }
 }
 
 impl From<robot::RobotError> for Error {
     fn from(e: robot::RobotError) -> Self {
-        Error::BadInput(e.to_string())
-    }
-}
-
-/// A run that failed: bad input and refused states are bad input (2), a divergence 3, an
-/// analysis that could not be completed 1.
-impl From<RunError> for Error {
-    fn from(e: RunError) -> Self {
         match e {
-            RunError::Input(e) => Error::BadInput(e.to_string()),
-            e @ RunError::Diverged { .. } => Error::Diverged(e.to_string()),
-            e @ RunError::Control { .. } => Error::BadInput(e.to_string()),
-            e @ RunError::Analysis { .. } => Error::Failed(e.to_string()),
+            robot::RobotError::Model(e) => Error::Input(e),
+            e => Error::BadInput(e.to_string()),
         }
     }
 }

@@ -9,7 +9,7 @@ pub mod paths;
 pub mod summary;
 pub mod sweep;
 
-pub use error::Error;
+pub use error::{Error, FileAction};
 
 /// A pool of `jobs` threads (the available cores when `None`) for runs in parallel.
 pub fn pool(jobs: Option<usize>) -> Result<(usize, rayon::ThreadPool), Error> {
@@ -22,6 +22,6 @@ pub fn pool(jobs: Option<usize>) -> Result<(usize, rayon::ThreadPool), Error> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
-        .map_err(|e| Error::Io(e.to_string()))?;
+        .map_err(|e| Error::System(e.to_string()))?;
     Ok((jobs, pool))
 }

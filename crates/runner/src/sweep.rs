@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::Error;
+use crate::error::FileAction;
 use crate::paths::{models_dir, resolve_scenario, resolve_sweep};
 
 /// How a sweep runs (`run-scenario sweep`'s options, `coop_testbed.sweep`'s arguments).
@@ -203,7 +204,7 @@ fn write_atomic(path: &Path, data: &[u8]) -> Result<(), Error> {
     let tmp = path.with_extension(format!("tmp{}", std::process::id()));
     std::fs::write(&tmp, data)
         .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| Error::Io(format!("{}: cannot write: {e}", path.display())))
+        .map_err(Error::file(path, FileAction::Write))
 }
 
 /// The manifest of a sweep output folder, `None` when it has none.
@@ -222,12 +223,11 @@ fn done_rows(dir: &Path) -> Result<Vec<Row>, Error> {
     let mut rows = Vec::new();
     let points = dir.join("points");
     for e in std::fs::read_dir(&points).into_iter().flatten() {
-        let p = e.map_err(|e| Error::Io(e.to_string()))?.path();
+        let p = e.map_err(Error::file(&points, FileAction::Read))?.path();
         if p.extension().is_none_or(|x| x != "json") {
             continue;
         }
-        let text = std::fs::read_to_string(&p)
-            .map_err(|e| Error::Io(format!("{}: cannot read: {e}", p.display())))?;
+        let text = std::fs::read_to_string(&p).map_err(Error::file(&p, FileAction::Read))?;
         rows.push(
             serde_json::from_str::<Row>(&text)
                 .map_err(|e| Error::BadInput(format!("{}: not a point: {e}", p.display())))?,
@@ -319,7 +319,7 @@ fn run_point(
     });
     if let Some(l) = log {
         l.finish()
-            .map_err(|e| Error::Io(format!("point {}: log: {e}", p.index)))?;
+            .map_err(|e| Error::Failed(format!("point {}: log: {e}", p.index)))?;
     }
     let (metrics, mut failure) = match result {
         Ok(o) => match Metrics::of(&o) {
@@ -458,8 +458,7 @@ pub fn run_sweep(sweep: &str, options: &SweepOptions) -> Result<String, Error> {
             dir.join("sweep.json").display()
         )));
     }
-    std::fs::create_dir_all(dir.join("points"))
-        .map_err(|e| Error::Io(format!("{}: cannot create: {e}", dir.display())))?;
+    std::fs::create_dir_all(dir.join("points")).map_err(Error::file(&dir, FileAction::Create))?;
     if let Some(slurm_options) = &options.slurm {
         return slurm(slurm_options, &options.out, &path, &dir, &sweep);
     }
@@ -541,7 +540,7 @@ fn quote(p: &Path) -> String {
 }
 
 fn absolute(p: &Path) -> Result<PathBuf, Error> {
-    std::path::absolute(p).map_err(|e| Error::Io(format!("{}: {e}", p.display())))
+    std::path::absolute(p).map_err(|e| Error::System(format!("{}: {e}", p.display())))
 }
 
 /// `--slurm`: the job-array script (array task `i` runs `--shard i/N`), the merge script, and
@@ -557,7 +556,7 @@ fn slurm(
     if n == 0 {
         return Err(Error::BadInput("--shards: at least 1".into()));
     }
-    let exe = std::env::current_exe().map_err(|e| Error::Io(e.to_string()))?;
+    let exe = std::env::current_exe().map_err(|e| Error::System(e.to_string()))?;
     let (file, out, dir, cwd) = (
         absolute(sweep_file)?,
         absolute(out)?,
@@ -565,8 +564,7 @@ fn slurm(
         absolute(Path::new("."))?,
     );
     let slurm_dir = dir.join("slurm");
-    std::fs::create_dir_all(&slurm_dir)
-        .map_err(|e| Error::Io(format!("{}: cannot create: {e}", slurm_dir.display())))?;
+    std::fs::create_dir_all(&slurm_dir).map_err(Error::file(&slurm_dir, FileAction::Create))?;
     let mut head = format!("#!/bin/bash\n#SBATCH --chdir={}\n", cwd.display());
     if let Some(p) = &args.partition {
         head.push_str(&format!("#SBATCH --partition={p}\n"));

@@ -137,7 +137,7 @@ struct Report {
 
 fn cell() -> Result<Cell, Error> {
     let path = scenarios_dir().join("cell.toml");
-    Cell::from_file(&path, &models_dir()).map_err(|e| Error::BadInput(e.to_string()))
+    Ok(Cell::from_file(&path, &models_dir())?)
 }
 
 /// The plant configuration and the held torques of `case`.
@@ -273,7 +273,7 @@ pub fn time<P: Plant>(
     steps: u64,
     episode: u64,
 ) -> Result<Round, Error> {
-    let diverged = |e: sim::Divergence| Error::Diverged(e.to_string());
+    let diverged = |e: sim::Divergence| Error::Diverged(vec![e.to_string()]);
     let mut worst = (0.0_f64, 0.0_f64);
     let mut track = |t: &sim::Truth| {
         let (m, rad) = t.closure_residual;
@@ -325,7 +325,8 @@ pub fn time<P: Plant>(
 /// The bare steps are checked afterwards, so that a timing of a run gone wrong is refused.
 fn divergence_check<P: Plant>(plant: &P) -> Result<(), Error> {
     let core = plant.core();
-    sim::divergence::check(&core.config, &core.truth).map_err(|e| Error::Diverged(e.to_string()))
+    sim::divergence::check(&core.config, &core.truth)
+        .map_err(|e| Error::Diverged(vec![e.to_string()]))
 }
 
 fn internal_force(truth: &sim::Truth) -> f64 {

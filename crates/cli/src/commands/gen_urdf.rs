@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use robot::spec::RobotSpec;
 
-use runner::Error;
 use runner::paths::{model_names, models_dir};
+use runner::{Error, FileAction};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -49,8 +49,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             }
             println!("{}: up to date", out.display());
         } else {
-            std::fs::write(&out, urdf)
-                .map_err(|e| Error::Io(format!("{}: cannot write: {e}", out.display())))?;
+            std::fs::write(&out, urdf).map_err(Error::file(&out, FileAction::Write))?;
             println!("wrote {}", out.display());
         }
     }

@@ -45,7 +45,7 @@ pub fn run_plot(args: &PlotArgs) -> Result<(), Error> {
                 .map_or("plot".into(), |s| s.to_string_lossy())
         ))
     });
-    report::draw(&figure, &stem).map_err(Error::Io)?;
+    report::draw(&figure, &stem).map_err(Error::Figure)?;
     println!("wrote {}.png and {}.svg", stem.display(), stem.display());
     Ok(())
 }

@@ -5,12 +5,12 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use rayon::prelude::*;
-use runner::Error;
 use runner::paths::resolve_scenario;
 use runner::summary::{
     SIGN_CONVENTION, Summary, VariantSummary, compile_selected, open_log, output_dir, overrides,
     variant_summary,
 };
+use runner::{Error, FileAction};
 use scenario::Scenario;
 use scenario::run::{Outcome, RunError, run_variant};
 use scenario::spec::{ControllerKind, PlantKind};
@@ -80,7 +80,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         .is_terminal()
         .then(indicatif::MultiProgress::new);
     // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
-    let log_errors = std::sync::Mutex::new(Vec::<String>::new());
+    let log_errors = std::sync::Mutex::new(Vec::<logbook::LogError>::new());
     let results: Vec<Result<Outcome, RunError>> = pool.install(|| {
         runs.par_iter()
             .map(|variant| {
@@ -104,10 +104,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                             "live: {} on ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove WebSocket)",
                             spec.name
                         ),
-                        Err(e) => log_errors
-                            .lock()
-                            .expect("no panics while held")
-                            .push(e.to_string()),
+                        Err(e) => log_errors.lock().expect("no panics while held").push(e),
                     }
                 }
                 let mut count = 0u64;
@@ -120,10 +117,7 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                 });
                 bar.iter().for_each(|b| b.finish());
                 if let Err(e) = log.finish() {
-                    log_errors
-                        .lock()
-                        .expect("no panics while held")
-                        .push(e.to_string());
+                    log_errors.lock().expect("no panics while held").push(e);
                 }
                 result
             })
@@ -143,9 +137,10 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     if let Some(e) = log_errors
         .into_inner()
         .expect("no panics while held")
-        .first()
+        .into_iter()
+        .next()
     {
-        return Err(Error::Io(format!("log: {e}")));
+        return Err(Error::Log(e));
     }
     print_table(&scenario, &entries);
     print_motion_table(&entries);
@@ -155,20 +150,18 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         sign_convention: SIGN_CONVENTION,
         variants: entries,
     };
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| Error::Io(format!("{}: cannot create: {e}", out_dir.display())))?;
+    std::fs::create_dir_all(&out_dir).map_err(Error::file(&out_dir, FileAction::Create))?;
     let file = out_dir.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
-    std::fs::write(&file, text)
-        .map_err(|e| Error::Io(format!("{}: cannot write: {e}", file.display())))?;
+    std::fs::write(&file, text).map_err(Error::file(&file, FileAction::Write))?;
     println!("\nwrote {}", file.display());
     println!(
         "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
         out_dir.display()
     );
     if !diverged.is_empty() {
-        return Err(Error::Diverged(diverged.join("; ")));
+        return Err(Error::Diverged(diverged));
     }
     Ok(())
 }

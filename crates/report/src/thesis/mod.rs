@@ -9,8 +9,8 @@ use std::fmt::Write;
 use std::path::Path;
 
 use rayon::prelude::*;
-use runner::Error;
 use runner::paths::{models_dir, resolve_scenario};
+use runner::{Error, FileAction};
 use scenario::Scenario;
 use scenario::run::{Outcome, Regulation, run, run_variant};
 use scenario::spec::PlantKind;
@@ -146,13 +146,12 @@ type DrawFigure<'a> = dyn Fn(&str, &Figure, &mut String) -> Result<(), Error> + 
 /// Writes `<out>/report.md` and its figures in `<out>/figures/`; returns what to tell the user.
 pub fn run_report(out: &Path) -> Result<String, Error> {
     let figures_dir = out.join("figures");
-    std::fs::create_dir_all(&figures_dir)
-        .map_err(|e| Error::Io(format!("{}: cannot create: {e}", figures_dir.display())))?;
+    std::fs::create_dir_all(&figures_dir).map_err(Error::file(&figures_dir, FileAction::Create))?;
     // The tracking section's runs beside the others (most of which run one variant at a time).
     let tracking = std::thread::spawn(tracking_runs);
     let mut md = String::new();
     let figure = |name: &str, f: &Figure, md: &mut String| -> Result<(), Error> {
-        draw(f, &figures_dir.join(name)).map_err(Error::Io)?;
+        draw(f, &figures_dir.join(name)).map_err(Error::Figure)?;
         let _ = writeln!(md, "![{}](figures/{name}.png)\n", f.caption);
         Ok(())
     };
@@ -180,8 +179,7 @@ pub fn run_report(out: &Path) -> Result<String, Error> {
         .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
     tracking_section(&mut md, &figure, &tracking)?;
     let file = out.join("report.md");
-    std::fs::write(&file, md)
-        .map_err(|e| Error::Io(format!("{}: cannot write: {e}", file.display())))?;
+    std::fs::write(&file, md).map_err(Error::file(&file, FileAction::Write))?;
     Ok(format!(
         "wrote {} and its figures in {}",
         file.display(),

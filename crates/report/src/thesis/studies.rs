@@ -47,8 +47,7 @@ pub(super) fn report_studies(scratch: &Path, figures: &Path) -> Result<String, E
         for ext in ["png", "svg"] {
             let from = scratch.join(name).join(format!("{stem}.{ext}"));
             let to = figures.join(format!("{target}.{ext}"));
-            std::fs::copy(&from, &to)
-                .map_err(|e| Error::Io(format!("{}: cannot write: {e}", to.display())))?;
+            std::fs::copy(&from, &to).map_err(Error::file(&to, FileAction::Write))?;
         }
         md.push_str(&format!(
             "`sweeps/{name}.toml`: {text}\n\n![{name}: {metric}](figures/{target}.png)\n\n"
