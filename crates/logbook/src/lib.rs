@@ -223,7 +223,7 @@ impl Logbook {
         let cell_file = &variant.cell_file;
         let cell = Arc::clone(&variant.cell);
         let robot = combined_robot(&cell)?;
-        let beam = segments::shapes(&variant.spec, &cell)?;
+        let beam = segments::shapes(variant)?;
         let (context, writer) = setup::open_writer(path)?;
         let joint_names = [0, 1].map(|k| {
             cell.arms[k]

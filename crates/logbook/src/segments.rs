@@ -6,7 +6,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use foxglove::schemas::{Color, CubePrimitive, CylinderPrimitive, SceneEntity};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use scenario::{Cell, RunSpec};
+use scenario::Variant;
 
 use crate::{LogError, fg_pose, fg_vec};
 
@@ -49,12 +49,16 @@ pub(crate) struct SegmentShape {
 /// The run's beam segment by segment, built between the end effectors at the cell's start as
 /// the plants build it (the run's grasp distance sets the pieces' layout); empty for the other
 /// objects.
-pub(crate) fn shapes(spec: &RunSpec, cell: &Cell) -> Result<Vec<SegmentShape>, LogError> {
-    let Some(design) = spec.object.beam_design() else {
-        return Ok(Vec::new());
+pub(crate) fn shapes(variant: &Variant) -> Result<Vec<SegmentShape>, LogError> {
+    let beam = match (&variant.beam, variant.spec.object.beam_design()) {
+        (Some(beam), _) => beam.clone(),
+        // The compiled variant could not build it: the design says why.
+        (None, Some(design)) => {
+            let [x1, x2] = &variant.cell.start_config.ee;
+            std::sync::Arc::new(design.build(x1, x2)?)
+        }
+        (None, None) => return Ok(Vec::new()),
     };
-    let start = &cell.start_config;
-    let beam = design.build(&start.ee[0], &start.ee[1])?;
     Ok((0..beam.segments.len())
         .map(|i| {
             let (a, b) = beam.segment_span(i);

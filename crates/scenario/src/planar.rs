@@ -66,7 +66,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
     })?;
     let start = &cell.start_config;
     let q0 = start.q_planar.map(nalgebra::Vector3::from);
-    let (mass, inertia) = object_inertia(spec, start);
+    let (mass, inertia) = object_inertia(variant);
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
     // Its friction model (the tracking laws' F̂) is the plant's: none on a frictionless plant.
@@ -84,18 +84,15 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
 /// The object's true mass (kg) and moment of inertia about `C` and the plane's normal (kg·m²):
 /// the rigid object's inertia is about `C` in W axes (the normal is W's x); a beam of length `L`
 /// between the grasps, `m L²/12`; the compliant spring is massless.
-pub fn object_inertia(spec: &RunSpec, start: &cell::StartPose) -> (f64, f64) {
-    match spec.object {
+pub fn object_inertia(variant: &Variant) -> (f64, f64) {
+    match variant.spec.object {
         ObjectSpec::Rigid { mass, inertia } => (mass, inertia[0]),
         ObjectSpec::Beam { .. } => {
-            let (x1, x2) = (&start.ee[0], &start.ee[1]);
+            let [x1, x2] = &variant.cell.start_config.ee;
             let length = (x2.translation.vector - x1.translation.vector).norm();
-            spec.object
-                .beam_design()
-                .and_then(|d| d.build(x1, x2).ok())
-                .map_or((0.0, 0.0), |b| {
-                    (b.mass(), b.mass() * length * length / 12.0)
-                })
+            variant.beam.as_deref().map_or((0.0, 0.0), |b| {
+                (b.mass(), b.mass() * length * length / 12.0)
+            })
         }
         _ => (0.0, 0.0),
     }
@@ -266,14 +263,14 @@ impl Controller for PlanarTasked {
 }
 /// The predictor's steady state for the run's goal.
 pub(crate) fn predict(
-    spec: &RunSpec,
-    cell: &Cell,
+    variant: &Variant,
     model: &PlanarCell,
     controller: &Regulator,
     task: &PlanarTask,
     time: f64,
 ) -> Result<Steady, RunError> {
-    let Some(object) = planar_object(spec, cell) else {
+    let (spec, cell) = (&variant.spec, &*variant.cell);
+    let Some(object) = planar_object(variant) else {
         return Ok(Steady::default());
     };
     let q0 = cell.start_config.q_planar.map(nalgebra::Vector3::from);
@@ -316,11 +313,12 @@ pub fn predicted(variant: &Variant) -> Result<Steady, RunError> {
     }
     let (model, reg) = regulator(variant)?;
     let (spec, cell) = (&variant.spec, &*variant.cell);
-    predict(spec, cell, &model, &reg, &task(spec, cell), 0.0)
+    predict(variant, &model, &reg, &task(spec, cell), 0.0)
 }
 
 /// The predictor's model of the run's object; `None` without an object.
-pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject> {
+pub(crate) fn planar_object(variant: &Variant) -> Option<PlanarObject> {
+    let (spec, cell) = (&variant.spec, &*variant.cell);
     Some(match &spec.object {
         ObjectSpec::None => return None,
         ObjectSpec::Rigid { mass, .. } => PlanarObject::Rigid { mass: *mass },
@@ -329,9 +327,9 @@ pub(crate) fn planar_object(spec: &RunSpec, cell: &Cell) -> Option<PlanarObject>
             // weight's reactions at rest (exact statics of the discretised beam).
             let start = &cell.start_config;
             let (x1, x2) = (&start.ee[0], &start.ee[1]);
-            let beam = spec.object.beam_design()?.build(x1, x2).ok()?;
+            let beam = variant.beam.as_deref()?;
             let gravity = nalgebra::Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
-            let condensed = beam::condensed::CondensedBeam::new(&beam, x1, x2, gravity);
+            let condensed = beam::condensed::CondensedBeam::new(beam, x1, x2, gravity);
             let weight = condensed.weight_wrenches(x1).map(|h| {
                 cell.plane.wrench(
                     &h.fixed_rows::<3>(0).into_owned(),
@@ -384,6 +382,7 @@ fn steady_of(
 
 /// A planar regulation run in progress: its set-up and the steady-state window's sums.
 pub(crate) struct PlanarRun<'a> {
+    variant: &'a Variant,
     spec: &'a RunSpec,
     cell: &'a Cell,
     model: PlanarCell,
@@ -482,10 +481,9 @@ impl<'a> PlanarRun<'a> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let (model, regulator) = regulator(variant)?;
         let task = task(spec, cell);
-        let start = &cell.start_config;
         let motion = MotionSums {
             until: task.motion_time().min(spec.duration),
-            mass: object_inertia(spec, start).0,
+            mass: object_inertia(variant).0,
             errors: Default::default(),
             internal: Default::default(),
             inertial: RmsPeakSum::default(),
@@ -499,6 +497,7 @@ impl<'a> PlanarRun<'a> {
         let period = ports::CONTROL_PERIOD;
         let ticks = (spec.duration / period).round() as usize;
         Ok(Self {
+            variant,
             spec,
             cell,
             model,
@@ -583,14 +582,7 @@ impl crate::experiment::Experiment for PlanarRun<'_> {
         );
         let truth = lp.plant.truth();
         let law = &lp.controller;
-        let predicted = predict(
-            spec,
-            self.cell,
-            &self.model,
-            &law.law,
-            law.task(),
-            truth.time,
-        )?;
+        let predicted = predict(self.variant, &self.model, &law.law, law.task(), truth.time)?;
         Ok(Outcome {
             name: spec.name.clone(),
             description: spec.description.clone(),

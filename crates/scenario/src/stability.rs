@@ -170,7 +170,7 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
         &spec.name,
     );
     let dofs = loop_.dofs;
-    let (x0, about) = match planar_object(spec, cell) {
+    let (x0, about) = match planar_object(variant) {
         Some(object) => {
             loop_.lp.controller.hold(task.goal());
             let rest = config
@@ -239,12 +239,11 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
             Some(&l),
         ) => {
             let start = &cell.start_config;
-            let beam = spec
-                .object
-                .beam_design()
-                .and_then(|d| d.build(&start.ee[0], &start.ee[1]).ok());
             let axes = beam::dynamics::beam_frame(&start.ee[0], &start.ee[1]).rotation;
-            beam.and_then(|b| dominant_mode(&raw, l, period, &config.arms, dofs, &x0, (&b, &axes)))
+            variant
+                .beam
+                .as_deref()
+                .and_then(|b| dominant_mode(&raw, l, period, &config.arms, dofs, &x0, (b, &axes)))
         }
         _ => None,
     };

@@ -30,6 +30,11 @@ pub struct Variant {
     /// and the log print.
     pub controller: ResolvedController,
     pub kind: RunKind,
+    /// A beam object built once, between the end effectors at the start, for the predictor, the
+    /// object's inertia, the linearisation's mode analysis and the log's shapes (each plant
+    /// builds its own bodies from the design at its initial poses, the same ones). `None` for the other objects, and for a design
+    /// that cannot span this cell's grasps: the plant then refuses it, naming why.
+    pub beam: Option<Arc<beam::Beam>>,
 }
 
 impl Variant {
@@ -49,7 +54,14 @@ impl Variant {
         cell_file: PathBuf,
         cell: Arc<Cell>,
     ) -> Result<Self, InputError> {
+        let ee = &cell.start_config.ee;
+        let beam = spec
+            .object
+            .beam_design()
+            .and_then(|d| d.build(&ee[0], &ee[1]).ok())
+            .map(Arc::new);
         let mut variant = Self {
+            beam,
             controller: spec.controller(),
             kind: RunKind::of(spec),
             spec: spec.clone(),
