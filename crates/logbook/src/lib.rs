@@ -109,8 +109,6 @@ pub enum LogError {
     },
     #[error("URDF: {0}")]
     Urdf(String),
-    #[error(transparent)]
-    Input(#[from] scenario::InputError),
     /// The beam object could not be laid out for `/scene` (the plant cannot build it either).
     #[error("beam object: {0}")]
     Beam(#[from] beam::BeamError),

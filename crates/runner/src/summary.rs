@@ -3,9 +3,10 @@
 //! the same parameters, and the output folder both go to.
 
 use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
 
 use scenario::run::{Outcome, RunError};
-use scenario::{Scenario, Variant};
+use scenario::{Cell, Scenario, Variant};
 use serde::Serialize;
 
 use crate::Error;
@@ -101,12 +102,26 @@ pub fn params(variant: &Variant) -> (serde_json::Value, serde_json::Value) {
 }
 
 /// The variants picked with `--variant` (all when none is given), in the order given, each
-/// compiled ([`Variant::compile`]): a bad cell or controller is refused before anything runs.
+/// compiled ([`Variant::compile`]; those naming the same cell file share one reading of it): a
+/// bad cell or controller is refused before anything runs.
 pub fn compile_selected(scenario: &Scenario, variants: &[String]) -> Result<Vec<Variant>, Error> {
     let models = models_dir();
+    let dir = scenario.file.parent().unwrap_or(Path::new("."));
+    let mut cells: Vec<(PathBuf, Arc<Cell>)> = Vec::new();
     selected(scenario, variants)?
         .into_iter()
-        .map(|spec| Ok(Variant::compile(spec, &scenario.file, &models)?))
+        .map(|spec| {
+            let cell_file = dir.join(&spec.cell);
+            let cell = match cells.iter().find(|(f, _)| *f == cell_file) {
+                Some((_, cell)) => Arc::clone(cell),
+                None => {
+                    let cell = Arc::new(Cell::from_file(&cell_file, &models)?);
+                    cells.push((cell_file.clone(), Arc::clone(&cell)));
+                    cell
+                }
+            };
+            Ok(Variant::in_cell(spec, &scenario.file, cell_file, cell)?)
+        })
         .collect()
 }
 
