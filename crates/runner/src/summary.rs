@@ -106,12 +106,11 @@ pub fn params(variant: &Variant) -> (serde_json::Value, serde_json::Value) {
 /// bad cell or controller is refused before anything runs.
 pub fn compile_selected(scenario: &Scenario, variants: &[String]) -> Result<Vec<Variant>, Error> {
     let models = models_dir();
-    let dir = scenario.file.parent().unwrap_or(Path::new("."));
     let mut cells: Vec<(PathBuf, Arc<Cell>)> = Vec::new();
     selected(scenario, variants)?
         .into_iter()
         .map(|spec| {
-            let cell_file = dir.join(&spec.cell);
+            let cell_file = spec.cell_file(&scenario.file);
             let cell = match cells.iter().find(|(f, _)| *f == cell_file) {
                 Some((_, cell)) => Arc::clone(cell),
                 None => {

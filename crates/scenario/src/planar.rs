@@ -37,21 +37,12 @@ pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
 pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputError> {
     let (spec, cell) = (&variant.spec, &*variant.cell);
     let bad = |field: &str, e: String| variant.input_error(field, e);
-    match variant.kind {
-        RunKind::PlanarRegulation => {}
-        RunKind::SpatialRegulation => {
-            return Err(bad(
-                "arms",
-                "a planar regulator drives the planar arms; this variant runs the whole arms"
-                    .into(),
-            ));
-        }
-        RunKind::Kinematic => {
-            return Err(bad(
-                "controller.kind",
-                "kinematic control has no planar regulator".into(),
-            ));
-        }
+    // A kinematic controller is refused by `planar_scheme` below, as it always was.
+    if variant.kind == RunKind::SpatialRegulation {
+        return Err(bad(
+            "arms",
+            "a planar regulator drives the planar arms; this variant runs the whole arms".into(),
+        ));
     }
     let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
     let resolved = &variant.controller;

@@ -610,6 +610,15 @@ pub fn plant_arm(arm: &crate::ArmSetup, model: &robot::Model, q0: &[f64]) -> sim
 }
 
 impl RunSpec {
+    /// The cell file of this variant of the scenario file `scenario_file` (`cell` is relative to
+    /// it).
+    pub fn cell_file(&self, scenario_file: &Path) -> PathBuf {
+        scenario_file
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&self.cell)
+    }
+
     /// The controller of this run, every default worked out ([`ResolvedController`]).
     pub fn controller(&self) -> ResolvedController {
         let context = ControllerContext {
@@ -757,7 +766,7 @@ impl Scenario {
                     "two variants with this name".into(),
                 ));
             }
-            let cell = path.parent().unwrap_or(Path::new(".")).join(&run.cell);
+            let cell = run.cell_file(path);
             if !cell.is_file() {
                 return Err(err(
                     format!("{at}.cell"),

@@ -41,7 +41,7 @@ impl Variant {
     /// Compiles `spec` (a variant of the scenario file `file`, read and checked by
     /// [`crate::Scenario::from_file`]); model names of its cell resolve in `models_dir`.
     pub fn compile(spec: &RunSpec, file: &Path, models_dir: &Path) -> Result<Self, InputError> {
-        let cell_file = file.parent().unwrap_or(Path::new(".")).join(&spec.cell);
+        let cell_file = spec.cell_file(file);
         let cell = Cell::from_file(&cell_file, models_dir)?;
         Self::in_cell(spec, file, cell_file, Arc::new(cell))
     }

@@ -92,8 +92,7 @@ fn cell_file(path: &Path) -> Result<PathBuf, Error> {
         return Ok(path.to_path_buf());
     }
     let scenario = Scenario::from_file(path, &[])?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut cells = scenario.runs.iter().map(|r| dir.join(&r.cell));
+    let mut cells = scenario.runs.iter().map(|r| r.cell_file(path));
     let first = cells
         .next()
         .ok_or_else(|| Error::BadInput(format!("{}: variants: none", path.display())))?;
