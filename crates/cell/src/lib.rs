@@ -86,21 +86,23 @@ pub struct ArmSetup {
     pub planar_arm: PlanarArm,
 }
 
-/// The start pose of both arms.
+/// The start pose of the arms, one entry per arm in the cell's order.
 #[derive(Debug, Clone)]
 pub struct StartPose {
     /// Free joints of each planar sub-model.
-    pub q_planar: [[f64; 3]; 2],
+    pub q_planar: Vec<[f64; 3]>,
     /// All joints of each full model.
-    pub q_full: [Vec<f64>; 2],
+    pub q_full: Vec<Vec<f64>>,
     /// End-effector poses in W.
-    pub ee: [Isometry3<f64>; 2],
+    pub ee: Vec<Isometry3<f64>>,
 }
 
 /// The cell, loaded and checked.
 #[derive(Debug, Clone)]
 pub struct Cell {
-    pub arms: [ArmSetup; 2],
+    /// The arms in the file's order (two: the start is given in the two-arm cooperative
+    /// variables).
+    pub arms: Vec<ArmSetup>,
     pub plane: PlanarFrame,
     pub ee_axis: EeAxis,
     pub elbow: Elbow,
@@ -253,7 +255,7 @@ impl Cell {
             p_r: Vector2::from(s.p_r),
             theta_r: s.theta_r,
         };
-        let arms = [load(0, a1)?, load(1, a2)?];
+        let arms = vec![load(0, a1)?, load(1, a2)?];
         let start_config =
             solve_start(&arms, elbow, &start).map_err(|why| err("start".into(), why))?;
         Ok(Self {
@@ -280,10 +282,10 @@ fn solve_start(
     c: &PlanarCooperative,
 ) -> Result<StartPose, String> {
     let (pose1, pose2): (PlanarPose, PlanarPose) = planar_poses_from_cooperative(c);
-    let mut q_planar = [[0.0; 3]; 2];
-    let mut q_full = [Vec::new(), Vec::new()];
-    let mut ee = [Isometry3::identity(); 2];
-    for (k, (arm, pose)) in arms.iter().zip([pose1, pose2]).enumerate() {
+    let mut q_planar = Vec::with_capacity(arms.len());
+    let mut q_full = Vec::with_capacity(arms.len());
+    let mut ee = Vec::with_capacity(arms.len());
+    for (arm, pose) in arms.iter().zip([pose1, pose2]) {
         let q = arm
             .planar_arm
             .inverse(&pose, elbow)
@@ -302,9 +304,9 @@ fn solve_start(
         free.zip(q).for_each(|(i, v)| full[i] = v);
         let mut ws = Workspace::new(&arm.model);
         forward_kinematics(&arm.model, &mut ws, &full);
-        ee[k] = arm.base * ws.frame_placements[arm.ee_frame];
-        q_planar[k] = q;
-        q_full[k] = full;
+        ee.push(arm.base * ws.frame_placements[arm.ee_frame]);
+        q_planar.push(q);
+        q_full.push(full);
     }
     Ok(StartPose {
         q_planar,

@@ -32,12 +32,14 @@ fn models() -> PathBuf {
 fn measurement(q: [&[f64]; 2]) -> Measurement {
     Measurement {
         time: 0.0,
-        arms: q.map(|q| ArmMeasurement {
-            q: DVector::from_column_slice(q),
-            qd: DVector::from_element(q.len(), 0.01),
-            wrench: Vector6::new(5.0, -3.0, 1.0, 0.1, 0.2, -0.1),
-            wrench_saturated: false,
-        }),
+        arms: q
+            .map(|q| ArmMeasurement {
+                q: DVector::from_column_slice(q),
+                qd: DVector::from_element(q.len(), 0.01),
+                wrench: Vector6::new(5.0, -3.0, 1.0, 0.1, 0.2, -0.1),
+                wrench_saturated: false,
+            })
+            .into(),
     }
 }
 

@@ -305,8 +305,8 @@ impl Clik {
 }
 
 impl Controller for Clik {
-    fn dofs(&self) -> [usize; 2] {
-        self.telemetry.dofs
+    fn dofs(&self) -> &[usize] {
+        &self.telemetry.dofs
     }
 
     /// A CLIK step, then the joint references `q` (integrated) and `q̇` for the axis loops.

@@ -12,7 +12,7 @@ pub const MAX_JOINTS: usize = 7;
 /// command has the right shape (see [`Controller::new_command`]).
 pub trait Controller {
     /// Free joints of each arm, in the order of the measurement.
-    fn dofs(&self) -> [usize; 2];
+    fn dofs(&self) -> &[usize];
 
     /// One control period: read `m`, write `cmd` (torques or position references).
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError>;

@@ -397,8 +397,8 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
 }
 
 impl<L: PlanarScheme + Clone> Controller for PlanarRegulator<L> {
-    fn dofs(&self) -> [usize; 2] {
-        [3, 3]
+    fn dofs(&self) -> &[usize] {
+        &[3, 3]
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {

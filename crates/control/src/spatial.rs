@@ -90,7 +90,11 @@ impl SpatialCell {
     /// The spatial cell of `cell`: its full models and base poses, with the braked prismatic
     /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint free.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
-        let [a1, a2] = &cell.arms;
+        let [a1, a2] = &cell.arms[..] else {
+            return Err(ControlError::ArmCount {
+                arms: cell.arms.len(),
+            });
+        };
         Self::new(
             [&a1.model, &a2.model],
             [a1.base, a2.base],
@@ -175,7 +179,7 @@ impl SpatialCell {
     }
 
     /// The six joints of each arm out of the full models' joint positions `q_full`.
-    pub fn from_full(&self, q_full: &[Vec<f64>; 2]) -> Pair<6> {
+    pub fn from_full(&self, q_full: &[Vec<f64>]) -> Pair<6> {
         [0, 1].map(|i| SVector::<f64, 6>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
     }
 

@@ -186,8 +186,8 @@ impl SpatialRegulator {
 }
 
 impl Controller for SpatialRegulator {
-    fn dofs(&self) -> [usize; 2] {
-        [6, 6]
+    fn dofs(&self) -> &[usize] {
+        &[6, 6]
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {

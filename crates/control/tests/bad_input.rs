@@ -172,7 +172,7 @@ fn malformed_measurements_are_rejected() {
     let mut cmd = reg.new_command();
     let m = Measurement {
         time: 0.0,
-        arms: [arm(q0[0].as_slice()), arm(&[0.0; 4])],
+        arms: vec![arm(q0[0].as_slice()), arm(&[0.0; 4])],
     };
     assert!(matches!(
         reg.update(&m, &mut cmd),
@@ -184,7 +184,7 @@ fn malformed_measurements_are_rejected() {
     ));
     let m = Measurement {
         time: 0.0,
-        arms: [arm(&[f64::NAN, 0.0, 0.0]), arm(q0[1].as_slice())],
+        arms: vec![arm(&[f64::NAN, 0.0, 0.0]), arm(q0[1].as_slice())],
     };
     assert!(matches!(
         reg.update(&m, &mut cmd),

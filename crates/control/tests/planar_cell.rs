@@ -106,12 +106,14 @@ fn regulator_update_is_the_law_on_the_measured_state() {
         ];
         let m = Measurement {
             time: 1.234,
-            arms: [0, 1].map(|i| ArmMeasurement {
-                q: DVector::from_column_slice(q[i].as_slice()),
-                qd: DVector::from_column_slice(qd[i].as_slice()),
-                wrench: wrench[i],
-                wrench_saturated: false,
-            }),
+            arms: [0, 1]
+                .map(|i| ArmMeasurement {
+                    q: DVector::from_column_slice(q[i].as_slice()),
+                    qd: DVector::from_column_slice(qd[i].as_slice()),
+                    wrench: wrench[i],
+                    wrench_saturated: false,
+                })
+                .into(),
         };
         let mut cmd = reg.new_command();
         reg.update(&m, &mut cmd).unwrap();

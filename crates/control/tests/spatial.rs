@@ -38,7 +38,7 @@ fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
 fn at_start() -> (SpatialCell, cell::StartPose, Pair<6>) {
     let c = thesis_cell();
     let start = &c.start_config;
-    let q0 = embed(&c, &start.q_planar.map(Vector3::from));
+    let q0 = embed(&c, &[0, 1].map(|k| Vector3::from(start.q_planar[k])));
     (SpatialCell::from_cell(&c).unwrap(), start.clone(), q0)
 }
 

@@ -54,8 +54,8 @@ pub(crate) fn shapes(variant: &Variant) -> Result<Vec<SegmentShape>, LogError> {
         (Some(beam), _) => beam.clone(),
         // The compiled variant could not build it: the design says why.
         (None, Some(design)) => {
-            let [x1, x2] = &variant.cell.start_config.ee;
-            std::sync::Arc::new(design.build(x1, x2)?)
+            let ee = &variant.cell.start_config.ee;
+            std::sync::Arc::new(design.build(&ee[0], &ee[1])?)
         }
         (None, None) => return Ok(Vec::new()),
     };

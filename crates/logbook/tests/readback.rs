@@ -25,10 +25,10 @@ fn scratch(name: &str) -> PathBuf {
 
 /// Runs `variant` of compress-5mm for `duration` s into `path`; the number of ticks and the
 /// end-effector poses at the last tick.
-fn log_run(variant: &str, duration: f64, path: &Path) -> (u64, [Isometry3<f64>; 2]) {
-    let mut ee = [Isometry3::identity(); 2];
+fn log_run(variant: &str, duration: f64, path: &Path) -> (u64, Vec<Isometry3<f64>>) {
+    let mut ee = Vec::new();
     let ticks = log_scenario("compress-5mm", variant, duration, path, &mut |t| {
-        ee = t.truth.ee;
+        ee.clone_from(&t.truth.ee);
     });
     (ticks, ee)
 }
@@ -144,10 +144,10 @@ fn tf_reproduces_the_plants_end_effector_poses() {
 fn tf_reproduces_the_whole_arms_end_effector_poses() {
     let dir = scratch("tf-whole");
     let path = dir.join("joint-a05-loop.mcap");
-    let mut ee = [Isometry3::identity(); 2];
+    let mut ee = Vec::new();
     let mut errors = [[0.0; 6]; 2];
     log_scenario("spatial-squeeze", "joint-a05-loop", 1.0, &path, &mut |t| {
-        ee = t.truth.ee;
+        ee.clone_from(&t.truth.ee);
         for (e, t) in errors.iter_mut().zip(&t.telemetry.joint_error) {
             e.copy_from_slice(&t[..6]);
         }
@@ -283,7 +283,7 @@ fn other_objects_keep_their_one_box_between_the_end_effectors() {
     let mut ees = Vec::new();
     log_scenario("compress-5mm", "joint-a1", 0.1, &path, &mut |t| {
         assert!(t.truth.object_segments.is_empty());
-        ees.push(t.truth.ee);
+        ees.push(t.truth.ee.clone());
     });
     let scenes = scenes(&path);
     assert_eq!(scenes.len(), ees.len());

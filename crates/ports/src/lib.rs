@@ -2,8 +2,8 @@
 //! plant produces a [`Measurement`] and the controller answers with a [`Command`], held by the
 //! plant until the next period (zero-order hold).
 //!
-//! Conventions. Arrays of two are `[arm 1, arm 2]`: arm 1 is the 6-axis robot, arm 2 the 7-axis
-//! one. Joint vectors hold the **free** joints of each arm in chain order (braked joints are not
+//! Conventions. Per-arm data is a list indexed by arm, in the order of the cell's arms (in the
+//! thesis' cell arm 1 is the 6-axis robot, arm 2 the 7-axis one). Joint vectors hold the **free** joints of each arm in chain order (braked joints are not
 //! part of the plant's state), rad or m. The wrench of an F/T sensor is `[f; μ]`, the wrench that
 //! the end effector exerts **on the object**, expressed in the end-effector (sensor) frame with
 //! the moment about its origin; compression of the object therefore shows as forces pointing
@@ -42,7 +42,7 @@ impl ArmMeasurement {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
     pub time: f64,
-    pub arms: [ArmMeasurement; 2],
+    pub arms: Vec<ArmMeasurement>,
 }
 
 /// What a controller asks of one arm for the next period.
@@ -57,22 +57,22 @@ pub enum ArmCommand {
 /// The controller's answer, held for one period.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Command {
-    pub arms: [ArmCommand; 2],
+    pub arms: Vec<ArmCommand>,
 }
 
 impl Command {
-    /// The torques of both arms, when both are torque commands.
-    pub fn torques(&self) -> Option<[&DVector<f64>; 2]> {
-        match &self.arms {
-            [ArmCommand::Torque(a), ArmCommand::Torque(b)] => Some([a, b]),
-            _ => None,
-        }
+    /// True when every arm is commanded torques.
+    pub fn is_torque(&self) -> bool {
+        self.arms.iter().all(|a| matches!(a, ArmCommand::Torque(_)))
     }
 
-    /// Zero torque on both arms.
-    pub fn zero_torque(dofs: [usize; 2]) -> Self {
+    /// Zero torque on every arm, `dofs[k]` joints for arm `k`.
+    pub fn zero_torque(dofs: &[usize]) -> Self {
         Self {
-            arms: dofs.map(|n| ArmCommand::Torque(DVector::zeros(n))),
+            arms: dofs
+                .iter()
+                .map(|&n| ArmCommand::Torque(DVector::zeros(n)))
+                .collect(),
         }
     }
 }

@@ -116,7 +116,7 @@ impl PyLaw {
         py: Python<'_>,
         m: &ports::Measurement,
         reference: &PlanarCooperative,
-        tau: &mut [DVector<f64>; 2],
+        tau: &mut [DVector<f64>],
     ) -> PyResult<()> {
         let at = format!("t = {:.4} s", m.time);
         let meas = Bound::new(py, Measurement::new(py, m, reference)?)?;
@@ -130,7 +130,7 @@ impl PyLaw {
         let arms: Vec<Bound<'_, PyAny>> = out
             .extract()
             .ok()
-            .filter(|v: &Vec<Bound<'_, PyAny>>| v.len() == 2)
+            .filter(|v: &Vec<Bound<'_, PyAny>>| v.len() == tau.len())
             .ok_or_else(|| {
                 bad(format!(
                     "expected two torque vectors [arm 1, arm 2], got {}{}",
@@ -170,7 +170,7 @@ impl ExternalLaw for PyLaw {
         &mut self,
         m: &ports::Measurement,
         reference: &PlanarCooperative,
-        tau: &mut [DVector<f64>; 2],
+        tau: &mut [DVector<f64>],
     ) -> Result<(), ControlError> {
         Python::attach(|py| {
             self.call(py, m, reference, tau).map_err(|e| {

@@ -42,16 +42,18 @@ pub enum StepError {
 
 impl<P: Plant + ?Sized, C: Controller + ?Sized> ClosedLoop<P, C> {
     pub fn new(plant: Box<P>, controller: Box<C>, sampling: Sampling, period: f64) -> Self {
-        let dofs = controller.dofs();
+        let measurement = Measurement {
+            time: 0.0,
+            arms: (controller.dofs().iter())
+                .map(|&n| ArmMeasurement::zeros(n))
+                .collect(),
+        };
         let command = controller.new_command();
         Self {
             plant,
             controller,
             sampling,
-            measurement: Measurement {
-                time: 0.0,
-                arms: dofs.map(ArmMeasurement::zeros),
-            },
+            measurement,
             command,
             period,
         }

@@ -293,13 +293,12 @@ impl KinematicSetup {
         Clik::new(self.arms.clone(), params, q)
     }
 
-    /// The plant configuration: both full models with their URDF collision geometry (Rapier
+    /// The plant configuration: the full models with their URDF collision geometry (Rapier
     /// then sees self-contacts between non-adjacent links), no object, at rest at the start.
     pub fn plant_config(&self, spec: &RunSpec, cell: &Cell) -> PlantConfig {
-        let arms = [0, 1].map(|k| {
-            let a = &cell.arms[k];
-            crate::spec::plant_arm(a, &a.model, self.q0[k].as_slice())
-        });
+        let arms = (cell.arms.iter().zip(&self.q0))
+            .map(|(a, q0)| crate::spec::plant_arm(a, &a.model, q0.as_slice()))
+            .collect();
         spec.plant_config(arms, ObjectModel::None)
     }
 }
@@ -342,7 +341,7 @@ impl ClikTasked {
 }
 
 impl Controller for ClikTasked {
-    fn dofs(&self) -> [usize; 2] {
+    fn dofs(&self) -> &[usize] {
         self.clik.dofs()
     }
 

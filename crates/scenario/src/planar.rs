@@ -56,7 +56,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
         )
     })?;
     let start = &cell.start_config;
-    let q0 = start.q_planar.map(nalgebra::Vector3::from);
+    let q0 = planar_start(&start.q_planar);
     let (mass, inertia) = object_inertia(variant);
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
@@ -72,6 +72,11 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
     Ok((model, reg))
 }
 
+/// The planar start `q_planar` of the cell's two arms as the planar laws take it.
+fn planar_start(q_planar: &[[f64; 3]]) -> [nalgebra::Vector3<f64>; 2] {
+    [q_planar[0].into(), q_planar[1].into()]
+}
+
 /// The object's true mass (kg) and moment of inertia about `C` and the plane's normal (kg·m²):
 /// the rigid object's inertia is about `C` in W axes (the normal is W's x); a beam of length `L`
 /// between the grasps, `m L²/12`; the compliant spring is massless.
@@ -79,8 +84,8 @@ pub fn object_inertia(variant: &Variant) -> (f64, f64) {
     match variant.spec.object {
         ObjectSpec::Rigid { mass, inertia } => (mass, inertia[0]),
         ObjectSpec::Beam { .. } => {
-            let [x1, x2] = &variant.cell.start_config.ee;
-            let length = (x2.translation.vector - x1.translation.vector).norm();
+            let ee = &variant.cell.start_config.ee;
+            let length = (ee[1].translation.vector - ee[0].translation.vector).norm();
             variant.beam.as_deref().map_or((0.0, 0.0), |b| {
                 (b.mass(), b.mass() * length * length / 12.0)
             })
@@ -139,7 +144,7 @@ pub trait ExternalLaw: Send + std::fmt::Debug {
         &mut self,
         m: &Measurement,
         reference: &PlanarCooperative,
-        tau: &mut [DVector<f64>; 2],
+        tau: &mut [DVector<f64>],
     ) -> Result<(), ControlError>;
 }
 
@@ -160,7 +165,7 @@ pub struct PlanarTasked {
 #[derive(Debug)]
 struct External {
     law: Box<dyn ExternalLaw>,
-    tau: [DVector<f64>; 2],
+    tau: Vec<DVector<f64>>,
 }
 
 impl PlanarTasked {
@@ -178,7 +183,7 @@ impl PlanarTasked {
 
     /// The plant gets `external`'s torques instead of the regulator's.
     pub fn with_external(mut self, external: Box<dyn ExternalLaw>) -> Self {
-        let tau = self.law.dofs().map(DVector::zeros);
+        let tau = self.law.dofs().iter().map(|&n| DVector::zeros(n)).collect();
         self.external = Some(External { law: external, tau });
         self
     }
@@ -204,7 +209,7 @@ impl PlanarTasked {
 }
 
 impl Controller for PlanarTasked {
-    fn dofs(&self) -> [usize; 2] {
+    fn dofs(&self) -> &[usize] {
         self.law.dofs()
     }
 
@@ -264,7 +269,7 @@ pub(crate) fn predict(
     let Some(object) = planar_object(variant) else {
         return Ok(Steady::default());
     };
-    let q0 = cell.start_config.q_planar.map(nalgebra::Vector3::from);
+    let q0 = planar_start(&cell.start_config.q_planar);
     let mut reg = controller.clone();
     reg.set_reference(task.goal());
     let ss =

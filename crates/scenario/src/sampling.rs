@@ -28,7 +28,7 @@ pub struct Sampling {
     velocity: VelocitySource,
     delay: usize,
     period: f64,
-    previous_q: Option<[DVector<f64>; 2]>,
+    previous_q: Option<Vec<DVector<f64>>>,
     /// Commands computed and not yet applied, oldest first (`delay` of them once started).
     queue: VecDeque<Command>,
     /// The command being applied (with a delay).
@@ -54,7 +54,7 @@ impl Sampling {
         if self.velocity == VelocitySource::Exact {
             return;
         }
-        let now = m.arms.each_ref().map(|a| a.q.clone());
+        let now = m.arms.iter().map(|a| a.q.clone()).collect();
         for (arm, before) in m.arms.iter_mut().zip(self.previous_q.iter().flatten()) {
             arm.qd = (&arm.q - before) / self.period;
         }
@@ -84,29 +84,29 @@ impl Sampling {
     }
 
     /// Length of [`Self::state`] for arms of `dofs` joints.
-    pub fn state_len(&self, dofs: [usize; 2]) -> usize {
-        let n = dofs[0] + dofs[1];
+    pub fn state_len(&self, dofs: &[usize]) -> usize {
+        let n: usize = dofs.iter().sum();
         n * (usize::from(self.velocity == VelocitySource::Difference) + self.delay)
     }
 
-    /// `[q_{k−1}` (difference velocities)`; queued torques, oldest first]`, each arm 1 then 2.
-    /// Queued commands are torques (the linearised loops are torque-controlled).
-    pub fn state(&self, dofs: [usize; 2]) -> Vec<f64> {
+    /// `[q_{k−1}` (difference velocities)`; queued torques, oldest first]`, each the arms in
+    /// order. Queued commands are torques (the linearised loops are torque-controlled).
+    pub fn state(&self, dofs: &[usize]) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.state_len(dofs));
-        let mut push = |pair: [&DVector<f64>; 2]| {
-            pair.iter().for_each(|v| out.extend(v.iter().copied()));
-        };
         if self.velocity == VelocitySource::Difference {
             match &self.previous_q {
-                Some(q) => push([&q[0], &q[1]]),
-                None => push([&DVector::zeros(dofs[0]), &DVector::zeros(dofs[1])]),
+                Some(q) => q.iter().for_each(|v| out.extend(v.iter().copied())),
+                None => out.extend(std::iter::repeat_n(0.0, dofs.iter().sum())),
             }
         }
         for c in self.queue.iter().take(self.delay) {
-            push(c.arms.each_ref().map(|a| match a {
-                ArmCommand::Torque(t) => t,
-                ArmCommand::Position { q, .. } => q,
-            }));
+            for a in &c.arms {
+                let v = match a {
+                    ArmCommand::Torque(t) => t,
+                    ArmCommand::Position { q, .. } => q,
+                };
+                out.extend(v.iter().copied());
+            }
         }
         out
     }
@@ -124,14 +124,16 @@ impl Sampling {
     }
 
     /// Sets the state in the layout of [`Self::state`] (`z.len()` must be [`Self::state_len`]).
-    pub fn set_state(&mut self, dofs: [usize; 2], z: &[f64]) {
+    pub fn set_state(&mut self, dofs: &[usize], z: &[f64]) {
         let mut at = 0;
-        let mut take = || {
-            dofs.map(|n| {
-                let v = DVector::from_column_slice(&z[at..at + n]);
-                at += n;
-                v
-            })
+        let mut take = || -> Vec<DVector<f64>> {
+            dofs.iter()
+                .map(|&n| {
+                    let v = DVector::from_column_slice(&z[at..at + n]);
+                    at += n;
+                    v
+                })
+                .collect()
         };
         if self.velocity == VelocitySource::Difference {
             self.previous_q = Some(take());
@@ -140,7 +142,7 @@ impl Sampling {
         for _ in 0..self.delay {
             let c = take();
             self.queue.push_back(Command {
-                arms: c.map(ArmCommand::Torque),
+                arms: c.into_iter().map(ArmCommand::Torque).collect(),
             });
         }
     }

@@ -101,8 +101,8 @@ impl SpatialTasked {
 }
 
 impl Controller for SpatialTasked {
-    fn dofs(&self) -> [usize; 2] {
-        [6, 6]
+    fn dofs(&self) -> &[usize] {
+        &[6, 6]
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
@@ -168,20 +168,22 @@ pub fn spatial_law(
     })
 }
 
-/// Both arms as the plants see them on the whole arms: each full model with its braked prismatic
+/// The arms as the plants see them on the whole arms: each full model with its braked prismatic
 /// joints (the 7-axis slide) locked at their values, at rest at `q0` (their six revolute joints).
-pub fn whole_arm_plants(cell: &Cell, q0: &Pair<6>) -> [sim::ArmPlant; 2] {
-    [0, 1].map(|k| {
-        let full = &cell.arms[k].model;
-        let slides: Vec<(usize, f64)> = cell.arms[k]
-            .braked
-            .iter()
-            .copied()
-            .filter(|&(j, _)| full.joints[j].kind == robot::model::JointKind::Prismatic)
-            .collect();
-        let model = robot::lock_joints(full, &slides).expect("the cell's brakes are valid");
-        crate::spec::plant_arm(&cell.arms[k], &model, q0[k].as_slice())
-    })
+pub fn whole_arm_plants(cell: &Cell, q0: &Pair<6>) -> Vec<sim::ArmPlant> {
+    (0..cell.arms.len())
+        .map(|k| {
+            let full = &cell.arms[k].model;
+            let slides: Vec<(usize, f64)> = cell.arms[k]
+                .braked
+                .iter()
+                .copied()
+                .filter(|&(j, _)| full.joints[j].kind == robot::model::JointKind::Prismatic)
+                .collect();
+            let model = robot::lock_joints(full, &slides).expect("the cell's brakes are valid");
+            crate::spec::plant_arm(&cell.arms[k], &model, q0[k].as_slice())
+        })
+        .collect()
 }
 
 /// The set-up of a spatial regulation run: the true spatial cell, the start, the controller

@@ -579,21 +579,22 @@ impl SensorSpec {
     }
 }
 
-/// Both arms of `cell` at rest at its start pose `start`: the braked planar models at
+/// The arms of `cell` at rest at its start pose `start`: the braked planar models at
 /// `q_planar`, or (`spatial`) the full ones at `q_full` ([`plant_arm`]).
 pub fn start_arms(
     cell: &crate::Cell,
     start: &cell::StartPose,
     spatial: bool,
-) -> [sim::ArmPlant; 2] {
-    [0, 1].map(|k| {
-        let a = &cell.arms[k];
-        if spatial {
-            plant_arm(a, &a.model, &start.q_full[k])
-        } else {
-            plant_arm(a, &a.planar_model, &start.q_planar[k])
-        }
-    })
+) -> Vec<sim::ArmPlant> {
+    (cell.arms.iter().enumerate())
+        .map(|(k, a)| {
+            if spatial {
+                plant_arm(a, &a.model, &start.q_full[k])
+            } else {
+                plant_arm(a, &a.planar_model, &start.q_planar[k])
+            }
+        })
+        .collect()
 }
 
 /// An arm of the cell as a plant sees it: `model` (the full or the braked one) at rest at
@@ -633,7 +634,7 @@ impl RunSpec {
     /// friction and the sensors of the file.
     pub fn plant_config(
         &self,
-        arms: [sim::ArmPlant; 2],
+        arms: Vec<sim::ArmPlant>,
         object: sim::ObjectModel,
     ) -> sim::PlantConfig {
         let mut config = sim::PlantConfig::new(arms, object);

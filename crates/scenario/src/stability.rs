@@ -16,6 +16,7 @@
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Vector3};
+use ports::ArmCommand;
 use serde::Serialize;
 use sim::reference::ReferencePlant;
 use sim::{FtSensor, Plant, PlantState};
@@ -169,14 +170,11 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
         period,
         &spec.name,
     );
-    let dofs = loop_.dofs;
+    let dofs = loop_.dofs.clone();
     let (x0, about) = match planar_object(variant) {
         Some(object) => {
             loop_.lp.controller.hold(task.goal());
-            let rest = config
-                .arms
-                .each_ref()
-                .map(|a| Vector3::from_column_slice(a.q0.as_slice()));
+            let rest = [0, 1].map(|k| Vector3::from_column_slice(config.arms[k].q0.as_slice()));
             let mut law = loop_.lp.controller.law.clone();
             law.set_reference(task.goal());
             let ss = predict_planar(&model, &object, &rest, &mut law, None).map_err(|error| {
@@ -243,7 +241,7 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
             variant
                 .beam
                 .as_deref()
-                .and_then(|b| dominant_mode(&raw, l, period, &config.arms, dofs, &x0, (b, &axes)))
+                .and_then(|b| dominant_mode(&raw, l, period, &config.arms, &dofs, &x0, (b, &axes)))
         }
         _ => None,
     };
@@ -393,8 +391,8 @@ fn dominant_mode(
     a: &DMatrix<f64>,
     l: (f64, f64),
     period: f64,
-    arms: &[sim::ArmPlant; 2],
-    dofs: [usize; 2],
+    arms: &[sim::ArmPlant],
+    dofs: &[usize],
     x0: &DVector<f64>,
     (beam, axes): (&beam::Beam, &nalgebra::UnitQuaternion<f64>),
 ) -> Option<DominantMode> {
@@ -421,10 +419,10 @@ fn dominant_mode(
         }
         v /= Complex::new(norm, 0.0);
     }
-    let joints = dofs[0] + dofs[1];
+    let joints: usize = dofs.iter().sum();
     let mut arm_energy = 0.0;
     for (k, arm) in arms.iter().enumerate() {
-        let at = if k == 0 { 0 } else { dofs[0] };
+        let at: usize = dofs[..k].iter().sum();
         let q: Vec<f64> = (0..dofs[k]).map(|i| x0[at + i]).collect();
         let mut ws = robot::Workspace::new(&arm.model);
         for part in [|z: &Complex<f64>| z.re, |z: &Complex<f64>| z.im] {
@@ -469,7 +467,7 @@ fn dominant_mode(
 
 /// The predicted joint positions `q` inside every joint's limits, or which one is not.
 fn check_limits<const N: usize>(
-    arms: &[sim::ArmPlant; 2],
+    arms: &[sim::ArmPlant],
     q: &control::Pair<N>,
 ) -> Result<(), String> {
     for (arm, q) in arms.iter().zip(q) {
@@ -582,7 +580,7 @@ fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
 /// set ([`PlantState`]) will do.
 struct SampledLoop<'a, P: Plant + PlantState, C: Controller + ?Sized = PlanarTasked> {
     lp: ClosedLoop<P, C>,
-    dofs: [usize; 2],
+    dofs: Vec<usize>,
     /// Length of the plant's part of the state (joints, then an object's own bodies).
     plant_len: usize,
     name: &'a str,
@@ -592,11 +590,11 @@ impl<'a, P: Plant + PlantState, C: Controller> SampledLoop<'a, P, C> {
     /// `controller` on `plant` with `sampling`, every `period` s; the plant's part of the
     /// state is `[q; q̇]` until a rest state says otherwise (an object's own bodies).
     fn new(plant: P, controller: C, sampling: Sampling, period: f64, name: &'a str) -> Self {
-        let dofs = controller.dofs();
+        let dofs = controller.dofs().to_vec();
         Self {
             lp: ClosedLoop::new(Box::new(plant), Box::new(controller), sampling, period),
+            plant_len: 2 * dofs.iter().sum::<usize>(),
             dofs,
-            plant_len: 2 * (dofs[0] + dofs[1]),
             name,
         }
     }
@@ -608,15 +606,17 @@ impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
     fn answer(&mut self) -> Result<Vec<f64>, RunError> {
         self.lp.sense();
         self.lp.control().map_err(|e| step_error(self.name, e))?;
-        let torques = self
-            .lp
-            .command
-            .torques()
-            .ok_or_else(|| RunError::Analysis {
-                variant: self.name.to_string(),
-                reason: "the law answered position references: not a torque-controlled loop".into(),
-            })?;
-        Ok(torques.iter().flat_map(|t| t.iter().copied()).collect())
+        (self.lp.command.arms.iter())
+            .map(|a| match a {
+                ArmCommand::Torque(t) => Ok(t.iter().copied()),
+                ArmCommand::Position { .. } => Err(RunError::Analysis {
+                    variant: self.name.to_string(),
+                    reason: "the law answered position references: not a torque-controlled loop"
+                        .into(),
+                }),
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(|arms| arms.into_iter().flatten().collect())
     }
 
     fn tick(&mut self) -> Result<(), RunError> {
@@ -629,7 +629,7 @@ impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
 
     /// The loop's state with the plant at its current state.
     fn state(&self) -> DVector<f64> {
-        let z = self.lp.sampling.state(self.dofs);
+        let z = self.lp.sampling.state(&self.dofs);
         let x = self.lp.plant.state();
         DVector::from_iterator(x.len() + z.len(), x.iter().copied().chain(z))
     }
@@ -637,22 +637,22 @@ impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
     /// The loop's state at rest at the plant state `x` (q̇ = 0): previous positions equal to
     /// the current ones, and every queued torque the one the law answers there.
     fn at_rest(&mut self, x: &DVector<f64>) -> Result<DVector<f64>, RunError> {
-        let n = self.dofs[0] + self.dofs[1];
+        let n = self.dofs.iter().sum();
         let q = x.rows(0, n).into_owned();
         let z = self.lp.sampling.rest_state(q.as_slice(), &vec![0.0; n]);
-        self.lp.sampling.set_state(self.dofs, &z);
+        self.lp.sampling.set_state(&self.dofs, &z);
         self.set_plant(x)?;
         let tau = self.answer()?;
         let z = self.lp.sampling.rest_state(q.as_slice(), &tau);
-        self.lp.sampling.set_state(self.dofs, &z);
+        self.lp.sampling.set_state(&self.dofs, &z);
         Ok(self.state())
     }
 
     /// Central-difference step of each state component.
     fn steps(&self) -> Vec<f64> {
-        let n = self.dofs[0] + self.dofs[1];
+        let n: usize = self.dofs.iter().sum();
         let torques = n * self.lp.sampling.delay();
-        let total = self.plant_len() + self.lp.sampling.state_len(self.dofs);
+        let total = self.plant_len() + self.lp.sampling.state_len(&self.dofs);
         (0..total)
             .map(|i| {
                 if i >= total - torques {
@@ -678,7 +678,7 @@ impl<P: Plant + PlantState, C: Controller + ?Sized> SampledLoop<'_, P, C> {
     fn map(&mut self, x: &DVector<f64>) -> Result<DVector<f64>, RunError> {
         self.set_plant(x)?;
         let z = x.rows(self.plant_len(), x.len() - self.plant_len());
-        self.lp.sampling.set_state(self.dofs, z.as_slice());
+        self.lp.sampling.set_state(&self.dofs, z.as_slice());
         self.tick()?;
         Ok(self.state())
     }

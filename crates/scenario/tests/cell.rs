@@ -44,10 +44,14 @@ fn compress_5mm_start_reproduces_eq_6_6() {
     // Both end effectors move in one plane parallel to the planar frame (the wrist offset
     // d5 = −0.113 m puts it at x_W = 0.113 m for both arms).
     let n = cell.plane.normal();
-    let offsets = start.ee.map(|x| x.translation.vector.dot(&n));
+    let offsets: Vec<f64> = start
+        .ee
+        .iter()
+        .map(|x| x.translation.vector.dot(&n))
+        .collect();
     assert!((offsets[0] - offsets[1]).abs() < 1e-12, "{offsets:?}");
     // Design notes §4: q2, q3, q5 = −0.832052, 0.098132, −0.836876 rad on both arms.
-    for q in start.q_planar {
+    for q in &start.q_planar {
         for (a, b) in q.iter().zip([-0.832052, 0.098132, -0.836876]) {
             assert!((a - b).abs() < 5e-7, "{q:?}");
         }

@@ -174,9 +174,9 @@ fn rigid_leader_follower_squeezes_with_the_follower_stiffness_alone() {
         };
         let (model, goal) = model_and_goal(&c);
         let q_d = model.inverse_kinematics(&goal, Elbow::Up).unwrap();
-        let start_q = c.cell.start_config.q_planar;
+        let start_q = &c.cell.start_config.q_planar;
         let (mut ws, mut kin) = (model.workspace(), model.kinematics_buffer());
-        let q0: Pair<3> = start_q.map(Vector3::from);
+        let q0: Pair<3> = [0, 1].map(|k| Vector3::from(start_q[k]));
         model.kinematics(&mut ws, &q0, &mut kin);
         let start = kin.pose;
         model.kinematics(&mut ws, &q_d, &mut kin);

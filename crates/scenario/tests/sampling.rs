@@ -10,7 +10,7 @@ const T: f64 = ports::CONTROL_PERIOD;
 fn measurement(q: [[f64; 3]; 2], qd: [[f64; 3]; 2]) -> Measurement {
     let mut m = Measurement {
         time: 0.0,
-        arms: [3, 3].map(ArmMeasurement::zeros),
+        arms: vec![ArmMeasurement::zeros(3), ArmMeasurement::zeros(3)],
     };
     for k in 0..2 {
         m.arms[k].q = DVector::from_column_slice(&q[k]);
@@ -42,11 +42,13 @@ fn difference_velocities_are_exact_for_uniform_motion_and_zero_at_the_start() {
     assert!(m.arms.iter().all(|a| a.qd.iter().all(|&x| x == 9.0)));
 }
 
-fn torques(c: &Command) -> [DVector<f64>; 2] {
-    c.arms.each_ref().map(|a| match a {
-        ArmCommand::Torque(t) => t.clone(),
-        ArmCommand::Position { .. } => panic!("torques expected"),
-    })
+fn torques(c: &Command) -> Vec<DVector<f64>> {
+    (c.arms.iter())
+        .map(|a| match a {
+            ArmCommand::Torque(t) => t.clone(),
+            ArmCommand::Position { .. } => panic!("torques expected"),
+        })
+        .collect()
 }
 
 #[test]
@@ -55,7 +57,7 @@ fn a_delay_of_d_periods_applies_each_command_d_periods_later() {
         let mut s = Sampling::new(VelocitySource::Exact, delay, T);
         let commands: Vec<Command> = (0..8)
             .map(|k| Command {
-                arms: [
+                arms: vec![
                     ArmCommand::Torque(DVector::from_element(3, k as f64)),
                     ArmCommand::Torque(DVector::from_element(3, -(k as f64))),
                 ],
@@ -79,10 +81,10 @@ fn a_delay_of_d_periods_applies_each_command_d_periods_later() {
 fn the_state_round_trips_and_a_rest_state_repeats_the_answer() {
     let dofs = [3, 3];
     let mut s = Sampling::new(VelocitySource::Difference, 2, T);
-    assert_eq!(s.state_len(dofs), 6 * 3);
+    assert_eq!(s.state_len(&dofs), 6 * 3);
     let z: Vec<f64> = (0..18).map(|k| k as f64 * 0.5).collect();
-    s.set_state(dofs, &z);
-    assert_eq!(s.state(dofs), z);
+    s.set_state(&dofs, &z);
+    assert_eq!(s.state(&dofs), z);
     // The state drives what comes next: the previous positions give the velocity, the oldest
     // queued torques are applied first.
     let mut m = measurement([[1.0, 1.5, 2.0], [2.5, 3.0, 3.5]], [[0.0; 3]; 2]);
@@ -92,7 +94,7 @@ fn the_state_round_trips_and_a_rest_state_repeats_the_answer() {
             .iter()
             .all(|a| a.qd.iter().all(|&v| (v - 1.0 / T).abs() < 1e-9))
     );
-    let applied = torques(s.actuate(&Command::zero_torque(dofs)));
+    let applied = torques(s.actuate(&Command::zero_torque(&dofs)));
     assert_eq!(applied[0].as_slice(), &z[6..9]);
     assert_eq!(applied[1].as_slice(), &z[9..12]);
     let q = [0.1; 6];
@@ -103,7 +105,7 @@ fn the_state_round_trips_and_a_rest_state_repeats_the_answer() {
     assert!(rest[6..].iter().all(|&v| v == 7.0));
     assert!(
         Sampling::new(VelocitySource::Exact, 0, T)
-            .state(dofs)
+            .state(&dofs)
             .is_empty()
     );
 }

@@ -57,10 +57,12 @@ impl PlanarView {
         let q0 = spatial_start(cell);
         let m6 = Measurement {
             time: 0.0,
-            arms: [0, 1].map(|k| ArmMeasurement {
-                q: nalgebra::DVector::from_column_slice(q0[k].as_slice()),
-                ..ArmMeasurement::zeros(6)
-            }),
+            arms: [0, 1]
+                .map(|k| ArmMeasurement {
+                    q: nalgebra::DVector::from_column_slice(q0[k].as_slice()),
+                    ..ArmMeasurement::zeros(6)
+                })
+                .into(),
         };
         let cmd6 = inner.new_command();
         Self {
@@ -73,8 +75,8 @@ impl PlanarView {
 }
 
 impl Controller for PlanarView {
-    fn dofs(&self) -> [usize; 2] {
-        [3, 3]
+    fn dofs(&self) -> &[usize] {
+        &[3, 3]
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
@@ -161,7 +163,11 @@ fn spatial_goal(cell: &Cell, goal: &cooperative::planar::PlanarCooperative) -> [
     let planar = PlanarCell::from_cell(cell).unwrap();
     let (mut ws, mut k0) = (planar.workspace(), planar.kinematics_buffer());
     let start = &cell.start_config;
-    planar.kinematics(&mut ws, &start.q_planar.map(Vector3::from), &mut k0);
+    planar.kinematics(
+        &mut ws,
+        &[0, 1].map(|k| Vector3::from(start.q_planar[k])),
+        &mut k0,
+    );
     let spatial = SpatialCell::from_cell(cell).unwrap();
     let (mut sws, mut s0) = (spatial.workspace(), SpatialKinematics::zeros());
     spatial.kinematics(&mut sws, &spatial_start(cell), &mut s0);
@@ -213,7 +219,7 @@ fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
         (true, 0.5, true),
     ] {
         let (l3, l6) = laws(&cell, operational, alpha, force_loop);
-        let q0 = start.q_planar.map(Vector3::from);
+        let q0 = [0, 1].map(|k| Vector3::from(start.q_planar[k]));
         let mut planar = PlanarRegulator::new(PlanarCell::from_cell(&cell).unwrap(), l3, &q0, 0.0)
             .unwrap()
             .with_elbow(cell.elbow);
@@ -352,8 +358,8 @@ impl Ramped {
 }
 
 impl Controller for Ramped {
-    fn dofs(&self) -> [usize; 2] {
-        [6, 6]
+    fn dofs(&self) -> &[usize] {
+        &[6, 6]
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
@@ -428,7 +434,7 @@ fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
                 for _ in 0..3000 {
                     lp.step().unwrap();
                 }
-                let h = lp.plant.truth().wrench;
+                let h = [lp.plant.truth().wrench[0], lp.plant.truth().wrench[1]];
                 let q = [0, 1].map(|k| {
                     SVector::<f64, 6>::from_column_slice(lp.measurement.arms[k].q.as_slice())
                 });

@@ -484,7 +484,7 @@ fn a_whole_arm_summary_lists_the_gains_its_law_runs_with() {
             gains["k_f"].as_f64().unwrap(),
             gains["k_f_torsion"].as_f64().unwrap(),
         );
-        let [x1, x2] = cell.start_config.ee;
+        let (x1, x2) = (cell.start_config.ee[0], cell.start_config.ee[1]);
         let u = (x2.translation.vector - x1.translation.vector).normalize();
         let v = u.cross(&nalgebra::Vector3::z()).normalize();
         let six = |f: nalgebra::Vector3<f64>, mu: nalgebra::Vector3<f64>| {

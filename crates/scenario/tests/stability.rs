@@ -198,7 +198,7 @@ fn stiffness_asymmetry(variant: &str, sets: &[&str]) -> f64 {
         Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models")).unwrap();
     let compiled = scenario::Variant::compile(&spec, &file(), &root().join("models")).unwrap();
     let (_, mut reg) = scenario::planar::regulator(&compiled).unwrap();
-    let q0 = cell.start_config.q_planar.map(nalgebra::Vector3::from);
+    let q0 = [0, 1].map(|k| nalgebra::Vector3::from(cell.start_config.q_planar[k]));
     let zero = [nalgebra::Vector3::zeros(); 2];
     let mut k = nalgebra::Matrix6::zeros();
     let eps = 1e-6;

@@ -55,7 +55,10 @@ fn planar(object: ObjectModel) -> PlantConfig {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let cell = Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).unwrap();
     let start = &cell.start_config;
-    let arms = start_arms(&cell, start, false).map(|arm| ArmPlant { urdf: None, ..arm });
+    let arms = start_arms(&cell, start, false)
+        .into_iter()
+        .map(|arm| ArmPlant { urdf: None, ..arm })
+        .collect::<Vec<_>>();
     let mut c = PlantConfig::new(arms, object);
     c.ft_sensor = FtSensor::ideal();
     c.timing.dt = DT;
@@ -82,7 +85,7 @@ fn plants(cr: &mut Criterion) {
         group.throughput(Throughput::Elements(1));
         for (object, n, c) in &cases {
             let tau = gravity_torques(c);
-            let tau = [&tau[0], &tau[1]];
+            let tau = &tau;
             let id = match n {
                 Some(n) => BenchmarkId::new(object, n),
                 None => BenchmarkId::from_parameter(object),

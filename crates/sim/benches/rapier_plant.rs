@@ -18,10 +18,13 @@ fn config(spatial: bool, substeps: usize, collisions: bool) -> PlantConfig {
     let cell =
         Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).expect("the cell");
     let start = &cell.start_config;
-    let arms = start_arms(&cell, start, spatial).map(|arm| ArmPlant {
-        urdf: arm.urdf.filter(|_| collisions),
-        ..arm
-    });
+    let arms = start_arms(&cell, start, spatial)
+        .into_iter()
+        .map(|arm| ArmPlant {
+            urdf: arm.urdf.filter(|_| collisions),
+            ..arm
+        })
+        .collect();
     let object = ObjectModel::Rigid {
         mass: 3.0,
         inertia: Matrix3::from_diagonal(&Vector3::new(2.7e-3, 6e-4, 2.7e-3)),
@@ -52,7 +55,7 @@ fn bench(cr: &mut Criterion) {
             group.bench_function(format!("{name}_substeps{substeps}"), |b| {
                 b.iter_custom(|iters| {
                     let make = || RapierPlant::new(&c).expect("the plant builds");
-                    common::advance_in_episodes(iters, make, [&g[0], &g[1]], dt)
+                    common::advance_in_episodes(iters, make, &g, dt)
                 })
             });
         }

@@ -23,8 +23,12 @@ fn configs() -> [(&'static str, PlantConfig); 2] {
         inertia: Matrix3::identity() * 3e-3,
         spherical_grasps: false,
     };
-    let arms =
-        |spatial: bool| start_arms(&cell, start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
+    let arms = |spatial: bool| {
+        start_arms(&cell, start, spatial)
+            .into_iter()
+            .map(|arm| ArmPlant { urdf: None, ..arm })
+            .collect::<Vec<_>>()
+    };
     [
         (
             "planar rigid (3+3 DOF)",
@@ -47,7 +51,7 @@ fn benches(c: &mut Criterion) {
         c.bench_function(&format!("reference step, {name}"), |b| {
             b.iter_custom(|iters| {
                 let make = || ReferencePlant::new(&config).unwrap();
-                common::advance_in_episodes(iters, make, [&tau[0], &tau[1]], 0.001)
+                common::advance_in_episodes(iters, make, &tau, 0.001)
             })
         });
     }

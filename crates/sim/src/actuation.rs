@@ -9,13 +9,13 @@ use crate::config::PlantConfig;
 /// `torques` clipped at the effort limits, each clip counted in `saturations[arm]`.
 pub fn saturate(
     config: &PlantConfig,
-    torques: [&DVector<f64>; 2],
-    saturations: &mut [u64; 2],
-    applied: &mut [DVector<f64>; 2],
+    torques: &[DVector<f64>],
+    saturations: &mut [u64],
+    applied: &mut [DVector<f64>],
 ) {
     for (k, t) in applied.iter_mut().enumerate() {
         if t.len() == torques[k].len() {
-            t.copy_from(torques[k]);
+            t.copy_from(&torques[k]);
         } else {
             *t = torques[k].clone();
         }

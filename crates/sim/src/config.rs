@@ -79,6 +79,17 @@ impl std::fmt::Debug for ObjectFactory {
 }
 
 impl ObjectModel {
+    /// What the object is, for messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ObjectModel::None => "no object",
+            ObjectModel::Rigid { .. } => "a rigid object",
+            ObjectModel::Compliant { .. } => "a compliant object",
+            ObjectModel::Deformable(_) => "a deformable object",
+            ObjectModel::Beam { .. } => "a beam",
+        }
+    }
+
     /// The deformable object at rest in `x1`, `x2`; `None` for no object, a rigid one (a
     /// closure) or a beam (bodies of its own), which each plant makes itself.
     pub fn held_object(
@@ -166,7 +177,7 @@ impl Default for Timing {
 /// Everything a plant needs.
 #[derive(Debug, Clone)]
 pub struct PlantConfig {
-    pub arms: [ArmPlant; 2],
+    pub arms: Vec<ArmPlant>,
     pub object: ObjectModel,
     /// Gravity acceleration in W, m/s².
     pub gravity: Vector3<f64>,
@@ -190,7 +201,7 @@ pub struct PlantConfig {
 
 impl PlantConfig {
     /// Defaults of the thesis set-up around the given arms and object.
-    pub fn new(arms: [ArmPlant; 2], object: ObjectModel) -> Self {
+    pub fn new(arms: Vec<ArmPlant>, object: ObjectModel) -> Self {
         Self {
             arms,
             object,

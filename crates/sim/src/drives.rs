@@ -9,6 +9,7 @@ use ports::{ArmCommand, Command};
 use robot::{Model, Workspace, crba, gravity};
 
 use crate::Truth;
+use crate::config::ArmPlant;
 
 /// Rate of the C3G axis loops, Hz.
 pub const AXIS_LOOP_RATE_HZ: f64 = 1000.0;
@@ -86,56 +87,58 @@ pub fn servo_gains(model: &Model, q0: &[f64], omega: f64) -> Option<JointPid> {
     )
 }
 
-/// The drives of both arms: a [`JointPid`] per arm for position commands, plus the torque that
+/// The drives of the arms: a [`JointPid`] per arm for position commands, plus the torque that
 /// held the arm at rest at `q₀` before the run (`g(q₀)`: the state the loops' integrators had
 /// when the experiment started — without it the arms would first sag under gravity until the
 /// integral builds up).
 #[derive(Debug, Clone)]
 pub struct Drives {
-    pub pid: [JointPid; 2],
-    pub hold: [DVector<f64>; 2],
-    q_r: [DVector<f64>; 2],
-    q: [DVector<f64>; 2],
-    /// The torques of the current 1 ms slice, per arm.
-    tau: [DVector<f64>; 2],
+    pub pid: Vec<JointPid>,
+    pub hold: Vec<DVector<f64>>,
+    q_r: Vec<DVector<f64>>,
+    q: Vec<DVector<f64>>,
 }
 
 impl Drives {
-    /// Axis loops of bandwidth `omega` (rad/s) for arms at rest at `q0`; `None` if the gains are
-    /// not positive (a non-positive `omega`).
-    pub fn new(models: [&Model; 2], q0: [&DVector<f64>; 2], omega: f64) -> Option<Self> {
-        let pid = [0, 1].map(|k| servo_gains(models[k], q0[k].as_slice(), omega));
-        let [Some(p1), Some(p2)] = pid else {
-            return None;
-        };
-        let hold = [0, 1].map(|k| {
-            let mut ws = Workspace::new(models[k]);
-            gravity(models[k], &mut ws, q0[k].as_slice()).clone()
-        });
-        let n = [hold[0].len(), hold[1].len()];
+    /// Axis loops of bandwidth `omega` (rad/s) for the arms at rest at their `q0`; `None` if the
+    /// gains are not positive (a non-positive `omega`).
+    pub fn new(arms: &[ArmPlant], omega: f64) -> Option<Self> {
+        let pid = arms
+            .iter()
+            .map(|a| servo_gains(&a.model, a.q0.as_slice(), omega))
+            .collect::<Option<Vec<_>>>()?;
+        let hold: Vec<DVector<f64>> = arms
+            .iter()
+            .map(|a| {
+                let mut ws = Workspace::new(&a.model);
+                gravity(&a.model, &mut ws, a.q0.as_slice()).clone()
+            })
+            .collect();
+        let zeros = || hold.iter().map(|h| DVector::zeros(h.len())).collect();
         Some(Self {
-            pid: [p1, p2],
+            pid,
+            q_r: zeros(),
+            q: zeros(),
             hold,
-            q_r: n.map(DVector::zeros),
-            q: n.map(DVector::zeros),
-            tau: n.map(DVector::zeros),
         })
     }
 
-    /// The torques of one 1 ms slice of the axis loops: a torque command as it is; a position
-    /// command against `q_r = q − lag·q̇` (`lag`: time left until the command's `q` is due),
-    /// from the resolvers (`truth` quantised by `quantum`) and the joint velocities.
+    /// The torques of one 1 ms slice of the axis loops, into `tau` (one vector per arm): a
+    /// torque command as it is; a position command against `q_r = q − lag·q̇` (`lag`: time left
+    /// until the command's `q` is due), from the resolvers (`truth` quantised by `quantum`) and
+    /// the joint velocities.
     pub fn slice(
         &mut self,
         cmd: &Command,
         lag: f64,
         truth: &Truth,
         quantum: Option<f64>,
-    ) -> [&DVector<f64>; 2] {
+        tau: &mut [DVector<f64>],
+    ) {
         let dt = 1.0 / AXIS_LOOP_RATE_HZ;
-        for k in 0..2 {
+        for (k, tau) in tau.iter_mut().enumerate() {
             match &cmd.arms[k] {
-                ArmCommand::Torque(t) => self.tau[k].copy_from(t),
+                ArmCommand::Torque(t) => tau.copy_from(t),
                 ArmCommand::Position { q, qd } => {
                     self.q_r[k].copy_from(q);
                     self.q_r[k].axpy(-lag, qd, 1.0);
@@ -149,12 +152,11 @@ impl Drives {
                         self.q[k].as_slice(),
                         truth.qd[k].as_slice(),
                         dt,
-                        self.tau[k].as_mut_slice(),
+                        tau.as_mut_slice(),
                     );
-                    self.tau[k] += &self.hold[k];
+                    *tau += &self.hold[k];
                 }
             }
         }
-        [&self.tau[0], &self.tau[1]]
     }
 }

@@ -72,6 +72,9 @@ pub enum PlantError {
         dofs: usize,
         max: usize,
     },
+    /// Every held object joins two grasps (the N-arm objects come with "Any number").
+    #[error("{object} joins two end effectors; the cell has {arms} arms")]
+    ArmCount { object: &'static str, arms: usize },
     #[error("the state of a rigid closed chain is constrained: not settable")]
     RigidStateNotSettable,
     #[error("a state of {got} values, expected {expected}")]

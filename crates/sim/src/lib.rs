@@ -1,4 +1,5 @@
-//! The plant a controller drives: two arms closed through an object, sensed and actuated only
+//! The plant a controller drives: the cell's arms (a list, in the cell's order) closed through
+//! an object, sensed and actuated only
 //! through [`ports`]. Two implementations of one [`Plant`] trait:
 //! - [`reference::ReferencePlant`]: our own integrator of the closed-chain DAE
 //!   (2.51)+(2.52)+(2.58) on the `robot` crate (KKT solve, projection onto the constraint);
@@ -44,16 +45,16 @@ use crate::ft_sensor::FtReader;
 #[derive(Debug, Clone)]
 pub struct Truth {
     pub time: f64,
-    pub q: [DVector<f64>; 2],
-    pub qd: [DVector<f64>; 2],
+    pub q: Vec<DVector<f64>>,
+    pub qd: Vec<DVector<f64>>,
     /// End-effector poses in W.
-    pub ee: [Isometry3<f64>; 2],
+    pub ee: Vec<Isometry3<f64>>,
     /// True wrenches each end effector exerts on the object, W, moment about its origin.
-    pub wrench: [Vector6<f64>; 2],
+    pub wrench: Vec<Vector6<f64>>,
     /// Torques actually applied in the last period (after saturation).
-    pub torque: [DVector<f64>; 2],
+    pub torque: Vec<DVector<f64>>,
     /// Number of joint-torque saturations since the start, per arm.
-    pub torque_saturations: [u64; 2],
+    pub torque_saturations: Vec<u64>,
     /// Rigid object: closure error `(position m, angle rad)` of the relative end-effector pose.
     pub closure_residual: (f64, f64),
     /// A beam object: its segments' centre-of-mass frames (W, beam axes); empty otherwise.
@@ -61,17 +62,18 @@ pub struct Truth {
 }
 
 impl Truth {
-    /// At rest at the configuration's `q0`, with the end effectors at `ee`.
-    pub fn at_rest(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Self {
-        let dofs = config.arms.each_ref().map(|a| a.model.dof());
+    /// At rest at the configuration's `q0`, with the end effectors at `ee` (one per arm).
+    pub fn at_rest(config: &PlantConfig, ee: Vec<Isometry3<f64>>) -> Self {
+        let n = config.arms.len();
+        let zeros = || config.arms.iter().map(|a| DVector::zeros(a.model.dof()));
         Self {
             time: 0.0,
-            q: [config.arms[0].q0.clone(), config.arms[1].q0.clone()],
-            qd: dofs.map(DVector::zeros),
+            q: config.arms.iter().map(|a| a.q0.clone()).collect(),
+            qd: zeros().collect(),
             ee,
-            wrench: [Vector6::zeros(); 2],
-            torque: dofs.map(DVector::zeros),
-            torque_saturations: [0; 2],
+            wrench: vec![Vector6::zeros(); n],
+            torque: zeros().collect(),
+            torque_saturations: vec![0; n],
             closure_residual: (0.0, 0.0),
             object_segments: Vec::new(),
         }
@@ -83,8 +85,11 @@ impl Truth {
 #[derive(Debug, Clone)]
 pub struct PlantCore {
     pub config: PlantConfig,
-    pub readers: [FtReader; 2],
+    pub readers: Vec<FtReader>,
     pub drives: Drives,
+    /// The torques the controller asked for in the current period (the scratch a torque
+    /// [`Command`] is copied into, so that an advance allocates nothing).
+    requested: Vec<DVector<f64>>,
     pub truth: Truth,
     /// Physics steps taken since the start.
     pub steps: u64,
@@ -93,15 +98,21 @@ pub struct PlantCore {
 
 impl PlantCore {
     /// At rest with the end effectors at `ee` (the poses of `q0`).
-    pub fn new(config: &PlantConfig, ee: [Isometry3<f64>; 2]) -> Result<Self, PlantError> {
-        let models = config.arms.each_ref().map(|a| &a.model);
-        let q0 = config.arms.each_ref().map(|a| &a.q0);
-        let drives =
-            Drives::new(models, q0, config.servo_bandwidth).ok_or(PlantError::ServoBandwidth {
+    pub fn new(config: &PlantConfig, ee: Vec<Isometry3<f64>>) -> Result<Self, PlantError> {
+        let drives = Drives::new(&config.arms, config.servo_bandwidth).ok_or(
+            PlantError::ServoBandwidth {
                 bandwidth: config.servo_bandwidth,
-            })?;
+            },
+        )?;
         Ok(Self {
-            readers: [0, 1].map(|k| FtReader::new(config.ft_sensor, k)),
+            readers: (0..config.arms.len())
+                .map(|k| FtReader::new(config.ft_sensor, k as u64))
+                .collect(),
+            requested: config
+                .arms
+                .iter()
+                .map(|a| DVector::zeros(a.model.dof()))
+                .collect(),
             truth: Truth::at_rest(config, ee),
             config: config.clone(),
             drives,
@@ -111,7 +122,7 @@ impl PlantCore {
     }
 }
 
-/// A plant: two arms and an object, driven by [`Command`]s and read through [`Measurement`]s.
+/// A plant: the cell's arms and an object, driven by [`Command`]s and read through [`Measurement`]s.
 pub trait Plant {
     fn core(&self) -> &PlantCore;
     fn core_mut(&mut self) -> &mut PlantCore;
@@ -120,13 +131,14 @@ pub trait Plant {
     /// `applied` (already saturated) held. Afterwards `core.truth` holds the new joint state,
     /// end-effector poses, wrenches and closure residual, and `core.steps` counts every step
     /// taken (it may stop early once the state is not finite; the divergence check reports it).
-    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64);
+    fn integrate(&mut self, applied: &[DVector<f64>], steps: u64);
 
-    /// Advances by `duration` (s, a whole number of physics steps) with joint torques held;
-    /// torques beyond the joint's effort limit are saturated (and counted in [`Truth`]).
+    /// Advances by `duration` (s, a whole number of physics steps) with joint torques held, one
+    /// vector per arm; torques beyond the joint's effort limit are saturated (and counted in
+    /// [`Truth`]).
     fn advance_torques(
         &mut self,
-        torques: [&DVector<f64>; 2],
+        torques: &[DVector<f64>],
         duration: f64,
     ) -> Result<(), Divergence> {
         let core = self.core_mut();
@@ -144,7 +156,7 @@ pub trait Plant {
             &mut core.truth.torque_saturations,
             &mut applied,
         );
-        self.integrate([&applied[0], &applied[1]], steps);
+        self.integrate(&applied, steps);
         let core = self.core_mut();
         core.truth.time = core.steps as f64 * dt;
         core.truth.torque = applied;
@@ -155,20 +167,34 @@ pub trait Plant {
     /// Advances by `duration` holding `cmd`: torques as they are; position references through
     /// the axis loops of the [`Drives`], in 1 ms slices (`duration` a whole number of them).
     fn advance(&mut self, cmd: &Command, duration: f64) -> Result<(), Divergence> {
-        if let Some(torques) = cmd.torques() {
-            return self.advance_torques(torques, duration);
-        }
-        let slice = 1.0 / AXIS_LOOP_RATE_HZ;
-        let slices = (duration / slice).round() as usize;
-        for h in 0..slices {
-            let core = self.core_mut();
-            let lag = duration - slice * h as f64;
-            let quantum = core.config.resolver_quantum;
-            let torques = core.drives.slice(cmd, lag, &core.truth, quantum);
-            let torques = [torques[0].clone(), torques[1].clone()];
-            self.advance_torques([&torques[0], &torques[1]], slice)?;
-        }
-        Ok(())
+        let core = self.core_mut();
+        let mut requested = std::mem::take(&mut core.requested);
+        let result = if cmd.is_torque() {
+            for (r, arm) in requested.iter_mut().zip(&cmd.arms) {
+                if let ports::ArmCommand::Torque(t) = arm {
+                    if r.len() == t.len() {
+                        r.copy_from(t);
+                    } else {
+                        // A wrong length is refused by `saturate`, naming the arm.
+                        r.clone_from(t);
+                    }
+                }
+            }
+            self.advance_torques(&requested, duration)
+        } else {
+            let slice = 1.0 / AXIS_LOOP_RATE_HZ;
+            let slices = (duration / slice).round() as usize;
+            (0..slices).try_for_each(|h| {
+                let core = self.core_mut();
+                let lag = duration - slice * h as f64;
+                let quantum = core.config.resolver_quantum;
+                core.drives
+                    .slice(cmd, lag, &core.truth, quantum, &mut requested);
+                self.advance_torques(&requested, slice)
+            })
+        };
+        self.core_mut().requested = requested;
+        result
     }
 
     /// Reads the sensors at the current time into `out`.
@@ -199,13 +225,13 @@ impl<P: Plant + ?Sized> Plant for Box<P> {
         (**self).core_mut()
     }
 
-    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
+    fn integrate(&mut self, applied: &[DVector<f64>], steps: u64) {
         (**self).integrate(applied, steps)
     }
 }
 
 /// A plant whose state can be read and set: the joint positions and velocities
-/// `[q_1; q_2; q̇_1; q̇_2]` (free joints), then a beam object's segments
+/// `[q_1; …; q_n; q̇_1; …; q̇_n]` (free joints, arms in order), then a beam object's segments
 /// ([`beam::dynamics::BeamBody::state`]), for the linearisation of a closed loop.
 pub trait PlantState {
     fn state(&self) -> DVector<f64>;
@@ -213,7 +239,7 @@ pub trait PlantState {
     /// constrained (a rigid closure) or `x` has the wrong length.
     fn set_state(&mut self, x: &DVector<f64>) -> Result<(), PlantError>;
 
-    /// The state at rest with the joints at `q = [q_1; q_2]`: velocities zero and the object's
+    /// The state at rest with the joints at `q = [q_1; …; q_n]`: velocities zero and the object's
     /// own bodies, if it has any (a beam's segments), in static equilibrium between the end
     /// effectors there.
     fn rest_state(&mut self, q: &[f64]) -> Result<DVector<f64>, PlantError> {

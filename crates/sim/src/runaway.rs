@@ -20,13 +20,13 @@ use crate::divergence::{Divergence, DivergenceCause};
 pub struct RunawayMonitor {
     limits: RunawayLimits,
     /// Per arm and joint: since when (s) the joint is at a hard stop / saturated.
-    at_stop: [Vec<Option<f64>>; 2],
-    saturated: [Vec<Option<f64>>; 2],
+    at_stop: Vec<Vec<Option<f64>>>,
+    saturated: Vec<Vec<Option<f64>>>,
     /// `(time, kinetic energy)` of the window's running minimum: times increasing, energies
     /// strictly increasing (a sample with a later, lower or equal sample can never be the
     /// window's minimum again), so the front is the minimum over the last window in O(1).
     energy: VecDeque<(f64, f64)>,
-    ws: [Workspace; 2],
+    ws: Vec<Workspace>,
     /// The largest value each check has seen so far (the summary's `runaway_peaks`: how close
     /// a run came to its limits).
     pub peaks: RunawayPeaks,
@@ -44,13 +44,21 @@ pub struct RunawayPeaks {
 
 impl RunawayMonitor {
     pub fn new(config: &PlantConfig) -> Self {
-        let joints = config.arms.each_ref().map(|a| vec![None; a.model.dof()]);
+        let joints: Vec<_> = config
+            .arms
+            .iter()
+            .map(|a| vec![None; a.model.dof()])
+            .collect();
         Self {
             limits: config.runaway,
             at_stop: joints.clone(),
             saturated: joints,
             energy: VecDeque::new(),
-            ws: config.arms.each_ref().map(|a| Workspace::new(&a.model)),
+            ws: config
+                .arms
+                .iter()
+                .map(|a| Workspace::new(&a.model))
+                .collect(),
             peaks: RunawayPeaks::default(),
         }
     }
@@ -67,7 +75,7 @@ impl RunawayMonitor {
         &mut self,
         config: &PlantConfig,
         truth: &Truth,
-        requested: [&nalgebra::DVector<f64>; 2],
+        requested: &[nalgebra::DVector<f64>],
     ) -> Result<(), Divergence> {
         let t = truth.time;
         let l = self.limits;

@@ -11,7 +11,7 @@ use crate::object::stack;
 /// given), velocities, and each arm's F/T reading with its saturation flag.
 pub fn sense(
     truth: &Truth,
-    readers: &mut [FtReader; 2],
+    readers: &mut [FtReader],
     resolver_quantum: Option<f64>,
     out: &mut Measurement,
 ) {

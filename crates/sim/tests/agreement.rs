@@ -16,7 +16,7 @@ use support::{PERIOD, compliant, rigid};
 /// Joint references moving smoothly (quintic, 0.5 s) from the start to the squeezed pose.
 fn squeeze_references() -> impl Fn(f64) -> [DVector<f64>; 2] {
     let cell = support::cell();
-    let q0 = cell.start_config.q_planar;
+    let q0 = cell.start_config.q_planar.clone();
     let mut target = cell.start;
     target.p_r.x -= 0.005;
     let q1 = cell.start_pose(&target).unwrap().q_planar;
@@ -84,7 +84,7 @@ fn compare(mut config: PlantConfig) -> (f64, Vector6<f64>, Vector6<f64>) {
                 }
             }
             plant
-                .advance_torques([&tau[p][0], &tau[p][1]], PERIOD)
+                .advance_torques(&tau[p], PERIOD)
                 .expect("no divergence");
         }
         t += PERIOD;

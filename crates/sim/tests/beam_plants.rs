@@ -37,10 +37,10 @@ fn a_held_beam_hangs_from_both_end_effectors_alike_on_both_plants() {
         } else {
             Box::new(ReferencePlant::new(&config).unwrap())
         };
-        let ee = plant.truth().ee;
+        let ee = plant.truth().ee.clone();
         let weight = design.build(&ee[0], &ee[1]).unwrap().mass() * config.gravity;
         run_pd(plant.as_mut(), &config, q_ref.clone(), 0.5, |_, _| {});
-        let h = plant.truth().wrench;
+        let h = plant.truth().wrench.clone();
         let carried = h[0].fixed_rows::<3>(0) + h[1].fixed_rows::<3>(0);
         let residual = (carried + weight).norm();
         eprintln!(

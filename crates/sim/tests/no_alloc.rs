@@ -58,17 +58,17 @@ fn count(plant: &mut dyn Plant, tau: &[DVector<f64>; 2]) -> usize {
     let mut m = support::measurement(&plant.core().config);
     let dt = plant.core().config.timing.dt;
     for _ in 0..20 {
-        plant.advance_torques([&tau[0], &tau[1]], dt).unwrap();
+        plant.advance_torques(tau, dt).unwrap();
         plant.sense(&mut m);
     }
     // The runaway monitor's energy window grows to its length once (1 s of samples): fill it.
     for _ in 0..1100 {
-        plant.advance_torques([&tau[0], &tau[1]], dt).unwrap();
+        plant.advance_torques(tau, dt).unwrap();
     }
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for _ in 0..100 {
-        plant.integrate([&tau[0], &tau[1]], 1);
-        plant.advance_torques([&tau[0], &tau[1]], dt).unwrap();
+        plant.integrate(tau, 1);
+        plant.advance_torques(tau, dt).unwrap();
         plant.sense(&mut m);
     }
     ALLOCATIONS.load(Ordering::SeqCst) - before

@@ -147,9 +147,10 @@ fn rapier_sees_no_overlapping_self_contact_along_a_joint_5_sweep() {
             }
         });
         let mut plant =
-            sim::rapier::RapierPlant::new(&PlantConfig::new(arms, ObjectModel::None)).unwrap();
+            sim::rapier::RapierPlant::new(&PlantConfig::new(arms.into(), ObjectModel::None))
+                .unwrap();
         let zero = [DVector::zeros(6), DVector::zeros(7)];
-        plant.advance_torques([&zero[0], &zero[1]], 0.002).unwrap();
+        plant.advance_torques(&zero, 0.002).unwrap();
         // Pairs within Rapier's 2 cm prediction distance are kept as speculative contacts; none
         // may overlap (the old 0.16 m fork overlapped the flange here, and its impulses
         // disturbed the wrist by tens of N·m).

@@ -74,12 +74,10 @@ fn static_deflection_is_wrench_over_stiffness() {
                     - kd.component_mul(&m.qd)
             })
             .collect();
-        plant
-            .advance_torques([&tau[0], &tau[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&tau, PERIOD).expect("no divergence");
     }
     let t = plant.truth().clone();
-    let x = t.ee;
+    let x = t.ee.clone();
     // The wrench end effector 2 exerts, from its torques.
     st[1].kinematics(&t.q[1]);
     let rows = [1, 2, 3];
@@ -205,9 +203,7 @@ fn passive_oscillation(substeps: usize) -> (f64, f64) {
         .collect();
     let zero = [DVector::zeros(3), DVector::zeros(3)];
     let mut plant = RapierPlant::new(&c).expect("the plant builds");
-    plant
-        .advance_torques([&push[0], &push[1]], 0.02)
-        .expect("no divergence");
+    plant.advance_torques(&push, 0.02).expect("no divergence");
     let mut energy = |plant: &RapierPlant| {
         let t = plant.truth();
         let kinetic: f64 = (0..2)
@@ -220,9 +216,7 @@ fn passive_oscillation(substeps: usize) -> (f64, f64) {
     let steps = 10 * per_period;
     let mut trace = Vec::with_capacity(steps);
     for _ in 0..steps {
-        plant
-            .advance_torques([&zero[0], &zero[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&zero, PERIOD).expect("no divergence");
         trace.push(energy(&plant));
     }
     let (lo, hi) = trace

@@ -34,7 +34,7 @@ fn wrist_only() -> PlantConfig {
             urdf: Some(root().join("models").join(format!("{}.urdf", a.model.name))),
         }
     });
-    let mut c = PlantConfig::new(arms, ObjectModel::None);
+    let mut c = PlantConfig::new(arms.into(), ObjectModel::None);
     c.ft_sensor = FtSensor::ideal();
     c.friction = true;
     c
@@ -56,9 +56,7 @@ fn coulomb_friction_holds_a_small_torque_and_slides_under_a_large_one() {
         let tau: Vec<DVector<f64>> = (0..2)
             .map(|k| st[k].gravity(&t.q[k]) + DVector::from_element(1, applied[k]))
             .collect();
-        plant
-            .advance_torques([&tau[0], &tau[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&tau, PERIOD).expect("no divergence");
     }
     let t = plant.truth();
     let creep = applied[0] / (f[0].viscous + f[0].coulomb / f[0].velocity_threshold);

@@ -50,9 +50,7 @@ fn run(c: &PlantConfig, offset: f64) -> Run {
                 st[k].gravity(&m.q) + kp.component_mul(&(&target - &m.q)) - kd.component_mul(&m.qd)
             })
             .collect();
-        plant
-            .advance_torques([&tau[0], &tau[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&tau, PERIOD).expect("no divergence");
         let r = plant.truth().closure_residual;
         worst = (worst.0.max(r.0), worst.1.max(r.1));
     }

@@ -31,9 +31,7 @@ fn hold(mut c: PlantConfig) -> f64 {
     }
     let mut worst: f64 = 0.0;
     for _ in 0..(5.0 / PERIOD) as usize {
-        plant
-            .advance_torques([&tau[0], &tau[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&tau, PERIOD).expect("no divergence");
         for k in 0..2 {
             worst = worst.max((&plant.truth().q[k] - &c.arms[k].q0).amax());
         }
@@ -106,9 +104,7 @@ fn closed_chain_statics(mut c: PlantConfig) -> f64 {
                 &tau[k] + kp[k].component_mul(&(&c.arms[k].q0 - &m.q)) - kd[k].component_mul(&m.qd)
             })
             .collect();
-        plant
-            .advance_torques([&t[0], &t[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&t, PERIOD).expect("no divergence");
     }
     let tau = plant.truth().torque.clone();
     plant.sense(&mut meas);
@@ -182,7 +178,7 @@ fn runs_are_deterministic() {
     ];
     for _ in 0..200 {
         for p in plants.iter_mut() {
-            let _ = p.advance_torques([&tau[0], &tau[1]], PERIOD);
+            let _ = p.advance_torques(&tau, PERIOD);
         }
     }
     let (a, b) = (plants[0].truth(), plants[1].truth());

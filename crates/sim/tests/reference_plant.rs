@@ -28,7 +28,7 @@ fn gravity_compensation_holds_a_configuration() {
         .clone()
     });
     for _ in 0..2500 {
-        plant.advance_torques([&tau[0], &tau[1]], PERIOD).unwrap();
+        plant.advance_torques(&tau, PERIOD).unwrap();
     }
     let drift = (0..2)
         .map(|k| (&plant.truth().q[k] - &config.arms[k].q0).amax())
@@ -116,17 +116,14 @@ fn compliant_object_deflects_by_wrench_over_stiffness() {
     let mut config = planar(compliant(k_lin, k_rot, 0.0, 0.0), true);
     config.ft_sensor = FtSensor::ideal();
     let mut plant = ReferencePlant::new(&config).unwrap();
-    let x0 = plant.truth().ee;
+    let x0 = plant.truth().ee.clone();
     // Squeeze: move each arm's reference by the joint step that brings its end effector 2.5 mm
     // toward the other (planar IK of the shifted pose).
     let cell = support::cell();
     let mut target = cell.start;
     target.p_r.x -= 0.005;
-    let q_ref = cell
-        .start_pose(&target)
-        .unwrap()
-        .q_planar
-        .map(|q| DVector::from_column_slice(&q));
+    let q1 = cell.start_pose(&target).unwrap().q_planar;
+    let q_ref = [0, 1].map(|k| DVector::from_column_slice(&q1[k]));
     let m = run_pd(&mut plant, &config, q_ref, 4.0, |_, _| {});
     let t = plant.truth();
     let spring = Spring::new(
@@ -176,7 +173,7 @@ fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
         DVector::from_column_slice(&[0.0, 200.0, 0.0]),
         DVector::zeros(3),
     ];
-    plant.advance_torques([&pulse[0], &pulse[1]], 0.01).unwrap();
+    plant.advance_torques(&pulse, 0.01).unwrap();
     let zero = DVector::zeros(3);
     let energy = |p: &ReferencePlant| {
         let t = p.truth();
@@ -196,7 +193,9 @@ fn passive_oscillation_of_the_compliant_object_keeps_its_energy() {
     let (mut lo, mut hi, mut crossings, mut last) = (e0, e0, 0, 0.0f64);
     let mut time = 0.0;
     while crossings < 20 && time < 20.0 {
-        plant.advance_torques([&zero, &zero], 5e-4).unwrap();
+        plant
+            .advance_torques(&[zero.clone(), zero.clone()], 5e-4)
+            .unwrap();
         time += 5e-4;
         let e = energy(&plant);
         lo = lo.min(e);
@@ -235,7 +234,7 @@ fn coulomb_friction_creeps_below_and_slides_above_its_level() {
     ] {
         let mut plant = ReferencePlant::new(&config).unwrap();
         let t = [DVector::from_element(1, tau), DVector::from_element(1, 0.0)];
-        plant.advance_torques([&t[0], &t[1]], 3.0).unwrap();
+        plant.advance_torques(&t, 3.0).unwrap();
         let speed = plant.truth().qd[0][0];
         println!("τ = {tau} N·m: speed {speed:.6} rad/s, expected {expected:.6}");
         assert!(
@@ -258,7 +257,7 @@ fn torques_beyond_the_effort_limit_are_saturated_and_counted() {
         DVector::from_column_slice(&[0.0, 0.0, 10.0 * effort]),
         DVector::zeros(3),
     ];
-    let _ = plant.advance_torques([&tau[0], &tau[1]], PERIOD);
+    let _ = plant.advance_torques(&tau, PERIOD);
     assert_eq!(plant.truth().torque[0][2], effort);
     assert_eq!(plant.truth().torque_saturations, [1, 0]);
 }
@@ -273,7 +272,7 @@ fn divergence_is_detected_and_reported_with_time_and_cause() {
     ];
     let mut m = measurement(&config);
     let err = loop {
-        match plant.advance_torques([&tau[0], &tau[1]], PERIOD) {
+        match plant.advance_torques(&tau, PERIOD) {
             Ok(()) => plant.sense(&mut m),
             Err(e) => break e,
         }
@@ -315,7 +314,7 @@ fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
         DVector::from_column_slice(&[50.0, 10.0, 20.0, -10.0, 1.5, 2.0, -1.0]),
     ];
     plant
-        .advance_torques([&(&pulse[0] * 5.0), &(&pulse[1] * 5.0)], 0.02)
+        .advance_torques(&[&pulse[0] * 5.0, &pulse[1] * 5.0], 0.02)
         .unwrap();
     let zero = [DVector::zeros(6), DVector::zeros(7)];
     let e0 = support::total_energy(
@@ -325,7 +324,7 @@ fn ring_spatial(object: ObjectModel, spring: bool) -> (f64, f64, (f64, f64)) {
     );
     let (mut worst_e, mut worst_c) = (0.0f64, (0.0f64, 0.0f64));
     for _ in 0..2000 {
-        plant.advance_torques([&zero[0], &zero[1]], 1e-3).unwrap();
+        plant.advance_torques(&zero, 1e-3).unwrap();
         let e = support::total_energy(
             &config,
             plant.truth(),

@@ -141,7 +141,7 @@ fn cell() -> Result<Cell, Error> {
 }
 
 /// The plant configuration and the held torques of `case`.
-pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]), Error> {
+pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, Vec<DVector<f64>>), Error> {
     let (spatial, rigid) = match case {
         "planar-rigid" => (false, true),
         "planar-compliant" => (false, false),
@@ -156,7 +156,9 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
     };
     let start = &cell.start_config;
     // No collision geometry: the peer runs without contacts.
-    let arms = start_arms(cell, start, spatial).map(|arm| ArmPlant { urdf: None, ..arm });
+    let arms = (start_arms(cell, start, spatial).into_iter())
+        .map(|arm| ArmPlant { urdf: None, ..arm })
+        .collect();
     let object = if rigid {
         ObjectModel::Rigid {
             mass: OBJECT_MASS,
@@ -177,11 +179,10 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, [DVector<f64>; 2]),
 }
 
 /// `τ_i = g_i(q0) + J_iᵀ h_i` with the wrenches of the module's doc.
-fn static_torques(config: &PlantConfig, rigid: bool) -> [DVector<f64>; 2] {
-    let mut kin = config
-        .arms
-        .each_ref()
-        .map(|a| ArmKinematics::new(a, &config.gravity));
+fn static_torques(config: &PlantConfig, rigid: bool) -> Vec<DVector<f64>> {
+    let mut kin: Vec<ArmKinematics> = (config.arms.iter())
+        .map(|a| ArmKinematics::new(a, &config.gravity))
+        .collect();
     let x = [0, 1].map(|k| kin[k].update(config.arms[k].q0.as_slice()));
     let u = (x[1].translation.vector - x[0].translation.vector).normalize();
     let (weight, squeeze) = if rigid {
@@ -190,14 +191,16 @@ fn static_torques(config: &PlantConfig, rigid: bool) -> [DVector<f64>; 2] {
         (Vector3::zeros(), 0.0)
     };
     let f = [weight + squeeze * u, weight - squeeze * u];
-    [0, 1].map(|k| {
-        let h = Vector6::new(f[k].x, f[k].y, f[k].z, 0.0, 0.0, 0.0);
-        let g = kin[k].gravity(config.arms[k].q0.as_slice());
-        g + kin[k].jac.transpose() * h
-    })
+    (0..2)
+        .map(|k| {
+            let h = Vector6::new(f[k].x, f[k].y, f[k].z, 0.0, 0.0, 0.0);
+            let g = kin[k].gravity(config.arms[k].q0.as_slice());
+            g + kin[k].jac.transpose() * h
+        })
+        .collect()
 }
 
-fn setup(cell: &Cell, name: &str, config: &PlantConfig, tau: &[DVector<f64>; 2]) -> CaseSetup {
+fn setup(cell: &Cell, name: &str, config: &PlantConfig, tau: &[DVector<f64>]) -> CaseSetup {
     let rigid = matches!(config.object, ObjectModel::Rigid { .. });
     let mut ee = [nalgebra::Isometry3::identity(); 2];
     let arms = (0..2)
@@ -269,7 +272,7 @@ pub struct Round {
 /// episode of warm-up; then the same for the checked advances.
 pub fn time<P: Plant>(
     make: impl Fn() -> Result<P, Error>,
-    tau: &[DVector<f64>; 2],
+    tau: &[DVector<f64>],
     steps: u64,
     episode: u64,
 ) -> Result<Round, Error> {
@@ -281,7 +284,7 @@ pub fn time<P: Plant>(
     };
     let mut warm = make()?;
     for _ in 0..episode.min(steps) {
-        warm.integrate([&tau[0], &tau[1]], 1);
+        warm.integrate(tau, 1);
     }
     let mut internal_force = 0.0;
     let mut elapsed = [0.0; 2];
@@ -294,7 +297,7 @@ pub fn time<P: Plant>(
             let t0 = Instant::now();
             if pass == 0 {
                 for _ in 0..n {
-                    plant.integrate([&tau[0], &tau[1]], 1);
+                    plant.integrate(tau, 1);
                     track(plant.truth());
                 }
                 // Untimed below: the checks read the clock the bare steps did not move.
@@ -304,9 +307,7 @@ pub fn time<P: Plant>(
                 divergence_check(&plant)?;
             } else {
                 for _ in 0..n {
-                    plant
-                        .advance_torques([&tau[0], &tau[1]], DT)
-                        .map_err(diverged)?;
+                    plant.advance_torques(tau, DT).map_err(diverged)?;
                     track(plant.truth());
                 }
                 *total += t0.elapsed().as_secs_f64();

@@ -66,7 +66,7 @@ fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> V
 /// target's so that ϑ_r = π stays π (the two frames face each other).
 pub fn planar_of(
     cell: &Cell,
-    ee: &[nalgebra::Isometry3<f64>; 2],
+    ee: &[nalgebra::Isometry3<f64>],
     target: &PlanarCooperative,
 ) -> PlanarCooperative {
     let reference = [
@@ -111,7 +111,7 @@ pub fn report(args: &Args) -> Result<Report, Error> {
     let path = cell_file(&resolve_scenario(&args.scenario)?)?;
     let cell = Cell::from_file(&path, &models_dir())?;
     let start = &cell.start_config;
-    let [x1, x2] = start.ee;
+    let (x1, x2) = (start.ee[0], start.ee[1]);
     let xa = absolute_pose(&x1, &x2);
     let rel = relative_pose(&x1, &x2);
     let pr = relative_position(&x1, &x2);

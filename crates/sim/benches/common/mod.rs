@@ -13,7 +13,7 @@ pub const EPISODE: u64 = 1000;
 pub fn advance_in_episodes<P: Plant>(
     iters: u64,
     make: impl Fn() -> P,
-    tau: [&DVector<f64>; 2],
+    tau: &[DVector<f64>],
     dt: f64,
 ) -> Duration {
     let mut total = Duration::ZERO;

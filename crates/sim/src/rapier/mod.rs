@@ -56,7 +56,7 @@ enum Closure {
     Direct(ImpulseJointHandle),
     /// Spherical grasps: an object body at C (in the body set) ball-jointed to each
     /// end-effector body at the end-effector origins.
-    Body { joints: [ImpulseJointHandle; 2] },
+    Body { joints: Vec<ImpulseJointHandle> },
 }
 
 /// A rigid object's mass carried by end effector 1's body (rigid grasps).
@@ -67,11 +67,11 @@ struct Payload {
     /// C in end-effector frame 1.
     centre_in_ee: Vector3<f64>,
     /// Velocity of C and angular velocity (W) before the last Rapier step.
-    before: Option<[Vector3<f64>; 2]>,
+    before: Option<CentreMotion>,
     /// The same at the state of the truth (the last refresh), the next call's start.
-    at_truth: Option<[Vector3<f64>; 2]>,
+    at_truth: Option<CentreMotion>,
     /// Acceleration of C and angular acceleration (W) over the last Rapier step.
-    acceleration: [Vector3<f64>; 2],
+    acceleration: CentreMotion,
 }
 
 enum Object {
@@ -129,16 +129,19 @@ fn ang_basis(q1: &UnitQuaternion<f64>, q2: &UnitQuaternion<f64>) -> Matrix3<f64>
     (d * 0.5).transpose()
 }
 
+/// The motion of the object centre C: `(linear, angular)` velocity or acceleration, W.
+type CentreMotion = (Vector3<f64>, Vector3<f64>);
+
 /// Velocity of the object centre C and angular velocity (W), C riding on end effector 1 at
-/// `centre_in_ee` (its frame): `[ṗ_1 + ω × R_1 c; ω]` from end effector 1's twist `v` at `x1`.
+/// `centre_in_ee` (its frame): `(ṗ_1 + ω × R_1 c, ω)` from end effector 1's twist `v` at `x1`.
 fn centre_twist(
     v: &Vector6<f64>,
     x1: &Isometry3<f64>,
     centre_in_ee: &Vector3<f64>,
-) -> [Vector3<f64>; 2] {
+) -> CentreMotion {
     let omega = v.fixed_rows::<3>(3).into_owned();
     let lever = x1.rotation * centre_in_ee;
-    [v.fixed_rows::<3>(0) + omega.cross(&lever), omega]
+    (v.fixed_rows::<3>(0) + omega.cross(&lever), omega)
 }
 
 /// Moves a wrench's moment from point `from` to point `to`: `μ_to = μ_from + (from − to) × f`.
@@ -165,20 +168,20 @@ pub struct RapierPlant {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     gravity: Vector3<f64>,
-    arms: [ArmRig; 2],
-    kin: [Kinematics; 2],
+    arms: Vec<ArmRig>,
+    kin: Vec<Kinematics>,
     object: Object,
-    /// Scratch: the joint torques of the current Rapier step (command − friction).
-    tau: [DVector<f64>; 2],
+    /// Scratch: the joint torques of the current Rapier step (command − friction), per arm.
+    tau: Vec<DVector<f64>>,
     /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
     loads: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
     /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
-    scratch_q: [DVector<f64>; 2],
-    scratch_qd: [DVector<f64>; 2],
+    scratch_q: Vec<DVector<f64>>,
+    scratch_qd: Vec<DVector<f64>>,
 }
 
 impl RapierPlant {
-    /// Builds the Rapier world of `config`: both arms at `q0`, at rest, and the object closing
+    /// Builds the Rapier world of `config`: the arms at their `q0`, at rest, and the object closing
     /// the chain at the initial relative pose of the end effectors.
     pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
         let t = config.timing;
@@ -192,19 +195,33 @@ impl RapierPlant {
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
         let mut impulse_joints = ImpulseJointSet::new();
+        if !matches!(config.object, ObjectModel::None) && config.arms.len() != 2 {
+            return Err(PlantError::ArmCount {
+                object: config.object.kind(),
+                arms: config.arms.len(),
+            });
+        }
         let arms = setup::arms(config, &mut bodies, &mut colliders, &mut multibody_joints)?;
-        let mut kin = [
-            Kinematics::new(&config.arms[0], &config.gravity),
-            Kinematics::new(&config.arms[1], &config.gravity),
-        ];
-        let x = [
-            kin[0].update(config.arms[0].q0.as_slice()),
-            kin[1].update(config.arms[1].q0.as_slice()),
-        ];
+        let mut kin: Vec<Kinematics> = config
+            .arms
+            .iter()
+            .map(|a| Kinematics::new(a, &config.gravity))
+            .collect();
+        let x: Vec<Isometry3<f64>> = kin
+            .iter_mut()
+            .zip(&config.arms)
+            .map(|(k, a)| k.update(a.q0.as_slice()))
+            .collect();
         let object = setup::object(config, &arms, &x, &mut bodies, &mut impulse_joints)?;
         let rigid = matches!(config.object, ObjectModel::Rigid { .. });
         let (rapier_steps, params) = setup::integration(t, rigid);
-        let dofs = [config.arms[0].model.dof(), config.arms[1].model.dof()];
+        let zeros = || {
+            config
+                .arms
+                .iter()
+                .map(|a| DVector::zeros(a.model.dof()))
+                .collect::<Vec<_>>()
+        };
         let mut plant = Self {
             core: PlantCore::new(config, x)?,
             params,
@@ -223,10 +240,10 @@ impl RapierPlant {
             arms,
             kin,
             object,
-            tau: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            tau: zeros(),
             loads: Vec::new(),
-            scratch_q: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
-            scratch_qd: [DVector::zeros(dofs[0]), DVector::zeros(dofs[1])],
+            scratch_q: zeros(),
+            scratch_qd: zeros(),
         };
         plant.first_step()?;
         Ok(plant)
@@ -314,14 +331,14 @@ impl RapierPlant {
 
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
     /// the compliant object's wrench. Returns nothing; state is read from the world.
-    fn load(&mut self, commands: [&DVector<f64>; 2]) {
+    fn load(&mut self, commands: &[DVector<f64>]) {
         self.loads.clear();
         let mut q = std::mem::take(&mut self.scratch_q);
         let mut qd = std::mem::take(&mut self.scratch_qd);
-        for k in 0..2 {
+        for k in 0..self.arms.len() {
             let (qk, qdk) = (&mut q[k], &mut qd[k]);
             self.read_joints(k, qk, qdk);
-            self.tau[k].copy_from(commands[k]);
+            self.tau[k].copy_from(&commands[k]);
             if self.core.config.friction {
                 for (i, joint) in self.core.config.arms[k].model.joints.iter().enumerate() {
                     self.tau[k][i] -= joint.friction.torque(qdk[i]);
@@ -365,8 +382,7 @@ impl RapierPlant {
                 self.tau[k] += mass * &delta[k] / h - force;
             }
         }
-        for k in 0..2 {
-            let rig = &self.arms[k];
+        for (k, rig) in self.arms.iter().enumerate() {
             for i in 0..rig.links.len() {
                 let child = &self.bodies[rig.links[i]];
                 let parent_h = if i == 0 { rig.root } else { rig.links[i - 1] };
@@ -388,7 +404,7 @@ impl RapierPlant {
                 }
             }
         }
-        if matches!(self.object, Object::Compliant(_)) {
+        if let Object::Compliant(spring) = &self.object {
             let x = [
                 self.kin[0].update(q[0].as_slice()),
                 self.kin[1].update(q[1].as_slice()),
@@ -397,10 +413,7 @@ impl RapierPlant {
                 self.kin[0].twist(qd[0].as_slice()),
                 self.kin[1].twist(qd[1].as_slice()),
             ];
-            let h = match &self.object {
-                Object::Compliant(spring) => spring.wrenches(&x[0], &x[1], &v[0], &v[1]),
-                _ => [Vector6::zeros(); 2],
-            };
+            let h = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
             for k in 0..2 {
                 // The object pushes back on end effector k with −h_k at the end-effector origin.
                 let b = self.arms[k].ee_body;
@@ -426,7 +439,7 @@ impl RapierPlant {
 
     /// Truth from the world: joints, end-effector poses, wrenches, closure residual.
     fn refresh_truth(&mut self) {
-        for k in 0..2 {
+        for k in 0..self.arms.len() {
             let (mut q, mut qd) = (
                 std::mem::take(&mut self.core.truth.q[k]),
                 std::mem::take(&mut self.core.truth.qd[k]),
@@ -436,19 +449,21 @@ impl RapierPlant {
             self.core.truth.qd[k] = qd;
         }
         // The Jacobians only where a twist is read: the compliant object's, the payload's.
-        let twists = [
-            !matches!(self.object, Object::Rigid { payload: None, .. }),
-            matches!(self.object, Object::Compliant(_)),
-        ];
-        let x = [0, 1].map(|k| {
+        // (End effector 1's for both, any other arm's for the compliant object.)
+        let twist = |k: usize, object: &Object| match object {
+            Object::Rigid { payload: None, .. } => false,
+            Object::Compliant(_) => true,
+            _ => k == 0,
+        };
+        for k in 0..self.arms.len() {
             let q = self.core.truth.q[k].as_slice();
-            if twists[k] {
+            self.core.truth.ee[k] = if twist(k, &self.object) {
                 self.kin[k].update(q)
             } else {
                 self.kin[k].pose(q)
-            }
-        });
-        self.core.truth.ee = x;
+            };
+        }
+        let x = &self.core.truth.ee;
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest), from the twist at the
         // new truth state (end effector 1's kinematics were just updated there).
@@ -459,19 +474,19 @@ impl RapierPlant {
             let v = self.kin[0].twist(self.core.truth.qd[0].as_slice());
             let now = centre_twist(&v, &x[0], &pl.centre_in_ee);
             if let Some(before) = pl.before.take() {
-                pl.acceleration = [0, 1].map(|i| (now[i] - before[i]) / self.params.dt);
+                let dt = self.params.dt;
+                pl.acceleration = ((now.0 - before.0) / dt, (now.1 - before.1) / dt);
             }
             pl.at_truth = Some(now);
         }
-        let p = [x[0].translation.vector, x[1].translation.vector];
         let h = self.params.dt / self.params.num_solver_iterations as f64;
         match &self.object {
             Object::None => {
-                self.core.truth.wrench = [Vector6::zeros(); 2];
+                self.core.truth.wrench.fill(Vector6::zeros());
                 self.core.truth.closure_residual = (0.0, 0.0);
             }
             Object::Beam { wrench, body } => {
-                self.core.truth.wrench = *wrench;
+                self.core.truth.wrench.copy_from_slice(wrench);
                 self.core.truth.closure_residual = (0.0, 0.0);
                 self.core.truth.object_segments.clone_from(&body.poses);
             }
@@ -480,7 +495,8 @@ impl RapierPlant {
                     self.kin[0].twist(self.core.truth.qd[0].as_slice()),
                     self.kin[1].twist(self.core.truth.qd[1].as_slice()),
                 ];
-                self.core.truth.wrench = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+                let w = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+                self.core.truth.wrench.copy_from_slice(&w);
                 self.core.truth.closure_residual = (0.0, 0.0);
             }
             Object::Rigid {
@@ -488,6 +504,7 @@ impl RapierPlant {
                 closure,
                 payload,
             } => {
+                let p = [x[0].translation.vector, x[1].translation.vector];
                 self.core.truth.closure_residual = match closure {
                     // Ball joints at the grasps: only the grasp distance is invariant.
                     Closure::Body { .. } => (
@@ -497,7 +514,7 @@ impl RapierPlant {
                     Closure::Direct(_) => closure_residual(rest, &x[0], &x[1]),
                 };
                 if h > 0.0 {
-                    self.core.truth.wrench = match closure {
+                    let wrench = match closure {
                         Closure::Direct(j) => {
                             let joint = self.impulse_joints.get(*j).expect("the closure joint");
                             let anchor = na_pose(
@@ -519,7 +536,7 @@ impl RapierPlant {
                                         .twist(self.core.truth.qd[0].as_slice())
                                         .fixed_rows::<3>(3)
                                         .into_owned();
-                                    let [acc, alpha] = pl.acceleration;
+                                    let (acc, alpha) = pl.acceleration;
                                     let f = pl.mass * (acc - self.gravity);
                                     let m = inertia * alpha + omega.cross(&(inertia * omega));
                                     shift(&stack(&f, &m), &c, &a) - w
@@ -536,6 +553,7 @@ impl RapierPlant {
                             shift(&-w, &anchor.translation.vector, &p[k])
                         }),
                     };
+                    self.core.truth.wrench.copy_from_slice(&wrench);
                 }
             }
         }
@@ -543,7 +561,7 @@ impl RapierPlant {
 
     /// Velocity of the object centre and angular velocity of end effector 1 (W), when the
     /// object's mass rides on it.
-    fn payload_twist(&mut self) -> Option<[Vector3<f64>; 2]> {
+    fn payload_twist(&mut self) -> Option<CentreMotion> {
         let Object::Rigid {
             payload: Some(pl), ..
         } = &self.object
@@ -577,7 +595,7 @@ impl RapierPlant {
     pub fn contact_pairs(&self) -> Vec<(String, String, f64)> {
         let name = |h: ColliderHandle, subshape: u32| {
             let c = &self.colliders[h];
-            let arm = ((c.collision_groups().memberships.bits() >> 1) as usize).min(1);
+            let arm = c.collision_groups().memberships.bits().trailing_zeros() as usize;
             let part = self.arms[arm]
                 .colliders
                 .get(c.user_data as usize)
@@ -608,10 +626,11 @@ impl RapierPlant {
     }
 
     /// Number of colliders built from the URDFs, per arm.
-    pub fn collider_counts(&self) -> [usize; 2] {
+    pub fn collider_counts(&self) -> Vec<usize> {
         self.arms
-            .each_ref()
+            .iter()
             .map(|a| a.colliders.iter().map(Vec::len).sum())
+            .collect()
     }
 
     /// The physics step and the Rapier settings in use: `(dt, Rapier steps per physics step,
@@ -642,7 +661,7 @@ impl Plant for RapierPlant {
         &mut self.core
     }
 
-    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
+    fn integrate(&mut self, applied: &[DVector<f64>], steps: u64) {
         let params = self.params;
         'outer: for step in 0..steps {
             for sub in 0..self.rapier_steps {
@@ -666,8 +685,8 @@ impl Plant for RapierPlant {
                 self.pipeline_step(&params);
             }
             self.core.steps += 1;
-            for k in 0..2 {
-                let mb = &self.multibody_joints[self.arms[k].multibody];
+            for rig in &self.arms {
+                let mb = &self.multibody_joints[rig.multibody];
                 if !mb.generalized_velocity().iter().all(|v| v.is_finite()) {
                     break 'outer;
                 }

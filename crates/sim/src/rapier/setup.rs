@@ -1,4 +1,4 @@
-//! The parts of [`RapierPlant::new`](super::RapierPlant::new): the two arms, the object's
+//! The parts of [`RapierPlant::new`](super::RapierPlant::new): the arms, the object's
 //! closure, the integration parameters and the truth at rest. Rapier hands out handles in
 //! insertion order and the solver visits bodies and joints in that order, so every insertion
 //! here happens in the order the logs were made with: arm 1, arm 2, then the object.
@@ -13,23 +13,23 @@ use super::{Closure, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 use crate::error::PlantError;
 
-/// Both arms, arm 1 first (collision groups 0 and 1).
+/// The arms in the cell's order, arm `k` in collision group `k`.
 pub(super) fn arms(
     config: &PlantConfig,
     bodies: &mut RigidBodySet,
     colliders: &mut ColliderSet,
     multibody_joints: &mut MultibodyJointSet,
-) -> Result<[ArmRig; 2], PlantError> {
-    let a0 = build_arm(&config.arms[0], 0, bodies, colliders, multibody_joints)?;
-    let a1 = build_arm(&config.arms[1], 1, bodies, colliders, multibody_joints)?;
-    Ok([a0, a1])
+) -> Result<Vec<ArmRig>, PlantError> {
+    (config.arms.iter().enumerate())
+        .map(|(k, arm)| build_arm(arm, k, bodies, colliders, multibody_joints))
+        .collect()
 }
 
 /// The object of `config` between the end effectors at their initial poses `x` (W).
 pub(super) fn object(
     config: &PlantConfig,
-    arms: &[ArmRig; 2],
-    x: &[Isometry3<f64>; 2],
+    arms: &[ArmRig],
+    x: &[Isometry3<f64>],
     bodies: &mut RigidBodySet,
     impulse_joints: &mut ImpulseJointSet,
 ) -> Result<Object, PlantError> {
@@ -65,7 +65,10 @@ pub(super) fn object(
         (0.5 * (x[0].translation.vector + x[1].translation.vector)).into(),
         x[0].rotation,
     );
-    let ee_pose = [arms[0].ee_body, arms[1].ee_body].map(|b| na_pose(bodies[b].position()));
+    let ee_pose: Vec<Isometry3<f64>> = arms
+        .iter()
+        .map(|a| na_pose(bodies[a.ee_body].position()))
+        .collect();
     if spherical_grasps && mass <= 0.0 {
         return Err(PlantError::MasslessSphericalObject { mass });
     }
@@ -129,8 +132,8 @@ fn ball_jointed_body(
     mass: f64,
     inertia_w: &Matrix3<f64>,
     centre: &Isometry3<f64>,
-    arms: &[ArmRig; 2],
-    ee_pose: &[Isometry3<f64>; 2],
+    arms: &[ArmRig],
+    ee_pose: &[Isometry3<f64>],
     bodies: &mut RigidBodySet,
     impulse_joints: &mut ImpulseJointSet,
 ) -> Closure {
@@ -147,7 +150,7 @@ fn ball_jointed_body(
             .additional_mass_properties(mprops)
             .can_sleep(false),
     );
-    let joints = [0, 1].map(|k| {
+    let joints = (0..arms.len()).map(|k| {
         let ee_body = arms[k].ee_body;
         let frame1 = arms[k].ee_local;
         let frame2 = at.inverse() * ee_pose[k] * frame1;
@@ -158,7 +161,9 @@ fn ball_jointed_body(
             .build();
         impulse_joints.insert(ee_body, body, joint, true)
     });
-    Closure::Body { joints }
+    Closure::Body {
+        joints: joints.collect(),
+    }
 }
 
 /// Merges the object (mass `mass`, inertia `inertia_w` about C in W axes) into the mass
@@ -207,15 +212,15 @@ fn merge_payload(
             .coords,
         before: None,
         at_truth: None,
-        acceleration: [Vector3::zeros(); 2],
+        acceleration: (Vector3::zeros(), Vector3::zeros()),
     })
 }
 
 /// Rigid grasps: one fixed joint between the end-effector bodies, anchored at C.
 fn fixed_joint(
     centre: &Isometry3<f64>,
-    arms: &[ArmRig; 2],
-    ee_pose: &[Isometry3<f64>; 2],
+    arms: &[ArmRig],
+    ee_pose: &[Isometry3<f64>],
     impulse_joints: &mut ImpulseJointSet,
 ) -> Closure {
     let frame1 = ee_pose[0].inverse() * centre;

@@ -53,18 +53,33 @@ enum Object {
 /// test of the plants checks it).
 pub struct ReferencePlant {
     core: PlantCore,
-    arms: [Arm; 2],
+    arms: Vec<Arm>,
     object: Object,
 }
 
+/// The two arms a two-grasp object joins (checked by [`ReferencePlant::new`]).
+fn pair(arms: &mut [Arm]) -> [&mut Arm; 2] {
+    match arms {
+        [a1, a2] => [a1, a2],
+        _ => unreachable!("a held object joins exactly two arms (checked at construction)"),
+    }
+}
+
 impl ReferencePlant {
-    /// Arms of at most [`MAX_DOF`] free joints each.
+    /// Arms of at most [`MAX_DOF`] free joints each; two of them when they hold an object.
     pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
-        let mut arms = [
-            Arm::new(&config.arms[0], &config.gravity)?,
-            Arm::new(&config.arms[1], &config.gravity)?,
-        ];
-        let x = [arms[0].x, arms[1].x];
+        let mut arms = config
+            .arms
+            .iter()
+            .map(|a| Arm::new(a, &config.gravity))
+            .collect::<Result<Vec<_>, _>>()?;
+        let x: Vec<Isometry3<f64>> = arms.iter().map(|a| a.x).collect();
+        if !matches!(config.object, ObjectModel::None) && arms.len() != 2 {
+            return Err(PlantError::ArmCount {
+                object: config.object.kind(),
+                arms: arms.len(),
+            });
+        }
         let object = match &config.object {
             ObjectModel::None => Object::None,
             ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => Object::Compliant(
@@ -95,14 +110,8 @@ impl ReferencePlant {
             }
             ObjectModel::Rigid { mass, inertia, .. } => {
                 let payload = (*mass > 0.0).then(|| {
-                    let p = attach_payload(
-                        &mut arms[0].model,
-                        arms[0].ee,
-                        &x[0],
-                        &x[1],
-                        *mass,
-                        inertia,
-                    );
+                    let ee = arms[0].ee;
+                    let p = attach_payload(&mut arms[0].model, ee, &x[0], &x[1], *mass, inertia);
                     arms[0].model_changed();
                     p
                 });
@@ -110,18 +119,18 @@ impl ReferencePlant {
                 Object::Rigid { closure, payload }
             }
         };
-        let mut core = PlantCore::new(config, x)?;
+        let mut core = PlantCore::new(config, x.clone())?;
         if let Object::Beam(body) = &object {
             // The settled beam's weight on the grasps from the start, as the sensors read it.
             let zero = Vector6::zeros();
-            core.truth.wrench = body.grasp_wrenches(&x[0], &x[1], &zero, &zero);
+            core.truth.wrench = body.grasp_wrenches(&x[0], &x[1], &zero, &zero).to_vec();
             core.truth.object_segments.clone_from(&body.poses);
         }
         Ok(Self { core, arms, object })
     }
 
     /// One physics step of length `dt` with torques `tau` (already saturated).
-    fn step(&mut self, tau: [&DVector<f64>; 2], dt: f64) {
+    fn step(&mut self, tau: &[DVector<f64>], dt: f64) {
         let friction = self.core.config.friction;
         for (arm, t) in self.arms.iter_mut().zip(tau) {
             arm.terms(t, friction);
@@ -129,21 +138,31 @@ impl ReferencePlant {
         let (qdd, wrench) = match &mut self.object {
             Object::Beam(body) => {
                 // The arms move with the beam in its implicit step.
-                self.core.truth.wrench = beam_step(&mut self.arms, body, dt);
+                let h = beam_step(pair(&mut self.arms), body, dt);
+                self.core.truth.wrench.copy_from_slice(&h);
                 return;
             }
-            Object::None => (
-                self.free_accelerations(&[Vector6::zeros(); 2]),
-                [Vector6::zeros(); 2],
-            ),
+            Object::None => {
+                // Free arms: no wrench, each arm on its own.
+                for (arm, h) in self.arms.iter_mut().zip(&mut self.core.truth.wrench) {
+                    *h = Vector6::zeros();
+                    let qdd = free_acceleration(arm, h);
+                    arm.integrate(&qdd, dt);
+                }
+                return;
+            }
             Object::Compliant(spring) => {
-                let [a1, a2] = &self.arms;
+                let [a1, a2] = pair(&mut self.arms);
                 let h = spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist());
-                (self.free_accelerations(&h), h)
+                (
+                    [free_acceleration(a1, &h[0]), free_acceleration(a2, &h[1])],
+                    h,
+                )
             }
             Object::Rigid { closure, payload } => {
-                let [a1, a2] = &mut self.arms;
+                let [a1, a2] = pair(&mut self.arms);
                 let (qdd, lambda) = closure.accelerations([a1, a2]);
+                let [a1, _] = pair(&mut self.arms);
                 let mut h = closure.wrenches(&lambda, &a1.x);
                 if let Some(p) = payload {
                     h[0] += payload_wrench(a1, &qdd[0], p, &self.core.config.gravity);
@@ -155,19 +174,9 @@ impl ReferencePlant {
             arm.integrate(a, dt);
         }
         if let Object::Rigid { closure, .. } = &self.object {
-            let [a1, a2] = &mut self.arms;
-            closure.project([a1, a2]);
+            closure.project(pair(&mut self.arms));
         }
-        self.core.truth.wrench = wrench;
-    }
-
-    /// `q̈_i = M_i⁻¹ (τ − b − τ_f − J_iᵀ h_i)` for known wrenches.
-    fn free_accelerations(&self, h: &[Vector6<f64>; 2]) -> [JointVector; 2] {
-        let [a1, a2] = &self.arms;
-        let mut qdd = [a1.rhs - a1.jac.tr_mul(&h[0]), a2.rhs - a2.jac.tr_mul(&h[1])];
-        a1.solve(&mut qdd[0]);
-        a2.solve(&mut qdd[1]);
-        qdd
+        self.core.truth.wrench.copy_from_slice(&wrench);
     }
 
     fn refresh_truth(&mut self) {
@@ -179,10 +188,13 @@ impl ReferencePlant {
             self.core.truth.q[k].copy_from_slice(arm.q());
             self.core.truth.qd[k].copy_from_slice(arm.qd());
         }
-        let x = [self.arms[0].x, self.arms[1].x];
-        self.core.truth.ee = x;
+        for (ee, arm) in self.core.truth.ee.iter_mut().zip(&self.arms) {
+            *ee = arm.x;
+        }
         self.core.truth.closure_residual = match &self.object {
-            Object::Rigid { closure, .. } => closure_residual(&closure.rest, &x[0], &x[1]),
+            Object::Rigid { closure, .. } => {
+                closure_residual(&closure.rest, &self.arms[0].x, &self.arms[1].x)
+            }
             _ => (0.0, 0.0),
         };
         if let Object::Beam(body) = &self.object {
@@ -191,12 +203,19 @@ impl ReferencePlant {
     }
 }
 
+/// `q̈ = M⁻¹ (τ − b − τ_f − Jᵀ h)` of one arm for a known wrench `h`.
+fn free_acceleration(arm: &Arm, h: &Vector6<f64>) -> JointVector {
+    let mut qdd = arm.rhs - arm.jac.tr_mul(h);
+    arm.solve(&mut qdd);
+    qdd
+}
+
 /// One implicit step of the arms and the beam together ([`BeamBody::step`]): each arm joins
 /// the chain at its end with `M q̈ = τ − b − τ_f − Jᵀ h`; then `q̇ += Δq̇`,
 /// `q += dt (q̇_old + θ Δq̇)`. Returns the grasps' wrenches at the step's start.
 // The arms' blocks go to the beam's solver as dynamic matrices: a few small allocations per
 // step, on the beam path only (the counting-allocator test covers the other objects).
-fn beam_step(arms: &mut [Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<f64>; 2] {
+fn beam_step(mut arms: [&mut Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<f64>; 2] {
     let parts = arms.each_ref().map(|a| {
         let n = a.n;
         (
@@ -298,12 +317,14 @@ fn payload_wrench(
 
 impl PlantState for ReferencePlant {
     fn state(&self) -> DVector<f64> {
-        let [a1, a2] = &self.arms;
         let beam = match &self.object {
             Object::Beam(body) => body.state(),
             _ => DVector::zeros(0),
         };
-        let parts = [a1.q(), a2.q(), a1.qd(), a2.qd(), beam.as_slice()];
+        let parts: Vec<&[f64]> = (self.arms.iter().map(Arm::q))
+            .chain(self.arms.iter().map(Arm::qd))
+            .chain([beam.as_slice()])
+            .collect();
         DVector::from_iterator(
             parts.iter().map(|v| v.len()).sum(),
             parts.iter().flat_map(|v| v.iter().copied()),
@@ -317,12 +338,12 @@ impl PlantState for ReferencePlant {
         if matches!(self.object, Object::Rigid { .. }) {
             return Err(PlantError::RigidStateNotSettable);
         }
-        let n = [self.arms[0].n, self.arms[1].n];
+        let joints: usize = self.arms.iter().map(|a| a.n).sum();
         let beam = match &self.object {
             Object::Beam(body) => body.state_len(),
             _ => 0,
         };
-        let expected = 2 * (n[0] + n[1]) + beam;
+        let expected = 2 * joints + beam;
         if x.len() != expected {
             return Err(PlantError::StateLength {
                 got: x.len(),
@@ -331,10 +352,11 @@ impl PlantState for ReferencePlant {
         }
         self.core.runaway.reset();
         let mut at = 0;
-        for part in 0..4 {
-            let arm = &mut self.arms[part % 2];
+        let arms = self.arms.len();
+        for part in 0..2 * arms {
+            let arm = &mut self.arms[part % arms];
             let n = arm.n;
-            let v = if part < 2 { &mut arm.q } else { &mut arm.qd };
+            let v = if part < arms { &mut arm.q } else { &mut arm.qd };
             v.rows_mut(0, n).copy_from(&x.rows(at, n));
             at += n;
             arm.moved();
@@ -343,24 +365,34 @@ impl PlantState for ReferencePlant {
             body.set_state(&x.as_slice()[at..]);
         }
         self.refresh_truth();
-        let [a1, a2] = &mut self.arms;
-        a1.jacobian();
-        a2.jacobian();
-        self.core.truth.wrench = match &self.object {
-            Object::Compliant(spring) => spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist()),
-            Object::Beam(body) => body.grasp_wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist()),
-            _ => [Vector6::zeros(); 2],
+        for arm in &mut self.arms {
+            arm.jacobian();
+        }
+        let h = match &self.object {
+            Object::Compliant(spring) => {
+                let [a1, a2] = pair(&mut self.arms);
+                spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist())
+            }
+            Object::Beam(body) => {
+                let [a1, a2] = pair(&mut self.arms);
+                body.grasp_wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist())
+            }
+            _ => {
+                self.core.truth.wrench.fill(Vector6::zeros());
+                return Ok(());
+            }
         };
+        self.core.truth.wrench.copy_from_slice(&h);
         Ok(())
     }
 
     /// A beam's segments settled between the end effectors at `q` ([`BeamBody::settle`]).
     fn rest_state(&mut self, q: &[f64]) -> Result<DVector<f64>, PlantError> {
-        let n = [self.arms[0].n, self.arms[1].n];
-        if q.len() != n[0] + n[1] {
+        let n: Vec<usize> = self.arms.iter().map(|a| a.n).collect();
+        if q.len() != n.iter().sum::<usize>() {
             return Err(PlantError::StateLength {
                 got: q.len(),
-                expected: n[0] + n[1],
+                expected: n.iter().sum(),
             });
         }
         let mut joints = DVector::zeros(2 * q.len());
@@ -370,10 +402,12 @@ impl PlantState for ReferencePlant {
         };
         // The end effectors at q (a beam adds no payload to the models).
         let config = &self.core.config;
-        let x = [0, 1].map(|k| {
-            let at = if k == 0 { 0 } else { n[0] };
-            ArmKinematics::new(&config.arms[k], &config.gravity).pose(&q[at..at + n[k]])
-        });
+        let x: Vec<Isometry3<f64>> = (0..n.len())
+            .map(|k| {
+                let at: usize = n[..k].iter().sum();
+                ArmKinematics::new(&config.arms[k], &config.gravity).pose(&q[at..at + n[k]])
+            })
+            .collect();
         let mut settled = body.as_ref().clone();
         settled.settle(&x[0], &x[1]);
         let beam = settled.state();
@@ -393,7 +427,7 @@ impl Plant for ReferencePlant {
         &mut self.core
     }
 
-    fn integrate(&mut self, applied: [&DVector<f64>; 2], steps: u64) {
+    fn integrate(&mut self, applied: &[DVector<f64>], steps: u64) {
         let dt = self.core.config.timing.dt;
         for _ in 0..steps {
             self.step(applied, dt);

@@ -45,7 +45,9 @@ pub fn rigid(mass: f64) -> ObjectModel {
 pub fn measurement(config: &PlantConfig) -> Measurement {
     Measurement {
         time: 0.0,
-        arms: [0, 1].map(|k| ArmMeasurement::zeros(config.arms[k].model.dof())),
+        arms: (config.arms.iter())
+            .map(|a| ArmMeasurement::zeros(a.model.dof()))
+            .collect(),
     }
 }
 
@@ -74,9 +76,7 @@ pub fn run_pd(
                 tau[k][i] = g[i] + KP[i] * (q_ref[k][i] - m.arms[k].q[i]) - KD[i] * m.arms[k].qd[i];
             }
         }
-        plant
-            .advance_torques([&tau[0], &tau[1]], PERIOD)
-            .expect("no divergence");
+        plant.advance_torques(&tau, PERIOD).expect("no divergence");
         each(plant, &m);
     }
     plant.sense(&mut m);
@@ -136,7 +136,7 @@ fn cell_config(object: ObjectModel, collisions: bool, planar: bool) -> PlantConf
             urdf: collisions.then(|| a.urdf.clone()),
         }
     });
-    let mut c = PlantConfig::new(arms, object);
+    let mut c = PlantConfig::new(arms.into(), object);
     c.ft_sensor = FtSensor::ideal();
     c
 }
