@@ -35,7 +35,7 @@ fn every_variant_writes_a_complete_valid_log_and_the_same_bytes_twice() {
     for variant in ["joint-a1-loop", "operational-a1-rigid"] {
         let file = format!("compress-5mm/{variant}.mcap");
         let bytes = std::fs::read(a.join(&file)).unwrap();
-        let problems = check(&scan(&bytes), 150);
+        let problems = check(&scan(&bytes), 150, 2);
         assert!(problems.is_empty(), "{variant}: {problems:#?}");
         assert!(
             bytes == std::fs::read(b.join(&file)).unwrap(),
@@ -78,11 +78,11 @@ fn a_run_killed_with_sigkill_leaves_a_log_that_streams() {
     let tf = s.topics.get("/tf").map_or(0, |t| t.count);
     assert!(tf >= 300, "{tf} ticks streamed from {} bytes", bytes.len());
     assert!(tf < 30_000, "the run was not cut");
-    for t in logbook::TICK_TOPICS {
-        let n = s.topics[t].count;
+    for t in logbook::tick_topics(2) {
+        let n = s.topics[&t].count;
         assert!(n + 1 >= tf && n <= tf, "{t}: {n} vs {tf}");
-        assert!(s.topics[t].strictly_increasing, "{t}");
-        assert_eq!(s.topics[t].invalid, 0, "{t}");
+        assert!(s.topics[&t].strictly_increasing, "{t}");
+        assert_eq!(s.topics[&t].invalid, 0, "{t}");
     }
     assert!(s.robot_description.is_some());
     assert!(s.metadata.contains_key("run"));
@@ -167,7 +167,10 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
     assert!(head.starts_with("HTTP/1.1 101"), "{head}");
     // serverInfo, then the advertised channels: the log's topics.
     let mut topics = std::collections::BTreeMap::new();
-    while topics.len() < logbook::TICK_TOPICS.len() + logbook::ONCE_TOPICS.len() {
+    let expected: Vec<String> = (logbook::tick_topics(2).into_iter())
+        .chain(logbook::ONCE_TOPICS.map(String::from))
+        .collect();
+    while topics.len() < expected.len() {
         let (op, data) = read_frame(&mut s);
         if op == 1 {
             let v: serde_json::Value = serde_json::from_slice(&data).unwrap();
@@ -181,8 +184,8 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
             }
         }
     }
-    for t in logbook::TICK_TOPICS.iter().chain(&logbook::ONCE_TOPICS) {
-        assert!(topics.contains_key(*t), "{t} not advertised: {topics:?}");
+    for t in &expected {
+        assert!(topics.contains_key(t), "{t} not advertised: {topics:?}");
     }
     // A late subscriber still gets the URDF (logged at t = 0, before it connected).
     send_text(
@@ -207,6 +210,6 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
     let status = child.wait().unwrap();
     assert!(status.success());
     let bytes = std::fs::read(out.join("compress-5mm/joint-a1.mcap")).unwrap();
-    let problems = check(&scan(&bytes), 750);
+    let problems = check(&scan(&bytes), 750, 2);
     assert!(problems.is_empty(), "{problems:#?}");
 }

@@ -30,7 +30,7 @@ fn diverged(out: &Path, scenario: &str, variant: &str) -> (f64, String) {
     // The tick that diverged was logged before the plant advanced.
     let ticks = (time / ports::CONTROL_PERIOD - 1e-9).ceil() as u64;
     let bytes = std::fs::read(out.join(scenario).join(format!("{variant}.mcap"))).unwrap();
-    let problems = check(&scan(&bytes), ticks);
+    let problems = check(&scan(&bytes), ticks, 2);
     assert!(problems.is_empty(), "{variant}: {problems:#?}");
     (time, cause)
 }

@@ -14,11 +14,11 @@
 //! | `/parameters` | `testbed.RunParameters` (JSON) | scenario and controller parameters, once |
 //! | `/tf` | `foxglove.FrameTransforms` | one transform per URDF joint, `planar`, `object` |
 //! | `/scene` | `foxglove.SceneUpdate` | the object (a beam: its segments) and the arms' force arrows (3 mm per N) |
-//! | `/arm1/joints`, `/arm2/joints` | `testbed.ArmJoints.armN` (JSON) | per joint: q, q̇, τ, reference, error |
-//! | `/arm1/wrench`, `/arm2/wrench` | `testbed.SensorWrench` (JSON) | F/T in the sensor frame + saturation |
+//! | `/armN/joints`, one per arm (N from 1) | `testbed.ArmJoints.armN` (JSON) | per joint: q, q̇, τ, reference, error |
+//! | `/armN/wrench`, one per arm | `testbed.SensorWrench` (JSON) | F/T in the sensor frame + saturation |
 //! | `/object/wrench` | `testbed.ObjectWrenches` (JSON) | internal / external wrenches, frame named |
-//! | `/errors` | `testbed.TrackingErrors` (JSON) | cooperative (absolute/relative) and joint errors |
-//! | `/controller` | `testbed.ControllerOutputs` (JSON) | σ_min, σ̂, λ, manipulability, saturations |
+//! | `/errors` | `testbed.TrackingErrors` (JSON) | cooperative (absolute/relative) and joint errors (`joint_norm_armN`) |
+//! | `/controller` | `testbed.ControllerOutputs` (JSON) | σ_min, σ̂, λ, saturations per arm (`armN`), manipulability |
 //! | `/reference` | `testbed.Reference` (JSON) | the planar reference of the task |
 
 pub mod live;
@@ -61,19 +61,19 @@ pub const FORCE_ARROW_LIFT: f64 = 0.15;
 /// The arrows' entity in `/scene`; its name says the scale.
 pub const FORCE_ARROWS: &str = "forces (3 mm per N)";
 
-/// The topics written once per tick.
-pub const TICK_TOPICS: [&str; 10] = [
-    "/tf",
-    "/scene",
-    "/arm1/joints",
-    "/arm2/joints",
-    "/arm1/wrench",
-    "/arm2/wrench",
-    "/object/wrench",
-    "/errors",
-    "/controller",
-    "/reference",
-];
+/// The topics a log of `arms` arms writes once per tick, in the order their channels are made.
+pub fn tick_topics(arms: usize) -> Vec<String> {
+    let per_arm = |what: &'static str| (1..=arms).map(move |k| format!("/arm{k}/{what}"));
+    (["/tf", "/scene"].into_iter().map(String::from))
+        .chain(per_arm("joints"))
+        .chain(per_arm("wrench"))
+        .chain(
+            ["/object/wrench", "/errors", "/controller", "/reference"]
+                .into_iter()
+                .map(String::from),
+        )
+        .collect()
+}
 
 /// The topics written once, at the start.
 pub const ONCE_TOPICS: [&str; 2] = ["/robot_description", "/parameters"];
@@ -144,20 +144,21 @@ pub struct Logbook {
     beam: Vec<segments::SegmentShape>,
     tf: Channel<FrameTransforms>,
     scene: Channel<SceneUpdate>,
-    joints: [Arc<RawChannel>; 2],
-    wrench: [Arc<RawChannel>; 2],
+    /// `/armN/joints` and `/armN/wrench`, per arm.
+    joints: Vec<Arc<RawChannel>>,
+    wrench: Vec<Arc<RawChannel>>,
     object: Arc<RawChannel>,
     errors: Arc<RawChannel>,
     controller: Arc<RawChannel>,
     reference: Arc<RawChannel>,
-    joint_names: [Vec<String>; 2],
-    sensor_frames: [String; 2],
+    joint_names: Vec<Vec<String>>,
+    sensor_frames: Vec<String>,
     // Scratch, reused every tick: nothing accumulates per tick.
     buf: Vec<u8>,
     tf_msg: FrameTransforms,
     scene_msg: SceneUpdate,
-    q_full: [Vec<f64>; 2],
-    samples: [Vec<JointSample>; 2],
+    q_full: Vec<Vec<f64>>,
+    samples: Vec<Vec<JointSample>>,
     ticks: u64,
     /// The once-only messages (for late live subscribers) and the live view, if any.
     once: Vec<(Arc<RawChannel>, Vec<u8>)>,
@@ -223,14 +224,9 @@ impl Logbook {
         let robot = combined_robot(&cell)?;
         let beam = segments::shapes(variant)?;
         let (context, writer) = setup::open_writer(path)?;
-        let joint_names = [0, 1].map(|k| {
-            cell.arms[k]
-                .model
-                .joints
-                .iter()
-                .map(|j| j.name.clone())
-                .collect::<Vec<_>>()
-        });
+        let joint_names: Vec<Vec<String>> = (cell.arms.iter())
+            .map(|a| a.model.joints.iter().map(|j| j.name.clone()).collect())
+            .collect();
         let cell_json = cell_json(&cell);
         // The variant as read, every field with its value (defaults filled in).
         let spec_json =
@@ -263,12 +259,15 @@ impl Logbook {
         setup::write_metadata(&writer, info, &cell_json, &spec_json, path)?;
         setup::attach_files(&writer, &robot, info, cell_file, path)?;
         let tf_msg = setup::tf_message(&robot);
-        let sensor_frames = [0, 1].map(|k| {
-            let a = &cell.arms[k];
-            format!("{}{}", urdf::prefix(k), a.model.frames[a.ee_frame].name)
-        });
-        let q_full = [0, 1].map(|k| vec![0.0; cell.arms[k].model.dof()]);
-        let samples = [0, 1].map(|k| vec![JointSample::default(); cell.arms[k].model.dof()]);
+        let sensor_frames = (cell.arms.iter().enumerate())
+            .map(|(k, a)| format!("{}{}", urdf::prefix(k), a.model.frames[a.ee_frame].name))
+            .collect();
+        let q_full = (cell.arms.iter())
+            .map(|a| vec![0.0; a.model.dof()])
+            .collect();
+        let samples = (cell.arms.iter())
+            .map(|a| vec![JointSample::default(); a.model.dof()])
+            .collect();
         let mut log = Self {
             path: path.to_path_buf(),
             context,
@@ -340,7 +339,7 @@ impl Logbook {
         self.fill_joints(tick);
         self.log_tf(tick, ns);
         self.log_scene(tick, ns);
-        for k in 0..2 {
+        for k in 0..self.joints.len() {
             let msg = JointsMessage {
                 names: &self.joint_names[k],
                 samples: &self.samples[k],
@@ -405,7 +404,7 @@ impl Logbook {
     }
 
     fn fill_joints(&mut self, tick: &Tick) {
-        for k in 0..2 {
+        for k in 0..self.samples.len() {
             let truth = tick.truth;
             let n = truth.q[k].len();
             let braked = &self.cell.arms[k].braked;
@@ -560,7 +559,7 @@ impl Logbook {
     }
 
     fn log_wrenches(&mut self, tick: &Tick, ns: u64) {
-        for k in 0..2 {
+        for k in 0..self.wrench.len() {
             let m = &tick.measurement.arms[k];
             let r = tick.truth.ee[k].rotation.inverse();
             let h = &tick.truth.wrench[k];
@@ -674,12 +673,15 @@ impl Logbook {
                 .sum::<f64>()
                 .sqrt()
         };
+        let arms = tick.truth.q.len();
         let msg = TrackingErrors {
             frame_id: frame.into(),
             absolute,
             relative,
-            joint_norm_arm1: joint_norm(0),
-            joint_norm_arm2: joint_norm(1),
+            joint_norm: PerArm {
+                prefix: "joint_norm_",
+                values: (0..arms).map(joint_norm).collect(),
+            },
         };
         log_json(&self.errors, &mut self.buf, &msg, ns);
         let arm = |k: usize| ArmController {
@@ -690,8 +692,10 @@ impl Logbook {
             torque_saturations: tick.truth.torque_saturations[k],
         };
         let msg = ControllerOutputs {
-            arm1: arm(0),
-            arm2: arm(1),
+            arms: PerArm {
+                prefix: "",
+                values: (0..arms).map(arm).collect(),
+            },
             manipulability: tel.manipulability,
         };
         log_json(&self.controller, &mut self.buf, &msg, ns);

@@ -3,7 +3,8 @@
 
 use schemars::JsonSchema;
 use schemars::generate::SchemaSettings;
-use serde::Serialize;
+use serde::ser::SerializeMap;
+use serde::{Serialize, Serializer};
 use serde_json::{Value, json};
 
 /// A JSON schema with every definition inlined (Foxglove resolves no `$ref`).
@@ -11,6 +12,57 @@ pub fn schema_of<T: JsonSchema>() -> Value {
     let settings = SchemaSettings::draft07().with(|o| o.inline_subschemas = true);
     let schema = settings.into_generator().into_root_schema_for::<T>();
     serde_json::to_value(schema).expect("schemas serialise")
+}
+
+/// One value per arm, written into its message as the fields `{prefix}arm1`, `{prefix}arm2`, …
+/// (arms numbered from 1, as the `/armN/…` topics are), so that a plot path names the arm. Its
+/// schema depends on the number of arms: [`schema_with_arms`].
+#[derive(Debug, Clone)]
+pub struct PerArm<T> {
+    pub prefix: &'static str,
+    pub values: Vec<T>,
+}
+
+impl<T: Serialize> Serialize for PerArm<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.values.len()))?;
+        for (k, v) in self.values.iter().enumerate() {
+            map.serialize_entry(&format!("{}arm{}", self.prefix, k + 1), v)?;
+        }
+        map.end()
+    }
+}
+
+/// The schema of message `T` (whose [`PerArm`] field is skipped by its derived schema) with
+/// the per-arm fields `{prefix}arm1 … {prefix}arm{arms}`, each of schema `item` described by
+/// `describe(k)` (k from 1).
+pub fn schema_with_arms<T: JsonSchema>(
+    arms: usize,
+    prefix: &str,
+    item: Value,
+    describe: impl Fn(usize) -> String,
+) -> Value {
+    let mut schema = schema_of::<T>();
+    for k in 1..=arms {
+        let name = format!("{prefix}arm{k}");
+        let mut field = item.clone();
+        field["description"] = json!(describe(k));
+        schema["properties"][&name] = field;
+        if let Some(required) = schema["required"].as_array_mut() {
+            required.push(json!(name));
+        }
+    }
+    schema
+}
+
+/// The schema of `T` as a field of another message (no `$schema`, no title).
+pub fn field_schema<T: JsonSchema>() -> Value {
+    let mut schema = schema_of::<T>();
+    if let Some(o) = schema.as_object_mut() {
+        o.remove("$schema");
+        o.remove("title");
+    }
+    schema
 }
 
 #[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
@@ -126,10 +178,10 @@ pub struct TrackingErrors {
     pub absolute: PoseError,
     /// Relative variables `p_r, ϑ_r`.
     pub relative: PoseError,
-    /// |q_d − q| of arm 1's free joints.
-    pub joint_norm_arm1: f64,
-    /// |q_d − q| of arm 2's free joints.
-    pub joint_norm_arm2: f64,
+    /// `joint_norm_armN`: |q_d − q| of arm N's free joints.
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub joint_norm: PerArm<f64>,
 }
 
 /// One arm's controller outputs.
@@ -150,8 +202,10 @@ pub struct ArmController {
 /// `/controller`: outputs of interest.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct ControllerOutputs {
-    pub arm1: ArmController,
-    pub arm2: ArmController,
+    /// `armN`: arm N's outputs.
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub arms: PerArm<ArmController>,
     /// Manipulability (regulation: |det J₁|·|det J₂| of the planar Jacobians).
     pub manipulability: f64,
 }

@@ -21,6 +21,7 @@ use foxglove::{
 use crate::messages::*;
 use crate::urdf::CombinedRobot;
 use crate::{LogError, LogInfo, Writer};
+use serde_json::json;
 
 /// Creates `path` (and its folder), replacing it, with a non-seeking, zstd-compressed MCAP
 /// writer on a new foxglove context.
@@ -53,8 +54,9 @@ pub(crate) fn open_writer(path: &Path) -> Result<(Arc<Context>, Writer), LogErro
 pub(crate) struct Channels {
     pub tf: Channel<FrameTransforms>,
     pub scene: Channel<SceneUpdate>,
-    pub joints: [Arc<RawChannel>; 2],
-    pub wrench: [Arc<RawChannel>; 2],
+    /// `/armN/joints` and `/armN/wrench`, per arm.
+    pub joints: Vec<Arc<RawChannel>>,
+    pub wrench: Vec<Arc<RawChannel>>,
     pub object: Arc<RawChannel>,
     pub errors: Arc<RawChannel>,
     pub controller: Arc<RawChannel>,
@@ -84,30 +86,39 @@ fn json_channel(
         })
 }
 
-/// The channels on `context`, the `/armN/joints` schemas keyed by `joint_names`.
+/// The channels on `context`, one `/armN/…` pair per arm, the `/armN/joints` schemas keyed
+/// by `joint_names` (per arm). Channel ids follow the order made here: every arm's joints,
+/// every arm's wrench, then the object's and the controller's topics.
 pub(crate) fn channels(
     context: &Arc<Context>,
-    joint_names: &[Vec<String>; 2],
+    joint_names: &[Vec<String>],
     parameters_schema: &serde_json::Value,
     path: &Path,
 ) -> Result<Channels, LogError> {
     let json = |topic: &str, schema_name: &str, schema: &serde_json::Value| {
         json_channel(context, topic, schema_name, schema, path)
     };
-    let joints = [0, 1].map(|k| {
-        let names: Vec<&str> = joint_names[k].iter().map(String::as_str).collect();
-        json(
-            &format!("/arm{}/joints", k + 1),
-            &format!("testbed.ArmJoints.arm{}", k + 1),
-            &joints_schema(&names),
-        )
-    });
-    let [j1, j2] = joints;
+    let arms = joint_names.len();
+    let joints = (joint_names.iter().enumerate())
+        .map(|(k, names)| {
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            json(
+                &format!("/arm{}/joints", k + 1),
+                &format!("testbed.ArmJoints.arm{}", k + 1),
+                &joints_schema(&names),
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let wrench_schema = schema_of::<SensorWrench>();
-    let wrench = [
-        json("/arm1/wrench", "testbed.SensorWrench", &wrench_schema)?,
-        json("/arm2/wrench", "testbed.SensorWrench", &wrench_schema)?,
-    ];
+    let wrench = (1..=arms)
+        .map(|k| {
+            json(
+                &format!("/arm{k}/wrench"),
+                "testbed.SensorWrench",
+                &wrench_schema,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let object = json(
         "/object/wrench",
         "testbed.ObjectWrenches",
@@ -116,12 +127,19 @@ pub(crate) fn channels(
     let errors = json(
         "/errors",
         "testbed.TrackingErrors",
-        &schema_of::<TrackingErrors>(),
+        &schema_with_arms::<TrackingErrors>(
+            arms,
+            "joint_norm_",
+            json!({ "type": "number" }),
+            |k| format!("|q_d − q| of arm {k}'s free joints."),
+        ),
     )?;
     let controller = json(
         "/controller",
         "testbed.ControllerOutputs",
-        &schema_of::<ControllerOutputs>(),
+        &schema_with_arms::<ControllerOutputs>(arms, "", field_schema::<ArmController>(), |k| {
+            format!("Arm {k}'s controller outputs.")
+        }),
     )?;
     let reference = json("/reference", "testbed.Reference", &schema_of::<Reference>())?;
     let description = json(
@@ -135,7 +153,7 @@ pub(crate) fn channels(
     Ok(Channels {
         tf,
         scene,
-        joints: [j1?, j2?],
+        joints,
         wrench,
         object,
         errors,

@@ -11,7 +11,7 @@ use foxglove::schemas::FrameTransforms;
 use mcap::read::Options;
 use mcap::records::Record;
 
-use crate::{ONCE_TOPICS, TICK_TOPICS};
+use crate::{ONCE_TOPICS, tick_topics};
 
 /// What one topic holds.
 #[derive(Debug, Clone, Default)]
@@ -152,40 +152,50 @@ pub fn scan(bytes: &[u8]) -> Scan {
     s
 }
 
+/// `N` of `/armN/{what}` (N ≥ 1), if `topic` is one.
+fn arm_topic<'a>(topic: &'a str, what: &str) -> Option<&'a str> {
+    topic
+        .strip_prefix("/arm")?
+        .strip_suffix(what)?
+        .strip_suffix('/')
+        .filter(|n| n.parse::<usize>().is_ok_and(|n| n >= 1))
+}
+
 /// Expected schema of each topic: (name, schema encoding, message encoding).
-pub fn expected_schema(topic: &str) -> Option<(&'static str, &'static str, &'static str)> {
-    Some(match topic {
-        "/tf" => ("foxglove.FrameTransforms", "protobuf", "protobuf"),
-        "/scene" => ("foxglove.SceneUpdate", "protobuf", "protobuf"),
-        "/robot_description" => ("std_msgs/msg/String", "jsonschema", "json"),
-        "/parameters" => ("testbed.RunParameters", "jsonschema", "json"),
-        "/arm1/joints" => ("testbed.ArmJoints.arm1", "jsonschema", "json"),
-        "/arm2/joints" => ("testbed.ArmJoints.arm2", "jsonschema", "json"),
-        "/arm1/wrench" | "/arm2/wrench" => ("testbed.SensorWrench", "jsonschema", "json"),
-        "/object/wrench" => ("testbed.ObjectWrenches", "jsonschema", "json"),
-        "/errors" => ("testbed.TrackingErrors", "jsonschema", "json"),
-        "/controller" => ("testbed.ControllerOutputs", "jsonschema", "json"),
-        "/reference" => ("testbed.Reference", "jsonschema", "json"),
+pub fn expected_schema(topic: &str) -> Option<(String, &'static str, &'static str)> {
+    if let Some(arm) = arm_topic(topic, "joints") {
+        return Some((format!("testbed.ArmJoints.arm{arm}"), "jsonschema", "json"));
+    }
+    let name = match topic {
+        _ if arm_topic(topic, "wrench").is_some() => "testbed.SensorWrench",
+        "/robot_description" => "std_msgs/msg/String",
+        "/parameters" => "testbed.RunParameters",
+        "/object/wrench" => "testbed.ObjectWrenches",
+        "/errors" => "testbed.TrackingErrors",
+        "/controller" => "testbed.ControllerOutputs",
+        "/reference" => "testbed.Reference",
+        "/tf" => return Some(("foxglove.FrameTransforms".into(), "protobuf", "protobuf")),
+        "/scene" => return Some(("foxglove.SceneUpdate".into(), "protobuf", "protobuf")),
         _ => return None,
-    })
+    };
+    Some((name.into(), "jsonschema", "json"))
 }
 
 /// Frames on `/tf` that are not links of the robot.
 pub const EXTRA_FRAMES: [&str; 2] = ["planar", "object"];
 
-/// What is wrong with a finished log of `ticks` control ticks (empty: nothing).
-pub fn check(s: &Scan, ticks: u64) -> Vec<String> {
+/// What is wrong with a finished log of `ticks` control ticks of a cell of `arms` arms
+/// (empty: nothing).
+pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
     let mut bad = Vec::new();
     if let Some(e) = &s.stream_error {
         bad.push(format!("stream: {e}"));
     }
-    for topic in TICK_TOPICS.iter().chain(&ONCE_TOPICS) {
-        let want = if TICK_TOPICS.contains(topic) {
-            ticks
-        } else {
-            1
-        };
-        let Some(t) = s.topics.get(*topic) else {
+    let per_tick = tick_topics(arms);
+    let once = ONCE_TOPICS.map(String::from);
+    for topic in per_tick.iter().chain(&once) {
+        let want = if per_tick.contains(topic) { ticks } else { 1 };
+        let Some(t) = s.topics.get(topic) else {
             bad.push(format!("{topic}: missing"));
             continue;
         };
@@ -200,7 +210,7 @@ pub fn check(s: &Scan, ticks: u64) -> Vec<String> {
                 t.schema_name.as_str(),
                 t.schema_encoding.as_str(),
                 t.message_encoding.as_str(),
-            ) != (name, enc, msg)
+            ) != (name.as_str(), enc, msg)
         {
             bad.push(format!(
                 "{topic}: schema {} ({}, {}), expected {name} ({enc}, {msg})",
@@ -222,7 +232,7 @@ pub fn check(s: &Scan, ticks: u64) -> Vec<String> {
     }
     if let Some(tf) = s.topics.get("/tf") {
         for (topic, t) in &s.topics {
-            if TICK_TOPICS.contains(&topic.as_str())
+            if per_tick.contains(topic)
                 && (t.first_time, t.last_time) != (tf.first_time, tf.last_time)
             {
                 bad.push(format!("{topic}: time range differs from /tf's"));

@@ -74,7 +74,7 @@ fn logs_read_back_complete_and_valid() {
         let (ticks, _) = log_run(variant, 0.3, &path);
         assert_eq!(ticks, 150);
         let s = scan(&std::fs::read(&path).unwrap());
-        let problems = check(&s, ticks);
+        let problems = check(&s, ticks, 2);
         assert!(problems.is_empty(), "{variant}: {problems:#?}");
         // 2 + 8 + 9 URDF joints (world→bases, arm1's and arm2's) + planar + object.
         assert_eq!(s.tf_transforms, 21);
@@ -328,8 +328,8 @@ fn a_cut_log_streams_up_to_the_cut() {
         last = tf;
         // A cut inside a chunk still yields its first messages (the decoder streams), so the
         // last tick may be partial: every tick topic is within one message of /tf.
-        for t in logbook::TICK_TOPICS {
-            let n = s.topics[t].count;
+        for t in logbook::tick_topics(2) {
+            let n = s.topics[&t].count;
             assert!(n + 1 >= tf && n <= tf, "{frac}: {t}: {n} vs {tf}");
         }
         assert!(s.robot_description.is_some());
