@@ -240,3 +240,198 @@ fn no_library_crate_depends_on_the_command_line() {
         format!("[dependencies]\ntestbed = {{ package = \"{cli}\", path = \"../..\" }}\n");
     assert!(dependency_packages(&renamed).contains(&cli));
 }
+
+/// A line's code: the text before a `//` comment, string literals blanked.
+fn code_of(line: &str) -> String {
+    let mut out = String::new();
+    let mut in_string = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if in_string => {
+                chars.next();
+            }
+            '"' => in_string = !in_string,
+            '/' if !in_string && chars.peek() == Some(&'/') => break,
+            _ if in_string => {}
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// Whether `code` spells a fixed pair `[…; 2]` (an array type or an array repeat).
+fn spells_a_pair(code: &str) -> bool {
+    code.match_indices(';').any(|(i, _)| {
+        let rest = code[i + 1..].trim_start();
+        rest.starts_with('2') && rest[1..].trim_start().starts_with(']')
+    })
+}
+
+/// Whether `code` names an `arm1`/`arm2` identifier (a field `arm1`, `q_arm2`, …).
+fn names_arm_one_or_two(code: &str) -> bool {
+    ["arm1", "arm2"].iter().any(|w| {
+        code.match_indices(w).any(|(i, _)| {
+            code[i + w.len()..]
+                .chars()
+                .next()
+                .is_none_or(|c| !(c.is_alphanumeric() || c == '_'))
+        })
+    })
+}
+
+/// The fixed pairs left in the crates that carry a cell's arms, each with why it is not a pair
+/// of arms: `(file under crates/, a fragment of its line, why)`. The two-grasp objects' kernels
+/// and the two-arm cooperative task keep their pairs until the "Any number" issue gives them
+/// their N-arm forms.
+const PAIRS_THAT_STAY: &[(&str, &str, &str)] = &[
+    (
+        "cell/src/lib.rs",
+        "pub p_a: [f64; 2]",
+        "a point of the plane",
+    ),
+    (
+        "cell/src/lib.rs",
+        "pub p_r: [f64; 2]",
+        "a point of the plane",
+    ),
+    (
+        "scenario/src/spec.rs",
+        "pub p_a: [f64; 2]",
+        "a point of the plane",
+    ),
+    (
+        "scenario/src/spec.rs",
+        "pub p_r: [f64; 2]",
+        "a point of the plane",
+    ),
+    (
+        "scenario/src/spec.rs",
+        "pub range: [f64; 2]",
+        "the F/T range (force, moment)",
+    ),
+    (
+        "scenario/src/spec.rs",
+        "fn ati_range()",
+        "the F/T range (force, moment)",
+    ),
+    (
+        "scenario/src/outcome.rs",
+        "sigma_estimate_start: Vec<[f64; 2]>",
+        "σ̂_m, σ̂_{m−1} of one arm",
+    ),
+    (
+        "scenario/src/kinematic.rs",
+        "sigma_estimate_start: vec![[0.0; 2]; arms]",
+        "σ̂_m, σ̂_{m−1} of each arm",
+    ),
+    (
+        "scenario/src/controllers.rs",
+        "k_p: [[f64; 3]; 2]",
+        "the two-arm tracking law's gain blocks",
+    ),
+    (
+        "scenario/src/controllers.rs",
+        "([[w * w; 3]; 2]",
+        "the two-arm tracking law's gain blocks",
+    ),
+    (
+        "scenario/src/spatial.rs",
+        "frames: &[UnitQuaternion<f64>; 2]",
+        "the two-arm cooperative task",
+    ),
+    (
+        "scenario/src/spatial.rs",
+        "-> [Isometry3<f64>; 2]",
+        "the two-arm cooperative task",
+    ),
+    (
+        "sim/src/reference/closure.rs",
+        "",
+        "the rigid closure of two grasps",
+    ),
+    (
+        "sim/src/reference/mod.rs",
+        "fn pair(",
+        "the two grasps of a held object",
+    ),
+    (
+        "sim/src/reference/mod.rs",
+        "fn beam_step(",
+        "a beam's two clamped ends",
+    ),
+    (
+        "sim/src/rapier/mod.rs",
+        "wrench: [Vector6<f64>; 2]",
+        "a beam's two clamped ends",
+    ),
+];
+
+#[test]
+fn no_fixed_two_arm_pair_in_the_crates_that_carry_the_arms() {
+    let mut pairs = Vec::new();
+    let mut arm_names = Vec::new();
+    for krate in ["scenario", "sim", "logbook", "cell", "python"] {
+        let mut files = Vec::new();
+        rust_files(&root().join(format!("crates/{krate}/src")), &mut files);
+        files.sort();
+        for f in files {
+            let rel = f
+                .strip_prefix(root().join("crates"))
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            let text = std::fs::read_to_string(&f).unwrap();
+            // Unit tests at the end of a file are not the crate's types.
+            let text = text.split("#[cfg(test)]").next().unwrap();
+            for (n, line) in text.lines().enumerate() {
+                let code = code_of(line);
+                if spells_a_pair(&code) {
+                    pairs.push((rel.clone(), n + 1, line.trim().to_string()));
+                }
+                if names_arm_one_or_two(&code) {
+                    arm_names.push(format!("{rel}:{}: {}", n + 1, line.trim()));
+                }
+            }
+        }
+    }
+    assert!(
+        arm_names.is_empty(),
+        "arm1/arm2 names:\n{}",
+        arm_names.join("\n")
+    );
+    let mut used = BTreeSet::new();
+    let unexplained: Vec<String> = pairs
+        .iter()
+        .filter(|(file, _, line)| {
+            let hit = PAIRS_THAT_STAY
+                .iter()
+                .position(|(f, fragment, _)| f == file && line.contains(fragment));
+            hit.map(|i| used.insert(i)).is_none()
+        })
+        .map(|(file, n, line)| format!("{file}:{n}: {line}"))
+        .collect();
+    assert!(
+        unexplained.is_empty(),
+        "fixed pairs: make them a list per arm (or say in PAIRS_THAT_STAY why one is not an arm pair):\n{}",
+        unexplained.join("\n")
+    );
+    let stale: Vec<_> = (0..PAIRS_THAT_STAY.len())
+        .filter(|i| !used.contains(i))
+        .map(|i| PAIRS_THAT_STAY[i])
+        .collect();
+    assert!(
+        stale.is_empty(),
+        "PAIRS_THAT_STAY entries that match nothing: {stale:?}"
+    );
+    // The scan sees what it must: a pair type, an array repeat, a named arm; not a comment or
+    // a string.
+    assert!(spells_a_pair("q: [DVector<f64>; 2],") && spells_a_pair("[0.0;2 ]"));
+    assert!(!spells_a_pair(&code_of("x: Vec<f64>, // [f64; 2] before")));
+    assert!(!spells_a_pair(&code_of(r#"let s = "[f64; 2]";"#)));
+    assert!(names_arm_one_or_two("pub joint_norm_arm1: f64,") && names_arm_one_or_two("arm2: a"));
+    assert!(!names_arm_one_or_two(&code_of(
+        r#"format!("/arm1/joints")"#
+    )));
+    assert!(!names_arm_one_or_two("let arm10 = 0;"));
+}

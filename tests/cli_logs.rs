@@ -168,7 +168,7 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
     // serverInfo, then the advertised channels: the log's topics.
     let mut topics = std::collections::BTreeMap::new();
     let expected: Vec<String> = (logbook::tick_topics(2).into_iter())
-        .chain(logbook::ONCE_TOPICS.map(String::from))
+        .chain(logbook::ONCE_TOPICS.iter().map(|t| t.to_string()))
         .collect();
     while topics.len() < expected.len() {
         let (op, data) = read_frame(&mut s);

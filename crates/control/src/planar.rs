@@ -248,10 +248,10 @@ impl PlanarCell {
     /// The same cell with every link's mass and inertia (and the reflected motor inertias)
     /// scaled by `factor[i]`: an estimate of the dynamic parameters, for the imperfect
     /// arm-gravity compensation of (4.24) and the model-based laws' `M̂`, `Ĉ`.
-    pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
+    pub fn with_scaled_dynamics(&self, factor: &[f64]) -> Self {
         let mut out = self.clone();
         for (arm, f) in out.arms.iter_mut().zip(factor) {
-            scale_dynamics(&mut arm.model, f);
+            scale_dynamics(&mut arm.model, *f);
         }
         out
     }

@@ -170,10 +170,10 @@ impl SpatialCell {
     /// The same cell with each arm's link masses, inertias and rotor inertias scaled by
     /// `factor` (a controller's model of the dynamics, (4.24); as
     /// [`crate::PlanarCell::with_scaled_dynamics`]).
-    pub fn with_scaled_dynamics(&self, factor: [f64; 2]) -> Self {
+    pub fn with_scaled_dynamics(&self, factor: &[f64]) -> Self {
         let mut out = self.clone();
         for (arm, f) in out.arms.iter_mut().zip(factor) {
-            crate::planar::scale_dynamics(&mut arm.model, f);
+            crate::planar::scale_dynamics(&mut arm.model, *f);
         }
         out
     }

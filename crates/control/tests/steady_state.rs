@@ -131,7 +131,7 @@ fn full_filtering_without_loop_gives_zero_internal_wrench() {
 #[test]
 fn imperfect_arm_gravity_leaves_internal_wrench_at_alpha_zero() {
     let plant = cell();
-    let estimate = plant.with_scaled_dynamics([0.9, 1.1]);
+    let estimate = plant.with_scaled_dynamics(&[0.9, 1.1]);
     for law in [joint_law(0.0, None), task_law(0.0, None)] {
         let (ss, reg) = predict(&plant, &estimate, law, &RIGID, OBJECT_MASS);
         println!(
@@ -172,7 +172,7 @@ fn check_closed_form(
     mass_estimate: f64,
 ) {
     let plant = cell();
-    let estimate = plant.with_scaled_dynamics(arm_scale);
+    let estimate = plant.with_scaled_dynamics(&arm_scale);
     let (ss, reg) = predict(&plant, &estimate, law, object, mass_estimate);
     let mass = match object {
         PlanarObject::Rigid { mass } | PlanarObject::Compliant { mass, .. } => *mass,

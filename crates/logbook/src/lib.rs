@@ -76,7 +76,7 @@ pub fn tick_topics(arms: usize) -> Vec<String> {
 }
 
 /// The topics written once, at the start.
-pub const ONCE_TOPICS: [&str; 2] = ["/robot_description", "/parameters"];
+pub const ONCE_TOPICS: &[&str] = &["/robot_description", "/parameters"];
 
 /// `error` and every cause below it: the MCAP writer's message alone ("I/O error from
 /// writing …") hides the operating system's reason (a full disk, say).

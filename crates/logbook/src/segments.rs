@@ -12,7 +12,7 @@ use crate::{LogError, fg_pose, fg_vec};
 
 /// Adjacent segments alternate these two shades (the discretisation shows); blue like the
 /// other objects, apart from the arms' orange, grey and black and the arrows' red and green.
-const SHADES: [Color; 2] = [
+const SHADES: &[Color] = &[
     Color {
         r: 0.2,
         g: 0.5,
@@ -97,7 +97,7 @@ pub(crate) fn draw(
     for (i, (s, p)) in shapes.iter().zip(poses).enumerate() {
         let pose = Some(fg_pose(&(p * s.local)));
         let size = Some(fg_vec(&s.size));
-        let color = Some(SHADES[i % 2]);
+        let color = Some(SHADES[i % SHADES.len()]);
         match s.kind {
             Kind::Cube => entity.cubes.push(CubePrimitive { pose, size, color }),
             Kind::Cylinder => entity.cylinders.push(CylinderPrimitive {

@@ -182,7 +182,7 @@ pub fn expected_schema(topic: &str) -> Option<(String, &'static str, &'static st
 }
 
 /// Frames on `/tf` that are not links of the robot.
-pub const EXTRA_FRAMES: [&str; 2] = ["planar", "object"];
+pub const EXTRA_FRAMES: &[&str] = &["planar", "object"];
 
 /// What is wrong with a finished log of `ticks` control ticks of a cell of `arms` arms
 /// (empty: nothing).
@@ -192,7 +192,7 @@ pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
         bad.push(format!("stream: {e}"));
     }
     let per_tick = tick_topics(arms);
-    let once = ONCE_TOPICS.map(String::from);
+    let once: Vec<String> = ONCE_TOPICS.iter().map(|t| t.to_string()).collect();
     for topic in per_tick.iter().chain(&once) {
         let want = if per_tick.contains(topic) { ticks } else { 1 };
         let Some(t) = s.topics.get(topic) else {

@@ -1,5 +1,7 @@
 //! Python values in (any sequence of numbers: lists, tuples, NumPy arrays), NumPy arrays out.
 
+use control::Pair;
+use control::grasp::BlockPair;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
@@ -60,9 +62,10 @@ pub fn smatrix<const R: usize, const C: usize>(
 }
 
 /// A stacked pair `[x_1; x_2]` of two `M`-vectors, given flat (`2M` numbers) or as two rows; the
-/// answer comes back in the same layout.
+/// answer comes back in the same layout. (The two-arm kinetostatics' own [`Pair`]: these bind
+/// the laws of the thesis' two-arm cell.)
 pub struct PairIn<const M: usize> {
-    pub pair: [SVector<f64, M>; 2],
+    pub pair: Pair<M>,
     pub rows: bool,
 }
 
@@ -93,7 +96,7 @@ pub fn pair<const M: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pair
 /// A pair back to Python in the layout it came in.
 pub fn pair_out<'py, const M: usize>(
     py: Python<'py>,
-    p: &[SVector<f64, M>; 2],
+    p: &Pair<M>,
     rows: bool,
 ) -> Bound<'py, PyAny> {
     if rows {
@@ -131,7 +134,7 @@ pub fn dmatrix_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray
 /// Two `R × C` blocks as one `(2, R, C)` array.
 pub fn blocks_out<'py, const R: usize, const C: usize>(
     py: Python<'py>,
-    b: &[SMatrix<f64, R, C>; 2],
+    b: &BlockPair<R, C>,
 ) -> Bound<'py, PyArray3<f64>> {
     Array3::from_shape_fn((2, R, C), |(a, i, k)| b[a][(i, k)]).into_pyarray(py)
 }

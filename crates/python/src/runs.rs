@@ -165,33 +165,33 @@ impl Scenario {
     }
 }
 
-/// The signals of a run, recorded at every control tick.
+/// The signals of a run, recorded at every control tick; per-arm signals one list per arm.
 struct Recorder {
     plane: robot::plane::PlanarFrame,
     t: Vec<f64>,
-    q: [Vec<f64>; 2],
-    qd: [Vec<f64>; 2],
-    q_measured: [Vec<f64>; 2],
-    qd_measured: [Vec<f64>; 2],
-    tau: [Vec<f64>; 2],
-    tau_command: [Vec<f64>; 2],
-    wrench_sensed: [Vec<f64>; 2],
-    wrench_true: [Vec<f64>; 2],
+    q: Vec<Vec<f64>>,
+    qd: Vec<Vec<f64>>,
+    q_measured: Vec<Vec<f64>>,
+    qd_measured: Vec<Vec<f64>>,
+    tau: Vec<Vec<f64>>,
+    tau_command: Vec<Vec<f64>>,
+    wrench_sensed: Vec<Vec<f64>>,
+    wrench_true: Vec<Vec<f64>>,
     h_int_world: Vec<f64>,
     h_int_planar: Vec<f64>,
     h_int_measured: Vec<f64>,
     task_error: Vec<f64>,
-    joint_error: [Vec<f64>; 2],
+    joint_error: Vec<Vec<f64>>,
     reference: Vec<f64>,
     closure: Vec<f64>,
-    dofs: [usize; 2],
+    dofs: Vec<usize>,
     task_len: usize,
     wrench_len: usize,
 }
 
 impl Recorder {
-    fn new(plane: robot::plane::PlanarFrame) -> Self {
-        let e = || [Vec::new(), Vec::new()];
+    fn new(plane: robot::plane::PlanarFrame, arms: usize) -> Self {
+        let e = || vec![Vec::new(); arms];
         Self {
             plane,
             t: Vec::new(),
@@ -210,7 +210,7 @@ impl Recorder {
             joint_error: e(),
             reference: Vec::new(),
             closure: Vec::new(),
-            dofs: [0, 0],
+            dofs: vec![0; arms],
             task_len: 0,
             wrench_len: 0,
         }
@@ -218,11 +218,12 @@ impl Recorder {
 
     fn tick(&mut self, k: &Tick) {
         let tel = k.telemetry;
-        self.dofs = tel.dofs;
+        let arms = self.dofs.len();
+        self.dofs.copy_from_slice(&tel.dofs[..arms]);
         self.task_len = tel.space.task_error_len();
         self.wrench_len = tel.space.wrench_len();
         self.t.push(k.time);
-        for i in 0..2 {
+        for i in 0..arms {
             let m = &k.measurement.arms[i];
             self.q[i].extend(k.truth.q[i].iter());
             self.qd[i].extend(k.truth.qd[i].iter());
@@ -255,19 +256,20 @@ impl Recorder {
 
     fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let pair = |v: [Vec<f64>; 2], cols: [usize; 2]| -> PyResult<Bound<'py, PyTuple>> {
-            let [a, b] = v;
-            PyTuple::new(py, [table(py, a, cols[0]), table(py, b, cols[1])])
+        // One array per arm, `cols[k]` columns for arm k.
+        let per_arm = |v: Vec<Vec<f64>>, cols: &[usize]| -> PyResult<Bound<'py, PyTuple>> {
+            PyTuple::new(py, v.into_iter().zip(cols).map(|(a, &n)| table(py, a, n)))
         };
+        let wrench_cols = vec![6; self.dofs.len()];
         d.set_item("t", vec_out(py, self.t))?;
-        d.set_item("q", pair(self.q, self.dofs)?)?;
-        d.set_item("qd", pair(self.qd, self.dofs)?)?;
-        d.set_item("q_measured", pair(self.q_measured, self.dofs)?)?;
-        d.set_item("qd_measured", pair(self.qd_measured, self.dofs)?)?;
-        d.set_item("tau", pair(self.tau, self.dofs)?)?;
-        d.set_item("tau_command", pair(self.tau_command, self.dofs)?)?;
-        d.set_item("wrench_sensed", pair(self.wrench_sensed, [6, 6])?)?;
-        d.set_item("wrench_true", pair(self.wrench_true, [6, 6])?)?;
+        d.set_item("q", per_arm(self.q, &self.dofs)?)?;
+        d.set_item("qd", per_arm(self.qd, &self.dofs)?)?;
+        d.set_item("q_measured", per_arm(self.q_measured, &self.dofs)?)?;
+        d.set_item("qd_measured", per_arm(self.qd_measured, &self.dofs)?)?;
+        d.set_item("tau", per_arm(self.tau, &self.dofs)?)?;
+        d.set_item("tau_command", per_arm(self.tau_command, &self.dofs)?)?;
+        d.set_item("wrench_sensed", per_arm(self.wrench_sensed, &wrench_cols)?)?;
+        d.set_item("wrench_true", per_arm(self.wrench_true, &wrench_cols)?)?;
         d.set_item("h_int_world", table(py, self.h_int_world, 6))?;
         d.set_item("h_int_planar", table(py, self.h_int_planar, 3))?;
         d.set_item(
@@ -278,7 +280,7 @@ impl Recorder {
             "task_error",
             table(py, self.task_error, self.task_len.max(1)),
         )?;
-        d.set_item("joint_error", pair(self.joint_error, self.dofs)?)?;
+        d.set_item("joint_error", per_arm(self.joint_error, &self.dofs)?)?;
         d.set_item("reference", table(py, self.reference, 6))?;
         d.set_item("closure_residual", table(py, self.closure, 2))?;
         Ok(d)
@@ -431,7 +433,7 @@ impl Scenario {
         let law = controller.map(PyLaw::new).transpose()?;
         let failure = law.as_ref().map(|l| l.failure.clone());
         let external = law.map(|l| Box::new(l) as Box<dyn scenario::run::ExternalLaw>);
-        let mut rec = Recorder::new(cell.plane);
+        let mut rec = Recorder::new(cell.plane, cell.arms.len());
         let (result, log) = py.detach(|| {
             let mut log = out_dir
                 .as_ref()

@@ -146,9 +146,10 @@ pub struct ControllerSpec {
     #[serde(default)]
     pub h_int_d: Option<[f64; 3]>,
     /// The controller's estimate of each arm's link masses and inertias, as a factor of the
-    /// true ones: `[1, 1]` is perfect arm-gravity compensation, anything else is (4.24).
-    #[serde(default = "exact_arms")]
-    pub arm_mass_estimate: [f64; 2],
+    /// true ones, one per arm of the cell: 1 is perfect arm-gravity compensation, anything else
+    /// is (4.24). Every factor 1 when omitted.
+    #[serde(default)]
+    pub arm_mass_estimate: Option<Vec<f64>>,
     /// The controller's estimate of the object mass, kg (4.17); the true mass when omitted.
     #[serde(default)]
     pub object_mass_estimate: Option<f64>,
@@ -181,10 +182,6 @@ pub struct ControllerSpec {
     pub delay: usize,
 }
 
-fn exact_arms() -> [f64; 2] {
-    [1.0, 1.0]
-}
-
 /// How a tracking law's feedback becomes torques ([`control::Feedback`]).
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -211,7 +208,7 @@ const SHARED: [&str; 7] = [
 
 /// The gains of stiffness feedback, refused with inertia feedback (and the reverse).
 const STIFFNESS_GAINS: [&str; 4] = ["kp", "kd", "kp_absolute", "kp_relative"];
-const INERTIA_GAINS: [&str; 2] = ["bandwidth", "damping_ratio"];
+const INERTIA_GAINS: &[&str] = &["bandwidth", "damping_ratio"];
 
 /// The fields of `[controller]` a kind takes beyond [`SHARED`].
 pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
@@ -291,7 +288,7 @@ pub fn check_fields(
     ) {
         let stiffness = c.get("feedback").and_then(|v| v.as_str()) == Some("stiffness");
         let (refused, other) = if stiffness {
-            (&INERTIA_GAINS[..], "inertia")
+            (INERTIA_GAINS, "inertia")
         } else {
             (&STIFFNESS_GAINS[..], "stiffness")
         };
@@ -346,13 +343,15 @@ pub struct ControllerContext {
     pub resolver_quantum: Option<f64>,
     /// `arms = "whole"`: the laws of dimension 6 (their loop has a torsion gain).
     pub whole_arms: bool,
+    /// The number of arms of the cell.
+    pub arms: usize,
 }
 
 /// The controller's estimates of the dynamics, (4.17) and (4.24).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Estimates {
-    /// Factor on each arm's link masses and inertias.
-    pub arm_mass: [f64; 2],
+    /// Factor on each arm's link masses and inertias, one per arm.
+    pub arm_mass: Vec<f64>,
     /// Object mass, kg; `null`: the true mass.
     pub object_mass: Option<f64>,
     /// Object moment of inertia about the plane's normal, kg·m² (tracking laws); `null`: the
@@ -514,7 +513,7 @@ impl ResolvedController {
     pub fn resolve(c: &ControllerSpec, context: &ControllerContext) -> Self {
         let kd = c.kd.unwrap_or(diag(ThesisGains::joint_kd()));
         let estimates = Estimates {
-            arm_mass: c.arm_mass_estimate,
+            arm_mass: (c.arm_mass_estimate.clone()).unwrap_or_else(|| vec![1.0; context.arms]),
             object_mass: c.object_mass_estimate,
             object_inertia: c.object_inertia_estimate,
         };

@@ -128,16 +128,16 @@ impl SpatialTask {
     }
 }
 
-/// The spatial set-up of a kinematic run: both full models placed in the cell, the CLIK
-/// parameters, the start and the task.
+/// The spatial set-up of a kinematic run: the full models placed in the cell (one per arm), the
+/// CLIK parameters, the start and the task.
 #[derive(Debug, Clone)]
 pub struct KinematicSetup {
-    pub arms: [SpatialArm; 2],
+    pub arms: Vec<SpatialArm>,
     /// (3.8) without the secondary term (`redundancy_gain = None`).
     pub params: ClikParams,
     /// `k_c` of the phases with the secondary task.
     pub k_c: f64,
-    pub q0: [DVector<f64>; 2],
+    pub q0: Vec<DVector<f64>>,
     /// Residual `max(|e_a|, |e_r|)` of the start solve against the file's `start.pose` (0
     /// without one).
     pub start_residual: f64,
@@ -161,11 +161,11 @@ fn pose_of(p: &CooperativePoseSpec) -> (Isometry3<f64>, Isometry3<f64>) {
 /// damped least squares, 10 s of iterations), with arm 2's first joint (the slide) locked at
 /// its seed value. Returns the joints and the residual `max(|e_a|, |e_r|)` of (3.3)–(3.4).
 pub fn solve_start(
-    arms: &[SpatialArm; 2],
-    seed: &[DVector<f64>; 2],
+    arms: &[SpatialArm],
+    seed: &[DVector<f64>],
     absolute: &Isometry3<f64>,
     relative: &Isometry3<f64>,
-) -> Result<([DVector<f64>; 2], f64), ControlError> {
+) -> Result<(Vec<DVector<f64>>, f64), ControlError> {
     let slide = seed[1][0];
     let locked = lock_joints(&arms[1].model, &[(0, slide)])?;
     let sub = [arms[0].clone(), SpatialArm::new(locked, arms[1].base)?];
@@ -185,7 +185,7 @@ pub fn solve_start(
     let mut q2 = vec![slide];
     q2.extend(c.q()[1].iter());
     Ok((
-        [c.q()[0].clone(), DVector::from_vec(q2)],
+        vec![c.q()[0].clone(), DVector::from_vec(q2)],
         e_a.norm().max(e_r.norm()),
     ))
 }
@@ -209,23 +209,31 @@ impl KinematicSetup {
         else {
             return Err(bad("controller.kind", "not a kinematic controller".into()));
         };
-        let arms = [0, 1].map(|k| {
-            let a = &cell.arms[k];
-            SpatialArm {
+        let arms: Vec<SpatialArm> = (cell.arms.iter())
+            .map(|a| SpatialArm {
                 model: a.model.clone(),
                 base: a.base,
                 ee: a.ee_frame,
-            }
-        });
+            })
+            .collect();
         let start = kin
             .start
             .as_ref()
             .ok_or_else(|| bad("spatial.start", "missing".into()))?;
-        let seed = [&start.q_arm1, &start.q_arm2];
-        for (k, (q, arm)) in seed.iter().zip(&arms).enumerate() {
+        if start.q.len() != arms.len() {
+            return Err(bad(
+                "spatial.start.q",
+                format!(
+                    "{} joint lists for a cell of {} arms (one per arm)",
+                    start.q.len(),
+                    arms.len()
+                ),
+            ));
+        }
+        for (k, (q, arm)) in start.q.iter().zip(&arms).enumerate() {
             if q.len() != arm.model.dof() {
                 return Err(bad(
-                    &format!("spatial.start.q_arm{}", k + 1),
+                    &format!("spatial.start.q[{k}]"),
                     format!(
                         "`{}` has {} joints, got {}",
                         arm.model.name,
@@ -235,7 +243,11 @@ impl KinematicSetup {
                 ));
             }
         }
-        let seed = seed.map(|q| DVector::from_column_slice(q));
+        let seed: Vec<DVector<f64>> = start
+            .q
+            .iter()
+            .map(|q| DVector::from_column_slice(q))
+            .collect();
         let (q0, start_residual) = match &start.pose {
             None => (seed, 0.0),
             Some(p) => {
@@ -266,8 +278,8 @@ impl KinematicSetup {
             }),
             period: CONTROL_PERIOD,
         };
-        let clik = Clik::new(arms.clone(), params, q0.clone())
-            .map_err(|e| bad("controller", e.to_string()))?;
+        let clik =
+            two_arm_clik(&arms, params, &q0).map_err(|e| bad("controller", e.to_string()))?;
         let (absolute, relative) = clik.cooperative_pose();
         let phases = kin.phases.iter().map(SpatialPhase::from).collect();
         Ok(Self {
@@ -284,13 +296,13 @@ impl KinematicSetup {
         })
     }
 
-    /// The CLIK at joints `q`, with or without the secondary task.
-    pub fn clik(&self, q: [DVector<f64>; 2], secondary: bool) -> Result<Clik, ControlError> {
+    /// The CLIK at joints `q` (one vector per arm), with or without the secondary task.
+    pub fn clik(&self, q: &[DVector<f64>], secondary: bool) -> Result<Clik, ControlError> {
         let params = ClikParams {
             redundancy_gain: secondary.then_some(self.k_c),
             ..self.params
         };
-        Clik::new(self.arms.clone(), params, q)
+        two_arm_clik(&self.arms, params, q)
     }
 
     /// The plant configuration: the full models with their URDF collision geometry (Rapier
@@ -300,6 +312,21 @@ impl KinematicSetup {
             .map(|(a, q0)| crate::spec::plant_arm(a, &a.model, q0.as_slice()))
             .collect();
         spec.plant_config(arms, ObjectModel::None)
+    }
+}
+
+/// The thesis' CLIK of two arms (3.8) on the cell's arms and joints `q`, refused for another
+/// number of arms (its cooperative variables are the two-arm ones of (3.3)–(3.4)).
+fn two_arm_clik(
+    arms: &[SpatialArm],
+    params: ClikParams,
+    q: &[DVector<f64>],
+) -> Result<Clik, ControlError> {
+    match (arms, q) {
+        ([a1, a2], [q1, q2]) => {
+            Clik::new([a1.clone(), a2.clone()], params, [q1.clone(), q2.clone()])
+        }
+        _ => Err(ControlError::ArmCount { arms: arms.len() }),
     }
 }
 
@@ -322,7 +349,7 @@ pub struct ClikTasked {
 impl ClikTasked {
     pub fn new(setup: KinematicSetup) -> Result<Self, ControlError> {
         let secondary = setup.task.secondary_task(0.0);
-        let clik = setup.clik(setup.q0.clone(), secondary)?;
+        let clik = setup.clik(&setup.q0, secondary)?;
         let (reference, active) = setup.task.at(0.0);
         Ok(Self {
             setup,
@@ -351,7 +378,7 @@ impl Controller for ClikTasked {
         let want = active.is_some_and(|k| task.phases[k].secondary_task);
         if want != self.secondary {
             self.secondary = want;
-            self.clik = self.setup.clik(self.clik.q().clone(), want)?;
+            self.clik = self.setup.clik(&self.clik.q().clone(), want)?;
         }
         self.clik.set_reference(reference);
         self.clik.update(m, cmd)?;
@@ -402,6 +429,7 @@ impl<'a> KinematicRun<'a> {
         let config = setup.plant_config(spec, cell);
         let ticks = (spec.duration / CONTROL_PERIOD).round() as usize;
         let (a0, r0) = (setup.task.absolute, setup.task.relative);
+        let arms = setup.arms.len();
         let out = KinematicOutcome {
             q_start: setup
                 .q0
@@ -413,10 +441,10 @@ impl<'a> KinematicRun<'a> {
             start_rot_a: rotation_vector(&a0.rotation),
             start_p_r1: r0.translation.vector.into(),
             start_rot_r1: rotation_vector(&r0.rotation),
-            sigma_min_start: vec![0.0; 2],
-            sigma_min_min: vec![f64::INFINITY; 2],
-            sigma_estimate_start: vec![[0.0; 2]; 2],
-            max_damping: vec![0.0; 2],
+            sigma_min_start: vec![0.0; arms],
+            sigma_min_min: vec![f64::INFINITY; arms],
+            sigma_estimate_start: vec![[0.0; 2]; arms],
+            max_damping: vec![0.0; arms],
             manipulability_min: f64::INFINITY,
             ..KinematicOutcome::default()
         };
@@ -578,7 +606,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         out.servo_ki = gains(|p| &p.ki);
         out.servo_kd = gains(|p| &p.kd);
         if ticks == 0 {
-            out.sigma_min_min = vec![0.0; 2];
+            out.sigma_min_min.fill(0.0);
             out.manipulability_min = 0.0;
         }
         // Settled: over the final window the task is met (|e_t| < 1e-4) and the axes sit on

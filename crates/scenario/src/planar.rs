@@ -49,7 +49,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
     let law = resolved
         .planar_scheme()
         .map_err(|(field, e)| bad(field, e.to_string()))?;
-    let estimates = *resolved.estimates().ok_or_else(|| {
+    let estimates = resolved.estimates().ok_or_else(|| {
         bad(
             "controller.kind",
             "kinematic control has no planar regulator".into(),
@@ -61,7 +61,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
     // The controller works with its own estimate of the dynamics, (4.17) and (4.24); the
     // returned cell is the true one, for the predictor.
     // Its friction model (the tracking laws' F̂) is the plant's: none on a frictionless plant.
-    let mut estimate = model.with_scaled_dynamics(estimates.arm_mass);
+    let mut estimate = model.with_scaled_dynamics(&estimates.arm_mass);
     if !spec.plant.friction {
         estimate = estimate.without_friction();
     }
@@ -73,7 +73,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
 }
 
 /// The planar start `q_planar` of the cell's two arms as the planar laws take it.
-fn planar_start(q_planar: &[[f64; 3]]) -> [nalgebra::Vector3<f64>; 2] {
+fn planar_start(q_planar: &[[f64; 3]]) -> control::Pair<3> {
     [q_planar[0].into(), q_planar[1].into()]
 }
 
@@ -398,7 +398,8 @@ struct MotionSums {
     until: f64,
     mass: f64,
     errors: [RmsPeakSum; 4],
-    internal: [RmsPeakSum; 2],
+    internal_force: RmsPeakSum,
+    internal_moment: RmsPeakSum,
     inertial: RmsPeakSum,
     residual: RmsPeakSum,
     /// `(p_C, h_ext − g_e)` of the last two ticks, planar.
@@ -427,8 +428,8 @@ impl MotionSums {
         self.errors[3].add(angle(e[5]));
         let w = &tick.internal_world;
         let h = plane.wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into());
-        self.internal[0].add(h.x.hypot(h.y));
-        self.internal[1].add(h.z);
+        self.internal_force.add(h.x.hypot(h.y));
+        self.internal_moment.add(h.z);
         let truth = tick.truth;
         let (p1, p2) = (
             truth.ee[0].translation.vector,
@@ -461,8 +462,8 @@ impl MotionSums {
             absolute_orientation_error: self.errors[1].figures(),
             relative_position_error: self.errors[2].figures(),
             relative_orientation_error: self.errors[3].figures(),
-            internal_force: self.internal[0].figures(),
-            internal_moment: self.internal[1].figures(),
+            internal_force: self.internal_force.figures(),
+            internal_moment: self.internal_moment.figures(),
             inertial_force: self.inertial.figures(),
             external_residual: self.residual.figures(),
         })
@@ -481,7 +482,8 @@ impl<'a> PlanarRun<'a> {
             until: task.motion_time().min(spec.duration),
             mass: object_inertia(variant).0,
             errors: Default::default(),
-            internal: Default::default(),
+            internal_force: Default::default(),
+            internal_moment: Default::default(),
             inertial: RmsPeakSum::default(),
             residual: RmsPeakSum::default(),
             history: Vec::with_capacity(3),

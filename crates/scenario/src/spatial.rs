@@ -205,7 +205,7 @@ impl SpatialSetup {
         let truth = SpatialCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
         let q0 = truth.from_full(&cell.start_config.q_full);
         let resolved = &variant.controller;
-        let estimates = *resolved
+        let estimates = resolved
             .estimates()
             .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
         let law = spatial_law(resolved).map_err(|(f, e)| bad(f, e.to_string()))?;
@@ -213,7 +213,7 @@ impl SpatialSetup {
             ObjectSpec::Rigid { mass, .. } => mass,
             _ => 0.0,
         };
-        let model = truth.with_scaled_dynamics(estimates.arm_mass);
+        let model = truth.with_scaled_dynamics(&estimates.arm_mass);
         let reg = SpatialRegulator::new(
             model,
             law,
@@ -249,7 +249,7 @@ impl SpatialSetup {
         let guess = *reg.joint_references();
         let ss = predict_spatial(&mut reg, &self.truth, &object, &guess)?;
         // The law's errors at the equilibrium (its telemetry).
-        reg.torque_at(&ss.q, &[SVector::zeros(); 2], &ss.wrench)?;
+        reg.torque_at(&ss.q, &Pair::default(), &ss.wrench)?;
         Ok(Predicted {
             state: ss,
             telemetry: *reg.telemetry(),

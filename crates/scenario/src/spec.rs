@@ -115,7 +115,7 @@ impl std::fmt::Display for PlantKind {
 
 impl PlantKind {
     /// Every plant, in the order `--plant` lists them.
-    pub const ALL: [PlantKind; 2] = [PlantKind::Rapier, PlantKind::Reference];
+    pub const ALL: &[PlantKind] = &[PlantKind::Rapier, PlantKind::Reference];
 
     /// The plant of this kind built from `config` (the one place a plant is chosen).
     pub fn build(self, config: &sim::PlantConfig) -> Result<Box<dyn sim::Plant>, sim::PlantError> {
@@ -500,14 +500,14 @@ pub struct SpatialTaskSpec {
 }
 
 /// The start of a spatial task: joint positions, and optionally the cooperative pose to solve
-/// for from them (CLIK with the slide of arm 2 locked at its value in `q_arm2`).
+/// for from them (CLIK with the slide of arm 2 locked at its value in `q[1]`).
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpatialStartSpec {
-    /// Arm 1's six joints (rad): the start, or the seed of the solve.
-    pub q_arm1: Vec<f64>,
-    /// Arm 2's slide (m) then six joints (rad).
-    pub q_arm2: Vec<f64>,
+    /// Every joint of each arm, one list per arm in the cell's order (rad, m for a slide): the
+    /// start, or the seed of the solve. In the thesis' cell arm 1's six joints, then arm 2's
+    /// slide and six joints.
+    pub q: Vec<Vec<f64>>,
     #[serde(default)]
     pub pose: Option<CooperativePoseSpec>,
 }
@@ -620,12 +620,14 @@ impl RunSpec {
             .join(&self.cell)
     }
 
-    /// The controller of this run, every default worked out ([`ResolvedController`]).
-    pub fn controller(&self) -> ResolvedController {
+    /// The controller of this run in a cell of `arms` arms, every default worked out
+    /// ([`ResolvedController`]).
+    pub fn controller(&self, arms: usize) -> ResolvedController {
         let context = ControllerContext {
             servo_bandwidth: self.plant.servo_bandwidth,
             resolver_quantum: self.sensor.resolver_quantum,
             whole_arms: RunKind::of(self) == RunKind::SpatialRegulation,
+            arms,
         };
         ResolvedController::resolve(&self.controller, &context)
     }
@@ -998,16 +1000,12 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             ));
         }
     }
-    if c.arm_mass_estimate
-        .iter()
-        .any(|v| !(v.is_finite() && *v > 0.0))
+    if let Some(factors) = &c.arm_mass_estimate
+        && factors.iter().any(|v| !(v.is_finite() && *v > 0.0))
     {
         return Err((
             "controller.arm_mass_estimate".into(),
-            format!(
-                "factors must be finite and > 0, got {:?}",
-                c.arm_mass_estimate
-            ),
+            format!("factors must be finite and > 0, got {factors:?}"),
         ));
     }
     if let Some(m) = c.object_mass_estimate {
@@ -1325,10 +1323,10 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
             "missing: kinematic control starts from its own joint positions".into(),
         ));
     };
-    for (field, q) in [("q_arm1", &s.q_arm1), ("q_arm2", &s.q_arm2)] {
+    for (k, q) in s.q.iter().enumerate() {
         if q.iter().any(|v| !v.is_finite()) {
             return Err((
-                format!("spatial.start.{field}"),
+                format!("spatial.start.q[{k}]"),
                 "every entry must be finite".into(),
             ));
         }

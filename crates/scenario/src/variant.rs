@@ -54,6 +54,19 @@ impl Variant {
         cell_file: PathBuf,
         cell: Arc<Cell>,
     ) -> Result<Self, InputError> {
+        let arms = cell.arms.len();
+        if let Some(factors) = &spec.controller.arm_mass_estimate
+            && factors.len() != arms
+        {
+            return Err(InputError::new(
+                file,
+                format!("variants (`{}`).controller.arm_mass_estimate", spec.name),
+                format!(
+                    "{} factors for a cell of {arms} arms (one per arm)",
+                    factors.len()
+                ),
+            ));
+        }
         let ee = &cell.start_config.ee;
         let beam = spec
             .object
@@ -62,7 +75,7 @@ impl Variant {
             .map(Arc::new);
         let mut variant = Self {
             beam,
-            controller: spec.controller(),
+            controller: spec.controller(arms),
             kind: RunKind::of(spec),
             spec: spec.clone(),
             file: file.to_path_buf(),

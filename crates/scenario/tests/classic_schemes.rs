@@ -169,7 +169,7 @@ fn rigid_leader_follower_squeezes_with_the_follower_stiffness_alone() {
     let mut forces = Vec::new();
     for plant in ["rapier", "reference"] {
         let c = case("compress-5mm", "leader-follower-rigid", plant);
-        let ResolvedController::LeaderFollower { k_p_follower, .. } = c.spec.controller() else {
+        let ResolvedController::LeaderFollower { k_p_follower, .. } = c.spec.controller(2) else {
             panic!("a leader/follower variant");
         };
         let (model, goal) = model_and_goal(&c);

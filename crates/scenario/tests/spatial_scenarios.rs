@@ -391,7 +391,7 @@ fn bad_spatial_variants_are_refused_naming_the_field() {
         ),
         ("speed=2.0", "speed", "[spatial]"),
         (
-            "spatial.start={q_arm1=[0.0], q_arm2=[0.0]}",
+            "spatial.start={q=[[0.0], [0.0]]}",
             "spatial.start",
             "cell's start",
         ),

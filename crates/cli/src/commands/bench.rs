@@ -396,7 +396,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 closure_rad: r.closure.1,
                 internal_force_n: r.internal_force,
             };
-            for plant in PlantKind::ALL.into_iter().filter(|p| wants(p.name())) {
+            for &plant in PlantKind::ALL.iter().filter(|p| wants(p.name())) {
                 let steps = if plant.has_substeps() {
                     &substeps[..]
                 } else {

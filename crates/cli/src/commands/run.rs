@@ -23,7 +23,7 @@ pub struct Args {
     #[arg(long)]
     pub variant: Vec<String>,
     /// Override the plant of every variant.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(PlantKind::ALL.map(PlantKind::name)))]
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(PlantKind::ALL.iter().map(|p| p.name())))]
     pub plant: Option<String>,
     /// Override the simulated duration, s.
     #[arg(long, allow_hyphen_values = true)]

@@ -43,7 +43,7 @@ pub(super) fn beam_steady_states(md: &mut String) -> Result<(), Error> {
     ];
     let mut rows = Vec::new();
     let mut window = None;
-    for plant in PlantKind::ALL {
+    for &plant in PlantKind::ALL {
         let (scenario, runs) = run_variants(
             "compress-5mm-beam",
             &[format!("plant.kind=\"{plant}\"")],

@@ -7,7 +7,7 @@ use super::*;
 pub(super) fn spatial_section(md: &mut String) -> Result<(), Error> {
     let mut rows = Vec::new();
     let mut order = Vec::new();
-    for plant in PlantKind::ALL {
+    for &plant in PlantKind::ALL {
         let (scenario, runs) = run_variants(
             "spatial-squeeze",
             &[format!("plant.kind=\"{plant}\"")],
