@@ -525,11 +525,42 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
             vec!["--set", "controller.arm_mass_estimate=[1.0, -1.0]"],
             vec!["controller.arm_mass_estimate"],
         ),
+        (
+            "a mass estimate for one arm of two",
+            Box::new(same),
+            Box::new(same),
+            vec!["--set", "controller.arm_mass_estimate=[1.0]"],
+            vec![
+                "controller.arm_mass_estimate",
+                "one factor per arm: 1 given, the cell has 2 arms",
+            ],
+        ),
     ];
     assert!(cases.len() >= 20);
     for (name, edit, edit_cell, extra, needles) in &cases {
         assert_rejected(name, edit.as_ref(), edit_cell.as_ref(), extra, needles);
     }
+}
+
+#[test]
+fn a_kinematic_start_needs_one_joint_list_per_arm() {
+    let out = scratch("scenarios", "start-per-arm");
+    let o = run(&[
+        "clik-redundant",
+        "--set",
+        "spatial.start.q=[[0.0]]",
+        "--duration",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("spatial.start.q: one joint list per arm: 1 given, the cell has 2 arms"),
+        "{err}"
+    );
+    assert!(!out.join("clik-redundant/summary.json").exists());
 }
 
 #[test]

@@ -224,7 +224,7 @@ impl KinematicSetup {
             return Err(bad(
                 "spatial.start.q",
                 format!(
-                    "{} joint lists for a cell of {} arms (one per arm)",
+                    "one joint list per arm: {} given, the cell has {} arms",
                     start.q.len(),
                     arms.len()
                 ),

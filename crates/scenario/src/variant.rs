@@ -62,7 +62,7 @@ impl Variant {
                 file,
                 format!("variants (`{}`).controller.arm_mass_estimate", spec.name),
                 format!(
-                    "{} factors for a cell of {arms} arms (one per arm)",
+                    "one factor per arm: {} given, the cell has {arms} arms",
                     factors.len()
                 ),
             ));
