@@ -612,23 +612,14 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         // Settled: over the final window the task is met (|e_t| < 1e-4) and the axes sit on
         // their references (|q_r − q| < 1e-3 rad).
         let settled = ticks > 0 && self.window_task_max < 1e-4 && out.final_servo_error < 1e-3;
-        let truth = lp.plant.truth();
-        let spec = self.spec;
-        Ok(Outcome {
-            name: spec.name.clone(),
-            description: spec.description.clone(),
-            space: spec.controller.kind,
-            object: spec.object.kind(),
-            plant: spec.plant.kind,
+        Ok(Outcome::of_run(
+            self.spec,
+            lp.plant.as_ref(),
             settled,
-            sensor_saturated: false,
-            torque_saturations: truth.torque_saturations.to_vec(),
-            runaway_peaks: lp.plant.core().runaway.peaks,
-            sim_time_s: truth.time,
-            wall_time_s: 0.0,
-            figures: Figures::Kinematic {
+            false,
+            Figures::Kinematic {
                 kinematic: Box::new(out),
             },
-        })
+        ))
     }
 }

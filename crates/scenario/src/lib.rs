@@ -7,6 +7,7 @@ pub mod experiment;
 pub mod kinematic;
 pub mod outcome;
 pub mod planar;
+mod regulation;
 pub mod run;
 pub mod sampling;
 pub mod spatial;

@@ -335,6 +335,32 @@ pub struct Regulation {
 }
 
 impl Outcome {
+    /// The outcome of the run of `spec` that ended on `plant` (its truth and runaway peaks), with
+    /// its kind's `figures` (the wall clock is the caller's to stamp).
+    pub(crate) fn of_run(
+        spec: &crate::spec::RunSpec,
+        plant: &dyn sim::Plant,
+        settled: bool,
+        sensor_saturated: bool,
+        figures: Figures,
+    ) -> Self {
+        let truth = plant.truth();
+        Self {
+            name: spec.name.clone(),
+            description: spec.description.clone(),
+            space: spec.controller.kind,
+            object: spec.object.kind(),
+            plant: spec.plant.kind,
+            settled,
+            sensor_saturated,
+            torque_saturations: truth.torque_saturations.clone(),
+            runaway_peaks: plant.core().runaway.peaks,
+            sim_time_s: truth.time,
+            wall_time_s: 0.0,
+            figures,
+        }
+    }
+
     /// A regulation run's steady state and prediction (planar or spatial).
     pub fn regulation(&self) -> Option<&Regulation> {
         match &self.figures {

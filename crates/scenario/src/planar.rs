@@ -1,6 +1,6 @@
 //! Planar regulation runs (thesis §6.4): the braked arms (joints 2, 3, 5) closed through the
-//! object, a planar law following the task's phases, the steady state over the final window and
-//! the predictor's equilibrium beside it.
+//! object, a planar law following the task's phases, the predictor's equilibrium, and the planar
+//! dimension ([`Planar`]) of the one regulation experiment ([`crate::regulation`]).
 
 use control::{
     ControlError, Controller, PlanarCell, PlanarObject, PlanarRegulator, PlanarScheme, Telemetry,
@@ -10,17 +10,12 @@ use cooperative::Grasp;
 use cooperative::planar::PlanarCooperative;
 use nalgebra::{DVector, Vector6};
 use ports::{Command, Measurement};
-use sim::{Plant, PlantConfig};
+use sim::PlantConfig;
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::closed_loop::ClosedLoop;
-use crate::controllers::ResolvedController;
-use crate::outcome::{
-    Figures, MotionFigures, Outcome, Regulation, RmsPeakSum, RunError, Steady, Tick, WindowSums,
-    internal_world, regulation_settled,
-};
-use crate::sampling::Sampling;
+use crate::outcome::{Figures, MotionFigures, RmsPeakSum, RunError, Steady, Tick};
+use crate::regulation::{Dimension, Layout, RegulationHeader, Window};
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
 use crate::variant::{RunKind, Variant};
@@ -376,19 +371,15 @@ fn steady_of(
     s
 }
 
-/// A planar regulation run in progress: its set-up and the steady-state window's sums.
-pub(crate) struct PlanarRun<'a> {
+/// The planar dimension of the regulation experiment ([`crate::regulation`]): the planar laws
+/// on the thesis' planar cell (joints 1, 4, 6 and the slide braked), each tick sampled as the
+/// [`Steady`] figures themselves ([`Steady::flat`]), and the figures of the motion.
+pub(crate) struct Planar<'a> {
     variant: &'a Variant,
-    spec: &'a RunSpec,
     cell: &'a Cell,
     model: PlanarCell,
     config: PlantConfig,
     law: Option<PlanarTasked>,
-    resolved: ResolvedController,
-    /// The window's sums of the steady figures ([`Steady::flat`]), the spread of the planar internal
-    /// force (entries 6..9).
-    window: WindowSums,
-    saturated: bool,
     motion: MotionSums,
 }
 
@@ -470,7 +461,7 @@ impl MotionSums {
     }
 }
 
-impl<'a> PlanarRun<'a> {
+impl<'a> Planar<'a> {
     pub(crate) fn new(
         variant: &'a Variant,
         external: Option<Box<dyn ExternalLaw>>,
@@ -492,118 +483,71 @@ impl<'a> PlanarRun<'a> {
         if let Some(external) = external {
             law = law.with_external(external);
         }
-        let period = ports::CONTROL_PERIOD;
-        let ticks = (spec.duration / period).round() as usize;
         Ok(Self {
             variant,
-            spec,
             cell,
             model,
             config: plant_config(spec, cell),
             law: Some(law),
-            resolved: variant.controller.clone(),
-            window: WindowSums::new(
-                ticks,
-                spec.steady_state_window,
-                period,
-                Steady::LEN,
-                &Steady::PLANAR_FORCE.collect::<Vec<_>>(),
-            ),
-            saturated: false,
             motion,
         })
     }
 }
 
-impl crate::experiment::Experiment for PlanarRun<'_> {
+impl Dimension for Planar<'_> {
     type Law = PlanarTasked;
 
     fn plant_config(&self) -> &PlantConfig {
         &self.config
     }
 
-    fn law(&mut self) -> Result<PlanarTasked, RunError> {
-        Ok(self.law.take().expect("the law is taken once"))
+    fn take_law(&mut self) -> PlanarTasked {
+        self.law.take().expect("the law is taken once")
     }
 
-    fn sampling(&self) -> Sampling {
-        let c = &self.spec.controller;
-        Sampling::new(c.velocity, c.delay, ports::CONTROL_PERIOD)
+    fn layout(&self) -> Layout {
+        Layout {
+            len: Steady::LEN,
+            force: Steady::PLANAR_FORCE,
+            errors: Steady::TASK_ERRORS,
+            spread: Steady::PLANAR_FORCE.collect(),
+        }
     }
 
-    fn observe(
-        &mut self,
-        tick: usize,
-        lp: &ClosedLoop<dyn Plant, PlanarTasked>,
-        on_tick: &mut dyn FnMut(&Tick),
-    ) {
-        let m = &lp.measurement;
-        let world = internal_world(lp.plant.truth());
-        self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
-        let tick_view = Tick {
-            time: m.time,
-            measurement: m,
-            telemetry: lp.controller.telemetry(),
-            truth: lp.plant.truth(),
-            reference: lp.controller.reference(),
-            spatial_reference: None,
-            command: &lp.command,
-            internal_world: world,
-        };
+    fn sample(&self, world: &Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]) {
+        out.copy_from_slice(&steady_of(telemetry, world, &self.cell.plane).flat());
+    }
+
+    fn reference(&self, law: &PlanarTasked) -> PlanarCooperative {
+        *law.reference()
+    }
+
+    fn observe(&mut self, tick: &Tick) {
         self.motion.observe(
-            &tick_view,
+            tick,
             &self.cell.plane,
             robot::model::STANDARD_GRAVITY,
             ports::CONTROL_PERIOD,
         );
-        on_tick(&tick_view);
-        if tick >= self.window.start() {
-            let v = steady_of(lp.controller.telemetry(), &world, &self.cell.plane).flat();
-            self.window.add(tick, &v);
-        }
     }
 
-    fn finish(
+    fn figures(
         self,
-        lp: ClosedLoop<dyn Plant, PlanarTasked>,
-        ticks: usize,
-    ) -> Result<Outcome, RunError> {
-        let spec = self.spec;
-        let mean = self.window.mean(ticks);
-        let drift = self.window.drift();
-        let spread = self.window.std(ticks);
-        let window_std = [spread[0], spread[1], spread[2]];
-        let (force, errors) = (Steady::PLANAR_FORCE, Steady::TASK_ERRORS);
-        let settled = regulation_settled(
-            (&mean[force.clone()], &window_std, &drift[force]),
-            (&mean[errors.clone()], &drift[errors]),
-        );
-        let truth = lp.plant.truth();
-        let law = &lp.controller;
-        let predicted = predict(self.variant, &self.model, &law.law, law.task(), truth.time)?;
-        Ok(Outcome {
-            name: spec.name.clone(),
-            description: spec.description.clone(),
-            space: spec.controller.kind,
-            object: spec.object.kind(),
-            plant: spec.plant.kind,
-            settled,
-            sensor_saturated: self.saturated,
-            torque_saturations: truth.torque_saturations.to_vec(),
-            runaway_peaks: lp.plant.core().runaway.peaks,
-            sim_time_s: truth.time,
-            wall_time_s: 0.0,
-            figures: Figures::Planar {
-                regulation: Regulation {
-                    alpha: self.resolved.alpha(),
-                    force_loop: self.resolved.force_loop(),
-                    steady_state: Steady::from_flat(&mean),
-                    drift: Steady::from_flat(&drift),
-                    window_std,
-                    predicted,
-                },
-                motion: self.motion.figures(),
-            },
+        law: &PlanarTasked,
+        time: f64,
+        window: Window,
+        header: RegulationHeader,
+    ) -> Result<Figures, RunError> {
+        let predicted = predict(self.variant, &self.model, &law.law, law.task(), time)?;
+        let spread = &window.spread;
+        Ok(Figures::Planar {
+            regulation: header.regulation(
+                Steady::from_flat(&window.mean),
+                Steady::from_flat(&window.drift),
+                [spread[0], spread[1], spread[2]],
+                predicted,
+            ),
+            motion: self.motion.figures(),
         })
     }
 }

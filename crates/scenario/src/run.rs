@@ -18,6 +18,7 @@ pub use crate::planar::ExternalLaw;
 
 use crate::closed_loop::{ClosedLoop, StepError};
 use crate::experiment::Experiment;
+use crate::regulation::RegulationRun;
 use crate::spec::RunSpec;
 use crate::variant::{RunKind, Variant};
 
@@ -98,7 +99,8 @@ pub fn run_variant(
             if external.is_some() {
                 return Err(refuse("arms", "runs the whole arms"));
             }
-            drive(crate::spatial::SpatialRun::new(variant)?, variant, on_tick)?
+            let whole_arms = crate::spatial::Spatial::new(variant)?;
+            drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
         }
         RunKind::Kinematic => {
             if external.is_some() {
@@ -110,11 +112,10 @@ pub fn run_variant(
                 on_tick,
             )?
         }
-        RunKind::PlanarRegulation => drive(
-            crate::planar::PlanarRun::new(variant, external)?,
-            variant,
-            on_tick,
-        )?,
+        RunKind::PlanarRegulation => {
+            let planar = crate::planar::Planar::new(variant, external)?;
+            drive(RegulationRun::new(variant, planar), variant, on_tick)?
+        }
     };
     outcome.wall_time_s = wall.elapsed().as_secs_f64();
     Ok(outcome)

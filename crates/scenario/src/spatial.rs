@@ -18,21 +18,17 @@ use control::{
     ControlError, Controller, InternalForceLoop, KinetostaticFiltering, Pair, SpatialCell,
     SpatialLaw, SpatialRegulator, TaskSpaceFiltering, Telemetry,
 };
-use cooperative::planar::PlanarFrame;
+use cooperative::planar::{PlanarCooperative, PlanarFrame};
 use nalgebra::{Isometry3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
-use sim::{Plant, PlantConfig};
+use sim::PlantConfig;
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::closed_loop::ClosedLoop;
 use crate::controllers::{ArmJointGains, ResolvedController};
 use crate::kinematic::{SpatialPhase, SpatialTask};
-use crate::outcome::{
-    Figures, Outcome, Regulation, RmsPeakSum, RunError, SpatialFigures, Steady, Tick, WindowSums,
-    internal_world, regulation_settled,
-};
-use crate::sampling::Sampling;
+use crate::outcome::{Figures, RmsPeakSum, RunError, SpatialFigures, Steady, Tick};
+use crate::regulation::{Dimension, Layout, RegulationHeader, Window};
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::variant::Variant;
 
@@ -352,27 +348,23 @@ fn steady(v: &[f64], cell: &Cell, truth: &SpatialCell) -> Steady {
     s
 }
 
-/// A spatial regulation run in progress.
-pub(crate) struct SpatialRun<'a> {
+/// The whole-arm dimension of the regulation experiment ([`crate::regulation`]): the laws of
+/// dimension 6 on the twelve revolute joints, each tick sampled as [`sample`] (the 6-D figures
+/// and the internal wrench's planar projection), and the six components over the motion.
+pub(crate) struct Spatial<'a> {
     spec: &'a RunSpec,
     cell: &'a Cell,
     setup: SpatialSetup,
     law: Option<SpatialTasked>,
-    resolved: ResolvedController,
-    /// The window's sums of [`sample`]s, the spread of [`SPREAD`].
-    window: WindowSums,
-    saturated: bool,
     /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
     motion_until: f64,
     motion: [RmsPeakSum; 6],
 }
 
-impl<'a> SpatialRun<'a> {
+impl<'a> Spatial<'a> {
     pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let setup = SpatialSetup::new(variant)?;
-        let period = ports::CONTROL_PERIOD;
-        let ticks = (spec.duration / period).round() as usize;
         Ok(Self {
             motion_until: setup.law.task().motion_time().min(spec.duration),
             motion: Default::default(),
@@ -380,84 +372,69 @@ impl<'a> SpatialRun<'a> {
             setup,
             spec,
             cell,
-            resolved: variant.controller.clone(),
-            window: WindowSums::new(ticks, spec.steady_state_window, period, SUMS, &SPREAD),
-            saturated: false,
         })
     }
 }
 
-impl crate::experiment::Experiment for SpatialRun<'_> {
+impl Dimension for Spatial<'_> {
     type Law = SpatialTasked;
 
     fn plant_config(&self) -> &PlantConfig {
         &self.setup.config
     }
 
-    fn law(&mut self) -> Result<SpatialTasked, RunError> {
-        Ok(self.law.take().expect("the law is taken once"))
+    fn take_law(&mut self) -> SpatialTasked {
+        self.law.take().expect("the law is taken once")
     }
 
-    fn sampling(&self) -> Sampling {
-        let c = &self.spec.controller;
-        Sampling::new(c.velocity, c.delay, ports::CONTROL_PERIOD)
+    fn layout(&self) -> Layout {
+        Layout {
+            len: SUMS,
+            force: 0..6,
+            errors: 6..18,
+            spread: SPREAD.to_vec(),
+        }
     }
 
-    fn observe(
-        &mut self,
-        tick: usize,
-        lp: &ClosedLoop<dyn Plant, SpatialTasked>,
-        on_tick: &mut dyn FnMut(&Tick),
-    ) {
-        let m = &lp.measurement;
-        let world = internal_world(lp.plant.truth());
-        self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
-        on_tick(&Tick {
-            time: m.time,
-            measurement: m,
-            telemetry: lp.controller.telemetry(),
-            truth: lp.plant.truth(),
-            reference: &self.cell.start,
-            spatial_reference: None,
-            command: &lp.command,
-            internal_world: world,
-        });
+    fn sample(&self, world: &nalgebra::Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]) {
+        out.copy_from_slice(&sample(world, telemetry, &self.cell.plane));
+    }
+
+    /// The cell's planar start, which the log's `/reference` then holds throughout.
+    fn reference(&self, _law: &SpatialTasked) -> PlanarCooperative {
+        self.cell.start
+    }
+
+    fn observe(&mut self, tick: &Tick) {
         // From the first tick after a step (at t = 0 the plants' wrenches are their guesses).
-        if m.time > 0.0 && m.time <= self.motion_until + 1e-9 {
-            for (sum, x) in self.motion.iter_mut().zip(world.iter()) {
+        if tick.time > 0.0 && tick.time <= self.motion_until + 1e-9 {
+            for (sum, x) in self.motion.iter_mut().zip(tick.internal_world.iter()) {
                 sum.add(*x);
             }
         }
-        if tick >= self.window.start() {
-            let v = sample(&world, lp.controller.telemetry(), &self.cell.plane);
-            self.window.add(tick, &v);
-        }
     }
 
-    fn finish(
+    fn figures(
         self,
-        lp: ClosedLoop<dyn Plant, SpatialTasked>,
-        ticks: usize,
-    ) -> Result<Outcome, RunError> {
-        let spec = self.spec;
-        let mean = self.window.mean(ticks);
-        let drift = self.window.drift();
-        let spread = self.window.std(ticks);
+        _law: &SpatialTasked,
+        time: f64,
+        window: Window,
+        header: RegulationHeader,
+    ) -> Result<Figures, RunError> {
+        let Window {
+            mean,
+            drift,
+            spread,
+        } = window;
         let window_std: [f64; 6] = spread[..6].try_into().expect("six components");
-        // Settled as a planar run, on all six internal components and twelve task errors.
-        let settled = regulation_settled(
-            (&mean[..6], &window_std, &drift[..6]),
-            (&mean[6..18], &drift[6..18]),
-        );
-        let truth = lp.plant.truth();
         // From the set-up's law, not the run's (whose inverse kinematics started from other
         // references): the prediction is the variant's alone, as `predict_steady` gives it.
         let predicted = self
             .setup
             .predict(&self.setup.law)
             .map_err(|error| RunError::Control {
-                variant: spec.name.clone(),
-                time: truth.time,
+                variant: self.spec.name.clone(),
+                time,
                 error,
             })?;
         let p = &predicted.state;
@@ -480,30 +457,15 @@ impl crate::experiment::Experiment for SpatialRun<'_> {
         for k in 0..2 {
             figures.predicted_q[6 * k..6 * k + 6].copy_from_slice(p.q[k].as_slice());
         }
-        let planar_std = [spread[6], spread[7], spread[8]];
-        Ok(Outcome {
-            name: spec.name.clone(),
-            description: spec.description.clone(),
-            space: spec.controller.kind,
-            object: spec.object.kind(),
-            plant: spec.plant.kind,
-            settled,
-            sensor_saturated: self.saturated,
-            torque_saturations: truth.torque_saturations.to_vec(),
-            runaway_peaks: lp.plant.core().runaway.peaks,
-            sim_time_s: truth.time,
-            wall_time_s: 0.0,
-            figures: Figures::Spatial {
-                regulation: Regulation {
-                    alpha: self.resolved.alpha(),
-                    force_loop: self.resolved.force_loop(),
-                    steady_state: steady(&mean, self.cell, &self.setup.truth),
-                    drift: steady(&drift, self.cell, &self.setup.truth),
-                    window_std: planar_std,
-                    predicted: steady(&p_sample, self.cell, &self.setup.truth),
-                },
-                spatial: Box::new(figures),
-            },
+        let (cell, truth) = (self.cell, &self.setup.truth);
+        Ok(Figures::Spatial {
+            regulation: header.regulation(
+                steady(&mean, cell, truth),
+                steady(&drift, cell, truth),
+                [spread[6], spread[7], spread[8]],
+                steady(&p_sample, cell, truth),
+            ),
+            spatial: Box::new(figures),
         })
     }
 }
