@@ -94,7 +94,8 @@ impl std::fmt::Display for ControllerKind {
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
-    #[serde(alias = "space")]
+    /// Decoded by [`take_kind`] (the strict reading sees the table without it).
+    #[serde(skip_deserializing, default = "kind_taken_before")]
     pub kind: ControllerKind,
     /// Kinetostatic filtering weight, eq. (4.5)/(5.20), in [0, 1] (joint, operational).
     #[serde(default)]
@@ -257,14 +258,36 @@ pub fn is_shared(key: &str) -> bool {
     SHARED.contains(&key)
 }
 
-/// The law a variant's merged table names (`controller.kind`, or its old name `space`):
-/// decoded once, before the strict reading, for the fields each law takes ([`check_fields`])
-/// and the task a kinematic run needs. `None` without a `[controller]` kind, or with one no law
-/// has (the strict reading then names it).
-pub fn table_kind(table: &toml::Table) -> Option<ControllerKind> {
-    let c = table.get("controller")?.as_table()?;
-    let kind = c.get("kind").or_else(|| c.get("space"))?.as_str()?;
-    toml::Value::String(kind.to_string()).try_into().ok()
+/// The placeholder of [`ControllerSpec::kind`] while the strict reading runs: `take_kind`'s
+/// kind replaces it before anything reads the spec.
+fn kind_taken_before() -> ControllerKind {
+    ControllerKind::Joint
+}
+
+/// The law a variant's merged table names (`controller.kind`, or its old name `space`), taken
+/// out of the table: the one place a controller kind is decoded, before the strict reading, for
+/// the fields each law takes ([`check_fields`]), the task a kinematic run needs and the
+/// [`ControllerSpec`] the strict reading completes. `Ok(None)` without a `[controller]` table
+/// (the strict reading names it); `(field, reason)` for a missing or unknown kind, in serde's
+/// words as the strict reading gave them.
+pub fn take_kind(table: &mut toml::Table) -> Result<Option<ControllerKind>, (String, String)> {
+    let Some(toml::Value::Table(c)) = table.get_mut("controller") else {
+        return Ok(None);
+    };
+    if c.contains_key("kind") && c.contains_key("space") {
+        return Err((
+            "controller.space".into(),
+            "`space` is the old name of `kind`: give one of them".into(),
+        ));
+    }
+    let (key, value) = match (c.remove("kind"), c.remove("space")) {
+        (Some(v), _) => ("kind", v),
+        (None, Some(v)) => ("space", v),
+        (None, None) => return Err(("controller".into(), "missing field `kind`".into())),
+    };
+    ControllerKind::deserialize(value)
+        .map(Some)
+        .map_err(|e| (format!("controller.{key}"), e.message().to_string()))
 }
 
 /// Refuses a field of `[controller]` that its kind (`kind`, [`table_kind`]) does not take:
@@ -276,12 +299,6 @@ pub fn check_fields(
     let (Some(toml::Value::Table(c)), Some(kind)) = (table.get("controller"), kind) else {
         return Ok(());
     };
-    if c.contains_key("kind") && c.contains_key("space") {
-        return Err((
-            "controller.space".into(),
-            "`space` is the old name of `kind`: give one of them".into(),
-        ));
-    }
     if matches!(
         kind,
         ControllerKind::JointTracking | ControllerKind::OperationalTracking

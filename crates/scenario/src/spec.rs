@@ -745,23 +745,27 @@ impl Scenario {
             for o in overrides.iter().filter(|_| picked) {
                 apply_override(&mut table, o).map_err(|why| err(format!("--set {o}"), why))?;
             }
-            let kind = crate::controllers::table_kind(&table);
-            fill_kinematic_defaults(&mut table, kind);
             let at = table
                 .get("name")
                 .and_then(|v| v.as_str())
                 .map_or(format!("variants[{k}]"), |n| {
                     format!("variants[{k}] (`{n}`)")
                 });
+            let kind = crate::controllers::take_kind(&mut table)
+                .map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
+            fill_kinematic_defaults(&mut table, kind);
             crate::controllers::check_fields(&table, kind)
                 .map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
-            let run: RunSpec = serde_path_to_error::deserialize(toml::Value::Table(table))
+            let mut run: RunSpec = serde_path_to_error::deserialize(toml::Value::Table(table))
                 .map_err(|e| {
                     err(
                         format!("{at}.{}", e.path()),
                         e.inner().message().to_string(),
                     )
                 })?;
+            if let Some(kind) = kind {
+                run.controller.kind = kind;
+            }
             validate(&run).map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
             if runs.iter().any(|r: &RunSpec| r.name == run.name) {
                 return Err(err(
