@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::{root, run, scratch, stderr};
+use common::{root, run, scratch, stderr, stdout};
 use runner::sweep::csv_rows;
 
 fn write_sweep(dir: &Path, body: &str) -> PathBuf {
@@ -77,6 +77,32 @@ fn rows_are_the_single_runs_whatever_the_jobs_or_the_shards() {
         .iter()
         .map(|p| p.join("study").to_str().unwrap().to_string())
         .collect();
+    // Into a folder of their own (`--out`): the shards stay as they were.
+    let shard_table = table(&parts[0]);
+    let joined = dir.join("joined");
+    let j = joined.join("study");
+    let o = sweep(&[
+        "merge",
+        &merged[0],
+        &merged[1],
+        &merged[2],
+        "--out",
+        j.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(t, table(&joined), "shards merged into --out");
+    assert_eq!(shard_table, table(&parts[0]), "the first shard left alone");
+    assert!(stdout(&o).contains(&j.join("table.csv").display().to_string()));
+    // An option merge does not use is refused, naming it; nothing is merged.
+    let o = sweep(&["merge", &merged[0], &merged[1], "--jobs", "2"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("sweep merge does not use --jobs"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(shard_table, table(&parts[0]));
+    // Without --out, into the first folder.
     let o = sweep(&["merge", &merged[0], &merged[1], &merged[2]]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(t, table(&parts[0]), "merged shards");
@@ -182,7 +208,7 @@ values = [8.0]
     );
     let o = sweep(&[f, "--jobs", "2", "--out", killed.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let said = common::stdout(&o);
+    let said = stdout(&o);
     assert!(
         said.contains(&format!("({} this run)", 16 - before.len())),
         "only the rest runs: {said}"
@@ -405,7 +431,7 @@ fn a_slurm_job_array_gives_the_table_of_one_local_run() {
         cluster.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let said = common::stdout(&o);
+    let said = stdout(&o);
     let merge_id = said
         .split("merge ")
         .nth(1)

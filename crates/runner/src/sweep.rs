@@ -645,14 +645,16 @@ pub fn csv_rows(text: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// `sweep merge <dir>…`: the points of every folder into the first, then its table. Returns
-/// what to tell the user.
-pub fn merge(dirs: &[PathBuf]) -> Result<String, Error> {
+/// `sweep merge <dir>… [--out <folder>]`: the points of every folder into `into` (a new or
+/// existing output folder of the same sweep; the first folder when `None`), then its table. The
+/// other folders are left as they were. Returns what to tell the user.
+pub fn merge(dirs: &[PathBuf], into: Option<&Path>) -> Result<String, Error> {
     let Some(first) = dirs.first() else {
         return Err(Error::BadInput(
             "sweep merge: give the output folders to join".into(),
         ));
     };
+    let target = into.unwrap_or(first);
     let manifests: Vec<Manifest> = dirs
         .iter()
         .map(|d| {
@@ -673,20 +675,32 @@ pub fn merge(dirs: &[PathBuf]) -> Result<String, Error> {
             )));
         }
     }
-    for d in &dirs[1..] {
+    if target != first.as_path()
+        && let Some(m) = read_manifest(target)?
+        && m.sweep_sha256 != manifests[0].sweep_sha256
+    {
+        return Err(Error::BadInput(format!(
+            "{}: another sweep than {} (sweep files differ): not merged",
+            target.join("sweep.json").display(),
+            first.join("sweep.json").display()
+        )));
+    }
+    let points = target.join("points");
+    std::fs::create_dir_all(&points).map_err(Error::file(&points, FileAction::Create))?;
+    for d in dirs.iter().filter(|d| d.as_path() != target) {
         for r in done_rows(d)? {
-            let target = first.join(format!("points/{}.json", r.index));
-            if !target.exists() {
+            let point = points.join(format!("{}.json", r.index));
+            if !point.exists() {
                 let text = serde_json::to_vec_pretty(&r).expect("plain data serialises");
-                write_atomic(&target, &text)?;
+                write_atomic(&point, &text)?;
             }
         }
     }
     let mut m = manifests.into_iter().next().expect("one at least");
     m.done.clear();
-    let count = write_outputs(first, m)?;
+    let count = write_outputs(target, m)?;
     Ok(format!(
         "merged: {count} points; table: {}",
-        first.join("table.csv").display()
+        target.join("table.csv").display()
     ))
 }

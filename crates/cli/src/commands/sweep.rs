@@ -11,7 +11,8 @@ use runner::sweep::{SlurmOptions, SweepOptions};
 pub struct Args {
     /// A sweep in sweeps/ or a path to a sweep file; or `merge` followed by output folders.
     pub sweep: String,
-    /// With `merge`: the output folders of the shards, the first one receiving the others.
+    /// With `merge`: the output folders of the shards, joined into `--out` (or, without it,
+    /// into the first one).
     pub dirs: Vec<PathBuf>,
     /// Points run in parallel (default: the available cores).
     #[arg(long)]
@@ -19,9 +20,10 @@ pub struct Args {
     /// Run only the points whose index is K modulo N, `K/N`.
     #[arg(long)]
     pub shard: Option<String>,
-    /// Output folder; the sweep writes <out>/<sweep>/.
-    #[arg(long, default_value = "out/sweeps")]
-    pub out: PathBuf,
+    /// Output folder; the sweep writes <out>/<sweep>/ (default out/sweeps). With `merge`: the
+    /// merged folder itself.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Also write each point's MCAP log, <out>/<sweep>/logs/<index>/<variant>.mcap.
     #[arg(long)]
     pub keep_logs: bool,
@@ -53,9 +55,44 @@ pub struct Args {
     pub metric: Option<String>,
 }
 
+/// The options `args` gives that `subcommand` does not use, as their flags.
+fn unused_options(args: &Args, uses: &[&str]) -> Vec<&'static str> {
+    let given = [
+        ("--jobs", args.jobs.is_some()),
+        ("--shard", args.shard.is_some()),
+        ("--out", args.out.is_some()),
+        ("--keep-logs", args.keep_logs),
+        ("--slurm", args.slurm),
+        ("--x", args.x.is_some()),
+        ("--y", args.y.is_some()),
+        ("--metric", args.metric.is_some()),
+    ];
+    given
+        .into_iter()
+        .filter(|(flag, on)| *on && !uses.contains(flag))
+        .map(|(flag, _)| flag)
+        .collect()
+}
+
 pub fn run_sweep(args: &Args) -> Result<(), Error> {
+    let uses: &[&str] = match args.sweep.as_str() {
+        "merge" => &["--out"],
+        "plot" => &["--x", "--y", "--metric"],
+        _ => &["--jobs", "--shard", "--out", "--keep-logs", "--slurm"],
+    };
+    let unused = unused_options(args, uses);
+    if !unused.is_empty() {
+        let what = match args.sweep.as_str() {
+            "merge" | "plot" => format!("sweep {}", args.sweep),
+            _ => "a sweep run".to_string(),
+        };
+        return Err(Error::BadInput(format!(
+            "{what} does not use {}",
+            unused.join(", ")
+        )));
+    }
     let said = match args.sweep.as_str() {
-        "merge" => runner::sweep::merge(&args.dirs)?,
+        "merge" => runner::sweep::merge(&args.dirs, args.out.as_deref())?,
         "plot" => report::sweep_plot::plot(
             &args.dirs,
             args.x.as_ref(),
@@ -72,7 +109,7 @@ pub fn run_sweep(args: &Args) -> Result<(), Error> {
             let options = SweepOptions {
                 jobs: args.jobs,
                 shard: args.shard.clone(),
-                out: args.out.clone(),
+                out: args.out.clone().unwrap_or_else(|| "out/sweeps".into()),
                 keep_logs: args.keep_logs,
                 slurm: args.slurm.then(|| SlurmOptions {
                     shards: args.shards,
