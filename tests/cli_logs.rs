@@ -213,3 +213,58 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
     let problems = check(&scan(&bytes), 750, 2);
     assert!(problems.is_empty(), "{problems:#?}");
 }
+
+/// Runs the command line with `args`, killed (and the test failed) if it takes over `limit`:
+/// a run that must fail before it simulates would otherwise run for its whole duration.
+fn run_within(args: &[&str], limit: Duration) -> std::process::Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
+        .args(args)
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("{args:?} still running after {limit:?}: it simulated before failing");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_fails_before_the_first_step() {
+    // /dev/full is a file: nothing can be made under it. A simulated day would take hours of
+    // wall clock: the run ends within the limit only by failing before it steps.
+    for (args, path) in [
+        (
+            vec![
+                "compress-5mm",
+                "--duration",
+                "86400",
+                "--out",
+                "/dev/full/out",
+            ],
+            "/dev/full/out/compress-5mm",
+        ),
+        (
+            vec![
+                "spatial-squeeze",
+                "--duration",
+                "86400",
+                "--out",
+                "/dev/full/out",
+            ],
+            "/dev/full/out/spatial-squeeze",
+        ),
+    ] {
+        let o = run_within(&args, Duration::from_secs(30));
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(path) && err.contains("cannot create"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

@@ -802,6 +802,14 @@ impl VariantLog {
         &self.path
     }
 
+    /// The log, or why it could not be created (for a caller that refuses to run without it).
+    pub fn opened(self) -> Result<Self, LogError> {
+        match self.error {
+            Some(e) if self.log.is_none() => Err(e),
+            _ => Ok(self),
+        }
+    }
+
     /// The open log, if no error stopped it.
     pub fn logbook(&self) -> Option<&Logbook> {
         self.log.as_ref()

@@ -75,15 +75,25 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
             runs.len()
         )));
     }
+    // Every file the run writes is made (or probed) before the first step: a folder that cannot
+    // take them fails here, whatever the duration.
+    std::fs::create_dir_all(&out_dir).map_err(Error::file(&out_dir, FileAction::Create))?;
+    let file = out_dir.join("summary.json");
+    probe_writable(&file)?;
+    // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
+    let logs = runs
+        .iter()
+        .map(|variant| open_log(&scenario.name, variant, &out_dir).opened())
+        .collect::<Result<Vec<_>, _>>()?;
     let (_, pool) = runner::pool(args.jobs)?;
     let bars = std::io::stderr()
         .is_terminal()
         .then(indicatif::MultiProgress::new);
-    // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
     let log_errors = std::sync::Mutex::new(Vec::<logbook::LogError>::new());
     let results: Vec<Result<Outcome, RunError>> = pool.install(|| {
         runs.par_iter()
-            .map(|variant| {
+            .zip(logs.into_par_iter())
+            .map(|(variant, mut log)| {
                 let spec = &variant.spec;
                 let ticks = (spec.duration / ports::CONTROL_PERIOD).round() as u64;
                 let bar = bars.as_ref().map(|m| {
@@ -97,7 +107,6 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     b.set_prefix(spec.name.clone());
                     b
                 });
-                let mut log = open_log(&scenario.name, variant, &out_dir);
                 if args.live {
                     match log.serve_live(args.port, args.pace == Pace::Realtime) {
                         Ok(port) => eprintln!(
@@ -150,8 +159,6 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         sign_convention: SIGN_CONVENTION,
         variants: entries,
     };
-    std::fs::create_dir_all(&out_dir).map_err(Error::file(&out_dir, FileAction::Create))?;
-    let file = out_dir.join("summary.json");
     let text =
         serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
     std::fs::write(&file, text).map_err(Error::file(&file, FileAction::Write))?;
@@ -164,6 +171,15 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         return Err(Error::Diverged(diverged));
     }
     Ok(())
+}
+
+/// Whether `file` can be written, by creating and removing a file beside it (the file itself is
+/// written only at the end, so that a run stopped before leaves none).
+fn probe_writable(file: &std::path::Path) -> Result<(), Error> {
+    let probe = file.with_extension(format!("probe{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(Error::file(file, FileAction::Write))
 }
 
 fn print_table(scenario: &Scenario, entries: &[VariantSummary]) {
