@@ -2,6 +2,8 @@
 """Validates run-scenario's MCAP logs with readers independent of the Rust code.
 
 Usage: validate_logs.py TICKS FILE_OR_DIR...
+       validate_logs.py --cut FILE...
+
 
 Reads every log with the `mcap` package (indexed reader: the summary must be there), decodes the
 protobuf topics with `mcap-protobuf-support`, validates every JSON message against its channel's
@@ -9,16 +11,24 @@ JSON schema with `jsonschema` (and checks that Foxglove Studio 1.48 can read the
 every per-tick topic and one on /robot_description and /parameters, increasing log times, the
 URDF (parsed with xml.etree) naming the same links as the /tf frames, the attachment and the
 metadata record. With URDF_OUT set, writes the combined URDF there (for check_urdf). Exits 1 on the first log with a problem, listing every problem of that log.
+
+With --cut, a log whose writing stopped (a full disk, a killed run) is read as a stream up to its
+last whole record: every message there is checked as above, the once-only topics are there, and
+every per-tick topic has as many messages as /tf, or one fewer (the last tick may be partial).
 """
 
 import json
 import os
+import struct
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import jsonschema
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
 TICK_TOPICS = {
@@ -159,7 +169,66 @@ def validate(path: Path, ticks: int) -> list[str]:
     return [f"{path}: {b}" for b in bad]
 
 
+def records_up_to_the_cut(f):
+    """The records of a stream up to the last whole one (a cut record ends the stream)."""
+    records = iter(StreamReader(f).records)
+    while True:
+        try:
+            yield next(records)
+        except StopIteration:
+            return
+        except (McapError, struct.error, EOFError):
+            return
+
+
+def validate_cut(path: Path) -> list[str]:
+    bad = []
+    schemas, channels, counts, last_time, validators = {}, {}, {}, {}, {}
+    with path.open("rb") as f:
+        for r in records_up_to_the_cut(f):
+            if isinstance(r, Schema):
+                schemas[r.id] = r
+            elif isinstance(r, Channel):
+                channels[r.id] = r
+            elif isinstance(r, Message):
+                channel = channels[r.channel_id]
+                topic, schema = channel.topic, schemas.get(channel.schema_id)
+                want = TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+                if want is None or schema is None or schema.name != want:
+                    bad.append(f"{topic}: schema {schema and schema.name}, expected {want}")
+                    continue
+                counts[topic] = counts.get(topic, 0) + 1
+                if topic in last_time and r.log_time <= last_time[topic]:
+                    bad.append(f"{topic}: log time {r.log_time} after {last_time[topic]}")
+                last_time[topic] = r.log_time
+                if channel.message_encoding == "json":
+                    if topic not in validators:
+                        validators[topic] = jsonschema.Draft7Validator(json.loads(schema.data))
+                    errors = list(validators[topic].iter_errors(json.loads(r.data)))
+                    if errors:
+                        bad.append(f"{topic} at {r.log_time}: {errors[0].message}")
+    tf = counts.get("/tf", 0)
+    if tf == 0:
+        bad.append("no tick before the cut")
+    for topic in TICK_TOPICS:
+        n = counts.get(topic, 0)
+        if not tf - 1 <= n <= tf:
+            bad.append(f"{topic}: {n} messages for {tf} on /tf")
+    for topic in ONCE_TOPICS:
+        if counts.get(topic, 0) != 1:
+            bad.append(f"{topic}: {counts.get(topic, 0)} messages, expected 1")
+    return [f"{path}: {b}" for b in bad]
+
+
 def main() -> int:
+    if sys.argv[1] == "--cut":
+        for arg in sys.argv[2:]:
+            bad = validate_cut(Path(arg))
+            if bad:
+                print("\n".join(bad), file=sys.stderr)
+                return 1
+            print(f"{arg}: readable up to its cut")
+        return 0
     ticks = int(sys.argv[1])
     files = []
     for arg in sys.argv[2:]:

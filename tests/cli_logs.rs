@@ -217,8 +217,15 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
 /// Runs the command line with `args`, killed (and the test failed) if it takes over `limit`:
 /// a run that must fail before it simulates would otherwise run for its whole duration.
 fn run_within(args: &[&str], limit: Duration) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_run-scenario"))
-        .args(args)
+    within(
+        Command::new(env!("CARGO_BIN_EXE_run-scenario")).args(args),
+        limit,
+    )
+}
+
+/// `command`'s output, killed (and the test failed) if it takes over `limit`.
+fn within(command: &mut Command, limit: Duration) -> std::process::Output {
+    let mut child = command
         .current_dir(root())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -228,7 +235,7 @@ fn run_within(args: &[&str], limit: Duration) -> std::process::Output {
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > limit {
             child.kill().unwrap();
-            panic!("{args:?} still running after {limit:?}: it simulated before failing");
+            panic!("{command:?} still running after {limit:?}: it simulated before failing");
         }
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -267,4 +274,46 @@ fn an_output_folder_that_cannot_be_written_fails_before_the_first_step() {
         assert!(err.contains(path) && err.contains("cannot create"), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+#[test]
+fn a_disk_that_fills_up_stops_the_run_at_once_and_the_log_reads_up_to_the_cut() {
+    // A 1 MB file-size limit (512-byte blocks of POSIX sh) with SIGXFSZ ignored: the write past
+    // it fails with EFBIG, as on a full disk. The run asks for a simulated day.
+    let out = scratch("logs", "full-disk");
+    let o = within(
+        Command::new("sh")
+            .arg("-c")
+            .arg("trap '' XFSZ; ulimit -f 2000; exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_run-scenario"))
+            .args([
+                "compress-5mm",
+                "--variant",
+                "joint-a1",
+                "--duration",
+                "86400",
+            ])
+            .arg("--out")
+            .arg(&out)
+            .current_dir(root()),
+        Duration::from_secs(30),
+    );
+    let err = stderr(&o);
+    let log = out.join("compress-5mm/joint-a1.mcap");
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains(&log.display().to_string()), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!out.join("compress-5mm/summary.json").exists());
+    // Readable up to the cut: every tick topic within one message of /tf, all of them valid.
+    let bytes = std::fs::read(&log).unwrap();
+    assert!(bytes.len() <= 2000 * 512, "{} bytes", bytes.len());
+    let s = scan(&bytes);
+    let tf = s.topics.get("/tf").map_or(0, |t| t.count);
+    assert!(tf >= 100, "{tf} ticks before the cut");
+    for t in logbook::tick_topics(2) {
+        let n = s.topics[&t].count;
+        assert!(n + 1 >= tf && n <= tf, "{t}: {n} vs {tf}");
+        assert_eq!(s.topics[&t].invalid, 0, "{t}");
+    }
+    assert!(s.robot_description.is_some());
 }

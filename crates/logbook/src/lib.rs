@@ -30,6 +30,7 @@ pub mod verify;
 
 use std::fs::File;
 use std::io::BufWriter;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -800,6 +801,17 @@ impl VariantLog {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Logs `tick`; `Break` once writing the log failed (it then takes no more ticks and
+    /// [`Self::finish`] says why): a run observed through it stops there.
+    pub fn tick_or_stop(&mut self, tick: &Tick) -> ControlFlow<()> {
+        self.tick(tick);
+        if self.error.is_some() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     }
 
     /// The log, or why it could not be created (for a caller that refuses to run without it).

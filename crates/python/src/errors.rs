@@ -58,6 +58,8 @@ pub fn from_run(e: RunError) -> PyErr {
         RunError::Input(_) => InputError::new_err(e.to_string()),
         RunError::Diverged { .. } => DivergedError::new_err(e.to_string()),
         RunError::Control { .. } => ControllerError::new_err(e.to_string()),
-        RunError::Analysis { .. } => AnalysisError::new_err(e.to_string()),
+        RunError::Analysis { .. } | RunError::Stopped { .. } => {
+            AnalysisError::new_err(e.to_string())
+        }
     }
 }

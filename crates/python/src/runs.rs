@@ -1,13 +1,14 @@
 //! `Scenario`: a scenario file, its variants and overrides, its runs (GIL released, so Python
 //! threads run variants in parallel), and the sweeps of `run-scenario sweep`.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use scenario::run::{RunError, Tick, run_variant};
+use scenario::run::{RunError, Tick, run_variant_until};
 use scenario::spec::PlantKind;
 use scenario::{RunSpec, Variant, planar};
 
@@ -434,15 +435,17 @@ impl Scenario {
         let failure = law.as_ref().map(|l| l.failure.clone());
         let external = law.map(|l| Box::new(l) as Box<dyn scenario::run::ExternalLaw>);
         let mut rec = Recorder::new(cell.plane, cell.arms.len());
+        // The log is made before the first step; one that cannot be written stops the run.
+        let mut log = out_dir
+            .as_ref()
+            .map(|d| runner::summary::open_log(&self.inner.name, &compiled, d).opened())
+            .transpose()
+            .map_err(|e| AnalysisError::new_err(format!("log: {e}")))?;
         let (result, log) = py.detach(|| {
-            let mut log = out_dir
-                .as_ref()
-                .map(|d| runner::summary::open_log(&self.inner.name, &compiled, d));
-            let r = run_variant(&compiled, external, &mut |tick| {
+            let r = run_variant_until(&compiled, external, &mut |tick| {
                 rec.tick(tick);
-                if let Some(l) = &mut log {
-                    l.tick(tick);
-                }
+                log.as_mut()
+                    .map_or(ControlFlow::Continue(()), |l| l.tick_or_stop(tick))
             });
             (r, log.map(|l| l.finish()))
         });

@@ -70,7 +70,7 @@ impl Error {
             Error::Input(_) | Error::BadInput(_) => 2,
             Error::Run(RunError::Input(_) | RunError::Control { .. }) => 2,
             Error::Run(RunError::Diverged { .. }) | Error::Diverged(_) => 3,
-            Error::Run(RunError::Analysis { .. })
+            Error::Run(RunError::Analysis { .. } | RunError::Stopped { .. })
             | Error::File { .. }
             | Error::Figure(_)
             | Error::Log(_)

@@ -6,10 +6,11 @@
 //! table as one run).
 
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use scenario::run::{Outcome, RunError, run_variant};
+use scenario::run::{Outcome, RunError, run_variant_until};
 use scenario::sweep::{Point, Sweep, SweepSpec};
 use scenario::{RunKind, RunSpec, Scenario, Variant};
 use serde::{Deserialize, Serialize};
@@ -310,16 +311,19 @@ fn run_point(
 ) -> Result<Row, Error> {
     let wall = std::time::Instant::now();
     let variant = Variant::compile(spec, scenario, &models_dir())?;
-    let mut log =
-        logs.map(|dir| crate::summary::open_log(name, &variant, &dir.join(p.index.to_string())));
-    let result = run_variant(&variant, None, &mut |tick| {
-        if let Some(l) = log.as_mut() {
-            l.tick(tick);
-        }
+    let log_error = |e| Error::Failed(format!("point {}: log: {e}", p.index));
+    let mut log = logs
+        .map(|dir| crate::summary::open_log(name, &variant, &dir.join(p.index.to_string())))
+        .map(|l| l.opened())
+        .transpose()
+        .map_err(log_error)?;
+    // A log that cannot be written stops the point at once.
+    let result = run_variant_until(&variant, None, &mut |tick| {
+        log.as_mut()
+            .map_or(ControlFlow::Continue(()), |l| l.tick_or_stop(tick))
     });
     if let Some(l) = log {
-        l.finish()
-            .map_err(|e| Error::Failed(format!("point {}: log: {e}", p.index)))?;
+        l.finish().map_err(log_error)?;
     }
     let (metrics, mut failure) = match result {
         Ok(o) => match Metrics::of(&o) {

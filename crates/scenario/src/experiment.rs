@@ -1,6 +1,8 @@
 //! The part of a run that depends on the kind of experiment, behind one trait that the run loop
 //! ([`crate::run`]) drives.
 
+use std::ops::ControlFlow;
+
 use control::Controller;
 use sim::{Plant, PlantConfig};
 
@@ -15,13 +17,14 @@ pub trait Experiment {
     fn plant_config(&self) -> &PlantConfig;
     fn law(&mut self) -> Result<Self::Law, RunError>;
     fn sampling(&self) -> Sampling;
-    /// Sees the loop after the controller answered, before the plant advances.
+    /// Sees the loop after the controller answered, before the plant advances, and hands the
+    /// tick to `on_tick`; its answer (`Break`: stop the run now).
     fn observe(
         &mut self,
         tick: usize,
         lp: &ClosedLoop<dyn Plant, Self::Law>,
-        on_tick: &mut dyn FnMut(&Tick),
-    );
+        on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
+    ) -> ControlFlow<()>;
     fn finish(
         self,
         lp: ClosedLoop<dyn Plant, Self::Law>,

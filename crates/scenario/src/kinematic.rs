@@ -494,8 +494,8 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         &mut self,
         tick: usize,
         lp: &ClosedLoop<dyn Plant, ClikTasked>,
-        on_tick: &mut dyn FnMut(&Tick),
-    ) {
+        on_tick: &mut dyn FnMut(&Tick) -> std::ops::ControlFlow<()>,
+    ) -> std::ops::ControlFlow<()> {
         let (m, cmd, t) = (&lp.measurement, &lp.command, lp.controller.telemetry());
         let (reference, active) = lp.controller.reference();
         let prismatic =
@@ -584,7 +584,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             spatial_reference: Some(reference),
             command: cmd,
             internal_world: Vector6::zeros(),
-        });
+        })
     }
 
     fn finish(

@@ -36,6 +36,10 @@ pub enum RunError {
     /// An analysis of the run could not be completed (exit code 1).
     #[error("{variant}: {reason}")]
     Analysis { variant: String, reason: String },
+    /// The observer of the ticks stopped the run (its log could not be written, …) at `time`;
+    /// the observer knows why.
+    #[error("{variant}: stopped by its observer at t = {time:.4} s")]
+    Stopped { variant: String, time: f64 },
 }
 
 /// Steady-state quantities (means over the final window). Planar quantities are in the

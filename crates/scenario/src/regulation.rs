@@ -6,7 +6,7 @@
 //! the internal wrench and the task errors sit, and how its window projects onto the reported
 //! figures (the planar figures of a whole-arm run are made there, once).
 
-use std::ops::Range;
+use std::ops::{ControlFlow, Range};
 
 use control::{Controller, Telemetry};
 use cooperative::planar::PlanarCooperative;
@@ -153,8 +153,8 @@ impl<D: Dimension> Experiment for RegulationRun<'_, D> {
         &mut self,
         tick: usize,
         lp: &ClosedLoop<dyn Plant, D::Law>,
-        on_tick: &mut dyn FnMut(&Tick),
-    ) {
+        on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
+    ) -> ControlFlow<()> {
         let m = &lp.measurement;
         let world = internal_world(lp.plant.truth());
         self.saturated |= m.arms.iter().any(|a| a.wrench_saturated);
@@ -170,12 +170,12 @@ impl<D: Dimension> Experiment for RegulationRun<'_, D> {
             internal_world: world,
         };
         self.dimension.observe(&view);
-        on_tick(&view);
         if tick >= self.window.start() {
             self.dimension
                 .sample(&world, lp.controller.telemetry(), &mut self.sample);
             self.window.add(tick, &self.sample);
         }
+        on_tick(&view)
     }
 
     fn finish(self, lp: ClosedLoop<dyn Plant, D::Law>, ticks: usize) -> Result<Outcome, RunError> {

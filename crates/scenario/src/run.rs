@@ -4,6 +4,7 @@
 //! planar regulation run ([`crate::planar`]), of a spatial one ([`crate::spatial`]), the errors
 //! of a kinematic run ([`crate::kinematic`]).
 
+use std::ops::ControlFlow;
 use std::path::Path;
 use std::time::Instant;
 
@@ -40,7 +41,7 @@ pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
 fn drive<E: Experiment>(
     mut experiment: E,
     variant: &Variant,
-    on_tick: &mut dyn FnMut(&Tick),
+    on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
 ) -> Result<Outcome, RunError> {
     let spec = &variant.spec;
     let plant = spec
@@ -56,7 +57,12 @@ fn drive<E: Experiment>(
     for tick in 0..ticks {
         lp.sense();
         lp.control().map_err(fail)?;
-        experiment.observe(tick, &lp, on_tick);
+        if experiment.observe(tick, &lp, on_tick).is_break() {
+            return Err(RunError::Stopped {
+                variant: spec.name.clone(),
+                time: lp.measurement.time,
+            });
+        }
         lp.actuate().map_err(fail)?;
     }
     experiment.finish(lp, ticks)
@@ -83,6 +89,20 @@ pub fn run_variant(
     variant: &Variant,
     external: Option<Box<dyn ExternalLaw>>,
     on_tick: &mut dyn FnMut(&Tick),
+) -> Result<Outcome, RunError> {
+    run_variant_until(variant, external, &mut |tick| {
+        on_tick(tick);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`run_variant`], stopped (with [`RunError::Stopped`]) at the first tick `on_tick` answers
+/// `Break` to: an observer that cannot do its part (a log that cannot be written) ends the run
+/// at once.
+pub fn run_variant_until(
+    variant: &Variant,
+    external: Option<Box<dyn ExternalLaw>>,
+    on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
 ) -> Result<Outcome, RunError> {
     let wall = Instant::now();
     // An external law replaces a planar regulator; the other kinds refuse it.

@@ -12,7 +12,7 @@ use runner::summary::{
 };
 use runner::{Error, FileAction};
 use scenario::Scenario;
-use scenario::run::{Outcome, RunError, run_variant};
+use scenario::run::{Outcome, RunError, run_variant_until};
 use scenario::spec::{ControllerKind, PlantKind};
 
 #[derive(clap::Args, Debug, Default)]
@@ -117,12 +117,13 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     }
                 }
                 let mut count = 0u64;
-                let result = run_variant(variant, None, &mut |tick| {
-                    log.tick(tick);
+                // A log that cannot be written (a full disk) stops its run at once.
+                let result = run_variant_until(variant, None, &mut |tick| {
                     count += 1;
                     if count.is_multiple_of(50) {
                         bar.iter().for_each(|b| b.set_position(count));
                     }
+                    log.tick_or_stop(tick)
                 });
                 bar.iter().for_each(|b| b.finish());
                 if let Err(e) = log.finish() {
@@ -132,6 +133,16 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
             })
             .collect()
     });
+    // A log that could not be written stops the scenario (exit 1, naming the file; the runs it
+    // stopped have no outcome).
+    if let Some(e) = log_errors
+        .into_inner()
+        .expect("no panics while held")
+        .into_iter()
+        .next()
+    {
+        return Err(Error::Log(e));
+    }
     // Bad input anywhere stops the whole scenario (exit 2); a diverged variant is reported in
     // the table and the summary, and the scenario then exits with 3.
     let mut diverged = Vec::new();
@@ -142,14 +153,6 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
             diverged.push(format!("{name}: {}", d.cause));
         }
         entries.push(entry);
-    }
-    if let Some(e) = log_errors
-        .into_inner()
-        .expect("no panics while held")
-        .into_iter()
-        .next()
-    {
-        return Err(Error::Log(e));
     }
     print_table(&scenario, &entries);
     print_motion_table(&entries);
