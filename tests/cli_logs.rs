@@ -317,3 +317,55 @@ fn a_disk_that_fills_up_stops_the_run_at_once_and_the_log_reads_up_to_the_cut() 
     }
     assert!(s.robot_description.is_some());
 }
+
+#[test]
+fn a_run_beyond_a_simulated_day_needs_long_and_no_logs_writes_the_summary_alone() {
+    let out = scratch("logs", "long-and-no-logs");
+    let o = run_within(
+        &[
+            "compress-5mm",
+            "--duration",
+            "1e9",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(30),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("duration: 1000000000 s is more than a simulated day (86400 s): pass --long"),
+        "{err}"
+    );
+    assert!(!out.join("compress-5mm").exists(), "nothing written");
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a1",
+        "--duration",
+        "0.1",
+        "--no-logs",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let written: Vec<_> = std::fs::read_dir(out.join("compress-5mm"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(written, ["summary.json"]);
+    assert!(common::stdout(&o).contains("logs: none (--no-logs)"));
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a1",
+        "--no-logs",
+        "--live",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--live needs the log: {}",
+        stderr(&o)
+    );
+}

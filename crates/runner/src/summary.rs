@@ -101,6 +101,24 @@ pub fn params(variant: &Variant) -> (serde_json::Value, serde_json::Value) {
     )
 }
 
+/// The longest simulated duration a run takes without `--long`, s (one simulated day): a
+/// duration typed with a wrong exponent would otherwise run for days, its log filling the disk.
+pub const LONG_RUN_S: f64 = 86_400.0;
+
+/// Refuses a variant longer than [`LONG_RUN_S`] (the caller's `--long` lifts it).
+pub fn refuse_long_runs(runs: &[Variant]) -> Result<(), Error> {
+    match runs.iter().find(|v| v.spec.duration > LONG_RUN_S) {
+        Some(v) => Err(Error::Input(v.input_error(
+            "duration",
+            format!(
+                "{} s is more than a simulated day ({LONG_RUN_S} s): pass --long to run it",
+                v.spec.duration
+            ),
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The variants picked with `--variant` (all when none is given), in the order given, each
 /// compiled ([`Variant::compile`]; those naming the same cell file share one reading of it): a
 /// bad cell or controller is refused before anything runs.

@@ -2,6 +2,7 @@
 //! steady states beside the predictor's, and write `out/<scenario>/summary.json`.
 
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use rayon::prelude::*;
@@ -47,6 +48,12 @@ pub struct Args {
     /// Pace of a --live run: real time, or as fast as it computes.
     #[arg(long, value_enum, default_value_t = Pace::Realtime, requires = "live")]
     pub pace: Pace,
+    /// Write no MCAP logs (summary.json only).
+    #[arg(long, conflicts_with = "live")]
+    pub no_logs: bool,
+    /// Allow a variant longer than a simulated day (runner::summary::LONG_RUN_S).
+    #[arg(long)]
+    pub long: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -69,6 +76,9 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     let scenario = Scenario::from_file_for(&path, &sets, &args.variant)?;
     let out_dir = output_dir(&args.out, &scenario.name, &path)?;
     let runs = compile_selected(&scenario, &args.variant)?;
+    if !args.long {
+        runner::summary::refuse_long_runs(&runs)?;
+    }
     if args.live && runs.len() != 1 {
         return Err(Error::BadInput(format!(
             "--live: serves one variant, {} selected: pick one with --variant",
@@ -83,7 +93,11 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
     let logs = runs
         .iter()
-        .map(|variant| open_log(&scenario.name, variant, &out_dir).opened())
+        .map(|variant| {
+            (!args.no_logs)
+                .then(|| open_log(&scenario.name, variant, &out_dir).opened())
+                .transpose()
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let (_, pool) = runner::pool(args.jobs)?;
     let bars = std::io::stderr()
@@ -107,7 +121,9 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     b.set_prefix(spec.name.clone());
                     b
                 });
-                if args.live {
+                if args.live
+                    && let Some(log) = log.as_mut()
+                {
                     match log.serve_live(args.port, args.pace == Pace::Realtime) {
                         Ok(port) => eprintln!(
                             "live: {} on ws://127.0.0.1:{port} (Foxglove: Open connection → Foxglove WebSocket)",
@@ -123,10 +139,11 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
                     if count.is_multiple_of(50) {
                         bar.iter().for_each(|b| b.set_position(count));
                     }
-                    log.tick_or_stop(tick)
+                    log.as_mut()
+                        .map_or(ControlFlow::Continue(()), |l| l.tick_or_stop(tick))
                 });
                 bar.iter().for_each(|b| b.finish());
-                if let Err(e) = log.finish() {
+                if let Some(Err(e)) = log.map(|l| l.finish()) {
                     log_errors.lock().expect("no panics while held").push(e);
                 }
                 result
@@ -166,10 +183,14 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
     std::fs::write(&file, text).map_err(Error::file(&file, FileAction::Write))?;
     println!("\nwrote {}", file.display());
-    println!(
-        "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
-        out_dir.display()
-    );
+    if args.no_logs {
+        println!("logs: none (--no-logs)");
+    } else {
+        println!(
+            "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
+            out_dir.display()
+        );
+    }
     if !diverged.is_empty() {
         return Err(Error::Diverged(diverged));
     }
