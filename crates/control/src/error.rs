@@ -56,3 +56,12 @@ pub enum ControlError {
     #[error("the external law failed: {reason}")]
     External { reason: String },
 }
+
+/// The two arms of a per-arm list, as the two-arm laws take them; [`ControlError::ArmCount`]
+/// for another number.
+pub fn two_arms<T>(arms: &[T]) -> Result<[&T; 2], ControlError> {
+    match arms {
+        [a1, a2] => Ok([a1, a2]),
+        _ => Err(ControlError::ArmCount { arms: arms.len() }),
+    }
+}

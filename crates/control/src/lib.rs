@@ -55,7 +55,7 @@ pub mod task_space_filtering;
 pub mod trajectory_tracking;
 
 pub use controller::{Controller, Telemetry, TelemetrySpace, write_torque};
-pub use error::ControlError;
+pub use error::{ControlError, two_arms};
 pub use gains::ThesisGains;
 pub use grasp::{GraspMaps, Pair};
 pub use kinetostatic_filtering::KinetostaticFiltering;

@@ -183,11 +183,7 @@ impl PlanarCell {
     /// The planar cell of `cell` (`scenarios/cell.toml`): its full models and base poses, its
     /// braked joints, plane and end-effector axis; planar angles kept next to the start's.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
-        let [a1, a2] = &cell.arms[..] else {
-            return Err(ControlError::ArmCount {
-                arms: cell.arms.len(),
-            });
-        };
+        let [a1, a2] = crate::error::two_arms(&cell.arms)?;
         let t = &cell.start;
         Self::new(
             [&a1.model, &a2.model],

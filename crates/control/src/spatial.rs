@@ -90,11 +90,7 @@ impl SpatialCell {
     /// The spatial cell of `cell`: its full models and base poses, with the braked prismatic
     /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint free.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
-        let [a1, a2] = &cell.arms[..] else {
-            return Err(ControlError::ArmCount {
-                arms: cell.arms.len(),
-            });
-        };
+        let [a1, a2] = crate::error::two_arms(&cell.arms)?;
         Self::new(
             [&a1.model, &a2.model],
             [a1.base, a2.base],

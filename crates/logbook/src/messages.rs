@@ -23,11 +23,34 @@ pub struct PerArm<T> {
     pub values: Vec<T>,
 }
 
+/// The name of arm `index`'s field (from 0): `{prefix}arm{index + 1}`, written without a
+/// `String` (a message's keys are serialised every tick).
+struct ArmField<'a> {
+    prefix: &'a str,
+    index: usize,
+}
+
+impl std::fmt::Display for ArmField<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}arm{}", self.prefix, self.index + 1)
+    }
+}
+
+impl Serialize for ArmField<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 impl<T: Serialize> Serialize for PerArm<T> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut map = s.serialize_map(Some(self.values.len()))?;
-        for (k, v) in self.values.iter().enumerate() {
-            map.serialize_entry(&format!("{}arm{}", self.prefix, k + 1), v)?;
+        for (index, v) in self.values.iter().enumerate() {
+            let key = ArmField {
+                prefix: self.prefix,
+                index,
+            };
+            map.serialize_entry(&key, v)?;
         }
         map.end()
     }
@@ -43,10 +66,10 @@ pub fn schema_with_arms<T: JsonSchema>(
     describe: impl Fn(usize) -> String,
 ) -> Value {
     let mut schema = schema_of::<T>();
-    for k in 1..=arms {
-        let name = format!("{prefix}arm{k}");
+    for index in 0..arms {
+        let name = ArmField { prefix, index }.to_string();
         let mut field = item.clone();
-        field["description"] = json!(describe(k));
+        field["description"] = json!(describe(index + 1));
         schema["properties"][&name] = field;
         if let Some(required) = schema["required"].as_array_mut() {
             required.push(json!(name));

@@ -220,16 +220,7 @@ impl KinematicSetup {
             .start
             .as_ref()
             .ok_or_else(|| bad("spatial.start", "missing".into()))?;
-        if start.q.len() != arms.len() {
-            return Err(bad(
-                "spatial.start.q",
-                format!(
-                    "one joint list per arm: {} given, the cell has {} arms",
-                    start.q.len(),
-                    arms.len()
-                ),
-            ));
-        }
+        // One joint list per arm: checked at compile (`Variant::in_cell`).
         for (k, (q, arm)) in start.q.iter().zip(&arms).enumerate() {
             if q.len() != arm.model.dof() {
                 return Err(bad(
@@ -322,12 +313,8 @@ fn two_arm_clik(
     params: ClikParams,
     q: &[DVector<f64>],
 ) -> Result<Clik, ControlError> {
-    match (arms, q) {
-        ([a1, a2], [q1, q2]) => {
-            Clik::new([a1.clone(), a2.clone()], params, [q1.clone(), q2.clone()])
-        }
-        _ => Err(ControlError::ArmCount { arms: arms.len() }),
-    }
+    let ([a1, a2], [q1, q2]) = (control::two_arms(arms)?, control::two_arms(q)?);
+    Clik::new([a1.clone(), a2.clone()], params, [q1.clone(), q2.clone()])
 }
 
 fn rotation_vector(q: &UnitQuaternion<f64>) -> [f64; 3] {

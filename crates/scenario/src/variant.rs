@@ -55,17 +55,29 @@ impl Variant {
         cell: Arc<Cell>,
     ) -> Result<Self, InputError> {
         let arms = cell.arms.len();
-        if let Some(factors) = &spec.controller.arm_mass_estimate
-            && factors.len() != arms
-        {
-            return Err(InputError::new(
-                file,
-                format!("variants (`{}`).controller.arm_mass_estimate", spec.name),
-                format!(
-                    "one factor per arm: {} given, the cell has {arms} arms",
-                    factors.len()
-                ),
-            ));
+        // The per-arm fields: one entry per arm of the cell.
+        let per_arm = [
+            (
+                "controller.arm_mass_estimate",
+                "factor",
+                spec.controller.arm_mass_estimate.as_ref().map(Vec::len),
+            ),
+            (
+                "spatial.start.q",
+                "joint list",
+                (spec.spatial.as_ref())
+                    .and_then(|s| s.start.as_ref())
+                    .map(|s| s.q.len()),
+            ),
+        ];
+        for (field, what, given) in per_arm {
+            if let Some(given) = given.filter(|&n| n != arms) {
+                return Err(InputError::new(
+                    file,
+                    format!("variants (`{}`).{field}", spec.name),
+                    format!("one {what} per arm: {given} given, the cell has {arms} arms"),
+                ));
+            }
         }
         let ee = &cell.start_config.ee;
         let beam = spec

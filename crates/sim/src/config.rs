@@ -200,6 +200,18 @@ pub struct PlantConfig {
 }
 
 impl PlantConfig {
+    /// Refuses a held object in a cell of other than two arms: every object joins two grasps
+    /// (no object: any number of free arms). Both plants check it first.
+    pub fn check_arm_count(&self) -> Result<(), PlantError> {
+        match (&self.object, self.arms.len()) {
+            (ObjectModel::None, _) | (_, 2) => Ok(()),
+            (object, arms) => Err(PlantError::ArmCount {
+                object: object.kind(),
+                arms,
+            }),
+        }
+    }
+
     /// Defaults of the thesis set-up around the given arms and object.
     pub fn new(arms: Vec<ArmPlant>, object: ObjectModel) -> Self {
         Self {

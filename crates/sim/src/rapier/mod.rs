@@ -195,12 +195,7 @@ impl RapierPlant {
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
         let mut impulse_joints = ImpulseJointSet::new();
-        if !matches!(config.object, ObjectModel::None) && config.arms.len() != 2 {
-            return Err(PlantError::ArmCount {
-                object: config.object.kind(),
-                arms: config.arms.len(),
-            });
-        }
+        config.check_arm_count()?;
         let arms = setup::arms(config, &mut bodies, &mut colliders, &mut multibody_joints)?;
         let mut kin: Vec<Kinematics> = config
             .arms

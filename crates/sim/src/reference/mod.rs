@@ -68,18 +68,13 @@ fn pair(arms: &mut [Arm]) -> [&mut Arm; 2] {
 impl ReferencePlant {
     /// Arms of at most [`MAX_DOF`] free joints each; two of them when they hold an object.
     pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
+        config.check_arm_count()?;
         let mut arms = config
             .arms
             .iter()
             .map(|a| Arm::new(a, &config.gravity))
             .collect::<Result<Vec<_>, _>>()?;
         let x: Vec<Isometry3<f64>> = arms.iter().map(|a| a.x).collect();
-        if !matches!(config.object, ObjectModel::None) && arms.len() != 2 {
-            return Err(PlantError::ArmCount {
-                object: config.object.kind(),
-                arms: arms.len(),
-            });
-        }
         let object = match &config.object {
             ObjectModel::None => Object::None,
             ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => Object::Compliant(
