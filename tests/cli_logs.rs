@@ -141,8 +141,9 @@ fn live_serves_the_same_topics_on_a_local_websocket() {
         .spawn()
         .unwrap();
     let mut err = BufReader::new(child.stderr.take().unwrap());
+    // The first lines say the logs' bound, then the address.
     let mut line = String::new();
-    err.read_line(&mut line).unwrap();
+    while !line.contains("ws://") && err.read_line(&mut line).unwrap() > 0 {}
     let port: u16 = line
         .rsplit_once("ws://127.0.0.1:")
         .and_then(|(_, r)| r.split_whitespace().next())
@@ -279,7 +280,8 @@ fn an_output_folder_that_cannot_be_written_fails_before_the_first_step() {
 #[test]
 fn a_disk_that_fills_up_stops_the_run_at_once_and_the_log_reads_up_to_the_cut() {
     // A 1 MB file-size limit (512-byte blocks of POSIX sh) with SIGXFSZ ignored: the write past
-    // it fails with EFBIG, as on a full disk. The run asks for a simulated day.
+    // it fails with EFBIG, as on a full disk. The run asks for a simulated day, past the check
+    // of its bound (hundreds of GB) against the free space, which would refuse it up front.
     let out = scratch("logs", "full-disk");
     let o = within(
         Command::new("sh")
@@ -292,6 +294,7 @@ fn a_disk_that_fills_up_stops_the_run_at_once_and_the_log_reads_up_to_the_cut() 
                 "joint-a1",
                 "--duration",
                 "86400",
+                "--skip-space-check",
             ])
             .arg("--out")
             .arg(&out)
@@ -368,4 +371,65 @@ fn a_run_beyond_a_simulated_day_needs_long_and_no_logs_writes_the_summary_alone(
         "--live needs the log: {}",
         stderr(&o)
     );
+}
+
+#[test]
+fn logs_that_would_not_fit_are_refused_with_both_sizes_before_the_first_step() {
+    // 10⁷ s simulated: 5·10⁹ ticks of a few kB each, far beyond any disk. Refused at once.
+    let out = scratch("logs", "no-space");
+    let o = run_within(
+        &[
+            "compress-5mm",
+            "--variant",
+            "joint-a1",
+            "--duration",
+            "1e7",
+            "--long",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(30),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let dir = out.join("compress-5mm");
+    let expected = format!("{}: the logs could take up to ", dir.display());
+    assert!(err.contains(&expected), "{err}");
+    // Both figures: the bound (tens of TB) and the free space, each with its unit.
+    let figures: Vec<&str> = err
+        .split(['(', ')', ' '])
+        .filter(|w| ["kB", "MB", "GB", "TB", "PB"].contains(w))
+        .collect();
+    assert_eq!(figures.len(), 2, "{err}");
+    assert!(err.contains("TB and the file system has "), "{err}");
+    assert!(err.contains("--no-logs"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!dir.join("joint-a1.mcap").exists(), "no log was made");
+    assert!(!dir.join("summary.json").exists());
+
+    // The bound is each log's header and 5·10⁹ + 1 ticks at the longest a tick can be: a
+    // short run's summary records it with the size written, and the two agree per tick.
+    let o = run(&[
+        "compress-5mm",
+        "--variant",
+        "joint-a1",
+        "--duration",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let log = &summary["logs"][0];
+    assert_eq!(log["file"], "joint-a1.mcap");
+    let (bytes, bound) = (
+        log["bytes"].as_u64().unwrap(),
+        log["bytes_bound"].as_u64().unwrap(),
+    );
+    assert_eq!(
+        bytes,
+        std::fs::metadata(dir.join("joint-a1.mcap")).unwrap().len()
+    );
+    assert!(bytes < bound, "{bytes} written, bound {bound}");
 }

@@ -280,6 +280,13 @@ fn malformed_scenario_files_exit_2_naming_the_field() {
     };
     let cases: Vec<Case> = vec![
         (
+            "a field missing at the top of a variant",
+            Box::new(r("duration = 4.0\n", "")),
+            Box::new(same),
+            vec!["--variant", "joint-a1"],
+            vec!["bad.toml: variants[0] (`joint-a1`): missing field `duration`"],
+        ),
+        (
             "delay beyond the limit",
             Box::new(r("k_f = 3.5", "k_f = 3.5\ndelay = 11")),
             Box::new(same),
@@ -825,4 +832,35 @@ fn a_negative_duration_is_named() {
         "{}",
         stderr(&o)
     );
+}
+
+/// A scenario without `[[variants]]` is one variant, named and described as the scenario.
+#[test]
+fn a_scenario_without_variants_is_one_variant_named_and_described_as_the_scenario() {
+    let dir = scratch("scenarios", "one-variant");
+    let cell = root().join("scenarios/cell.toml");
+    let file = dir.join("one.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"one\"\ndescription = \"a squeeze\"\ncell = \"{}\"\nduration = 0.1\nsteady_state_window = 0.05\n\
+             plant = {{ kind = \"reference\", dt = 0.001 }}\n\
+             object = {{ kind = \"compliant\", stiffness = [3e4, 3e4, 3e4, 3e3, 3e3, 3e3], damping = [100.0, 100.0, 100.0, 5.0, 5.0, 5.0] }}\n\
+             controller = {{ kind = \"joint\", alpha = 1.0, force_loop = false }}\n\
+             phases = [{{ duration = 0.1, p_r = [-0.005, 0.0] }}]\n",
+            cell.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = run(&[
+        file.to_str().unwrap(),
+        "--no-logs",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&out, "one");
+    assert_eq!(s["variants"][0]["name"], "one");
+    assert_eq!(s["variants"][0]["description"], "a squeeze");
 }

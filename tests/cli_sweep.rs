@@ -621,3 +621,33 @@ fn a_sweep_of_kinematic_control_is_refused_before_it_runs() {
     }
     assert!(!out.join("clik").exists(), "nothing written");
 }
+
+/// `--keep-logs` checks the points' logs against the free space before the first point runs:
+/// two points of 10⁷ s simulated (5·10⁹ ticks each) are refused at once with both figures,
+/// nothing run.
+#[test]
+fn keep_logs_that_would_not_fit_are_refused_before_a_point_runs() {
+    let dir = scratch("sweep", "no-space");
+    let file = write_sweep(
+        &dir,
+        "variants = [\"joint-a1\"]\n[[axes]]\nkey = \"duration\"\nvalues = [1e7, 2e7]\n",
+    );
+    let out = dir.join("out");
+    let o = sweep(&[
+        file.to_str().unwrap(),
+        "--keep-logs",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let expected = format!(
+        "{}: the logs could take up to ",
+        out.join("study/logs").display()
+    );
+    assert!(err.contains(&expected), "{err}");
+    assert!(err.contains("TB and the file system has "), "{err}");
+    assert!(!out.join("study/logs").exists(), "no log was made");
+    let points = std::fs::read_dir(out.join("study/points")).unwrap().count();
+    assert_eq!(points, 0, "no point ran");
+}

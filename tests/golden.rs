@@ -181,8 +181,11 @@ fn sha256(path: &Path) -> (String, String) {
     (hex(&Sha256::digest(&bytes)), hex(&messages.finalize()))
 }
 
-/// summary.json without the fields that vary from run to run (wall clock).
+/// summary.json without the fields that vary from run to run (wall clock) and without `logs`,
+/// which [`log_bounds_hold`] checks: their sizes follow the bytes of the attached scenario file,
+/// which the log digests already hold.
 fn deterministic(mut s: Value) -> String {
+    s.as_object_mut().unwrap().remove("logs");
     for v in s["variants"].as_array_mut().unwrap() {
         let o = v.as_object_mut().unwrap();
         o.remove("wall_time_s");
@@ -191,9 +194,36 @@ fn deterministic(mut s: Value) -> String {
     serde_json::to_string_pretty(&s).unwrap() + "\n"
 }
 
+/// Every log of a run is listed in `summary.json` with its size as written and the bound the
+/// run checked the free space against before it started (`runner::space`); the bound holds.
+/// The smallest and largest ratio of bound to size seen go into `ratios`.
+fn log_bounds_hold(summary: &Value, dir: &Path, ratios: &mut (f64, f64)) -> Vec<String> {
+    let logs = summary["logs"].as_array().expect("summary.json: logs");
+    assert_eq!(logs.len(), summary["variants"].as_array().unwrap().len());
+    let mut failures = Vec::new();
+    for l in logs {
+        let file = dir.join(l["file"].as_str().unwrap());
+        let on_disk = std::fs::metadata(&file).unwrap().len();
+        let (bytes, bound) = (
+            l["bytes"].as_u64().unwrap(),
+            l["bytes_bound"].as_u64().unwrap(),
+        );
+        if bytes != on_disk || bytes > bound {
+            failures.push(format!(
+                "{}: {bytes} bytes recorded, {on_disk} on disk, bound {bound}",
+                file.display()
+            ));
+        }
+        let r = bound as f64 / bytes as f64;
+        *ratios = (ratios.0.min(r), ratios.1.max(r));
+    }
+    failures
+}
+
 #[test]
 fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
     let mut failures = Vec::new();
+    let mut ratios = (f64::INFINITY, 0.0_f64);
     for scenario in SCENARIOS {
         for plant in PLANTS {
             let out = scratch("golden", &format!("{scenario}-{plant}"));
@@ -201,7 +231,9 @@ fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
             assert!(o.status.success(), "{scenario} on {plant}: {}", stderr(&o));
             let dir = out.join(scenario);
             let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-            let summary = deterministic(serde_json::from_str(&text).unwrap());
+            let parsed: Value = serde_json::from_str(&text).unwrap();
+            failures.extend(log_bounds_hold(&parsed, &dir, &mut ratios));
+            let summary = deterministic(parsed);
             let name = format!("{scenario}.{plant}.summary.json");
             if let Some(tol) = tolerance() {
                 failures.extend(check_within(&name, &summary, tol));
@@ -228,6 +260,10 @@ fn every_scenario_on_both_plants_writes_the_golden_summary_and_logs() {
             let _ = std::fs::remove_dir_all(&out);
         }
     }
+    println!(
+        "log bound / size: {:.2} to {:.2} over every log of the golden runs",
+        ratios.0, ratios.1
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

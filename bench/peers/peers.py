@@ -908,7 +908,7 @@ def main(argv=None) -> int:
         type=int,
         default=1000,
         help="MuJoCo: restart from rest at q0 every this many steps (default 1000 = 1 s; 0: one "
-        "continuous run; the held rest is unstable without friction, see README)",
+        "continuous run; the held rest is unstable without friction, see docs/guide/performance.md)",
     )
     ap.add_argument(
         "--bin", default=str(ROOT / "target/release/run-scenario"), help="our run-scenario"
@@ -1023,7 +1023,7 @@ def main(argv=None) -> int:
         "max |q − q0|: MuJoCo's largest joint excursion from q0 over the timed steps (rad, m)",
         (
             f"MuJoCo runs in episodes of {args.episode} steps, each from rest at q0 (reset "
-            "untimed): the held rest is an unstable equilibrium without friction (README)"
+            "untimed): the held rest is an unstable equilibrium without friction (docs/guide/performance.md)"
             if args.episode > 0
             else "MuJoCo runs continuously, as ours (--episode 0)"
         ),

@@ -24,7 +24,7 @@ pub use runner::Error as CliError;
         the steady-state predictor, and out/<scenario>/summary.json keeps the numbers.\n\
         Robot models are generated from the DH tables of the thesis (models/*.toml → models/*.urdf)\n\
         and can be inspected at any configuration.\n\
-        Exit codes: 0 ok, 2 bad input, 3 the simulation diverged.\n\n\
+        Exit codes: 0 ok, 1 an output that cannot be written, 2 bad input, 3 the simulation diverged.\n\n\
         Examples:\n  \
         run-scenario compress-5mm                      the thesis' 5 mm squeeze, all 16 variants\n  \
         run-scenario compress-5mm --variant joint-a1 --plant reference --duration 2\n  \

@@ -25,11 +25,10 @@ pub mod live;
 pub mod messages;
 mod segments;
 mod setup;
+mod size;
 pub mod urdf;
 pub mod verify;
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -51,6 +50,7 @@ use crate::messages::*;
 use crate::urdf::{CombinedRobot, combined_robot};
 
 pub use mcap;
+pub use size::{FILL, LogSize, log_size};
 
 /// A chunk is closed and flushed to the file every this many ticks (0.2 s simulated).
 pub const FLUSH_TICKS: u64 = 100;
@@ -130,7 +130,7 @@ pub struct LogInfo<'a> {
     pub parameters: serde_json::Value,
 }
 
-type Writer = McapWriterHandle<mcap::write::NoSeek<BufWriter<File>>>;
+type Writer = McapWriterHandle<mcap::write::NoSeek<setup::Sink>>;
 
 /// One open log.
 pub struct Logbook {
@@ -219,12 +219,22 @@ impl Logbook {
     /// Creates `path` (replacing it), writes the robot description, the parameters (as
     /// metadata, attachments and on `/parameters`).
     pub fn create(path: &Path, info: &LogInfo) -> Result<Self, LogError> {
+        Self::create_on(path, info, None)
+    }
+
+    /// [`Self::create`], or with `count` a log that writes nothing and counts its bytes
+    /// uncompressed (`path` then only names it).
+    fn create_on(
+        path: &Path,
+        info: &LogInfo,
+        count: Option<Arc<std::sync::atomic::AtomicU64>>,
+    ) -> Result<Self, LogError> {
         let variant = info.variant;
         let cell_file = &variant.cell_file;
         let cell = Arc::clone(&variant.cell);
         let robot = combined_robot(&cell)?;
         let beam = segments::shapes(variant)?;
-        let (context, writer) = setup::open_writer(path)?;
+        let (context, writer) = setup::open_writer(path, count)?;
         let joint_names: Vec<Vec<String>> = (cell.arms.iter())
             .map(|a| a.model.joints.iter().map(|j| j.name.clone()).collect())
             .collect();
@@ -778,13 +788,7 @@ pub struct VariantLog {
 impl VariantLog {
     /// The log of variant `info.variant` in `dir`: `<dir>/<variant>.mcap`.
     pub fn open(dir: &Path, info: &LogInfo) -> Self {
-        let name: String = info
-            .variant
-            .name()
-            .chars()
-            .map(|c| if c == '/' || c == '\\' { '_' } else { c })
-            .collect();
-        let path = dir.join(format!("{name}.mcap"));
+        let path = dir.join(Self::file_name(info.variant.name()));
         match Logbook::create(&path, info) {
             Ok(log) => Self {
                 path,
@@ -801,6 +805,15 @@ impl VariantLog {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The file name of variant `variant`'s log: `<variant>.mcap`, a path separator in the name
+    /// made `_`.
+    pub fn file_name(variant: &str) -> String {
+        let name: String = (variant.chars())
+            .map(|c| if c == '/' || c == '\\' { '_' } else { c })
+            .collect();
+        format!("{name}.mcap")
     }
 
     /// Logs `tick`; `Break` once writing the log failed (it then takes no more ticks and

@@ -6,9 +6,10 @@
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use foxglove::schemas::{
     FrameTransform, FrameTransforms, Quaternion, SceneUpdate, Vector3 as FgVector3,
@@ -23,26 +24,64 @@ use crate::urdf::CombinedRobot;
 use crate::{LogError, LogInfo, Writer};
 use serde_json::json;
 
+/// Where a log's bytes go: its file, or a counter of them (the size estimate of [`crate::size`]).
+pub(crate) enum Sink {
+    File(BufWriter<File>),
+    Count(Arc<AtomicU64>),
+}
+
+impl Write for Sink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Sink::File(f) => f.write(buf),
+            Sink::Count(n) => {
+                n.fetch_add(buf.len() as u64, Ordering::Relaxed);
+                Ok(buf.len())
+            }
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::File(f) => f.flush(),
+            Sink::Count(_) => Ok(()),
+        }
+    }
+}
+
 /// Creates `path` (and its folder), replacing it, with a non-seeking, zstd-compressed MCAP
-/// writer on a new foxglove context.
-pub(crate) fn open_writer(path: &Path) -> Result<(Arc<Context>, Writer), LogError> {
+/// writer on a new foxglove context; with `count`, writes nothing and counts the bytes of the
+/// same records uncompressed instead.
+pub(crate) fn open_writer(
+    path: &Path,
+    count: Option<Arc<AtomicU64>>,
+) -> Result<(Arc<Context>, Writer), LogError> {
     let io = |error| LogError::Io {
         path: path.to_path_buf(),
         error,
     };
-    if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(io)?;
-    }
-    let file = File::create(path).map_err(io)?;
+    let (sink, compression) = match count {
+        Some(n) => (Sink::Count(n), None),
+        None => {
+            if let Some(parent) = path.parent() {
+                std::fs::create_dir_all(parent).map_err(io)?;
+            }
+            let file = File::create(path).map_err(io)?;
+            (
+                Sink::File(BufWriter::new(file)),
+                Some(McapCompression::Zstd),
+            )
+        }
+    };
     let context = Context::new();
     let options = McapWriteOptions::new()
         .disable_seeking(true)
-        .compression(Some(McapCompression::Zstd))
+        .compression(compression)
         .compression_threads(0)
         .chunk_size(Some(1 << 20));
     let writer = context
         .mcap_writer_with_options(options)
-        .create(mcap::write::NoSeek::new(BufWriter::new(file)))
+        .create(mcap::write::NoSeek::new(sink))
         .map_err(|error| LogError::Mcap {
             path: path.to_path_buf(),
             error,

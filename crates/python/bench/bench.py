@@ -1,4 +1,4 @@
-"""Costs of the Python package, measured on this machine (README, "Python"):
+"""Costs of the Python package, measured on this machine (docs/guide/python.md):
 
 1. cost per control tick of a whole run, the Rust law beside the Python re-implementation of
    the same law (tests/laws.py: (4.26) with (4.5), α = 0.5), on both plants; the Python law's

@@ -42,7 +42,9 @@ pub fn input(message: impl Into<String>) -> PyErr {
 
 pub fn from_cli(e: CliError) -> PyErr {
     match e {
-        CliError::Input(_) | CliError::BadInput(_) => InputError::new_err(e.to_string()),
+        CliError::Input(_) | CliError::BadInput(_) | CliError::NoSpace { .. } => {
+            InputError::new_err(e.to_string())
+        }
         CliError::Run(e) => from_run(e),
         CliError::Diverged(_) => DivergedError::new_err(e.to_string()),
         CliError::File { .. }

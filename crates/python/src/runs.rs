@@ -435,7 +435,13 @@ impl Scenario {
         let failure = law.as_ref().map(|l| l.failure.clone());
         let external = law.map(|l| Box::new(l) as Box<dyn scenario::run::ExternalLaw>);
         let mut rec = Recorder::new(cell.plane, cell.arms.len());
-        // The log is made before the first step; one that cannot be written stops the run.
+        // The log's bound is checked against the free space and the log made before the first
+        // step; one that cannot be written stops the run.
+        if let Some(d) = &out_dir {
+            runner::space::LogPlan::new(&self.inner.name, std::slice::from_ref(&compiled), d)
+                .and_then(|plan| plan.refuse_unless_it_fits())
+                .map_err(from_cli)?;
+        }
         let mut log = out_dir
             .as_ref()
             .map(|d| runner::summary::open_log(&self.inner.name, &compiled, d).opened())
@@ -535,6 +541,7 @@ pub fn sweep<'py>(
         shard,
         out: out.clone(),
         keep_logs,
+        skip_space_check: false,
         slurm: None,
     };
     let path = path.display().to_string();

@@ -55,6 +55,17 @@ pub enum Error {
     /// A log could not be written (exit code 1); what has been written stays readable.
     #[error("log: {0}")]
     Log(#[from] logbook::LogError),
+    /// The logs of a run could take more than their folder's file system has free (exit code 2):
+    /// nothing was written.
+    #[error(
+        "{}: the logs could take up to {} and the file system has {} free: free space, run fewer variants or a shorter --duration, pass --no-logs, or --skip-space-check (the bound is the size before compression)",
+        dir.display(), crate::space::human(*needed), crate::space::human(*available)
+    )]
+    NoSpace {
+        dir: PathBuf,
+        needed: u64,
+        available: u64,
+    },
     /// The system refused something the runner needs (threads, its own path; exit code 1).
     #[error("{0}")]
     System(String),
@@ -67,7 +78,7 @@ pub enum Error {
 impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Input(_) | Error::BadInput(_) => 2,
+            Error::Input(_) | Error::BadInput(_) | Error::NoSpace { .. } => 2,
             Error::Run(RunError::Input(_) | RunError::Control { .. }) => 2,
             Error::Run(RunError::Diverged { .. }) | Error::Diverged(_) => 3,
             Error::Run(RunError::Analysis { .. } | RunError::Stopped { .. })

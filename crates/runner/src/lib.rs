@@ -6,6 +6,7 @@
 
 pub mod error;
 pub mod paths;
+pub mod space;
 pub mod summary;
 pub mod sweep;
 

@@ -20,6 +20,21 @@ pub struct Summary {
     pub description: String,
     pub sign_convention: &'static str,
     pub variants: Vec<VariantSummary>,
+    /// Each variant's log, its bound and its size (absent with `--no-logs`; [`crate::space`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub logs: Option<Vec<LogFigures>>,
+}
+
+/// One variant's log as `summary.json` records it.
+#[derive(Debug, Clone, Serialize)]
+pub struct LogFigures {
+    pub variant: String,
+    /// The file, relative to the summary.
+    pub file: String,
+    /// The most it could take, bytes (known before the run).
+    pub bytes_bound: u64,
+    /// What it took, bytes (after the run).
+    pub bytes: Option<u64>,
 }
 
 /// One variant in `summary.json`: its outcome, or when and why it diverged.
@@ -80,13 +95,17 @@ pub fn variant_summary(
 /// The MCAP log of one variant, `<out_dir>/<variant>.mcap`, with the parameters the summary
 /// prints (errors surface at [`logbook::VariantLog::finish`]).
 pub fn open_log(scenario: &str, variant: &Variant, out_dir: &Path) -> logbook::VariantLog {
+    logbook::VariantLog::open(out_dir, &log_info(scenario, variant))
+}
+
+/// What the log of `variant` records besides its ticks.
+pub fn log_info<'a>(scenario: &'a str, variant: &'a Variant) -> logbook::LogInfo<'a> {
     let (object, gains) = params(variant);
-    let info = logbook::LogInfo {
+    logbook::LogInfo {
         scenario,
         variant,
         parameters: serde_json::json!({ "object": object, "gains": gains }),
-    };
-    logbook::VariantLog::open(out_dir, &info)
+    }
 }
 
 /// The sign convention `summary.json` states.

@@ -31,6 +31,9 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Also write each point's MCAP log, `<out>/<sweep>/logs/<index>/<variant>.mcap`.
     pub keep_logs: bool,
+    /// With `keep_logs`: start even if the logs' bound exceeds the free space
+    /// ([`crate::space`]).
+    pub skip_space_check: bool,
     /// Write a Slurm job array instead of running.
     pub slurm: Option<SlurmOptions>,
 }
@@ -472,6 +475,20 @@ pub fn run_sweep(sweep: &str, options: &SweepOptions) -> Result<String, Error> {
         .iter()
         .filter(|p| p.index % n == k && !done.contains(&p.index))
         .collect();
+    if options.keep_logs && !options.skip_space_check {
+        let logs = dir.join("logs");
+        let mut needed = 0u64;
+        let mut replaced = Vec::new();
+        for p in &todo {
+            let variant = Variant::compile(&specs[p.index], &scenario, &models_dir())?;
+            needed = needed.saturating_add(crate::space::bound(&scenario_name, &variant)?);
+            replaced.push(
+                logs.join(p.index.to_string())
+                    .join(logbook::VariantLog::file_name(variant.name())),
+            );
+        }
+        crate::space::refuse_unless_it_fits(&logs, needed, &replaced)?;
+    }
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(todo.len() as u64);
         b.set_style(

@@ -193,7 +193,7 @@ pub enum FeedbackKind {
 
 /// The tracking laws' default natural frequency of the error dynamics, rad/s: at the 2 ms
 /// period `ωT = 0.08`, well inside the sampled loop's stable range, and the errors of a
-/// 0.1 m circle in 1 s stay below 1e-4 m (README, "Tracking").
+/// 0.1 m circle in 1 s stay below 1e-4 m (docs/guide/thesis/tracking.md).
 pub const TRACKING_BANDWIDTH: f64 = 40.0;
 
 /// Fields every kind takes.

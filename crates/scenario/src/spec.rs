@@ -736,6 +736,13 @@ impl Scenario {
             if !variant.contains_key("name") && k == 0 && !base.contains_key("name") {
                 table.insert("name".into(), toml::Value::String(name.clone()));
             }
+            // A variant that does not describe itself is what the scenario describes.
+            if !variant.contains_key("description") {
+                table.insert(
+                    "description".into(),
+                    toml::Value::String(description.clone()),
+                );
+            }
             merge(&mut table, variant);
             let picked = only.is_empty()
                 || table
@@ -758,10 +765,12 @@ impl Scenario {
                 .map_err(|(field, why)| err(format!("{at}.{field}"), why))?;
             let mut run: RunSpec = serde_path_to_error::deserialize(toml::Value::Table(table))
                 .map_err(|e| {
-                    err(
-                        format!("{at}.{}", e.path()),
-                        e.inner().message().to_string(),
-                    )
+                    // The path of a field missing at the top is `.`: the variant itself.
+                    let field = match e.path().to_string().as_str() {
+                        "." => at.clone(),
+                        p => format!("{at}.{p}"),
+                    };
+                    err(field, e.inner().message().to_string())
                 })?;
             if let Some(kind) = kind {
                 run.controller.kind = kind;

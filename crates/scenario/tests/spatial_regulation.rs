@@ -414,7 +414,7 @@ fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
     let spatial = SpatialCell::from_cell(&cell).unwrap();
     // Operational space at α = 1 only: at α = 0.5 it stops ≈ 3e-3 rad (joint 6) short of the
     // predicted equilibrium within the run, and without friction it does not settle at all —
-    // the spatial operational gains are still open (README, "Beyond the plane").
+    // the spatial operational gains are still open (docs/guide/thesis/spatial.md).
     for (operational, alphas) in [(false, &[1.0, 0.5][..]), (true, &[1.0][..])] {
         let mut squeeze = Vec::new();
         for &alpha in alphas {

@@ -270,7 +270,7 @@ fn limit<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 
 impl Default for RunawayLimits {
     /// Defaults chosen beyond every thesis scenario on both plants (their largest values are in
-    /// the README's table) and far below what a runaway reaches.
+    /// the guide's table, docs/guide/bad-input.md) and far below what a runaway reaches.
     fn default() -> Self {
         Self {
             hard_stop_margin: 0.01,

@@ -54,6 +54,10 @@ pub struct Args {
     /// Allow a variant longer than a simulated day (runner::summary::LONG_RUN_S).
     #[arg(long)]
     pub long: bool,
+    /// Start even if the logs' bound (their size before compression, several times what zstd
+    /// writes) exceeds the free space; a log that fills the disk still stops its run.
+    #[arg(long, conflicts_with = "no_logs")]
+    pub skip_space_check: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -86,10 +90,23 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         )));
     }
     // Every file the run writes is made (or probed) before the first step: a folder that cannot
-    // take them fails here, whatever the duration.
+    // take them fails here, whatever the duration; then the logs' bounds against its free space.
     std::fs::create_dir_all(&out_dir).map_err(Error::file(&out_dir, FileAction::Create))?;
     let file = out_dir.join("summary.json");
     probe_writable(&file)?;
+    let mut plan = (!args.no_logs)
+        .then(|| runner::space::LogPlan::new(&scenario.name, &runs, &out_dir))
+        .transpose()?;
+    if let Some(plan) = &plan {
+        if !args.skip_space_check {
+            plan.refuse_unless_it_fits()?;
+        }
+        eprintln!(
+            "logs: {} variant(s), at most {} before compression",
+            plan.logs.len(),
+            runner::space::human(plan.bound())
+        );
+    }
     // One MCAP log per variant (crates/logbook): <out>/<scenario>/<variant>.mcap.
     let logs = runs
         .iter()
@@ -173,11 +190,15 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     }
     print_table(&scenario, &entries);
     print_motion_table(&entries);
+    if let Some(plan) = &mut plan {
+        plan.measure();
+    }
     let summary = Summary {
         scenario: scenario.name.clone(),
         description: scenario.description.clone(),
         sign_convention: SIGN_CONVENTION,
         variants: entries,
+        logs: plan.as_ref().map(|p| p.logs.clone()),
     };
     let text =
         serde_json::to_string_pretty(&summary).expect("plain numbers and strings serialise") + "\n";
@@ -185,10 +206,13 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
     println!("\nwrote {}", file.display());
     if args.no_logs {
         println!("logs: none (--no-logs)");
-    } else {
+    } else if let Some(plan) = &plan {
+        let written: u64 = plan.logs.iter().filter_map(|l| l.bytes).sum();
         println!(
-            "logs: {}/<variant>.mcap, one per variant; open one in Foxglove and import foxglove/layout.json",
-            out_dir.display()
+            "logs: {}/<variant>.mcap, one per variant ({} in all; bound {}); open one in Foxglove and import foxglove/layout.json",
+            out_dir.display(),
+            runner::space::human(written),
+            runner::space::human(plan.bound())
         );
     }
     if !diverged.is_empty() {

@@ -27,6 +27,10 @@ pub struct Args {
     /// Also write each point's MCAP log, <out>/<sweep>/logs/<index>/<variant>.mcap.
     #[arg(long)]
     pub keep_logs: bool,
+    /// With --keep-logs: start even if the logs' bound (their size before compression)
+    /// exceeds the free space.
+    #[arg(long, requires = "keep_logs")]
+    pub skip_space_check: bool,
     /// Write a Slurm job array (one task per shard) and a merge job that depends on it, under
     /// <out>/<sweep>/slurm/, instead of running.
     #[arg(long)]
@@ -62,6 +66,7 @@ fn unused_options(args: &Args, uses: &[&str]) -> Vec<&'static str> {
         ("--shard", args.shard.is_some()),
         ("--out", args.out.is_some()),
         ("--keep-logs", args.keep_logs),
+        ("--skip-space-check", args.skip_space_check),
         ("--slurm", args.slurm),
         ("--x", args.x.is_some()),
         ("--y", args.y.is_some()),
@@ -78,7 +83,14 @@ pub fn run_sweep(args: &Args) -> Result<(), Error> {
     let uses: &[&str] = match args.sweep.as_str() {
         "merge" => &["--out"],
         "plot" => &["--x", "--y", "--metric"],
-        _ => &["--jobs", "--shard", "--out", "--keep-logs", "--slurm"],
+        _ => &[
+            "--jobs",
+            "--shard",
+            "--out",
+            "--keep-logs",
+            "--skip-space-check",
+            "--slurm",
+        ],
     };
     let unused = unused_options(args, uses);
     if !unused.is_empty() {
@@ -111,6 +123,7 @@ pub fn run_sweep(args: &Args) -> Result<(), Error> {
                 shard: args.shard.clone(),
                 out: args.out.clone().unwrap_or_else(|| "out/sweeps".into()),
                 keep_logs: args.keep_logs,
+                skip_space_check: args.skip_space_check,
                 slurm: args.slurm.then(|| SlurmOptions {
                     shards: args.shards,
                     partition: args.partition.clone(),

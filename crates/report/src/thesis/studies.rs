@@ -28,6 +28,7 @@ pub(super) fn report_studies(scratch: &Path, figures: &Path) -> Result<String, E
             shard: None,
             out: scratch.to_path_buf(),
             keep_logs: false,
+            skip_space_check: false,
             slurm: None,
         };
         runner::sweep::run_sweep(name, &options)?;

@@ -1,0 +1,151 @@
+//! How large a variant's log can grow, known before it runs: the run refuses to start when its
+//! logs would not fit the output folder (issue "a newcomer's path").
+//!
+//! The log is made as [`Logbook::create`] makes it, on a sink that counts bytes instead of
+//! writing them and without compression: the once-only records (robot description, parameters,
+//! metadata, attachments) are counted exactly; then [`FLUSH_TICKS`] ticks are logged in which
+//! every number has its longest JSON form ([`FILL`], 24 characters) and every integer and
+//! flag its longest one, so each tick's records are as long as any real tick's can be. The
+//! file itself is zstd-compressed in chunks, so it is smaller than this bound: on the 80
+//! variants of the shipped scenarios the bound is 3.6–12 times the written file (the least
+//! for a beam moving through many segments, the most for a rigid object held still).
+//! Attachments are never compressed, and an MCAP chunk cannot grow under compression by more
+//! than zstd's frame overhead, so the bound holds for the file too.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use control::{Telemetry, TelemetrySpace};
+use cooperative::planar::PlanarCooperative;
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3, Vector6};
+use ports::{ArmCommand, ArmMeasurement, Command, Measurement};
+use scenario::RunKind;
+use scenario::run::Tick;
+use sim::Truth;
+
+use crate::{FLUSH_TICKS, LogError, LogInfo, Logbook};
+
+/// A number whose shortest round-trip JSON form is as long as a finite `f64`'s can be (sign,
+/// 17 significant digits, a three-digit exponent) and whose square and products stay normal.
+pub const FILL: f64 = -1.234_567_890_123_456_7e-100;
+
+/// The size of one variant's log, bytes, before compression.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogSize {
+    /// Everything written before the first tick (exact).
+    pub header: u64,
+    /// The most one tick can add (records, message indexes and chunk framing per tick).
+    pub per_tick: u64,
+}
+
+impl LogSize {
+    /// The most a log of `ticks` control ticks can take on disk, bytes.
+    pub fn bound(&self, ticks: u64) -> u64 {
+        self.header
+            .saturating_add(self.per_tick.saturating_mul(ticks))
+    }
+}
+
+/// The [`LogSize`] of the log [`Logbook::create`] would make for `info`; writes nothing.
+pub fn log_size(info: &LogInfo) -> Result<LogSize, LogError> {
+    let count = Arc::new(AtomicU64::new(0));
+    let name = std::path::Path::new(info.variant.name());
+    let mut log = Logbook::create_on(name, info, Some(Arc::clone(&count)))?;
+    let header = count.load(Ordering::Relaxed);
+    let dofs: Vec<usize> = (0..log.cell.arms.len())
+        .map(|k| log.free_joints(k).count())
+        .collect();
+    let filler = Filler::new(&dofs, log.beam.len(), log.kind);
+    for _ in 0..FLUSH_TICKS {
+        log.tick(&filler.tick())?;
+    }
+    log.flush()?;
+    let per_tick = (count.load(Ordering::Relaxed) - header).div_ceil(FLUSH_TICKS);
+    Ok(LogSize { header, per_tick })
+}
+
+/// A tick of a cell with `dofs[k]` moving joints on arm `k`, every value at its longest.
+struct Filler {
+    measurement: Measurement,
+    telemetry: Telemetry,
+    truth: Truth,
+    reference: PlanarCooperative,
+    command: Command,
+}
+
+impl Filler {
+    fn new(dofs: &[usize], segments: usize, kind: RunKind) -> Self {
+        let v = |n: usize| DVector::from_element(n, FILL);
+        // A pose with no zero component: a zero would be left out of the protobuf of `/tf`.
+        let pose = Isometry3::from_parts(
+            Translation3::new(FILL, FILL, FILL),
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.3, 0.2, 0.1)),
+        );
+        let mut telemetry = Telemetry {
+            space: match kind {
+                RunKind::PlanarRegulation => TelemetrySpace::Planar,
+                _ => TelemetrySpace::Spatial,
+            },
+            time: FILL,
+            task_error: [FILL; 12],
+            internal_wrench: [FILL; 6],
+            external_wrench: [FILL; 6],
+            manipulability: FILL,
+            ..Telemetry::default()
+        };
+        for (k, &n) in dofs.iter().enumerate().take(2) {
+            telemetry.dofs[k] = n;
+            telemetry.joint_error[k].fill(FILL);
+            telemetry.sigma_min[k] = FILL;
+            telemetry.sigma_estimate[k].fill(FILL);
+            telemetry.damping[k] = FILL;
+        }
+        Self {
+            measurement: Measurement {
+                time: FILL,
+                arms: (dofs.iter())
+                    .map(|&n| ArmMeasurement {
+                        q: v(n),
+                        qd: v(n),
+                        wrench: Vector6::repeat(FILL),
+                        wrench_saturated: false,
+                    })
+                    .collect(),
+            },
+            telemetry,
+            truth: Truth {
+                time: FILL,
+                q: dofs.iter().map(|&n| v(n)).collect(),
+                qd: dofs.iter().map(|&n| v(n)).collect(),
+                ee: vec![pose; dofs.len()],
+                wrench: vec![Vector6::repeat(FILL); dofs.len()],
+                torque: dofs.iter().map(|&n| v(n)).collect(),
+                torque_saturations: vec![u64::MAX; dofs.len()],
+                closure_residual: (FILL, FILL),
+                object_segments: vec![pose; segments],
+            },
+            reference: PlanarCooperative {
+                p_a: Vector2::repeat(FILL),
+                theta_a: FILL,
+                p_r: Vector2::repeat(FILL),
+                theta_r: FILL,
+            },
+            command: Command {
+                arms: dofs.iter().map(|&n| ArmCommand::Torque(v(n))).collect(),
+            },
+        }
+    }
+
+    fn tick(&self) -> Tick<'_> {
+        Tick {
+            time: 0.0,
+            measurement: &self.measurement,
+            telemetry: &self.telemetry,
+            truth: &self.truth,
+            reference: &self.reference,
+            spatial_reference: None,
+            command: &self.command,
+            internal_world: Vector6::repeat(FILL),
+        }
+    }
+}
