@@ -5,12 +5,12 @@
 //! writing them and without compression: the once-only records (robot description, parameters,
 //! metadata, attachments) are counted exactly; then [`FLUSH_TICKS`] ticks are logged in which
 //! every number has its longest JSON form ([`FILL`], 24 characters) and every integer and
-//! flag its longest one, so each tick's records are as long as any real tick's can be. The
-//! file itself is zstd-compressed in chunks, so it is smaller than this bound: on the 80
-//! variants of the shipped scenarios the bound is 3.6–12 times the written file (the least
-//! for a beam moving through many segments, the most for a rigid object held still).
-//! Attachments are never compressed, and an MCAP chunk cannot grow under compression by more
-//! than zstd's frame overhead, so the bound holds for the file too.
+//! flag its longest one, so each tick's records are at least as long as a real tick's. The
+//! file itself is zstd-compressed in chunks, so it is smaller than this bound: over every log
+//! of the golden runs (ten scenarios on both plants, `tests/golden.rs` prints the range) the
+//! bound is 4.1–14.8 times the written file.
+//! Attachments are never compressed, and zstd cannot grow a chunk by more than its frame
+//! overhead (a few bytes per chunk of 1 MiB), so the bound holds for the file too.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
