@@ -527,7 +527,7 @@ fn evaluate_urdf(path: &Path, t: &mut Tally) -> Result<(), String> {
         let args = testbed::commands::model::Args {
             robot: path.display().to_string(),
             q,
-            frame: "ee".into(),
+            frame: Some("ee".into()),
             json: true,
         };
         match testbed::commands::model::report(&args) {

@@ -16,6 +16,9 @@ use crate::errors::{from_cli, input};
 pub struct Model {
     model: robot::Model,
     path: PathBuf,
+    /// The frame `fk` and `jacobian` take by default: `ee`, or an arm file's tip.
+    default_frame: String,
+    urdf: PathBuf,
 }
 
 impl Model {
@@ -54,13 +57,29 @@ impl Model {
 
 #[pymethods]
 impl Model {
-    /// A model by name (`"smart3s_6ax"`, `"smart3s_7ax"`: `models/<name>.urdf`) or a path to a
-    /// URDF file.
+    /// A model by name (`"smart3s_6ax"`, `"smart3s_7ax"`: `models/<name>.urdf`; `"panda"`,
+    /// `"ur5"`, `"xarm7"`: the arm files `models/<name>/arm.toml`) or a path to a URDF or an arm
+    /// file.
     #[staticmethod]
     fn load(robot: &str) -> PyResult<Self> {
-        let path = runner::paths::resolve_urdf(robot).map_err(from_cli)?;
-        let model = robot::Model::from_urdf_file(&path).map_err(|e| input(e.to_string()))?;
-        Ok(Self { model, path })
+        let (model, path, tip) = runner::paths::load_model(robot).map_err(from_cli)?;
+        let urdf = if path.extension().is_some_and(|x| x == "toml") {
+            robot::ArmFile::read(&path)
+                .map_err(|e| input(e.to_string()))?
+                .urdf
+        } else {
+            path.clone()
+        };
+        let default_frame = match tip {
+            Some(t) if model.frame_index("ee").is_none() => t,
+            _ => "ee".into(),
+        };
+        Ok(Self {
+            model,
+            path,
+            default_frame,
+            urdf,
+        })
     }
 
     #[getter]
@@ -88,34 +107,47 @@ impl Model {
         self.model.frames.iter().map(|f| f.name.clone()).collect()
     }
 
-    /// The URDF file the model was read from.
+    /// The file the model was read from: a URDF, or an arm file (`arm.toml`).
     #[getter]
     fn path(&self) -> String {
         self.path.display().to_string()
     }
 
-    /// The 4×4 homogeneous pose of `frame` in the base frame.
-    #[pyo3(signature = (q, frame = "ee"))]
+    /// The URDF of the model (an arm file's `urdf`).
+    #[getter]
+    fn urdf(&self) -> String {
+        self.urdf.display().to_string()
+    }
+
+    /// The frame `fk` and `jacobian` use when none is given: `ee`, or the arm file's tip.
+    #[getter]
+    fn default_frame(&self) -> &str {
+        &self.default_frame
+    }
+
+    /// The 4×4 homogeneous pose of `frame` (default [`Self::default_frame`]) in the base frame.
+    #[pyo3(signature = (q, frame = None))]
     fn fk<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        frame: &str,
+        frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (ws, f) = self.placed(q, frame)?;
+        let (ws, f) = self.placed(q, frame.unwrap_or(&self.default_frame))?;
         let h = ws.frame_placements[f].to_homogeneous();
         Ok(array2(py, 4, 4, |i, k| h[(i, k)]))
     }
 
-    /// The 6×n geometric Jacobian of `frame`: world-aligned, linear rows first.
-    #[pyo3(signature = (q, frame = "ee"))]
+    /// The 6×n geometric Jacobian of `frame` (default [`Self::default_frame`]): world-aligned,
+    /// linear rows first.
+    #[pyo3(signature = (q, frame = None))]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        frame: &str,
+        frame: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (ws, f) = self.placed(q, frame)?;
+        let (ws, f) = self.placed(q, frame.unwrap_or(&self.default_frame))?;
         let mut j = Matrix6xX::zeros(self.model.dof());
         frame_jacobian(&self.model, &ws, f, &mut j);
         Ok(array2(py, 6, self.model.dof(), |i, k| j[(i, k)]))

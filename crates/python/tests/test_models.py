@@ -29,11 +29,11 @@ def configurations(model, n=5):
     return qs
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("robot", ROBOTS + ["panda", "ur5", "xarm7"])
 def test_model_equals_cli(robot, cli):
     model = ct.Model.load(robot)
     for q in configurations(model):
-        for frame in ["ee", "flange"]:
+        for frame in ["ee", "flange"] if robot in ROBOTS else [model.default_frame]:
             ref = cli("model", robot, "--q", ",".join(repr(float(x)) for x in q),
                       "--frame", frame, "--json", json_out=True)
             assert ref["joint_names"] == model.joint_names
@@ -66,17 +66,57 @@ def test_model_equals_pinocchio(robot):
     model = ct.Model.load(robot)
     pin, pm = pinocchio_model(model.path)
     assert [pm.names[i] for i in range(1, pm.njoints)] == model.joint_names
+    agrees_with_pinocchio(pin, model, pm, "ee", configurations(model))
+
+
+def agrees_with_pinocchio(pin, model, pm, frame, qs):
+    """fk and J of `frame`, g, M and RNEA of `model` equal Pinocchio's `pm` at every q of `qs`."""
     data = pm.createData()
-    fid = pm.getFrameId("ee")
-    for q in configurations(model):
+    fid = pm.getFrameId(frame)
+    for q in qs:
         qd = RNG.normal(size=model.dof)
         qdd = RNG.normal(size=model.dof)
         pin.forwardKinematics(pm, data, q)
         pin.updateFramePlacements(pm, data)
-        close(model.fk(q), data.oMf[fid].homogeneous)
+        close(model.fk(q, frame), data.oMf[fid].homogeneous)
         j = pin.computeFrameJacobian(pm, data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        close(model.jacobian(q), j)
+        close(model.jacobian(q, frame), j)
         close(model.gravity(q), pin.computeGeneralizedGravity(pm, data, q))
         m = pin.crba(pm, data, q)
         close(model.mass_matrix(q), np.triu(m) + np.triu(m, 1).T)
         close(model.rnea(q, qd, qdd), pin.rnea(pm, data, q, qd, qdd))
+
+
+# The URDF arms of example-robot-data (models/<name>/arm.toml): the chain from the root link to
+# the tip, every other moving joint held. Pinocchio reads the whole URDF; its reduced model locks
+# the same joints at the same positions (a mimic joint at multiplier × master + offset).
+URDF_ARMS = {
+    "panda": ("panda_hand_tcp", {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}),
+    "ur5": ("tool0", {}),
+    "xarm7": ("link_eef", {}),
+}
+
+
+def within_limits(pm, n):
+    """n configurations drawn inside Pinocchio's joint limits (the URDF's)."""
+    lo = np.maximum(pm.lowerPositionLimit, -np.pi)
+    hi = np.minimum(pm.upperPositionLimit, np.pi)
+    return RNG.uniform(lo, hi, size=(n, pm.nq))
+
+
+@pytest.mark.parametrize("robot", sorted(URDF_ARMS))
+def test_urdf_arm_equals_pinocchio_reduced_model(robot):
+    pin = pytest.importorskip("pinocchio")
+    tip, held = URDF_ARMS[robot]
+    model = ct.Model.load(robot)
+    assert model.default_frame == tip
+    full = pin.buildModelFromUrdf(model.urdf)
+    q_ref = pin.neutral(full)
+    locked = []
+    for name, value in held.items():
+        jid = full.getJointId(name)
+        locked.append(jid)
+        q_ref[full.joints[jid].idx_q] = value
+    pm = pin.buildReducedModel(full, locked, q_ref)
+    assert [pm.names[i] for i in range(1, pm.njoints)] == model.joint_names
+    agrees_with_pinocchio(pin, model, pm, tip, within_limits(pm, 100))

@@ -9,6 +9,7 @@
 //! the TOML description of `models/` into URDF.
 
 mod all_terms;
+pub mod arm_file;
 mod coriolis;
 mod crba;
 pub mod dh;
@@ -30,6 +31,7 @@ mod urdf_load;
 mod workspace;
 
 pub use all_terms::{all_terms, all_terms_at_placements, frame_drift};
+pub use arm_file::ArmFile;
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, manipulability, potential_energy};
@@ -43,7 +45,7 @@ pub use lock::lock_joints;
 pub use model::{Frame, Friction, Joint, JointKind, Limits, Model};
 pub use rnea::{bias, gravity, rnea};
 pub use urdf_gen::generate_urdf;
-pub use urdf_load::{DRAKE_NS, TESTBED_NS};
+pub use urdf_load::{Chain, DRAKE_NS, TESTBED_NS};
 pub use workspace::Workspace;
 
 /// Unit motion of a joint in its own frame (the motion subspace `S`).

@@ -24,6 +24,19 @@ pub const DRAKE_NS: &str = "http://drake.mit.edu";
 
 const JOINT_TYPES: &[&str] = &["revolute", "continuous", "prismatic", "fixed"];
 
+/// Which part of a URDF tree is the arm: the chain of joints from the root link to `tip`. Every
+/// moving joint off that chain (a gripper's fingers) is held fixed at its `held` position — 0,
+/// or the nearest limit when 0 is outside them, where none is given; a mimic joint at its
+/// master's — and its links' mass is kept on the body that carries them. Without a tip the
+/// whole tree must be one serial chain.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Chain {
+    /// The link the chain ends at (its end-effector frame, or one a fixed offset away).
+    pub tip: Option<String>,
+    /// Positions of joints off the chain, rad or m.
+    pub held: BTreeMap<String, f64>,
+}
+
 /// Per-joint data read from `<transmission>` elements.
 #[derive(Debug, Default, Clone, Copy)]
 struct Drive {
@@ -41,10 +54,26 @@ impl Model {
 
     /// Loads a model from URDF text; `file` names it in errors.
     pub fn from_urdf_str(text: &str, file: &Path) -> Result<Model, ModelError> {
+        Self::from_urdf_str_chain(text, file, &Chain::default())
+    }
+
+    /// Loads the arm `chain` of a URDF file (the tree cut at its tip, the rest held).
+    pub fn from_urdf_file_chain(path: &Path, chain: &Chain) -> Result<Model, ModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::new(path, "(file)", format!("cannot read: {e}")))?;
+        Self::from_urdf_str_chain(&text, path, chain)
+    }
+
+    /// Loads the arm `chain` of URDF text; `file` names it in errors.
+    pub fn from_urdf_str_chain(
+        text: &str,
+        file: &Path,
+        chain: &Chain,
+    ) -> Result<Model, ModelError> {
         let drives = prevalidate(text, file)?;
         let robot = urdf_rs::read_from_string(text)
             .map_err(|e| ModelError::new(file, "(urdf)", e.to_string()))?;
-        build(&robot, &drives, file)
+        build(&robot, &drives, file, chain)
     }
 }
 
@@ -217,6 +246,7 @@ fn build(
     robot: &urdf_rs::Robot,
     drives: &HashMap<String, Drive>,
     file: &Path,
+    chain: &Chain,
 ) -> Result<Model, ModelError> {
     let err = |field: String, reason: String| ModelError::new(file, field, reason);
     let mut links: BTreeMap<&str, &urdf_rs::Link> = BTreeMap::new();
@@ -259,6 +289,8 @@ fn build(
         ));
     };
 
+    let held = held_positions(robot, &has_parent, chain, file)?;
+
     let mut model = Model {
         name: robot.name.clone(),
         joints: Vec::new(),
@@ -286,6 +318,19 @@ fn build(
         for j in children.get(name).into_iter().flatten().rev() {
             let origin = x * pose(&j.origin);
             let at = |f: &str| format!("joint `{}` {f}", j.name);
+            if let Some(motion) = held.get(j.name.as_str()) {
+                // Off the chain: a fixed joint at its held position.
+                stack.push((j.child.link.as_str(), body, origin * motion));
+                continue;
+            }
+            if j.mimic.is_some() {
+                return Err(err(
+                    at("mimic"),
+                    "a mimic joint on the arm's chain is not supported (off the chain, \
+                     with a `tip` beyond it, it is held at its master's position)"
+                        .into(),
+                ));
+            }
             let kind = match j.joint_type {
                 urdf_rs::JointType::Fixed => {
                     stack.push((j.child.link.as_str(), body, origin));
@@ -399,7 +444,7 @@ fn build(
         ));
     }
     for n in drives.keys() {
-        if model.joint_index(n).is_none() {
+        if model.joint_index(n).is_none() && !held.contains_key(n.as_str()) {
             return Err(err(
                 format!("transmission for `{n}`"),
                 "refers to no moving joint".into(),
@@ -407,4 +452,134 @@ fn build(
         }
     }
     Ok(model)
+}
+
+/// The moving joints off `chain`, each with the motion it is held at (its child's pose in the
+/// joint frame).
+fn held_positions<'a>(
+    robot: &'a urdf_rs::Robot,
+    has_parent: &BTreeMap<&'a str, &'a str>,
+    chain: &Chain,
+    file: &Path,
+) -> Result<HashMap<&'a str, Isometry3<f64>>, ModelError> {
+    let err = |field: String, reason: String| ModelError::new(file, field, reason);
+    let Some(tip) = &chain.tip else {
+        if let Some(name) = chain.held.keys().next() {
+            return Err(err(
+                format!("held.{name}"),
+                "only a chain with a `tip` holds joints off it".into(),
+            ));
+        }
+        return Ok(HashMap::new());
+    };
+    if !robot.links.iter().any(|l| &l.name == tip) {
+        return Err(err(
+            "tip".into(),
+            format!("`{tip}` is not a link of `{}`", robot.name),
+        ));
+    }
+    // The joints from the root to the tip.
+    let mut on_chain = std::collections::HashSet::new();
+    let mut link = tip.as_str();
+    while let Some(&joint) = has_parent.get(link) {
+        on_chain.insert(joint);
+        let j = robot
+            .joints
+            .iter()
+            .find(|j| j.name == joint)
+            .expect("parent joint");
+        link = j.parent.link.as_str();
+    }
+    let moving = |j: &urdf_rs::Joint| !matches!(j.joint_type, urdf_rs::JointType::Fixed);
+    for name in chain.held.keys() {
+        match robot.joints.iter().find(|j| &j.name == name) {
+            None => {
+                return Err(err(
+                    format!("held.{name}"),
+                    format!("`{name}` is not a joint of `{}`", robot.name),
+                ));
+            }
+            Some(j) if !moving(j) => {
+                return Err(err(
+                    format!("held.{name}"),
+                    "a fixed joint: nothing to hold".into(),
+                ));
+            }
+            Some(_) if on_chain.contains(name.as_str()) => {
+                return Err(err(
+                    format!("held.{name}"),
+                    format!("on the chain from the base to `{tip}`: it moves"),
+                ));
+            }
+            Some(_) => {}
+        }
+    }
+    let off: Vec<&urdf_rs::Joint> = (robot.joints.iter())
+        .filter(|j| moving(j) && !on_chain.contains(j.name.as_str()))
+        .collect();
+    let mut q: HashMap<&str, f64> = HashMap::new();
+    // Given or default positions first, then the mimic joints from their masters.
+    for j in off.iter().filter(|j| j.mimic.is_none()) {
+        let l = &j.limit;
+        let continuous = matches!(j.joint_type, urdf_rs::JointType::Continuous);
+        let v = match chain.held.get(&j.name) {
+            Some(&v) => {
+                if !(v.is_finite() && (continuous || (l.lower <= v && v <= l.upper))) {
+                    return Err(err(
+                        format!("held.{}", j.name),
+                        format!(
+                            "{v} is outside the joint's limits [{}, {}]",
+                            l.lower, l.upper
+                        ),
+                    ));
+                }
+                v
+            }
+            None if continuous => 0.0,
+            None => 0.0_f64.clamp(l.lower.min(l.upper), l.upper.max(l.lower)),
+        };
+        q.insert(j.name.as_str(), v);
+    }
+    for j in off.iter().filter(|j| j.mimic.is_some()) {
+        let m = j.mimic.as_ref().expect("filtered");
+        if chain.held.contains_key(&j.name) {
+            return Err(err(
+                format!("held.{}", j.name),
+                format!("a mimic joint follows `{}`: hold that one", m.joint),
+            ));
+        }
+        let Some(&master) = q.get(m.joint.as_str()) else {
+            return Err(err(
+                format!("joint `{}` mimic", j.name),
+                format!("its master `{}` is not a held joint", m.joint),
+            ));
+        };
+        q.insert(
+            j.name.as_str(),
+            m.multiplier.unwrap_or(1.0) * master + m.offset.unwrap_or(0.0),
+        );
+    }
+    let mut out = HashMap::new();
+    for j in off {
+        let v = q[j.name.as_str()];
+        let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+        let Some(axis) = Unit::try_new(axis, 1e-9) else {
+            return Err(err(
+                format!("joint `{}` axis", j.name),
+                format!("axis {axis:?} is not a direction"),
+            ));
+        };
+        let motion = match j.joint_type {
+            urdf_rs::JointType::Prismatic => Isometry3::from_parts(
+                Translation3::from(axis.into_inner() * v),
+                UnitQuaternion::identity(),
+            ),
+            _ => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&axis, v),
+            ),
+        };
+        out.insert(j.name.as_str(), motion);
+    }
+    Ok(out)
 }

@@ -65,6 +65,23 @@ pub fn resolve_urdf(robot: &str) -> Result<PathBuf, Error> {
     resolve(robot, "urdf", &models_dir(), "robot")
 }
 
+/// A robot given as a model name — an arm file `models/<name>/arm.toml` (the shipped URDF arms:
+/// `panda`, `ur5`, `xarm7`) or a URDF `models/<name>.urdf` (the SMART-3 S) — or as a path to an
+/// arm file (`.toml`) or a URDF; its model and the arm file's tip, if any
+/// ([`robot::Model::load`]).
+pub fn load_model(robot: &str) -> Result<(robot::Model, PathBuf, Option<String>), Error> {
+    let arm = models_dir().join(robot).join("arm.toml");
+    let path = if !robot.contains('/') && arm.is_file() {
+        arm
+    } else if robot.ends_with(".toml") {
+        PathBuf::from(robot)
+    } else {
+        resolve_urdf(robot)?
+    };
+    let (model, tip) = robot::Model::load(&path).map_err(Error::Input)?;
+    Ok((model, path, tip))
+}
+
 /// Names of the model specifications (`models/<name>.toml`), sorted.
 pub fn model_names(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)

@@ -1,15 +1,16 @@
 //! `run-scenario model`: a frame's pose, Jacobian, g(q) and M(q) at a configuration.
 
 use nalgebra::Matrix6xX;
-use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity};
+use robot::{Workspace, crba, forward_kinematics, frame_jacobian, gravity};
 use serde::Serialize;
 
 use runner::Error;
-use runner::paths::resolve_urdf;
+use runner::paths::load_model;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// `smart3s_6ax`, `smart3s_7ax`, or a path to a URDF file.
+    /// A model of models/ (`smart3s_6ax`, `smart3s_7ax`, `panda`, `ur5`, `xarm7`), or a path to a
+    /// URDF or an arm file (`arm.toml`).
     pub robot: String,
     /// Joint positions, comma-separated, in chain order (rad; m for the slide), e.g. `0,0.5,0,0,0,0`.
     #[arg(
@@ -19,9 +20,9 @@ pub struct Args {
         required = true
     )]
     pub q: Vec<f64>,
-    /// Frame whose pose and Jacobian are printed.
-    #[arg(long, default_value = "ee")]
-    pub frame: String,
+    /// Frame whose pose and Jacobian are printed (default: `ee`, or the arm file's tip).
+    #[arg(long)]
+    pub frame: Option<String>,
     /// Machine-readable output: {joint_names, frame, q, pose, jacobian, gravity, mass_matrix}.
     #[arg(long)]
     pub json: bool,
@@ -42,8 +43,10 @@ pub struct Report {
 }
 
 pub fn report(args: &Args) -> Result<Report, Error> {
-    let path = resolve_urdf(&args.robot)?;
-    let model = Model::from_urdf_file(&path)?;
+    let (model, _, tip) = load_model(&args.robot)?;
+    let frame_name = (args.frame.clone())
+        .or_else(|| model.frame_index("ee").is_none().then_some(tip).flatten())
+        .unwrap_or_else(|| "ee".into());
     let n = model.dof();
     if args.q.len() != n {
         return Err(Error::BadInput(format!(
@@ -56,11 +59,11 @@ pub fn report(args: &Args) -> Result<Report, Error> {
     if let Some(v) = args.q.iter().find(|v| !v.is_finite()) {
         return Err(Error::BadInput(format!("--q: {v} is not a finite number")));
     }
-    let frame = model.frame_index(&args.frame).ok_or_else(|| {
+    let frame = model.frame_index(&frame_name).ok_or_else(|| {
         let names: Vec<&str> = model.frames.iter().map(|f| f.name.as_str()).collect();
         Error::BadInput(format!(
             "--frame: `{}` is not a frame of `{}` (frames: {})",
-            args.frame,
+            frame_name,
             model.name,
             names.join(", ")
         ))
@@ -78,7 +81,7 @@ pub fn report(args: &Args) -> Result<Report, Error> {
     Ok(Report {
         robot: model.name.clone(),
         joint_names: model.joint_names().iter().map(|s| s.to_string()).collect(),
-        frame: args.frame.clone(),
+        frame: frame_name,
         q: args.q.clone(),
         pose: rows(4, 4, &|i, k| pose[(i, k)]),
         jacobian: rows(6, n, &|i, k| j[(i, k)]),

@@ -61,13 +61,14 @@ class AnalysisError(RuntimeError):
 
 @final
 class Model:
-    """A robot model: a URDF generated from the thesis' DH tables, or any URDF. The same
-    algorithms and conventions as ``run-scenario model``. ``q`` in chain order (rad; m for a
-    slide)."""
+    """A robot model: a URDF generated from the thesis' DH tables, or any URDF, or an arm file
+    (a URDF and the chain of it that moves). The same algorithms and conventions as
+    ``run-scenario model``. ``q`` in chain order (rad; m for a slide)."""
 
     @staticmethod
     def load(robot: str) -> Model:
-        """``"smart3s_6ax"``, ``"smart3s_7ax"`` (``models/<name>.urdf``) or a path to a URDF."""
+        """``"smart3s_6ax"``, ``"smart3s_7ax"`` (``models/<name>.urdf``), ``"panda"``, ``"ur5"``,
+        ``"xarm7"`` (``models/<name>/arm.toml``), or a path to a URDF or an arm file."""
     @property
     def name(self) -> str: ...
     @property
@@ -78,10 +79,16 @@ class Model:
     def frames(self) -> list[str]: ...
     @property
     def path(self) -> str:
-        """The URDF file the model was read from."""
-    def fk(self, q: _ArrayLike, frame: str = "ee") -> _Array:
+        """The file the model was read from: a URDF, or an arm file."""
+    @property
+    def urdf(self) -> str:
+        """The URDF of the model (an arm file's ``urdf``)."""
+    @property
+    def default_frame(self) -> str:
+        """The frame ``fk`` and ``jacobian`` use by default: ``ee``, or the arm file's tip."""
+    def fk(self, q: _ArrayLike, frame: str | None = None) -> _Array:
         """The 4×4 homogeneous pose of ``frame`` in the base frame."""
-    def jacobian(self, q: _ArrayLike, frame: str = "ee") -> _Array:
+    def jacobian(self, q: _ArrayLike, frame: str | None = None) -> _Array:
         """The 6×n geometric Jacobian: world-aligned, linear rows first."""
     def gravity(self, q: _ArrayLike) -> _Array:
         """Gravity torques g(q), (n,), N·m (N for a slide)."""

@@ -1,0 +1,98 @@
+//! An arm given by a URDF and the part of it that moves: an *arm file*
+//! (`models/<name>/arm.toml`), so that a URDF as its maker ships it — a gripper's fingers, a
+//! `world` link — is used as it is.
+//!
+//! ```toml
+//! urdf = "panda.urdf"          # relative to the arm file
+//! tip = "panda_hand_tcp"       # the chain runs from the root link to this link
+//! [held]                       # joints off the chain, held at these positions (rad, m)
+//! panda_finger_joint1 = 0.02
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::ModelError;
+use crate::model::Model;
+use crate::urdf_load::Chain;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ArmFileSpec {
+    urdf: String,
+    #[serde(default)]
+    tip: Option<String>,
+    #[serde(default)]
+    held: BTreeMap<String, f64>,
+}
+
+/// A read arm file: its URDF and the chain of it that is the arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmFile {
+    pub urdf: PathBuf,
+    pub chain: Chain,
+}
+
+impl ArmFile {
+    pub fn read(path: &Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::new(path, "(file)", format!("cannot read: {e}")))?;
+        let spec: ArmFileSpec = toml::from_str(&text).map_err(|e| {
+            let field = e.span().map_or("(document)".to_string(), |s| {
+                format!(
+                    "line {}",
+                    text[..s.start.min(text.len())].matches('\n').count() + 1
+                )
+            });
+            ModelError::new(path, field, e.message().to_string())
+        })?;
+        let urdf = path.parent().unwrap_or(Path::new(".")).join(&spec.urdf);
+        if !urdf.is_file() {
+            return Err(ModelError::new(
+                path,
+                "urdf",
+                format!(
+                    "`{}`: no such file (relative to the arm file)",
+                    urdf.display()
+                ),
+            ));
+        }
+        Ok(Self {
+            urdf,
+            chain: Chain {
+                tip: spec.tip,
+                held: spec.held,
+            },
+        })
+    }
+
+    /// The arm's model; errors in the URDF name the URDF, errors of the chain (`tip`,
+    /// `held.<joint>`) the arm file.
+    pub fn model(&self, path: &Path) -> Result<Model, ModelError> {
+        Model::from_urdf_file_chain(&self.urdf, &self.chain).map_err(|e| {
+            if e.file == self.urdf && (e.field == "tip" || e.field.starts_with("held.")) {
+                ModelError {
+                    file: path.to_path_buf(),
+                    ..e
+                }
+            } else {
+                e
+            }
+        })
+    }
+}
+
+impl Model {
+    /// A model from an arm file (`.toml`) or a URDF (any other name: the whole tree, which must
+    /// be one serial chain). The arm file's `tip`, if any, comes with it.
+    pub fn load(path: &Path) -> Result<(Model, Option<String>), ModelError> {
+        if path.extension().is_some_and(|x| x == "toml") {
+            let arm = ArmFile::read(path)?;
+            Ok((arm.model(path)?, arm.chain.tip.clone()))
+        } else {
+            Ok((Model::from_urdf_file(path)?, None))
+        }
+    }
+}
