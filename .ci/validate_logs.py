@@ -47,6 +47,9 @@ ONCE_TOPICS = {
     "/robot_description": "std_msgs/msg/String",
     "/parameters": "testbed.RunParameters",
 }
+# Once-only topics of some cells: the arms' visual meshes, when their URDFs have any.
+MESH_TOPIC = "/robot_meshes"
+OPTIONAL_ONCE_TOPICS = {MESH_TOPIC: "foxglove.SceneUpdate"}
 EXTRA_FRAMES = {"planar", "object"}
 FORCE_ARROWS = "forces (3 mm per N)"
 
@@ -72,6 +75,11 @@ def foxglove_readable(schema: dict, at: str) -> list[str]:
     return bad
 
 
+def stl_ok(data: bytes) -> bool:
+    """A binary STL: an 80-byte header, a triangle count, 50 bytes per triangle."""
+    return len(data) >= 84 and len(data) == 84 + 50 * struct.unpack_from("<I", data, 80)[0]
+
+
 def parameters_problems(doc: dict) -> list[str]:
     """/parameters holds the compiled variant as JSON: the spec as read (its name the
     variant's), the resolved controller's gains and, on the whole arms, every joint's."""
@@ -91,7 +99,7 @@ def parameters_problems(doc: dict) -> list[str]:
 def validate(path: Path, ticks: int) -> list[str]:
     bad = []
     counts, last_time, validators = {}, {}, {}
-    tf_frames, urdf = None, None
+    tf_frames, urdf, mesh_frames = None, None, set()
     decoders = DecoderFactory()
     with path.open("rb") as f:
         reader = make_reader(f)
@@ -100,7 +108,8 @@ def validate(path: Path, ticks: int) -> list[str]:
             return [f"{path}: no summary section"]
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             topic = channel.topic
-            want = TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+            want = (TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+                    or OPTIONAL_ONCE_TOPICS.get(topic))
             if want is None:
                 bad.append(f"{topic}: unexpected topic")
                 continue
@@ -133,6 +142,12 @@ def validate(path: Path, ticks: int) -> list[str]:
                     tf_frames = set()
                     for t in msg.transforms:
                         tf_frames.update([t.parent_frame_id, t.child_frame_id])
+                if topic == MESH_TOPIC:
+                    mesh_frames = {e.frame_id for e in msg.entities}
+                    for e in msg.entities:
+                        for m in e.models:
+                            if not (e.frame_locked and m.media_type == "model/stl" and stl_ok(m.data)):
+                                bad.append(f"{MESH_TOPIC}: {e.id}: not a frame-locked binary STL")
                 if topic == "/scene" and counts[topic] == 1:
                     ids = sorted(e.id for e in msg.entities)
                     if ids != sorted([FORCE_ARROWS, "object"]):
@@ -152,6 +167,8 @@ def validate(path: Path, ticks: int) -> list[str]:
     for topic in ONCE_TOPICS:
         if counts.get(topic, 0) != 1:
             bad.append(f"{topic}: {counts.get(topic, 0)} messages, expected 1")
+    if counts.get(MESH_TOPIC, 1) != 1:
+        bad.append(f"{MESH_TOPIC}: {counts[MESH_TOPIC]} messages, expected 1")
     if urdf is None:
         bad.append("no URDF on /robot_description")
     else:
@@ -160,6 +177,10 @@ def validate(path: Path, ticks: int) -> list[str]:
         frames = (tf_frames or set()) - EXTRA_FRAMES
         if links != frames:
             bad.append(f"URDF links only {links - frames}, /tf frames only {frames - links}")
+        if mesh_frames - links:
+            bad.append(f"{MESH_TOPIC}: frames that are no link: {sorted(mesh_frames - links)}")
+        if "<mesh" in urdf:
+            bad.append("/robot_description names mesh files a viewer cannot resolve")
         if any(f.startswith("/") for f in tf_frames or ()):
             bad.append("/tf frame ids with a leading /")
         if attachments.get("robot_description.urdf") != urdf.encode():

@@ -41,7 +41,7 @@ fn every_scenario_runs_a_shortened_version() {
     for entry in std::fs::read_dir(root().join("scenarios")).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        if path.extension().is_none_or(|e| e != "toml") || name == "cell" {
+        if path.extension().is_none_or(|e| e != "toml") || name.ends_with("cell") {
             continue;
         }
         let o = run(&[&name, "--duration", "0.2", "--out", out.to_str().unwrap()]);
@@ -111,30 +111,12 @@ fn compress_5mm_meets_the_predictor_and_the_thesis_findings() {
                 .sum::<f64>()
                 .sqrt()
         };
-        let rel_error = |n: &str| norm(variant(&s, n), &["steady_state", "relative_error"]);
-        // (a) filtering, even partial, cuts the internal force along x, at the price of larger
-        //     joint errors.
-        assert!(fx("joint-a05-loop") < 0.5 * fx("joint-a1"), "(a)");
+        // (a), (b), (d) on the internal force (tests/common), and (a)'s price: larger joint
+        // errors.
+        common::assert_thesis_findings(&s, plant);
         assert!(
             joint_error("joint-a05-loop") > joint_error("joint-a1"),
             "(a) joint errors"
-        );
-        // (b) a force loop without filtering does less than loop + filtering.
-        assert!(
-            fx("joint-a1-loop") < fx("joint-a1") && fx("joint-a1-loop") > fx("joint-a05-loop"),
-            "(b)"
-        );
-        // (d) operational space: the loop reduces the internal force, α = 0.5 further, and
-        //     α = 0.5 + loop has the largest steady-state relative errors.
-        assert!(
-            fx("operational-a1-loop") < fx("operational-a1")
-                && fx("operational-a05-loop") < fx("operational-a1-loop"),
-            "(d)"
-        );
-        assert!(
-            rel_error("operational-a05-loop")
-                > rel_error("operational-a1-loop").max(rel_error("operational-a1")),
-            "(d) errors"
         );
         // The rigid α = 1 squeeze exceeds the ±130 N of the ATI sensor: reported.
         assert_eq!(variant(&s, "joint-a1-rigid")["sensor_saturated"], true);

@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 10] = [
+const SCENARIOS: [&str; 11] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -39,6 +39,7 @@ const SCENARIOS: [&str; 10] = [
     "abs-move-fast",
     "squeeze-while-moving",
     "spatial-squeeze",
+    "panda-squeeze",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
 const STABILITY: [&str; 5] = [

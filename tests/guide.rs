@@ -64,7 +64,13 @@ fn shipped_fields() -> BTreeMap<String, Value> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios"))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml") && !p.ends_with("cell.toml"))
+        // Cell files (`cell.toml`, `panda-cell.toml`) are the other table.
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "toml")
+                && !p
+                    .file_stem()
+                    .is_some_and(|s| s.to_string_lossy().ends_with("cell"))
+        })
         .collect();
     files.sort();
     for file in files {
@@ -243,16 +249,17 @@ fn the_field_reference_lists_every_field_with_the_code_s_default() {
     assert!(checked >= 40, "only {checked} defaults checked");
 }
 
-/// The cell file's table lists exactly the keys of the shipped cell file.
+/// The cell file's table lists exactly the keys of the shipped cell files.
 #[test]
-fn the_cell_reference_lists_every_key_of_the_cell_file() {
+fn the_cell_reference_lists_every_key_of_the_cell_files() {
     let text = std::fs::read_to_string(root().join(FIELDS)).unwrap();
     let guide: BTreeSet<String> = table_keys(&text, "## The cell file").into_keys().collect();
-    let cell: toml::Value =
-        toml::from_str(&std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap())
-            .unwrap();
     let mut keys = BTreeMap::new();
-    leaves(&serde_json::to_value(cell).unwrap(), "", &mut keys);
+    for file in ["scenarios/cell.toml", "scenarios/panda-cell.toml"] {
+        let cell: toml::Value =
+            toml::from_str(&std::fs::read_to_string(root().join(file)).unwrap()).unwrap();
+        leaves(&serde_json::to_value(cell).unwrap(), "", &mut keys);
+    }
     let keys: BTreeSet<String> = keys
         .into_keys()
         .map(|k| match k.strip_prefix("planar.braked.") {

@@ -106,3 +106,47 @@ fn remove_ended_scratch() {
         }
     }
 }
+
+/// The thesis' findings on a regulation scenario's `summary.json` with compress-5mm's six
+/// filtering variants (`joint-a1`, `joint-a1-loop`, `joint-a05-loop`, and the same
+/// `operational-…`), checked on the steady-state internal force along the squeeze axis: (a)
+/// filtering, even partial, cuts it at least by half; (b) a force loop without filtering does
+/// less than loop + filtering; (d) in operational space the loop reduces it, α = 0.5 further,
+/// and α = 0.5 + loop has the largest steady-state relative errors.
+pub fn assert_thesis_findings(s: &serde_json::Value, label: &str) {
+    let variant = |n: &str| {
+        (s["variants"].as_array().unwrap().iter())
+            .find(|v| v["name"] == n)
+            .unwrap_or_else(|| panic!("{label}: no variant {n}"))
+    };
+    let fx = |n: &str| {
+        variant(n)["steady_state"]["internal_force_planar"][0]
+            .as_f64()
+            .unwrap()
+            .abs()
+    };
+    let rel_error = |n: &str| {
+        (variant(n)["steady_state"]["relative_error"]
+            .as_array()
+            .unwrap()
+            .iter())
+        .map(|x| x.as_f64().unwrap().powi(2))
+        .sum::<f64>()
+        .sqrt()
+    };
+    assert!(fx("joint-a05-loop") < 0.5 * fx("joint-a1"), "{label}: (a)");
+    assert!(
+        fx("joint-a1-loop") < fx("joint-a1") && fx("joint-a1-loop") > fx("joint-a05-loop"),
+        "{label}: (b)"
+    );
+    assert!(
+        fx("operational-a1-loop") < fx("operational-a1")
+            && fx("operational-a05-loop") < fx("operational-a1-loop"),
+        "{label}: (d)"
+    );
+    assert!(
+        rel_error("operational-a05-loop")
+            > rel_error("operational-a1-loop").max(rel_error("operational-a1")),
+        "{label}: (d) errors"
+    );
+}

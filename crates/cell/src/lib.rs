@@ -24,6 +24,10 @@ pub struct CellSpec {
     pub arms: Vec<ArmSpec>,
     pub planar: PlanarSpec,
     pub start: StartSpec,
+    /// The Foxglove layout the cell's logs are best opened with, relative to the cell file
+    /// (default `foxglove/layout.json` of the checkout: the thesis' cell).
+    #[serde(default)]
+    pub layout: Option<String>,
 }
 
 /// One arm: its model (a name in `models/` or a path to a URDF), the pose of its `base_link`
@@ -74,7 +78,8 @@ pub struct StartSpec {
 #[derive(Debug, Clone)]
 pub struct ArmSetup {
     pub name: String,
-    /// The URDF the model was loaded from.
+    /// The URDF the model was loaded from (an arm file's `urdf`: the whole tree, for the
+    /// viewers and the collision geometry).
     pub urdf: std::path::PathBuf,
     pub model: Model,
     /// The free-joint sub-model of the planar experiments.
@@ -110,6 +115,8 @@ pub struct Cell {
     pub start: PlanarCooperative,
     /// The joint positions and end-effector poses of [`Self::start`], solved once at load.
     pub start_config: StartPose,
+    /// The cell file's `layout`, relative to the cell file, `..` resolved.
+    pub layout: Option<std::path::PathBuf>,
 }
 
 impl Cell {
@@ -186,21 +193,31 @@ impl Cell {
         }
         let load = |k: usize, a: &ArmSpec| -> Result<ArmSetup, InputError> {
             let at = |f: &str| format!("arms[{k}] (`{}`).{f}", a.name);
-            let urdf = if a.model.ends_with(".urdf") {
-                file.parent().unwrap_or(Path::new(".")).join(&a.model)
+            // A path (a URDF or an arm file, relative to the cell file), or a name in models/:
+            // an arm file `<name>/arm.toml` or a URDF `<name>.urdf`.
+            let here = file.parent().unwrap_or(Path::new("."));
+            let source = if a.model.ends_with(".urdf") || a.model.ends_with(".toml") {
+                here.join(&a.model)
+            } else if models_dir.join(&a.model).join("arm.toml").is_file() {
+                models_dir.join(&a.model).join("arm.toml")
             } else {
                 models_dir.join(format!("{}.urdf", a.model))
             };
-            if !urdf.is_file() {
+            if !source.is_file() {
                 return Err(err(
                     at("model"),
                     format!(
-                        "`{}`: no such model (a name in models/ or a .urdf path relative to the cell file)",
-                        urdf.display()
+                        "`{}`: no such model (a name in models/, or a .urdf or arm-file .toml path relative to the cell file)",
+                        source.display()
                     ),
                 ));
             }
-            let model = Model::from_urdf_file(&urdf)?;
+            let (model, urdf) = if source.extension().is_some_and(|x| x == "toml") {
+                let arm = robot::ArmFile::read(&source)?;
+                (arm.model(&source)?, arm.urdf)
+            } else {
+                (Model::from_urdf_file(&source)?, source.clone())
+            };
             let ee_frame = model.frame_index(&a.ee_frame).ok_or_else(|| {
                 err(
                     at("ee_frame"),
@@ -258,6 +275,22 @@ impl Cell {
         let arms = vec![load(0, a1)?, load(1, a2)?];
         let start_config =
             solve_start(&arms, elbow, &start).map_err(|why| err("start".into(), why))?;
+        let layout = (spec.layout.as_ref())
+            .map(|l| {
+                let p = lexical(&file.parent().unwrap_or(Path::new(".")).join(l));
+                if p.is_file() {
+                    Ok(p)
+                } else {
+                    Err(err(
+                        "layout".into(),
+                        format!(
+                            "`{}`: no such file (relative to the cell file)",
+                            p.display()
+                        ),
+                    ))
+                }
+            })
+            .transpose()?;
         Ok(Self {
             arms,
             plane,
@@ -265,6 +298,7 @@ impl Cell {
             elbow,
             start,
             start_config,
+            layout,
         })
     }
 
@@ -273,6 +307,24 @@ impl Cell {
     pub fn start_pose(&self, c: &PlanarCooperative) -> Result<StartPose, String> {
         solve_start(&self.arms, self.elbow, c)
     }
+}
+
+/// `p` with its `..` and `.` folded away, without touching the file system.
+fn lexical(p: &Path) -> std::path::PathBuf {
+    use std::path::Component;
+    let mut out = std::path::PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir
+                if matches!(out.components().next_back(), Some(Component::Normal(_))) =>
+            {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
 }
 
 /// [`Cell::start_pose`] of `arms` on the branch `elbow`.

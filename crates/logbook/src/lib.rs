@@ -259,7 +259,7 @@ impl Logbook {
             &messages::parameters_schema(&info.parameters, &cell_json, &spec_json),
             path,
         )?;
-        let once = setup::log_once(
+        let mut once = setup::log_once(
             description,
             parameters,
             &robot,
@@ -267,6 +267,7 @@ impl Logbook {
             &cell_json,
             &spec_json,
         );
+        once.extend(setup::log_meshes(&context, &robot, path)?);
         setup::write_metadata(&writer, info, &cell_json, &spec_json, path)?;
         setup::attach_files(&writer, &robot, info, cell_file, path)?;
         let tf_msg = setup::tf_message(&robot);

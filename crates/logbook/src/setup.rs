@@ -203,6 +203,9 @@ pub(crate) fn channels(
     })
 }
 
+/// A message logged once at t = 0, with its channel: sent again to a late live subscriber.
+pub(crate) type OnceMessage = (Arc<RawChannel>, Vec<u8>);
+
 /// Logs the robot description and the run parameters at t = 0; returns both messages with
 /// their channels, to be sent again to late live subscribers.
 pub(crate) fn log_once(
@@ -212,7 +215,7 @@ pub(crate) fn log_once(
     info: &LogInfo,
     cell_json: &serde_json::Value,
     spec_json: &serde_json::Value,
-) -> Vec<(Arc<RawChannel>, Vec<u8>)> {
+) -> Vec<OnceMessage> {
     let at0 = || PartialMetadata::with_log_time(0u64);
     let description_msg =
         serde_json::to_vec(&serde_json::json!({ "data": robot.urdf })).expect("a string");
@@ -229,6 +232,71 @@ pub(crate) fn log_once(
     let parameters_msg = serde_json::to_vec(&params).expect("json");
     parameters.log_with_meta(&parameters_msg, at0());
     vec![(description, description_msg), (parameters, parameters_msg)]
+}
+
+/// Logs the arms' visual meshes once, at t = 0, on `/robot_meshes` (`foxglove.SceneUpdate`):
+/// one entity per link, locked to the link's frame (so `/tf` moves it), each mesh embedded as
+/// an STL model — a log draws its robots with nothing beside it. Nothing is logged (no channel
+/// made) for a cell without meshes. Returns the message with its channel, for late live
+/// subscribers.
+pub(crate) fn log_meshes(
+    context: &Arc<Context>,
+    robot: &CombinedRobot,
+    path: &Path,
+) -> Result<Option<OnceMessage>, LogError> {
+    use foxglove::Encode;
+    use foxglove::schemas::{Color, ModelPrimitive, SceneEntity};
+    if robot.meshes.is_empty() {
+        return Ok(None);
+    }
+    let mut update = SceneUpdate::default();
+    for m in &robot.meshes {
+        let data = std::fs::read(&m.file).map_err(|error| LogError::Io {
+            path: m.file.clone(),
+            error,
+        })?;
+        let model = ModelPrimitive {
+            pose: Some(crate::fg_pose(&m.origin)),
+            scale: Some(FgVector3 {
+                x: m.scale[0],
+                y: m.scale[1],
+                z: m.scale[2],
+            }),
+            color: Some(Color {
+                r: m.rgba[0],
+                g: m.rgba[1],
+                b: m.rgba[2],
+                a: m.rgba[3],
+            }),
+            override_color: true,
+            url: String::new(),
+            media_type: "model/stl".into(),
+            data: data.into(),
+        };
+        match update.entities.iter_mut().find(|e| e.id == m.link) {
+            Some(e) => e.models.push(model),
+            None => update.entities.push(SceneEntity {
+                frame_id: m.link.clone(),
+                id: m.link.clone(),
+                frame_locked: true,
+                models: vec![model],
+                ..SceneEntity::default()
+            }),
+        }
+    }
+    let channel = context
+        .channel_builder("/robot_meshes")
+        .message_encoding(SceneUpdate::get_message_encoding())
+        .schema(SceneUpdate::get_schema())
+        .build_raw()
+        .map_err(|error| LogError::Mcap {
+            path: path.to_path_buf(),
+            error,
+        })?;
+    let mut bytes = Vec::with_capacity(update.encoded_len().unwrap_or(0));
+    update.encode(&mut bytes).expect("a Vec grows");
+    channel.log_with_meta(&bytes, PartialMetadata::with_log_time(0u64));
+    Ok(Some((channel, bytes)))
 }
 
 fn file_name(p: &Path) -> String {

@@ -63,7 +63,24 @@ pub struct CombinedRobot {
     pub urdf: String,
     pub joints: Vec<ChainJoint>,
     pub links: Vec<String>,
+    /// The arms' visual meshes, left out of `urdf` (a viewer cannot resolve a mesh path from a
+    /// log) and drawn from `/robot_meshes` instead.
+    pub meshes: Vec<LinkMesh>,
 }
+
+/// One visual mesh of a link: the file, where it sits in the (prefixed) link's frame, its
+/// scale and colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkMesh {
+    pub link: String,
+    pub origin: Isometry3<f64>,
+    pub scale: [f64; 3],
+    pub rgba: [f64; 4],
+    pub file: std::path::PathBuf,
+}
+
+/// The colour of a mesh whose URDF gives none.
+const MESH_GREY: [f64; 4] = [0.75, 0.75, 0.78, 1.0];
 
 /// Prefix of arm `k`'s names.
 pub fn prefix(k: usize) -> String {
@@ -119,6 +136,7 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
         materials: Vec::new(),
     };
     let mut chain = Vec::new();
+    let mut chain_meshes = Vec::new();
     for (k, arm) in cell.arms.iter().enumerate() {
         let p = prefix(k);
         let mut r = read_urdf(&arm.urdf)?;
@@ -139,6 +157,43 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
             source: None,
         });
         robot.joints.push(base_joint);
+        let colours: std::collections::HashMap<String, [f64; 4]> = (r.materials.iter())
+            .filter_map(|m| Some((m.name.clone(), m.color.as_ref()?.rgba.0)))
+            .collect();
+        let dir = arm.urdf.parent().unwrap_or(Path::new("."));
+        for link in &mut r.links {
+            let mut kept = Vec::new();
+            for v in link.visual.drain(..) {
+                let urdf_rs::Geometry::Mesh { filename, scale } = &v.geometry else {
+                    kept.push(v);
+                    continue;
+                };
+                let file = mesh_file(dir, filename).ok_or_else(|| {
+                    LogError::Urdf(format!(
+                        "{}: link `{}`: mesh `{filename}`: only a path relative to the URDF (or file://) can be drawn",
+                        arm.urdf.display(),
+                        link.name
+                    ))
+                })?;
+                let rgba = (v.material.as_ref())
+                    .and_then(|m| {
+                        (m.color.as_ref().map(|c| c.rgba.0))
+                            .or_else(|| colours.get(&m.name).copied())
+                    })
+                    .unwrap_or(MESH_GREY);
+                chain_meshes.push(LinkMesh {
+                    link: format!("{p}{}", link.name),
+                    origin: iso_of(&v.origin),
+                    scale: scale.map_or([1.0; 3], |s| s.0),
+                    rgba,
+                    file,
+                });
+            }
+            link.visual = kept;
+            // The combined URDF is for viewers: a collision mesh would be a path they cannot
+            // resolve either.
+            (link.collision).retain(|c| !matches!(c.geometry, urdf_rs::Geometry::Mesh { .. }));
+        }
         for m in &mut r.materials {
             m.name = format!("{p}{}", m.name);
         }
@@ -169,6 +224,29 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
             let j = &r.joints[i];
             let axis =
                 Unit::new_normalize(Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]));
+            let held = !matches!(j.joint_type, JointType::Fixed)
+                && arm.model.joint_index(&j.name).is_none();
+            if held {
+                // Off the arm's chain (a gripper's finger): fixed where the model holds it, the
+                // child link's frame placed on the same body as the parent's.
+                let origin =
+                    held_origin(&arm.model, &j.parent.link, &j.child.link).ok_or_else(|| {
+                        LogError::Urdf(format!(
+                            "{}: joint `{}` is neither in the model nor held by it",
+                            arm.urdf.display(),
+                            j.name
+                        ))
+                    })?;
+                chain.push(ChainJoint {
+                    name: format!("{p}{}", j.name),
+                    parent: format!("{p}{}", j.parent.link),
+                    child: format!("{p}{}", j.child.link),
+                    origin,
+                    motion: Motion::Fixed,
+                    source: None,
+                });
+                continue;
+            }
             let motion = match j.joint_type {
                 JointType::Fixed => Motion::Fixed,
                 JointType::Revolute | JointType::Continuous => Motion::Revolute(axis),
@@ -224,7 +302,24 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
         urdf,
         joints: chain,
         links,
+        meshes: chain_meshes,
     })
+}
+
+/// The file a URDF `<mesh filename>` names: relative to the URDF's folder, or `file://`.
+fn mesh_file(dir: &Path, filename: &str) -> Option<std::path::PathBuf> {
+    if let Some(abs) = filename.strip_prefix("file://") {
+        return Some(abs.into());
+    }
+    (!filename.contains("://")).then(|| dir.join(filename))
+}
+
+/// The pose of link `child`'s frame in link `parent`'s, where the model carries both on one body
+/// (a joint it holds fixed).
+fn held_origin(model: &robot::Model, parent: &str, child: &str) -> Option<Isometry3<f64>> {
+    let p = &model.frames[model.frame_index(parent)?];
+    let c = &model.frames[model.frame_index(child)?];
+    (p.body == c.body).then(|| p.placement.inverse() * c.placement)
 }
 
 fn read_urdf(path: &Path) -> Result<Robot, LogError> {

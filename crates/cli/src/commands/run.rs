@@ -208,11 +208,14 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         println!("logs: none (--no-logs)");
     } else if let Some(plan) = &plan {
         let written: u64 = plan.logs.iter().filter_map(|l| l.bytes).sum();
+        let layout = (runs.first().and_then(|v| v.cell.layout.clone()))
+            .unwrap_or_else(|| "foxglove/layout.json".into());
         println!(
-            "logs: {}/<variant>.mcap, one per variant ({} in all; bound {}); open one in Foxglove and import foxglove/layout.json",
+            "logs: {}/<variant>.mcap, one per variant ({} in all; bound {}); open one in Foxglove and import {}",
             out_dir.display(),
             runner::space::human(written),
-            runner::space::human(plan.bound())
+            runner::space::human(plan.bound()),
+            layout.display()
         );
     }
     if !diverged.is_empty() {
@@ -531,14 +534,28 @@ pub fn list() -> Result<(), Error> {
         .unwrap_or(0)
         .max(16);
     for name in names {
-        if name == "cell" {
+        let path = dir.join(format!("{name}.toml"));
+        // A cell file (its `[[arms]]`, no `name`): the arms it places, for `cell = "…"`.
+        let table: Option<toml::Table> =
+            (std::fs::read_to_string(&path).ok()).and_then(|text| toml::from_str(&text).ok());
+        if let Some(arms) = table
+            .as_ref()
+            .filter(|t| !t.contains_key("name"))
+            .and_then(|t| t.get("arms")?.as_array())
+        {
+            let models: Vec<String> = (arms.iter())
+                .map(|a| {
+                    let field = |k: &str| a.get(k).and_then(|v| v.as_str()).unwrap_or("?");
+                    format!("{} ({})", field("name"), field("model"))
+                })
+                .collect();
             println!(
-                "{:<w$} the shared cell layout and the compress-5mm start (for `run-scenario cell`)",
-                name
+                "{:<w$} a cell: {} (for a scenario's `cell` and `run-scenario cell`)",
+                name,
+                models.join(", ")
             );
             continue;
         }
-        let path = dir.join(format!("{name}.toml"));
         match Scenario::from_file(&path, &[]) {
             Ok(s) => println!(
                 "{:<w$} {} ({} variants)",

@@ -201,7 +201,8 @@ struct BodyParts {
     names: Vec<String>,
 }
 
-/// Colliders from the URDF `<collision>` elements (cylinders, boxes, spheres): link name = model
+/// Colliders from the URDF `<collision>` elements (cylinders, boxes, spheres; meshes are left
+/// out): link name = model
 /// frame name → body + placement; one collider per body (a compound of its parts when it has
 /// several: fewer broad-phase entries, the same contacts). Group `k` only interacts with group
 /// `k`, so the two arms never touch each other; contacts between adjacent links are off through
@@ -257,6 +258,10 @@ fn add_collision_geometry(
                 urdf_rs::Geometry::Sphere { radius } => {
                     (SharedShape::ball(*radius), UnitQuaternion::identity())
                 }
+                // A maker's mesh is not collided: contact between the links of one arm is not
+                // part of these experiments (the reference plant has none), and a mesh's hull
+                // would touch its neighbours' at rest. The SMART-3 S models' primitives are.
+                urdf_rs::Geometry::Mesh { .. } => continue,
                 other => {
                     return Err(PlantError::CollisionGeometry {
                         path: path.to_path_buf(),
