@@ -8,9 +8,9 @@
 //! * when accepted, run a 0.1 s simulation of its first variants (or evaluate the model) without
 //!   a panic — a divergence or a refused state is an answer, not a crash.
 //!
-//! `FUZZ_CASES` cases per target (default 400: 8 000 over the 20 targets, a fixed seed, in every
-//! `cargo test`); `FUZZ_SEED` another seed. The campaign of the README:
-//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (160 000 cases). What the campaigns found
+//! `FUZZ_CASES` cases per target (default 400: 8 800 over the 22 targets, a fixed seed, in every
+//! `cargo test`); `FUZZ_SEED` another seed. The campaigns of the guide (docs/guide/bad-input.md):
+//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (176 000 cases). What the campaigns found
 //! is in `crates/*/tests` and below as regression tests.
 
 mod common;
@@ -342,7 +342,14 @@ fn simulate(s: &Scenario, file: &Path, t: &mut Tally) -> Result<(), String> {
         match scenario::run::run(&spec, file, &root().join("models"), &mut |_| {}) {
             Ok(_) => t.simulated += 1,
             Err(scenario::run::RunError::Input(e)) => {
-                named(&e, &[file, &file.with_file_name("cell.toml")])?;
+                named(
+                    &e,
+                    &[
+                        file,
+                        &file.with_file_name("cell.toml"),
+                        &file.with_file_name("panda-cell.toml"),
+                    ],
+                )?;
                 t.sim_refused += 1;
             }
             Err(_) => t.sim_refused += 1,
@@ -358,11 +365,13 @@ enum Target {
     Cell,
     ModelToml(&'static str),
     Urdf(&'static str),
+    /// An arm file (`models/<name>/arm.toml`), its URDF beside it.
+    ArmFile(&'static str),
     Set,
     Sweep(&'static str),
 }
 
-const TARGETS: [Target; 20] = [
+const TARGETS: [Target; 22] = [
     Target::Scenario("compress-5mm"),
     Target::Scenario("abs-move"),
     Target::Scenario("alpha0-drift"),
@@ -378,6 +387,8 @@ const TARGETS: [Target; 20] = [
     Target::ModelToml("smart3s_7ax"),
     Target::Urdf("smart3s_6ax"),
     Target::Urdf("smart3s_7ax"),
+    Target::ArmFile("panda"),
+    Target::Scenario("panda-squeeze"),
     Target::Set,
     Target::Sweep("alpha-kf"),
     Target::Sweep("stiffness-stability"),
@@ -392,6 +403,7 @@ fn source(t: Target) -> PathBuf {
         Target::Cell => r.join("scenarios/cell.toml"),
         Target::ModelToml(n) => r.join(format!("models/{n}.toml")),
         Target::Urdf(n) => r.join(format!("models/{n}.urdf")),
+        Target::ArmFile(n) => r.join(format!("models/{n}/arm.toml")),
         Target::Set => r.join("scenarios/compress-5mm.toml"),
         Target::Sweep(n) => r.join(format!("sweeps/{n}.toml")),
     }
@@ -406,6 +418,19 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
     match target {
         Target::Scenario(_) | Target::Set => {
             std::fs::copy(root().join("scenarios/cell.toml"), &cell).unwrap();
+            // The Panda cell and the layout it names (`../foxglove/…`, relative to it).
+            std::fs::copy(
+                root().join("scenarios/panda-cell.toml"),
+                dir.join("panda-cell.toml"),
+            )
+            .unwrap();
+            let layouts = dir.parent().unwrap().join("foxglove");
+            std::fs::create_dir_all(&layouts).unwrap();
+            std::fs::copy(
+                root().join("foxglove/panda-layout.json"),
+                layouts.join("panda-layout.json"),
+            )
+            .unwrap();
             std::fs::write(&scen, text).unwrap();
             let sets: Vec<String> = if matches!(target, Target::Set) {
                 vec![set.to_string()]
@@ -414,7 +439,7 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
             };
             match Scenario::from_file(&scen, &sets) {
                 Err(e) => {
-                    named(&e, &[&scen, &cell])?;
+                    named(&e, &[&scen, &cell, &dir.join("panda-cell.toml")])?;
                     t.rejected += 1;
                 }
                 Ok(s) => {
@@ -458,6 +483,16 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
             let path = dir.join("model.urdf");
             std::fs::write(&path, text).unwrap();
             evaluate_urdf(&path, t)?;
+        }
+        Target::ArmFile(n) => {
+            let file = dir.join("arm.toml");
+            std::fs::write(&file, text).unwrap();
+            std::fs::copy(
+                root().join(format!("models/{n}/{n}.urdf")),
+                dir.join(format!("{n}.urdf")),
+            )
+            .unwrap();
+            evaluate_urdf(&file, t)?;
         }
         Target::Sweep(_) => {
             let file = dir.join("sweep.toml");
@@ -504,11 +539,19 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
     Ok(())
 }
 
-/// `run-scenario model <urdf>` at the zero configuration and at the joints' limits.
+/// `run-scenario model <urdf or arm file>` at the zero configuration and at the joints'
+/// limits (its frame `ee`, or the arm file's tip).
 fn evaluate_urdf(path: &Path, t: &mut Tally) -> Result<(), String> {
-    let model = match robot::Model::from_urdf_file(path) {
+    let arm_file = path.extension().is_some_and(|x| x == "toml");
+    let model = match robot::Model::load(path).map(|(m, _)| m) {
         Err(e) => {
-            named(&e, &[path])?;
+            // An arm file's URDF is beside it: a rejection names one of the two.
+            let urdf = robot::ArmFile::read(path).map(|a| a.urdf);
+            let mut files = vec![path];
+            if let Ok(u) = &urdf {
+                files.push(u);
+            }
+            named(&e, &files)?;
             t.rejected += 1;
             return Ok(());
         }
@@ -527,7 +570,7 @@ fn evaluate_urdf(path: &Path, t: &mut Tally) -> Result<(), String> {
         let args = testbed::commands::model::Args {
             robot: path.display().to_string(),
             q,
-            frame: Some("ee".into()),
+            frame: (!arm_file).then(|| "ee".into()),
             json: true,
         };
         match testbed::commands::model::report(&args) {

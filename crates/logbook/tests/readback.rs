@@ -337,49 +337,74 @@ fn a_cut_log_streams_up_to_the_cut() {
     }
 }
 
+/// Every field a shipped layout plots is a number in a log of its cell, and every topic its 3D
+/// panel shows is in that log: `foxglove/layout.json` on the thesis' cell (whose URDFs have no
+/// meshes: `/robot_meshes`, which only cells with meshes write, is the one topic it may miss),
+/// `foxglove/panda-layout.json` on the Pandas'.
 #[test]
-fn the_shipped_layout_plots_fields_that_the_log_has() {
-    let layout: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root().join("foxglove/layout.json")).unwrap(),
-    )
-    .unwrap();
-    let dir = scratch("layout");
-    let path = dir.join("joint-a1-loop.mcap");
-    log_run("joint-a1-loop", 0.1, &path);
-    let bytes = std::fs::read(&path).unwrap();
-    let mut first = std::collections::BTreeMap::new();
-    for m in mcap::MessageStream::new(&bytes).unwrap() {
-        let m = m.unwrap();
-        first
-            .entry(m.channel.topic.clone())
-            .or_insert(m.data.into_owned());
-    }
-    let config = layout["configById"].as_object().unwrap();
-    let mut plotted = 0;
-    for (id, panel) in config {
-        if id.starts_with("Plot!") {
-            for p in panel["paths"].as_array().unwrap() {
-                let value = p["value"].as_str().unwrap();
-                let (topic, fields) = value.split_once('.').unwrap();
-                let msg: serde_json::Value = serde_json::from_slice(&first[topic]).unwrap();
-                let mut x = &msg;
-                for f in fields.split('.') {
-                    x = &x[f];
+fn the_shipped_layouts_plot_fields_that_their_logs_have() {
+    for (layout, scenario, variant, optional) in [
+        (
+            "foxglove/layout.json",
+            "compress-5mm",
+            "joint-a1-loop",
+            &["/robot_meshes"][..],
+        ),
+        (
+            "foxglove/panda-layout.json",
+            "panda-squeeze",
+            "joint-a05-loop",
+            &[][..],
+        ),
+    ] {
+        let layout: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(root().join(layout)).unwrap()).unwrap();
+        let dir = scratch(&format!("layout-{scenario}"));
+        let path = dir.join(format!("{variant}.mcap"));
+        log_scenario(scenario, variant, 0.1, &path, &mut |_| {});
+        let bytes = std::fs::read(&path).unwrap();
+        let mut first = std::collections::BTreeMap::new();
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            first
+                .entry(m.channel.topic.clone())
+                .or_insert(m.data.into_owned());
+        }
+        let config = layout["configById"].as_object().unwrap();
+        let mut plotted = 0;
+        for (id, panel) in config {
+            if id.starts_with("Plot!") {
+                for p in panel["paths"].as_array().unwrap() {
+                    let value = p["value"].as_str().unwrap();
+                    let (topic, fields) = value.split_once('.').unwrap();
+                    let msg: serde_json::Value = serde_json::from_slice(&first[topic]).unwrap();
+                    let mut x = &msg;
+                    for f in fields.split('.') {
+                        x = &x[f];
+                    }
+                    assert!(x.is_number(), "{scenario} {id}: {value} is {x}");
+                    plotted += 1;
                 }
-                assert!(x.is_number(), "{id}: {value} is {x}");
-                plotted += 1;
+            }
+            if id.starts_with("3D!") {
+                for layer in panel["layers"].as_object().unwrap().values() {
+                    if layer["layerId"] == "foxglove.Urdf" {
+                        assert!(first.contains_key(layer["topic"].as_str().unwrap()));
+                    }
+                }
+                for topic in panel["topics"].as_object().unwrap().keys() {
+                    assert!(
+                        first.contains_key(topic) || optional.contains(&topic.as_str()),
+                        "{scenario} {id}: {topic}"
+                    );
+                }
             }
         }
-        if id.starts_with("3D!") {
-            for layer in panel["layers"].as_object().unwrap().values() {
-                if layer["layerId"] == "foxglove.Urdf" {
-                    assert!(first.contains_key(layer["topic"].as_str().unwrap()));
-                }
-            }
-            for topic in panel["topics"].as_object().unwrap().keys() {
-                assert!(first.contains_key(topic), "{id}: {topic}");
-            }
-        }
+        assert!(plotted >= 10);
+        assert_eq!(
+            first.contains_key("/robot_meshes"),
+            optional.is_empty(),
+            "{scenario}"
+        );
     }
-    assert!(plotted >= 10);
 }

@@ -13,8 +13,11 @@ fn scenarios() -> PathBuf {
 fn every_committed_scenario_parses() {
     for entry in std::fs::read_dir(scenarios()).unwrap() {
         let path = entry.unwrap().path();
+        // Cell files (`cell.toml`, `panda-cell.toml`) are read by the cell crate.
         if path.extension().is_some_and(|e| e == "toml")
-            && path.file_stem().is_some_and(|s| s != "cell")
+            && path
+                .file_stem()
+                .is_some_and(|s| !s.to_string_lossy().ends_with("cell"))
         {
             let s = Scenario::from_file(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
             assert!(!s.runs.is_empty(), "{}", path.display());
