@@ -326,8 +326,8 @@ fn build(
             if j.mimic.is_some() {
                 return Err(err(
                     at("mimic"),
-                    "a mimic joint on the arm's chain is not supported (off the chain, \
-                     with a `tip` beyond it, it is held at its master's position)"
+                    "a mimic joint on the arm's chain is not supported: give the arm's `tip` \
+                     in an arm file, and the joints off the chain are held"
                         .into(),
                 ));
             }

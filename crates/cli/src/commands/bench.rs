@@ -1,6 +1,7 @@
 //! `run-scenario bench`: physics steps per second of both plants on the cell of
-//! `scenarios/cell.toml`, planar (3 + 3 free joints) and spatial (6 + 7), rigid and compliant
-//! object, with the closure residual of the rigid object under a squeeze beside the speed.
+//! `scenarios/cell.toml` (or `--cell`), planar (3 + 3 free joints) and spatial (every joint:
+//! 6 + 7 on the SMART-3 S, 7 + 7 on the Pandas), rigid and compliant object, with the
+//! closure residual of the rigid object under a squeeze beside the speed.
 //!
 //! Each case starts at the compress-5mm start at rest and holds the static torques
 //! `τ_i = g_i(q0) + J_iᵀ h_i` (eq. (2.50) at rest): `h_1 = ½ m g↑ + F u`, `h_2 = ½ m g↑ − F u`,
@@ -58,6 +59,13 @@ pub struct Args {
     /// Print the rounds and the cases' set-up (joints, torques, poses) as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The cell: a cell file of scenarios/ (`cell`, `panda-cell`) or a path to one.
+    #[arg(long, default_value = "cell")]
+    pub cell: String,
+    /// The rigid cases' internal squeeze, N (the SMART-3 S' α = 1 rigid squeeze by default; a
+    /// Panda's wrist, 12 N·m, holds about a tenth of it).
+    #[arg(long, default_value_t = SQUEEZE)]
+    pub squeeze: f64,
 }
 
 pub const CASES: [&str; 4] = [
@@ -135,13 +143,28 @@ struct Report {
     rounds: Vec<Timing>,
 }
 
-fn cell() -> Result<Cell, Error> {
-    let path = scenarios_dir().join("cell.toml");
+fn cell(name: &str) -> Result<Cell, Error> {
+    let path = if name.ends_with(".toml") || name.contains('/') {
+        std::path::PathBuf::from(name)
+    } else {
+        scenarios_dir().join(format!("{name}.toml"))
+    };
+    if !path.is_file() {
+        return Err(Error::BadInput(format!(
+            "--cell: `{}`: no such cell file",
+            path.display()
+        )));
+    }
     Ok(Cell::from_file(&path, &models_dir())?)
 }
 
-/// The plant configuration and the held torques of `case`.
-pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, Vec<DVector<f64>>), Error> {
+/// The plant configuration and the held torques of `case`, the rigid object squeezed by
+/// `squeeze` N.
+pub fn case(
+    cell: &Cell,
+    case: &str,
+    squeeze: f64,
+) -> Result<(PlantConfig, Vec<DVector<f64>>), Error> {
     let (spatial, rigid) = match case {
         "planar-rigid" => (false, true),
         "planar-compliant" => (false, false),
@@ -174,19 +197,19 @@ pub fn case(cell: &Cell, case: &str) -> Result<(PlantConfig, Vec<DVector<f64>>),
     let mut config = PlantConfig::new(arms, object);
     config.ft_sensor = FtSensor::ideal();
     config.timing.dt = DT;
-    let tau = static_torques(&config, rigid);
+    let tau = static_torques(&config, rigid, squeeze);
     Ok((config, tau))
 }
 
 /// `τ_i = g_i(q0) + J_iᵀ h_i` with the wrenches of the module's doc.
-fn static_torques(config: &PlantConfig, rigid: bool) -> Vec<DVector<f64>> {
+fn static_torques(config: &PlantConfig, rigid: bool, squeeze: f64) -> Vec<DVector<f64>> {
     let mut kin: Vec<ArmKinematics> = (config.arms.iter())
         .map(|a| ArmKinematics::new(a, &config.gravity))
         .collect();
     let x = [0, 1].map(|k| kin[k].update(config.arms[k].q0.as_slice()));
     let u = (x[1].translation.vector - x[0].translation.vector).normalize();
     let (weight, squeeze) = if rigid {
-        (-0.5 * OBJECT_MASS * config.gravity, SQUEEZE)
+        (-0.5 * OBJECT_MASS * config.gravity, squeeze)
     } else {
         (Vector3::zeros(), 0.0)
     };
@@ -200,7 +223,13 @@ fn static_torques(config: &PlantConfig, rigid: bool) -> Vec<DVector<f64>> {
         .collect()
 }
 
-fn setup(cell: &Cell, name: &str, config: &PlantConfig, tau: &[DVector<f64>]) -> CaseSetup {
+fn setup(
+    cell: &Cell,
+    name: &str,
+    config: &PlantConfig,
+    tau: &[DVector<f64>],
+    squeeze: f64,
+) -> CaseSetup {
     let rigid = matches!(config.object, ObjectModel::Rigid { .. });
     let mut ee = [nalgebra::Isometry3::identity(); 2];
     let arms = (0..2)
@@ -250,7 +279,7 @@ fn setup(cell: &Cell, name: &str, config: &PlantConfig, tau: &[DVector<f64>]) ->
         object_inertia: OBJECT_INERTIA,
         spring_stiffness: SPRING_STIFFNESS,
         spring_damping: SPRING_DAMPING,
-        squeeze_n: if rigid { SQUEEZE } else { 0.0 },
+        squeeze_n: if rigid { squeeze } else { 0.0 },
         friction: config.friction,
     }
 }
@@ -360,7 +389,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             "--substeps: {s} is not in 1..=100"
         )));
     }
-    let cell = cell()?;
+    let cell = cell(&args.cell)?;
     let cases: Vec<&str> = if args.case.is_empty() {
         CASES.to_vec()
     } else {
@@ -376,10 +405,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let mut rounds = Vec::new();
     let built: Vec<_> = cases
         .iter()
-        .map(|&c| case(&cell, c).map(|(config, tau)| (c, config, tau)))
+        .map(|&c| case(&cell, c, args.squeeze).map(|(config, tau)| (c, config, tau)))
         .collect::<Result<_, _>>()?;
     for (name, config, tau) in &built {
-        setups.push(setup(&cell, name, config, tau));
+        setups.push(setup(&cell, name, config, tau, args.squeeze));
     }
     let plant_error = |e: sim::PlantError| Error::Failed(e.to_string());
     for round in 0..args.rounds {
