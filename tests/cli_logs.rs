@@ -407,29 +407,38 @@ fn logs_that_would_not_fit_are_refused_with_both_sizes_before_the_first_step() {
     assert!(!dir.join("joint-a1.mcap").exists(), "no log was made");
     assert!(!dir.join("summary.json").exists());
 
-    // The bound is each log's header and 5·10⁹ + 1 ticks at the longest a tick can be: a
-    // short run's summary records it with the size written, and the two agree per tick.
-    let o = run(&[
-        "compress-5mm",
-        "--variant",
-        "joint-a1",
-        "--duration",
-        "0.2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
-    let log = &summary["logs"][0];
-    assert_eq!(log["file"], "joint-a1.mcap");
-    let (bytes, bound) = (
-        log["bytes"].as_u64().unwrap(),
-        log["bytes_bound"].as_u64().unwrap(),
-    );
-    assert_eq!(
-        bytes,
-        std::fs::metadata(dir.join("joint-a1.mcap")).unwrap().len()
-    );
-    assert!(bytes < bound, "{bytes} written, bound {bound}");
+    // The bound is each log's header and its ticks at the longest a tick can be: short runs'
+    // summaries record it beside the size written, it grows by the same figure per 100 ticks
+    // (0.2 s), and each log stays within it.
+    let mut bounds = Vec::new();
+    for duration in ["0.2", "0.4", "0.6"] {
+        let o = run(&[
+            "compress-5mm",
+            "--variant",
+            "joint-a1",
+            "--duration",
+            duration,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        let log = &summary["logs"][0];
+        assert_eq!(log["file"], "joint-a1.mcap");
+        let (bytes, bound) = (
+            log["bytes"].as_u64().unwrap(),
+            log["bytes_bound"].as_u64().unwrap(),
+        );
+        assert_eq!(
+            bytes,
+            std::fs::metadata(dir.join("joint-a1.mcap")).unwrap().len()
+        );
+        assert!(
+            bytes < bound,
+            "{duration} s: {bytes} written, bound {bound}"
+        );
+        bounds.push(bound);
+    }
+    assert_eq!(bounds[1] - bounds[0], bounds[2] - bounds[1], "{bounds:?}");
 }

@@ -85,9 +85,9 @@ pub fn refuse_unless_it_fits(dir: &Path, needed: u64, replaced: &[PathBuf]) -> R
     Ok(())
 }
 
-/// The control ticks a variant logs: one per period and the first, at t = 0.
+/// The control ticks a variant logs: one per control period (a 4 s run logs 2 000).
 pub fn ticks(v: &Variant) -> u64 {
-    (v.spec.duration / ports::CONTROL_PERIOD).round() as u64 + 1
+    (v.spec.duration / ports::CONTROL_PERIOD).round() as u64
 }
 
 /// Bytes as a person reads them: `2.61 MB`, `35.2 TB` (powers of 1000).
