@@ -406,6 +406,24 @@ fn logs_that_would_not_fit_are_refused_with_both_sizes_before_the_first_step() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(!dir.join("joint-a1.mcap").exists(), "no log was made");
     assert!(!dir.join("summary.json").exists());
+    // Sixteen variants of 10¹⁸ s: every bound saturates at u64::MAX, and so does their sum.
+    let o = run_within(
+        &[
+            "compress-5mm",
+            "--duration",
+            "1e18",
+            "--long",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        Duration::from_secs(30),
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("the logs could take up to") && !err.contains("panicked"),
+        "{err}"
+    );
 
     // The bound is each log's header and its ticks at the longest a tick can be: short runs'
     // summaries record it beside the size written, it grows by the same figure per 100 ticks

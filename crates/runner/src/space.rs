@@ -37,9 +37,10 @@ impl LogPlan {
         })
     }
 
-    /// The sum of the bounds, bytes.
+    /// The sum of the bounds, bytes (saturating: a bound of a run beyond any disk is
+    /// `u64::MAX`).
     pub fn bound(&self) -> u64 {
-        self.logs.iter().map(|l| l.bytes_bound).sum()
+        (self.logs.iter()).fold(0u64, |sum, l| sum.saturating_add(l.bytes_bound))
     }
 
     /// Refuses the run (exit 2, both figures) when its logs could take more than the file
