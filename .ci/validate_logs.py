@@ -50,6 +50,8 @@ ONCE_TOPICS = {
 # Once-only topics of some cells: the arms' visual meshes, when their URDFs have any.
 MESH_TOPIC = "/robot_meshes"
 OPTIONAL_ONCE_TOPICS = {MESH_TOPIC: "foxglove.SceneUpdate"}
+MESH_TYPES = {"model/stl", "model/vnd.collada+xml", "model/obj", "model/gltf-binary",
+              "model/gltf+json"}
 EXTRA_FRAMES = {"planar", "object"}
 FORCE_ARROWS = "forces (3 mm per N)"
 
@@ -146,8 +148,10 @@ def validate(path: Path, ticks: int) -> list[str]:
                     mesh_frames = {e.frame_id for e in msg.entities}
                     for e in msg.entities:
                         for m in e.models:
-                            if not (e.frame_locked and m.media_type == "model/stl" and stl_ok(m.data)):
-                                bad.append(f"{MESH_TOPIC}: {e.id}: not a frame-locked binary STL")
+                            if not (e.frame_locked and m.data and m.media_type in MESH_TYPES):
+                                bad.append(f"{MESH_TOPIC}: {e.id}: not a frame-locked embedded mesh")
+                            elif m.media_type == "model/stl" and not stl_ok(m.data):
+                                bad.append(f"{MESH_TOPIC}: {e.id}: not a binary STL")
                 if topic == "/scene" and counts[topic] == 1:
                     ids = sorted(e.id for e in msg.entities)
                     if ids != sorted([FORCE_ARROWS, "object"]):

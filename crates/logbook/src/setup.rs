@@ -235,8 +235,9 @@ pub(crate) fn log_once(
 }
 
 /// Logs the arms' visual meshes once, at t = 0, on `/robot_meshes` (`foxglove.SceneUpdate`):
-/// one entity per link, locked to the link's frame (so `/tf` moves it), each mesh embedded as
-/// an STL model — a log draws its robots with nothing beside it. Nothing is logged (no channel
+/// one entity per link, locked to the link's frame (so `/tf` moves it), each mesh file embedded
+/// as a model (STL, Collada, OBJ or glTF by its extension) — a log draws its robots with
+/// nothing beside it. Nothing is logged (no channel
 /// made) for a cell without meshes. Returns the message with its channel, for late live
 /// subscribers.
 pub(crate) fn log_meshes(
@@ -268,9 +269,10 @@ pub(crate) fn log_meshes(
                 b: m.rgba[2],
                 a: m.rgba[3],
             }),
-            override_color: true,
+            // STL carries no colour; the other formats keep their materials.
+            override_color: media_type(&m.file) == "model/stl",
             url: String::new(),
-            media_type: "model/stl".into(),
+            media_type: media_type(&m.file).into(),
             data: data.into(),
         };
         match update.entities.iter_mut().find(|e| e.id == m.link) {
@@ -297,6 +299,21 @@ pub(crate) fn log_meshes(
     update.encode(&mut bytes).expect("a Vec grows");
     channel.log_with_meta(&bytes, PartialMetadata::with_log_time(0u64));
     Ok(Some((channel, bytes)))
+}
+
+/// The media type a viewer reads a mesh file as, by its extension (STL when unknown: the
+/// format of the shipped arms' meshes).
+fn media_type(file: &Path) -> &'static str {
+    let ext = file
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("dae") => "model/vnd.collada+xml",
+        Some("obj") => "model/obj",
+        Some("glb") => "model/gltf-binary",
+        Some("gltf") => "model/gltf+json",
+        _ => "model/stl",
+    }
 }
 
 fn file_name(p: &Path) -> String {

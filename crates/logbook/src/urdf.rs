@@ -168,9 +168,9 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
                     kept.push(v);
                     continue;
                 };
-                let file = mesh_file(dir, filename).ok_or_else(|| {
+                let file = mesh_file(dir, filename).filter(|f| f.is_file()).ok_or_else(|| {
                     LogError::Urdf(format!(
-                        "{}: link `{}`: mesh `{filename}`: only a path relative to the URDF (or file://) can be drawn",
+                        "{}: link `{}`: mesh `{filename}`: not found (a path relative to the URDF, file://, or package:// of a folder above it)",
                         arm.urdf.display(),
                         link.name
                     ))
@@ -306,10 +306,19 @@ pub fn combined_robot(cell: &Cell) -> Result<CombinedRobot, LogError> {
     })
 }
 
-/// The file a URDF `<mesh filename>` names: relative to the URDF's folder, or `file://`.
+/// The file a URDF `<mesh filename>` names: relative to the URDF's folder, `file://`, or
+/// `package://<package>/<path>` with `<package>` the nearest folder of that name above the URDF
+/// (a ROS package as checked out or installed: `<package>/urdf/arm.urdf`).
 fn mesh_file(dir: &Path, filename: &str) -> Option<std::path::PathBuf> {
     if let Some(abs) = filename.strip_prefix("file://") {
         return Some(abs.into());
+    }
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (package, path) = rest.split_once('/')?;
+        let root = dir
+            .ancestors()
+            .find(|a| a.file_name().is_some_and(|n| n == package))?;
+        return Some(root.join(path));
     }
     (!filename.contains("://")).then(|| dir.join(filename))
 }
@@ -331,4 +340,39 @@ fn root_link(r: &Robot) -> Option<String> {
         .iter()
         .find(|l| !r.joints.iter().any(|j| j.child.link == l.name))
         .map(|l| l.name.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mesh_file;
+    use std::path::Path;
+
+    #[test]
+    fn a_mesh_is_found_relative_by_file_url_or_in_its_ros_package() {
+        let dir = Path::new("/opt/ros/share/my_arm/urdf");
+        assert_eq!(
+            mesh_file(dir, "meshes/a.stl").unwrap(),
+            Path::new("/opt/ros/share/my_arm/urdf/meshes/a.stl")
+        );
+        assert_eq!(
+            mesh_file(dir, "file:///m/a.stl").unwrap(),
+            Path::new("/m/a.stl")
+        );
+        assert_eq!(
+            mesh_file(dir, "package://my_arm/meshes/visual/a.stl").unwrap(),
+            Path::new("/opt/ros/share/my_arm/meshes/visual/a.stl")
+        );
+        // example-robot-data's form: the package is a folder further up.
+        let erd = Path::new("/p/share/example-robot-data/robots/panda_description/urdf");
+        assert_eq!(
+            mesh_file(
+                erd,
+                "package://example-robot-data/robots/panda_description/meshes/a.stl"
+            )
+            .unwrap(),
+            Path::new("/p/share/example-robot-data/robots/panda_description/meshes/a.stl")
+        );
+        assert_eq!(mesh_file(dir, "package://elsewhere/a.stl"), None);
+        assert_eq!(mesh_file(dir, "https://x/a.stl"), None);
+    }
 }
