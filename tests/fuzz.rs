@@ -543,7 +543,7 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
 /// limits (its frame `ee`, or the arm file's tip).
 fn evaluate_urdf(path: &Path, t: &mut Tally) -> Result<(), String> {
     let arm_file = path.extension().is_some_and(|x| x == "toml");
-    let model = match robot::Model::load(path).map(|(m, _)| m) {
+    let model = match robot::Model::load(path).map(|l| l.model) {
         Err(e) => {
             // An arm file's URDF is beside it: a rejection names one of the two.
             let urdf = robot::ArmFile::read(path).map(|a| a.urdf);

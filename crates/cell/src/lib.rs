@@ -198,10 +198,8 @@ impl Cell {
             let here = file.parent().unwrap_or(Path::new("."));
             let source = if a.model.ends_with(".urdf") || a.model.ends_with(".toml") {
                 here.join(&a.model)
-            } else if models_dir.join(&a.model).join("arm.toml").is_file() {
-                models_dir.join(&a.model).join("arm.toml")
             } else {
-                models_dir.join(format!("{}.urdf", a.model))
+                robot::model_file(models_dir, &a.model)
             };
             if !source.is_file() {
                 return Err(err(
@@ -212,12 +210,7 @@ impl Cell {
                     ),
                 ));
             }
-            let (model, urdf) = if source.extension().is_some_and(|x| x == "toml") {
-                let arm = robot::ArmFile::read(&source)?;
-                (arm.model(&source)?, arm.urdf)
-            } else {
-                (Model::from_urdf_file(&source)?, source.clone())
-            };
+            let robot::LoadedModel { model, urdf, .. } = Model::load(&source)?;
             let ee_frame = model.frame_index(&a.ee_frame).ok_or_else(|| {
                 err(
                     at("ee_frame"),

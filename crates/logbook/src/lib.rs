@@ -162,7 +162,7 @@ pub struct Logbook {
     samples: Vec<Vec<JointSample>>,
     ticks: u64,
     /// The once-only messages (for late live subscribers) and the live view, if any.
-    once: Vec<(Arc<RawChannel>, Vec<u8>)>,
+    once: Vec<setup::OnceMessage>,
     live: Option<live::Live>,
 }
 

@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use foxglove::websocket::{ChannelView, Client, ServerListener};
-use foxglove::{ChannelId, PartialMetadata, RawChannel, SinkId, WebSocketServerHandle};
+use foxglove::{ChannelId, PartialMetadata, SinkId, WebSocketServerHandle};
 
 /// Subscriptions to the once-only topics not yet answered: (channel, client sink).
 #[derive(Default)]
@@ -31,7 +31,7 @@ impl ServerListener for Pending {
 pub struct Live {
     server: Option<WebSocketServerHandle>,
     pending: Arc<Pending>,
-    once: Vec<(Arc<RawChannel>, Vec<u8>)>,
+    once: Vec<crate::setup::OnceMessage>,
     realtime: bool,
     start: Option<Instant>,
     pub port: u16,
@@ -43,7 +43,7 @@ impl Live {
         host: &str,
         port: u16,
         realtime: bool,
-        once: Vec<(Arc<RawChannel>, Vec<u8>)>,
+        once: Vec<crate::setup::OnceMessage>,
     ) -> Result<Self, foxglove::FoxgloveError> {
         let pending = Arc::new(Pending::default());
         let server = context

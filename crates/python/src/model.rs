@@ -62,14 +62,8 @@ impl Model {
     /// file.
     #[staticmethod]
     fn load(robot: &str) -> PyResult<Self> {
-        let (model, path, tip) = runner::paths::load_model(robot).map_err(from_cli)?;
-        let urdf = if path.extension().is_some_and(|x| x == "toml") {
-            robot::ArmFile::read(&path)
-                .map_err(|e| input(e.to_string()))?
-                .urdf
-        } else {
-            path.clone()
-        };
+        let (robot::LoadedModel { model, urdf, tip }, path) =
+            runner::paths::load_model(robot).map_err(from_cli)?;
         let default_frame = match tip {
             Some(t) if model.frame_index("ee").is_none() => t,
             _ => "ee".into(),

@@ -84,15 +84,46 @@ impl ArmFile {
     }
 }
 
+/// A model and where it came from ([`Model::load`]).
+#[derive(Debug, Clone)]
+pub struct LoadedModel {
+    pub model: Model,
+    /// The URDF it was read from (an arm file's `urdf`): the whole tree, for the viewers and
+    /// the collision geometry.
+    pub urdf: PathBuf,
+    /// The arm file's tip, if any.
+    pub tip: Option<String>,
+}
+
 impl Model {
     /// A model from an arm file (`.toml`) or a URDF (any other name: the whole tree, which must
-    /// be one serial chain). The arm file's `tip`, if any, comes with it.
-    pub fn load(path: &Path) -> Result<(Model, Option<String>), ModelError> {
+    /// be one serial chain).
+    pub fn load(path: &Path) -> Result<LoadedModel, ModelError> {
         if path.extension().is_some_and(|x| x == "toml") {
             let arm = ArmFile::read(path)?;
-            Ok((arm.model(path)?, arm.chain.tip.clone()))
+            Ok(LoadedModel {
+                model: arm.model(path)?,
+                tip: arm.chain.tip.clone(),
+                urdf: arm.urdf,
+            })
         } else {
-            Ok((Model::from_urdf_file(path)?, None))
+            Ok(LoadedModel {
+                model: Model::from_urdf_file(path)?,
+                urdf: path.to_path_buf(),
+                tip: None,
+            })
         }
+    }
+}
+
+/// The file of the model named `name` in `models_dir`: its arm file `<name>/arm.toml` when it
+/// has one (the URDF arms), else its URDF `<name>.urdf` (the SMART-3 S; it may not exist: the
+/// caller says so).
+pub fn model_file(models_dir: &Path, name: &str) -> PathBuf {
+    let arm = models_dir.join(name).join("arm.toml");
+    if arm.is_file() {
+        arm
+    } else {
+        models_dir.join(format!("{name}.urdf"))
     }
 }

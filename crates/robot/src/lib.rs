@@ -31,7 +31,7 @@ mod urdf_load;
 mod workspace;
 
 pub use all_terms::{all_terms, all_terms_at_placements, frame_drift};
-pub use arm_file::ArmFile;
+pub use arm_file::{ArmFile, LoadedModel, model_file};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use energy::{kinetic_energy, manipulability, potential_energy};

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 
 use common::models_dir;
 use nalgebra::{Isometry3, Translation3};
-use robot::{ArmFile, Chain, Model, Workspace, forward_kinematics};
+use robot::{Chain, Model, Workspace, forward_kinematics};
 
-fn arm(name: &str) -> (Model, Option<String>) {
+fn arm(name: &str) -> robot::LoadedModel {
     Model::load(&models_dir().join(name).join("arm.toml")).expect("the shipped arm file loads")
 }
 
@@ -36,14 +36,16 @@ fn the_shipped_arms_load_as_their_chains_with_every_link_s_mass() {
         ("ur5", 6, "tool0", "shoulder_pan_joint"),
         ("xarm7", 7, "link_eef", "joint1"),
     ] {
-        let (m, t) = arm(name);
+        let robot::LoadedModel {
+            model: m,
+            urdf,
+            tip: t,
+        } = arm(name);
         assert_eq!(m.dof(), dof, "{name}");
         assert_eq!(t.as_deref(), Some(tip), "{name}");
         assert_eq!(m.joints[0].name, first, "{name}");
         assert!(m.frame_index(tip).is_some(), "{name}");
-        let urdf = ArmFile::read(&models_dir().join(name).join("arm.toml"))
-            .unwrap()
-            .urdf;
+        assert_eq!(urdf, models_dir().join(name).join(format!("{name}.urdf")));
         let (a, b) = (model_mass(&m), urdf_mass(&urdf));
         assert!(
             (a - b).abs() < 1e-12 * b,
@@ -59,7 +61,7 @@ fn the_shipped_arms_load_as_their_chains_with_every_link_s_mass() {
 #[test]
 fn the_panda_s_fingers_are_held_where_the_arm_file_says() {
     // panda_finger_joint1: origin (0, 0, 0.0584) in the hand, axis +y; joint2 mimics it along −y.
-    let (m, _) = arm("panda");
+    let m = arm("panda").model;
     let mut ws = Workspace::new(&m);
     forward_kinematics(&m, &mut ws, &[0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.4]);
     let at = |f: &str| ws.frame_placements[m.frame_index(f).unwrap()];

@@ -66,20 +66,20 @@ pub fn resolve_urdf(robot: &str) -> Result<PathBuf, Error> {
 }
 
 /// A robot given as a model name — an arm file `models/<name>/arm.toml` (the shipped URDF arms:
-/// `panda`, `ur5`, `xarm7`) or a URDF `models/<name>.urdf` (the SMART-3 S) — or as a path to an
-/// arm file (`.toml`) or a URDF; its model and the arm file's tip, if any
-/// ([`robot::Model::load`]).
-pub fn load_model(robot: &str) -> Result<(robot::Model, PathBuf, Option<String>), Error> {
-    let arm = models_dir().join(robot).join("arm.toml");
-    let path = if !robot.contains('/') && arm.is_file() {
-        arm
-    } else if robot.ends_with(".toml") {
+/// `panda`, `ur5`, `xarm7`) or a URDF `models/<name>.urdf` (the SMART-3 S;
+/// [`robot::model_file`]) — or as a path to an arm file (`.toml`) or a URDF; its model, the
+/// file it was read from and what that file gave ([`robot::Model::load`]).
+pub fn load_model(robot: &str) -> Result<(robot::LoadedModel, PathBuf), Error> {
+    let named = robot::model_file(&models_dir(), robot);
+    let path = if robot.ends_with(".toml") {
         PathBuf::from(robot)
+    } else if !robot.contains('/') && named.extension().is_some_and(|x| x == "toml") {
+        named
     } else {
         resolve_urdf(robot)?
     };
-    let (model, tip) = robot::Model::load(&path).map_err(Error::Input)?;
-    Ok((model, path, tip))
+    let loaded = robot::Model::load(&path).map_err(Error::Input)?;
+    Ok((loaded, path))
 }
 
 /// Names of the model specifications (`models/<name>.toml`), sorted.

@@ -43,7 +43,7 @@ pub struct Report {
 }
 
 pub fn report(args: &Args) -> Result<Report, Error> {
-    let (model, _, tip) = load_model(&args.robot)?;
+    let (robot::LoadedModel { model, tip, .. }, _) = load_model(&args.robot)?;
     let frame_name = (args.frame.clone())
         .or_else(|| model.frame_index("ee").is_none().then_some(tip).flatten())
         .unwrap_or_else(|| "ee".into());
