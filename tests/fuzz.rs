@@ -8,9 +8,9 @@
 //! * when accepted, run a 0.1 s simulation of its first variants (or evaluate the model) without
 //!   a panic — a divergence or a refused state is an answer, not a crash.
 //!
-//! `FUZZ_CASES` cases per target (default 400: 8 800 over the 22 targets, a fixed seed, in every
+//! `FUZZ_CASES` cases per target (default 400: 9 600 over the 24 targets, a fixed seed, in every
 //! `cargo test`); `FUZZ_SEED` another seed. The campaigns of the guide (docs/guide/bad-input.md):
-//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (176 000 cases). What the campaigns found
+//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (192 000 cases). What the campaigns found
 //! is in `crates/*/tests` and below as regression tests.
 
 mod common;
@@ -348,6 +348,7 @@ fn simulate(s: &Scenario, file: &Path, t: &mut Tally) -> Result<(), String> {
                         file,
                         &file.with_file_name("cell.toml"),
                         &file.with_file_name("panda-cell.toml"),
+                        &file.with_file_name("mixed-cell.toml"),
                     ],
                 )?;
                 t.sim_refused += 1;
@@ -371,7 +372,7 @@ enum Target {
     Sweep(&'static str),
 }
 
-const TARGETS: [Target; 22] = [
+const TARGETS: [Target; 24] = [
     Target::Scenario("compress-5mm"),
     Target::Scenario("abs-move"),
     Target::Scenario("alpha0-drift"),
@@ -389,6 +390,8 @@ const TARGETS: [Target; 22] = [
     Target::Urdf("smart3s_7ax"),
     Target::ArmFile("panda"),
     Target::Scenario("panda-squeeze"),
+    Target::ArmFile("ur5"),
+    Target::Scenario("mixed-squeeze"),
     Target::Set,
     Target::Sweep("alpha-kf"),
     Target::Sweep("stiffness-stability"),
@@ -418,19 +421,15 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
     match target {
         Target::Scenario(_) | Target::Set => {
             std::fs::copy(root().join("scenarios/cell.toml"), &cell).unwrap();
-            // The Panda cell and the layout it names (`../foxglove/…`, relative to it).
-            std::fs::copy(
-                root().join("scenarios/panda-cell.toml"),
-                dir.join("panda-cell.toml"),
-            )
-            .unwrap();
+            // The cells of URDF arms and the layouts they name (`../foxglove/…`, relative to them).
+            for c in ["panda-cell.toml", "mixed-cell.toml"] {
+                std::fs::copy(root().join("scenarios").join(c), dir.join(c)).unwrap();
+            }
             let layouts = dir.parent().unwrap().join("foxglove");
             std::fs::create_dir_all(&layouts).unwrap();
-            std::fs::copy(
-                root().join("foxglove/panda-layout.json"),
-                layouts.join("panda-layout.json"),
-            )
-            .unwrap();
+            for l in ["panda-layout.json", "mixed-layout.json"] {
+                std::fs::copy(root().join("foxglove").join(l), layouts.join(l)).unwrap();
+            }
             std::fs::write(&scen, text).unwrap();
             let sets: Vec<String> = if matches!(target, Target::Set) {
                 vec![set.to_string()]
@@ -439,7 +438,15 @@ fn case(target: Target, text: &str, set: &str, dir: &Path, t: &mut Tally) -> Res
             };
             match Scenario::from_file(&scen, &sets) {
                 Err(e) => {
-                    named(&e, &[&scen, &cell, &dir.join("panda-cell.toml")])?;
+                    named(
+                        &e,
+                        &[
+                            &scen,
+                            &cell,
+                            &dir.join("panda-cell.toml"),
+                            &dir.join("mixed-cell.toml"),
+                        ],
+                    )?;
                     t.rejected += 1;
                 }
                 Ok(s) => {

@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 11] = [
+const SCENARIOS: [&str; 12] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -40,6 +40,7 @@ const SCENARIOS: [&str; 11] = [
     "squeeze-while-moving",
     "spatial-squeeze",
     "panda-squeeze",
+    "mixed-squeeze",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
 const STABILITY: [&str; 5] = [

@@ -255,7 +255,11 @@ fn the_cell_reference_lists_every_key_of_the_cell_files() {
     let text = std::fs::read_to_string(root().join(FIELDS)).unwrap();
     let guide: BTreeSet<String> = table_keys(&text, "## The cell file").into_keys().collect();
     let mut keys = BTreeMap::new();
-    for file in ["scenarios/cell.toml", "scenarios/panda-cell.toml"] {
+    for file in [
+        "scenarios/cell.toml",
+        "scenarios/panda-cell.toml",
+        "scenarios/mixed-cell.toml",
+    ] {
         let cell: toml::Value =
             toml::from_str(&std::fs::read_to_string(root().join(file)).unwrap()).unwrap();
         leaves(&serde_json::to_value(cell).unwrap(), "", &mut keys);

@@ -58,22 +58,36 @@ fn per_tick(c: &mut Criterion) {
         .unwrap()
         .with_force_loop(fl);
     let m = measurement([q0[0].as_slice(), q0[1].as_slice()]);
-    for (name, law) in [
-        (
-            "planar joint-space (4.26), α = 0.5",
-            PlanarLaw::JointSpace(joint),
-        ),
-        (
-            "planar operational-space (5.46), α = 0.5",
-            PlanarLaw::TaskSpace(task),
-        ),
+    // The planar regulators on the thesis' cell and on the cells of URDF arms (two Pandas; a
+    // Panda beside a UR5), with the thesis' gains: the cost is the arms' kinematics and
+    // dynamics, not the gains' values.
+    for (label, file) in [
+        ("", "cell.toml"),
+        (", two Pandas", "panda-cell.toml"),
+        (", Panda + UR5", "mixed-cell.toml"),
     ] {
-        let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
-        reg.set_reference(compress_5mm_reference(&start));
-        let mut cmd = reg.new_command();
-        c.bench_function(name, |b| {
-            b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())
-        });
+        let layout =
+            cell::Cell::from_file(&models().join("../scenarios").join(file), &models()).unwrap();
+        let cell = PlanarCell::from_cell(&layout).unwrap();
+        let q0 = cell.inverse_kinematics(&layout.start, Elbow::Up).unwrap();
+        let m = measurement([q0[0].as_slice(), q0[1].as_slice()]);
+        for (name, law) in [
+            (
+                "planar joint-space (4.26), α = 0.5",
+                PlanarLaw::JointSpace(joint),
+            ),
+            (
+                "planar operational-space (5.46), α = 0.5",
+                PlanarLaw::TaskSpace(task),
+            ),
+        ] {
+            let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
+            reg.set_reference(compress_5mm_reference(&layout.start));
+            let mut cmd = reg.new_command();
+            c.bench_function(&format!("{name}{label}"), |b| {
+                b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())
+            });
+        }
     }
 
     // The tracking laws on a moving reference (p_a: 0.3, 0.2 m/s; 1.0, -2.0 m/s²), so that

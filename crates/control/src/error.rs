@@ -34,10 +34,10 @@ pub enum ControlError {
         expected: usize,
         got: usize,
     },
-    /// Non-finite numbers in a measurement.
     /// The two-arm laws of the thesis take a cell of two arms (N arms: "Any number").
     #[error("the cooperative laws are written for two arms; the cell has {arms}")]
     ArmCount { arms: usize },
+    /// Non-finite numbers in a measurement.
     #[error("arm {arm}: non-finite measurement")]
     NonFinite { arm: usize },
     /// The cell could not be built (model files, frames, planar geometry, reachability).

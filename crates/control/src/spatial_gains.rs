@@ -14,15 +14,15 @@ use nalgebra::{Matrix6, SVector};
 use crate::grasp::{BlockPair, Pair};
 use crate::spatial::SpatialCell;
 
-/// `(K_p, K_d)` per arm for the six joints of `cell` at `q0` (rad): the planar gains `kp`, `kd`
-/// (joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints, and on joints 1, 4, 6 those of
+/// `(K_p, K_d)` per arm for the six joints of `cell` at `q0` (rad): each arm's planar gains
+/// `kp[k]`, `kd[k]` (one per arm; joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints, and on joints 1, 4, 6 those of
 /// their role scaled by `M_jj(q0) / M_role(q0)` (joint-space mass matrix, rotor inertia
 /// included).
 pub fn inertia_matched_gains(
     cell: &SpatialCell,
     q0: &Pair<6>,
-    kp: &[f64; 3],
-    kd: &[f64; 3],
+    kp: &[[f64; 3]],
+    kd: &[[f64; 3]],
 ) -> (BlockPair<6, 6>, BlockPair<6, 6>) {
     let per_arm = |k: usize, gains: &[f64; 3]| {
         let arm = &cell.arms[k];
@@ -42,7 +42,7 @@ pub fn inertia_matched_gains(
         Matrix6::from_diagonal(&SVector::<f64, 6>::from(d))
     };
     (
-        [per_arm(0, kp), per_arm(1, kp)],
-        [per_arm(0, kd), per_arm(1, kd)],
+        [per_arm(0, &kp[0]), per_arm(1, &kp[1])],
+        [per_arm(0, &kd[0]), per_arm(1, &kd[1])],
     )
 }

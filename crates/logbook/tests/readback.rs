@@ -340,7 +340,8 @@ fn a_cut_log_streams_up_to_the_cut() {
 /// Every field a shipped layout plots is a number in a log of its cell, and every topic its 3D
 /// panel shows is in that log: `foxglove/layout.json` on the thesis' cell (whose URDFs have no
 /// meshes: `/robot_meshes`, which only cells with meshes write, is the one topic it may miss),
-/// `foxglove/panda-layout.json` on the Pandas'.
+/// `foxglove/panda-layout.json` on the Pandas', `foxglove/mixed-layout.json` on the Panda and the
+/// UR5.
 #[test]
 fn the_shipped_layouts_plot_fields_that_their_logs_have() {
     for (layout, scenario, variant, optional) in [
@@ -353,6 +354,12 @@ fn the_shipped_layouts_plot_fields_that_their_logs_have() {
         (
             "foxglove/panda-layout.json",
             "panda-squeeze",
+            "joint-a05-loop",
+            &[][..],
+        ),
+        (
+            "foxglove/mixed-layout.json",
+            "mixed-squeeze",
             "joint-a05-loop",
             &[][..],
         ),

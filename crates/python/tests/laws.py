@@ -12,14 +12,21 @@ g^, g^_e) and the variant's gains (``Scenario.gains``).
 import numpy as np
 
 
+def per_arm(gains):
+    """Each arm's diagonal gain matrix from a resolved gain: one list for both arms, or one list
+    per arm (a cell of two different arms)."""
+    g = np.asarray(gains, dtype=float)
+    return [np.diag(g)] * 2 if g.ndim == 1 else [np.diag(row) for row in g]
+
+
 class JointSpaceFiltering:
     """Kinetostatic filtering in joint space, eq. (4.5), with the internal-force loop of
     (4.26) when ``k_f > 0``."""
 
     def __init__(self, cell, gains):
         self.cell = cell
-        self.kp = np.diag(gains["k_p"])
-        self.kd = np.diag(gains["k_d"])
+        self.kp = per_arm(gains["k_p"])
+        self.kd = per_arm(gains["k_d"])
         self.alpha = gains["alpha"]
         self.kf = gains["k_f"]
         self.calls = 0
@@ -32,10 +39,10 @@ class JointSpaceFiltering:
         k = self.cell.kinematics(m.q)
         q_d = self.cell.inverse_kinematics(m.reference)
         jac = k.jacobian
-        y = [np.linalg.solve(jac[i].T, self.kp @ (q_d[i] - m.q[i])) for i in range(2)]
+        y = [np.linalg.solve(jac[i].T, self.kp[i] @ (q_d[i] - m.q[i])) for i in range(2)]
         x = k.grasp.filter(self.alpha, y) + k.grasp.share_external(self.cell.object_gravity)
         if self.kf > 0.0:
             h = self.cell.planar_wrenches(k, m.wrench)
             h_int = k.grasp.internal(h)
             x = x + k.grasp.spread_internal(-self.kf * h_int)
-        return [jac[i].T @ x[i] - self.kd @ m.qd[i] + k.gravity[i] for i in range(2)]
+        return [jac[i].T @ x[i] - self.kd[i] @ m.qd[i] + k.gravity[i] for i in range(2)]

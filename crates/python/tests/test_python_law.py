@@ -76,16 +76,20 @@ def test_a_plain_function_is_a_law(compress):
     np.testing.assert_allclose(np.diff(seen), ct.CONTROL_PERIOD, rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("scenario", ["panda-squeeze", "mixed-squeeze"])
 @pytest.mark.parametrize("variant", ["joint-a05-loop", "joint-a1-rigid"])
-def test_a_python_law_holds_an_object_with_two_pandas(variant):
-    """The same Python law on a cell of URDF arms (panda-squeeze: two Franka Pandas, their
-    planar joints 2, 4, 6) is the Rust law there too, on the reference plant."""
-    sc = ct.Scenario.load("panda-squeeze")
+def test_a_python_law_holds_an_object_with_urdf_arms(scenario, variant):
+    """The same Python law on cells of URDF arms (panda-squeeze: two Franka Pandas, their
+    planar joints 2, 4, 6; mixed-squeeze: a Panda and a UR5, each arm with its own gains) is
+    the Rust law there too, on the reference plant."""
+    sc = ct.Scenario.load(scenario)
+    # Two different arms, two lists of gains (the law must take each arm's).
+    assert np.asarray(sc.gains(variant)["k_p"]).shape == ((2, 3) if scenario == "mixed-squeeze" else (3,))
     rust = sc.run(variant, plant="reference", duration=2.0)
     py = sc.run(variant, plant="reference", duration=2.0,
                 controller=JointSpaceFiltering(sc.planar_cell(variant), sc.gains(variant)))
     for key in TRAJECTORY:
         for arm in range(2):
             err = np.max(np.abs(py.signals[key][arm] - rust.signals[key][arm]))
-            assert err <= 1e-9, f"panda {variant}: {key} of arm {arm + 1} differs by {err:.3e}"
+            assert err <= 1e-9, f"{scenario} {variant}: {key} of arm {arm + 1} differs by {err:.3e}"
     assert py.summary["settled"] == rust.summary["settled"]

@@ -7,14 +7,16 @@
 //! declared in `control/src/lib.rs`), and here its [`ControllerKind`], its fields, its resolved
 //! form and its build.
 
+use control::grasp::BlockPair;
 use control::kinetostatic_filtering::same_for_both;
 use control::task_space_filtering::Damping;
 use control::{
     ControlError, Feedback, InternalForceLoop, KinetostaticFiltering, LeaderFollower, MasterSlave,
     PlanarLaw, PlanarScheme, TaskSpaceFiltering, ThesisGains, TrackingSpace, TrajectoryTracking,
+    two_arms,
 };
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::sampling::VelocitySource;
 
@@ -88,6 +90,80 @@ impl std::fmt::Display for ControllerKind {
     }
 }
 
+/// Diagonal gains of the three free joints of the planar experiments (the thesis' joints 2, 3,
+/// 5), written `[g1, g2, g3]` for every arm or `[[…], […]]` one list per arm in the cell's order
+/// (a cell of different arms; [`crate::Variant::compile`] checks there is one per arm); printed
+/// as written.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum JointGains {
+    Both([f64; 3]),
+    PerArm(Vec<[f64; 3]>),
+}
+
+impl JointGains {
+    /// Arm `k`'s gains (cell order).
+    pub fn arm(&self, k: usize) -> [f64; 3] {
+        match self {
+            Self::Both(g) => *g,
+            Self::PerArm(g) => g[k],
+        }
+    }
+
+    /// Each arm's gains for a cell of `arms` arms.
+    pub fn per_arm(&self, arms: usize) -> Vec<[f64; 3]> {
+        (0..arms).map(|k| self.arm(k)).collect()
+    }
+
+    /// How many lists are written, when one per arm.
+    pub fn lists(&self) -> Option<usize> {
+        match self {
+            Self::Both(_) => None,
+            Self::PerArm(g) => Some(g.len()),
+        }
+    }
+
+    /// Every gain written.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Self::Both(g) => g.to_vec(),
+            Self::PerArm(g) => g.iter().flatten().copied().collect(),
+        }
+    }
+
+    /// The diagonal matrices of the two arms of a two-arm law.
+    fn matrices(&self) -> Result<BlockPair<3, 3>, ControlError> {
+        match self {
+            Self::Both(g) => Ok(same_for_both(matrix(*g))),
+            Self::PerArm(g) => {
+                let [a, b] = two_arms(g)?;
+                Ok([matrix(*a), matrix(*b)])
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for JointGains {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Both([f64; 3]),
+            PerArm(Vec<[f64; 3]>),
+        }
+        Written::deserialize(d)
+            .map(|w| match w {
+                Written::Both(g) => Self::Both(g),
+                Written::PerArm(g) => Self::PerArm(g),
+            })
+            .map_err(|_| {
+                serde::de::Error::custom(
+                    "expected three gains [g1, g2, g3] for both arms, or one such list per arm [[g1, g2, g3], [g1, g2, g3]]",
+                )
+            })
+    }
+}
+
 /// The `[controller]` table as written; which fields a kind takes is checked on the table
 /// ([`check_fields`]) and the values are resolved once
 /// ([`ResolvedController`]).
@@ -112,14 +188,14 @@ pub struct ControllerSpec {
     /// ([`SPATIAL_TORSION_KF`]); `k_f` on the five other components.
     #[serde(default)]
     pub k_f_torsion: Option<f64>,
-    /// Joint-space `K_p` of joints 2, 3, 5 (both arms; leader/follower: the follower's),
-    /// N·m/rad; the thesis' when omitted.
+    /// Joint-space `K_p` of the three free joints (both arms, or one list per arm; leader/follower:
+    /// the follower's), N·m/rad; the thesis' when omitted.
     #[serde(default)]
-    pub kp: Option<[f64; 3]>,
-    /// Joint damping `K_d` of joints 2, 3, 5 (both spaces; the slave's, the follower's),
-    /// N·m·s/rad; the thesis' when omitted.
+    pub kp: Option<JointGains>,
+    /// Joint damping `K_d` of the three free joints (both spaces; both arms, or one list per arm;
+    /// the slave's, the follower's), N·m·s/rad; the thesis' when omitted.
     #[serde(default)]
-    pub kd: Option<[f64; 3]>,
+    pub kd: Option<JointGains>,
     /// Operational-space `K_p` of the absolute variables `[x, y, ϑ]`, N/m and N·m/rad.
     #[serde(default)]
     pub kp_absolute: Option<[f64; 3]>,
@@ -386,14 +462,14 @@ pub struct SamplingParams {
 }
 
 /// The controller of a run with every default worked out (SI units; planar gains are the
-/// diagonals for joints 2, 3, 5 or `[x, y, ϑ]`, the same for both arms).
+/// diagonals for the three free joints, as [`JointGains`], or of `[x, y, ϑ]`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ResolvedController {
     /// (4.5)/(4.26). `k_f` is 0 without the loop; `k_f_torsion` only on the whole arms.
     Joint {
-        k_p: [f64; 3],
-        k_d: [f64; 3],
+        k_p: JointGains,
+        k_d: JointGains,
         alpha: f64,
         k_f: f64,
         #[serde(skip_serializing_if = "Option::is_none")]
@@ -410,7 +486,7 @@ pub enum ResolvedController {
     Operational {
         k_p_absolute: [f64; 3],
         k_p_relative: [f64; 3],
-        k_d_joint: [f64; 3],
+        k_d_joint: JointGains,
         alpha: f64,
         k_f: f64,
         #[serde(skip_serializing_if = "Option::is_none")]
@@ -459,7 +535,7 @@ pub enum ResolvedController {
         feedback: FeedbackKind,
         feedforward: bool,
         k_p: [[f64; 3]; 2],
-        k_d: [f64; 3],
+        k_d: JointGains,
         alpha: f64,
         k_f: f64,
         #[serde(skip)]
@@ -528,7 +604,15 @@ impl ResolvedController {
     /// resolver quantum.
     /// `RunSpec::controller` calls it.
     pub fn resolve(c: &ControllerSpec, context: &ControllerContext) -> Self {
-        let kd = c.kd.unwrap_or(diag(ThesisGains::joint_kd()));
+        // The thesis' gains for every arm when omitted.
+        let or_thesis = |g: &Option<JointGains>, thesis: Matrix3<f64>| {
+            g.clone().unwrap_or(JointGains::Both(diag(thesis)))
+        };
+        let kd = or_thesis(&c.kd, ThesisGains::joint_kd());
+        let kp = or_thesis(&c.kp, ThesisGains::joint_kp());
+        // The laws of one arm (the slave's, the follower's) take one list ([`crate::spec`]
+        // refuses one per arm): arm 2's.
+        let second = |g: &JointGains| g.arm(1);
         let estimates = Estimates {
             arm_mass: (c.arm_mass_estimate.clone()).unwrap_or_else(|| vec![1.0; context.arms]),
             object_mass: c.object_mass_estimate,
@@ -556,7 +640,7 @@ impl ResolvedController {
         });
         match c.kind {
             ControllerKind::Joint => Self::Joint {
-                k_p: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
+                k_p: kp,
                 k_d: kd,
                 alpha,
                 k_f: loop_gain,
@@ -590,7 +674,7 @@ impl ResolvedController {
                 servo_bandwidth,
             },
             ControllerKind::MasterSlave => Self::MasterSlave {
-                k_d_slave: kd,
+                k_d_slave: second(&kd),
                 k_f: c.k_f.unwrap_or(MASTER_SLAVE_KF),
                 h_int_d: c.h_int_d.unwrap_or([0.0; 3]),
                 servo_bandwidth,
@@ -598,8 +682,8 @@ impl ResolvedController {
                 sampling,
             },
             ControllerKind::LeaderFollower => Self::LeaderFollower {
-                k_p_follower: c.kp.unwrap_or(diag(ThesisGains::joint_kp())),
-                k_d_follower: kd,
+                k_p_follower: second(&kp),
+                k_d_follower: second(&kd),
                 servo_bandwidth,
                 estimates,
                 sampling,
@@ -611,12 +695,9 @@ impl ResolvedController {
                     FeedbackKind::Inertia => {
                         let w = c.bandwidth.unwrap_or(TRACKING_BANDWIDTH);
                         let z = c.damping_ratio.unwrap_or(1.0);
-                        ([[w * w; 3]; 2], [2.0 * z * w; 3])
+                        ([[w * w; 3]; 2], JointGains::Both([2.0 * z * w; 3]))
                     }
-                    FeedbackKind::Stiffness if joint => {
-                        let kp = c.kp.unwrap_or(diag(ThesisGains::joint_kp()));
-                        ([kp, kp], kd)
-                    }
+                    FeedbackKind::Stiffness if joint => ([kp.arm(0), kp.arm(1)], kd),
                     FeedbackKind::Stiffness => {
                         let [kpa, kpr] = ThesisGains::task_kp();
                         (
@@ -707,16 +788,16 @@ impl ResolvedController {
         };
         Ok(match *self {
             Self::Joint {
-                k_p,
-                k_d,
+                ref k_p,
+                ref k_d,
                 alpha,
                 k_f,
                 force_loop: on,
                 ..
             } => {
                 let mut law = KinetostaticFiltering::new(
-                    same_for_both(matrix(k_p)),
-                    same_for_both(matrix(k_d)),
+                    k_p.matrices().map_err(at("controller.kp"))?,
+                    k_d.matrices().map_err(at("controller.kd"))?,
                     alpha,
                 )
                 .map_err(at("controller"))?;
@@ -728,7 +809,7 @@ impl ResolvedController {
             Self::Operational {
                 k_p_absolute,
                 k_p_relative,
-                k_d_joint,
+                ref k_d_joint,
                 alpha,
                 k_f,
                 force_loop: on,
@@ -736,7 +817,7 @@ impl ResolvedController {
             } => {
                 let mut law = TaskSpaceFiltering::new(
                     [matrix(k_p_absolute), matrix(k_p_relative)],
-                    Damping::Joint(same_for_both(matrix(k_d_joint))),
+                    Damping::Joint(k_d_joint.matrices().map_err(at("controller.kd"))?),
                     alpha,
                 )
                 .map_err(at("controller"))?;
@@ -767,7 +848,7 @@ impl ResolvedController {
                 feedback,
                 feedforward,
                 k_p,
-                k_d,
+                ref k_d,
                 alpha,
                 k_f,
                 force_loop: on,
@@ -785,7 +866,7 @@ impl ResolvedController {
                     space,
                     feedback,
                     [matrix(k_p[0]), matrix(k_p[1])],
-                    same_for_both(matrix(k_d)),
+                    k_d.matrices().map_err(at("controller.kd"))?,
                     alpha,
                     feedforward,
                 )

@@ -313,7 +313,7 @@ impl PieceSpec {
     }
 }
 
-use crate::controllers::{ControllerContext, ResolvedController};
+use crate::controllers::{ControllerContext, JointGains, ResolvedController};
 pub use crate::controllers::{ControllerKind, ControllerSpec};
 
 /// The kind of an [`ObjectSpec`], as summaries name it.
@@ -998,11 +998,28 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             ));
         }
     }
+    for (field, gains) in [("controller.kp", &c.kp), ("controller.kd", &c.kd)] {
+        if let Some(JointGains::PerArm(_)) = gains
+            && matches!(
+                c.kind,
+                ControllerKind::MasterSlave | ControllerKind::LeaderFollower
+            )
+        {
+            return Err((
+                field.into(),
+                format!(
+                    "the `{}` law has one arm's gains (arm 2's): give one list of three, not one per arm",
+                    c.kind.name()
+                ),
+            ));
+        }
+    }
+    let joint = |g: &Option<JointGains>| g.as_ref().map(JointGains::values);
     for (field, gains) in [
-        ("controller.kp", c.kp),
-        ("controller.kd", c.kd),
-        ("controller.kp_absolute", c.kp_absolute),
-        ("controller.kp_relative", c.kp_relative),
+        ("controller.kp", joint(&c.kp)),
+        ("controller.kd", joint(&c.kd)),
+        ("controller.kp_absolute", c.kp_absolute.map(Vec::from)),
+        ("controller.kp_relative", c.kp_relative.map(Vec::from)),
     ] {
         if let Some(g) = gains
             && let Some(v) = g.iter().find(|v| !(v.is_finite() && **v > 0.0))

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::controllers::ResolvedController;
+use crate::controllers::{JointGains, ResolvedController};
 pub use crate::spec::RunKind;
 use crate::spec::RunSpec;
 
@@ -61,6 +61,16 @@ impl Variant {
                 "controller.arm_mass_estimate",
                 "factor",
                 spec.controller.arm_mass_estimate.as_ref().map(Vec::len),
+            ),
+            (
+                "controller.kp",
+                "list of gains",
+                spec.controller.kp.as_ref().and_then(JointGains::lists),
+            ),
+            (
+                "controller.kd",
+                "list of gains",
+                spec.controller.kd.as_ref().and_then(JointGains::lists),
             ),
             (
                 "spatial.start.q",

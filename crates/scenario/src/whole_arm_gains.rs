@@ -83,14 +83,15 @@ pub fn whole_arm_gains(
     };
     Ok(match *resolved {
         ResolvedController::Joint {
-            k_p,
-            k_d,
+            ref k_p,
+            ref k_d,
             k_f,
             k_f_torsion,
             force_loop: on,
             ..
         } => {
-            let (kp, kd) = inertia_matched_gains(truth, q0, &k_p, &k_d);
+            let arms = truth.arms.len();
+            let (kp, kd) = inertia_matched_gains(truth, q0, &k_p.per_arm(arms), &k_d.per_arm(arms));
             WholeArmGains {
                 arms: (0..2).map(|k| arm(k, Some(&kp[k]), &kd[k])).collect(),
                 k_p_task: Vec::new(),
@@ -100,13 +101,15 @@ pub fn whole_arm_gains(
         ResolvedController::Operational {
             k_p_absolute,
             k_p_relative,
-            k_d_joint,
+            ref k_d_joint,
             k_f,
             k_f_torsion,
             force_loop: on,
             ..
         } => {
-            let (_, kd) = inertia_matched_gains(truth, q0, &[1.0; 3], &k_d_joint);
+            let arms = truth.arms.len();
+            let (_, kd) =
+                inertia_matched_gains(truth, q0, &vec![[1.0; 3]; arms], &k_d_joint.per_arm(arms));
             WholeArmGains {
                 arms: (0..2).map(|k| arm(k, None, &kd[k])).collect(),
                 k_p_task: [k_p_absolute, k_p_relative]

@@ -107,3 +107,69 @@ fn sampling_options_parse_and_kinematic_control_refuses_them() {
         assert!(e.contains("controller") && e.contains("kinematic"), "{e}");
     }
 }
+
+#[test]
+fn joint_gains_are_one_list_for_both_arms_or_one_per_arm() {
+    use scenario::controllers::{JointGains, ResolvedController};
+    let set = |s: &str| vec![s.to_string()];
+    let per_arm = vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
+    let s = Scenario::from_file(
+        &scenarios().join("panda-squeeze.toml"),
+        &set("controller.kd=[[1, 2, 3], [4, 5, 6]]"),
+    )
+    .unwrap();
+    for r in &s.runs {
+        assert_eq!(r.controller.kd, Some(JointGains::PerArm(per_arm.clone())));
+        match r.controller(2) {
+            ResolvedController::Joint { k_d, .. } => assert_eq!(k_d.per_arm(2), per_arm),
+            ResolvedController::Operational { k_d_joint, .. } => {
+                assert_eq!(k_d_joint.per_arm(2), per_arm)
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    for (sets, file, field, reason) in [
+        (
+            set("controller.kp=[1, 2, 3, 4]"),
+            "compress-5mm.toml",
+            "controller.kp",
+            "one such list per arm",
+        ),
+        (
+            set("controller.kd=[[1, 2, 3], [4, 5, -6]]"),
+            "compress-5mm.toml",
+            "controller.kd",
+            "got -6",
+        ),
+        (
+            // Its master/slave and leader/follower variants.
+            set("controller.kd=[[1, 2, 3], [4, 5, 6]]"),
+            "compress-5mm.toml",
+            "controller.kd",
+            "one arm's gains",
+        ),
+    ] {
+        let e = Scenario::from_file(&scenarios().join(file), &sets)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field) && e.contains(reason), "{e}");
+    }
+}
+
+#[test]
+fn one_list_of_gains_per_arm_of_the_cell() {
+    let file = scenarios().join("mixed-squeeze.toml");
+    let s = Scenario::from_file(
+        &file,
+        &["controller.kd=[[1, 2, 3], [4, 5, 6], [7, 8, 9]]".into()],
+    )
+    .unwrap();
+    let e = match scenario::Variant::compile(&s.runs[0], &file, &scenarios().join("../models")) {
+        Ok(_) => panic!("three lists for two arms were taken"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        e.contains("controller.kd") && e.contains("3 given, the cell has 2 arms"),
+        "{e}"
+    );
+}

@@ -260,8 +260,8 @@ fn inertia_matched_gains(
     control::spatial_gains::inertia_matched_gains(
         cell,
         q0,
-        &ThesisGains::JOINT_KP,
-        &ThesisGains::JOINT_KD,
+        &[ThesisGains::JOINT_KP; 2],
+        &[ThesisGains::JOINT_KD; 2],
     )
 }
 
