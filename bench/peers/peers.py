@@ -105,12 +105,14 @@ def snapshot_binary(src: Path, out_dir: Path) -> tuple[Path, str]:
 
 # Steps per episode of our plants, as MuJoCo's (`--episode`; 0, one run, is `steps` for ours).
 OURS_EPISODE = 1000
+# The cell and squeeze of every `run-scenario bench` call (`--cell`, `--squeeze`).
+CELL_ARGS: list = []
 
 
 def run_ours(binary: Path, steps: int, cases: list[str], extra: list[str] = ()) -> dict:
     episode = OURS_EPISODE if OURS_EPISODE > 0 else steps
     cmd = [str(binary), "bench", "--json", "--rounds", "1", "--steps", str(steps),
-           "--episode", str(episode), *extra]
+           "--episode", str(episode), *CELL_ARGS, *extra]
     for c in cases:
         cmd += ["--case", c]
     out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
@@ -177,18 +179,58 @@ def run_ours_case(binary: Path, steps: int, case: str) -> tuple[list, dict]:
 # the MuJoCo cell
 
 
+def held_joints(arm: dict) -> list:
+    """The URDF's moving joints that are neither free nor braked (a gripper's fingers), at the
+    positions the testbed holds them (`robot::urdf_load`: the arm file's `held`, a mimic joint at
+    `multiplier × master + offset`, else 0 or the nearest limit). Re-stated here for the peer
+    model; the FK and M(q0) checks against the set-up catch any disagreement."""
+    import tomllib
+    import xml.etree.ElementTree as ET
+
+    urdf = ROOT / arm["urdf"]
+    held: dict = {}
+    arm_file = urdf.parent / "arm.toml"
+    if arm_file.is_file():
+        spec = tomllib.loads(arm_file.read_text())
+        if spec.get("urdf") == urdf.name:
+            held = dict(spec.get("held", {}))
+    taken = set(arm["free_joints"]) | {n for n, _ in arm["braked"]}
+    out, mimics = {}, []
+    for j in ET.parse(urdf).getroot().iter("joint"):
+        name = j.get("name")
+        if j.get("type") == "fixed" or name in taken:
+            continue
+        m = j.find("mimic")
+        if m is not None:
+            mimics.append((name, m.get("joint"), float(m.get("multiplier", 1.0)),
+                           float(m.get("offset", 0.0))))
+            continue
+        lim = j.find("limit")
+        lo, hi = (float(lim.get("lower", 0.0)), float(lim.get("upper", 0.0))) if lim is not None \
+            else (0.0, 0.0)
+        out[name] = held.get(name, min(max(0.0, lo), hi) if lo <= hi else 0.0)
+    for name, master, k, off in mimics:
+        out[name] = k * out[master] + off
+    return sorted(out.items())
+
+
 def arm_spec(arm: dict) -> mujoco.MjSpec:
-    """One arm from its URDF: no fused links, braked joints folded into the bodies' poses,
-    armature from the set-up, no damping, no friction, no limits, no geoms."""
+    """One arm from its URDF: no fused links, braked and held joints folded into the bodies'
+    poses, armature from the set-up, no damping, no friction, no limits, no geoms, no meshes."""
     text = (ROOT / arm["urdf"]).read_text()
     i = text.index(">", text.index("<robot")) + 1
     spec = mujoco.MjSpec.from_string(text[:i] + FUSE + text[i:])
     for g in list(spec.geoms):
         spec.delete(g)
+    for mesh in list(spec.meshes):
+        spec.delete(mesh)
+    # the mimic joints' couplings go with the held joints
+    for e in list(spec.equalities):
+        spec.delete(e)
     # the end-effector frame as a site too: it survives the fusion of static bodies
-    spec.body("ee").add_site(name="ee_site")
+    spec.body(arm["ee_frame"]).add_site(name="ee_site")
     joints = {j.name: j for j in spec.joints}
-    for name, pos in arm["braked"]:
+    for name, pos in list(arm["braked"]) + held_joints(arm):
         j = joints.pop(name)
         b = j.parent
         rb = qmat(b.quat)
@@ -366,7 +408,7 @@ def check_pinocchio(setup: dict) -> dict:
         model = pin.buildModelFromUrdf(str(ROOT / a["urdf"]))
         qref = pin.neutral(model)
         lock = []
-        for name, pos in a["braked"]:
+        for name, pos in list(a["braked"]) + held_joints(a):
             jid = model.getJointId(name)
             qref[model.joints[jid].idx_q] = pos
             lock.append(jid)
@@ -384,7 +426,7 @@ def check_pinocchio(setup: dict) -> dict:
         ref = np.asarray(a["mass_matrix"])
         rel = float(np.max(np.abs(M - ref)) / np.max(np.abs(ref)))
         pin.framesForwardKinematics(red, data, q)
-        x = data.oMf[red.getFrameId("ee")]
+        x = data.oMf[red.getFrameId(a["ee_frame"])]
         w, xx, y, z = a["base_quat_wxyz"]
         base = pin.SE3(pin.Quaternion(w, xx, y, z).matrix(), np.asarray(a["base_xyz"]))
         x = base * x
@@ -412,8 +454,8 @@ def add_weld(spec: mujoco.MjSpec, setup: dict, p_rel, q_rel, solref, solimp):
         type=mujoco.mjtEq.mjEQ_WELD,
         objtype=mujoco.mjtObj.mjOBJ_BODY,
         name="closure",
-        name1=f"{setup['arms'][0]['name']}/ee",
-        name2=f"{setup['arms'][1]['name']}/ee",
+        name1=f"{setup['arms'][0]['name']}/{setup['arms'][0]['ee_frame']}",
+        name2=f"{setup['arms'][1]['name']}/{setup['arms'][1]['ee_frame']}",
     )
     data = np.array(weld.data, float)
     data[0:3] = 0.0
@@ -455,7 +497,7 @@ def build_case(setup: dict, plugin_ok: bool) -> tuple[dict, dict]:
     models: dict = {}
     if setup["object"] == "rigid":
         # the object: a body fixed under arm 1's ee at the centre C, axes = W at q0
-        ee1 = top.body(f"{setup['arms'][0]['name']}/ee")
+        ee1 = top.body(f"{setup['arms'][0]['name']}/{setup['arms'][0]['ee_frame']}")
         c = np.asarray(setup["object_centre"])
         obj = ee1.add_body(name="object", pos=qmat(q1).T @ (c - p1), quat=qconj(q1))
         obj.explicitinertial = True
@@ -914,6 +956,15 @@ def main(argv=None) -> int:
         "--bin", default=str(ROOT / "target/release/run-scenario"), help="our run-scenario"
     )
     ap.add_argument(
+        "--cell", default="cell",
+        help="the cell, as `run-scenario bench --cell` takes it (default: the thesis' cell; "
+        "`panda-cell`, `mixed-cell`: URDF arms)",
+    )
+    ap.add_argument(
+        "--squeeze", type=float, default=None,
+        help="the rigid cases' squeeze, N, as `run-scenario bench --squeeze` (default: its own)",
+    )
+    ap.add_argument(
         "--plugin",
         default=str(ROOT / "target/peers/libtestbed_spring.so"),
         help="the spring plugin (run.sh builds it); without it the soft weld stands in",
@@ -924,6 +975,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     global OURS_EPISODE
     OURS_EPISODE = args.episode
+    CELL_ARGS[:] = ["--cell", args.cell] + ([] if args.squeeze is None else
+                                            ["--squeeze", str(args.squeeze)])
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     for c in cases:
         if c not in CASES:
@@ -1008,6 +1061,8 @@ def main(argv=None) -> int:
 
     machine = first["machine"]
     head = [
+        f"cell: {args.cell} ({', '.join(a['model'] for a in setups[cases[0]]['arms'])})"
+        + ("" if args.squeeze is None else f", rigid cases squeezed by {args.squeeze:g} N"),
         f"{args.rounds} interleaved rounds of {args.steps} steps of "
         f"{setups[cases[0]]['dt'] * 1e3:g} ms, each after {max(args.steps // 10, 1)} warm-up steps",
         f"machine: {machine}; load average (1/5/15 min) at start "
@@ -1035,6 +1090,8 @@ def main(argv=None) -> int:
         json.dumps(
             {
                 "machine": machine,
+                "cell": args.cell,
+                "squeeze_n": args.squeeze,
                 "mujoco": mujoco.__version__,
                 "run_scenario": bin_id,
                 "rounds_n": args.rounds,

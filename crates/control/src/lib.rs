@@ -22,6 +22,7 @@
 //! * [`spatial`], [`spatial_regulator`], [`spatial_steady_state`]: the same laws of dimension 6
 //!   on the whole arms (the 7-axis slide braked), with on-line inverse kinematics, quaternion
 //!   errors and their predictor (compliant object).
+//! * [`redundancy`]: (4.5) for arms of more than six joints (generalised inverse, posture term).
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's
@@ -44,6 +45,7 @@ pub mod manipulability_gradient;
 pub mod master_slave;
 pub mod planar;
 pub mod planar_regulator;
+pub mod redundancy;
 pub mod regulation;
 pub mod singular_values;
 pub mod spatial;

@@ -91,13 +91,13 @@ impl std::fmt::Display for ControllerKind {
 }
 
 /// Diagonal gains of the three free joints of the planar experiments (the thesis' joints 2, 3,
-/// 5), written `[g1, g2, g3]` for every arm or `[[…], […]]` one list per arm in the cell's order
-/// (a cell of different arms; [`crate::Variant::compile`] checks there is one per arm); printed
-/// as written.
+/// 5), written `[g1, g2, g3]` (`Same`: every arm's) or `[[…], […]]` (`PerArm`: one list per arm
+/// in the cell's order, for a cell of different arms; [`crate::Variant::compile`] checks there
+/// is one per arm); printed as written.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum JointGains {
-    Both([f64; 3]),
+    Same([f64; 3]),
     PerArm(Vec<[f64; 3]>),
 }
 
@@ -105,7 +105,7 @@ impl JointGains {
     /// Arm `k`'s gains (cell order).
     pub fn arm(&self, k: usize) -> [f64; 3] {
         match self {
-            Self::Both(g) => *g,
+            Self::Same(g) => *g,
             Self::PerArm(g) => g[k],
         }
     }
@@ -118,7 +118,7 @@ impl JointGains {
     /// How many lists are written, when one per arm.
     pub fn lists(&self) -> Option<usize> {
         match self {
-            Self::Both(_) => None,
+            Self::Same(_) => None,
             Self::PerArm(g) => Some(g.len()),
         }
     }
@@ -126,7 +126,7 @@ impl JointGains {
     /// Every gain written.
     pub fn values(&self) -> Vec<f64> {
         match self {
-            Self::Both(g) => g.to_vec(),
+            Self::Same(g) => g.to_vec(),
             Self::PerArm(g) => g.iter().flatten().copied().collect(),
         }
     }
@@ -134,7 +134,7 @@ impl JointGains {
     /// The diagonal matrices of the two arms of a two-arm law.
     fn matrices(&self) -> Result<BlockPair<3, 3>, ControlError> {
         match self {
-            Self::Both(g) => Ok(same_for_both(matrix(*g))),
+            Self::Same(g) => Ok(same_for_both(matrix(*g))),
             Self::PerArm(g) => {
                 let [a, b] = two_arms(g)?;
                 Ok([matrix(*a), matrix(*b)])
@@ -148,17 +148,17 @@ impl<'de> Deserialize<'de> for JointGains {
         #[derive(Deserialize)]
         #[serde(untagged)]
         enum Written {
-            Both([f64; 3]),
+            Same([f64; 3]),
             PerArm(Vec<[f64; 3]>),
         }
         Written::deserialize(d)
             .map(|w| match w {
-                Written::Both(g) => Self::Both(g),
+                Written::Same(g) => Self::Same(g),
                 Written::PerArm(g) => Self::PerArm(g),
             })
             .map_err(|_| {
                 serde::de::Error::custom(
-                    "expected three gains [g1, g2, g3] for both arms, or one such list per arm [[g1, g2, g3], [g1, g2, g3]]",
+                    "expected three gains [g1, g2, g3] for every arm, or one such list per arm [[g1, g2, g3], [g1, g2, g3]]",
                 )
             })
     }
@@ -606,7 +606,7 @@ impl ResolvedController {
     pub fn resolve(c: &ControllerSpec, context: &ControllerContext) -> Self {
         // The thesis' gains for every arm when omitted.
         let or_thesis = |g: &Option<JointGains>, thesis: Matrix3<f64>| {
-            g.clone().unwrap_or(JointGains::Both(diag(thesis)))
+            g.clone().unwrap_or(JointGains::Same(diag(thesis)))
         };
         let kd = or_thesis(&c.kd, ThesisGains::joint_kd());
         let kp = or_thesis(&c.kp, ThesisGains::joint_kp());
@@ -695,7 +695,7 @@ impl ResolvedController {
                     FeedbackKind::Inertia => {
                         let w = c.bandwidth.unwrap_or(TRACKING_BANDWIDTH);
                         let z = c.damping_ratio.unwrap_or(1.0);
-                        ([[w * w; 3]; 2], JointGains::Both([2.0 * z * w; 3]))
+                        ([[w * w; 3]; 2], JointGains::Same([2.0 * z * w; 3]))
                     }
                     FeedbackKind::Stiffness if joint => ([kp.arm(0), kp.arm(1)], kd),
                     FeedbackKind::Stiffness => {

@@ -89,6 +89,8 @@ pub struct ArmSetup {
     pub free_joints: Vec<String>,
     /// The braked joints and their positions.
     pub braked: Vec<(String, f64)>,
+    /// The end-effector frame: a link of the URDF.
+    pub ee_frame: String,
     pub q0: Vec<f64>,
     pub tau: Vec<f64>,
     /// Reflected rotor inertia of each free joint (the models' `armature`).
@@ -259,6 +261,7 @@ fn setup(
                 base_quat_wxyz: [q.w, q.i, q.j, q.k],
                 free_joints: a.model.joints.iter().map(|j| j.name.clone()).collect(),
                 braked,
+                ee_frame: full.model.frames[full.ee_frame].name.clone(),
                 q0: a.q0.iter().copied().collect(),
                 tau: tau[k].iter().copied().collect(),
                 armature: a.model.joints.iter().map(|j| j.armature).collect(),

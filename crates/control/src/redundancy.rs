@@ -1,0 +1,93 @@
+//! Redundant arms in the joint-space law of dimension 6: (4.5) for an arm of `n ≥ 6` joints.
+//!
+//! (4.5) carries the joint stiffness to the end effector with `J⁻ᵀ`, which a 6×n Jacobian
+//! (`n > 6`: a Panda, an xArm7) does not have. With the dynamically consistent generalised
+//! inverse (Khatib 1987)
+//!
+//! `J̄ = M⁻¹ Jᵀ Λ`, `Λ = (J M⁻¹ Jᵀ)⁻¹`, and the null-space projector of torques `Nᵀ = I − Jᵀ J̄ᵀ`,
+//!
+//! the law reads `y = J̄ᵀ K_p q̃`, `τ = Jᵀ x(y) + Nᵀ K_p q̃ − K_d q̇ + ĝ [+ …]`, with `x(y)` the
+//! filtered wrenches of (4.5) (and (4.17), (4.26)) exactly as for six joints. What (4.5) then
+//! means: `J̄ᵀ K_p q̃` is the wrench the joint stiffness exerts at the end effector (the part of
+//! `K_p q̃` the end effector feels), the filter acts on it as in the thesis, and the remainder
+//! `Nᵀ K_p q̃` — the posture term — acts in the arm's self-motion only. Identities (tested in
+//! `crates/control/tests/redundancy.rs`):
+//! - `Jᵀ J̄ᵀ + Nᵀ = I`: with α = 1 and no loop the law is the decentralised PD of (4.1) for any
+//!   `n`;
+//! - for `n = 6`, `J̄ = J⁻¹` and `Nᵀ = 0`: (4.5) exactly;
+//! - the posture term loads no object: from `M q̈ + c + g = τ − Jᵀ h` (`h` the wrench the end
+//!   effector exerts on the object) the end effector's acceleration is `J M⁻¹ (τ − Jᵀ h − c −
+//!   g) + J̇ q̇`, and `J M⁻¹ Nᵀ = 0`: a torque `Nᵀ τ₀` neither accelerates the end effector nor
+//!   changes `h`, whatever holds the end effector (a rigid object, a spring, the other arm).
+//!   Held still, the end effector takes `h = J̄ᵀ τ + …` from a torque `τ`, and `J̄ᵀ Nᵀ = 0`.
+//!
+//! Sizes are dynamic (`n` is the arm's): `J` 6×n, `M` n×n, torques n.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
+
+use crate::error::ControlError;
+use crate::linalg::symmetric_eigenvalues;
+use crate::regulation::SINGULAR_TOLERANCE;
+
+/// The maps of one redundant (or square) arm at one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Redundancy {
+    /// `J̄ᵀ = Λ J M⁻¹` (6×n): the end-effector wrench of a joint torque.
+    pub jbar_t: Matrix6xX<f64>,
+    /// `Nᵀ = I − Jᵀ J̄ᵀ` (n×n): the part of a torque in the arm's self-motion.
+    pub null_t: DMatrix<f64>,
+}
+
+impl Redundancy {
+    /// `J̄ᵀ` and `Nᵀ` at configuration `q` of arm `arm` (1-based, for the errors): its Jacobian
+    /// `j` (6×n, world-aligned, linear rows first) and joint-space mass matrix `m` (n×n,
+    /// symmetric positive definite). Fails (no panic) where `J` loses rank —
+    /// `σ_min(J) = √λ_min(J Jᵀ)` below [`SINGULAR_TOLERANCE`], the rule of the square laws — or
+    /// `M` is not positive definite.
+    pub fn at(
+        arm: usize,
+        q: &[f64],
+        j: &Matrix6xX<f64>,
+        m: &DMatrix<f64>,
+    ) -> Result<Self, ControlError> {
+        let n = j.ncols();
+        let sigma_min = symmetric_eigenvalues(&(j * j.transpose()))
+            .min()
+            .max(0.0)
+            .sqrt();
+        let singular = || ControlError::SingularJacobian {
+            arm,
+            q: q.to_vec(),
+            sigma_min,
+            tolerance: SINGULAR_TOLERANCE,
+        };
+        if sigma_min.is_nan() || sigma_min < SINGULAR_TOLERANCE {
+            return Err(singular());
+        }
+        let mass = m
+            .clone()
+            .cholesky()
+            .ok_or_else(|| ControlError::GainNotPositiveDefinite {
+                name: "joint-space mass matrix M",
+                reason: format!("arm {arm}: not positive definite at q = {q:?}"),
+            })?;
+        // M⁻¹ Jᵀ (n×6), then Λ⁻¹ = J M⁻¹ Jᵀ (6×6, positive definite for J of rank 6).
+        let m_inv_jt = mass.solve(&j.transpose());
+        let lambda_inv: Matrix6<f64> = j * &m_inv_jt;
+        let lambda = lambda_inv.cholesky().ok_or_else(singular)?;
+        // J̄ᵀ = Λ J M⁻¹ = Λ (M⁻¹ Jᵀ)ᵀ, M symmetric.
+        let jbar_t: Matrix6xX<f64> = lambda.solve(&m_inv_jt.transpose());
+        let null_t = DMatrix::identity(n, n) - j.transpose() * &jbar_t;
+        Ok(Self { jbar_t, null_t })
+    }
+
+    /// `J̄ᵀ τ`: the end-effector wrench of the joint torque `tau` (for (4.5): `tau = K_p q̃`).
+    pub fn wrench(&self, tau: &DVector<f64>) -> Vector6<f64> {
+        &self.jbar_t * tau
+    }
+
+    /// `Nᵀ τ`: the self-motion part of `tau` (for (4.5): the posture term of `K_p q̃`).
+    pub fn posture(&self, tau: &DVector<f64>) -> DVector<f64> {
+        &self.null_t * tau
+    }
+}

@@ -1,0 +1,176 @@
+//! [`control::redundancy`]: the generalised inverse and the posture term of (4.5) for arms of
+//! more than six joints, checked on the Franka Panda (7 joints) and the xArm7, and on the
+//! SMART-3 S (6) where the law must be the thesis' exactly. The expected values are identities
+//! of the definitions and, independently, the constrained dynamics solved as one linear system.
+
+mod common;
+
+use common::models_dir;
+use control::redundancy::Redundancy;
+use nalgebra::{DMatrix, DVector, Matrix6xX};
+use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian};
+
+/// A deterministic sequence in [0, 1) (a 64-bit LCG; no test needs more).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `count` configurations of `model` inside its joint limits (10 % in from each), with `J` (6×n)
+/// of frame `ee` and `M` at each.
+fn samples(model: &Model, ee: &str, count: usize) -> Vec<(Vec<f64>, Matrix6xX<f64>, DMatrix<f64>)> {
+    let ee = model.frame_index(ee).unwrap();
+    let mut rng = Lcg(2026);
+    let mut ws = Workspace::new(model);
+    (0..count)
+        .map(|_| {
+            let q: Vec<f64> = (model.joints.iter())
+                .map(|j| {
+                    let (lo, hi) = (j.limits.lower, j.limits.upper);
+                    let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+                        (lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+                    } else {
+                        (-2.5, 2.5)
+                    };
+                    lo + (hi - lo) * rng.next()
+                })
+                .collect();
+            let m = crba(model, &mut ws, &q).clone();
+            forward_kinematics(model, &mut ws, &q);
+            let mut j = Matrix6xX::zeros(model.dof());
+            frame_jacobian(model, &ws, ee, &mut j);
+            (q, j, m)
+        })
+        .collect()
+}
+
+fn load(path: &str) -> Model {
+    Model::load(&models_dir().join(path)).unwrap().model
+}
+
+fn max_abs(m: &DMatrix<f64>) -> f64 {
+    m.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
+}
+
+#[test]
+fn for_six_joints_the_generalised_inverse_is_the_inverse_and_there_is_no_posture_term() {
+    let model = load("smart3s_6ax.urdf");
+    for (q, j, m) in samples(&model, "ee", 50) {
+        let r = Redundancy::at(1, &q, &j, &m).unwrap();
+        let j6 = nalgebra::Matrix6::from_fn(|a, b| j[(a, b)]);
+        let inv_t = j6.transpose().try_inverse().unwrap();
+        let scale = inv_t.abs().max();
+        let diff = (DMatrix::from_fn(6, 6, |a, b| r.jbar_t[(a, b)] - inv_t[(a, b)]))
+            .abs()
+            .max();
+        let lambda_inv = &j * m.clone().cholesky().unwrap().solve(&j.transpose());
+        let ev = lambda_inv.symmetric_eigenvalues();
+        let ke = ev.max() / ev.min() * f64::EPSILON;
+        // In units of κ(Λ⁻¹) ε (κ up to 1.2e6 here), measured over the 50 configurations:
+        // J̄ᵀ − J⁻ᵀ ≤ 0.059 (relative; 5.0e-13), Nᵀ ≤ 0.072 (7.3e-13); asserted at 0.3.
+        assert!(
+            diff <= 0.3 * ke * scale,
+            "J̄ᵀ − J⁻ᵀ = {diff:.3e} (scale {scale:.3e}) at {q:?}"
+        );
+        assert!(
+            max_abs(&r.null_t) <= 0.3 * ke,
+            "Nᵀ = {:.3e} at {q:?}",
+            max_abs(&r.null_t)
+        );
+    }
+}
+
+#[test]
+fn for_seven_joints_the_posture_term_neither_moves_the_end_effector_nor_loads_the_object() {
+    for (path, ee) in [
+        ("panda/arm.toml", "panda_hand_tcp"),
+        ("xarm7/arm.toml", "link_eef"),
+    ] {
+        let model = load(path);
+        assert_eq!(model.dof(), 7, "{path}");
+        let n = model.dof();
+        let mut rng = Lcg(7);
+        for (q, j, m) in samples(&model, ee, 50) {
+            let r = Redundancy::at(1, &q, &j, &m).unwrap();
+            // Every error below grows with the conditioning of Λ⁻¹ = J M⁻¹ Jᵀ (Cholesky solves
+            // with it): each is bounded by a multiple of κ(Λ⁻¹) ε. Measured over the 100
+            // configurations (κ up to 4.7e6, near the Panda's stretched elbow): J J̄ − I 48 κε,
+            // the posture term's load 4.8 κε, h − J̄ᵀτ 0.026 κε, J M⁻¹ Nᵀτ 0.17 κε; asserted
+            // with a margin of 4–6.
+            let lambda_inv = &j * m.clone().cholesky().unwrap().solve(&j.transpose());
+            let ev = lambda_inv.symmetric_eigenvalues();
+            let ke = ev.max() / ev.min() * f64::EPSILON;
+            // J J̄ = I (6×6), i.e. J̄ᵀ Jᵀ = I.
+            let e = (&r.jbar_t * j.transpose() - nalgebra::Matrix6::identity())
+                .abs()
+                .max();
+            assert!(e <= 200.0 * ke, "{path}: J J̄ − I = {e:.3e} at {q:?}");
+            // The constrained dynamics as one system, independently of J̄: with the end
+            // effector held (J q̈ = 0, bias terms aside), [M Jᵀ; J 0] [q̈; h] = [τ; 0].
+            let mut kkt = DMatrix::zeros(n + 6, n + 6);
+            kkt.view_mut((0, 0), (n, n)).copy_from(&m);
+            kkt.view_mut((0, n), (n, 6)).copy_from(&j.transpose());
+            kkt.view_mut((n, 0), (6, n)).copy_from(&j);
+            let lu = kkt.lu();
+            let tau0 = DVector::from_fn(n, |_, _| 20.0 * (rng.next() - 0.5));
+            let scale = tau0.amax();
+            let solve = |tau: &DVector<f64>| {
+                let mut rhs = DVector::zeros(n + 6);
+                rhs.rows_mut(0, n).copy_from(tau);
+                let x = lu.solve(&rhs).unwrap();
+                (x.rows(0, n).into_owned(), x.rows(n, 6).into_owned())
+            };
+            // A torque τ gives the held end effector the wrench J̄ᵀ τ …
+            let (_, h) = solve(&tau0);
+            let e = (&h - r.wrench(&tau0)).amax();
+            assert!(
+                e <= 0.1 * ke * h.amax(),
+                "{path}: h − J̄ᵀτ = {e:.3e} at {q:?}"
+            );
+            // … and its posture part Nᵀ τ none: it moves the arm in its self-motion only.
+            let posture = r.posture(&tau0);
+            assert!(
+                posture.amax() > 1e-3 * scale,
+                "{path}: a posture term to test"
+            );
+            let (qdd, h) = solve(&posture);
+            assert!(
+                h.amax() <= 20.0 * ke * scale,
+                "{path}: the posture term loads the object by {:.3e} at {q:?}",
+                h.amax()
+            );
+            assert!((&j * &qdd).amax() <= 20.0 * ke * qdd.amax());
+            // Free (nothing held) it does not accelerate the end effector: J M⁻¹ Nᵀ = 0.
+            let free = &j * m.clone().cholesky().unwrap().solve(&posture);
+            assert!(
+                free.amax() <= ke * scale,
+                "{path}: J M⁻¹ Nᵀτ = {:.3e}",
+                free.amax()
+            );
+            // And J̄ᵀ Nᵀ = 0: the two parts of (4.5) are apart.
+            assert!(r.wrench(&posture).amax() <= 20.0 * ke * scale);
+        }
+    }
+}
+
+#[test]
+fn a_singular_configuration_is_refused_naming_the_arm() {
+    let model = load("panda/arm.toml");
+    // Joints 2, 4, 6 at zero: the Panda stretched upright, J loses rank.
+    let q = vec![0.0; 7];
+    let ee = model.frame_index("panda_hand_tcp").unwrap();
+    let mut ws = Workspace::new(&model);
+    let m = crba(&model, &mut ws, &q).clone();
+    forward_kinematics(&model, &mut ws, &q);
+    let mut j = Matrix6xX::zeros(7);
+    frame_jacobian(&model, &ws, ee, &mut j);
+    let e = Redundancy::at(2, &q, &j, &m).unwrap_err().to_string();
+    assert!(e.contains("arm 2") && e.contains("singular"), "{e}");
+}
