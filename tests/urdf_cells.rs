@@ -260,8 +260,9 @@ fn meets_the_predictor_on_both_plants(scenario: &str) -> Vec<Value> {
             // equilibrium is the predictor's to round-off. With it the loop regulates the F/T
             // readings, quantised to 0.1 N across each sensor's axis, 0.2 N along it and
             // 0.005 N·m: the equilibrium is then off the predictor's by at most the reading's
-            // error, half a count (the loop's gain through the object, K_f/(1 + K_f) < 1,
-            // shrinks it), and in these cells the squeeze is measured along the sensors' axis
+            // error, half a count (the loop passes a reading's error e to the force as
+            // G K_f e / (1 + G K_f), G > 0 the gain through the arms and the object: less than
+            // e), and in these cells the squeeze is measured along the sensors' axis
             // (the tools' approach axes face each other): 0.1 N. Measured: 0.053 N
             // (mixed-squeeze joint-a1-loop), and with exact readings (the resolution set to
             // 1e-9 in a trial build) every loop variant within 0.02 % of the predictor.

@@ -27,6 +27,10 @@ pub enum ControlError {
         sigma_min: f64,
         tolerance: f64,
     },
+    /// A joint-space mass matrix that is not positive definite (a model with a massless
+    /// chain end, or numbers gone bad).
+    #[error("arm {arm}: the joint-space mass matrix is not positive definite at q = {q:?}")]
+    MassNotPositiveDefinite { arm: usize, q: Vec<f64> },
     /// A measurement or command whose size does not fit the controller.
     #[error("arm {arm}: expected {expected} joints, got {got}")]
     DimensionMismatch {

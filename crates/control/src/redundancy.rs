@@ -67,10 +67,7 @@ impl Redundancy {
         let mass = m
             .clone()
             .cholesky()
-            .ok_or_else(|| ControlError::GainNotPositiveDefinite {
-                name: "joint-space mass matrix M",
-                reason: format!("arm {arm}: not positive definite at q = {q:?}"),
-            })?;
+            .ok_or_else(|| ControlError::MassNotPositiveDefinite { arm, q: q.to_vec() })?;
         // M⁻¹ Jᵀ (n×6), then Λ⁻¹ = J M⁻¹ Jᵀ (6×6, positive definite for J of rank 6).
         let m_inv_jt = mass.solve(&j.transpose());
         let lambda_inv: Matrix6<f64> = j * &m_inv_jt;

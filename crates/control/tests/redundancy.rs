@@ -174,3 +174,11 @@ fn a_singular_configuration_is_refused_naming_the_arm() {
     let e = Redundancy::at(2, &q, &j, &m).unwrap_err().to_string();
     assert!(e.contains("arm 2") && e.contains("singular"), "{e}");
 }
+
+#[test]
+fn a_mass_matrix_that_is_not_positive_definite_is_refused_naming_the_arm() {
+    let model = load("panda/arm.toml");
+    let (q, j, m) = samples(&model, "panda_hand_tcp", 1).remove(0);
+    let e = Redundancy::at(1, &q, &j, &(-m)).unwrap_err().to_string();
+    assert!(e.contains("arm 1") && e.contains("mass matrix"), "{e}");
+}
