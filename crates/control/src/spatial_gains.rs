@@ -15,9 +15,9 @@ use crate::grasp::{BlockPair, Pair};
 use crate::spatial::SpatialCell;
 
 /// `(K_p, K_d)` per arm for the six joints of `cell` at `q0` (rad): each arm's planar gains
-/// `kp[k]`, `kd[k]` (one per arm; joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints, and on joints 1, 4, 6 those of
-/// their role scaled by `M_jj(q0) / M_role(q0)` (joint-space mass matrix, rotor inertia
-/// included).
+/// `kp[k]`, `kd[k]` (one per arm; joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints,
+/// and on joints 1, 4, 6 those of their role scaled by `M_jj(q0) / M_role(q0)` (joint-space
+/// mass matrix, rotor inertia included).
 pub fn inertia_matched_gains(
     cell: &SpatialCell,
     q0: &Pair<6>,

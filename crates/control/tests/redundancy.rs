@@ -23,12 +23,27 @@ impl Lcg {
     }
 }
 
+/// `J` (6×n) of frame `ee` and `M` of `model` at `q`.
+fn jacobian_and_mass(model: &Model, ee: &str, q: &[f64]) -> (Matrix6xX<f64>, DMatrix<f64>) {
+    let mut ws = Workspace::new(model);
+    let m = crba(model, &mut ws, q).clone();
+    forward_kinematics(model, &mut ws, q);
+    let mut j = Matrix6xX::zeros(model.dof());
+    frame_jacobian(model, &ws, model.frame_index(ee).unwrap(), &mut j);
+    (j, m)
+}
+
+/// `κ(Λ⁻¹) ε`, `Λ⁻¹ = J M⁻¹ Jᵀ`: the scale of the round-off of every solve with it.
+fn kappa_eps(j: &Matrix6xX<f64>, m: &DMatrix<f64>) -> f64 {
+    let lambda_inv = j * m.clone().cholesky().unwrap().solve(&j.transpose());
+    let ev = lambda_inv.symmetric_eigenvalues();
+    ev.max() / ev.min() * f64::EPSILON
+}
+
 /// `count` configurations of `model` inside its joint limits (10 % in from each), with `J` (6×n)
 /// of frame `ee` and `M` at each.
 fn samples(model: &Model, ee: &str, count: usize) -> Vec<(Vec<f64>, Matrix6xX<f64>, DMatrix<f64>)> {
-    let ee = model.frame_index(ee).unwrap();
     let mut rng = Lcg(2026);
-    let mut ws = Workspace::new(model);
     (0..count)
         .map(|_| {
             let q: Vec<f64> = (model.joints.iter())
@@ -42,10 +57,7 @@ fn samples(model: &Model, ee: &str, count: usize) -> Vec<(Vec<f64>, Matrix6xX<f6
                     lo + (hi - lo) * rng.next()
                 })
                 .collect();
-            let m = crba(model, &mut ws, &q).clone();
-            forward_kinematics(model, &mut ws, &q);
-            let mut j = Matrix6xX::zeros(model.dof());
-            frame_jacobian(model, &ws, ee, &mut j);
+            let (j, m) = jacobian_and_mass(model, ee, &q);
             (q, j, m)
         })
         .collect()
@@ -70,9 +82,7 @@ fn for_six_joints_the_generalised_inverse_is_the_inverse_and_there_is_no_posture
         let diff = (DMatrix::from_fn(6, 6, |a, b| r.jbar_t[(a, b)] - inv_t[(a, b)]))
             .abs()
             .max();
-        let lambda_inv = &j * m.clone().cholesky().unwrap().solve(&j.transpose());
-        let ev = lambda_inv.symmetric_eigenvalues();
-        let ke = ev.max() / ev.min() * f64::EPSILON;
+        let ke = kappa_eps(&j, &m);
         // In units of κ(Λ⁻¹) ε (κ up to 1.2e6 here), measured over the 50 configurations:
         // J̄ᵀ − J⁻ᵀ ≤ 0.059 (relative; 5.0e-13), Nᵀ ≤ 0.072 (7.3e-13); asserted at 0.3.
         assert!(
@@ -104,9 +114,7 @@ fn for_seven_joints_the_posture_term_neither_moves_the_end_effector_nor_loads_th
             // configurations (κ up to 4.7e6, near the Panda's stretched elbow): J J̄ − I 48 κε,
             // the posture term's load 4.8 κε, h − J̄ᵀτ 0.026 κε, J M⁻¹ Nᵀτ 0.17 κε; asserted
             // with a margin of 4–6.
-            let lambda_inv = &j * m.clone().cholesky().unwrap().solve(&j.transpose());
-            let ev = lambda_inv.symmetric_eigenvalues();
-            let ke = ev.max() / ev.min() * f64::EPSILON;
+            let ke = kappa_eps(&j, &m);
             // J J̄ = I (6×6), i.e. J̄ᵀ Jᵀ = I.
             let e = (&r.jbar_t * j.transpose() - nalgebra::Matrix6::identity())
                 .abs()
@@ -165,12 +173,7 @@ fn a_singular_configuration_is_refused_naming_the_arm() {
     let model = load("panda/arm.toml");
     // Joints 2, 4, 6 at zero: the Panda stretched upright, J loses rank.
     let q = vec![0.0; 7];
-    let ee = model.frame_index("panda_hand_tcp").unwrap();
-    let mut ws = Workspace::new(&model);
-    let m = crba(&model, &mut ws, &q).clone();
-    forward_kinematics(&model, &mut ws, &q);
-    let mut j = Matrix6xX::zeros(7);
-    frame_jacobian(&model, &ws, ee, &mut j);
+    let (j, m) = jacobian_and_mass(&model, "panda_hand_tcp", &q);
     let e = Redundancy::at(2, &q, &j, &m).unwrap_err().to_string();
     assert!(e.contains("arm 2") && e.contains("singular"), "{e}");
 }

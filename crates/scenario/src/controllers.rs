@@ -16,7 +16,7 @@ use control::{
     two_arms,
 };
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Deserializer, Serialize};
+use serde::{Deserialize, Serialize};
 
 use crate::sampling::VelocitySource;
 
@@ -94,8 +94,11 @@ impl std::fmt::Display for ControllerKind {
 /// 5), written `[g1, g2, g3]` (`Same`: every arm's) or `[[…], […]]` (`PerArm`: one list per arm
 /// in the cell's order, for a cell of different arms; [`crate::Variant::compile`] checks there
 /// is one per arm); printed as written.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "expected three gains [g1, g2, g3] for every arm, or one such list per arm [[g1, g2, g3], [g1, g2, g3]]"
+)]
 pub enum JointGains {
     Same([f64; 3]),
     PerArm(Vec<[f64; 3]>),
@@ -140,27 +143,6 @@ impl JointGains {
                 Ok([matrix(*a), matrix(*b)])
             }
         }
-    }
-}
-
-impl<'de> Deserialize<'de> for JointGains {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Written {
-            Same([f64; 3]),
-            PerArm(Vec<[f64; 3]>),
-        }
-        Written::deserialize(d)
-            .map(|w| match w {
-                Written::Same(g) => Self::Same(g),
-                Written::PerArm(g) => Self::PerArm(g),
-            })
-            .map_err(|_| {
-                serde::de::Error::custom(
-                    "expected three gains [g1, g2, g3] for every arm, or one such list per arm [[g1, g2, g3], [g1, g2, g3]]",
-                )
-            })
     }
 }
 
