@@ -172,7 +172,7 @@ fn per_tick(c: &mut Criterion) {
     });
 
     // The laws of dimension 6 on the whole arms (12 DOF), α = 0.5 with the loop, at the start.
-    let spatial = SpatialCell::from_cell(&layout).unwrap();
+    let spatial = SpatialCell::<6>::from_cell(&layout).unwrap();
     let full = &layout.start_config;
     let q6 = spatial.from_full(&full.q_full);
     let fl6 = InternalForceLoop::new(Matrix6::identity() * 3.5, SVector::zeros()).unwrap();

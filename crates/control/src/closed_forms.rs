@@ -90,7 +90,12 @@ pub fn joint_space_steady_state<const M: usize>(
     q_d: &Pair<M>,
     errors: &GravityErrors<M>,
 ) -> Result<ClosedForm<M>, ControlError> {
-    let y = law.proportional_wrench(jacobian, q, q_d)?;
+    let at = crate::regulation::RegulationInputs {
+        q: *q,
+        jacobian: *jacobian,
+        ..crate::regulation::RegulationInputs::zeros()
+    };
+    let y = law.proportional_wrench(&at, q_d)?;
     closed_form(
         grasp,
         jacobian,

@@ -4,38 +4,72 @@
 //! with `q̃ = q_d − q`: (4.1) for α = 1, (4.5) for any α ∈ [0, 1], with imperfect object gravity
 //! (4.17) through `ĝ_e`, imperfect arm gravity through `ĝ` (4.24), and the internal-force loop
 //! (4.26). The gains are decentralised (block diagonal per arm), as in the thesis.
+//!
+//! For arms of `N > M` joints (a Panda, an xArm7 on the laws of dimension 6) `J⁻ᵀ` is the
+//! dynamically consistent `J̄ᵀ` and the posture term `Nᵀ K_p q̃` is added
+//! ([`crate::redundancy`], which says what (4.5) then means); for `N = M` the law is the
+//! thesis' exactly, the same arithmetic as before redundancy was written.
 
 use nalgebra::SMatrix;
 
 use crate::error::ControlError;
 use crate::gains::check_filtered_pd;
 use crate::grasp::{BlockPair, Pair};
+use crate::redundancy::Redundancy;
 use crate::regulation::{
-    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, solve_transpose_sigma,
+    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, resize,
+    solve_transpose_sigma, square,
 };
 
-/// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set).
+/// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set), in a
+/// wrench space of dimension `M` on arms of `N ≥ M` joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KinetostaticFiltering<const M: usize> {
+pub struct KinetostaticFiltering<const M: usize, const N: usize = M> {
     /// `K_p` per arm (symmetric positive definite).
-    pub kp: BlockPair<M, M>,
+    pub kp: BlockPair<N, N>,
     /// `K_d` per arm (symmetric positive definite).
-    pub kd: BlockPair<M, M>,
+    pub kd: BlockPair<N, N>,
     /// Filtering constant α ∈ [0, 1]: 1 is (4.1), 0 removes the internal part entirely.
     pub alpha: f64,
     /// The internal-force loop of (4.26), if any.
     pub force_loop: Option<InternalForceLoop<M>>,
+    /// For `N > M`: whether the posture term `Nᵀ K_p q̃` is applied (without it the arms'
+    /// self-motion has no stiffness; kept as a switch to show what it changes). No effect for
+    /// `N = M`, where `Nᵀ = 0`.
+    pub posture: bool,
+}
+
+/// What the proportional action gives at one configuration: the end-effector wrenches
+/// `J⁻ᵀ K_p q̃` (or `J̄ᵀ K_p q̃`), the `σ_min(J_i)` checked, and for `N > M` the posture torques
+/// `Nᵀ K_p q̃`.
+struct Proportional<const M: usize, const N: usize> {
+    wrench: Pair<M>,
+    sigma: [f64; 2],
+    posture: Option<Pair<N>>,
 }
 
 impl<const M: usize> KinetostaticFiltering<M> {
-    /// The law (4.5); rejects non-positive-definite gains and α outside [0, 1].
+    /// The law (4.5) on square arms; rejects non-positive-definite gains and α outside [0, 1].
     pub fn new(kp: BlockPair<M, M>, kd: BlockPair<M, M>, alpha: f64) -> Result<Self, ControlError> {
+        Self::on_arms(kp, kd, alpha)
+    }
+}
+
+impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
+    /// The law (4.5) on arms of `N ≥ M` joints (the posture term on); rejects
+    /// non-positive-definite gains and α outside [0, 1].
+    pub fn on_arms(
+        kp: BlockPair<N, N>,
+        kd: BlockPair<N, N>,
+        alpha: f64,
+    ) -> Result<Self, ControlError> {
         check_filtered_pd(&kp, &kd, alpha)?;
         Ok(Self {
             kp,
             kd,
             alpha,
             force_loop: None,
+            posture: true,
         })
     }
 
@@ -45,53 +79,88 @@ impl<const M: usize> KinetostaticFiltering<M> {
         self
     }
 
-    /// `J⁻ᵀ K_p (q_d − q)`: the end-effector wrenches of the proportional action at `q`.
-    /// Fails (no panic) if a `J_i` is singular.
-    pub fn proportional_wrench(
-        &self,
-        jacobian: &BlockPair<M, M>,
-        q: &Pair<M>,
-        q_d: &Pair<M>,
-    ) -> Result<Pair<M>, ControlError> {
-        self.proportional_wrench_sigma(jacobian, q, q_d)
-            .map(|(y, _)| y)
+    /// The same law without the posture term (arms of `N > M` joints).
+    pub fn without_posture(mut self) -> Self {
+        self.posture = false;
+        self
     }
 
-    /// [`Self::proportional_wrench`] and the `σ_min(J_i)` its solves checked.
-    fn proportional_wrench_sigma(
+    /// `J⁻ᵀ K_p (q_d − q)` (`J̄ᵀ K_p (q_d − q)` for `N > M`, which needs the mass matrices of
+    /// `s`): the end-effector wrenches of the proportional action at `s.q`. Fails (no panic) if
+    /// a `J_i` is singular.
+    pub fn proportional_wrench(
         &self,
-        jacobian: &BlockPair<M, M>,
-        q: &Pair<M>,
-        q_d: &Pair<M>,
-    ) -> Result<(Pair<M>, [f64; 2]), ControlError> {
-        let mut y = [nalgebra::SVector::<f64, M>::zeros(); 2];
-        let mut sigma = [0.0; 2];
-        for i in 0..2 {
-            let kq = self.kp[i] * (q_d[i] - q[i]);
-            (y[i], sigma[i]) = solve_transpose_sigma(i, &jacobian[i], &q[i], &kq)?;
+        s: &RegulationInputs<M, N>,
+        q_d: &Pair<N>,
+    ) -> Result<Pair<M>, ControlError> {
+        self.proportional(s, q_d).map(|p| p.wrench)
+    }
+
+    fn proportional(
+        &self,
+        s: &RegulationInputs<M, N>,
+        q_d: &Pair<N>,
+    ) -> Result<Proportional<M, N>, ControlError> {
+        let mut out = Proportional {
+            wrench: [nalgebra::SVector::zeros(); 2],
+            sigma: [0.0; 2],
+            posture: None,
+        };
+        if N == M {
+            for i in 0..2 {
+                let kq = self.kp[i] * (q_d[i] - s.q[i]);
+                (out.wrench[i], out.sigma[i]) = solve_transpose_sigma(
+                    i,
+                    &square(&s.jacobian[i]),
+                    &resize(&s.q[i]),
+                    &resize(&kq),
+                )?;
+            }
+            return Ok(out);
         }
-        Ok((y, sigma))
+        let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
+            name: "mass matrices of a redundant arm's inputs",
+            value: f64::NAN,
+        })?;
+        let mut posture = [nalgebra::SVector::zeros(); 2];
+        for i in 0..2 {
+            let kq = self.kp[i] * (q_d[i] - s.q[i]);
+            let r = Redundancy::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;
+            out.wrench[i] = r.wrench(&kq);
+            out.sigma[i] = r.sigma_min;
+            posture[i] = r.posture(&kq);
+        }
+        out.posture = self.posture.then_some(posture);
+        Ok(out)
     }
 
     /// Joint torques at `s` for the joint references `q_d`. Fails (no panic) if a `J_i` is
     /// singular, since the law needs `J⁻ᵀ`.
-    pub fn torque(&self, s: &RegulationInputs<M>, q_d: &Pair<M>) -> Result<Pair<M>, ControlError> {
+    pub fn torque(
+        &self,
+        s: &RegulationInputs<M, N>,
+        q_d: &Pair<N>,
+    ) -> Result<Pair<N>, ControlError> {
         self.torque_sigma(s, q_d).map(|(tau, _)| tau)
     }
 
     /// [`Self::torque`] and the `σ_min(J_i)` the law checked on the way (for a telemetry).
     pub fn torque_sigma(
         &self,
-        s: &RegulationInputs<M>,
-        q_d: &Pair<M>,
-    ) -> Result<(Pair<M>, [f64; 2]), ControlError> {
-        let (y, sigma) = self.proportional_wrench_sigma(&s.jacobian, &s.q, q_d)?;
-        let x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
-        let extra = [
+        s: &RegulationInputs<M, N>,
+        q_d: &Pair<N>,
+    ) -> Result<(Pair<N>, [f64; 2]), ControlError> {
+        let p = self.proportional(s, q_d)?;
+        let x = filtered_wrenches(s, self.alpha, &p.wrench, self.force_loop.as_ref());
+        let mut extra = [
             s.gravity[0] - self.kd[0] * s.qd[0],
             s.gravity[1] - self.kd[1] * s.qd[1],
         ];
-        Ok((map_to_joints(&s.jacobian, &x, &extra), sigma))
+        if let Some(posture) = p.posture {
+            extra[0] += posture[0];
+            extra[1] += posture[1];
+        }
+        Ok((map_to_joints(&s.jacobian, &x, &extra), p.sigma))
     }
 }
 

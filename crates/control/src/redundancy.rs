@@ -21,70 +21,66 @@
 //!   changes `h`, whatever holds the end effector (a rigid object, a spring, the other arm).
 //!   Held still, the end effector takes `h = J̄ᵀ τ + …` from a torque `τ`, and `J̄ᵀ Nᵀ = 0`.
 //!
-//! Sizes are dynamic (`n` is the arm's): `J` 6×n, `M` n×n, torques n.
+//! Sizes are fixed: `M` wrench components (6), `N ≥ M` joints; `J` M×N, `M(q)` N×N. The
+//! solves are Cholesky's of `M` and of `Λ⁻¹` (no allocation).
 
-use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
+use nalgebra::{SMatrix, SVector};
 
 use crate::error::ControlError;
-use crate::linalg::symmetric_eigenvalues;
-use crate::regulation::SINGULAR_TOLERANCE;
+use crate::regulation::{full_rank, singular};
 
 /// The maps of one redundant (or square) arm at one configuration.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Redundancy {
-    /// `J̄ᵀ = Λ J M⁻¹` (6×n): the end-effector wrench of a joint torque.
-    pub jbar_t: Matrix6xX<f64>,
-    /// `Nᵀ = I − Jᵀ J̄ᵀ` (n×n): the part of a torque in the arm's self-motion.
-    pub null_t: DMatrix<f64>,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Redundancy<const M: usize, const N: usize> {
+    /// `J̄ᵀ = Λ J M⁻¹` (M×N): the end-effector wrench of a joint torque.
+    pub jbar_t: SMatrix<f64, M, N>,
+    /// `Nᵀ = I − Jᵀ J̄ᵀ` (N×N): the part of a torque in the arm's self-motion.
+    pub null_t: SMatrix<f64, N, N>,
+    /// `σ_min(J) = √λ_min(J Jᵀ)`, which the rank check read.
+    pub sigma_min: f64,
 }
 
-impl Redundancy {
-    /// `J̄ᵀ` and `Nᵀ` at configuration `q` of arm `arm` (1-based, for the errors): its Jacobian
-    /// `j` (6×n, world-aligned, linear rows first) and joint-space mass matrix `m` (n×n,
-    /// symmetric positive definite). Fails (no panic) where `J` loses rank —
-    /// `σ_min(J) = √λ_min(J Jᵀ)` below [`SINGULAR_TOLERANCE`], the rule of the square laws — or
-    /// `M` is not positive definite.
+impl<const M: usize, const N: usize> Redundancy<M, N> {
+    /// `J̄ᵀ` and `Nᵀ` at configuration `q` of arm `arm` (its index in the errors, as the square
+    /// laws'): its Jacobian `j` (M×N, world-aligned, linear rows first) and joint-space mass
+    /// matrix `m` (N×N, symmetric positive definite). Fails (no panic) where `J` loses rank —
+    /// `σ_min(J)` below [`crate::regulation::SINGULAR_TOLERANCE`], the rule of the square laws — or `M` is not
+    /// positive definite.
     pub fn at(
         arm: usize,
-        q: &[f64],
-        j: &Matrix6xX<f64>,
-        m: &DMatrix<f64>,
+        q: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+        m: &SMatrix<f64, N, N>,
     ) -> Result<Self, ControlError> {
-        let n = j.ncols();
-        let sigma_min = symmetric_eigenvalues(&(j * j.transpose()))
-            .min()
-            .max(0.0)
-            .sqrt();
-        let singular = || ControlError::SingularJacobian {
-            arm,
-            q: q.to_vec(),
-            sigma_min,
-            tolerance: SINGULAR_TOLERANCE,
-        };
-        if sigma_min.is_nan() || sigma_min < SINGULAR_TOLERANCE {
-            return Err(singular());
-        }
+        let sigma_min = full_rank(arm, q, j)?;
+        let singular = || singular(arm, q, sigma_min);
         let mass = m
-            .clone()
             .cholesky()
-            .ok_or_else(|| ControlError::MassNotPositiveDefinite { arm, q: q.to_vec() })?;
-        // M⁻¹ Jᵀ (n×6), then Λ⁻¹ = J M⁻¹ Jᵀ (6×6, positive definite for J of rank 6).
+            .ok_or_else(|| ControlError::MassNotPositiveDefinite {
+                arm,
+                q: q.iter().copied().collect(),
+            })?;
+        // M⁻¹ Jᵀ (N×M), then Λ⁻¹ = J M⁻¹ Jᵀ (M×M, positive definite for J of rank M).
         let m_inv_jt = mass.solve(&j.transpose());
-        let lambda_inv: Matrix6<f64> = j * &m_inv_jt;
+        let lambda_inv: SMatrix<f64, M, M> = j * m_inv_jt;
         let lambda = lambda_inv.cholesky().ok_or_else(singular)?;
         // J̄ᵀ = Λ J M⁻¹ = Λ (M⁻¹ Jᵀ)ᵀ, M symmetric.
-        let jbar_t: Matrix6xX<f64> = lambda.solve(&m_inv_jt.transpose());
-        let null_t = DMatrix::identity(n, n) - j.transpose() * &jbar_t;
-        Ok(Self { jbar_t, null_t })
+        let jbar_t = lambda.solve(&m_inv_jt.transpose());
+        let null_t = SMatrix::<f64, N, N>::identity() - j.transpose() * jbar_t;
+        Ok(Self {
+            jbar_t,
+            null_t,
+            sigma_min,
+        })
     }
 
     /// `J̄ᵀ τ`: the end-effector wrench of the joint torque `tau` (for (4.5): `tau = K_p q̃`).
-    pub fn wrench(&self, tau: &DVector<f64>) -> Vector6<f64> {
-        &self.jbar_t * tau
+    pub fn wrench(&self, tau: &SVector<f64, N>) -> SVector<f64, M> {
+        self.jbar_t * tau
     }
 
     /// `Nᵀ τ`: the self-motion part of `tau` (for (4.5): the posture term of `K_p q̃`).
-    pub fn posture(&self, tau: &DVector<f64>) -> DVector<f64> {
-        &self.null_t * tau
+    pub fn posture(&self, tau: &SVector<f64, N>) -> SVector<f64, N> {
+        self.null_t * tau
     }
 }

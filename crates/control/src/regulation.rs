@@ -1,7 +1,9 @@
 //! What a regulation law sees at one instant, in the wrench space of dimension `M`
 //! (6 spatial, 3 planar), and the inversion `J_i⁻ᵀ` the joint-space laws need.
 //!
-//! Regulation laws (ch. 4–5) assume non-redundant arms: `n_i = M` joints per arm, `J_i` square.
+//! The thesis' regulation laws (ch. 4–5) assume non-redundant arms, `N = M` joints per arm and
+//! `J_i` square (the planar laws always); the laws of dimension 6 also take `N > M` joints, with
+//! the generalised inverse and posture term of [`crate::redundancy`] in place of `J_i⁻ᵀ`.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -12,18 +14,22 @@ use crate::grasp::{BlockPair, GraspMaps, Pair};
 /// needs `J⁻¹` (units of the Jacobian: m/rad and 1 in the planar case).
 pub const SINGULAR_TOLERANCE: f64 = 1e-6;
 
-/// The state of both arms, as a regulation law uses it. Jacobians and wrenches are
-/// world-aligned (planar frame in the planar case), linear rows first.
+/// The state of both arms, as a regulation law uses it, in a wrench space of dimension `M` with
+/// `N` joints per arm. Jacobians and wrenches are world-aligned (planar frame in the planar
+/// case), linear rows first.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RegulationInputs<const M: usize> {
+pub struct RegulationInputs<const M: usize, const N: usize = M> {
     /// Joint positions `q_i`.
-    pub q: Pair<M>,
+    pub q: Pair<N>,
     /// Joint velocities `q̇_i`.
-    pub qd: Pair<M>,
-    /// Geometric Jacobians `J_i` of the end-effector frames.
-    pub jacobian: BlockPair<M, M>,
+    pub qd: Pair<N>,
+    /// Geometric Jacobians `J_i` (M×N) of the end-effector frames.
+    pub jacobian: BlockPair<M, N>,
     /// The controller's estimate `ĝ_i(q_i)` of the arm gravity torques.
-    pub gravity: Pair<M>,
+    pub gravity: Pair<N>,
+    /// The controller's joint-space mass matrices `M_i(q_i)`, given where a law needs them:
+    /// arms of more joints than `M` ([`crate::redundancy`]); `None` for square arms.
+    pub mass: Option<BlockPair<N, N>>,
     /// Grasp maps at the current configuration.
     pub grasp: GraspMaps<M>,
     /// The controller's estimate `ĝ_e = [−m̂_e g; 0]` of the object gravity wrench at `C`.
@@ -32,15 +38,16 @@ pub struct RegulationInputs<const M: usize> {
     pub wrench: Pair<M>,
 }
 
-impl<const M: usize> RegulationInputs<M> {
+impl<const M: usize, const N: usize> RegulationInputs<M, N> {
     /// All zero, identity Jacobians, grasp at the virtual sticks.
     pub fn zeros() -> Self {
         let id = SMatrix::<f64, M, M>::identity();
         Self {
             q: [SVector::zeros(); 2],
             qd: [SVector::zeros(); 2],
-            jacobian: [id; 2],
+            jacobian: [SMatrix::identity(); 2],
             gravity: [SVector::zeros(); 2],
+            mass: None,
             grasp: GraspMaps {
                 w: [id; 2],
                 w_inv: [id; 2],
@@ -147,8 +154,8 @@ impl<const M: usize> InternalForceLoop<M> {
 /// The end-effector wrenches both filtered laws command before damping and gravity: the
 /// kinetostatic filter of the proportional wrenches `y`, `(W†W + α V V†) y`, the external share
 /// of the object's estimated weight `W† ĝ_e`, and the internal-force loop when there is one.
-pub(crate) fn filtered_wrenches<const M: usize>(
-    s: &RegulationInputs<M>,
+pub(crate) fn filtered_wrenches<const M: usize, const N: usize>(
+    s: &RegulationInputs<M, N>,
     alpha: f64,
     y: &Pair<M>,
     force_loop: Option<&InternalForceLoop<M>>,
@@ -166,13 +173,66 @@ pub(crate) fn filtered_wrenches<const M: usize>(
 }
 
 /// `τ_i = J_iᵀ x_i + extra_i` for both arms.
-pub(crate) fn map_to_joints<const M: usize>(
-    jacobian: &BlockPair<M, M>,
+pub(crate) fn map_to_joints<const M: usize, const N: usize>(
+    jacobian: &BlockPair<M, N>,
     x: &Pair<M>,
-    extra: &Pair<M>,
-) -> Pair<M> {
+    extra: &Pair<N>,
+) -> Pair<N> {
     [
         jacobian[0].tr_mul(&x[0]) + extra[0],
         jacobian[1].tr_mul(&x[1]) + extra[1],
     ]
+}
+
+/// `J` as the square matrix it is when `N = M` (an exact copy; the laws' `N = M` branch).
+pub(crate) fn square<const M: usize, const N: usize>(j: &SMatrix<f64, M, N>) -> SMatrix<f64, M, M> {
+    debug_assert_eq!(M, N);
+    SMatrix::from_fn(|r, c| j[(r, c)])
+}
+
+/// A joint vector as a vector of size `M` when `N = M` (an exact copy).
+pub(crate) fn resize<const N: usize, const M: usize>(v: &SVector<f64, N>) -> SVector<f64, M> {
+    debug_assert_eq!(M, N);
+    SVector::from_fn(|r, _| v[r])
+}
+
+/// `σ_min(J_i)` of an M×N Jacobian: of the square matrix as [`sigma_min`] for `N = M`,
+/// `√λ_min(J Jᵀ)` for a redundant arm.
+pub fn arm_sigma_min<const M: usize, const N: usize>(j: &SMatrix<f64, M, N>) -> f64 {
+    if N == M {
+        sigma_min(&square(j))
+    } else {
+        crate::linalg::symmetric_eigenvalues(&(j * j.transpose()))
+            .min()
+            .max(0.0)
+            .sqrt()
+    }
+}
+
+/// The error of a Jacobian found singular, `σ_min(J_i) = sigma_min`, at `q`.
+pub(crate) fn singular<const N: usize>(
+    arm: usize,
+    q: &SVector<f64, N>,
+    sigma_min: f64,
+) -> ControlError {
+    ControlError::SingularJacobian {
+        arm,
+        q: q.iter().copied().collect(),
+        sigma_min,
+        tolerance: SINGULAR_TOLERANCE,
+    }
+}
+
+/// `σ_min(J_i)` ([`arm_sigma_min`]), or the error of [`singular`] where it is below
+/// [`SINGULAR_TOLERANCE`]: the rank check of every law that inverts `J` or `J Jᵀ`.
+pub(crate) fn full_rank<const M: usize, const N: usize>(
+    arm: usize,
+    q: &SVector<f64, N>,
+    j: &SMatrix<f64, M, N>,
+) -> Result<f64, ControlError> {
+    let s = arm_sigma_min(j);
+    if s.is_nan() || s < SINGULAR_TOLERANCE {
+        return Err(singular(arm, q, s));
+    }
+    Ok(s)
 }

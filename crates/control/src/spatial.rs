@@ -1,9 +1,10 @@
 //! The spatial cell of the regulation laws on the whole arms (chapter 7's first open question:
-//! the laws of ch. 4–5 beyond the plane): both arms with their six revolute joints — the
-//! 7-axis arm's slide held by its brake at the cell's value — and what the laws of dimension
-//! `M = 6` read at one configuration: end-effector poses, geometric Jacobians, gravity torques,
-//! the grasp maps of the virtual sticks. The geometry comes from `scenarios/cell.toml` only
-//! ([`SpatialCell::from_cell`]).
+//! the laws of ch. 4–5 beyond the plane): both arms with all their `N` revolute joints — six
+//! for the SMART-3 S, the 7-axis arm's slide held by its brake at the cell's value; seven for a
+//! Panda or an xArm7, redundant ([`crate::redundancy`]) — and what the laws of dimension
+//! `M = 6` read at one configuration: end-effector poses, geometric Jacobians, gravity torques
+//! (and for `N > 6` the mass matrices), the grasp maps of the virtual sticks. The geometry comes
+//! from the cell file only ([`SpatialCell::from_cell`]).
 //!
 //! Frames and signs: everything is in W, world-aligned; twists and wrenches `[linear; angular]`,
 //! moments about the end-effector origin; wrenches are those the end effectors exert on the
@@ -20,24 +21,25 @@
 use cooperative::Grasp;
 use cooperative::absolute_pose::absolute_orientation;
 use cooperative::orientation_error::quaternion_error_shortest;
-use nalgebra::{Isometry3, Matrix6, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use robot::model::JointKind;
-use robot::{Model, Workspace, forward_kinematics, frame_jacobian, gravity, lock_joints};
+use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity, lock_joints};
 
 use crate::error::ControlError;
 use crate::grasp::{BlockPair, GraspMaps, Pair};
 use crate::planar::GRAVITY_W;
-use crate::regulation::{RegulationInputs, solve_jacobian};
+use crate::regulation::{RegulationInputs, full_rank, resize, singular, solve_jacobian, square};
 
 /// Newton's iterations of [`SpatialCell::inverse_kinematics`] at most.
 pub const IK_ITERATIONS: usize = 50;
 /// The pose error (m, rad) at which [`SpatialCell::inverse_kinematics`] has converged.
 pub const IK_TOLERANCE: f64 = 1e-13;
 
-/// One arm of the spatial cell: six revolute joints.
+/// One arm of the spatial cell: its revolute joints.
 #[derive(Debug, Clone)]
 pub struct SpatialArmModel {
-    /// The 6-DOF model (the slide locked); its `gravity` is W's gravity in the arm's base frame.
+    /// The model of the revolute joints (a slide locked); its `gravity` is W's gravity in the
+    /// arm's base frame.
     pub model: Model,
     /// Pose of the model's base in W.
     pub base: Isometry3<f64>,
@@ -45,16 +47,16 @@ pub struct SpatialArmModel {
     pub ee: usize,
 }
 
-/// The two arms of the cell on all their revolute joints.
+/// The two arms of the cell on all their revolute joints, `N` each (6 for the thesis' cell).
 #[derive(Debug, Clone)]
-pub struct SpatialCell {
+pub struct SpatialCell<const N: usize = 6> {
     pub arms: [SpatialArmModel; 2],
     /// Gravity acceleration in W.
     pub gravity: Vector3<f64>,
-    /// The full models' indices of each arm's six joints.
-    pub joints: [[usize; 6]; 2],
-    /// Where the planar cell's free joints (2, 3, 5: not braked in the planar set-up) sit among
-    /// the six.
+    /// The full models' indices of each arm's `N` joints.
+    pub joints: [[usize; N]; 2],
+    /// Where the planar cell's free joints (the SMART-3 S' 2, 3, 5: not braked in the planar
+    /// set-up) sit among the `N`.
     pub planar_joints: [[usize; 3]; 2],
 }
 
@@ -67,26 +69,30 @@ pub struct SpatialWorkspace {
 
 /// Kinematics and gravity of both arms at one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialKinematics {
+pub struct SpatialKinematics<const N: usize = 6> {
     /// End-effector poses in W.
     pub pose: [Isometry3<f64>; 2],
-    /// Geometric Jacobians of the end-effector frames, world-aligned, linear rows first.
-    pub jacobian: BlockPair<6, 6>,
+    /// Geometric Jacobians (6×N) of the end-effector frames, world-aligned, linear rows first.
+    pub jacobian: BlockPair<6, N>,
     /// Gravity torques `g_i(q_i)` of the cell's models.
-    pub gravity: Pair<6>,
+    pub gravity: Pair<N>,
+    /// Joint-space mass matrices `M_i(q_i)` (rotor inertias included) for redundant arms
+    /// (`N > 6`), which their laws need; `None` for six joints.
+    pub mass: Option<BlockPair<N, N>>,
 }
 
-impl SpatialKinematics {
+impl<const N: usize> SpatialKinematics<N> {
     pub fn zeros() -> Self {
         Self {
             pose: [Isometry3::identity(); 2],
-            jacobian: [Matrix6::identity(); 2],
+            jacobian: [SMatrix::identity(); 2],
             gravity: [SVector::zeros(); 2],
+            mass: None,
         }
     }
 }
 
-impl SpatialCell {
+impl<const N: usize> SpatialCell<N> {
     /// The spatial cell of `cell`: its full models and base poses, with the braked prismatic
     /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint free.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
@@ -101,7 +107,7 @@ impl SpatialCell {
 
     /// A spatial cell from two full models, their base poses in W, the braked joints (of which
     /// the prismatic ones are held) and the end-effector frames (indices in the full models).
-    /// Each arm must be left with six joints.
+    /// Each arm must be left with `N` joints, six or more.
     pub fn new(
         full: [&Model; 2],
         bases: [Isometry3<f64>; 2],
@@ -109,7 +115,7 @@ impl SpatialCell {
         ee_frames: [usize; 2],
     ) -> Result<Self, ControlError> {
         let mut arms = Vec::with_capacity(2);
-        let mut joints = [[0; 6]; 2];
+        let mut joints = [[0; N]; 2];
         let mut planar_joints = [[0; 3]; 2];
         for i in 0..2 {
             let kept: Vec<usize> = (0..full[i].dof())
@@ -141,7 +147,7 @@ impl SpatialCell {
                 })
                 .collect();
             let mut model = lock_joints(full[i], &slides)?;
-            if model.dof() != 6 {
+            if model.dof() != N || N < 6 {
                 return Err(dofs(model.dof()));
             }
             model.gravity = bases[i].rotation.inverse() * GRAVITY_W;
@@ -174,13 +180,13 @@ impl SpatialCell {
         out
     }
 
-    /// The six joints of each arm out of the full models' joint positions `q_full`.
-    pub fn from_full(&self, q_full: &[Vec<f64>]) -> Pair<6> {
-        [0, 1].map(|i| SVector::<f64, 6>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
+    /// The `N` joints of each arm out of the full models' joint positions `q_full`.
+    pub fn from_full(&self, q_full: &[Vec<f64>]) -> Pair<N> {
+        [0, 1].map(|i| SVector::<f64, N>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
     }
 
     /// `q` with the planar joints set to `q_planar` (joints 2, 3, 5 of the planar cell).
-    pub fn with_planar(&self, q: &Pair<6>, q_planar: &Pair<3>) -> Pair<6> {
+    pub fn with_planar(&self, q: &Pair<N>, q_planar: &Pair<3>) -> Pair<N> {
         let mut out = *q;
         for i in 0..2 {
             for (p, &s) in self.planar_joints[i].iter().enumerate() {
@@ -197,12 +203,19 @@ impl SpatialCell {
                 Workspace::new(&self.arms[0].model),
                 Workspace::new(&self.arms[1].model),
             ],
-            j: [Matrix6xX::zeros(6), Matrix6xX::zeros(6)],
+            j: [Matrix6xX::zeros(N), Matrix6xX::zeros(N)],
         }
     }
 
-    /// Poses, Jacobians and gravity torques at `q` (allocation-free).
-    pub fn kinematics(&self, ws: &mut SpatialWorkspace, q: &Pair<6>, out: &mut SpatialKinematics) {
+    /// Poses, Jacobians and gravity torques (and for `N > 6` the mass matrices) at `q`
+    /// (allocation-free).
+    pub fn kinematics(
+        &self,
+        ws: &mut SpatialWorkspace,
+        q: &Pair<N>,
+        out: &mut SpatialKinematics<N>,
+    ) {
+        let mut mass = [SMatrix::<f64, N, N>::zeros(); 2];
         for i in 0..2 {
             let arm = &self.arms[i];
             let qi = q[i].as_slice();
@@ -210,30 +223,37 @@ impl SpatialCell {
             frame_jacobian(&arm.model, &ws.ws[i], arm.ee, &mut ws.j[i]);
             out.pose[i] = arm.base * ws.ws[i].frame_placements[arm.ee];
             let r = arm.base.rotation.to_rotation_matrix();
-            for k in 0..6 {
+            for k in 0..N {
                 let lin = r * ws.j[i].fixed_view::<3, 1>(0, k);
                 let ang = r * ws.j[i].fixed_view::<3, 1>(3, k);
                 out.jacobian[i].fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
                 out.jacobian[i].fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
             }
             let g = gravity(&arm.model, &mut ws.ws[i], qi);
-            out.gravity[i] = SVector::<f64, 6>::from_column_slice(g.as_slice());
+            out.gravity[i] = SVector::<f64, N>::from_column_slice(g.as_slice());
+            if N > 6 {
+                let m = crba(&arm.model, &mut ws.ws[i], qi);
+                mass[i] = SMatrix::from_fn(|r, c| m[(r, c)]);
+            }
         }
+        out.mass = (N > 6).then_some(mass);
     }
 
     /// The joint positions that put the end effectors at `target` (W), by Newton's method on
     /// each arm's pose error ([`pose_error`]: `[p_d − p; θ u]`, `θ u` the rotation vector of
     /// `R_d Rᵀ`) started from `q0`, so that the branch of `q0` is kept (the configuration of a 6R arm is
-    /// one of up to eight). Converged when the error is below [`IK_TOLERANCE`] (m, rad); an
-    /// error if it is not within [`IK_ITERATIONS`] or a Jacobian is singular on the way.
+    /// one of up to eight). For `N > 6` each step is the minimum-norm one, `J⁺ e`, which adds
+    /// no self-motion: the posture of `q0` is kept to first order in the step. Converged when
+    /// the error is below [`IK_TOLERANCE`] (m, rad); an error if it is not within
+    /// [`IK_ITERATIONS`] or a Jacobian is singular on the way.
     pub fn inverse_kinematics(
         &self,
         ws: &mut SpatialWorkspace,
         target: &[Isometry3<f64>; 2],
-        q0: &Pair<6>,
-    ) -> Result<Pair<6>, ControlError> {
+        q0: &Pair<N>,
+    ) -> Result<Pair<N>, ControlError> {
         let mut q = *q0;
-        let mut kin = SpatialKinematics::zeros();
+        let mut kin = SpatialKinematics::<N>::zeros();
         let mut last = f64::INFINITY;
         for _ in 0..IK_ITERATIONS {
             self.kinematics(ws, &q, &mut kin);
@@ -242,7 +262,7 @@ impl SpatialCell {
                 let e = pose_error(&kin.pose[i], &target[i]);
                 residual = residual.max(e.amax());
                 if e.amax() > IK_TOLERANCE {
-                    q[i] += solve_jacobian(i, &kin.jacobian[i], &q[i], &e)?;
+                    q[i] += newton_step(i, &kin.jacobian[i], &q[i], &e)?;
                 }
             }
             if residual <= IK_TOLERANCE {
@@ -255,6 +275,23 @@ impl SpatialCell {
             residual: last,
         })
     }
+}
+
+/// `J⁻¹ e` for a square `J`, the minimum-norm `Jᵀ (J Jᵀ)⁻¹ e` for a redundant one; refused
+/// where `σ_min(J)` is below [`SINGULAR_TOLERANCE`].
+fn newton_step<const N: usize>(
+    arm: usize,
+    j: &SMatrix<f64, 6, N>,
+    q: &SVector<f64, N>,
+    e: &Vector6<f64>,
+) -> Result<SVector<f64, N>, ControlError> {
+    if N == 6 {
+        return solve_jacobian(arm, &square(j), &resize(q), e).map(|d| resize(&d));
+    }
+    let sigma_min = full_rank(arm, q, j)?;
+    let w =
+        crate::linalg::solve(&(j * j.transpose()), e).ok_or_else(|| singular(arm, q, sigma_min))?;
+    Ok(j.transpose() * w)
 }
 
 /// `[p_d − p; θ u]` with `θ u` the rotation vector of `R_d Rᵀ` (W): the twist that moves `x`
@@ -293,7 +330,7 @@ pub struct SpatialGrasp {
 impl SpatialGrasp {
     /// Midpoint sticks, and grasp frames at EE 1's orientation of `kin` (`S_1 = I`,
     /// `S_2 = R_2ᵀ R_1`).
-    pub fn midpoint(kin: &SpatialKinematics) -> Self {
+    pub fn midpoint<const N: usize>(kin: &SpatialKinematics<N>) -> Self {
         Self {
             sticks: Sticks::Midpoint,
             frames: [
@@ -305,7 +342,7 @@ impl SpatialGrasp {
 
     /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of
     /// `kin`, and the grasp frames of [`Self::midpoint`].
-    pub fn sticks_to_midpoint(kin: &SpatialKinematics) -> Self {
+    pub fn sticks_to_midpoint<const N: usize>(kin: &SpatialKinematics<N>) -> Self {
         let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
         Self {
             sticks: Sticks::Fixed(
@@ -317,7 +354,7 @@ impl SpatialGrasp {
     }
 
     /// `r_i`, from `C` to EE `i` (W), at `kin`.
-    pub fn vectors(&self, kin: &SpatialKinematics) -> [Vector3<f64>; 2] {
+    pub fn vectors<const N: usize>(&self, kin: &SpatialKinematics<N>) -> [Vector3<f64>; 2] {
         match &self.sticks {
             Sticks::Midpoint => {
                 let half = (kin.pose[1].translation.vector - kin.pose[0].translation.vector) * 0.5;
@@ -328,7 +365,7 @@ impl SpatialGrasp {
     }
 
     /// Grasp maps at `kin`, eqs. (2.9)–(2.15).
-    pub fn maps(&self, kin: &SpatialKinematics) -> GraspMaps<6> {
+    pub fn maps<const N: usize>(&self, kin: &SpatialKinematics<N>) -> GraspMaps<6> {
         let [r1, r2] = self.vectors(kin);
         GraspMaps::spatial(&Grasp::new(r1, r2))
     }
@@ -338,21 +375,22 @@ impl SpatialGrasp {
 /// (W, about the EE origins): the kinematics `kin` of `q`, the grasp `grasp`, and the
 /// controller's object-mass estimate `object_mass` (`ĝ_e = [−m̂_e g; 0]` at `C`: it holds the
 /// weight up, as [`crate::planar::PlanarCell::object_gravity`]).
-pub fn regulation_inputs(
-    kin: &SpatialKinematics,
-    q: &Pair<6>,
-    qd: &Pair<6>,
+pub fn regulation_inputs<const N: usize>(
+    kin: &SpatialKinematics<N>,
+    q: &Pair<N>,
+    qd: &Pair<N>,
     grasp: &SpatialGrasp,
     object_mass: f64,
     gravity: &Vector3<f64>,
     wrench: &Pair<6>,
-) -> RegulationInputs<6> {
+) -> RegulationInputs<6, N> {
     let weight = -gravity * object_mass;
     RegulationInputs {
         q: *q,
         qd: *qd,
         jacobian: kin.jacobian,
         gravity: kin.gravity,
+        mass: kin.mass,
         grasp: grasp.maps(kin),
         object_gravity: SMatrix::<f64, 6, 1>::new(weight.x, weight.y, weight.z, 0.0, 0.0, 0.0),
         wrench: *wrench,

@@ -4,59 +4,66 @@
 //! (Newton from the last references: the branch is kept) for the joint-space law and the
 //! quaternion errors of [`crate::spatial::spatial_task_error`] for both.
 //!
-//! The measurement is `q`, `q̇` of the six revolute joints of each arm and the F/T wrench in
+//! On redundant arms (`N > 6`) both laws carry the posture term of [`crate::redundancy`] toward
+//! the joint references (the inverse kinematics keeps their posture): `Nᵀ K_p q̃` in the joint
+//! law, `Nᵀ K_n q̃` in the operational one.
+//!
+//! The measurement is `q`, `q̇` of the `N` revolute joints of each arm and the F/T wrench in
 //! the end-effector frame (the sensor frame's axes); everything the law sees is in W
 //! ([`crate::spatial`]). The reference is the pair of desired end-effector poses, from which
 //! the desired cooperative variables follow through the grasp frames.
 
-use nalgebra::{Isometry3, SVector, Vector3};
+use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 use ports::{Command, Measurement};
 
 use crate::controller::{Controller, Telemetry, TelemetrySpace, check_arm, write_torque};
 use crate::error::ControlError;
 use crate::grasp::Pair;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
-use crate::regulation::{RegulationInputs, sigma_min};
+use crate::regulation::{RegulationInputs, arm_sigma_min};
 use crate::spatial::{
     SpatialCell, SpatialCooperative, SpatialGrasp, SpatialKinematics, SpatialWorkspace,
     regulation_inputs, spatial_task_error,
 };
 use crate::task_space_filtering::TaskSpaceFiltering;
 
-/// A regulation law of dimension 6.
+/// A regulation law of dimension 6 on arms of `N` joints.
+// One per regulator, never in a collection: boxing the larger variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SpatialLaw {
+pub enum SpatialLaw<const N: usize = 6> {
     /// (4.5)/(4.26) on the joint references of the desired poses.
-    JointSpace(KinetostaticFiltering<6>),
+    JointSpace(KinetostaticFiltering<6, N>),
     /// (5.20)/(5.46) on the task error (5.12)–(5.15).
-    TaskSpace(TaskSpaceFiltering<6>),
+    TaskSpace(TaskSpaceFiltering<6, N>),
 }
 
 /// The spatial regulator: a [`SpatialLaw`] on a controller's model of the cell.
 #[derive(Debug, Clone)]
-pub struct SpatialRegulator {
-    cell: SpatialCell,
-    law: SpatialLaw,
+pub struct SpatialRegulator<const N: usize = 6> {
+    cell: SpatialCell<N>,
+    law: SpatialLaw<N>,
     grasp: SpatialGrasp,
     object_mass: f64,
     /// Desired end-effector poses (W) and their cooperative variables.
     reference: [Isometry3<f64>; 2],
     desired: SpatialCooperative,
     /// Joint references: the inverse kinematics of `reference`.
-    q_d: Pair<6>,
+    q_d: Pair<N>,
     ws: SpatialWorkspace,
-    kin: SpatialKinematics,
+    kin: SpatialKinematics<N>,
     telemetry: Telemetry,
+    dofs: [usize; 2],
 }
 
-impl SpatialRegulator {
+impl<const N: usize> SpatialRegulator<N> {
     /// The regulator holding the end-effector poses of `q0`, with the midpoint grasp and grasp
     /// frames of `q0` ([`SpatialGrasp::midpoint`], as the planar regulators'); change it with
     /// [`Self::with_grasp`]. `object_mass_estimate` gives `ĝ_e`.
     pub fn new(
-        cell: SpatialCell,
-        law: SpatialLaw,
-        q0: &Pair<6>,
+        cell: SpatialCell<N>,
+        law: SpatialLaw<N>,
+        q0: &Pair<N>,
         object_mass_estimate: f64,
     ) -> Result<Self, ControlError> {
         crate::gains::check_non_negative("object mass estimate", object_mass_estimate)?;
@@ -66,7 +73,7 @@ impl SpatialRegulator {
         let grasp = SpatialGrasp::midpoint(&kin);
         let telemetry = Telemetry {
             space: TelemetrySpace::Spatial,
-            dofs: [6, 6],
+            dofs: [N, N],
             ..Telemetry::default()
         };
         Ok(Self {
@@ -80,6 +87,7 @@ impl SpatialRegulator {
             ws,
             kin,
             telemetry,
+            dofs: [N, N],
         })
     }
 
@@ -106,11 +114,11 @@ impl SpatialRegulator {
     }
 
     /// Joint references (the inverse kinematics of the reference).
-    pub fn joint_references(&self) -> &Pair<6> {
+    pub fn joint_references(&self) -> &Pair<N> {
         &self.q_d
     }
 
-    pub fn cell(&self) -> &SpatialCell {
+    pub fn cell(&self) -> &SpatialCell<N> {
         &self.cell
     }
 
@@ -118,18 +126,18 @@ impl SpatialRegulator {
         &self.grasp
     }
 
-    pub fn law(&self) -> &SpatialLaw {
+    pub fn law(&self) -> &SpatialLaw<N> {
         &self.law
     }
 
     /// The law's inputs at `(q, q̇)` with the end-effector wrenches `h` already in W.
-    pub fn inputs_at(&mut self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> RegulationInputs<6> {
+    pub fn inputs_at(&mut self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> RegulationInputs<6, N> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);
         self.inputs(q, qd, h)
     }
 
     /// The law's inputs with `self.kin` already the kinematics of `q`.
-    fn inputs(&self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> RegulationInputs<6> {
+    fn inputs(&self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> RegulationInputs<6, N> {
         regulation_inputs(
             &self.kin,
             q,
@@ -145,16 +153,16 @@ impl SpatialRegulator {
     /// Updates the telemetry.
     pub fn torque_at(
         &mut self,
-        q: &Pair<6>,
-        qd: &Pair<6>,
+        q: &Pair<N>,
+        qd: &Pair<N>,
         h: &Pair<6>,
-    ) -> Result<Pair<6>, ControlError> {
+    ) -> Result<Pair<N>, ControlError> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);
         self.torque(q, qd, h)
     }
 
     /// [`Self::torque_at`] with `self.kin` already the kinematics of `q`.
-    fn torque(&mut self, q: &Pair<6>, qd: &Pair<6>, h: &Pair<6>) -> Result<Pair<6>, ControlError> {
+    fn torque(&mut self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> Result<Pair<N>, ControlError> {
         let s = self.inputs(q, qd, h);
         let e_t = spatial_task_error(
             &SpatialCooperative::of(&self.kin.pose, &self.grasp),
@@ -164,8 +172,8 @@ impl SpatialRegulator {
         let (tau, sigma) = match &self.law {
             SpatialLaw::JointSpace(law) => law.torque_sigma(&s, &self.q_d)?,
             SpatialLaw::TaskSpace(law) => (
-                law.torque(&s, &e_t)?,
-                [sigma_min(&s.jacobian[0]), sigma_min(&s.jacobian[1])],
+                law.torque_with_posture(&s, &e_t, &self.q_d)?,
+                [arm_sigma_min(&s.jacobian[0]), arm_sigma_min(&s.jacobian[1])],
             ),
         };
         let t = &mut self.telemetry;
@@ -173,28 +181,38 @@ impl SpatialRegulator {
         t.task_error[6..].copy_from_slice(e_t[1].as_slice());
         for i in 0..2 {
             let e = self.q_d[i] - q[i];
-            t.joint_error[i][..6].copy_from_slice(e.as_slice());
+            t.joint_error[i][..N].copy_from_slice(e.as_slice());
             t.sigma_min[i] = sigma[i];
         }
         t.internal_wrench
             .copy_from_slice(s.grasp.internal(h).as_slice());
         t.external_wrench
             .copy_from_slice(s.grasp.external(h).as_slice());
-        t.manipulability = (s.jacobian[0].determinant() * s.jacobian[1].determinant()).abs();
+        t.manipulability = (manipulability(&s.jacobian[0]) * manipulability(&s.jacobian[1])).abs();
         Ok(tau)
     }
 }
 
-impl Controller for SpatialRegulator {
+/// `det J` of a square Jacobian (signed: the product of both arms' is taken, then its size),
+/// Yoshikawa's `√det(J Jᵀ)` of a redundant one.
+fn manipulability<const N: usize>(j: &SMatrix<f64, 6, N>) -> f64 {
+    if N == 6 {
+        crate::regulation::square(j).determinant()
+    } else {
+        (j * j.transpose()).determinant().max(0.0).sqrt()
+    }
+}
+
+impl<const N: usize> Controller for SpatialRegulator<N> {
     fn dofs(&self) -> &[usize] {
-        &[6, 6]
+        &self.dofs
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
-        let mut q = [SVector::<f64, 6>::zeros(); 2];
-        let mut qd = [SVector::<f64, 6>::zeros(); 2];
+        let mut q = [SVector::<f64, N>::zeros(); 2];
+        let mut qd = [SVector::<f64, N>::zeros(); 2];
         for i in 0..2 {
-            check_arm(m, i, 6)?;
+            check_arm(m, i, N)?;
             q[i].copy_from_slice(m.arms[i].q.as_slice());
             qd[i].copy_from_slice(m.arms[i].qd.as_slice());
             self.telemetry.wrench_saturated[i] = m.arms[i].wrench_saturated;

@@ -11,46 +11,72 @@
 //!
 //! `e_t = [e_a; e_r]` (5.12)–(5.14): position errors and quaternion errors (⚠ textbook sign,
 //! digest §8), computed by the caller — planar (6.1)–(6.3) in [`crate::planar`].
+//!
+//! For arms of `N > M` joints the law leaves their self-motion free; the posture term
+//! `Nᵀ K_n (q_n − q)` of [`crate::redundancy`] (`Nᵀ = I − Jᵀ J̄ᵀ`) holds it without loading the
+//! object: at an equilibrium `Jᵀ (x − h) + Nᵀ τ_n = 0` splits, by `J̄ᵀ Jᵀ = I` and `J̄ᵀ Nᵀ = 0`,
+//! into `x = h` — the end-effector statics of the law without the term — and `Nᵀ τ_n = 0`, so
+//! the term moves the joints along the self-motion and leaves every end-effector pose and
+//! wrench, hence the internal wrench, where they are.
 
 use nalgebra::SMatrix;
 
 use crate::error::ControlError;
 use crate::gains::{check_alpha, check_positive_definite};
 use crate::grasp::{BlockPair, Pair, ee_to_task, task_to_ee};
+use crate::redundancy::Redundancy;
 use crate::regulation::{InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints};
 
-/// The damping term of the operational-space laws.
+/// The damping term of the operational-space laws (arms of `N` joints).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Damping<const M: usize> {
+pub enum Damping<const M: usize, const N: usize = M> {
     /// `J_tᵀ K_d v_t`, `K_d = blockdiag(K_d,a, K_d,r)`, eq. (5.20).
     Task(BlockPair<M, M>),
     /// `K_d q̇` per arm, eq. (5.38): the variant used in the experiments.
-    Joint(BlockPair<M, M>),
+    Joint(BlockPair<N, N>),
 }
 
-/// Operational-space regulation with kinetostatic filtering, eq. (5.20) (5.46 with the loop).
+/// Operational-space regulation with kinetostatic filtering, eq. (5.20) (5.46 with the loop),
+/// in a wrench space of dimension `M` on arms of `N ≥ M` joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TaskSpaceFiltering<const M: usize> {
+pub struct TaskSpaceFiltering<const M: usize, const N: usize = M> {
     /// `K_p = blockdiag(K_p,a, K_p,r)`, (5.11): `[absolute, relative]`.
     pub kp: BlockPair<M, M>,
-    pub damping: Damping<M>,
+    pub damping: Damping<M, N>,
     /// Filtering constant α ∈ [0, 1].
     pub alpha: f64,
     /// The internal-force loop of (5.46), if any.
     pub force_loop: Option<InternalForceLoop<M>>,
+    /// For `N > M`: the posture stiffness `K_n` per arm of the term `Nᵀ K_n (q_n − q)`, if
+    /// any ([`Self::torque_with_posture`]).
+    pub posture: Option<BlockPair<N, N>>,
 }
 
 impl<const M: usize> TaskSpaceFiltering<M> {
-    /// The law (5.20); rejects non-positive-definite gains and α outside [0, 1].
+    /// The law (5.20) on square arms; rejects non-positive-definite gains and α outside [0, 1].
     pub fn new(kp: BlockPair<M, M>, damping: Damping<M>, alpha: f64) -> Result<Self, ControlError> {
+        Self::on_arms(kp, damping, alpha)
+    }
+}
+
+impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
+    /// The law (5.20) on arms of `N ≥ M` joints; rejects non-positive-definite gains and α
+    /// outside [0, 1].
+    pub fn on_arms(
+        kp: BlockPair<M, M>,
+        damping: Damping<M, N>,
+        alpha: f64,
+    ) -> Result<Self, ControlError> {
         for k in &kp {
             check_positive_definite("K_p (task)", k)?;
         }
-        let kd = match &damping {
-            Damping::Task(k) | Damping::Joint(k) => k,
-        };
-        for k in kd {
-            check_positive_definite("K_d", k)?;
+        match &damping {
+            Damping::Task(kd) => kd
+                .iter()
+                .try_for_each(|k| check_positive_definite("K_d", k))?,
+            Damping::Joint(kd) => kd
+                .iter()
+                .try_for_each(|k| check_positive_definite("K_d", k))?,
         }
         check_alpha(alpha)?;
         Ok(Self {
@@ -58,7 +84,18 @@ impl<const M: usize> TaskSpaceFiltering<M> {
             damping,
             alpha,
             force_loop: None,
+            posture: None,
         })
+    }
+
+    /// Adds the posture term `Nᵀ K_n (q_n − q)` for arms of `N > M` joints; `k_n` must be
+    /// positive definite.
+    pub fn with_posture(mut self, k_n: BlockPair<N, N>) -> Result<Self, ControlError> {
+        for k in &k_n {
+            check_positive_definite("K_n (posture)", k)?;
+        }
+        self.posture = Some(k_n);
+        Ok(self)
     }
 
     /// Adds the internal-force loop, eq. (5.46).
@@ -72,8 +109,33 @@ impl<const M: usize> TaskSpaceFiltering<M> {
         task_to_ee(&[self.kp[0] * e_t[0], self.kp[1] * e_t[1]])
     }
 
-    /// Joint torques at `s` for the task error `e_t = [e_a, e_r]` (no `J⁻¹` needed).
-    pub fn torque(&self, s: &RegulationInputs<M>, e_t: &Pair<M>) -> Result<Pair<M>, ControlError> {
+    /// Joint torques at `s` for the task error `e_t = [e_a, e_r]` (no `J⁻¹` needed), without
+    /// a posture term.
+    pub fn torque(
+        &self,
+        s: &RegulationInputs<M, N>,
+        e_t: &Pair<M>,
+    ) -> Result<Pair<N>, ControlError> {
+        self.torque_posture(s, e_t, None)
+    }
+
+    /// [`Self::torque`] with the posture term toward the posture `q_n` when the law has one
+    /// and the arms more than `M` joints (then `s` must carry the mass matrices).
+    pub fn torque_with_posture(
+        &self,
+        s: &RegulationInputs<M, N>,
+        e_t: &Pair<M>,
+        q_n: &Pair<N>,
+    ) -> Result<Pair<N>, ControlError> {
+        self.torque_posture(s, e_t, Some(q_n))
+    }
+
+    fn torque_posture(
+        &self,
+        s: &RegulationInputs<M, N>,
+        e_t: &Pair<M>,
+        q_n: Option<&Pair<N>>,
+    ) -> Result<Pair<N>, ControlError> {
         let y = self.proportional_wrench(e_t);
         let mut x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let mut extra = s.gravity;
@@ -88,6 +150,16 @@ impl<const M: usize> TaskSpaceFiltering<M> {
                 let d = task_to_ee(&[kd[0] * v_t[0], kd[1] * v_t[1]]);
                 x[0] -= d[0];
                 x[1] -= d[1];
+            }
+        }
+        if let (Some(k_n), Some(q_n), true) = (&self.posture, q_n, N > M) {
+            let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
+                name: "mass matrices of a redundant arm's inputs",
+                value: f64::NAN,
+            })?;
+            for i in 0..2 {
+                let r = Redundancy::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;
+                extra[i] += r.posture(&(k_n[i] * (q_n[i] - s.q[i])));
             }
         }
         Ok(map_to_joints(&s.jacobian, &x, &extra))

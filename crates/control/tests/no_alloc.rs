@@ -143,8 +143,8 @@ fn spatial_kinematics_and_law_allocations() -> usize {
     use control::spatial::{SpatialCell, SpatialGrasp, SpatialKinematics, regulation_inputs};
     use control::{KinetostaticFiltering, Pair};
     use nalgebra::{Matrix6, SVector};
-    let cell = SpatialCell::from_cell(&thesis_cell()).unwrap();
-    let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::zeros());
+    let cell = SpatialCell::<6>::from_cell(&thesis_cell()).unwrap();
+    let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::<6>::zeros());
     let q: Pair<6> = [
         SVector::<f64, 6>::new(1.5, -0.3, 0.4, 0.1, 0.8, 1.4),
         SVector::<f64, 6>::new(1.6, -0.2, 0.5, -0.1, 0.7, -1.5),

@@ -7,7 +7,7 @@ mod common;
 
 use common::models_dir;
 use control::redundancy::Redundancy;
-use nalgebra::{DMatrix, DVector, Matrix6xX};
+use nalgebra::{DMatrix, DVector, Matrix6xX, SMatrix, SVector};
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian};
 
 /// A deterministic sequence in [0, 1) (a 64-bit LCG; no test needs more).
@@ -67,6 +67,41 @@ fn load(path: &str) -> Model {
     Model::load(&models_dir().join(path)).unwrap().model
 }
 
+/// [`Redundancy::at`] on the fixed sizes of an arm of `N` joints, its maps back in dynamic
+/// matrices for the checks.
+struct Maps {
+    jbar_t: DMatrix<f64>,
+    null_t: DMatrix<f64>,
+}
+
+impl Maps {
+    fn at<const N: usize>(
+        arm: usize,
+        q: &[f64],
+        j: &Matrix6xX<f64>,
+        m: &DMatrix<f64>,
+    ) -> Result<Self, control::ControlError> {
+        let r = Redundancy::<6, N>::at(
+            arm,
+            &SVector::from_column_slice(q),
+            &SMatrix::from_fn(|a, b| j[(a, b)]),
+            &SMatrix::from_fn(|a, b| m[(a, b)]),
+        )?;
+        Ok(Self {
+            jbar_t: DMatrix::from_fn(6, N, |a, b| r.jbar_t[(a, b)]),
+            null_t: DMatrix::from_fn(N, N, |a, b| r.null_t[(a, b)]),
+        })
+    }
+
+    fn wrench(&self, tau: &DVector<f64>) -> DVector<f64> {
+        &self.jbar_t * tau
+    }
+
+    fn posture(&self, tau: &DVector<f64>) -> DVector<f64> {
+        &self.null_t * tau
+    }
+}
+
 fn max_abs(m: &DMatrix<f64>) -> f64 {
     m.iter().fold(0.0, |a: f64, x| a.max(x.abs()))
 }
@@ -75,7 +110,7 @@ fn max_abs(m: &DMatrix<f64>) -> f64 {
 fn for_six_joints_the_generalised_inverse_is_the_inverse_and_there_is_no_posture_term() {
     let model = load("smart3s_6ax.urdf");
     for (q, j, m) in samples(&model, "ee", 50) {
-        let r = Redundancy::at(1, &q, &j, &m).unwrap();
+        let r = Maps::at::<6>(1, &q, &j, &m).unwrap();
         let j6 = nalgebra::Matrix6::from_fn(|a, b| j[(a, b)]);
         let inv_t = j6.transpose().try_inverse().unwrap();
         let scale = inv_t.abs().max();
@@ -108,7 +143,7 @@ fn for_seven_joints_the_posture_term_neither_moves_the_end_effector_nor_loads_th
         let n = model.dof();
         let mut rng = Lcg(7);
         for (q, j, m) in samples(&model, ee, 50) {
-            let r = Redundancy::at(1, &q, &j, &m).unwrap();
+            let r = Maps::at::<7>(1, &q, &j, &m).unwrap();
             // Every error below grows with the conditioning of Λ⁻¹ = J M⁻¹ Jᵀ (Cholesky solves
             // with it): each is bounded by a multiple of κ(Λ⁻¹) ε. Measured over the 100
             // configurations (κ up to 4.7e6, near the Panda's stretched elbow): J J̄ − I 48 κε,
@@ -116,7 +151,7 @@ fn for_seven_joints_the_posture_term_neither_moves_the_end_effector_nor_loads_th
             // with a margin of 4–6.
             let ke = kappa_eps(&j, &m);
             // J J̄ = I (6×6), i.e. J̄ᵀ Jᵀ = I.
-            let e = (&r.jbar_t * j.transpose() - nalgebra::Matrix6::identity())
+            let e = (&r.jbar_t * j.transpose() - DMatrix::identity(6, 6))
                 .abs()
                 .max();
             assert!(e <= 200.0 * ke, "{path}: J J̄ − I = {e:.3e} at {q:?}");
@@ -174,7 +209,7 @@ fn a_singular_configuration_is_refused_naming_the_arm() {
     // Joints 2, 4, 6 at zero: the Panda stretched upright, J loses rank.
     let q = vec![0.0; 7];
     let (j, m) = jacobian_and_mass(&model, "panda_hand_tcp", &q);
-    let e = Redundancy::at(2, &q, &j, &m).unwrap_err().to_string();
+    let e = Maps::at::<7>(2, &q, &j, &m).err().unwrap().to_string();
     assert!(e.contains("arm 2") && e.contains("singular"), "{e}");
 }
 
@@ -182,6 +217,6 @@ fn a_singular_configuration_is_refused_naming_the_arm() {
 fn a_mass_matrix_that_is_not_positive_definite_is_refused_naming_the_arm() {
     let model = load("panda/arm.toml");
     let (q, j, m) = samples(&model, "panda_hand_tcp", 1).remove(0);
-    let e = Redundancy::at(1, &q, &j, &(-m)).unwrap_err().to_string();
+    let e = Maps::at::<7>(1, &q, &j, &(-m)).err().unwrap().to_string();
     assert!(e.contains("arm 1") && e.contains("mass matrix"), "{e}");
 }

@@ -24,12 +24,12 @@ use nalgebra::{Isometry3, Matrix3, Matrix6, SVector, Translation3, UnitQuaternio
 
 /// Where joints 2, 3, 5 sit among each arm's six.
 fn joint_maps(cell: &cell::Cell) -> [[usize; 3]; 2] {
-    SpatialCell::from_cell(cell).unwrap().planar_joints
+    SpatialCell::<6>::from_cell(cell).unwrap().planar_joints
 }
 
 /// The spatial joint positions of the start with the planar joints at `q_planar`.
 fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
-    let spatial = SpatialCell::from_cell(cell).unwrap();
+    let spatial = SpatialCell::<6>::from_cell(cell).unwrap();
     let start = &cell.start_config;
     spatial.with_planar(&spatial.from_full(&start.q_full), q_planar)
 }
@@ -39,13 +39,13 @@ fn at_start() -> (SpatialCell, cell::StartPose, Pair<6>) {
     let c = thesis_cell();
     let start = &c.start_config;
     let q0 = embed(&c, &[0, 1].map(|k| Vector3::from(start.q_planar[k])));
-    (SpatialCell::from_cell(&c).unwrap(), start.clone(), q0)
+    (SpatialCell::<6>::from_cell(&c).unwrap(), start.clone(), q0)
 }
 
 #[test]
 fn the_spatial_cell_starts_where_the_cell_does_and_its_jacobian_is_the_derivative_of_the_pose() {
     let (cell, start, q0) = at_start();
-    let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::zeros());
+    let (mut ws, mut kin) = (cell.workspace(), SpatialKinematics::<6>::zeros());
     cell.kinematics(&mut ws, &q0, &mut kin);
     for i in 0..2 {
         let e = pose_error(&kin.pose[i], &start.ee[i]);
@@ -56,7 +56,10 @@ fn the_spatial_cell_starts_where_the_cell_does_and_its_jacobian_is_the_derivativ
         q0[1] + SVector::<f64, 6>::new(-0.1, 0.05, 0.2, -0.3, 0.1, -0.2),
     ];
     cell.kinematics(&mut ws, &q, &mut kin);
-    let (mut kp, mut km) = (SpatialKinematics::zeros(), SpatialKinematics::zeros());
+    let (mut kp, mut km) = (
+        SpatialKinematics::<6>::zeros(),
+        SpatialKinematics::<6>::zeros(),
+    );
     let h = 1e-6;
     for i in 0..2 {
         for k in 0..6 {
@@ -89,7 +92,7 @@ fn inverse_kinematics_reaches_an_out_of_plane_goal_on_the_start_branch() {
     let target: [Isometry3<f64>; 2] = [0, 1].map(|i| motion * start.ee[i]);
     let mut ws = cell.workspace();
     let q = cell.inverse_kinematics(&mut ws, &target, &q0).unwrap();
-    let mut kin = SpatialKinematics::zeros();
+    let mut kin = SpatialKinematics::<6>::zeros();
     cell.kinematics(&mut ws, &q, &mut kin);
     for i in 0..2 {
         let e = pose_error(&kin.pose[i], &target[i]);
@@ -137,7 +140,7 @@ fn embed_gain(maps: &[[usize; 3]; 2], k3: Matrix3<f64>, other: f64) -> Matrix6<f
 
 fn views() -> Views {
     let c = thesis_cell();
-    let (planar, spatial) = (cell(), SpatialCell::from_cell(&c).unwrap());
+    let (planar, spatial) = (cell(), SpatialCell::<6>::from_cell(&c).unwrap());
     let maps = joint_maps(&c);
     let q_start = start(&planar);
     // A planar state off the references, moving, with in-plane wrenches.
@@ -167,6 +170,7 @@ fn views() -> Views {
         qd,
         jacobian: pk.jacobian,
         gravity: pk.gravity,
+        mass: None,
         grasp: PlanarGrasp::sticks_to_midpoint(&pk0).maps(&pk),
         object_gravity: planar.object_gravity(OBJECT_MASS),
         wrench: h,
@@ -178,8 +182,8 @@ fn views() -> Views {
     );
     let (mut sws, mut sk0, mut sk) = (
         spatial.workspace(),
-        SpatialKinematics::zeros(),
-        SpatialKinematics::zeros(),
+        SpatialKinematics::<6>::zeros(),
+        SpatialKinematics::<6>::zeros(),
     );
     let (qs, qs_d) = (embed(&c, &q), embed(&c, &q_d));
     let mut qds: Pair<6> = [SVector::zeros(); 2];

@@ -165,8 +165,8 @@ pub fn spatial_law(
 }
 
 /// The arms as the plants see them on the whole arms: each full model with its braked prismatic
-/// joints (the 7-axis slide) locked at their values, at rest at `q0` (their six revolute joints).
-pub fn whole_arm_plants(cell: &Cell, q0: &Pair<6>) -> Vec<sim::ArmPlant> {
+/// joints (the 7-axis slide) locked at their values, at rest at `q0` (their `N` revolute joints).
+pub fn whole_arm_plants<const N: usize>(cell: &Cell, q0: &Pair<N>) -> Vec<sim::ArmPlant> {
     (0..cell.arms.len())
         .map(|k| {
             let full = &cell.arms[k].model;
@@ -198,7 +198,7 @@ impl SpatialSetup {
     pub fn new(variant: &Variant) -> Result<Self, InputError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let bad = |field: &str, e: String| variant.input_error(field, e);
-        let truth = SpatialCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
+        let truth = SpatialCell::<6>::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
         let q0 = truth.from_full(&cell.start_config.q_full);
         let resolved = &variant.controller;
         let estimates = resolved
@@ -231,7 +231,7 @@ impl SpatialSetup {
     pub fn predict(&self, law: &SpatialTasked) -> Result<Predicted, ControlError> {
         let mut reg = law.law.clone();
         reg.set_reference(law.goal())?;
-        let mut kin = SpatialKinematics::zeros();
+        let mut kin = SpatialKinematics::<6>::zeros();
         self.truth
             .kinematics(&mut self.truth.workspace(), &self.q0, &mut kin);
         let held = self.config.object.held_object(&kin.pose[0], &kin.pose[1]);

@@ -107,7 +107,7 @@ impl Variant {
         if variant.kind == RunKind::SpatialRegulation {
             // The laws of dimension 6 take their gains from the true cell at the start.
             let bad = |field: &str, e: String| variant.input_error(field, e);
-            let truth = control::SpatialCell::from_cell(&variant.cell)
+            let truth = control::SpatialCell::<6>::from_cell(&variant.cell)
                 .map_err(|e| bad("cell", e.to_string()))?;
             let q0 = truth.from_full(&variant.cell.start_config.q_full);
             let gains = crate::whole_arm_gains::whole_arm_gains(

@@ -26,7 +26,7 @@ pub const OUT_OF_PLANE_ORIENTATION: f64 = 0.3;
 /// `z`) keep theirs, the normal (W's `x`) takes the plane's `x` (the thesis' position gains are
 /// isotropic: 130e3, 70e3 N/m); the orientation gain about the plane's normal (W's `x`), and
 /// [`OUT_OF_PLANE_ORIENTATION`] of it about W's `y` and `z`.
-fn spatial_task_gain(planar: &[f64; 3]) -> Matrix6<f64> {
+pub fn spatial_task_gain(planar: &[f64; 3]) -> Matrix6<f64> {
     let out = planar[2] * OUT_OF_PLANE_ORIENTATION;
     Matrix6::from_diagonal(&SVector::<f64, 6>::from([
         planar[0], planar[0], planar[1], planar[2], out, out,
@@ -57,7 +57,7 @@ pub fn whole_arm_gains(
 ) -> Result<WholeArmGains, (&'static str, ControlError)> {
     let axis = {
         let mut ws = truth.workspace();
-        let mut kin = SpatialKinematics::zeros();
+        let mut kin = SpatialKinematics::<6>::zeros();
         truth.kinematics(&mut ws, q0, &mut kin);
         (kin.pose[1].translation.vector - kin.pose[0].translation.vector).normalize()
     };

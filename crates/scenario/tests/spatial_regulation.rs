@@ -32,13 +32,13 @@ fn cell() -> Cell {
 
 /// Where joints 2, 3, 5 sit among each arm's six.
 fn joint_maps(cell: &Cell) -> [[usize; 3]; 2] {
-    SpatialCell::from_cell(cell).unwrap().planar_joints
+    SpatialCell::<6>::from_cell(cell).unwrap().planar_joints
 }
 
 /// The six revolute joints of each arm at the start.
 fn spatial_start(cell: &Cell) -> Pair<6> {
     let start = &cell.start_config;
-    SpatialCell::from_cell(cell)
+    SpatialCell::<6>::from_cell(cell)
         .unwrap()
         .from_full(&start.q_full)
 }
@@ -168,8 +168,8 @@ fn spatial_goal(cell: &Cell, goal: &cooperative::planar::PlanarCooperative) -> [
         &[0, 1].map(|k| Vector3::from(start.q_planar[k])),
         &mut k0,
     );
-    let spatial = SpatialCell::from_cell(cell).unwrap();
-    let (mut sws, mut s0) = (spatial.workspace(), SpatialKinematics::zeros());
+    let spatial = SpatialCell::<6>::from_cell(cell).unwrap();
+    let (mut sws, mut s0) = (spatial.workspace(), SpatialKinematics::<6>::zeros());
     spatial.kinematics(&mut sws, &spatial_start(cell), &mut s0);
     let (g1, g2) = planar_poses_from_cooperative(goal);
     let n = Unit::new_normalize(cell.plane.normal().into_owned());
@@ -225,7 +225,7 @@ fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
             .with_elbow(cell.elbow);
         planar.set_reference(goal);
         let mut spatial = SpatialRegulator::new(
-            SpatialCell::from_cell(&cell).unwrap(),
+            SpatialCell::<6>::from_cell(&cell).unwrap(),
             l6,
             &spatial_start(&cell),
             0.0,
@@ -294,7 +294,7 @@ fn spatial_squeeze(x: &[Isometry3<f64>; 2]) -> [Isometry3<f64>; 2] {
 
 /// The end-effector poses at `q`.
 fn start_poses(spatial: &SpatialCell, q: &Pair<6>) -> [Isometry3<f64>; 2] {
-    let (mut ws, mut kin) = (spatial.workspace(), SpatialKinematics::zeros());
+    let (mut ws, mut kin) = (spatial.workspace(), SpatialKinematics::<6>::zeros());
     spatial.kinematics(&mut ws, q, &mut kin);
     kin.pose
 }
@@ -411,7 +411,7 @@ fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
     let cell = cell();
     let maps = joint_maps(&cell);
     let q0 = spatial_start(&cell);
-    let spatial = SpatialCell::from_cell(&cell).unwrap();
+    let spatial = SpatialCell::<6>::from_cell(&cell).unwrap();
     // Operational space at α = 1 only: at α = 0.5 it stops ≈ 3e-3 rad (joint 6) short of the
     // predicted equilibrium within the run, and without friction it does not settle at all —
     // the spatial operational gains are still open (docs/guide/thesis/spatial.md).
@@ -541,7 +541,7 @@ fn the_inertia_matched_gains_keep_the_sampled_spatial_loop_stable() {
     let cell = cell();
     let maps = joint_maps(&cell);
     let q0 = spatial_start(&cell);
-    let spatial = SpatialCell::from_cell(&cell).unwrap();
+    let spatial = SpatialCell::<6>::from_cell(&cell).unwrap();
     let (_, mut config, object) = whole_arms(&cell, "reference");
     config.ft_sensor = sim::FtSensor::ideal();
     config.resolver_quantum = None;

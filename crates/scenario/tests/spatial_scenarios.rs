@@ -278,7 +278,7 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
             let g = -setup.truth.gravity * (weight - estimate);
             // g − ĝ: the true cell's gravity torques at q minus the controller's model's.
             let gravity_at = |cell: &control::SpatialCell| {
-                let mut kin = control::spatial::SpatialKinematics::zeros();
+                let mut kin = control::spatial::SpatialKinematics::<6>::zeros();
                 cell.kinematics(&mut cell.workspace(), &q, &mut kin);
                 kin.gravity
             };
@@ -298,7 +298,7 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
                 ),
                 SpatialLaw::TaskSpace(l) => {
                     let mut ws = setup.truth.workspace();
-                    let mut kin = control::spatial::SpatialKinematics::zeros();
+                    let mut kin = control::spatial::SpatialKinematics::<6>::zeros();
                     setup.truth.kinematics(&mut ws, &q, &mut kin);
                     let grasp = reg.grasp();
                     let desired = control::spatial::SpatialCooperative::of(reg.reference(), grasp);
@@ -417,7 +417,7 @@ fn a_whole_arm_summary_lists_the_gains_its_law_runs_with() {
         let gains = serde_json::to_value(&variant.controller).unwrap();
         let whole = &gains["whole_arms"];
         let cell = &variant.cell;
-        let truth = control::SpatialCell::from_cell(cell).unwrap();
+        let truth = control::SpatialCell::<6>::from_cell(cell).unwrap();
         let joint_law = gains.get("k_p").is_some();
         let planar = |key: &str| -> Vec<f64> {
             gains[key]
