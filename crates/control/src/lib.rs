@@ -22,7 +22,8 @@
 //! * [`spatial`], [`spatial_regulator`], [`spatial_steady_state`]: the same laws of dimension 6
 //!   on the whole arms (the 7-axis slide braked), with on-line inverse kinematics, quaternion
 //!   errors and their predictor (compliant object).
-//! * [`redundancy`]: (4.5) for arms of more than six joints (generalised inverse, posture term).
+//! * [`redundancy`]: (4.5) and (5.20) for arms of more than six joints (the dynamically
+//!   consistent inverse, the posture term); the whole-arm modules take the joint count `N`.
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's

@@ -1,4 +1,4 @@
-//! Redundant arms in the joint-space law of dimension 6: (4.5) for an arm of `n ≥ 6` joints.
+//! Redundant arms in the laws of dimension 6: (4.5) and (5.20) for arms of `n ≥ 6` joints.
 //!
 //! (4.5) carries the joint stiffness to the end effector with `J⁻ᵀ`, which a 6×n Jacobian
 //! (`n > 6`: a Panda, an xArm7) does not have. With the dynamically consistent generalised
@@ -20,6 +20,13 @@
 //!   g) + J̇ q̇`, and `J M⁻¹ Nᵀ = 0`: a torque `Nᵀ τ₀` neither accelerates the end effector nor
 //!   changes `h`, whatever holds the end effector (a rigid object, a spring, the other arm).
 //!   Held still, the end effector takes `h = J̄ᵀ τ + …` from a torque `τ`, and `J̄ᵀ Nᵀ = 0`.
+//!
+//! The operational-space law (5.20) has no joint stiffness to split: its posture term is
+//! `Nᵀ K_n (q_n − q)` ([`crate::task_space_filtering`]), at whose equilibria the internal wrench
+//! is the law's without it. The laws, the regulator and the predictor of n joints:
+//! [`crate::kinetostatic_filtering`], [`crate::spatial_regulator`],
+//! [`crate::spatial_steady_state`]; checked on two Pandas in
+//! `crates/scenario/tests/redundant_arms.rs`.
 //!
 //! Sizes are fixed: `M` wrench components (6), `N ≥ M` joints; `J` M×N, `M(q)` N×N. The
 //! solves are Cholesky's of `M` and of `Λ⁻¹` (no allocation).

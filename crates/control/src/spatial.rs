@@ -124,9 +124,10 @@ impl<const N: usize> SpatialCell<N> {
             let free: Vec<usize> = (0..kept.len())
                 .filter(|&s| brakes[i].iter().all(|b| b.0 != kept[s]))
                 .collect();
-            let dofs = |n: usize| ControlError::BadParameter {
-                name: "spatial arm degrees of freedom",
-                value: n as f64,
+            let dofs = |got: usize| ControlError::DimensionMismatch {
+                arm: i,
+                expected: N,
+                got,
             };
             joints[i] = kept.clone().try_into().map_err(|_| dofs(kept.len()))?;
             planar_joints[i] = free
@@ -241,16 +242,19 @@ impl<const N: usize> SpatialCell<N> {
 
     /// The joint positions that put the end effectors at `target` (W), by Newton's method on
     /// each arm's pose error ([`pose_error`]: `[p_d − p; θ u]`, `θ u` the rotation vector of
-    /// `R_d Rᵀ`) started from `q0`, so that the branch of `q0` is kept (the configuration of a 6R arm is
-    /// one of up to eight). For `N > 6` each step is the minimum-norm one, `J⁺ e`, which adds
-    /// no self-motion: the posture of `q0` is kept to first order in the step. Converged when
-    /// the error is below [`IK_TOLERANCE`] (m, rad); an error if it is not within
-    /// [`IK_ITERATIONS`] or a Jacobian is singular on the way.
+    /// `R_d Rᵀ`) started from `q0`, so that the branch of `q0` is kept (the configuration of a
+    /// 6R arm is one of up to eight). For `N > 6` the self-motion is fixed by the posture
+    /// `q_n`: each step is `J⁺ e + (I − J⁺J)(q_n − q)` (`J⁺ = Jᵀ(J Jᵀ)⁻¹`), and the answer is
+    /// the configuration at the target whose self-motion part of `q_n − q` is zero — the same
+    /// whichever path the targets took (`q_n` is ignored for six joints). Converged when the
+    /// pose error and that self-motion part are below [`IK_TOLERANCE`] (m, rad); an error if
+    /// not within [`IK_ITERATIONS`] or a Jacobian is singular on the way.
     pub fn inverse_kinematics(
         &self,
         ws: &mut SpatialWorkspace,
         target: &[Isometry3<f64>; 2],
         q0: &Pair<N>,
+        q_n: &Pair<N>,
     ) -> Result<Pair<N>, ControlError> {
         let mut q = *q0;
         let mut kin = SpatialKinematics::<N>::zeros();
@@ -260,10 +264,16 @@ impl<const N: usize> SpatialCell<N> {
             let mut residual: f64 = 0.0;
             for i in 0..2 {
                 let e = pose_error(&kin.pose[i], &target[i]);
-                residual = residual.max(e.amax());
-                if e.amax() > IK_TOLERANCE {
-                    q[i] += newton_step(i, &kin.jacobian[i], &q[i], &e)?;
+                let mut size = e.amax();
+                // Six joints: no step once at the target (nor its singularity check).
+                if N > 6 || size > IK_TOLERANCE {
+                    let step = newton_step(i, &kin.jacobian[i], &q[i], &e, &q_n[i])?;
+                    size = size.max(step.self_motion);
+                    if size > IK_TOLERANCE {
+                        q[i] += step.dq;
+                    }
                 }
+                residual = residual.max(size);
             }
             if residual <= IK_TOLERANCE {
                 return Ok(q);
@@ -277,21 +287,42 @@ impl<const N: usize> SpatialCell<N> {
     }
 }
 
-/// `J⁻¹ e` for a square `J`, the minimum-norm `Jᵀ (J Jᵀ)⁻¹ e` for a redundant one; refused
-/// where `σ_min(J)` is below [`SINGULAR_TOLERANCE`].
+/// A step of [`SpatialCell::inverse_kinematics`] and the size of its self-motion part.
+struct NewtonStep<const N: usize> {
+    dq: SVector<f64, N>,
+    self_motion: f64,
+}
+
+/// `J⁻¹ e` for a square `J`; for a redundant one `J⁺ e + (I − J⁺J)(q_n − q)`, the
+/// minimum-norm step and the self-motion toward the posture `q_n`. Refused where `σ_min(J)` is
+/// below [`crate::regulation::SINGULAR_TOLERANCE`].
 fn newton_step<const N: usize>(
     arm: usize,
     j: &SMatrix<f64, 6, N>,
     q: &SVector<f64, N>,
     e: &Vector6<f64>,
-) -> Result<SVector<f64, N>, ControlError> {
+    q_n: &SVector<f64, N>,
+) -> Result<NewtonStep<N>, ControlError> {
     if N == 6 {
-        return solve_jacobian(arm, &square(j), &resize(q), e).map(|d| resize(&d));
+        let dq = solve_jacobian(arm, &square(j), &resize(q), e)?;
+        return Ok(NewtonStep {
+            dq: resize(&dq),
+            self_motion: 0.0,
+        });
     }
     let sigma_min = full_rank(arm, q, j)?;
-    let w =
-        crate::linalg::solve(&(j * j.transpose()), e).ok_or_else(|| singular(arm, q, sigma_min))?;
-    Ok(j.transpose() * w)
+    let jjt = j * j.transpose();
+    let pinv = |v: &Vector6<f64>| {
+        crate::linalg::solve(&jjt, v)
+            .map(|w| j.transpose() * w)
+            .ok_or_else(|| singular(arm, q, sigma_min))
+    };
+    let z = q_n - q;
+    let self_motion = z - pinv(&(j * z))?;
+    Ok(NewtonStep {
+        dq: pinv(e)? + self_motion,
+        self_motion: self_motion.amax(),
+    })
 }
 
 /// `[p_d − p; θ u]` with `θ u` the rotation vector of `R_d Rᵀ` (W): the twist that moves `x`

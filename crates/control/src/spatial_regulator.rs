@@ -50,6 +50,8 @@ pub struct SpatialRegulator<const N: usize = 6> {
     desired: SpatialCooperative,
     /// Joint references: the inverse kinematics of `reference`.
     q_d: Pair<N>,
+    /// The posture of redundant arms, `q0`: their inverse kinematics keeps its self-motion.
+    posture: Pair<N>,
     ws: SpatialWorkspace,
     kin: SpatialKinematics<N>,
     telemetry: Telemetry,
@@ -80,6 +82,7 @@ impl<const N: usize> SpatialRegulator<N> {
             desired: SpatialCooperative::of(&kin.pose, &grasp),
             reference: kin.pose,
             q_d: *q0,
+            posture: *q0,
             cell,
             law,
             grasp,
@@ -103,7 +106,7 @@ impl<const N: usize> SpatialRegulator<N> {
     pub fn set_reference(&mut self, target: [Isometry3<f64>; 2]) -> Result<(), ControlError> {
         self.q_d = self
             .cell
-            .inverse_kinematics(&mut self.ws, &target, &self.q_d)?;
+            .inverse_kinematics(&mut self.ws, &target, &self.q_d, &self.posture)?;
         self.reference = target;
         self.desired = SpatialCooperative::of(&target, &self.grasp);
         Ok(())

@@ -91,7 +91,7 @@ fn inverse_kinematics_reaches_an_out_of_plane_goal_on_the_start_branch() {
         * Translation3::from(-centre);
     let target: [Isometry3<f64>; 2] = [0, 1].map(|i| motion * start.ee[i]);
     let mut ws = cell.workspace();
-    let q = cell.inverse_kinematics(&mut ws, &target, &q0).unwrap();
+    let q = cell.inverse_kinematics(&mut ws, &target, &q0, &q0).unwrap();
     let mut kin = SpatialKinematics::<6>::zeros();
     cell.kinematics(&mut ws, &q, &mut kin);
     for i in 0..2 {

@@ -107,8 +107,18 @@ impl Variant {
         if variant.kind == RunKind::SpatialRegulation {
             // The laws of dimension 6 take their gains from the true cell at the start.
             let bad = |field: &str, e: String| variant.input_error(field, e);
-            let truth = control::SpatialCell::<6>::from_cell(&variant.cell)
-                .map_err(|e| bad("cell", e.to_string()))?;
+            let truth = control::SpatialCell::<6>::from_cell(&variant.cell).map_err(|e| {
+                let e = match e {
+                    control::ControlError::DimensionMismatch { arm, got, .. } => format!(
+                        "arm `{}` has {got} revolute joints; scenario runs on the whole arms \
+                         take arms of six (arms of seven run the laws of dimension 6 from the \
+                         library, `control::SpatialRegulator<7>`, not yet from a scenario)",
+                        variant.cell.arms[arm].name
+                    ),
+                    other => other.to_string(),
+                };
+                bad("cell", e)
+            })?;
             let q0 = truth.from_full(&variant.cell.start_config.q_full);
             let gains = crate::whole_arm_gains::whole_arm_gains(
                 &variant.controller,
