@@ -8,9 +8,9 @@
 //! * when accepted, run a 0.1 s simulation of its first variants (or evaluate the model) without
 //!   a panic — a divergence or a refused state is an answer, not a crash.
 //!
-//! `FUZZ_CASES` cases per target (default 400: 9 600 over the 24 targets, a fixed seed, in every
+//! `FUZZ_CASES` cases per target (default 400: 10 000 over the 25 targets, a fixed seed, in every
 //! `cargo test`); `FUZZ_SEED` another seed. The campaigns of the guide (docs/guide/bad-input.md):
-//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (192 000 cases). What the campaigns found
+//! `FUZZ_CASES=8000 cargo test --release --test fuzz -- --nocapture` (200 000 cases). What the campaigns found
 //! is in `crates/*/tests` and below as regression tests.
 
 mod common;
@@ -372,7 +372,7 @@ enum Target {
     Sweep(&'static str),
 }
 
-const TARGETS: [Target; 24] = [
+const TARGETS: [Target; 25] = [
     Target::Scenario("compress-5mm"),
     Target::Scenario("abs-move"),
     Target::Scenario("alpha0-drift"),
@@ -392,6 +392,7 @@ const TARGETS: [Target; 24] = [
     Target::Scenario("panda-squeeze"),
     Target::ArmFile("ur5"),
     Target::Scenario("mixed-squeeze"),
+    Target::Scenario("panda-whole-squeeze"),
     Target::Set,
     Target::Sweep("alpha-kf"),
     Target::Sweep("stiffness-stability"),

@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 12] = [
+const SCENARIOS: [&str; 13] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -41,14 +41,16 @@ const SCENARIOS: [&str; 12] = [
     "spatial-squeeze",
     "panda-squeeze",
     "mixed-squeeze",
+    "panda-whole-squeeze",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
-const STABILITY: [&str; 5] = [
+const STABILITY: [&str; 6] = [
     "compress-5mm",
     "abs-move",
     "alpha0-drift",
     "compress-5mm-beam",
     "spatial-squeeze",
+    "panda-whole-squeeze",
 ];
 
 fn golden(name: &str) -> std::path::PathBuf {

@@ -345,6 +345,19 @@ fn panda_squeeze_meets_the_predictor_on_both_plants_and_the_thesis_findings() {
     }
 }
 
+/// The laws of dimension 6 on two whole Pandas (seven joints each, redundant, with their posture
+/// term; `scenarios/panda-whole-squeeze.toml`): the same checks, on the variants it has (the
+/// rigid object without the loop only), and no sensor saturates.
+#[test]
+fn panda_whole_squeeze_meets_the_predictor_on_both_plants_and_the_thesis_findings() {
+    for s in meets_the_predictor_on_both_plants("panda-whole-squeeze") {
+        for v in s["variants"].as_array().unwrap() {
+            assert_eq!(v["settled"], true, "{}", v["name"]);
+            assert_eq!(v["sensor_saturated"], false, "{}", v["name"]);
+        }
+    }
+}
+
 #[test]
 fn mixed_squeeze_meets_the_predictor_on_both_plants_and_the_thesis_findings() {
     for s in meets_the_predictor_on_both_plants("mixed-squeeze") {

@@ -542,13 +542,13 @@ pub struct WholeArmGains {
     pub k_f_matrix: [[f64; 6]; 6],
 }
 
-/// One arm's joint gains on the whole arms: the planar gains on joints 2, 3, 5, their
-/// inertia-matched values on 1, 4, 6 ([`control::spatial_gains`]).
+/// One arm's joint gains on the whole arms: the planar gains on the planar joints (the
+/// SMART-3 S' 2, 3, 5), their inertia-matched values on the others ([`control::spatial_gains`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ArmJointGains {
     /// The cell's name of the arm.
     pub arm: String,
-    /// Its six joints, in chain order.
+    /// Its `N` revolute joints, in chain order.
     pub joints: Vec<String>,
     /// `K_p` per joint, N·m/rad (the joint law; empty for the operational law, whose stiffness
     /// is the task's).
@@ -556,6 +556,10 @@ pub struct ArmJointGains {
     pub k_p: Vec<f64>,
     /// `K_d` per joint, N·m·s/rad.
     pub k_d: Vec<f64>,
+    /// The operational law's posture stiffness `K_n` per joint on redundant arms, N·m/rad
+    /// ([`control::spatial_gains::posture_gains`]); empty otherwise.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub k_n: Vec<f64>,
 }
 
 /// The space of a tracking law in summaries.

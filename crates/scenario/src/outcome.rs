@@ -479,18 +479,19 @@ pub struct KinematicOutcome {
 
 /// What a spatial regulation run (`arms = "whole"`, [`crate::spatial`]) measured beside the common [`Steady`] figures (whose planar
 /// entries are the projections of these on the thesis' plane). Means over the final window.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct SpatialFigures {
     /// `[e_a; e_r]` of (5.12)–(5.15) (W; orientation parts the quaternion errors' vectors).
     pub task_error: [f64; 12],
-    /// `q_d − q` of the six joints of arm 1, then arm 2 (rad).
-    pub joint_error: [f64; 12],
+    /// `q_d − q` of the `N` joints of arm 1, then arm 2 (rad; `2N` entries).
+    pub joint_error: Vec<f64>,
     /// Standard deviation of each of the six components of `h_int` (W) over the window.
     pub window_std: [f64; 6],
-    /// The predictor's: joints, internal wrench (W), task and joint errors, its residual.
-    pub predicted_q: [f64; 12],
+    /// The predictor's: joints (`2N`), internal wrench (W), task and joint errors, its
+    /// residual.
+    pub predicted_q: Vec<f64>,
     pub predicted_task_error: [f64; 12],
-    pub predicted_joint_error: [f64; 12],
+    pub predicted_joint_error: Vec<f64>,
     pub predictor_residual: f64,
     pub predictor_iterations: usize,
     /// Root mean square and peak of each component of the true `h_int` (W) during the motion

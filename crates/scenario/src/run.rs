@@ -119,8 +119,14 @@ pub fn run_variant_until(
             if external.is_some() {
                 return Err(refuse("arms", "runs the whole arms"));
             }
-            let whole_arms = crate::spatial::Spatial::new(variant)?;
-            drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
+            // One build of the laws per joint count (`crate::whole_arm_gains::WHOLE_ARM_JOINTS`).
+            if crate::spatial::whole_arm_joints(variant) == 7 {
+                let whole_arms = crate::spatial::Spatial::<7>::new(variant)?;
+                drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
+            } else {
+                let whole_arms = crate::spatial::Spatial::<6>::new(variant)?;
+                drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
+            }
         }
         RunKind::Kinematic => {
             if external.is_some() {

@@ -1,6 +1,7 @@
 //! Spatial regulation runs (`arms = "whole"`, chapter 7's first open question): the laws of
-//! ch. 4–5 of dimension 6 on both whole arms — six revolute joints each, the 7-axis arm's slide
-//! held by its brake at the cell's value — closed through the object, following the
+//! ch. 4–5 of dimension 6 on both whole arms — `N` revolute joints each: six for the SMART-3 S
+//! (the 7-axis arm's slide held by its brake at the cell's value), seven for a Panda or an
+//! xArm7 (redundant: [`control::redundancy`]) — closed through the object, following the
 //! `[spatial]` phases from the cell's start; the steady state of all six internal components
 //! over the final window and the 6-D predictor's equilibrium beside it.
 //!
@@ -11,6 +12,7 @@
 //! end-effector poses follow: `R̄_1 = R̄_a Rot(k_r, ϑ_r/2)ᵀ`, `R̄_2 = R̄_1 R̄_r`,
 //! `p_{1,2} = p_a ∓ ½ R̄_1 p_r¹`, `R_i = R̄_i S_iᵀ`.
 
+use control::controller::MAX_JOINTS;
 use control::spatial::SpatialKinematics;
 use control::spatial_steady_state::{SpatialObject, predict_spatial};
 use control::task_space_filtering::Damping;
@@ -19,7 +21,7 @@ use control::{
     SpatialLaw, SpatialRegulator, TaskSpaceFiltering, Telemetry,
 };
 use cooperative::planar::{PlanarCooperative, PlanarFrame};
-use nalgebra::{Isometry3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
 use sim::PlantConfig;
 
@@ -59,14 +61,14 @@ pub fn end_effector_poses(
 /// A spatial regulator following its task: at each control instant the task's end-effector
 /// poses (inverse kinematics from the last references inside the regulator), then the law.
 #[derive(Debug, Clone)]
-pub struct SpatialTasked {
-    pub law: SpatialRegulator,
+pub struct SpatialTasked<const N: usize = 6> {
+    pub law: SpatialRegulator<N>,
     task: SpatialTask,
     held: bool,
 }
 
-impl SpatialTasked {
-    pub fn new(law: SpatialRegulator, task: SpatialTask) -> Self {
+impl<const N: usize> SpatialTasked<N> {
+    pub fn new(law: SpatialRegulator<N>, task: SpatialTask) -> Self {
         Self {
             law,
             task,
@@ -96,9 +98,9 @@ impl SpatialTasked {
     }
 }
 
-impl Controller for SpatialTasked {
+impl<const N: usize> Controller for SpatialTasked<N> {
     fn dofs(&self) -> &[usize] {
-        &[6, 6]
+        self.law.dofs()
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
@@ -116,16 +118,17 @@ impl Controller for SpatialTasked {
     }
 }
 
-/// The 6-D law of a resolved joint or operational controller from the gains it was compiled
-/// with ([`whole_arm_gains`], [`ResolvedController::whole_arms`]).
-pub fn spatial_law(
+/// The 6-D law of a resolved joint or operational controller on arms of `N` joints from the
+/// gains it was compiled with ([`whole_arm_gains`], [`ResolvedController::whole_arms`]); on
+/// redundant arms the operational law with its posture stiffness `K_n`.
+pub fn spatial_law<const N: usize>(
     resolved: &ResolvedController,
-) -> Result<SpatialLaw, (&'static str, ControlError)> {
+) -> Result<SpatialLaw<N>, (&'static str, ControlError)> {
     let at = |field: &'static str| move |e: ControlError| (field, e);
     let gains = resolved
         .whole_arms()
         .ok_or_else(crate::whole_arm_gains::not_whole_arms)?;
-    let diagonal = |d: &[f64]| Matrix6::from_diagonal(&SVector::<f64, 6>::from_column_slice(d));
+    let diagonal = |d: &[f64]| SMatrix::from_diagonal(&SVector::<f64, N>::from_column_slice(d));
     let per_arm = |f: fn(&ArmJointGains) -> &[f64]| {
         [diagonal(f(&gains.arms[0])), diagonal(f(&gains.arms[1]))]
     };
@@ -140,7 +143,7 @@ pub fn spatial_law(
             ..
         } => {
             let mut law =
-                KinetostaticFiltering::new(per_arm(|a| &a.k_p), per_arm(|a| &a.k_d), alpha)
+                KinetostaticFiltering::on_arms(per_arm(|a| &a.k_p), per_arm(|a| &a.k_d), alpha)
                     .map_err(at("controller"))?;
             if on {
                 law = law.with_force_loop(force_loop()?);
@@ -152,9 +155,16 @@ pub fn spatial_law(
             force_loop: on,
             ..
         } => {
-            let kp = [diagonal(&gains.k_p_task[0]), diagonal(&gains.k_p_task[1])];
-            let mut law = TaskSpaceFiltering::new(kp, Damping::Joint(per_arm(|a| &a.k_d)), alpha)
-                .map_err(at("controller"))?;
+            let task = |d: &[f64; 6]| Matrix6::from_diagonal(&SVector::<f64, 6>::from(*d));
+            let kp = [task(&gains.k_p_task[0]), task(&gains.k_p_task[1])];
+            let mut law =
+                TaskSpaceFiltering::on_arms(kp, Damping::Joint(per_arm(|a| &a.k_d)), alpha)
+                    .map_err(at("controller"))?;
+            if N > 6 {
+                law = law
+                    .with_posture(per_arm(|a| &a.k_n))
+                    .map_err(at("controller"))?;
+            }
             if on {
                 law = law.with_force_loop(force_loop()?);
             }
@@ -182,23 +192,24 @@ pub fn whole_arm_plants<const N: usize>(cell: &Cell, q0: &Pair<N>) -> Vec<sim::A
         .collect()
 }
 
-/// The set-up of a spatial regulation run: the true spatial cell, the start, the controller
-/// (its own model of the dynamics) following the task, the plant configuration.
+/// The set-up of a spatial regulation run on arms of `N` joints: the true spatial cell, the
+/// start, the controller (its own model of the dynamics) following the task, the plant
+/// configuration.
 #[derive(Debug, Clone)]
-pub struct SpatialSetup {
-    pub truth: SpatialCell,
-    pub q0: Pair<6>,
-    pub law: SpatialTasked,
+pub struct SpatialSetup<const N: usize = 6> {
+    pub truth: SpatialCell<N>,
+    pub q0: Pair<N>,
+    pub law: SpatialTasked<N>,
     pub config: PlantConfig,
     /// The object's true mass, kg.
     pub object_mass: f64,
 }
 
-impl SpatialSetup {
+impl<const N: usize> SpatialSetup<N> {
     pub fn new(variant: &Variant) -> Result<Self, InputError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let bad = |field: &str, e: String| variant.input_error(field, e);
-        let truth = SpatialCell::<6>::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
+        let truth = SpatialCell::<N>::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
         let q0 = truth.from_full(&cell.start_config.q_full);
         let resolved = &variant.controller;
         let estimates = resolved
@@ -228,10 +239,10 @@ impl SpatialSetup {
     }
 
     /// The predictor's equilibrium at the task's goal (the true cell, the plants' object).
-    pub fn predict(&self, law: &SpatialTasked) -> Result<Predicted, ControlError> {
+    pub fn predict(&self, law: &SpatialTasked<N>) -> Result<Predicted<N>, ControlError> {
         let mut reg = law.law.clone();
         reg.set_reference(law.goal())?;
-        let mut kin = SpatialKinematics::<6>::zeros();
+        let mut kin = SpatialKinematics::<N>::zeros();
         self.truth
             .kinematics(&mut self.truth.workspace(), &self.q0, &mut kin);
         let held = self.config.object.held_object(&kin.pose[0], &kin.pose[1]);
@@ -245,7 +256,8 @@ impl SpatialSetup {
         let guess = *reg.joint_references();
         let ss = predict_spatial(&mut reg, &self.truth, &object, &guess)?;
         // The law's errors at the equilibrium (its telemetry).
-        reg.torque_at(&ss.q, &Pair::default(), &ss.wrench)?;
+        let at_rest: Pair<N> = std::array::from_fn(|_| SVector::zeros());
+        reg.torque_at(&ss.q, &at_rest, &ss.wrench)?;
         Ok(Predicted {
             state: ss,
             telemetry: *reg.telemetry(),
@@ -255,16 +267,33 @@ impl SpatialSetup {
 
 /// The predictor's equilibrium and the law's telemetry there.
 #[derive(Debug, Clone)]
-pub struct Predicted {
-    pub state: control::spatial_steady_state::SpatialSteadyState,
+pub struct Predicted<const N: usize = 6> {
+    pub state: control::spatial_steady_state::SpatialSteadyState<N>,
     pub telemetry: Telemetry,
 }
 
 /// The predictor's steady state of a spatial variant at its goal, without running it (what its
 /// run's `predicted` holds).
 pub fn predict_steady(variant: &Variant) -> Result<Steady, RunError> {
+    match whole_arm_joints(variant) {
+        7 => predict_steady_on::<7>(variant),
+        _ => predict_steady_on::<6>(variant),
+    }
+}
+
+/// The joint count `N` of each whole arm of a compiled spatial variant (its resolved gains'
+/// joints; [`crate::Variant::compile`] has checked it is one of
+/// [`crate::whole_arm_gains::WHOLE_ARM_JOINTS`]).
+pub fn whole_arm_joints(variant: &Variant) -> usize {
+    variant
+        .controller
+        .whole_arms()
+        .map_or(6, |g| g.arms[0].joints.len())
+}
+
+fn predict_steady_on<const N: usize>(variant: &Variant) -> Result<Steady, RunError> {
     let (spec, cell) = (&variant.spec, &*variant.cell);
-    let setup = SpatialSetup::new(variant)?;
+    let setup = SpatialSetup::<N>::new(variant)?;
     let p = setup
         .predict(&setup.law)
         .map_err(|error| RunError::Control {
@@ -280,7 +309,7 @@ pub fn predict_steady(variant: &Variant) -> Result<Steady, RunError> {
 }
 
 /// The `[spatial]` phases from the start of `reg` (its grasp frames: `R̄_a,0 = R_1,0`, `R̄_r = I`).
-fn spatial_task(spec: &RunSpec, reg: &SpatialRegulator) -> SpatialTask {
+fn spatial_task<const N: usize>(spec: &RunSpec, reg: &SpatialRegulator<N>) -> SpatialTask {
     let x = reg.reference();
     let frames = reg.grasp().frames;
     let r1 = x[0].rotation * frames[0];
@@ -302,31 +331,45 @@ fn spatial_task(spec: &RunSpec, reg: &SpatialRegulator) -> SpatialTask {
     }
 }
 
-/// Values summed over the window: `h_int` (6, W), task errors (12), joint errors (12), and
-/// `h_int`'s planar projection (3: for the spread of the planar components).
-const SUMS: usize = 33;
+/// Values summed over the window: `h_int` (6, W), task errors (12), joint errors (a slot of
+/// [`MAX_JOINTS`] per arm, its first `N` used), and `h_int`'s planar projection (3: for the
+/// spread of the planar components).
+const SUMS: usize = PLANAR + 3;
+/// Where arm `k`'s joint errors start among the sums.
+const fn joints_of(k: usize) -> usize {
+    18 + MAX_JOINTS * k
+}
+/// Where the planar projection starts.
+const PLANAR: usize = joints_of(2);
 /// The entries whose spread over the window is kept: `h_int` in W, then its planar projection.
-const SPREAD: [usize; 9] = [0, 1, 2, 3, 4, 5, 30, 31, 32];
+const SPREAD: [usize; 9] = [0, 1, 2, 3, 4, 5, PLANAR, PLANAR + 1, PLANAR + 2];
 
 fn sample(world: &nalgebra::Vector6<f64>, t: &Telemetry, plane: &PlanarFrame) -> [f64; SUMS] {
     let mut v = [0.0; SUMS];
     v[..6].copy_from_slice(world.as_slice());
     v[6..18].copy_from_slice(&t.task_error[..12]);
     for k in 0..2 {
-        v[18 + 6 * k..24 + 6 * k].copy_from_slice(&t.joint_error[k][..6]);
+        v[joints_of(k)..joints_of(k) + MAX_JOINTS].copy_from_slice(&t.joint_error[k]);
     }
     let planar = plane.wrench(
         &world.fixed_rows::<3>(0).into_owned(),
         &world.fixed_rows::<3>(3).into_owned(),
     );
-    v[30..].copy_from_slice(planar.as_slice());
+    v[PLANAR..].copy_from_slice(planar.as_slice());
     v
+}
+
+/// The joint errors of both arms' `n` joints out of the sums `v`: arm 1's, then arm 2's.
+fn joint_errors(v: &[f64], n: usize) -> Vec<f64> {
+    (0..2)
+        .flat_map(|k| v[joints_of(k)..joints_of(k) + n].iter().copied())
+        .collect()
 }
 
 /// The common [`Steady`] figures of 6-D values: `h_int` in W and its planar projection, the
 /// task errors projected on the plane (`[x, y]` of the position errors, the normal component
 /// of the orientation errors: `sin(ϑ̃/2)` of a planar motion), the planar joints' errors.
-fn steady(v: &[f64], cell: &Cell, truth: &SpatialCell) -> Steady {
+fn steady<const N: usize>(v: &[f64], cell: &Cell, truth: &SpatialCell<N>) -> Steady {
     let plane = &cell.plane;
     let three = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
     let mut s = Steady::default();
@@ -342,7 +385,7 @@ fn steady(v: &[f64], cell: &Cell, truth: &SpatialCell) -> Steady {
     }
     for k in 0..2 {
         for (p, &j) in truth.planar_joints[k].iter().enumerate() {
-            s.joint_error[3 * k + p] = v[18 + 6 * k + j];
+            s.joint_error[3 * k + p] = v[joints_of(k) + j];
         }
     }
     s
@@ -351,20 +394,20 @@ fn steady(v: &[f64], cell: &Cell, truth: &SpatialCell) -> Steady {
 /// The whole-arm dimension of the regulation experiment ([`crate::regulation`]): the laws of
 /// dimension 6 on the twelve revolute joints, each tick sampled as [`sample`] (the 6-D figures
 /// and the internal wrench's planar projection), and the six components over the motion.
-pub(crate) struct Spatial<'a> {
+pub(crate) struct Spatial<'a, const N: usize = 6> {
     spec: &'a RunSpec,
     cell: &'a Cell,
-    setup: SpatialSetup,
-    law: Option<SpatialTasked>,
+    setup: SpatialSetup<N>,
+    law: Option<SpatialTasked<N>>,
     /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
     motion_until: f64,
     motion: [RmsPeakSum; 6],
 }
 
-impl<'a> Spatial<'a> {
+impl<'a, const N: usize> Spatial<'a, N> {
     pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
-        let setup = SpatialSetup::new(variant)?;
+        let setup = SpatialSetup::<N>::new(variant)?;
         Ok(Self {
             motion_until: setup.law.task().motion_time().min(spec.duration),
             motion: Default::default(),
@@ -376,14 +419,14 @@ impl<'a> Spatial<'a> {
     }
 }
 
-impl Dimension for Spatial<'_> {
-    type Law = SpatialTasked;
+impl<const N: usize> Dimension for Spatial<'_, N> {
+    type Law = SpatialTasked<N>;
 
     fn plant_config(&self) -> &PlantConfig {
         &self.setup.config
     }
 
-    fn take_law(&mut self) -> SpatialTasked {
+    fn take_law(&mut self) -> SpatialTasked<N> {
         self.law.take().expect("the law is taken once")
     }
 
@@ -401,7 +444,7 @@ impl Dimension for Spatial<'_> {
     }
 
     /// The cell's planar start, which the log's `/reference` then holds throughout.
-    fn reference(&self, _law: &SpatialTasked) -> PlanarCooperative {
+    fn reference(&self, _law: &SpatialTasked<N>) -> PlanarCooperative {
         self.cell.start
     }
 
@@ -416,7 +459,7 @@ impl Dimension for Spatial<'_> {
 
     fn figures(
         self,
-        _law: &SpatialTasked,
+        _law: &SpatialTasked<N>,
         time: f64,
         window: Window,
         header: RegulationHeader,
@@ -447,16 +490,12 @@ impl Dimension for Spatial<'_> {
             ..SpatialFigures::default()
         };
         figures.task_error.copy_from_slice(&mean[6..18]);
-        figures.joint_error.copy_from_slice(&mean[18..30]);
+        figures.joint_error = joint_errors(&mean, N);
         figures
             .predicted_task_error
             .copy_from_slice(&p_sample[6..18]);
-        figures
-            .predicted_joint_error
-            .copy_from_slice(&p_sample[18..30]);
-        for k in 0..2 {
-            figures.predicted_q[6 * k..6 * k + 6].copy_from_slice(p.q[k].as_slice());
-        }
+        figures.predicted_joint_error = joint_errors(&p_sample, N);
+        figures.predicted_q = p.q.iter().flat_map(|q| q.iter().copied()).collect();
         let (cell, truth) = (self.cell, &self.setup.truth);
         Ok(Figures::Spatial {
             regulation: header.regulation(

@@ -292,13 +292,24 @@ impl Spectrum {
 /// [`spectrum`] of a spatial variant (`arms = "whole"`): the sampled loop of the law of
 /// dimension 6 on the whole arms, about the 6-D predictor's equilibrium of the goal.
 fn spatial_spectrum(variant: &Variant, period: f64) -> Result<Spectrum, RunError> {
+    if crate::spatial::whole_arm_joints(variant) == 7 {
+        spatial_spectrum_on::<7>(variant, period)
+    } else {
+        spatial_spectrum_on::<6>(variant, period)
+    }
+}
+
+fn spatial_spectrum_on<const N: usize>(
+    variant: &Variant,
+    period: f64,
+) -> Result<Spectrum, RunError> {
     let spec = &variant.spec;
     let fail = |error| RunError::Control {
         variant: spec.name.clone(),
         time: 0.0,
         error,
     };
-    let setup = crate::spatial::SpatialSetup::new(variant)?;
+    let setup = crate::spatial::SpatialSetup::<N>::new(variant)?;
     let mut config = setup.config.clone();
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;

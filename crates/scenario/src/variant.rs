@@ -105,28 +105,12 @@ impl Variant {
             cell,
         };
         if variant.kind == RunKind::SpatialRegulation {
-            // The laws of dimension 6 take their gains from the true cell at the start.
-            let bad = |field: &str, e: String| variant.input_error(field, e);
-            let truth = control::SpatialCell::<6>::from_cell(&variant.cell).map_err(|e| {
-                let e = match e {
-                    control::ControlError::DimensionMismatch { arm, got, .. } => format!(
-                        "arm `{}` has {got} revolute joints; scenario runs on the whole arms \
-                         take arms of six (arms of seven run the laws of dimension 6 from the \
-                         library, `control::SpatialRegulator<7>`, not yet from a scenario)",
-                        variant.cell.arms[arm].name
-                    ),
-                    other => other.to_string(),
-                };
-                bad("cell", e)
-            })?;
-            let q0 = truth.from_full(&variant.cell.start_config.q_full);
-            let gains = crate::whole_arm_gains::whole_arm_gains(
-                &variant.controller,
-                &variant.cell,
-                &truth,
-                &q0,
-            )
-            .map_err(|(field, e)| bad(field, e.to_string()))?;
+            // The laws of dimension 6 take their gains from the true cell at the start, built
+            // for the arms' joint count.
+            let gains = match whole_arm_joints(&variant)? {
+                7 => whole_arm_gains_on::<7>(&variant)?,
+                _ => whole_arm_gains_on::<6>(&variant)?,
+            };
             variant.controller = variant.controller.clone().with_whole_arms(gains);
         }
         Ok(variant)
@@ -145,4 +129,50 @@ impl Variant {
             reason.into(),
         )
     }
+}
+
+/// The revolute joints of each arm of `variant`'s cell (its slides are braked on the whole
+/// arms): the same count for both, one of [`crate::whole_arm_gains::WHOLE_ARM_JOINTS`].
+fn whole_arm_joints(variant: &Variant) -> Result<usize, InputError> {
+    let counts: Vec<usize> = (variant.cell.arms.iter())
+        .map(|a| {
+            (a.model.joints.iter())
+                .filter(|j| j.kind != robot::model::JointKind::Prismatic)
+                .count()
+        })
+        .collect();
+    let supported = crate::whole_arm_gains::WHOLE_ARM_JOINTS;
+    match counts.as_slice() {
+        [a, b] if a == b && supported.contains(a) => Ok(*a),
+        [a, b] if a == b => Err(variant.input_error(
+            "cell",
+            format!(
+                "its arms have {a} revolute joints; the whole-arm laws are built for {supported:?}"
+            ),
+        )),
+        [a, b] => Err(variant.input_error(
+            "cell",
+            format!(
+                "arm `{}` has {a} revolute joints, arm `{}` {b}: the whole-arm laws take two arms \
+                 of the same count (a cell of different arms runs the planar laws)",
+                variant.cell.arms[0].name, variant.cell.arms[1].name
+            ),
+        )),
+        _ => Err(variant.input_error(
+            "cell",
+            control::ControlError::ArmCount { arms: counts.len() }.to_string(),
+        )),
+    }
+}
+
+/// [`crate::whole_arm_gains::whole_arm_gains`] on arms of `N` joints.
+fn whole_arm_gains_on<const N: usize>(
+    variant: &Variant,
+) -> Result<crate::controllers::WholeArmGains, InputError> {
+    let bad = |field: &str, e: String| variant.input_error(field, e);
+    let truth = control::SpatialCell::<N>::from_cell(&variant.cell)
+        .map_err(|e| bad("cell", e.to_string()))?;
+    let q0 = truth.from_full(&variant.cell.start_config.q_full);
+    crate::whole_arm_gains::whole_arm_gains(&variant.controller, &variant.cell, &truth, &q0)
+        .map_err(|(field, e)| bad(field, e.to_string()))
 }

@@ -5,12 +5,16 @@
 //! and the log print them.
 
 use control::spatial::SpatialKinematics;
-use control::spatial_gains::inertia_matched_gains;
+use control::spatial_gains::{inertia_matched_gains, posture_gains};
 use control::{ControlError, Pair, SpatialCell};
-use nalgebra::{Matrix6, SVector, Vector3};
+use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
 use crate::cell::Cell;
 use crate::controllers::{ArmJointGains, ResolvedController, WholeArmGains};
+
+/// The joint counts the whole-arm runs are built for: six (a SMART-3 S, a UR5), seven (a Panda,
+/// an xArm7). Each is a build of the laws at that size (`crate::spatial::SpatialSetup`'s `N`).
+pub const WHOLE_ARM_JOINTS: &[usize] = &[6, 7];
 
 /// The operational-space orientation gains about the two axes out of the thesis' plane (W's `y`,
 /// `z`), as a fraction of the planar orientation gain (which stays about the plane's normal).
@@ -45,24 +49,29 @@ fn force_gain(k_f: f64, k_f_torsion: Option<f64>, axis: Vector3<f64>) -> Matrix6
 }
 
 /// The gains of the 6-D law of a resolved joint or operational controller on the true spatial
-/// cell `truth` (of the cell `cell`) at `q0`: the planar joint gains on joints 2, 3, 5 and their
-/// inertia-matched values on 1, 4, 6 ([`inertia_matched_gains`]), the operational law's task
-/// gains ([`spatial_task_gain`]), `K_f` of [`force_gain`] about the object's axis at `q0`.
+/// cell `truth` (of the cell `cell`, `N` joints per arm) at `q0`: the planar joint gains on the
+/// planar joints and their inertia-matched values on the others ([`inertia_matched_gains`]), the
+/// operational law's task gains ([`spatial_task_gain`]) and on redundant arms its posture
+/// stiffness ([`posture_gains`]), `K_f` of [`force_gain`] about the object's axis at `q0`.
 /// Worked out once, when the variant is compiled ([`crate::Variant::compile`]).
-pub fn whole_arm_gains(
+pub fn whole_arm_gains<const N: usize>(
     resolved: &ResolvedController,
     cell: &Cell,
-    truth: &SpatialCell,
-    q0: &Pair<6>,
+    truth: &SpatialCell<N>,
+    q0: &Pair<N>,
 ) -> Result<WholeArmGains, (&'static str, ControlError)> {
     let axis = {
         let mut ws = truth.workspace();
-        let mut kin = SpatialKinematics::<6>::zeros();
+        let mut kin = SpatialKinematics::<N>::zeros();
         truth.kinematics(&mut ws, q0, &mut kin);
         (kin.pose[1].translation.vector - kin.pose[0].translation.vector).normalize()
     };
     let diagonal = |m: &Matrix6<f64>| -> [f64; 6] { std::array::from_fn(|i| m[(i, i)]) };
-    let arm = |k: usize, kp: Option<&Matrix6<f64>>, kd: &Matrix6<f64>| ArmJointGains {
+    let joints = |m: &SMatrix<f64, N, N>| -> Vec<f64> { (0..N).map(|i| m[(i, i)]).collect() };
+    let arm = |k: usize,
+               kp: Option<&SMatrix<f64, N, N>>,
+               kd: &SMatrix<f64, N, N>,
+               kn: Option<&SMatrix<f64, N, N>>| ArmJointGains {
         arm: cell.arms[k].name.clone(),
         joints: truth.arms[k]
             .model
@@ -70,8 +79,9 @@ pub fn whole_arm_gains(
             .iter()
             .map(|j| j.name.clone())
             .collect(),
-        k_p: kp.map_or_else(Vec::new, |m| diagonal(m).to_vec()),
-        k_d: diagonal(kd).to_vec(),
+        k_p: kp.map_or_else(Vec::new, joints),
+        k_d: joints(kd),
+        k_n: kn.map_or_else(Vec::new, joints),
     };
     let k_f_matrix = |on: bool, k_f: f64, k_f_torsion: Option<f64>| {
         let k = if on {
@@ -93,7 +103,7 @@ pub fn whole_arm_gains(
             let arms = truth.arms.len();
             let (kp, kd) = inertia_matched_gains(truth, q0, &k_p.per_arm(arms), &k_d.per_arm(arms));
             WholeArmGains {
-                arms: (0..2).map(|k| arm(k, Some(&kp[k]), &kd[k])).collect(),
+                arms: (0..2).map(|k| arm(k, Some(&kp[k]), &kd[k], None)).collect(),
                 k_p_task: Vec::new(),
                 k_f_matrix: k_f_matrix(on, k_f, k_f_torsion),
             }
@@ -110,8 +120,11 @@ pub fn whole_arm_gains(
             let arms = truth.arms.len();
             let (_, kd) =
                 inertia_matched_gains(truth, q0, &vec![[1.0; 3]; arms], &k_d_joint.per_arm(arms));
+            let kn = (N > 6).then(|| posture_gains(truth, q0, &kd));
             WholeArmGains {
-                arms: (0..2).map(|k| arm(k, None, &kd[k])).collect(),
+                arms: (0..2)
+                    .map(|k| arm(k, None, &kd[k], kn.as_ref().map(|kn| &kn[k])))
+                    .collect(),
                 k_p_task: [k_p_absolute, k_p_relative]
                     .iter()
                     .map(|g| diagonal(&spatial_task_gain(g)))

@@ -404,11 +404,11 @@ fn at_alpha_one_the_redundant_joint_law_is_the_decentralised_pd() {
     }
 }
 
-/// A scenario asking the whole arms of a cell of seven-joint arms is refused at compile, naming
-/// the cell, the arm and its joints (the scenario layer's whole-arm runs are of six joints).
+/// A whole-arm scenario on a cell of two arms of different joint counts (mixed-cell's Panda and
+/// UR5) is refused at compile, naming the cell and both arms.
 #[test]
-fn a_whole_arm_scenario_on_seven_joint_arms_is_refused_naming_the_arm() {
-    let file = root().join("scenarios/panda-squeeze.toml");
+fn a_whole_arm_scenario_on_arms_of_different_joint_counts_is_refused_naming_them() {
+    let file = root().join("scenarios/mixed-squeeze.toml");
     let overrides = [
         "arms=\"whole\"",
         "phases=[]",
@@ -421,7 +421,7 @@ fn a_whole_arm_scenario_on_seven_joint_arms_is_refused_naming_the_arm() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains(".cell") && e.contains("arm `left` has 7 revolute joints"),
+        e.contains(".cell") && e.contains("arm `panda` has 7 revolute joints, arm `ur5` 6"),
         "{e}"
     );
 }
