@@ -209,6 +209,43 @@ fn per_tick(c: &mut Criterion) {
             b.iter(|| reg.update(black_box(&m6), &mut cmd).unwrap())
         });
     }
+
+    // The same laws on two whole Pandas (14 DOF, redundant: J̄ᵀ, the posture term and M(q) each
+    // tick), panda-cell's start, gains of the same orders scaled to the Panda.
+    let pandas =
+        cell::Cell::from_file(&models().join("../scenarios/panda-cell.toml"), &models()).unwrap();
+    let spatial = SpatialCell::<7>::from_cell(&pandas).unwrap();
+    let q7 = spatial.from_full(&pandas.start_config.q_full);
+    let diag7 = |d: [f64; 7]| same_for_both(nalgebra::SMatrix::from_diagonal(&SVector::from(d)));
+    let kp7 = diag7([1200.0, 1200.0, 900.0, 1700.0, 300.0, 500.0, 100.0]);
+    let kd7 = diag7([80.0, 80.0, 40.0, 35.0, 5.0, 7.0, 2.0]);
+    let m7 = measurement([q7[0].as_slice(), q7[1].as_slice()]);
+    for (name, law) in [
+        (
+            "tick/whole_panda_joint_a05_loop",
+            SpatialLaw::JointSpace(
+                KinetostaticFiltering::<6, 7>::on_arms(kp7, kd7, 0.5)
+                    .unwrap()
+                    .with_force_loop(fl6),
+            ),
+        ),
+        (
+            "tick/whole_panda_operational_a05_loop",
+            SpatialLaw::TaskSpace(
+                TaskSpaceFiltering::<6, 7>::on_arms(task6, Damping::Joint(kd7), 0.5)
+                    .unwrap()
+                    .with_force_loop(fl6)
+                    .with_posture(kp7)
+                    .unwrap(),
+            ),
+        ),
+    ] {
+        let mut reg = SpatialRegulator::new(spatial.clone(), law, &q7, 1.0).unwrap();
+        let mut cmd = reg.new_command();
+        c.bench_function(name, |b| {
+            b.iter(|| reg.update(black_box(&m7), &mut cmd).unwrap())
+        });
+    }
 }
 
 criterion_group!(benches, per_tick);

@@ -134,6 +134,49 @@ fn controllers_do_not_allocate_per_tick() {
         0,
         "spatial kinematics and law allocated"
     );
+    // The laws of dimension 6 on two whole Pandas (seven joints: M(q), J̄ᵀ and the posture term
+    // every tick), as controllers: measurement in, command out.
+    let pandas = cell::Cell::from_file(
+        &models_dir().join("../scenarios/panda-cell.toml"),
+        &models_dir(),
+    )
+    .unwrap();
+    let spatial = control::SpatialCell::<7>::from_cell(&pandas).unwrap();
+    let q7 = spatial.from_full(&pandas.start_config.q_full);
+    let k7 = |g: f64| [nalgebra::SMatrix::<f64, 7, 7>::identity() * g; 2];
+    let loop6 = control::InternalForceLoop::new(
+        nalgebra::Matrix6::identity() * 3.5,
+        nalgebra::SVector::zeros(),
+    )
+    .unwrap();
+    let task = [nalgebra::Matrix6::identity() * 5e3; 2];
+    for law in [
+        control::SpatialLaw::JointSpace(
+            control::KinetostaticFiltering::<6, 7>::on_arms(k7(500.0), k7(10.0), 0.5)
+                .unwrap()
+                .with_force_loop(loop6),
+        ),
+        control::SpatialLaw::TaskSpace(
+            control::TaskSpaceFiltering::<6, 7>::on_arms(
+                task,
+                control::Damping::Joint(k7(10.0)),
+                0.5,
+            )
+            .unwrap()
+            .with_force_loop(loop6)
+            .with_posture(k7(50.0))
+            .unwrap(),
+        ),
+    ] {
+        let mut reg = control::SpatialRegulator::new(spatial.clone(), law, &q7, 1.0).unwrap();
+        let q = [q7[0].map(|x| x + 0.01), q7[1]];
+        let mut m = measurement([q[0].as_slice(), q[1].as_slice()]);
+        assert_eq!(
+            count(&mut reg, &mut m),
+            0,
+            "whole-Panda regulator allocated"
+        );
+    }
 }
 
 /// The spatial cell's kinematics and the law of dimension 6 (one test with the controllers': the
