@@ -2,7 +2,8 @@
 //! F. Caccavale's PhD thesis (Naples, 1997), with the corrections of
 //! `docs/thesis-digest.md` (marked ⚠ there; they override the printed thesis).
 //!
-//! Pure math on fixed-size `nalgebra` `f64` types; no function allocates. Each
+//! Pure math on fixed-size `nalgebra` `f64` types; no function allocates (but the matrix
+//! forms of [`n_arms`], of sizes known at run time). Each
 //! concept of the thesis is a small module of plain functions, and each function
 //! cites the equation it implements.
 //!
@@ -39,6 +40,7 @@ pub mod grasp_matrix;
 pub mod held_object;
 pub mod internal_wrench;
 pub mod kinetostatics;
+pub mod n_arms;
 pub mod object_dynamics;
 pub mod orientation_error;
 pub mod planar;

@@ -1,0 +1,161 @@
+//! The symmetric formulation of chapter 2 for `N ≥ 2` arms holding one object: the grasp
+//! matrix `W = [W_1 … W_N]` (6×6N), its pseudo-inverse `W†`, a basis `V` (6N×6(N−1)) of its null
+//! space and the left inverse `V†` that completes `W` to `U = [W; V†]`, `U⁻¹ = [W† V]` — the
+//! generalisation of eqs. (2.9)–(2.15), which it is exactly for `N = 2`.
+//!
+//! With the stick transforms `W_i = [[I, O], [S(r_i), I]]` ([`stick_transform`], `r_i` from
+//! `C` to end effector `i`, W):
+//! * `W† = (1/N) [W_1⁻¹; …; W_N⁻¹]`: each arm an equal share of the external wrench, moved to
+//!   its end effector (`W W† = I`; for `N = 2` Walker's `½ W_i⁻¹` of (2.14));
+//! * `V`'s block column `k − 1` (`k = 2 … N`) is `−W_1⁻¹` in block row 1 and `W_k⁻¹` in block row
+//!   `k` (`W V = O`; for `N = 2` the `V` of (2.15));
+//! * `V†`'s block row `k − 1` is `(δ_jk − 1/N) W_j` in block column `j`: `V† V = I`,
+//!   `V† W† = O`, and `W†W + V V† = I` (so `U⁻¹ U = I`).
+//!
+//! What the internal wrench means: its component `k − 1` is
+//! `h_int,k = W_k h_k − h_ext / N`, the wrench end effector `k` exerts at `C` beyond its equal
+//! share of the resultant — **arm `k`'s excess** ([`Grasps::excess`]; arm 1's is
+//! `−Σ_k h_int,k`, the excesses of all arms sum to zero). For `N = 2` it is the thesis'
+//! `h_int = ½ (W_2 h_2 − W_1 h_1)` (4.25), compression negative along the line from end
+//! effector 1 to 2; for `N` arms a squeeze of arm `k` toward the others makes the force of
+//! `h_int,k` point from `k` toward `C`. The 6(N − 1) components are ordered arm 2's six, then
+//! arm 3's, …
+//!
+//! The maps act on stacked wrenches `[h_1, …, h_N]` without forming a matrix (no allocation);
+//! the matrices themselves are built only by [`Grasps::grasp_matrix`] and its siblings (dynamic
+//! sizes), for checks and printing.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+
+use crate::virtual_stick::{stick_transform, stick_wrench};
+
+/// The grasp of `N` arms: the vectors `r_i` from the object point `C` to each end-effector
+/// origin (W).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grasps<const N: usize> {
+    /// `r_i`, from `C` to end effector `i` (W), arm by arm.
+    pub r: [Vector3<f64>; N],
+}
+
+/// `W_i⁻¹ x = [f; μ − r_i × f]`: the wrench `x` at `C` moved to end effector `i` (the inverse
+/// of [`stick_wrench`]).
+fn to_end_effector(r: &Vector3<f64>, x: &Vector6<f64>) -> Vector6<f64> {
+    let f = x.fixed_rows::<3>(0);
+    let mu = x.fixed_rows::<3>(3) - r.cross(&f);
+    Vector6::new(f[0], f[1], f[2], mu[0], mu[1], mu[2])
+}
+
+impl<const N: usize> Grasps<N> {
+    /// The grasp of the vectors `r` (from `C` to each end effector, W).
+    pub fn new(r: [Vector3<f64>; N]) -> Self {
+        const { assert!(N >= 2, "a cooperative grasp has two arms or more") };
+        Self { r }
+    }
+
+    /// The grasp of end effectors at `p` (W) about the object point `c`.
+    pub fn from_positions(p: &[Vector3<f64>; N], c: &Vector3<f64>) -> Self {
+        Self::new(std::array::from_fn(|i| p[i] - c))
+    }
+
+    /// `h_ext = W h = Σ W_i h_i`, eq. (2.9).
+    pub fn external(&self, h: &[Vector6<f64>; N]) -> Vector6<f64> {
+        (0..N).fold(Vector6::zeros(), |s, i| s + stick_wrench(&self.r[i], &h[i]))
+    }
+
+    /// Each arm's excess `W_i h_i − h_ext / N` (at `C`; they sum to zero). Entries 2 … N are
+    /// the internal wrench `V† h`; entry 1 is minus their sum.
+    pub fn excess(&self, h: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let share = self.external(h) / N as f64;
+        std::array::from_fn(|i| stick_wrench(&self.r[i], &h[i]) - share)
+    }
+
+    /// `W† h_ext`: each arm's equal share of `h_ext`, at its end effector (2.14).
+    pub fn share_external(&self, h_ext: &Vector6<f64>) -> [Vector6<f64>; N] {
+        let share = h_ext / N as f64;
+        std::array::from_fn(|i| to_end_effector(&self.r[i], &share))
+    }
+
+    /// `V h_int` for the internal wrench given as the excesses `e` of arms 2 … N (`e[0]` is not
+    /// read: arm 1 takes `−Σ e_k`), eq. (2.15).
+    pub fn spread_internal(&self, e: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let first = -(1..N).fold(Vector6::zeros(), |s, k| s + e[k]);
+        std::array::from_fn(|i| {
+            let at_c = if i == 0 { first } else { e[i] };
+            to_end_effector(&self.r[i], &at_c)
+        })
+    }
+
+    /// `h = W† h_ext + V h_int`, eq. (2.13), `h_int` as in [`Self::spread_internal`].
+    pub fn compose(&self, h_ext: &Vector6<f64>, e: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let a = self.share_external(h_ext);
+        let b = self.spread_internal(e);
+        std::array::from_fn(|i| a[i] + b[i])
+    }
+
+    /// The kinetostatic filter `(W†W + α V V†) x` of (4.5) and (5.20): the external part of the
+    /// end-effector wrenches `x` kept, their internal part scaled by α.
+    pub fn filter(&self, alpha: f64, x: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let e = self.excess(x);
+        self.compose(&self.external(x), &e.map(|e| e * alpha))
+    }
+
+    /// `W` (6×6N), eq. (2.9).
+    pub fn grasp_matrix(&self) -> DMatrix<f64> {
+        let mut w = DMatrix::zeros(6, 6 * N);
+        for i in 0..N {
+            w.view_mut((0, 6 * i), (6, 6))
+                .copy_from(&stick_transform(&self.r[i]));
+        }
+        w
+    }
+
+    /// `W† = (1/N) [W_1⁻¹; …; W_N⁻¹]` (6N×6), eq. (2.14).
+    pub fn grasp_matrix_pinv(&self) -> DMatrix<f64> {
+        let mut w = DMatrix::zeros(6 * N, 6);
+        for i in 0..N {
+            w.view_mut((6 * i, 0), (6, 6))
+                .copy_from(&(inverse_stick_transform(&self.r[i]) / N as f64));
+        }
+        w
+    }
+
+    /// `V` (6N×6(N−1)): block column `k − 1` is `−W_1⁻¹` in block row 1 and `W_k⁻¹` in block
+    /// row `k`, eq. (2.15).
+    pub fn internal_basis(&self) -> DMatrix<f64> {
+        let mut v = DMatrix::zeros(6 * N, 6 * (N - 1));
+        let first = -inverse_stick_transform(&self.r[0]);
+        for k in 1..N {
+            let c = 6 * (k - 1);
+            v.view_mut((0, c), (6, 6)).copy_from(&first);
+            v.view_mut((6 * k, c), (6, 6))
+                .copy_from(&inverse_stick_transform(&self.r[k]));
+        }
+        v
+    }
+
+    /// `V†` (6(N−1)×6N): block row `k − 1`, block column `j` is `(δ_jk − 1/N) W_j`; for
+    /// `N = 2` the `V† = [−½ W_1, ½ W_2]` of (2.15).
+    pub fn internal_basis_left_inverse(&self) -> DMatrix<f64> {
+        let mut v = DMatrix::zeros(6 * (N - 1), 6 * N);
+        let share = 1.0 / N as f64;
+        for k in 1..N {
+            for j in 0..N {
+                let a = if j == k { 1.0 - share } else { -share };
+                v.view_mut((6 * (k - 1), 6 * j), (6, 6))
+                    .copy_from(&(stick_transform(&self.r[j]) * a));
+            }
+        }
+        v
+    }
+
+    /// The 6(N − 1) internal components `V† h` in one vector: arm 2's excess, then arm 3's, …
+    pub fn internal(&self, h: &[Vector6<f64>; N]) -> DVector<f64> {
+        let e = self.excess(h);
+        DVector::from_iterator(6 * (N - 1), e[1..].iter().flat_map(|x| x.iter().copied()))
+    }
+}
+
+/// `W_i⁻¹ = [[I, O], [−S(r_i), I]]`.
+fn inverse_stick_transform(r: &Vector3<f64>) -> Matrix6<f64> {
+    stick_transform(&-r)
+}

@@ -1,0 +1,161 @@
+//! The symmetric formulation for N arms ([`cooperative::n_arms`]): for two arms every matrix is
+//! the thesis' of ch. 2 exactly; for three and four arms the identities that define `W†`, `V`
+//! and `V†`, and the split `h = W† h_ext + V h_int` checked against an independent computation
+//! (the projection `(I − W†W) h` on `V`, solved by least squares).
+
+use cooperative::grasp_matrix::{grasp_matrix, grasp_matrix_pinv};
+use cooperative::internal_wrench::{internal_basis, internal_basis_left_inverse, internal_wrench};
+use cooperative::n_arms::Grasps;
+use cooperative::{Grasp, Vector12};
+use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+
+/// A deterministic sequence in [−1, 1) (a 64-bit LCG).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        2.0 * ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+    }
+
+    fn vector3(&mut self, scale: f64) -> Vector3<f64> {
+        Vector3::new(self.next(), self.next(), self.next()) * scale
+    }
+
+    fn wrench(&mut self) -> Vector6<f64> {
+        Vector6::from_fn(|k, _| self.next() * if k < 3 { 50.0 } else { 5.0 })
+    }
+}
+
+fn stacked<const N: usize>(h: &[Vector6<f64>; N]) -> DVector<f64> {
+    DVector::from_iterator(6 * N, h.iter().flat_map(|x| x.iter().copied()))
+}
+
+#[test]
+fn for_two_arms_every_matrix_is_the_thesis_exactly() {
+    let mut rng = Lcg(1);
+    for _ in 0..50 {
+        let (r1, r2) = (rng.vector3(0.5), rng.vector3(0.5));
+        let (two, thesis) = (Grasps::new([r1, r2]), Grasp::new(r1, r2));
+        let as_dynamic = |m: &dyn Fn(usize, usize) -> f64, rows, cols| {
+            DMatrix::from_fn(rows, cols, m)
+        };
+        let w = grasp_matrix(&thesis);
+        let w_pinv = grasp_matrix_pinv(&thesis);
+        let v = internal_basis(&thesis);
+        let v_inv = internal_basis_left_inverse(&thesis);
+        assert_eq!(two.grasp_matrix(), as_dynamic(&|a, b| w[(a, b)], 6, 12));
+        assert_eq!(
+            two.grasp_matrix_pinv(),
+            as_dynamic(&|a, b| w_pinv[(a, b)], 12, 6)
+        );
+        assert_eq!(two.internal_basis(), as_dynamic(&|a, b| v[(a, b)], 12, 6));
+        assert_eq!(
+            two.internal_basis_left_inverse(),
+            as_dynamic(&|a, b| v_inv[(a, b)], 6, 12)
+        );
+        // The maps on wrenches: the thesis' h_int = ½ (W_2 h_2 − W_1 h_1), to round-off (the
+        // N-arm form subtracts the equal share instead: W_2 h_2 − ½ (W_1 h_1 + W_2 h_2)).
+        let h = [rng.wrench(), rng.wrench()];
+        let mut h12 = Vector12::zeros();
+        h12.fixed_rows_mut::<6>(0).copy_from(&h[0]);
+        h12.fixed_rows_mut::<6>(6).copy_from(&h[1]);
+        let e = two.excess(&h);
+        let expected = internal_wrench(&thesis, &h12);
+        // Round-off of the maps on wrenches, as in `identities` (≤ 5.3e-16 of the largest entry).
+        let tol = 2e-15 * h12.amax();
+        assert!(
+            (e[1] - expected).amax() <= tol,
+            "{:?} vs {expected:?}",
+            e[1]
+        );
+        assert!((e[0] + expected).amax() <= tol);
+    }
+}
+
+/// `W W† = I`, `W V = O`, `V† V = I`, `V† W† = O`, `W†W + V V† = I`, and the maps on wrenches
+/// equal the matrices'; the internal wrench equals the least-squares coordinates of
+/// `(I − W†W) h` on `V`, computed independently.
+fn identities<const N: usize>(seed: u64) {
+    let mut rng = Lcg(seed);
+    for _ in 0..50 {
+        let g = Grasps::<N>::new(std::array::from_fn(|_| rng.vector3(0.6)));
+        let (w, w_pinv) = (g.grasp_matrix(), g.grasp_matrix_pinv());
+        let (v, v_inv) = (g.internal_basis(), g.internal_basis_left_inverse());
+        let n6 = 6 * N;
+        // Measured over N = 2, 3, 4 and 50 grasps each: the matrix identities ≤ 2.2e-16, the
+        // maps on wrenches ≤ 5.3e-16 of the largest wrench entry, the least-squares coordinates
+        // ≤ 1.1e-15 of it; asserted with a margin of 4–5.
+        let tol = 1e-15;
+        let id = |n: usize| DMatrix::<f64>::identity(n, n);
+        assert!((&w * &w_pinv - id(6)).amax() <= tol, "W W†");
+        assert!((&w * &v).amax() <= tol, "W V");
+        assert!((&v_inv * &v - id(n6 - 6)).amax() <= tol, "V† V");
+        assert!((&v_inv * &w_pinv).amax() <= tol, "V† W†");
+        assert!(
+            (&w_pinv * &w + &v * &v_inv - id(n6)).amax() <= tol,
+            "W†W + V V†"
+        );
+
+        let h: [Vector6<f64>; N] = std::array::from_fn(|_| rng.wrench());
+        let hs = stacked(&h);
+        let scale = hs.amax();
+        let h_ext = g.external(&h);
+        assert!((h_ext - &w * &hs).amax() <= 2.0 * tol * scale, "W h");
+        let h_int = g.internal(&h);
+        assert!((&h_int - &v_inv * &hs).amax() <= 2.0 * tol * scale, "V† h");
+        // Independently: (I − W†W) h is internal; its coordinates on V by least squares.
+        let internal_part = &hs - &w_pinv * (&w * &hs);
+        let coords = (v.transpose() * &v)
+            .cholesky()
+            .unwrap()
+            .solve(&(v.transpose() * &internal_part));
+        assert!(
+            (&h_int - &coords).amax() <= 5.0 * tol * scale,
+            "V† h vs the least-squares coordinates of (I − W†W) h"
+        );
+        // h = W† h_ext + V h_int, and the filter's limits: α = 1 keeps h, α = 0 is W†W h.
+        let e = g.excess(&h);
+        let back = stacked(&g.compose(&h_ext, &e));
+        assert!((&back - &hs).amax() <= 2.0 * tol * scale, "compose");
+        assert!((stacked(&g.filter(1.0, &h)) - &hs).amax() <= 2.0 * tol * scale);
+        let external_only = &w_pinv * (&w * &hs);
+        assert!((stacked(&g.filter(0.0, &h)) - external_only).amax() <= 2.0 * tol * scale);
+        // The excesses sum to zero.
+        let sum = e.iter().fold(Vector6::zeros(), |s, x| s + x);
+        assert!(sum.amax() <= 2.0 * tol * scale, "Σ excess = {sum:?}");
+    }
+}
+
+#[test]
+fn for_three_and_four_arms_the_maps_are_a_split_of_the_wrenches() {
+    identities::<2>(2);
+    identities::<3>(3);
+    identities::<4>(4);
+}
+
+/// Three arms at 120° about `C` squeezing the object toward it with the same force: a pure
+/// internal wrench (no resultant), each arm's excess its own force, pointing to `C`.
+#[test]
+fn three_arms_squeezing_toward_the_centre_hold_each_its_own_force_as_internal() {
+    let p: [Vector3<f64>; 3] = std::array::from_fn(|i| {
+        let a = 2.0 * std::f64::consts::PI * i as f64 / 3.0;
+        Vector3::new(a.cos(), a.sin(), 0.0) * 0.2
+    });
+    let g = Grasps::from_positions(&p, &Vector3::zeros());
+    let push = 10.0;
+    let h: [Vector6<f64>; 3] = std::array::from_fn(|i| {
+        let f = -p[i].normalize() * push;
+        Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+    });
+    assert!(g.external(&h).amax() <= 1e-14);
+    let e = g.excess(&h);
+    for i in 0..3 {
+        assert!((e[i] - h[i]).amax() <= 1e-14, "arm {i}: {:?}", e[i]);
+        // Compression: the force points from the end effector toward C.
+        assert!(e[i].fixed_rows::<3>(0).dot(&p[i]) < 0.0);
+    }
+}
