@@ -24,8 +24,15 @@
 //! The maps act on stacked wrenches `[h_1, …, h_N]` without forming a matrix (no allocation);
 //! the matrices themselves are built only by [`Grasps::grasp_matrix`] and its siblings (dynamic
 //! sizes), for checks and printing.
+//!
+//! The task variables ([`CooperativePoses`]) generalise (2.26)–(2.30): the absolute frame is
+//! the mean of the end-effector poses — positions averaged, orientations by their geodesic
+//! (Karcher) mean, the rotation `R_a` with `Σ_i log(R_aᵀ R_i) = 0`, which for two arms is the
+//! midpoint `R_1 Rot(r²¹, ϑ_21/2)` of (2.27) — and each arm's relative pose is its pose in that
+//! frame, `x_a⁻¹ x_i`. For `N = 2` the thesis' `p_r = p_2 − p_1`, `R_r¹ = R_1ᵀ R_2` follow
+//! from the two relative poses ([`CooperativePoses::pair`]).
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use crate::virtual_stick::{stick_transform, stick_wrench};
 
@@ -158,4 +165,74 @@ impl<const N: usize> Grasps<N> {
 /// `W_i⁻¹ = [[I, O], [−S(r_i), I]]`.
 fn inverse_stick_transform(r: &Vector3<f64>) -> Matrix6<f64> {
     stick_transform(&-r)
+}
+
+/// Newton's iterations of the rotations' mean at most, and the step (rad) at which it stops.
+const MEAN_ITERATIONS: usize = 50;
+const MEAN_TOLERANCE: f64 = 1e-15;
+
+/// The cooperative task variables of `N` arms: the absolute frame `x_a` and each end
+/// effector's pose in it (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CooperativePoses<const N: usize> {
+    /// `{p_a, R_a}` in W.
+    pub absolute: Isometry3<f64>,
+    /// `x_a⁻¹ x_i`, arm by arm.
+    pub relative: [Isometry3<f64>; N],
+}
+
+impl<const N: usize> CooperativePoses<N> {
+    /// The variables of the end-effector poses `x` (W). For two arms the absolute frame is the
+    /// thesis' (2.26)–(2.27) exactly ([`crate::absolute_pose::absolute_pose`]); for more, the
+    /// geodesic mean by Newton's iteration from `R_1`, which converges for rotations within π/2
+    /// of one another (a grasp; farther apart the mean need not be unique).
+    pub fn of(x: &[Isometry3<f64>; N]) -> Self {
+        const { assert!(N >= 2, "a cooperative grasp has two arms or more") };
+        let absolute = if N == 2 {
+            crate::absolute_pose::absolute_pose(&x[0], &x[1])
+        } else {
+            let p_a = x
+                .iter()
+                .fold(Vector3::zeros(), |s, x| s + x.translation.vector)
+                / N as f64;
+            Isometry3::from_parts(p_a.into(), mean_rotation(x))
+        };
+        let to_a = absolute.inverse();
+        Self {
+            absolute,
+            relative: std::array::from_fn(|i| to_a * x[i]),
+        }
+    }
+
+    /// The end-effector poses (W): `x_i = x_a (x_a⁻¹ x_i)`.
+    pub fn poses(&self) -> [Isometry3<f64>; N] {
+        std::array::from_fn(|i| self.absolute * self.relative[i])
+    }
+
+    /// The thesis' relative variables of arms `i` and `j` (0-based): `p_r = p_j − p_i` (W) and
+    /// `R_r = R_iᵀ R_j`, (2.28)–(2.29).
+    pub fn pair(&self, i: usize, j: usize) -> (Vector3<f64>, UnitQuaternion<f64>) {
+        let (a, b) = (&self.relative[i], &self.relative[j]);
+        (
+            self.absolute.rotation * (b.translation.vector - a.translation.vector),
+            a.rotation.inverse() * b.rotation,
+        )
+    }
+}
+
+/// The geodesic mean of the orientations of `x`: `R` with `Σ log(Rᵀ R_i) = 0`, by Newton's
+/// iteration `R ← R exp(mean_i log(Rᵀ R_i))` from `R_1` (written here: no crate offers it on
+/// `nalgebra`'s quaternions).
+fn mean_rotation<const N: usize>(x: &[Isometry3<f64>; N]) -> UnitQuaternion<f64> {
+    let mut r = x[0].rotation;
+    for _ in 0..MEAN_ITERATIONS {
+        let step = x.iter().fold(Vector3::zeros(), |s, x| {
+            s + (r.inverse() * x.rotation).scaled_axis()
+        }) / N as f64;
+        r *= UnitQuaternion::from_scaled_axis(step);
+        if step.amax() <= MEAN_TOLERANCE {
+            break;
+        }
+    }
+    r
 }

@@ -40,9 +40,8 @@ fn for_two_arms_every_matrix_is_the_thesis_exactly() {
     for _ in 0..50 {
         let (r1, r2) = (rng.vector3(0.5), rng.vector3(0.5));
         let (two, thesis) = (Grasps::new([r1, r2]), Grasp::new(r1, r2));
-        let as_dynamic = |m: &dyn Fn(usize, usize) -> f64, rows, cols| {
-            DMatrix::from_fn(rows, cols, m)
-        };
+        let as_dynamic =
+            |m: &dyn Fn(usize, usize) -> f64, rows, cols| DMatrix::from_fn(rows, cols, m);
         let w = grasp_matrix(&thesis);
         let w_pinv = grasp_matrix_pinv(&thesis);
         let v = internal_basis(&thesis);
@@ -158,4 +157,87 @@ fn three_arms_squeezing_toward_the_centre_hold_each_its_own_force_as_internal() 
         // Compression: the force points from the end effector toward C.
         assert!(e[i].fixed_rows::<3>(0).dot(&p[i]) < 0.0);
     }
+}
+
+/// A pose near `Isometry3::identity` turned by up to `spread` rad (a grasp's spread of
+/// orientations), its position within 0.5 m.
+fn pose(rng: &mut Lcg, spread: f64) -> nalgebra::Isometry3<f64> {
+    nalgebra::Isometry3::from_parts(
+        rng.vector3(0.5).into(),
+        nalgebra::UnitQuaternion::from_scaled_axis(rng.vector3(spread / 3f64.sqrt())),
+    )
+}
+
+#[test]
+fn for_two_arms_the_task_variables_are_the_thesis() {
+    use cooperative::absolute_pose::absolute_pose;
+    use cooperative::n_arms::CooperativePoses;
+    use cooperative::relative_pose::{relative_pose, relative_position};
+    let mut rng = Lcg(5);
+    for _ in 0..50 {
+        // Any relative orientation short of π (the thesis' start has the tools facing).
+        let x = [pose(&mut rng, 2.5), pose(&mut rng, 2.5)];
+        let c = CooperativePoses::of(&x);
+        assert_eq!(c.absolute, absolute_pose(&x[0], &x[1]));
+        let (p_r, r_r) = c.pair(0, 1);
+        // Round-off of x_a⁻¹ x_i and back: measured ≤ 4.4e-16 m, 5.6e-16 rad; asserted 2e-15.
+        assert!((p_r - relative_position(&x[0], &x[1])).amax() <= 2e-15);
+        assert!(r_r.angle_to(&relative_pose(&x[0], &x[1]).rotation) <= 2e-15);
+        let back = c.poses();
+        for i in 0..2 {
+            assert!((back[i].translation.vector - x[i].translation.vector).amax() <= 2e-15);
+            assert!(back[i].rotation.angle_to(&x[i].rotation) <= 2e-15);
+        }
+    }
+}
+
+fn task_variables<const N: usize>(seed: u64) {
+    use cooperative::n_arms::CooperativePoses;
+    let mut rng = Lcg(seed);
+    for _ in 0..50 {
+        let x: [nalgebra::Isometry3<f64>; N] = std::array::from_fn(|_| pose(&mut rng, 0.7));
+        let c = CooperativePoses::of(&x);
+        let mean = x
+            .iter()
+            .fold(Vector3::zeros(), |s, x| s + x.translation.vector)
+            / N as f64;
+        assert!((c.absolute.translation.vector - mean).amax() <= 1e-15);
+        // Measured over N = 3, 4 and 50 grasps each (orientations within 0.7 rad): the geodesic
+        // mean's condition Σ log(R_aᵀ R_i) = 0 to 1.5e-15 rad (the iteration stops at a step of
+        // 1e-15), the same mean from the arms reversed to 8.9e-16 rad, the poses back to
+        // 1.1e-16 m and 1.8e-16 rad; asserted with a margin of 3–5.
+        let sum = c
+            .relative
+            .iter()
+            .fold(Vector3::zeros(), |s, r| s + r.rotation.scaled_axis());
+        assert!(sum.amax() <= 5e-15, "Σ log = {sum:?}");
+        let mut reversed = x;
+        reversed.reverse();
+        let d = CooperativePoses::of(&reversed);
+        assert!(c.absolute.rotation.angle_to(&d.absolute.rotation) <= 4e-15);
+        for (i, b) in c.poses().iter().enumerate() {
+            assert!((b.translation.vector - x[i].translation.vector).amax() <= 5e-16);
+            assert!(b.rotation.angle_to(&x[i].rotation) <= 1e-15);
+        }
+    }
+}
+
+#[test]
+fn for_three_and_four_arms_the_absolute_frame_is_the_mean_pose() {
+    task_variables::<3>(6);
+    task_variables::<4>(7);
+    // About one axis the geodesic mean is the rotation by the mean angle.
+    use cooperative::n_arms::CooperativePoses;
+    let axis = nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+    let angles = [0.1, -0.4, 0.9];
+    let x = angles.map(|a| {
+        nalgebra::Isometry3::from_parts(
+            Vector3::zeros().into(),
+            nalgebra::UnitQuaternion::from_axis_angle(&axis, a),
+        )
+    });
+    let mean = nalgebra::UnitQuaternion::from_axis_angle(&axis, 0.2);
+    let c = CooperativePoses::of(&x);
+    // Measured 3.1e-17 rad.
+    assert!(c.absolute.rotation.angle_to(&mean) <= 2e-16);
 }
