@@ -22,7 +22,7 @@ def without_wall(entry):
     "scenario,variant",
     [("compress-5mm", "joint-a05-loop"), ("compress-5mm", "operational-a1-rigid"),
      ("compress-5mm", "master-slave"), ("clik-singular", None),
-     ("spatial-squeeze", "joint-a05-loop")],
+     ("spatial-squeeze", "joint-a05-loop"), ("panda-whole-squeeze", "operational-a05-loop")],
 )
 def test_summary_and_log_equal_the_cli(cli, tmp_path, scenario, variant, plant):
     sc = ct.Scenario.load(scenario)
@@ -54,6 +54,16 @@ def test_a_spatial_variant_predicts_what_its_summary_holds():
     p = sc.predict("operational-a1-rigid")
     assert p["internal_force_world"] == r.summary["predicted"]["internal_force_world"]
     assert r.summary["spatial"]["predictor_residual"] < 1e-9
+
+
+def test_seven_joint_whole_arms_run_and_predict_from_python():
+    # Two whole Pandas: seven joints per arm in the signals, the 6-D predictor of 14 joints.
+    sc = ct.Scenario.load("panda-whole-squeeze")
+    r = sc.run("joint-a1", plant="reference", duration=0.4)
+    assert [np.asarray(q).shape[1] for q in r.signals["q"]] == [7, 7]
+    assert len(r.summary["spatial"]["predicted_q"]) == 14
+    p = sc.predict("joint-a1")
+    assert p["internal_force_world"] == r.summary["predicted"]["internal_force_world"]
 
 
 def test_threads_give_the_serial_numbers():
