@@ -34,6 +34,8 @@
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
+use crate::held_object::{HeldObject, Spring};
+
 use crate::virtual_stick::{stick_transform, stick_wrench};
 
 /// The grasp of `N` arms: the vectors `r_i` from the object point `C` to each end-effector
@@ -235,4 +237,45 @@ fn mean_rotation<const N: usize>(x: &[Isometry3<f64>; N]) -> UnitQuaternion<f64>
         }
     }
     r
+}
+
+/// A compliant object held by `N` arms: the thesis' 6-DOF [`Spring`] between every pair of
+/// grasps, each at rest in the start poses, all of the same stiffness and damping (a truss of
+/// `N(N − 1)/2` springs; for `N = 2` the thesis' compliant object itself). Massless: the
+/// wrenches the end effectors exert on it balance, `W h = 0`, pair by pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpringNetwork<const N: usize> {
+    /// `(i, j, spring from grasp i to grasp j)`, `i < j`.
+    pub springs: Vec<(usize, usize, Spring)>,
+}
+
+impl<const N: usize> SpringNetwork<N> {
+    /// The network at rest in the end-effector poses `rest` (W).
+    pub fn new(stiffness: Matrix6<f64>, damping: Matrix6<f64>, rest: &[Isometry3<f64>; N]) -> Self {
+        const { assert!(N >= 2, "a cooperative grasp has two arms or more") };
+        let springs = (0..N)
+            .flat_map(|i| (i + 1..N).map(move |j| (i, j)))
+            .map(|(i, j)| (i, j, Spring::new(stiffness, damping, &rest[i], &rest[j])))
+            .collect();
+        Self { springs }
+    }
+
+    /// The wrenches the end effectors exert on the object (W, moments about each end-effector
+    /// origin), from their poses `x` and twists `v` (W): the sum over the springs at each grasp.
+    pub fn wrenches(&self, x: &[Isometry3<f64>; N], v: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
+        let mut h = [Vector6::zeros(); N];
+        for (i, j, spring) in &self.springs {
+            let [a, b] = spring.wrenches(&x[*i], &x[*j], &v[*i], &v[*j]);
+            h[*i] += a;
+            h[*j] += b;
+        }
+        h
+    }
+
+    /// The elastic energy stored at the poses `x`, J: the springs'.
+    pub fn energy(&self, x: &[Isometry3<f64>; N]) -> f64 {
+        (self.springs.iter())
+            .map(|(i, j, spring)| spring.energy(&x[*i], &x[*j]))
+            .sum()
+    }
 }

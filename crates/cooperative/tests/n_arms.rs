@@ -241,3 +241,95 @@ fn for_three_and_four_arms_the_absolute_frame_is_the_mean_pose() {
     // Measured 3.1e-17 rad.
     assert!(c.absolute.rotation.angle_to(&mean) <= 2e-16);
 }
+
+/// The spring network of N arms: for two arms the thesis' spring exactly; for three, the
+/// wrenches balance (`W h = 0`, a massless object), they are the gradient of the stored energy
+/// (central differences), and moving every grasp toward the centre compresses the object.
+#[test]
+fn the_spring_network_is_the_thesis_spring_for_two_arms_and_balances_for_three() {
+    use cooperative::held_object::{HeldObject, Spring};
+    use cooperative::n_arms::SpringNetwork;
+    use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion};
+    let k = Matrix6::from_diagonal(&Vector6::new(3e4, 3e4, 3e4, 3e3, 3e3, 3e3));
+    let d = Matrix6::from_diagonal(&Vector6::new(100.0, 100.0, 100.0, 5.0, 5.0, 5.0));
+    let mut rng = Lcg(8);
+    let moved = |x: &Isometry3<f64>, rng: &mut Lcg| {
+        Isometry3::from_parts(
+            Translation3::from(x.translation.vector + rng.vector3(0.01)),
+            UnitQuaternion::from_scaled_axis(rng.vector3(0.01)) * x.rotation,
+        )
+    };
+    // Two arms.
+    let rest = [pose(&mut rng, 0.5), pose(&mut rng, 0.5)];
+    let (net, spring) = (
+        SpringNetwork::new(k, d, &rest),
+        Spring::new(k, d, &rest[0], &rest[1]),
+    );
+    let x = [moved(&rest[0], &mut rng), moved(&rest[1], &mut rng)];
+    let v = [rng.wrench() * 0.01, rng.wrench() * 0.01];
+    assert_eq!(
+        net.wrenches(&x, &v),
+        spring.wrenches(&x[0], &x[1], &v[0], &v[1])
+    );
+    assert_eq!(net.energy(&x), spring.energy(&x[0], &x[1]));
+    // Three arms at 120° about the origin, facing it.
+    let rest: [Isometry3<f64>; 3] = std::array::from_fn(|i| {
+        let a = 2.0 * std::f64::consts::PI * i as f64 / 3.0;
+        Isometry3::from_parts(
+            Translation3::new(0.2 * a.cos(), 0.2 * a.sin(), 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a),
+        )
+    });
+    let net = SpringNetwork::new(k, d, &rest);
+    assert_eq!(net.springs.len(), 3);
+    let zero = [Vector6::zeros(); 3];
+    for _ in 0..20 {
+        let x: [Isometry3<f64>; 3] = std::array::from_fn(|i| moved(&rest[i], &mut rng));
+        let h = net.wrenches(&x, &zero);
+        let c = x
+            .iter()
+            .fold(Vector3::zeros(), |s, x| s + x.translation.vector)
+            / 3.0;
+        let p = x.map(|x| x.translation.vector);
+        let resultant = Grasps::from_positions(&p, &c).external(&h);
+        let scale = h.iter().map(|h| h.amax()).fold(0.0, f64::max);
+        // Measured ≤ 2.1e-16 of the largest wrench entry (each spring's two wrenches balance).
+        assert!(resultant.amax() <= 1e-15 * scale, "W h = {resultant:?}");
+        // The force on arm 0 is the gradient of the energy in its position: central
+        // differences of 1e-7 m, whose round-off ε E / 1e-7 dominates — measured ≤ 5.9e-11 of
+        // the largest wrench entry; asserted 2e-10.
+        for axis in 0..3 {
+            let shift = |s: f64| {
+                let mut y = x;
+                let mut t = y[0].translation.vector;
+                t[axis] += s;
+                y[0].translation = t.into();
+                net.energy(&y)
+            };
+            let grad = (shift(1e-7) - shift(-1e-7)) / 2e-7;
+            assert!(
+                (grad - h[0][axis]).abs() <= 2e-10 * scale,
+                "axis {axis}: {grad} vs {}",
+                h[0][axis]
+            );
+        }
+    }
+    // Every grasp 1 mm toward the centre: each arm's excess force points to the centre.
+    let x = rest.map(|r| {
+        Isometry3::from_parts(
+            Translation3::from(r.translation.vector * (1.0 - 0.001 / 0.2)),
+            r.rotation,
+        )
+    });
+    let h = net.wrenches(&x, &zero);
+    let p = x.map(|x| x.translation.vector);
+    let e = Grasps::from_positions(&p, &Vector3::zeros()).excess(&h);
+    for i in 0..3 {
+        // The end effector pushes the object toward the centre: its force on it points inward.
+        assert!(
+            e[i].fixed_rows::<3>(0).dot(&p[i]) < 0.0,
+            "arm {i}: {:?}",
+            e[i]
+        );
+    }
+}
