@@ -118,14 +118,10 @@ impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
             }
             return Ok(out);
         }
-        let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
-            name: "mass matrices of a redundant arm's inputs",
-            value: f64::NAN,
-        })?;
+        let maps = Redundancy::of_arms(s)?;
         let mut posture = [nalgebra::SVector::zeros(); 2];
-        for i in 0..2 {
+        for (i, r) in maps.iter().enumerate() {
             let kq = self.kp[i] * (q_d[i] - s.q[i]);
-            let r = Redundancy::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;
             out.wrench[i] = r.wrench(&kq);
             out.sigma[i] = r.sigma_min;
             posture[i] = r.posture(&kq);

@@ -34,7 +34,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::error::ControlError;
-use crate::regulation::{full_rank, singular};
+use crate::regulation::{RegulationInputs, full_rank, singular};
 
 /// The maps of one redundant (or square) arm at one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,6 +79,19 @@ impl<const M: usize, const N: usize> Redundancy<M, N> {
             null_t,
             sigma_min,
         })
+    }
+
+    /// The maps of both arms of `s`, whose inputs must carry the mass matrices (arms of
+    /// `N > M` joints, [`RegulationInputs::mass`]).
+    pub fn of_arms(s: &RegulationInputs<M, N>) -> Result<[Self; 2], ControlError> {
+        let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
+            name: "mass matrices of a redundant arm's inputs",
+            value: f64::NAN,
+        })?;
+        Ok([
+            Self::at(0, &s.q[0], &s.jacobian[0], &mass[0])?,
+            Self::at(1, &s.q[1], &s.jacobian[1], &mass[1])?,
+        ])
     }
 
     /// `J̄ᵀ τ`: the end-effector wrench of the joint torque `tau` (for (4.5): `tau = K_p q̃`).

@@ -60,6 +60,12 @@ pub struct SpatialCell<const N: usize = 6> {
     pub planar_joints: [[usize; 3]; 2],
 }
 
+/// The joints of `model` a spatial cell keeps, in chain order: every joint but the prismatic
+/// ones (the 7-axis arm's slide, held by its brake).
+pub fn revolute_joints(model: &Model) -> impl Iterator<Item = usize> + '_ {
+    (0..model.dof()).filter(|&j| model.joints[j].kind != JointKind::Prismatic)
+}
+
 /// Scratch buffers of [`SpatialCell::kinematics`].
 #[derive(Debug, Clone)]
 pub struct SpatialWorkspace {
@@ -118,9 +124,7 @@ impl<const N: usize> SpatialCell<N> {
         let mut joints = [[0; N]; 2];
         let mut planar_joints = [[0; 3]; 2];
         for i in 0..2 {
-            let kept: Vec<usize> = (0..full[i].dof())
-                .filter(|&j| full[i].joints[j].kind != JointKind::Prismatic)
-                .collect();
+            let kept: Vec<usize> = revolute_joints(full[i]).collect();
             let free: Vec<usize> = (0..kept.len())
                 .filter(|&s| brakes[i].iter().all(|b| b.0 != kept[s]))
                 .collect();

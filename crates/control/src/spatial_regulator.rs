@@ -171,13 +171,17 @@ impl<const N: usize> SpatialRegulator<N> {
             &SpatialCooperative::of(&self.kin.pose, &self.grasp),
             &self.desired,
         );
-        // The joint law checks σ_min(J_i) before its J⁻ᵀ solves: the telemetry takes those.
+        // The joint law checks σ_min(J_i) before its J⁻ᵀ solves, and the operational law's
+        // posture term before its J̄ᵀ: the telemetry takes those.
         let (tau, sigma) = match &self.law {
             SpatialLaw::JointSpace(law) => law.torque_sigma(&s, &self.q_d)?,
-            SpatialLaw::TaskSpace(law) => (
-                law.torque_with_posture(&s, &e_t, &self.q_d)?,
-                [arm_sigma_min(&s.jacobian[0]), arm_sigma_min(&s.jacobian[1])],
-            ),
+            SpatialLaw::TaskSpace(law) => {
+                let (tau, sigma) = law.torque_with_posture(&s, &e_t, &self.q_d)?;
+                let sigma = sigma.unwrap_or_else(|| {
+                    [arm_sigma_min(&s.jacobian[0]), arm_sigma_min(&s.jacobian[1])]
+                });
+                (tau, sigma)
+            }
         };
         let t = &mut self.telemetry;
         t.task_error[..6].copy_from_slice(e_t[0].as_slice());

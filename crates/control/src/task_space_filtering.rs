@@ -116,17 +116,18 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
         s: &RegulationInputs<M, N>,
         e_t: &Pair<M>,
     ) -> Result<Pair<N>, ControlError> {
-        self.torque_posture(s, e_t, None)
+        self.torque_posture(s, e_t, None).map(|(tau, _)| tau)
     }
 
     /// [`Self::torque`] with the posture term toward the posture `q_n` when the law has one
-    /// and the arms more than `M` joints (then `s` must carry the mass matrices).
+    /// and the arms more than `M` joints (then `s` must carry the mass matrices); with the
+    /// `σ_min(J_i)` the term's generalised inverses checked, when it ran (for a telemetry).
     pub fn torque_with_posture(
         &self,
         s: &RegulationInputs<M, N>,
         e_t: &Pair<M>,
         q_n: &Pair<N>,
-    ) -> Result<Pair<N>, ControlError> {
+    ) -> Result<(Pair<N>, Option<[f64; 2]>), ControlError> {
         self.torque_posture(s, e_t, Some(q_n))
     }
 
@@ -135,7 +136,7 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
         s: &RegulationInputs<M, N>,
         e_t: &Pair<M>,
         q_n: Option<&Pair<N>>,
-    ) -> Result<Pair<N>, ControlError> {
+    ) -> Result<(Pair<N>, Option<[f64; 2]>), ControlError> {
         let y = self.proportional_wrench(e_t);
         let mut x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let mut extra = s.gravity;
@@ -152,17 +153,15 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
                 x[1] -= d[1];
             }
         }
+        let mut sigma = None;
         if let (Some(k_n), Some(q_n), true) = (&self.posture, q_n, N > M) {
-            let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
-                name: "mass matrices of a redundant arm's inputs",
-                value: f64::NAN,
-            })?;
-            for i in 0..2 {
-                let r = Redundancy::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;
+            let maps = Redundancy::of_arms(s)?;
+            for (i, r) in maps.iter().enumerate() {
                 extra[i] += r.posture(&(k_n[i] * (q_n[i] - s.q[i])));
             }
+            sigma = Some(maps.map(|r| r.sigma_min));
         }
-        Ok(map_to_joints(&s.jacobian, &x, &extra))
+        Ok((map_to_joints(&s.jacobian, &x, &extra), sigma))
     }
 }
 
