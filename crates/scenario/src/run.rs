@@ -38,6 +38,15 @@ pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
     }
 }
 
+/// A spatial regulation run on arms of `N` joints.
+fn drive_whole_arms<const N: usize>(
+    variant: &Variant,
+    on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
+) -> Result<Outcome, RunError> {
+    let whole_arms = crate::spatial::Spatial::<N>::new(variant)?;
+    drive(RegulationRun::new(variant, whole_arms), variant, on_tick)
+}
+
 fn drive<E: Experiment>(
     mut experiment: E,
     variant: &Variant,
@@ -119,14 +128,10 @@ pub fn run_variant_until(
             if external.is_some() {
                 return Err(refuse("arms", "runs the whole arms"));
             }
-            // One build of the laws per joint count (`crate::whole_arm_gains::WHOLE_ARM_JOINTS`).
-            if crate::spatial::whole_arm_joints(variant) == 7 {
-                let whole_arms = crate::spatial::Spatial::<7>::new(variant)?;
-                drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
-            } else {
-                let whole_arms = crate::spatial::Spatial::<6>::new(variant)?;
-                drive(RegulationRun::new(variant, whole_arms), variant, on_tick)?
-            }
+            crate::whole_arm_gains::on_whole_arm_joints!(
+                variant,
+                drive_whole_arms(variant, on_tick)
+            )?
         }
         RunKind::Kinematic => {
             if external.is_some() {

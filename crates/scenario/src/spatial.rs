@@ -275,20 +275,7 @@ pub struct Predicted<const N: usize = 6> {
 /// The predictor's steady state of a spatial variant at its goal, without running it (what its
 /// run's `predicted` holds).
 pub fn predict_steady(variant: &Variant) -> Result<Steady, RunError> {
-    match whole_arm_joints(variant) {
-        7 => predict_steady_on::<7>(variant),
-        _ => predict_steady_on::<6>(variant),
-    }
-}
-
-/// The joint count `N` of each whole arm of a compiled spatial variant (its resolved gains'
-/// joints; [`crate::Variant::compile`] has checked it is one of
-/// [`crate::whole_arm_gains::WHOLE_ARM_JOINTS`]).
-pub fn whole_arm_joints(variant: &Variant) -> usize {
-    variant
-        .controller
-        .whole_arms()
-        .map_or(6, |g| g.arms[0].joints.len())
+    crate::whole_arm_gains::on_whole_arm_joints!(variant, predict_steady_on(variant))
 }
 
 fn predict_steady_on<const N: usize>(variant: &Variant) -> Result<Steady, RunError> {

@@ -292,11 +292,7 @@ impl Spectrum {
 /// [`spectrum`] of a spatial variant (`arms = "whole"`): the sampled loop of the law of
 /// dimension 6 on the whole arms, about the 6-D predictor's equilibrium of the goal.
 fn spatial_spectrum(variant: &Variant, period: f64) -> Result<Spectrum, RunError> {
-    if crate::spatial::whole_arm_joints(variant) == 7 {
-        spatial_spectrum_on::<7>(variant, period)
-    } else {
-        spatial_spectrum_on::<6>(variant, period)
-    }
+    crate::whole_arm_gains::on_whole_arm_joints!(variant, spatial_spectrum_on(variant, period))
 }
 
 fn spatial_spectrum_on<const N: usize>(

@@ -107,10 +107,10 @@ impl Variant {
         if variant.kind == RunKind::SpatialRegulation {
             // The laws of dimension 6 take their gains from the true cell at the start, built
             // for the arms' joint count.
-            let gains = match whole_arm_joints(&variant)? {
-                7 => whole_arm_gains_on::<7>(&variant)?,
-                _ => whole_arm_gains_on::<6>(&variant)?,
-            };
+            let gains = crate::whole_arm_gains::on_whole_arm_joints!(
+                &variant,
+                whole_arm_gains_on(&variant)
+            )?;
             variant.controller = variant.controller.clone().with_whole_arms(gains);
         }
         Ok(variant)
@@ -128,40 +128,6 @@ impl Variant {
             format!("variants (`{}`).{field}", self.spec.name),
             reason.into(),
         )
-    }
-}
-
-/// The revolute joints of each arm of `variant`'s cell (its slides are braked on the whole
-/// arms): the same count for both, one of [`crate::whole_arm_gains::WHOLE_ARM_JOINTS`].
-fn whole_arm_joints(variant: &Variant) -> Result<usize, InputError> {
-    let counts: Vec<usize> = (variant.cell.arms.iter())
-        .map(|a| {
-            (a.model.joints.iter())
-                .filter(|j| j.kind != robot::model::JointKind::Prismatic)
-                .count()
-        })
-        .collect();
-    let supported = crate::whole_arm_gains::WHOLE_ARM_JOINTS;
-    match counts.as_slice() {
-        [a, b] if a == b && supported.contains(a) => Ok(*a),
-        [a, b] if a == b => Err(variant.input_error(
-            "cell",
-            format!(
-                "its arms have {a} revolute joints; the whole-arm laws are built for {supported:?}"
-            ),
-        )),
-        [a, b] => Err(variant.input_error(
-            "cell",
-            format!(
-                "arm `{}` has {a} revolute joints, arm `{}` {b}: the whole-arm laws take two arms \
-                 of the same count (a cell of different arms runs the planar laws)",
-                variant.cell.arms[0].name, variant.cell.arms[1].name
-            ),
-        )),
-        _ => Err(variant.input_error(
-            "cell",
-            control::ControlError::ArmCount { arms: counts.len() }.to_string(),
-        )),
     }
 }
 

@@ -13,8 +13,45 @@ use crate::cell::Cell;
 use crate::controllers::{ArmJointGains, ResolvedController, WholeArmGains};
 
 /// The joint counts the whole-arm runs are built for: six (a SMART-3 S, a UR5), seven (a Panda,
-/// an xArm7). Each is a build of the laws at that size (`crate::spatial::SpatialSetup`'s `N`).
+/// an xArm7). Each is a build of the laws at that size (`crate::spatial::SpatialSetup`'s `N`),
+/// chosen by [`on_whole_arm_joints`].
 pub const WHOLE_ARM_JOINTS: &[usize] = &[6, 7];
+
+/// The revolute joints of each arm of `cell` (its slides are braked on the whole arms): the
+/// same count for both, one of [`WHOLE_ARM_JOINTS`]; else why not.
+pub fn whole_arm_joints(cell: &Cell) -> Result<usize, String> {
+    let counts: Vec<usize> = (cell.arms.iter())
+        .map(|a| control::spatial::revolute_joints(&a.model).count())
+        .collect();
+    match counts.as_slice() {
+        [a, b] if a == b && WHOLE_ARM_JOINTS.contains(a) => Ok(*a),
+        [a, b] if a == b => Err(format!(
+            "its arms have {a} revolute joints; the whole-arm laws are built for {WHOLE_ARM_JOINTS:?}"
+        )),
+        [a, b] => Err(format!(
+            "arm `{}` has {a} revolute joints, arm `{}` {b}: the whole-arm laws take two arms \
+             of the same count (a cell of different arms runs the planar laws)",
+            cell.arms[0].name, cell.arms[1].name
+        )),
+        _ => Err(ControlError::ArmCount { arms: counts.len() }.to_string()),
+    }
+}
+
+/// `$f::<N>($args…)` with `N` the whole-arm joint count of the variant `$variant`'s cell
+/// ([`whole_arm_joints`]; a cell it refuses is an input error at `cell`, returned by `?`): the
+/// one place that turns the count into a build of the laws.
+macro_rules! on_whole_arm_joints {
+    ($variant:expr, $f:ident($($arg:expr),*)) => {{
+        let variant: &$crate::Variant = $variant;
+        match $crate::whole_arm_gains::whole_arm_joints(&variant.cell)
+            .map_err(|e| variant.input_error("cell", e))?
+        {
+            7 => $f::<7>($($arg),*),
+            _ => $f::<6>($($arg),*),
+        }
+    }};
+}
+pub(crate) use on_whole_arm_joints;
 
 /// The operational-space orientation gains about the two axes out of the thesis' plane (W's `y`,
 /// `z`), as a fraction of the planar orientation gain (which stays about the plane's normal).
