@@ -153,7 +153,7 @@ impl Clik {
             poses: [Isometry3::identity(); 2],
             telemetry: Telemetry {
                 space: TelemetrySpace::Spatial,
-                dofs,
+                dofs: Telemetry::dofs_of(&dofs),
                 ..Telemetry::default()
             },
             arms,
@@ -295,7 +295,7 @@ impl Clik {
         }
         let t = &mut self.telemetry;
         t.task_error[..6].copy_from_slice(e_a.as_slice());
-        t.task_error[6..].copy_from_slice(e_r.as_slice());
+        t.task_error[6..12].copy_from_slice(e_r.as_slice());
         t.manipulability = manip;
         for i in 0..2 {
             self.q[i].axpy(self.params.period, &self.qd[i], 1.0);
@@ -306,13 +306,14 @@ impl Clik {
 
 impl Controller for Clik {
     fn dofs(&self) -> &[usize] {
-        &self.telemetry.dofs
+        &self.telemetry.dofs[..2]
     }
 
     /// A CLIK step, then the joint references `q` (integrated) and `q̇` for the axis loops.
     /// The servo errors `q_ref − q_measured` go to `Telemetry::joint_error`.
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
-        let dofs = self.telemetry.dofs;
+        let [n1, n2, ..] = self.telemetry.dofs;
+        let dofs = [n1, n2];
         for (i, &n) in dofs.iter().enumerate() {
             check_arm(m, i, n)?;
         }

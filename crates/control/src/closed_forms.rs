@@ -71,7 +71,7 @@ fn closed_form<const M: usize>(
         None => v,
         Some(fl) => {
             let a = SMatrix::<f64, M, M>::identity() + fl.kf;
-            fl.h_int_d + crate::linalg::solve(&a, &v).expect("I + K_f is positive definite")
+            fl.h_int_d() + crate::linalg::solve(&a, &v).expect("I + K_f is positive definite")
         }
     };
     Ok(ClosedForm {
@@ -145,7 +145,7 @@ pub fn virtual_stick_internal_wrench<const M: usize>(
         None => v,
         Some(fl) => {
             let a = SMatrix::<f64, M, M>::identity() + fl.kf;
-            fl.h_int_d + crate::linalg::solve(&a, &v).expect("I + K_f is positive definite")
+            fl.h_int_d() + crate::linalg::solve(&a, &v).expect("I + K_f is positive definite")
         }
     }
 }

@@ -8,7 +8,11 @@ use crate::error::ControlError;
 /// Most joints of one arm (the 7-axis robot).
 pub const MAX_JOINTS: usize = 7;
 
-/// A controller of the two-arm cell. `update` is deterministic and allocation-free once the
+/// Most arms of a cell a [`Telemetry`] reports (the laws take any number; the logs' fixed-size
+/// telemetry this many).
+pub const MAX_ARMS: usize = 4;
+
+/// A controller of the cell's arms. `update` is deterministic and allocation-free once the
 /// command has the right shape (see [`Controller::new_command`]).
 pub trait Controller {
     /// Free joints of each arm, in the order of the measurement.
@@ -38,6 +42,9 @@ pub enum TelemetrySpace {
     Spatial,
 }
 
+// The lengths below are those of two arms; a telemetry of `K` arms has `6 K` task-error and
+// `6 (K − 1)` internal-wrench entries ([`Telemetry::arms`]).
+
 impl TelemetrySpace {
     /// How many task-error entries are meaningful.
     pub fn task_error_len(self) -> usize {
@@ -56,35 +63,68 @@ impl TelemetrySpace {
     }
 }
 
-/// Per-tick quantities for the logs. Unused trailing entries stay zero; [`Telemetry::space`]
-/// says how many are meaningful.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Per-tick quantities for the logs, per arm for up to [`MAX_ARMS`] arms. Unused trailing
+/// entries stay zero; [`Telemetry::space`] and [`Telemetry::arms`] say how many are meaningful.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Telemetry {
     /// The space of the task errors and wrenches.
     pub space: TelemetrySpace,
     /// Simulated time of the measurement, s.
     pub time: f64,
     /// `e_t = [e_a; e_r]` (operational-space laws and CLIK; the joint-space laws report the
-    /// task error of their references too).
-    pub task_error: [f64; 12],
+    /// task error of their references too); for `K` arms `[e_a; e_r,2; …; e_r,K]`.
+    pub task_error: [f64; 6 * MAX_ARMS],
     /// Joint errors `q̃ = q_d − q` (joint-space laws) or servo errors `q_ref − q` (CLIK).
-    pub joint_error: [[f64; MAX_JOINTS]; 2],
-    pub dofs: [usize; 2],
-    /// Measured internal wrench `h_int = V† h` (compression negative), world/planar frame.
-    pub internal_wrench: [f64; 6],
+    pub joint_error: [[f64; MAX_JOINTS]; MAX_ARMS],
+    /// Joints of each arm; zero past the last arm.
+    pub dofs: [usize; MAX_ARMS],
+    /// Measured internal wrench `h_int = V† h` (compression negative), world/planar frame; for
+    /// `K` arms the 6(K − 1) components, arm 2's excess, then arm 3's, … ([`crate::grasp`]).
+    pub internal_wrench: [f64; 6 * (MAX_ARMS - 1)],
     /// Measured external wrench `h_ext = W h` at `C`.
     pub external_wrench: [f64; 6],
     /// Exact smallest singular value of each `J_i`.
-    pub sigma_min: [f64; 2],
+    pub sigma_min: [f64; MAX_ARMS],
     /// On-line estimates of the two smallest singular values `[σ̂_m, σ̂_{m−1}]` per arm (CLIK).
-    pub sigma_estimate: [[f64; 2]; 2],
+    pub sigma_estimate: [[f64; 2]; MAX_ARMS],
     /// Damping factor λ of (3.11) per arm (CLIK).
-    pub damping: [f64; 2],
+    pub damping: [f64; MAX_ARMS],
     /// Manipulability of the absolute position (CLIK), or of each arm's planar Jacobian
     /// product (regulation: `|det J_1| · |det J_2|`).
     pub manipulability: f64,
     /// F/T saturation flags of the measurement.
-    pub wrench_saturated: [bool; 2],
+    pub wrench_saturated: [bool; MAX_ARMS],
+}
+
+impl Default for Telemetry {
+    fn default() -> Self {
+        Self {
+            space: TelemetrySpace::default(),
+            time: 0.0,
+            task_error: [0.0; 6 * MAX_ARMS],
+            joint_error: [[0.0; MAX_JOINTS]; MAX_ARMS],
+            dofs: [0; MAX_ARMS],
+            internal_wrench: [0.0; 6 * (MAX_ARMS - 1)],
+            external_wrench: [0.0; 6],
+            sigma_min: [0.0; MAX_ARMS],
+            sigma_estimate: [[0.0; 2]; MAX_ARMS],
+            damping: [0.0; MAX_ARMS],
+            manipulability: 0.0,
+            wrench_saturated: [false; MAX_ARMS],
+        }
+    }
+}
+
+impl Telemetry {
+    /// [`Telemetry::dofs`] of arms of `dofs` joints (at most [`MAX_ARMS`] of them).
+    pub fn dofs_of(dofs: &[usize]) -> [usize; MAX_ARMS] {
+        std::array::from_fn(|k| dofs.get(k).copied().unwrap_or(0))
+    }
+
+    /// The arms it reports: those with joints.
+    pub fn arms(&self) -> usize {
+        self.dofs.iter().take_while(|&&n| n > 0).count()
+    }
 }
 
 /// Writes `values` into the command of `arm` as torques (reusing its buffer).

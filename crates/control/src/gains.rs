@@ -75,8 +75,8 @@ fn asymmetry<const M: usize>(k: &SMatrix<f64, M, M>) -> f64 {
 /// Both arms' (or both task blocks') `K_p` and `K_d` positive definite, and α in [0, 1]: what
 /// every filtered PD law checks of its gains.
 pub fn check_filtered_pd<const M: usize>(
-    kp: &crate::grasp::BlockPair<M, M>,
-    kd: &crate::grasp::BlockPair<M, M>,
+    kp: &[SMatrix<f64, M, M>],
+    kd: &[SMatrix<f64, M, M>],
     alpha: f64,
 ) -> Result<(), ControlError> {
     for k in kp {

@@ -14,7 +14,7 @@ use nalgebra::SMatrix;
 
 use crate::error::ControlError;
 use crate::gains::check_filtered_pd;
-use crate::grasp::{BlockPair, Pair};
+use crate::grasp::{Arms, BlockArms, BlockPair};
 use crate::redundancy::Redundancy;
 use crate::regulation::{
     InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, resize,
@@ -22,17 +22,18 @@ use crate::regulation::{
 };
 
 /// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set), in a
-/// wrench space of dimension `M` on arms of `N ≥ M` joints.
+/// wrench space of dimension `M` on `K` arms (two by default) of `N ≥ M` joints; for `K` arms
+/// the filter `W†W + α V V†` and the loop of `K` arms ([`crate::grasp`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KinetostaticFiltering<const M: usize, const N: usize = M> {
+pub struct KinetostaticFiltering<const M: usize, const N: usize = M, const K: usize = 2> {
     /// `K_p` per arm (symmetric positive definite).
-    pub kp: BlockPair<N, N>,
+    pub kp: BlockArms<N, N, K>,
     /// `K_d` per arm (symmetric positive definite).
-    pub kd: BlockPair<N, N>,
+    pub kd: BlockArms<N, N, K>,
     /// Filtering constant α ∈ [0, 1]: 1 is (4.1), 0 removes the internal part entirely.
     pub alpha: f64,
     /// The internal-force loop of (4.26), if any.
-    pub force_loop: Option<InternalForceLoop<M>>,
+    pub force_loop: Option<InternalForceLoop<M, K>>,
     /// For `N > M`: whether the posture term `Nᵀ K_p q̃` is applied (without it the arms'
     /// self-motion has no stiffness; kept as a switch to show what it changes). No effect for
     /// `N = M`, where `Nᵀ = 0`.
@@ -42,10 +43,10 @@ pub struct KinetostaticFiltering<const M: usize, const N: usize = M> {
 /// What the proportional action gives at one configuration: the end-effector wrenches
 /// `J⁻ᵀ K_p q̃` (or `J̄ᵀ K_p q̃`), the `σ_min(J_i)` checked, and for `N > M` the posture torques
 /// `Nᵀ K_p q̃`.
-struct Proportional<const M: usize, const N: usize> {
-    wrench: Pair<M>,
-    sigma: [f64; 2],
-    posture: Option<Pair<N>>,
+struct Proportional<const M: usize, const N: usize, const K: usize> {
+    wrench: Arms<M, K>,
+    sigma: [f64; K],
+    posture: Option<Arms<N, K>>,
 }
 
 impl<const M: usize> KinetostaticFiltering<M> {
@@ -55,12 +56,12 @@ impl<const M: usize> KinetostaticFiltering<M> {
     }
 }
 
-impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
-    /// The law (4.5) on arms of `N ≥ M` joints (the posture term on); rejects
+impl<const M: usize, const N: usize, const K: usize> KinetostaticFiltering<M, N, K> {
+    /// The law (4.5) on `K` arms of `N ≥ M` joints (the posture term on); rejects
     /// non-positive-definite gains and α outside [0, 1].
     pub fn on_arms(
-        kp: BlockPair<N, N>,
-        kd: BlockPair<N, N>,
+        kp: BlockArms<N, N, K>,
+        kd: BlockArms<N, N, K>,
         alpha: f64,
     ) -> Result<Self, ControlError> {
         check_filtered_pd(&kp, &kd, alpha)?;
@@ -74,7 +75,7 @@ impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
     }
 
     /// Adds the internal-force loop, eq. (4.26).
-    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M>) -> Self {
+    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M, K>) -> Self {
         self.force_loop = Some(force_loop);
         self
     }
@@ -90,24 +91,24 @@ impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
     /// a `J_i` is singular.
     pub fn proportional_wrench(
         &self,
-        s: &RegulationInputs<M, N>,
-        q_d: &Pair<N>,
-    ) -> Result<Pair<M>, ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        q_d: &Arms<N, K>,
+    ) -> Result<Arms<M, K>, ControlError> {
         self.proportional(s, q_d).map(|p| p.wrench)
     }
 
     fn proportional(
         &self,
-        s: &RegulationInputs<M, N>,
-        q_d: &Pair<N>,
-    ) -> Result<Proportional<M, N>, ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        q_d: &Arms<N, K>,
+    ) -> Result<Proportional<M, N, K>, ControlError> {
         let mut out = Proportional {
-            wrench: [nalgebra::SVector::zeros(); 2],
-            sigma: [0.0; 2],
+            wrench: [nalgebra::SVector::zeros(); K],
+            sigma: [0.0; K],
             posture: None,
         };
         if N == M {
-            for i in 0..2 {
+            for i in 0..K {
                 let kq = self.kp[i] * (q_d[i] - s.q[i]);
                 (out.wrench[i], out.sigma[i]) = solve_transpose_sigma(
                     i,
@@ -119,7 +120,7 @@ impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
             return Ok(out);
         }
         let maps = Redundancy::of_arms(s)?;
-        let mut posture = [nalgebra::SVector::zeros(); 2];
+        let mut posture = [nalgebra::SVector::zeros(); K];
         for (i, r) in maps.iter().enumerate() {
             let kq = self.kp[i] * (q_d[i] - s.q[i]);
             out.wrench[i] = r.wrench(&kq);
@@ -134,27 +135,25 @@ impl<const M: usize, const N: usize> KinetostaticFiltering<M, N> {
     /// singular, since the law needs `J⁻ᵀ`.
     pub fn torque(
         &self,
-        s: &RegulationInputs<M, N>,
-        q_d: &Pair<N>,
-    ) -> Result<Pair<N>, ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        q_d: &Arms<N, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         self.torque_sigma(s, q_d).map(|(tau, _)| tau)
     }
 
     /// [`Self::torque`] and the `σ_min(J_i)` the law checked on the way (for a telemetry).
     pub fn torque_sigma(
         &self,
-        s: &RegulationInputs<M, N>,
-        q_d: &Pair<N>,
-    ) -> Result<(Pair<N>, [f64; 2]), ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        q_d: &Arms<N, K>,
+    ) -> Result<(Arms<N, K>, [f64; K]), ControlError> {
         let p = self.proportional(s, q_d)?;
         let x = filtered_wrenches(s, self.alpha, &p.wrench, self.force_loop.as_ref());
-        let mut extra = [
-            s.gravity[0] - self.kd[0] * s.qd[0],
-            s.gravity[1] - self.kd[1] * s.qd[1],
-        ];
+        let mut extra: Arms<N, K> = std::array::from_fn(|i| s.gravity[i] - self.kd[i] * s.qd[i]);
         if let Some(posture) = p.posture {
-            extra[0] += posture[0];
-            extra[1] += posture[1];
+            for (e, p) in extra.iter_mut().zip(&posture) {
+                *e += p;
+            }
         }
         Ok((map_to_joints(&s.jacobian, &x, &extra), p.sigma))
     }

@@ -199,7 +199,7 @@ impl<L: PlanarScheme + Clone> PlanarRegulator<L> {
         let object_gravity = cell.object_gravity(object_mass_estimate);
         let telemetry = Telemetry {
             space: TelemetrySpace::Planar,
-            dofs: [3, 3],
+            dofs: Telemetry::dofs_of(&[3, 3]),
             ..Telemetry::default()
         };
         let model = Box::new(ModelTerms {

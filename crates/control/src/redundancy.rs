@@ -81,17 +81,24 @@ impl<const M: usize, const N: usize> Redundancy<M, N> {
         })
     }
 
-    /// The maps of both arms of `s`, whose inputs must carry the mass matrices (arms of
+    /// The maps of every arm of `s`, whose inputs must carry the mass matrices (arms of
     /// `N > M` joints, [`RegulationInputs::mass`]).
-    pub fn of_arms(s: &RegulationInputs<M, N>) -> Result<[Self; 2], ControlError> {
+    pub fn of_arms<const K: usize>(
+        s: &RegulationInputs<M, N, K>,
+    ) -> Result<[Self; K], ControlError> {
         let mass = s.mass.as_ref().ok_or(ControlError::BadParameter {
             name: "mass matrices of a redundant arm's inputs",
             value: f64::NAN,
         })?;
-        Ok([
-            Self::at(0, &s.q[0], &s.jacobian[0], &mass[0])?,
-            Self::at(1, &s.q[1], &s.jacobian[1], &mass[1])?,
-        ])
+        let mut out = [Self {
+            jbar_t: SMatrix::zeros(),
+            null_t: SMatrix::zeros(),
+            sigma_min: 0.0,
+        }; K];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = Self::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;
+        }
+        Ok(out)
     }
 
     /// `J̄ᵀ τ`: the end-effector wrench of the joint torque `tau` (for (4.5): `tau = K_p q̃`).

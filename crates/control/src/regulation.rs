@@ -8,52 +8,52 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::error::ControlError;
-use crate::grasp::{BlockPair, GraspMaps, Pair};
+use crate::grasp::{Arms, BlockArms, GraspMaps};
 
 /// A Jacobian whose smallest singular value is below this is treated as singular where a law
 /// needs `J⁻¹` (units of the Jacobian: m/rad and 1 in the planar case).
 pub const SINGULAR_TOLERANCE: f64 = 1e-6;
 
-/// The state of both arms, as a regulation law uses it, in a wrench space of dimension `M` with
-/// `N` joints per arm. Jacobians and wrenches are world-aligned (planar frame in the planar
-/// case), linear rows first.
+/// The state of the `K` arms (two by default), as a regulation law uses it, in a wrench space
+/// of dimension `M` with `N` joints per arm. Jacobians and wrenches are world-aligned (planar
+/// frame in the planar case), linear rows first.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RegulationInputs<const M: usize, const N: usize = M> {
+pub struct RegulationInputs<const M: usize, const N: usize = M, const K: usize = 2> {
     /// Joint positions `q_i`.
-    pub q: Pair<N>,
+    pub q: Arms<N, K>,
     /// Joint velocities `q̇_i`.
-    pub qd: Pair<N>,
+    pub qd: Arms<N, K>,
     /// Geometric Jacobians `J_i` (M×N) of the end-effector frames.
-    pub jacobian: BlockPair<M, N>,
+    pub jacobian: BlockArms<M, N, K>,
     /// The controller's estimate `ĝ_i(q_i)` of the arm gravity torques.
-    pub gravity: Pair<N>,
+    pub gravity: Arms<N, K>,
     /// The controller's joint-space mass matrices `M_i(q_i)`, given where a law needs them:
     /// arms of more joints than `M` ([`crate::redundancy`]); `None` for square arms.
-    pub mass: Option<BlockPair<N, N>>,
+    pub mass: Option<BlockArms<N, N, K>>,
     /// Grasp maps at the current configuration.
-    pub grasp: GraspMaps<M>,
+    pub grasp: GraspMaps<M, K>,
     /// The controller's estimate `ĝ_e = [−m̂_e g; 0]` of the object gravity wrench at `C`.
     pub object_gravity: SVector<f64, M>,
     /// Measured wrenches `h_i` the end effectors exert on the object (about the EE origins).
-    pub wrench: Pair<M>,
+    pub wrench: Arms<M, K>,
 }
 
-impl<const M: usize, const N: usize> RegulationInputs<M, N> {
+impl<const M: usize, const N: usize, const K: usize> RegulationInputs<M, N, K> {
     /// All zero, identity Jacobians, grasp at the virtual sticks.
     pub fn zeros() -> Self {
         let id = SMatrix::<f64, M, M>::identity();
         Self {
-            q: [SVector::zeros(); 2],
-            qd: [SVector::zeros(); 2],
-            jacobian: [SMatrix::identity(); 2],
-            gravity: [SVector::zeros(); 2],
+            q: [SVector::zeros(); K],
+            qd: [SVector::zeros(); K],
+            jacobian: [SMatrix::identity(); K],
+            gravity: [SVector::zeros(); K],
             mass: None,
             grasp: GraspMaps {
-                w: [id; 2],
-                w_inv: [id; 2],
+                w: [id; K],
+                w_inv: [id; K],
             },
             object_gravity: SVector::zeros(),
-            wrench: [SVector::zeros(); 2],
+            wrench: [SVector::zeros(); K],
         }
     }
 }
@@ -123,65 +123,95 @@ fn solve_checked<const M: usize>(
 ///
 /// In (5.46) the term is `J_tᵀ Φᵀ Σ̄ (h_o,d + K_f (h_o,d − h_o))`, which by (5.48) equals
 /// `Jᵀ V (h_int,d + K_f,int (h_int,d − h_int))`: the same term, so one struct serves both.
+///
+/// For `K` arms the loop acts on all 6(K − 1) internal components, the excesses of arms
+/// 2 … K ([`GraspMaps::excess`]), with the same block `K_f` on each (`K_f,int =
+/// blockdiag(K_f, …, K_f)`: the thesis' `3.5 I` is isotropic).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InternalForceLoop<const M: usize> {
+pub struct InternalForceLoop<const M: usize, const K: usize = 2> {
     /// `K_f` (symmetric positive semi-definite; the thesis uses `3.5 I`).
     pub kf: SMatrix<f64, M, M>,
-    /// Desired internal wrench `h_int,d` (compression negative).
-    pub h_int_d: SVector<f64, M>,
+    /// Desired internal wrench `h_int,d` as each arm's desired excess (compression negative;
+    /// they sum to zero): for two arms `[−h_int,d, h_int,d]`.
+    pub h_int_d: Arms<M, K>,
 }
 
 impl<const M: usize> InternalForceLoop<M> {
-    /// Checks `K_f` (no negative eigenvalue) and `h_int,d` (finite).
+    /// The loop of two arms toward `h_int_d`; checks `K_f` (no negative eigenvalue) and
+    /// `h_int,d` (finite).
     pub fn new(kf: SMatrix<f64, M, M>, h_int_d: SVector<f64, M>) -> Result<Self, ControlError> {
+        Self::on_arms(kf, [-h_int_d, h_int_d])
+    }
+}
+
+impl<const M: usize, const K: usize> InternalForceLoop<M, K> {
+    /// The loop of `K` arms toward the desired excesses of arms 2 … K, `h_int_d[1..]`
+    /// (`h_int_d[0]` is not read: arm 1's is minus their sum); checks `K_f` and `h_int,d`.
+    pub fn on_arms(kf: SMatrix<f64, M, M>, mut h_int_d: Arms<M, K>) -> Result<Self, ControlError> {
         crate::gains::check_force_gain(&kf)?;
-        if h_int_d.iter().any(|x| !x.is_finite()) {
+        if h_int_d[1..]
+            .iter()
+            .flat_map(|h| h.iter())
+            .any(|x| !x.is_finite())
+        {
             return Err(ControlError::BadParameter {
                 name: "h_int_d",
                 value: f64::NAN,
             });
         }
+        if K > 2 {
+            h_int_d[0] = -h_int_d[1..].iter().fold(SVector::zeros(), |s, h| s + h);
+        }
         Ok(Self { kf, h_int_d })
     }
 
+    /// The desired internal wrench of two arms, `h_int,d`.
+    pub fn h_int_d(&self) -> SVector<f64, M> {
+        self.h_int_d[1]
+    }
+
     /// `V [h_int,d + K_f (h_int,d − V† h)]`.
-    pub fn wrench(&self, grasp: &GraspMaps<M>, measured: &Pair<M>) -> Pair<M> {
-        let h_int = grasp.internal(measured);
-        grasp.spread_internal(&(self.h_int_d + self.kf * (self.h_int_d - h_int)))
+    pub fn wrench(&self, grasp: &GraspMaps<M, K>, measured: &Arms<M, K>) -> Arms<M, K> {
+        let e = grasp.excess(measured);
+        let d = &self.h_int_d;
+        // Arm 1's entry is not read by the spread.
+        grasp.spread_excess(&std::array::from_fn(|k| match k {
+            0 => SVector::zeros(),
+            _ => d[k] + self.kf * (d[k] - e[k]),
+        }))
     }
 }
 
 /// The end-effector wrenches both filtered laws command before damping and gravity: the
 /// kinetostatic filter of the proportional wrenches `y`, `(W†W + α V V†) y`, the external share
 /// of the object's estimated weight `W† ĝ_e`, and the internal-force loop when there is one.
-pub(crate) fn filtered_wrenches<const M: usize, const N: usize>(
-    s: &RegulationInputs<M, N>,
+pub(crate) fn filtered_wrenches<const M: usize, const N: usize, const K: usize>(
+    s: &RegulationInputs<M, N, K>,
     alpha: f64,
-    y: &Pair<M>,
-    force_loop: Option<&InternalForceLoop<M>>,
-) -> Pair<M> {
+    y: &Arms<M, K>,
+    force_loop: Option<&InternalForceLoop<M, K>>,
+) -> Arms<M, K> {
     let mut x = s.grasp.filter(alpha, y);
     let share = s.grasp.share_external(&s.object_gravity);
-    x[0] += share[0];
-    x[1] += share[1];
+    for (x, share) in x.iter_mut().zip(&share) {
+        *x += share;
+    }
     if let Some(fl) = force_loop {
         let f = fl.wrench(&s.grasp, &s.wrench);
-        x[0] += f[0];
-        x[1] += f[1];
+        for (x, f) in x.iter_mut().zip(&f) {
+            *x += f;
+        }
     }
     x
 }
 
-/// `τ_i = J_iᵀ x_i + extra_i` for both arms.
-pub(crate) fn map_to_joints<const M: usize, const N: usize>(
-    jacobian: &BlockPair<M, N>,
-    x: &Pair<M>,
-    extra: &Pair<N>,
-) -> Pair<N> {
-    [
-        jacobian[0].tr_mul(&x[0]) + extra[0],
-        jacobian[1].tr_mul(&x[1]) + extra[1],
-    ]
+/// `τ_i = J_iᵀ x_i + extra_i` for every arm.
+pub(crate) fn map_to_joints<const M: usize, const N: usize, const K: usize>(
+    jacobian: &BlockArms<M, N, K>,
+    x: &Arms<M, K>,
+    extra: &Arms<N, K>,
+) -> Arms<N, K> {
+    std::array::from_fn(|i| jacobian[i].tr_mul(&x[i]) + extra[i])
 }
 
 /// `J` as the square matrix it is when `N = M` (an exact copy; the laws' `N = M` branch).

@@ -18,7 +18,6 @@
 //! joints 1, 4, 6 braked — while on the whole arms joints 1, 4, 6 get torques of their own
 //! (`crates/control/tests/spatial.rs`).
 
-use cooperative::Grasp;
 use cooperative::absolute_pose::absolute_orientation;
 use cooperative::orientation_error::quaternion_error_shortest;
 use nalgebra::{Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
@@ -26,7 +25,7 @@ use robot::model::JointKind;
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity, lock_joints};
 
 use crate::error::ControlError;
-use crate::grasp::{BlockPair, GraspMaps, Pair};
+use crate::grasp::{Arms, BlockArms, GraspMaps};
 use crate::planar::GRAVITY_W;
 use crate::regulation::{RegulationInputs, full_rank, resize, singular, solve_jacobian, square};
 
@@ -47,17 +46,18 @@ pub struct SpatialArmModel {
     pub ee: usize,
 }
 
-/// The two arms of the cell on all their revolute joints, `N` each (6 for the thesis' cell).
+/// The `K` arms of the cell (two by default) on all their revolute joints, `N` each (6 for the
+/// thesis' cell).
 #[derive(Debug, Clone)]
-pub struct SpatialCell<const N: usize = 6> {
-    pub arms: [SpatialArmModel; 2],
+pub struct SpatialCell<const N: usize = 6, const K: usize = 2> {
+    pub arms: [SpatialArmModel; K],
     /// Gravity acceleration in W.
     pub gravity: Vector3<f64>,
     /// The full models' indices of each arm's `N` joints.
-    pub joints: [[usize; N]; 2],
+    pub joints: [[usize; N]; K],
     /// Where the planar cell's free joints (the SMART-3 S' 2, 3, 5: not braked in the planar
     /// set-up) sit among the `N`.
-    pub planar_joints: [[usize; 3]; 2],
+    pub planar_joints: [[usize; 3]; K],
 }
 
 /// The joints of `model` a spatial cell keeps, in chain order: every joint but the prismatic
@@ -69,61 +69,68 @@ pub fn revolute_joints(model: &Model) -> impl Iterator<Item = usize> + '_ {
 /// Scratch buffers of [`SpatialCell::kinematics`].
 #[derive(Debug, Clone)]
 pub struct SpatialWorkspace {
-    ws: [Workspace; 2],
-    j: [Matrix6xX<f64>; 2],
+    ws: Vec<Workspace>,
+    j: Vec<Matrix6xX<f64>>,
 }
 
-/// Kinematics and gravity of both arms at one configuration.
+/// Kinematics and gravity of the `K` arms at one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialKinematics<const N: usize = 6> {
+pub struct SpatialKinematics<const N: usize = 6, const K: usize = 2> {
     /// End-effector poses in W.
-    pub pose: [Isometry3<f64>; 2],
+    pub pose: [Isometry3<f64>; K],
     /// Geometric Jacobians (6×N) of the end-effector frames, world-aligned, linear rows first.
-    pub jacobian: BlockPair<6, N>,
+    pub jacobian: BlockArms<6, N, K>,
     /// Gravity torques `g_i(q_i)` of the cell's models.
-    pub gravity: Pair<N>,
+    pub gravity: Arms<N, K>,
     /// Joint-space mass matrices `M_i(q_i)` (rotor inertias included) for redundant arms
     /// (`N > 6`), which their laws need; `None` for six joints.
-    pub mass: Option<BlockPair<N, N>>,
+    pub mass: Option<BlockArms<N, N, K>>,
 }
 
-impl<const N: usize> SpatialKinematics<N> {
+impl<const N: usize, const K: usize> SpatialKinematics<N, K> {
     pub fn zeros() -> Self {
         Self {
-            pose: [Isometry3::identity(); 2],
-            jacobian: [SMatrix::identity(); 2],
-            gravity: [SVector::zeros(); 2],
+            pose: [Isometry3::identity(); K],
+            jacobian: [SMatrix::identity(); K],
+            gravity: [SVector::zeros(); K],
             mass: None,
         }
     }
 }
 
-impl<const N: usize> SpatialCell<N> {
+impl<const N: usize, const K: usize> SpatialCell<N, K> {
     /// The spatial cell of `cell`: its full models and base poses, with the braked prismatic
-    /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint free.
+    /// joints (the 7-axis arm's slide) held at their braked values and every revolute joint
+    /// free. The cell must have `K` arms.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
-        let [a1, a2] = crate::error::two_arms(&cell.arms)?;
+        let arms: &[cell::ArmSetup; K] =
+            cell.arms
+                .as_slice()
+                .try_into()
+                .map_err(|_| ControlError::ArmCount {
+                    arms: cell.arms.len(),
+                })?;
         Self::new(
-            [&a1.model, &a2.model],
-            [a1.base, a2.base],
-            [a1.braked.as_slice(), a2.braked.as_slice()],
-            [a1.ee_frame, a2.ee_frame],
+            arms.each_ref().map(|a| &a.model),
+            arms.each_ref().map(|a| a.base),
+            arms.each_ref().map(|a| a.braked.as_slice()),
+            arms.each_ref().map(|a| a.ee_frame),
         )
     }
 
-    /// A spatial cell from two full models, their base poses in W, the braked joints (of which
+    /// A spatial cell from `K` full models, their base poses in W, the braked joints (of which
     /// the prismatic ones are held) and the end-effector frames (indices in the full models).
     /// Each arm must be left with `N` joints, six or more.
     pub fn new(
-        full: [&Model; 2],
-        bases: [Isometry3<f64>; 2],
-        brakes: [&[(usize, f64)]; 2],
-        ee_frames: [usize; 2],
+        full: [&Model; K],
+        bases: [Isometry3<f64>; K],
+        brakes: [&[(usize, f64)]; K],
+        ee_frames: [usize; K],
     ) -> Result<Self, ControlError> {
-        let mut arms = Vec::with_capacity(2);
-        let mut joints = [[0; N]; 2];
-        let mut planar_joints = [[0; 3]; 2];
-        for i in 0..2 {
+        let mut arms = Vec::with_capacity(K);
+        let mut joints = [[0; N]; K];
+        let mut planar_joints = [[0; 3]; K];
+        for i in 0..K {
             let kept: Vec<usize> = revolute_joints(full[i]).collect();
             let free: Vec<usize> = (0..kept.len())
                 .filter(|&s| brakes[i].iter().all(|b| b.0 != kept[s]))
@@ -167,7 +174,7 @@ impl<const N: usize> SpatialCell<N> {
             });
         }
         Ok(Self {
-            arms: arms.try_into().expect("two arms"),
+            arms: arms.try_into().expect("K arms"),
             gravity: GRAVITY_W,
             joints,
             planar_joints,
@@ -186,14 +193,14 @@ impl<const N: usize> SpatialCell<N> {
     }
 
     /// The `N` joints of each arm out of the full models' joint positions `q_full`.
-    pub fn from_full(&self, q_full: &[Vec<f64>]) -> Pair<N> {
-        [0, 1].map(|i| SVector::<f64, N>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
+    pub fn from_full(&self, q_full: &[Vec<f64>]) -> Arms<N, K> {
+        std::array::from_fn(|i| SVector::<f64, N>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
     }
 
     /// `q` with the planar joints set to `q_planar` (joints 2, 3, 5 of the planar cell).
-    pub fn with_planar(&self, q: &Pair<N>, q_planar: &Pair<3>) -> Pair<N> {
+    pub fn with_planar(&self, q: &Arms<N, K>, q_planar: &Arms<3, K>) -> Arms<N, K> {
         let mut out = *q;
-        for i in 0..2 {
+        for i in 0..K {
             for (p, &s) in self.planar_joints[i].iter().enumerate() {
                 out[i][s] = q_planar[i][p];
             }
@@ -204,11 +211,8 @@ impl<const N: usize> SpatialCell<N> {
     /// Scratch buffers for this cell.
     pub fn workspace(&self) -> SpatialWorkspace {
         SpatialWorkspace {
-            ws: [
-                Workspace::new(&self.arms[0].model),
-                Workspace::new(&self.arms[1].model),
-            ],
-            j: [Matrix6xX::zeros(N), Matrix6xX::zeros(N)],
+            ws: self.arms.iter().map(|a| Workspace::new(&a.model)).collect(),
+            j: vec![Matrix6xX::zeros(N); K],
         }
     }
 
@@ -217,11 +221,11 @@ impl<const N: usize> SpatialCell<N> {
     pub fn kinematics(
         &self,
         ws: &mut SpatialWorkspace,
-        q: &Pair<N>,
-        out: &mut SpatialKinematics<N>,
+        q: &Arms<N, K>,
+        out: &mut SpatialKinematics<N, K>,
     ) {
-        let mut mass = [SMatrix::<f64, N, N>::zeros(); 2];
-        for i in 0..2 {
+        let mut mass = [SMatrix::<f64, N, N>::zeros(); K];
+        for i in 0..K {
             let arm = &self.arms[i];
             let qi = q[i].as_slice();
             forward_kinematics(&arm.model, &mut ws.ws[i], qi);
@@ -256,17 +260,17 @@ impl<const N: usize> SpatialCell<N> {
     pub fn inverse_kinematics(
         &self,
         ws: &mut SpatialWorkspace,
-        target: &[Isometry3<f64>; 2],
-        q0: &Pair<N>,
-        q_n: &Pair<N>,
-    ) -> Result<Pair<N>, ControlError> {
+        target: &[Isometry3<f64>; K],
+        q0: &Arms<N, K>,
+        q_n: &Arms<N, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         let mut q = *q0;
-        let mut kin = SpatialKinematics::<N>::zeros();
+        let mut kin = SpatialKinematics::<N, K>::zeros();
         let mut last = f64::INFINITY;
         for _ in 0..IK_ITERATIONS {
             self.kinematics(ws, &q, &mut kin);
             let mut residual: f64 = 0.0;
-            for i in 0..2 {
+            for i in 0..K {
                 let e = pose_error(&kin.pose[i], &target[i]);
                 let mut size = e.amax();
                 // Six joints: no step once at the target (nor its singularity check).
@@ -337,88 +341,101 @@ pub fn pose_error(x: &Isometry3<f64>, x_d: &Isometry3<f64>) -> Vector6<f64> {
     Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
 }
 
-/// Where the virtual sticks point.
+/// Where the virtual sticks point, for `K` arms (two by default).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Sticks {
-    /// At the midpoint of the end-effector origins at every instant, `r_i = ∓½ p_r`
-    /// (the planar regulators' default, [`crate::planar::PlanarGrasp::Midpoint`]).
+pub enum Sticks<const K: usize = 2> {
+    /// At the centroid of the end-effector origins at every instant (for two arms their
+    /// midpoint, `r_i = ∓½ p_r`: the planar regulators' default,
+    /// [`crate::planar::PlanarGrasp::Midpoint`]).
     Midpoint,
     /// Fixed in the end-effector frames: their EE-frame vectors `s_i`, from EE `i` to `C`.
-    Fixed([Vector3<f64>; 2]),
+    Fixed([Vector3<f64>; K]),
 }
 
 /// The grasp of the spatial laws: the virtual sticks, and the grasp frames — the rotations
 /// `S_i` that turn each end-effector frame into the object's orientation it implies
-/// (`R̄_i = R_i S_i`, equal for both arms while the grasp is rigid).
+/// (`R̄_i = R_i S_i`, equal for all arms while the grasp is rigid).
 ///
 /// ⚠ Why grasp frames: the absolute orientation (2.27), `R_a = R_1 Rot(k_r, ϑ_r/2)`, is
 /// singular at `ϑ_r = π`, where the axis of the half rotation flips — and the cell's start has
 /// the end effectors facing each other, `ϑ_r = π`. Referred to the grasp frames the relative
 /// orientation at rest is `I`, far from the singularity, and the errors are unchanged where
-/// both are defined (in the plane: `ϑ̄_i = ϑ_i + const`).
+/// both are defined (in the plane: `ϑ̄_i = ϑ_i + const`). For `K` arms facing a centre the
+/// same holds for every pair, and the geodesic mean of the `R̄_i` is well defined.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialGrasp {
-    pub sticks: Sticks,
-    pub frames: [UnitQuaternion<f64>; 2],
+pub struct SpatialGrasp<const K: usize = 2> {
+    pub sticks: Sticks<K>,
+    pub frames: [UnitQuaternion<f64>; K],
 }
 
-impl SpatialGrasp {
-    /// Midpoint sticks, and grasp frames at EE 1's orientation of `kin` (`S_1 = I`,
-    /// `S_2 = R_2ᵀ R_1`).
-    pub fn midpoint<const N: usize>(kin: &SpatialKinematics<N>) -> Self {
+impl<const K: usize> SpatialGrasp<K> {
+    /// Midpoint (centroid) sticks, and grasp frames at EE 1's orientation of `kin`
+    /// (`S_1 = I`, `S_i = R_iᵀ R_1`).
+    pub fn midpoint<const N: usize>(kin: &SpatialKinematics<N, K>) -> Self {
         Self {
             sticks: Sticks::Midpoint,
-            frames: [
-                UnitQuaternion::identity(),
-                kin.pose[1].rotation.inverse() * kin.pose[0].rotation,
-            ],
+            frames: std::array::from_fn(|i| match i {
+                0 => UnitQuaternion::identity(),
+                _ => kin.pose[i].rotation.inverse() * kin.pose[0].rotation,
+            }),
         }
     }
 
-    /// Sticks fixed in the EE frames with their tips at the midpoint of the EE origins of
+    /// Sticks fixed in the EE frames with their tips at the centroid of the EE origins of
     /// `kin`, and the grasp frames of [`Self::midpoint`].
-    pub fn sticks_to_midpoint<const N: usize>(kin: &SpatialKinematics<N>) -> Self {
-        let c = (kin.pose[0].translation.vector + kin.pose[1].translation.vector) * 0.5;
+    pub fn sticks_to_midpoint<const N: usize>(kin: &SpatialKinematics<N, K>) -> Self {
+        let c = centroid(&kin.pose);
         Self {
-            sticks: Sticks::Fixed(
-                [0, 1]
-                    .map(|i| kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)),
-            ),
+            sticks: Sticks::Fixed(std::array::from_fn(|i| {
+                kin.pose[i].rotation.inverse() * (c - kin.pose[i].translation.vector)
+            })),
             ..Self::midpoint(kin)
         }
     }
 
     /// `r_i`, from `C` to EE `i` (W), at `kin`.
-    pub fn vectors<const N: usize>(&self, kin: &SpatialKinematics<N>) -> [Vector3<f64>; 2] {
+    pub fn vectors<const N: usize>(&self, kin: &SpatialKinematics<N, K>) -> [Vector3<f64>; K] {
         match &self.sticks {
-            Sticks::Midpoint => {
+            Sticks::Midpoint if K == 2 => {
                 let half = (kin.pose[1].translation.vector - kin.pose[0].translation.vector) * 0.5;
-                [-half, half]
+                std::array::from_fn(|i| if i == 0 { -half } else { half })
             }
-            Sticks::Fixed(s) => [0, 1].map(|i| -(kin.pose[i].rotation * s[i])),
+            Sticks::Midpoint => {
+                let c = centroid(&kin.pose);
+                std::array::from_fn(|i| kin.pose[i].translation.vector - c)
+            }
+            Sticks::Fixed(s) => std::array::from_fn(|i| -(kin.pose[i].rotation * s[i])),
         }
     }
 
     /// Grasp maps at `kin`, eqs. (2.9)–(2.15).
-    pub fn maps<const N: usize>(&self, kin: &SpatialKinematics<N>) -> GraspMaps<6> {
-        let [r1, r2] = self.vectors(kin);
-        GraspMaps::spatial(&Grasp::new(r1, r2))
+    pub fn maps<const N: usize>(&self, kin: &SpatialKinematics<N, K>) -> GraspMaps<6, K> {
+        GraspMaps::of_vectors(&self.vectors(kin))
     }
+}
+
+/// The centroid of the origins of `x` (W): for two, their midpoint `½ (p_1 + p_2)`.
+fn centroid<const K: usize>(x: &[Isometry3<f64>; K]) -> Vector3<f64> {
+    let mut sum = x[0].translation.vector;
+    for x in &x[1..] {
+        sum += x.translation.vector;
+    }
+    sum / K as f64
 }
 
 /// What a regulation law of dimension 6 reads at `(q, q̇)` with measured wrenches `wrench`
 /// (W, about the EE origins): the kinematics `kin` of `q`, the grasp `grasp`, and the
 /// controller's object-mass estimate `object_mass` (`ĝ_e = [−m̂_e g; 0]` at `C`: it holds the
 /// weight up, as [`crate::planar::PlanarCell::object_gravity`]).
-pub fn regulation_inputs<const N: usize>(
-    kin: &SpatialKinematics<N>,
-    q: &Pair<N>,
-    qd: &Pair<N>,
-    grasp: &SpatialGrasp,
+pub fn regulation_inputs<const N: usize, const K: usize>(
+    kin: &SpatialKinematics<N, K>,
+    q: &Arms<N, K>,
+    qd: &Arms<N, K>,
+    grasp: &SpatialGrasp<K>,
     object_mass: f64,
     gravity: &Vector3<f64>,
-    wrench: &Pair<6>,
-) -> RegulationInputs<6, N> {
+    wrench: &Arms<6, K>,
+) -> RegulationInputs<6, N, K> {
     let weight = -gravity * object_mass;
     RegulationInputs {
         q: *q,
@@ -434,48 +451,59 @@ pub fn regulation_inputs<const N: usize>(
 
 /// The cooperative variables of the spatial laws, from the end-effector positions and the
 /// grasp frames' orientations `R̄_i` ([`SpatialGrasp`]): the absolute pose `{p_a, R̄_a}`
-/// (2.26)–(2.27), the relative position `p_r = p_2 − p_1` in W (as the planar laws' (6.2);
-/// (5.14) writes the desired one in frame 1, which rotates it with EE 1) and the relative
-/// orientation `R̄_r¹ = R̄_1ᵀ R̄_2` (2.30).
+/// (2.26)–(2.27), and each arm's relative variables to arm 1, the relative position
+/// `p_r,k = p_k − p_1` in W (as the planar laws' (6.2); (5.14) writes the desired one in frame
+/// 1, which rotates it with EE 1) and the relative orientation `R̄_r,k¹ = R̄_1ᵀ R̄_k` (2.30).
+/// For `K > 2` arms `p_a` is the centroid and `R̄_a` the geodesic mean of the `R̄_i`
+/// ([`cooperative::n_arms::mean_orientation`]); entry 1 of the relative variables, arm 1's to
+/// itself, is `0` and `I`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpatialCooperative {
+pub struct SpatialCooperative<const K: usize = 2> {
     pub p_a: Vector3<f64>,
     pub r_a: UnitQuaternion<f64>,
-    pub p_r: Vector3<f64>,
-    pub r_r: UnitQuaternion<f64>,
-    /// `R̄_1`, which maps the relative orientation error to W.
+    pub p_r: [Vector3<f64>; K],
+    pub r_r: [UnitQuaternion<f64>; K],
+    /// `R̄_1`, which maps the relative orientation errors to W.
     pub r_1: UnitQuaternion<f64>,
 }
 
-impl SpatialCooperative {
+impl<const K: usize> SpatialCooperative<K> {
     /// The cooperative variables of the end-effector poses `x` (W) held with `grasp`.
-    pub fn of(x: &[Isometry3<f64>; 2], grasp: &SpatialGrasp) -> Self {
-        let (p1, p2) = (x[0].translation.vector, x[1].translation.vector);
-        let [r1, r2] = [0, 1].map(|i| x[i].rotation * grasp.frames[i]);
+    pub fn of(x: &[Isometry3<f64>; K], grasp: &SpatialGrasp<K>) -> Self {
+        let r: [UnitQuaternion<f64>; K] = std::array::from_fn(|i| x[i].rotation * grasp.frames[i]);
+        let p = |i: usize| x[i].translation.vector;
+        let (p_a, r_a) = if K == 2 {
+            ((p(0) + p(1)) * 0.5, absolute_orientation(&r[0], &r[1]))
+        } else {
+            (centroid(x), cooperative::n_arms::mean_orientation(&r))
+        };
         Self {
-            p_a: (p1 + p2) * 0.5,
-            r_a: absolute_orientation(&r1, &r2),
-            p_r: p2 - p1,
-            r_r: r1.inverse() * r2,
-            r_1: r1,
+            p_a,
+            r_a,
+            p_r: std::array::from_fn(|i| p(i) - p(0)),
+            r_r: std::array::from_fn(|i| r[0].inverse() * r[i]),
+            r_1: r[0],
         }
     }
 }
 
 /// The task error of the operational-space laws, (5.12)–(5.15) with ⚠ the corrected sign:
-/// `e_a = [p_a,d − p_a; ε̃(R̄_a, R̄_a,d)]`, `e_r = [p_r,d − p_r; R̄_1 ε̃(R̄_r¹, R̄_r,d¹)]` (W;
-/// the quaternion errors the short way round). About the normal of a planar motion it is the
-/// planar error (6.1)–(6.3): `ε̃ = sin(ϑ̃/2)`.
-pub fn spatial_task_error(actual: &SpatialCooperative, desired: &SpatialCooperative) -> Pair<6> {
+/// `e_a = [p_a,d − p_a; ε̃(R̄_a, R̄_a,d)]`, `e_r,k = [p_r,k,d − p_r,k; R̄_1 ε̃(R̄_r,k¹, R̄_r,k,d¹)]`
+/// (W; the quaternion errors the short way round), as `[e_a, e_r,2, …, e_r,K]`. About the
+/// normal of a planar motion it is the planar error (6.1)–(6.3): `ε̃ = sin(ϑ̃/2)`.
+pub fn spatial_task_error<const K: usize>(
+    actual: &SpatialCooperative<K>,
+    desired: &SpatialCooperative<K>,
+) -> Arms<6, K> {
     let six = |p: Vector3<f64>, o: Vector3<f64>| Vector6::new(p.x, p.y, p.z, o.x, o.y, o.z);
-    [
-        six(
+    std::array::from_fn(|k| match k {
+        0 => six(
             desired.p_a - actual.p_a,
             quaternion_error_shortest(&actual.r_a, &desired.r_a),
         ),
-        six(
-            desired.p_r - actual.p_r,
-            actual.r_1 * quaternion_error_shortest(&actual.r_r, &desired.r_r),
+        _ => six(
+            desired.p_r[k] - actual.p_r[k],
+            actual.r_1 * quaternion_error_shortest(&actual.r_r[k], &desired.r_r[k]),
         ),
-    ]
+    })
 }

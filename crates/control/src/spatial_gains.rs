@@ -15,11 +15,15 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::grasp::{BlockPair, Pair};
+use crate::grasp::{Arms, BlockArms};
 use crate::spatial::SpatialCell;
 
 /// The joint-space mass matrix `M(q0)` (rotor inertia included) of arm `k` of `cell`.
-fn mass_at<const N: usize>(cell: &SpatialCell<N>, q0: &Pair<N>, k: usize) -> SMatrix<f64, N, N> {
+fn mass_at<const N: usize, const K: usize>(
+    cell: &SpatialCell<N, K>,
+    q0: &Arms<N, K>,
+    k: usize,
+) -> SMatrix<f64, N, N> {
     let arm = &cell.arms[k];
     let mut ws = robot::Workspace::new(&arm.model);
     let m = robot::crba(&arm.model, &mut ws, q0[k].as_slice());
@@ -30,12 +34,12 @@ fn mass_at<const N: usize>(cell: &SpatialCell<N>, q0: &Pair<N>, k: usize) -> SMa
 /// `kp[k]`, `kd[k]` (one per arm; joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints,
 /// and on the others those of their role scaled by `M_jj(q0) / M_role(q0)` (joint-space
 /// mass matrix, rotor inertia included).
-pub fn inertia_matched_gains<const N: usize>(
-    cell: &SpatialCell<N>,
-    q0: &Pair<N>,
+pub fn inertia_matched_gains<const N: usize, const K: usize>(
+    cell: &SpatialCell<N, K>,
+    q0: &Arms<N, K>,
     kp: &[[f64; 3]],
     kd: &[[f64; 3]],
-) -> (BlockPair<N, N>, BlockPair<N, N>) {
+) -> (BlockArms<N, N, K>, BlockArms<N, N, K>) {
     let per_arm = |k: usize, gains: &[f64; 3]| {
         let maps = cell.planar_joints[k];
         let m = mass_at(cell, q0, k);
@@ -52,8 +56,8 @@ pub fn inertia_matched_gains<const N: usize>(
         SMatrix::from_diagonal(&SVector::<f64, N>::from(d))
     };
     (
-        [per_arm(0, &kp[0]), per_arm(1, &kp[1])],
-        [per_arm(0, &kd[0]), per_arm(1, &kd[1])],
+        std::array::from_fn(|k| per_arm(k, &kp[k])),
+        std::array::from_fn(|k| per_arm(k, &kd[k])),
     )
 }
 
@@ -61,12 +65,12 @@ pub fn inertia_matched_gains<const N: usize>(
 /// per joint the stiffness at which the law's joint damping `K_d,jj` is critical at the joint's
 /// inertia at `q0`, `K_n,jj = K_d,jj² / (4 M_jj(q0))` (damping ratio 1; a stated rule, not the
 /// thesis', which has no redundant arm). `kd` diagonal, one per arm.
-pub fn posture_gains<const N: usize>(
-    cell: &SpatialCell<N>,
-    q0: &Pair<N>,
-    kd: &BlockPair<N, N>,
-) -> BlockPair<N, N> {
-    [0, 1].map(|k| {
+pub fn posture_gains<const N: usize, const K: usize>(
+    cell: &SpatialCell<N, K>,
+    q0: &Arms<N, K>,
+    kd: &BlockArms<N, N, K>,
+) -> BlockArms<N, N, K> {
+    std::array::from_fn(|k| {
         let m = mass_at(cell, q0, k);
         SMatrix::from_fn(|r, c| {
             if r == c {

@@ -18,7 +18,7 @@ use ports::{Command, Measurement};
 
 use crate::controller::{Controller, Telemetry, TelemetrySpace, check_arm, write_torque};
 use crate::error::ControlError;
-use crate::grasp::Pair;
+use crate::grasp::Arms;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
 use crate::regulation::{RegulationInputs, arm_sigma_min};
 use crate::spatial::{
@@ -27,47 +27,54 @@ use crate::spatial::{
 };
 use crate::task_space_filtering::TaskSpaceFiltering;
 
-/// A regulation law of dimension 6 on arms of `N` joints.
+/// A regulation law of dimension 6 on `K` arms (two by default) of `N` joints.
 // One per regulator, never in a collection: boxing the larger variant would buy nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SpatialLaw<const N: usize = 6> {
+pub enum SpatialLaw<const N: usize = 6, const K: usize = 2> {
     /// (4.5)/(4.26) on the joint references of the desired poses.
-    JointSpace(KinetostaticFiltering<6, N>),
+    JointSpace(KinetostaticFiltering<6, N, K>),
     /// (5.20)/(5.46) on the task error (5.12)–(5.15).
-    TaskSpace(TaskSpaceFiltering<6, N>),
+    TaskSpace(TaskSpaceFiltering<6, N, K>),
 }
 
-/// The spatial regulator: a [`SpatialLaw`] on a controller's model of the cell.
+/// The spatial regulator: a [`SpatialLaw`] on a controller's model of the cell. Its
+/// telemetry reports up to [`crate::controller::MAX_ARMS`] arms: `K` must not exceed it.
 #[derive(Debug, Clone)]
-pub struct SpatialRegulator<const N: usize = 6> {
-    cell: SpatialCell<N>,
-    law: SpatialLaw<N>,
-    grasp: SpatialGrasp,
+pub struct SpatialRegulator<const N: usize = 6, const K: usize = 2> {
+    cell: SpatialCell<N, K>,
+    law: SpatialLaw<N, K>,
+    grasp: SpatialGrasp<K>,
     object_mass: f64,
     /// Desired end-effector poses (W) and their cooperative variables.
-    reference: [Isometry3<f64>; 2],
-    desired: SpatialCooperative,
+    reference: [Isometry3<f64>; K],
+    desired: SpatialCooperative<K>,
     /// Joint references: the inverse kinematics of `reference`.
-    q_d: Pair<N>,
+    q_d: Arms<N, K>,
     /// The posture of redundant arms, `q0`: their inverse kinematics keeps its self-motion.
-    posture: Pair<N>,
+    posture: Arms<N, K>,
     ws: SpatialWorkspace,
-    kin: SpatialKinematics<N>,
+    kin: SpatialKinematics<N, K>,
     telemetry: Telemetry,
-    dofs: [usize; 2],
+    dofs: [usize; K],
 }
 
-impl<const N: usize> SpatialRegulator<N> {
+impl<const N: usize, const K: usize> SpatialRegulator<N, K> {
     /// The regulator holding the end-effector poses of `q0`, with the midpoint grasp and grasp
     /// frames of `q0` ([`SpatialGrasp::midpoint`], as the planar regulators'); change it with
     /// [`Self::with_grasp`]. `object_mass_estimate` gives `ĝ_e`.
     pub fn new(
-        cell: SpatialCell<N>,
-        law: SpatialLaw<N>,
-        q0: &Pair<N>,
+        cell: SpatialCell<N, K>,
+        law: SpatialLaw<N, K>,
+        q0: &Arms<N, K>,
         object_mass_estimate: f64,
     ) -> Result<Self, ControlError> {
+        const {
+            assert!(
+                K <= crate::controller::MAX_ARMS,
+                "more arms than a telemetry reports"
+            )
+        };
         crate::gains::check_non_negative("object mass estimate", object_mass_estimate)?;
         let mut ws = cell.workspace();
         let mut kin = SpatialKinematics::zeros();
@@ -75,7 +82,7 @@ impl<const N: usize> SpatialRegulator<N> {
         let grasp = SpatialGrasp::midpoint(&kin);
         let telemetry = Telemetry {
             space: TelemetrySpace::Spatial,
-            dofs: [N, N],
+            dofs: Telemetry::dofs_of(&[N; K]),
             ..Telemetry::default()
         };
         Ok(Self {
@@ -90,12 +97,12 @@ impl<const N: usize> SpatialRegulator<N> {
             ws,
             kin,
             telemetry,
-            dofs: [N, N],
+            dofs: [N; K],
         })
     }
 
     /// Another grasp (the desired cooperative variables follow).
-    pub fn with_grasp(mut self, grasp: SpatialGrasp) -> Self {
+    pub fn with_grasp(mut self, grasp: SpatialGrasp<K>) -> Self {
         self.grasp = grasp;
         self.desired = SpatialCooperative::of(&self.reference, &grasp);
         self
@@ -103,7 +110,7 @@ impl<const N: usize> SpatialRegulator<N> {
 
     /// New desired end-effector poses (W); the joint references follow by inverse kinematics
     /// from the last ones. On an error the reference is left as it was.
-    pub fn set_reference(&mut self, target: [Isometry3<f64>; 2]) -> Result<(), ControlError> {
+    pub fn set_reference(&mut self, target: [Isometry3<f64>; K]) -> Result<(), ControlError> {
         self.q_d = self
             .cell
             .inverse_kinematics(&mut self.ws, &target, &self.q_d, &self.posture)?;
@@ -112,35 +119,40 @@ impl<const N: usize> SpatialRegulator<N> {
         Ok(())
     }
 
-    pub fn reference(&self) -> &[Isometry3<f64>; 2] {
+    pub fn reference(&self) -> &[Isometry3<f64>; K] {
         &self.reference
     }
 
     /// Joint references (the inverse kinematics of the reference).
-    pub fn joint_references(&self) -> &Pair<N> {
+    pub fn joint_references(&self) -> &Arms<N, K> {
         &self.q_d
     }
 
-    pub fn cell(&self) -> &SpatialCell<N> {
+    pub fn cell(&self) -> &SpatialCell<N, K> {
         &self.cell
     }
 
-    pub fn grasp(&self) -> &SpatialGrasp {
+    pub fn grasp(&self) -> &SpatialGrasp<K> {
         &self.grasp
     }
 
-    pub fn law(&self) -> &SpatialLaw<N> {
+    pub fn law(&self) -> &SpatialLaw<N, K> {
         &self.law
     }
 
     /// The law's inputs at `(q, q̇)` with the end-effector wrenches `h` already in W.
-    pub fn inputs_at(&mut self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> RegulationInputs<6, N> {
+    pub fn inputs_at(
+        &mut self,
+        q: &Arms<N, K>,
+        qd: &Arms<N, K>,
+        h: &Arms<6, K>,
+    ) -> RegulationInputs<6, N, K> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);
         self.inputs(q, qd, h)
     }
 
     /// The law's inputs with `self.kin` already the kinematics of `q`.
-    fn inputs(&self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> RegulationInputs<6, N> {
+    fn inputs(&self, q: &Arms<N, K>, qd: &Arms<N, K>, h: &Arms<6, K>) -> RegulationInputs<6, N, K> {
         regulation_inputs(
             &self.kin,
             q,
@@ -156,16 +168,21 @@ impl<const N: usize> SpatialRegulator<N> {
     /// Updates the telemetry.
     pub fn torque_at(
         &mut self,
-        q: &Pair<N>,
-        qd: &Pair<N>,
-        h: &Pair<6>,
-    ) -> Result<Pair<N>, ControlError> {
+        q: &Arms<N, K>,
+        qd: &Arms<N, K>,
+        h: &Arms<6, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         self.cell.kinematics(&mut self.ws, q, &mut self.kin);
         self.torque(q, qd, h)
     }
 
     /// [`Self::torque_at`] with `self.kin` already the kinematics of `q`.
-    fn torque(&mut self, q: &Pair<N>, qd: &Pair<N>, h: &Pair<6>) -> Result<Pair<N>, ControlError> {
+    fn torque(
+        &mut self,
+        q: &Arms<N, K>,
+        qd: &Arms<N, K>,
+        h: &Arms<6, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         let s = self.inputs(q, qd, h);
         let e_t = spatial_task_error(
             &SpatialCooperative::of(&self.kin.pose, &self.grasp),
@@ -177,25 +194,28 @@ impl<const N: usize> SpatialRegulator<N> {
             SpatialLaw::JointSpace(law) => law.torque_sigma(&s, &self.q_d)?,
             SpatialLaw::TaskSpace(law) => {
                 let (tau, sigma) = law.torque_with_posture(&s, &e_t, &self.q_d)?;
-                let sigma = sigma.unwrap_or_else(|| {
-                    [arm_sigma_min(&s.jacobian[0]), arm_sigma_min(&s.jacobian[1])]
-                });
+                let sigma = sigma.unwrap_or_else(|| s.jacobian.map(|j| arm_sigma_min(&j)));
                 (tau, sigma)
             }
         };
         let t = &mut self.telemetry;
-        t.task_error[..6].copy_from_slice(e_t[0].as_slice());
-        t.task_error[6..].copy_from_slice(e_t[1].as_slice());
-        for i in 0..2 {
+        let excess = s.grasp.excess(h);
+        for i in 0..K {
+            t.task_error[6 * i..6 * i + 6].copy_from_slice(e_t[i].as_slice());
             let e = self.q_d[i] - q[i];
             t.joint_error[i][..N].copy_from_slice(e.as_slice());
             t.sigma_min[i] = sigma[i];
+            if i > 0 {
+                t.internal_wrench[6 * (i - 1)..6 * i].copy_from_slice(excess[i].as_slice());
+            }
         }
-        t.internal_wrench
-            .copy_from_slice(s.grasp.internal(h).as_slice());
         t.external_wrench
             .copy_from_slice(s.grasp.external(h).as_slice());
-        t.manipulability = (manipulability(&s.jacobian[0]) * manipulability(&s.jacobian[1])).abs();
+        let mut product = manipulability(&s.jacobian[0]);
+        for j in &s.jacobian[1..] {
+            product *= manipulability(j);
+        }
+        t.manipulability = product.abs();
         Ok(tau)
     }
 }
@@ -210,15 +230,15 @@ fn manipulability<const N: usize>(j: &SMatrix<f64, 6, N>) -> f64 {
     }
 }
 
-impl<const N: usize> Controller for SpatialRegulator<N> {
+impl<const N: usize, const K: usize> Controller for SpatialRegulator<N, K> {
     fn dofs(&self) -> &[usize] {
         &self.dofs
     }
 
     fn update(&mut self, m: &Measurement, cmd: &mut Command) -> Result<(), ControlError> {
-        let mut q = [SVector::<f64, N>::zeros(); 2];
-        let mut qd = [SVector::<f64, N>::zeros(); 2];
-        for i in 0..2 {
+        let mut q = [SVector::<f64, N>::zeros(); K];
+        let mut qd = [SVector::<f64, N>::zeros(); K];
+        for i in 0..K {
             check_arm(m, i, N)?;
             q[i].copy_from_slice(m.arms[i].q.as_slice());
             qd[i].copy_from_slice(m.arms[i].qd.as_slice());
@@ -226,7 +246,7 @@ impl<const N: usize> Controller for SpatialRegulator<N> {
         }
         // The sensor wrenches to W: the end-effector orientations of the measured q.
         self.cell.kinematics(&mut self.ws, &q, &mut self.kin);
-        let h = [0, 1].map(|i| {
+        let h: Arms<6, K> = std::array::from_fn(|i| {
             let w = &m.arms[i].wrench;
             let r = self.kin.pose[i].rotation;
             let f: Vector3<f64> = r * w.fixed_rows::<3>(0).into_owned();

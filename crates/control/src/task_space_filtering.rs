@@ -23,33 +23,37 @@ use nalgebra::SMatrix;
 
 use crate::error::ControlError;
 use crate::gains::{check_alpha, check_positive_definite};
-use crate::grasp::{BlockPair, Pair, ee_to_task, task_to_ee};
+use crate::grasp::{Arms, BlockArms, BlockPair, ee_to_task, task_to_ee};
 use crate::redundancy::Redundancy;
 use crate::regulation::{InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints};
 
-/// The damping term of the operational-space laws (arms of `N` joints).
+/// The damping term of the operational-space laws (`K` arms of `N` joints).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Damping<const M: usize, const N: usize = M> {
-    /// `J_tᵀ K_d v_t`, `K_d = blockdiag(K_d,a, K_d,r)`, eq. (5.20).
-    Task(BlockPair<M, M>),
+pub enum Damping<const M: usize, const N: usize = M, const K: usize = 2> {
+    /// `J_tᵀ K_d v_t`, `K_d = blockdiag(K_d,a, K_d,r, …)`, eq. (5.20).
+    Task(BlockArms<M, M, K>),
     /// `K_d q̇` per arm, eq. (5.38): the variant used in the experiments.
-    Joint(BlockPair<N, N>),
+    Joint(BlockArms<N, N, K>),
 }
 
 /// Operational-space regulation with kinetostatic filtering, eq. (5.20) (5.46 with the loop),
-/// in a wrench space of dimension `M` on arms of `N ≥ M` joints.
+/// in a wrench space of dimension `M` on `K` arms (two by default) of `N ≥ M` joints.
+///
+/// For `K` arms the task variables are the absolute pose and each arm's pose relative to arm
+/// 1 (arms 2 … K: the thesis' relative variable of each pair (1, k)), `e_t = [e_a; e_r,2; …]`
+/// with `Tᵀ` of [`task_to_ee`] — for two arms (5.11)–(5.15) exactly.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TaskSpaceFiltering<const M: usize, const N: usize = M> {
-    /// `K_p = blockdiag(K_p,a, K_p,r)`, (5.11): `[absolute, relative]`.
-    pub kp: BlockPair<M, M>,
-    pub damping: Damping<M, N>,
+pub struct TaskSpaceFiltering<const M: usize, const N: usize = M, const K: usize = 2> {
+    /// `K_p = blockdiag(K_p,a, K_p,r, …)`, (5.11): `[absolute, relative of arm 2, …]`.
+    pub kp: BlockArms<M, M, K>,
+    pub damping: Damping<M, N, K>,
     /// Filtering constant α ∈ [0, 1].
     pub alpha: f64,
     /// The internal-force loop of (5.46), if any.
-    pub force_loop: Option<InternalForceLoop<M>>,
+    pub force_loop: Option<InternalForceLoop<M, K>>,
     /// For `N > M`: the posture stiffness `K_n` per arm of the term `Nᵀ K_n (q_n − q)`, if
     /// any ([`Self::torque_with_posture`]).
-    pub posture: Option<BlockPair<N, N>>,
+    pub posture: Option<BlockArms<N, N, K>>,
 }
 
 impl<const M: usize> TaskSpaceFiltering<M> {
@@ -59,12 +63,12 @@ impl<const M: usize> TaskSpaceFiltering<M> {
     }
 }
 
-impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
-    /// The law (5.20) on arms of `N ≥ M` joints; rejects non-positive-definite gains and α
-    /// outside [0, 1].
+impl<const M: usize, const N: usize, const K: usize> TaskSpaceFiltering<M, N, K> {
+    /// The law (5.20) on `K` arms of `N ≥ M` joints; rejects non-positive-definite gains and
+    /// α outside [0, 1].
     pub fn on_arms(
-        kp: BlockPair<M, M>,
-        damping: Damping<M, N>,
+        kp: BlockArms<M, M, K>,
+        damping: Damping<M, N, K>,
         alpha: f64,
     ) -> Result<Self, ControlError> {
         for k in &kp {
@@ -90,7 +94,7 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
 
     /// Adds the posture term `Nᵀ K_n (q_n − q)` for arms of `N > M` joints; `k_n` must be
     /// positive definite.
-    pub fn with_posture(mut self, k_n: BlockPair<N, N>) -> Result<Self, ControlError> {
+    pub fn with_posture(mut self, k_n: BlockArms<N, N, K>) -> Result<Self, ControlError> {
         for k in &k_n {
             check_positive_definite("K_n (posture)", k)?;
         }
@@ -99,23 +103,23 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
     }
 
     /// Adds the internal-force loop, eq. (5.46).
-    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M>) -> Self {
+    pub fn with_force_loop(mut self, force_loop: InternalForceLoop<M, K>) -> Self {
         self.force_loop = Some(force_loop);
         self
     }
 
     /// `Tᵀ K_p e_t`: the end-effector wrenches of the proportional action.
-    pub fn proportional_wrench(&self, e_t: &Pair<M>) -> Pair<M> {
-        task_to_ee(&[self.kp[0] * e_t[0], self.kp[1] * e_t[1]])
+    pub fn proportional_wrench(&self, e_t: &Arms<M, K>) -> Arms<M, K> {
+        task_to_ee(&std::array::from_fn(|i| self.kp[i] * e_t[i]))
     }
 
     /// Joint torques at `s` for the task error `e_t = [e_a, e_r]` (no `J⁻¹` needed), without
     /// a posture term.
     pub fn torque(
         &self,
-        s: &RegulationInputs<M, N>,
-        e_t: &Pair<M>,
-    ) -> Result<Pair<N>, ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        e_t: &Arms<M, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         self.torque_posture(s, e_t, None).map(|(tau, _)| tau)
     }
 
@@ -124,33 +128,35 @@ impl<const M: usize, const N: usize> TaskSpaceFiltering<M, N> {
     /// `σ_min(J_i)` the term's generalised inverses checked, when it ran (for a telemetry).
     pub fn torque_with_posture(
         &self,
-        s: &RegulationInputs<M, N>,
-        e_t: &Pair<M>,
-        q_n: &Pair<N>,
-    ) -> Result<(Pair<N>, Option<[f64; 2]>), ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        e_t: &Arms<M, K>,
+        q_n: &Arms<N, K>,
+    ) -> Result<(Arms<N, K>, Option<[f64; K]>), ControlError> {
         self.torque_posture(s, e_t, Some(q_n))
     }
 
     fn torque_posture(
         &self,
-        s: &RegulationInputs<M, N>,
-        e_t: &Pair<M>,
-        q_n: Option<&Pair<N>>,
-    ) -> Result<(Pair<N>, Option<[f64; 2]>), ControlError> {
+        s: &RegulationInputs<M, N, K>,
+        e_t: &Arms<M, K>,
+        q_n: Option<&Arms<N, K>>,
+    ) -> Result<(Arms<N, K>, Option<[f64; K]>), ControlError> {
         let y = self.proportional_wrench(e_t);
         let mut x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let mut extra = s.gravity;
         match &self.damping {
             Damping::Joint(kd) => {
-                extra[0] -= kd[0] * s.qd[0];
-                extra[1] -= kd[1] * s.qd[1];
+                for i in 0..K {
+                    extra[i] -= kd[i] * s.qd[i];
+                }
             }
             Damping::Task(kd) => {
-                let v = [s.jacobian[0] * s.qd[0], s.jacobian[1] * s.qd[1]];
+                let v: Arms<M, K> = std::array::from_fn(|i| s.jacobian[i] * s.qd[i]);
                 let v_t = ee_to_task(&v);
-                let d = task_to_ee(&[kd[0] * v_t[0], kd[1] * v_t[1]]);
-                x[0] -= d[0];
-                x[1] -= d[1];
+                let d = task_to_ee::<M, K>(&std::array::from_fn(|i| kd[i] * v_t[i]));
+                for i in 0..K {
+                    x[i] -= d[i];
+                }
             }
         }
         let mut sigma = None;

@@ -5,23 +5,10 @@
 
 mod common;
 
-use common::models_dir;
+use common::{Lcg, models_dir};
 use control::redundancy::Redundancy;
 use nalgebra::{DMatrix, DVector, Matrix6xX, SMatrix, SVector};
 use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian};
-
-/// A deterministic sequence in [0, 1) (a 64-bit LCG; no test needs more).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// `J` (6×n) of frame `ee` and `M` of `model` at `q`.
 fn jacobian_and_mass(model: &Model, ee: &str, q: &[f64]) -> (Matrix6xX<f64>, DMatrix<f64>) {

@@ -222,15 +222,23 @@ impl<const N: usize> CooperativePoses<N> {
     }
 }
 
-/// The geodesic mean of the orientations of `x`: `R` with `Σ log(Rᵀ R_i) = 0`, by Newton's
-/// iteration `R ← R exp(mean_i log(Rᵀ R_i))` from `R_1` (written here: no crate offers it on
-/// `nalgebra`'s quaternions).
+/// The geodesic mean of the orientations of `x` ([`mean_orientation`]).
 fn mean_rotation<const N: usize>(x: &[Isometry3<f64>; N]) -> UnitQuaternion<f64> {
-    let mut r = x[0].rotation;
+    mean_orientation(&x.each_ref().map(|x| x.rotation))
+}
+
+/// The geodesic (Karcher) mean of the rotations `rotations`: `R` with `Σ log(Rᵀ R_i) = 0`, by
+/// Newton's iteration `R ← R exp(mean_i log(Rᵀ R_i))` from `R_1`, which converges for rotations
+/// within π/2 of one another (written here: no crate offers it on `nalgebra`'s quaternions).
+pub fn mean_orientation<const N: usize>(
+    rotations: &[UnitQuaternion<f64>; N],
+) -> UnitQuaternion<f64> {
+    let mut r = rotations[0];
     for _ in 0..MEAN_ITERATIONS {
-        let step = x.iter().fold(Vector3::zeros(), |s, x| {
-            s + (r.inverse() * x.rotation).scaled_axis()
-        }) / N as f64;
+        let step = rotations
+            .iter()
+            .fold(Vector3::zeros(), |s, x| s + (r.inverse() * x).scaled_axis())
+            / N as f64;
         r *= UnitQuaternion::from_scaled_axis(step);
         if step.amax() <= MEAN_TOLERANCE {
             break;

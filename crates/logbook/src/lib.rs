@@ -616,7 +616,7 @@ impl Logbook {
             }
         };
         let tel = tick.telemetry;
-        let measured = |w: &[f64; 6]| {
+        let measured = |w: &[f64]| {
             if tel.space == control::TelemetrySpace::Planar {
                 PlanarWrench {
                     f_x: w[0],

@@ -87,12 +87,13 @@ impl Filler {
                 _ => TelemetrySpace::Spatial,
             },
             time: FILL,
-            task_error: [FILL; 12],
-            internal_wrench: [FILL; 6],
             external_wrench: [FILL; 6],
             manipulability: FILL,
             ..Telemetry::default()
         };
+        // The two-arm entries the logs write.
+        telemetry.task_error[..12].fill(FILL);
+        telemetry.internal_wrench[..6].fill(FILL);
         for (k, &n) in dofs.iter().enumerate().take(2) {
             telemetry.dofs[k] = n;
             telemetry.joint_error[k].fill(FILL);

@@ -507,7 +507,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             }
         }
         out.max_servo_error = out.max_servo_error.max(servo_max);
-        let e_t = nalgebra::SVector::<f64, 12>::from_column_slice(&t.task_error);
+        let e_t = nalgebra::SVector::<f64, 12>::from_column_slice(&t.task_error[..12]);
         let e_norm = e_t.norm();
         let pos = e_t
             .fixed_rows::<3>(0)
@@ -522,8 +522,8 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
         out.max_orientation_error = out.max_orientation_error.max(ori);
         out.final_task_error = e_norm;
         if tick == 0 {
-            out.sigma_min_start = t.sigma_min.to_vec();
-            out.sigma_estimate_start = t.sigma_estimate.to_vec();
+            out.sigma_min_start = t.sigma_min[..2].to_vec();
+            out.sigma_estimate_start = t.sigma_estimate[..2].to_vec();
             out.manipulability_start = t.manipulability;
         } else {
             for i in 0..2 {

@@ -2,6 +2,7 @@
 //! the steady state of a regulation run, the figures of a kinematic run), the control tick
 //! handed to logs and progress bars, and why a run stopped.
 
+use control::controller::MAX_ARMS;
 use control::{ControlError, Telemetry};
 use cooperative::Grasp;
 use cooperative::internal_wrench::internal_wrench;
@@ -42,12 +43,61 @@ pub enum RunError {
     Stopped { variant: String, time: f64 },
 }
 
+/// The components of an internal wrench in W: six for two arms (`[f; μ]` of `h_int`), 6(K − 1)
+/// for `K` arms — arm 2's excess `[f; μ]`, then arm 3's, … ([`control::grasp`]). Written as a
+/// list of its entries; it reads as a slice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InternalComponents {
+    values: [f64; 6 * (MAX_ARMS - 1)],
+    len: usize,
+}
+
+impl InternalComponents {
+    /// The components `values` (6(K − 1) of them, `K ≤ MAX_ARMS`).
+    pub fn of(values: &[f64]) -> Self {
+        let mut out = Self {
+            values: [0.0; 6 * (MAX_ARMS - 1)],
+            len: values.len(),
+        };
+        out.values[..values.len()].copy_from_slice(values);
+        out
+    }
+}
+
+impl Default for InternalComponents {
+    /// Two arms' six zeros.
+    fn default() -> Self {
+        Self::of(&[0.0; 6])
+    }
+}
+
+impl std::ops::Deref for InternalComponents {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+impl std::ops::DerefMut for InternalComponents {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        &mut self.values[..self.len]
+    }
+}
+
+impl Serialize for InternalComponents {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
 /// Steady-state quantities (means over the final window). Planar quantities are in the
-/// thesis' planar frame (`x = +y_W`, `y = +z_W`); compression is negative.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+/// thesis' planar frame (`x = +y_W`, `y = +z_W`); compression is negative. A cell without a
+/// planar set-up (three arms or more) has no planar quantities: they are zero and not written.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Steady {
-    /// `h_int = V† h` at the object centre, W: `[f; μ]`, from the true wrenches.
-    pub internal_force_world: [f64; 6],
+    /// `h_int = V† h` at the object centre, W: `[f; μ]`, from the true wrenches; for `K` arms
+    /// the 6(K − 1) components of [`InternalComponents`].
+    pub internal_force_world: InternalComponents,
     /// `[f_x, f_y, μ_z]` of `h_int` in the planar frame.
     pub internal_force_planar: [f64; 3],
     /// `[x, y, ϑ]` errors of the absolute variables (6.1)–(6.3).
@@ -56,6 +106,23 @@ pub struct Steady {
     pub relative_error: [f64; 3],
     /// `q_d − q` of joints 2, 3, 5 of arm 1 then arm 2 (joint-space laws).
     pub joint_error: [f64; 6],
+    /// No planar set-up: the planar quantities are not written.
+    pub no_plane: bool,
+}
+
+impl Serialize for Steady {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut out = s.serialize_struct("Steady", if self.no_plane { 1 } else { 5 })?;
+        out.serialize_field("internal_force_world", &self.internal_force_world)?;
+        if !self.no_plane {
+            out.serialize_field("internal_force_planar", &self.internal_force_planar)?;
+            out.serialize_field("absolute_error", &self.absolute_error)?;
+            out.serialize_field("relative_error", &self.relative_error)?;
+            out.serialize_field("joint_error", &self.joint_error)?;
+        }
+        out.end()
+    }
 }
 
 impl Steady {

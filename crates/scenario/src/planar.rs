@@ -14,7 +14,9 @@ use sim::PlantConfig;
 
 use crate::InputError;
 use crate::cell::Cell;
-use crate::outcome::{Figures, MotionFigures, RmsPeakSum, RunError, Steady, Tick};
+use crate::outcome::{
+    Figures, InternalComponents, MotionFigures, RmsPeakSum, RunError, Steady, Tick,
+};
 use crate::regulation::{Dimension, Layout, RegulationHeader, Window};
 use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
@@ -291,7 +293,7 @@ pub(crate) fn predict(
     );
     let f = x * ss.internal_wrench[0] + y * ss.internal_wrench[1];
     let mu = nrm * ss.internal_wrench[2];
-    s.internal_force_world = [f.x, f.y, f.z, mu.x, mu.y, mu.z];
+    s.internal_force_world = InternalComponents::of(&[f.x, f.y, f.z, mu.x, mu.y, mu.z]);
     Ok(s)
 }
 

@@ -289,7 +289,7 @@ fn predict_steady_on<const N: usize>(variant: &Variant) -> Result<Steady, RunErr
             error,
         })?;
     Ok(steady(
-        &sample(&p.state.internal, &p.telemetry, &cell.plane),
+        &sample(&p.state.internal(), &p.telemetry, &cell.plane),
         cell,
         &setup.truth,
     ))
@@ -468,7 +468,7 @@ impl<const N: usize> Dimension for Spatial<'_, N> {
                 error,
             })?;
         let p = &predicted.state;
-        let p_sample = sample(&p.internal, &predicted.telemetry, &self.cell.plane);
+        let p_sample = sample(&p.internal(), &predicted.telemetry, &self.cell.plane);
         let mut figures = SpatialFigures {
             window_std,
             predictor_residual: p.residual,

@@ -59,7 +59,7 @@ fn both_files_parse_and_a_shortened_run_completes_on_both_plants() {
                         ticks += 1;
                         assert!(t.spatial_reference.is_some());
                         assert_eq!(t.telemetry.space.task_error_len(), 12);
-                        last_sigma = t.telemetry.sigma_estimate.map(|s| s[0]);
+                        last_sigma = [0, 1].map(|k| t.telemetry.sigma_estimate[k][0]);
                     },
                 )
                 .unwrap_or_else(|e| panic!("{name} {} on {plant}: {e}", spec.name));

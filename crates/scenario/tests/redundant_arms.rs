@@ -209,7 +209,7 @@ fn the_posture_term_changes_no_internal_wrench_at_equilibrium() {
     }
     let (_, b) = squeezing(&spatial, other, &q0, &object);
     let moved = (0..2).map(|i| (a.q[i] - b.q[i]).amax()).fold(0.0, f64::max);
-    let dh = (a.internal - b.internal).amax();
+    let dh = (a.internal() - b.internal()).amax();
     eprintln!("two posture stiffnesses: joints apart by {moved:.2e} rad, h_int by {dh:.2e}");
     // Measured 8.3e-5 rad (the squeeze deflects the joints by 2e-3 rad), seven orders above the
     // predictor's accuracy in q (its 1e-9 N·m residual over joint stiffnesses of 1e2–1e3).
@@ -217,7 +217,7 @@ fn the_posture_term_changes_no_internal_wrench_at_equilibrium() {
         moved > 1e-5,
         "the posture stiffness moved the joints by {moved}"
     );
-    assert!(dh < 1e-9, "h_int {:?} vs {:?}", a.internal, b.internal);
+    assert!(dh < 1e-9, "h_int {:?} vs {:?}", a.internal(), b.internal());
 }
 
 /// A regulator whose reference moves from `from` to its goal on a quintic over `duration` s,
@@ -327,12 +327,12 @@ fn the_redundant_laws_settle_on_their_predictor_and_keep_the_elbows_from_their_l
             eprintln!(
                 "{name} posture {posture} on {plant}: h_int {:.4?}, predicted {:.4?}, |q − q_pred| {dq:.2e}, elbow margins {margin:.3?} (start {:.3}, {:.3})",
                 h_int.as_slice(),
-                predicted.internal.as_slice(),
+                predicted.internal().as_slice(),
                 q0[0][ELBOW] - limits.0,
                 limits.1 - q0[0][ELBOW],
             );
             for c in 0..6 {
-                let (got, want) = (h_int[c], predicted.internal[c]);
+                let (got, want) = (h_int[c], predicted.internal()[c]);
                 let floor = if c < 3 { 0.05 } else { 0.005 };
                 assert!(
                     (got - want).abs() <= (0.01 * want.abs()).max(floor),

@@ -450,7 +450,7 @@ fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
                     .internal(&h);
                 eprintln!(
                     "operational {operational} α {alpha} on {plant}: h_int {h_int:.4?}, predicted {:.4?} ({} iterations, residual {:.1e})",
-                    predicted.internal.as_slice(),
+                    predicted.internal().as_slice(),
                     predicted.iterations,
                     predicted.residual
                 );
@@ -480,7 +480,7 @@ fn the_spatial_laws_settle_on_the_whole_arms_where_their_predictor_says() {
                     }
                 }
                 for c in 0..6 {
-                    let (got, want) = (h_int[c], predicted.internal[c]);
+                    let (got, want) = (h_int[c], predicted.internal()[c]);
                     assert!(
                         close(got, want, c, 0.01),
                         "{plant} h_int[{c}]: {got} vs {want}"

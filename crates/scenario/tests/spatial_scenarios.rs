@@ -77,7 +77,9 @@ fn close(got: f64, want: f64, c: usize, rel: f64) -> bool {
 }
 
 fn internal(o: &Outcome) -> [f64; 6] {
-    o.regulation().unwrap().steady_state.internal_force_world
+    (o.regulation().unwrap().steady_state.internal_force_world[..])
+        .try_into()
+        .expect("two arms' six components")
 }
 
 /// Every settled variant's six internal components within 1 % (or 0.05 N / 0.005 N·m) of the
@@ -308,16 +310,16 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
                 }
             }
             .unwrap();
-            let diff = (form.internal_wrench - p.state.internal).amax();
+            let diff = (form.internal_wrench - p.state.internal()).amax();
             let arms_off = errors.arms[0].amax().max(errors.arms[1].amax());
             println!(
                 "{} (object {mass} kg, |g − ĝ| {arms_off:.2} N·m): h_int {:.4?}, closed form − predictor {diff:.1e}, external residual {:.1e}",
                 spec.name,
-                p.state.internal.as_slice(),
+                p.state.internal().as_slice(),
                 form.external_residual.amax()
             );
             assert!(
-                diff < 1e-6 * p.state.internal.amax().max(1.0),
+                diff < 1e-6 * p.state.internal().amax().max(1.0),
                 "{}: {diff}",
                 spec.name
             );

@@ -353,7 +353,7 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
             })
             .fold(0.0, f64::max);
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let six = |v: &[f64; 6]| {
+        let six = |v: &[f64]| {
             format!(
                 "{:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
                 report::tidy(v[0], 3),

@@ -13,6 +13,24 @@ use cooperative::planar::PlanarCooperative;
 use nalgebra::{Matrix3, Vector3};
 use robot::planar::Elbow;
 
+/// A deterministic sequence in [0, 1) (a 64-bit LCG; no test needs more).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [−scale, scale).
+    pub fn signed(&mut self, scale: f64) -> f64 {
+        (2.0 * self.next() - 1.0) * scale
+    }
+}
+
 /// Mass of the held object in the tests (two bronze bars and a clamp), kg.
 pub const OBJECT_MASS: f64 = 3.0;
 

@@ -26,7 +26,7 @@ pub(super) fn spatial_section(md: &mut String) -> Result<(), Error> {
         md,
         "| variant | plant | f_x | f_y | f_z | μ_x | μ_y | μ_z | settled |\n|---|---|---|---|---|---|---|---|---|"
     );
-    let six = |v: &[f64; 6]| {
+    let six = |v: &[f64]| {
         format!(
             "{:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4}",
             tidy(v[0], 3),
