@@ -25,6 +25,10 @@
 //! the matrices themselves are built only by [`Grasps::grasp_matrix`] and its siblings (dynamic
 //! sizes), for checks and printing.
 //!
+//! The compliant object ([`SpringNetwork`]) joins every pair of grasps with the thesis' spring;
+//! [`DynSpringNetwork`] is the same network for an arm count known only at run time (a plant's
+//! cell), on slices and allocation-free once built.
+//!
 //! The task variables ([`CooperativePoses`]) generalise (2.26)–(2.30): the absolute frame is
 //! the mean of the end-effector poses — positions averaged, orientations by their geodesic
 //! (Karcher) mean, the rotation `R_a` with `Σ_i log(R_aᵀ R_i) = 0`, which for two arms is the
@@ -253,29 +257,111 @@ impl<const N: usize> SpringNetwork<N> {
     /// The network at rest in the end-effector poses `rest` (W).
     pub fn new(stiffness: Matrix6<f64>, damping: Matrix6<f64>, rest: &[Isometry3<f64>; N]) -> Self {
         const { assert!(N >= 2, "a cooperative grasp has two arms or more") };
-        let springs = (0..N)
-            .flat_map(|i| (i + 1..N).map(move |j| (i, j)))
-            .map(|(i, j)| (i, j, Spring::new(stiffness, damping, &rest[i], &rest[j])))
-            .collect();
-        Self { springs }
+        Self {
+            springs: pair_springs(stiffness, damping, rest),
+        }
     }
 
     /// The wrenches the end effectors exert on the object (W, moments about each end-effector
     /// origin), from their poses `x` and twists `v` (W): the sum over the springs at each grasp.
     pub fn wrenches(&self, x: &[Isometry3<f64>; N], v: &[Vector6<f64>; N]) -> [Vector6<f64>; N] {
         let mut h = [Vector6::zeros(); N];
-        for (i, j, spring) in &self.springs {
-            let [a, b] = spring.wrenches(&x[*i], &x[*j], &v[*i], &v[*j]);
-            h[*i] += a;
-            h[*j] += b;
-        }
+        pair_wrenches(&self.springs, x, v, &mut h);
         h
     }
 
     /// The elastic energy stored at the poses `x`, J: the springs'.
     pub fn energy(&self, x: &[Isometry3<f64>; N]) -> f64 {
-        (self.springs.iter())
-            .map(|(i, j, spring)| spring.energy(&x[*i], &x[*j]))
-            .sum()
+        pair_energy(&self.springs, x)
     }
+}
+
+/// The [`SpringNetwork`] of a number of arms known at run time (a plant's cell), on slices:
+/// the same springs, the same sums, and nothing allocated once built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynSpringNetwork {
+    arms: usize,
+    /// `(i, j, spring from grasp i to grasp j)`, `i < j`.
+    pub springs: Vec<(usize, usize, Spring)>,
+}
+
+impl DynSpringNetwork {
+    /// The network at rest in the end-effector poses `rest` (W), one per arm; `None` for fewer
+    /// than two arms (no pair to join).
+    pub fn new(
+        stiffness: Matrix6<f64>,
+        damping: Matrix6<f64>,
+        rest: &[Isometry3<f64>],
+    ) -> Option<Self> {
+        (rest.len() >= 2).then(|| Self {
+            arms: rest.len(),
+            springs: pair_springs(stiffness, damping, rest),
+        })
+    }
+
+    /// The number of grasps it joins.
+    pub fn arms(&self) -> usize {
+        self.arms
+    }
+
+    /// Writes into `out` the wrenches the end effectors exert on the object (W, moments about
+    /// each end-effector origin), from their poses `x` and twists `v` (W). Every slice has one
+    /// entry per arm (panics otherwise).
+    pub fn wrenches(&self, x: &[Isometry3<f64>], v: &[Vector6<f64>], out: &mut [Vector6<f64>]) {
+        let n = self.arms;
+        assert!(
+            x.len() == n && v.len() == n && out.len() == n,
+            "{n} arms: poses, twists and wrenches one per arm"
+        );
+        out.fill(Vector6::zeros());
+        pair_wrenches(&self.springs, x, v, out);
+    }
+
+    /// The elastic energy stored at the poses `x` (one per arm), J.
+    pub fn energy(&self, x: &[Isometry3<f64>]) -> f64 {
+        assert_eq!(x.len(), self.arms, "one pose per arm");
+        pair_energy(&self.springs, x)
+    }
+}
+
+impl<const N: usize> From<SpringNetwork<N>> for DynSpringNetwork {
+    fn from(net: SpringNetwork<N>) -> Self {
+        Self {
+            arms: N,
+            springs: net.springs,
+        }
+    }
+}
+
+/// A spring between every pair `i < j` of the poses `rest`, in the order `(0, 1), (0, 2), …`.
+fn pair_springs(
+    stiffness: Matrix6<f64>,
+    damping: Matrix6<f64>,
+    rest: &[Isometry3<f64>],
+) -> Vec<(usize, usize, Spring)> {
+    let n = rest.len();
+    (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .map(|(i, j)| (i, j, Spring::new(stiffness, damping, &rest[i], &rest[j])))
+        .collect()
+}
+
+/// Adds each spring's wrenches to its two grasps' entries of `h`.
+fn pair_wrenches(
+    springs: &[(usize, usize, Spring)],
+    x: &[Isometry3<f64>],
+    v: &[Vector6<f64>],
+    h: &mut [Vector6<f64>],
+) {
+    for (i, j, spring) in springs {
+        let [a, b] = spring.wrenches(&x[*i], &x[*j], &v[*i], &v[*j]);
+        h[*i] += a;
+        h[*j] += b;
+    }
+}
+
+fn pair_energy(springs: &[(usize, usize, Spring)], x: &[Isometry3<f64>]) -> f64 {
+    (springs.iter())
+        .map(|(i, j, spring)| spring.energy(&x[*i], &x[*j]))
+        .sum()
 }

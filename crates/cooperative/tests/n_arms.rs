@@ -333,3 +333,32 @@ fn the_spring_network_is_the_thesis_spring_for_two_arms_and_balances_for_three()
         );
     }
 }
+
+/// The run-time network is the const-generic one: the same wrenches and energy, bit for bit,
+/// for two, three and four arms; fewer than two arms build none.
+#[test]
+fn the_run_time_spring_network_is_the_const_generic_one() {
+    use cooperative::n_arms::{DynSpringNetwork, SpringNetwork};
+    use nalgebra::{Isometry3, Matrix6};
+    fn case<const N: usize>(rng: &mut Lcg) {
+        let k = Matrix6::from_diagonal(&Vector6::new(3e4, 2e4, 1e4, 3e3, 2e3, 1e3));
+        let d = Matrix6::from_diagonal(&Vector6::new(100.0, 90.0, 80.0, 5.0, 4.0, 3.0));
+        let rest: [Isometry3<f64>; N] = std::array::from_fn(|_| pose(rng, 0.5));
+        let fixed = SpringNetwork::new(k, d, &rest);
+        let dynamic = DynSpringNetwork::new(k, d, &rest).expect("two arms or more");
+        assert_eq!(dynamic, DynSpringNetwork::from(fixed.clone()));
+        assert_eq!(dynamic.arms(), N);
+        let x: [Isometry3<f64>; N] = std::array::from_fn(|_| pose(rng, 0.5));
+        let v: [Vector6<f64>; N] = std::array::from_fn(|_| rng.wrench() * 0.01);
+        let mut h = [Vector6::repeat(f64::NAN); N];
+        dynamic.wrenches(&x, &v, &mut h);
+        assert_eq!(h, fixed.wrenches(&x, &v), "{N} arms");
+        assert_eq!(dynamic.energy(&x), fixed.energy(&x), "{N} arms");
+    }
+    let mut rng = Lcg(11);
+    case::<2>(&mut rng);
+    case::<3>(&mut rng);
+    case::<4>(&mut rng);
+    let k = Matrix6::identity();
+    assert!(DynSpringNetwork::new(k, k, &[Isometry3::identity()]).is_none());
+}
