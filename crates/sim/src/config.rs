@@ -1,4 +1,4 @@
-//! What a plant is built from: the two arms as placed in the cell, the object, the time step
+//! What a plant is built from: the arms as placed in the cell, the object, the time step
 //! and the sensor characteristics. The same configuration builds either plant.
 
 use std::sync::Arc;
@@ -29,16 +29,17 @@ pub struct ArmPlant {
     pub urdf: Option<std::path::PathBuf>,
 }
 
-/// The object held by both end effectors.
+/// The object held by the end effectors: every kind by two arms; the compliant and the rigid
+/// (rigid grasps) one by two or more ([`PlantConfig::check_arm_count`]).
 // Built once per run and read at set-up: the size of the compliant variant does not matter.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum ObjectModel {
     /// No object: pure motion coordination.
     None,
-    /// A rigid object closing the chain at the initial relative pose. `mass` and `inertia`
-    /// (about the object centre C, the midpoint of the end-effector frames, W axes at the start)
-    /// may be zero.
+    /// A rigid object closing the chain at the initial relative poses (arm k to arm 1). `mass`
+    /// and `inertia` (about the object centre C, the mean of the end-effector origins, W axes at
+    /// the start) may be zero.
     Rigid {
         mass: f64,
         inertia: Matrix3<f64>,
@@ -200,12 +201,33 @@ pub struct PlantConfig {
 }
 
 impl PlantConfig {
-    /// Refuses a held object in a cell of other than two arms: every object joins two grasps
-    /// (no object: any number of free arms). Both plants check it first.
+    /// Refuses an object the cell's arm count cannot hold (no object: any number of free arms).
+    /// A compliant object (the spring network of [`cooperative::n_arms`]) and a rigid one with
+    /// rigid grasps (N − 1 closures to arm 1) take two arms or more; a beam, any other
+    /// deformable object and spherical grasps join exactly two. Both plants check it first.
     pub fn check_arm_count(&self) -> Result<(), PlantError> {
-        match (&self.object, self.arms.len()) {
-            (ObjectModel::None, _) | (_, 2) => Ok(()),
-            (object, arms) => Err(PlantError::ArmCount {
+        let arms = self.arms.len();
+        match &self.object {
+            ObjectModel::None => Ok(()),
+            ObjectModel::Compliant { .. }
+            | ObjectModel::Rigid {
+                spherical_grasps: false,
+                ..
+            } if arms < 2 => Err(PlantError::TooFewArms {
+                object: self.object.kind(),
+                arms,
+            }),
+            ObjectModel::Compliant { .. }
+            | ObjectModel::Rigid {
+                spherical_grasps: false,
+                ..
+            } => Ok(()),
+            _ if arms == 2 => Ok(()),
+            ObjectModel::Rigid { .. } => Err(PlantError::ArmCount {
+                object: "a rigid object with spherical grasps",
+                arms,
+            }),
+            object => Err(PlantError::ArmCount {
                 object: object.kind(),
                 arms,
             }),
@@ -243,7 +265,8 @@ pub struct RunawayLimits {
     /// Longest contact with a hard stop, s.
     #[serde(serialize_with = "limit")]
     pub hard_stop_time: f64,
-    /// Largest force of the true internal wrench `|f_int|`, N.
+    /// Largest force of the true internal wrench `|f_int|`, N (N arms: the largest arm's excess,
+    /// [`crate::runaway::internal_force`]).
     #[serde(serialize_with = "limit")]
     pub internal_force: f64,
     /// Largest rise of the arms' kinetic energy above its minimum of the last

@@ -72,9 +72,12 @@ pub enum PlantError {
         dofs: usize,
         max: usize,
     },
-    /// Every held object joins two grasps (the N-arm objects come with "Any number").
+    /// A beam, another deformable object or spherical grasps: two arms only.
     #[error("{object} joins two end effectors; the cell has {arms} arms")]
     ArmCount { object: &'static str, arms: usize },
+    /// A compliant or rigid object with fewer than two arms to hold it.
+    #[error("{object} needs two arms or more; the cell has {arms}")]
+    TooFewArms { object: &'static str, arms: usize },
     #[error("the state of a rigid closed chain is constrained: not settable")]
     RigidStateNotSettable,
     #[error("a state of {got} values, expected {expected}")]

@@ -8,7 +8,7 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector6};
 use robot::{Workspace, kinetic_energy};
 
 use crate::Truth;
@@ -114,17 +114,16 @@ impl RunawayMonitor {
                 }
             }
         }
-        let f_int = 0.5 * (truth.wrench[1].fixed_rows::<3>(0) - truth.wrench[0].fixed_rows::<3>(0));
-        let f: Vector3<f64> = f_int.into_owned();
-        self.peaks.internal_force = self.peaks.internal_force.max(f.norm());
-        if f.norm() > l.internal_force {
+        let f = internal_force(&truth.wrench);
+        self.peaks.internal_force = self.peaks.internal_force.max(f);
+        if f > l.internal_force {
             return fail(DivergenceCause::InternalForce {
-                force: f.norm(),
+                force: f,
                 limit: l.internal_force,
             });
         }
         if l.energy_growth.is_finite() {
-            let e: f64 = (0..2)
+            let e: f64 = (0..config.arms.len())
                 .map(|k| {
                     let a = &config.arms[k];
                     kinetic_energy(
@@ -158,6 +157,22 @@ impl RunawayMonitor {
         }
         Ok(())
     }
+}
+
+/// The size of the internal force, N: for two arms `|f_int|`, `f_int = ½ (f_2 − f_1)` (4.25);
+/// for N arms the largest force among the arms' excesses `W_k h_k − h_ext / N`
+/// ([`cooperative::n_arms::Grasps::excess`]), whose force part `f_k − Σ f_i / N` does not depend
+/// on the object point C (for two arms both excesses are `±f_int`: the same size).
+pub fn internal_force(h: &[Vector6<f64>]) -> f64 {
+    if let [h1, h2] = h {
+        let f: Vector3<f64> = (0.5 * (h2.fixed_rows::<3>(0) - h1.fixed_rows::<3>(0))).into_owned();
+        return f.norm();
+    }
+    let force = |h: &Vector6<f64>| -> Vector3<f64> { h.fixed_rows::<3>(0).into_owned() };
+    let share = h.iter().fold(Vector3::zeros(), |s, h| s + force(h)) / h.len().max(1) as f64;
+    h.iter()
+        .map(|h| (force(h) - share).norm())
+        .fold(0.0, |a, b| if b > a || b.is_nan() { b } else { a })
 }
 
 /// How long a condition has held at `t` (0 when it does not), updating when it started.

@@ -6,12 +6,14 @@
 //!   friction on, `−τ_f(q̇)` of eq. (6.4) evaluated at the step's start velocity) is applied as
 //!   `+τ·a` on the child body and `−τ·a` on the parent (a slide: `±f·a` at one point), which is
 //!   exactly `τ` on that DOF and nothing on the others;
-//! - a rigid object closes the loop through fixed impulse joints; the step runs
+//! - a rigid object closes the loop through fixed impulse joints (N arms: N − 1 of them, end
+//!   effector k's body to end effector 1's, all anchored at the object centre C); the step runs
 //!   `timing.substeps` Rapier substeps (`num_solver_iterations`), so the closure drift is set by
 //!   `h = dt / substeps`; the constraint wrench is read from the impulses of the last substep
 //!   divided by `h`;
 //! - a compliant object (or none) runs `timing.substeps` Rapier steps of `dt / substeps` with one
-//!   solver substep each, re-evaluating the spring–damper wrench and the friction before each
+//!   solver substep each, re-evaluating the spring–damper wrench (N ≥ 3 arms: the spring network
+//!   of [`cooperative::n_arms`]) and the friction before each
 //!   (an explicit force held over several solver substeps pumps energy);
 //! - a beam runs the same Rapier steps, and before each one the beam's own implicit step
 //!   ([`beam::dynamics::BeamBody::step`]) with each arm joining the chain's end through its
@@ -46,14 +48,16 @@ use self::convert::{na_pose, na_rot, na_vec, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
-use crate::object::{HeldObject, closure_residual, stack};
+use crate::object::{HeldObject, closure_residual, stack, worst};
 use crate::{Plant, PlantCore};
 use beam::dynamics::End;
+use cooperative::n_arms::DynSpringNetwork;
 
 /// How the rigid object is attached.
 enum Closure {
-    /// One fixed joint between the two end-effector bodies, anchored at C.
-    Direct(ImpulseJointHandle),
+    /// Fixed joints anchored at C, from end effector 1's body to end effector k's
+    /// (k = 2 … N, in that order).
+    Direct(Vec<ImpulseJointHandle>),
     /// Spherical grasps: an object body at C (in the body set) ball-jointed to each
     /// end-effector body at the end-effector origins.
     Body { joints: Vec<ImpulseJointHandle> },
@@ -77,6 +81,8 @@ struct Payload {
 enum Object {
     None,
     Compliant(Box<dyn HeldObject>),
+    /// The compliant object of N ≥ 3 arms, with scratch poses, twists and wrenches.
+    Network(Box<Network>),
     /// The beam's segments, advanced by its own step before each Rapier step; `wrench` the
     /// grasps' wrenches applied over the last Rapier step.
     Beam {
@@ -84,10 +90,19 @@ enum Object {
         wrench: [Vector6<f64>; 2],
     },
     Rigid {
-        rest: Isometry3<f64>,
+        /// `X_1⁻¹ X_k` at rest, k = 2 … N.
+        rest: Vec<Isometry3<f64>>,
         closure: Closure,
         payload: Option<Box<Payload>>,
     },
+}
+
+/// The spring network between N ≥ 3 end effectors and the scratch of its evaluation.
+struct Network {
+    springs: DynSpringNetwork,
+    x: Vec<Isometry3<f64>>,
+    v: Vec<Vector6<f64>>,
+    h: Vec<Vector6<f64>>,
 }
 
 /// Wrench (W) that an impulse joint applies to its first body over the last substep `h`:
@@ -149,6 +164,47 @@ fn shift(w: &Vector6<f64>, from: &Vector3<f64>, to: &Vector3<f64>) -> Vector6<f6
     let f = w.fixed_rows::<3>(0).into_owned();
     let m = w.fixed_rows::<3>(3) + (from - to).cross(&f);
     stack(&f, &m)
+}
+
+/// The object's Newton–Euler wrench (2.52) about C, `h_ext = [m (a_C − g); Γ α + ω × Γ ω]`,
+/// with the acceleration of the last Rapier step, and C (W): end effector 1 carries the mass.
+fn object_wrench(
+    pl: &Payload,
+    x1: &Isometry3<f64>,
+    omega: &Vector3<f64>,
+    gravity: &Vector3<f64>,
+) -> (Vector6<f64>, Vector3<f64>) {
+    let r = x1.rotation.to_rotation_matrix();
+    let inertia = r * pl.inertia_in_ee * r.transpose();
+    let c = x1.transform_point(&pl.centre_in_ee.into()).coords;
+    let (acc, alpha) = pl.acceleration;
+    let f = pl.mass * (acc - gravity);
+    let m = inertia * alpha + omega.cross(&(inertia * omega));
+    (stack(&f, &m), c)
+}
+
+/// The grasp wrenches of N ≥ 3 arms (W, moments about each end-effector origin `x`) into `out`
+/// from the closure joints of arms 2 … N (in order): each acts on end effector 1's body with
+/// `w_k` (moment about its anchor at C) and on end effector k's with `−w_k`, so end effector k
+/// exerts `+w_k` on the object; end effector 1 exerts the rest, the object's own wrench `object`
+/// (about C, at C; `None`: massless) minus `Σ w_k`.
+fn direct_wrenches<'a>(
+    joints: impl Iterator<Item = &'a ImpulseJoint>,
+    bodies: &RigidBodySet,
+    h: f64,
+    object: Option<(Vector6<f64>, Vector3<f64>)>,
+    x: &[Isometry3<f64>],
+    out: &mut [Vector6<f64>],
+) {
+    let p1 = x[0].translation.vector;
+    out[0] = object.map_or(Vector6::zeros(), |(h_c, c)| shift(&h_c, &c, &p1));
+    for (k, joint) in joints.enumerate() {
+        let anchor = na_pose(&(bodies[joint.body1()].position() * joint.data.local_frame1));
+        let a = anchor.translation.vector;
+        let w = joint_wrench_on_body1(joint, bodies, h, true);
+        out[0] -= shift(&w, &a, &p1);
+        out[k + 1] = shift(&w, &a, &x[k + 1].translation.vector);
+    }
 }
 
 /// The Rapier plant. Build it with [`RapierPlant::new`]; drive it through [`Plant`].
@@ -399,6 +455,22 @@ impl RapierPlant {
                 }
             }
         }
+        if let Object::Network(net) = &mut self.object {
+            for k in 0..self.arms.len() {
+                net.x[k] = self.kin[k].update(q[k].as_slice());
+                net.v[k] = self.kin[k].twist(qd[k].as_slice());
+            }
+            net.springs.wrenches(&net.x, &net.v, &mut net.h);
+            for (k, h) in net.h.iter().enumerate() {
+                // As for two arms: −h_k on end effector k at its origin.
+                let b = self.arms[k].ee_body;
+                let c = na_vec(self.bodies[b].center_of_mass());
+                let p = net.x[k].translation.vector;
+                let f = -h.fixed_rows::<3>(0).into_owned();
+                let m = -h.fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
+                self.loads.push((b, f, m));
+            }
+        }
         if let Object::Compliant(spring) = &self.object {
             let x = [
                 self.kin[0].update(q[0].as_slice()),
@@ -447,7 +519,7 @@ impl RapierPlant {
         // (End effector 1's for both, any other arm's for the compliant object.)
         let twist = |k: usize, object: &Object| match object {
             Object::Rigid { payload: None, .. } => false,
-            Object::Compliant(_) => true,
+            Object::Compliant(_) | Object::Network(_) => true,
             _ => k == 0,
         };
         for k in 0..self.arms.len() {
@@ -475,7 +547,7 @@ impl RapierPlant {
             pl.at_truth = Some(now);
         }
         let h = self.params.dt / self.params.num_solver_iterations as f64;
-        match &self.object {
+        match &mut self.object {
             Object::None => {
                 self.core.truth.wrench.fill(Vector6::zeros());
                 self.core.truth.closure_residual = (0.0, 0.0);
@@ -494,6 +566,13 @@ impl RapierPlant {
                 self.core.truth.wrench.copy_from_slice(&w);
                 self.core.truth.closure_residual = (0.0, 0.0);
             }
+            Object::Network(net) => {
+                for k in 0..self.arms.len() {
+                    net.v[k] = self.kin[k].twist(self.core.truth.qd[k].as_slice());
+                }
+                net.springs.wrenches(x, &net.v, &mut self.core.truth.wrench);
+                self.core.truth.closure_residual = (0.0, 0.0);
+            }
             Object::Rigid {
                 rest,
                 closure,
@@ -503,15 +582,40 @@ impl RapierPlant {
                 self.core.truth.closure_residual = match closure {
                     // Ball joints at the grasps: only the grasp distance is invariant.
                     Closure::Body { .. } => (
-                        ((p[1] - p[0]).norm() - rest.translation.vector.norm()).abs(),
+                        ((p[1] - p[0]).norm() - rest[0].translation.vector.norm()).abs(),
                         0.0,
                     ),
-                    Closure::Direct(_) => closure_residual(rest, &x[0], &x[1]),
+                    // The largest over the closures.
+                    Closure::Direct(_) => (rest.iter().enumerate().skip(1)).fold(
+                        closure_residual(&rest[0], &x[0], &x[1]),
+                        |(m, r), (j, rest)| {
+                            let (em, er) = closure_residual(rest, &x[0], &x[j + 1]);
+                            (worst(m, em), worst(r, er))
+                        },
+                    ),
                 };
                 if h > 0.0 {
                     let wrench = match closure {
-                        Closure::Direct(j) => {
-                            let joint = self.impulse_joints.get(*j).expect("the closure joint");
+                        Closure::Direct(joints) if joints.len() > 1 => {
+                            let w = &mut self.core.truth.wrench;
+                            let object = payload.as_deref().map(|pl| {
+                                let omega = self.kin[0]
+                                    .twist(self.core.truth.qd[0].as_slice())
+                                    .fixed_rows::<3>(3)
+                                    .into_owned();
+                                object_wrench(pl, &x[0], &omega, &self.gravity)
+                            });
+                            let joints = joints
+                                .iter()
+                                .map(|j| self.impulse_joints.get(*j).expect("a closure joint"));
+                            direct_wrenches(joints, &self.bodies, h, object, x, w);
+                            return;
+                        }
+                        Closure::Direct(joints) => {
+                            let joint = self
+                                .impulse_joints
+                                .get(joints[0])
+                                .expect("the closure joint");
                             let anchor = na_pose(
                                 &(self.bodies[joint.body1()].position() * joint.data.local_frame1),
                             );
@@ -524,17 +628,12 @@ impl RapierPlant {
                             let h1 = match payload {
                                 None => -w,
                                 Some(pl) => {
-                                    let r = x[0].rotation.to_rotation_matrix();
-                                    let inertia = r * pl.inertia_in_ee * r.transpose();
-                                    let c = x[0].transform_point(&pl.centre_in_ee.into()).coords;
                                     let omega = self.kin[0]
                                         .twist(self.core.truth.qd[0].as_slice())
                                         .fixed_rows::<3>(3)
                                         .into_owned();
-                                    let (acc, alpha) = pl.acceleration;
-                                    let f = pl.mass * (acc - self.gravity);
-                                    let m = inertia * alpha + omega.cross(&(inertia * omega));
-                                    shift(&stack(&f, &m), &c, &a) - w
+                                    let (h_c, c) = object_wrench(pl, &x[0], &omega, &self.gravity);
+                                    shift(&h_c, &c, &a) - w
                                 }
                             };
                             [shift(&h1, &a, &p[0]), shift(&w, &a, &p[1])]

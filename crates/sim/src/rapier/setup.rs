@@ -1,7 +1,7 @@
 //! The parts of [`RapierPlant::new`](super::RapierPlant::new): the arms, the object's
 //! closure, the integration parameters and the truth at rest. Rapier hands out handles in
 //! insertion order and the solver visits bodies and joints in that order, so every insertion
-//! here happens in the order the logs were made with: arm 1, arm 2, then the object.
+//! here happens in the order the logs were made with: arm 1, arm 2 (… arm N), then the object.
 
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
@@ -9,9 +9,11 @@ use robot::inertia::Inertia;
 
 use super::build::{ArmRig, build_arm};
 use super::convert::{na_pose, pose, vec};
-use super::{Closure, Object, Payload};
+use super::{Closure, Network, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
 use crate::error::PlantError;
+use crate::object::centre;
+use cooperative::n_arms::DynSpringNetwork;
 
 /// The arms in the cell's order, arm `k` in collision group `k`.
 pub(super) fn arms(
@@ -51,6 +53,15 @@ pub(super) fn object(
                 wrench,
             });
         }
+        ObjectModel::Compliant { stiffness, damping } if x.len() > 2 => {
+            let springs = DynSpringNetwork::new(*stiffness, *damping, x);
+            return Ok(Object::Network(Box::new(Network {
+                springs: springs.expect("two arms or more"),
+                x: x.to_vec(),
+                v: vec![nalgebra::Vector6::zeros(); x.len()],
+                h: vec![nalgebra::Vector6::zeros(); x.len()],
+            })));
+        }
         ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => {
             let held = config.object.held_object(&x[0], &x[1]);
             return Ok(Object::Compliant(held.expect("a deformable object")));
@@ -61,10 +72,7 @@ pub(super) fn object(
             spherical_grasps,
         } => (*mass, inertia, *spherical_grasps),
     };
-    let centre = Isometry3::from_parts(
-        (0.5 * (x[0].translation.vector + x[1].translation.vector)).into(),
-        x[0].rotation,
-    );
+    let centre = Isometry3::from_parts(centre(x).into(), x[0].rotation);
     let ee_pose: Vec<Isometry3<f64>> = arms
         .iter()
         .map(|a| na_pose(bodies[a.ee_body].position()))
@@ -86,7 +94,7 @@ pub(super) fn object(
         (closure, None)
     } else {
         // Rigid grasps: the object moves rigidly with end effector 1, so its mass joins that
-        // body (exact for a rigid object) and one fixed joint anchored at C closes the loop. A
+        // body (exact for a rigid object) and one fixed joint anchored at C closes each loop. A
         // separate light object body between two fixed joints converges badly in Rapier's
         // solver: a standing closure error of 1e-4 rad under the object's weight at the default
         // settings.
@@ -105,11 +113,11 @@ pub(super) fn object(
         } else {
             None
         };
-        let closure = fixed_joint(&centre, arms, &ee_pose, impulse_joints);
+        let closure = fixed_joints(&centre, arms, &ee_pose, impulse_joints);
         (closure, payload)
     };
     Ok(Object::Rigid {
-        rest: x[0].inverse() * x[1],
+        rest: x[1..].iter().map(|xk| x[0].inverse() * xk).collect(),
         closure,
         payload,
     })
@@ -216,21 +224,25 @@ fn merge_payload(
     })
 }
 
-/// Rigid grasps: one fixed joint between the end-effector bodies, anchored at C.
-fn fixed_joint(
+/// Rigid grasps: a fixed joint from end effector 1's body to end effector k's (k = 2 … N, in
+/// that order), anchored at C.
+fn fixed_joints(
     centre: &Isometry3<f64>,
     arms: &[ArmRig],
     ee_pose: &[Isometry3<f64>],
     impulse_joints: &mut ImpulseJointSet,
 ) -> Closure {
     let frame1 = ee_pose[0].inverse() * centre;
-    let frame2 = ee_pose[1].inverse() * centre;
-    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-        .local_frame1(pose(&frame1))
-        .local_frame2(pose(&frame2))
-        .contacts_enabled(false)
-        .build();
-    Closure::Direct(impulse_joints.insert(arms[0].ee_body, arms[1].ee_body, joint, true))
+    let joints = (1..arms.len()).map(|k| {
+        let frame2 = ee_pose[k].inverse() * centre;
+        let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+            .local_frame1(pose(&frame1))
+            .local_frame2(pose(&frame2))
+            .contacts_enabled(false)
+            .build();
+        impulse_joints.insert(arms[0].ee_body, arms[k].ee_body, joint, true)
+    });
+    Closure::Direct(joints.collect())
 }
 
 /// Rapier steps per physics step and the integration parameters. A rigid object runs one Rapier

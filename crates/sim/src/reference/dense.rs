@@ -4,14 +4,15 @@
 //! one size: on the heap for dynamic sizes (an allocation per factorisation), or the padded
 //! fixed size, which for the planar cell's 3-joint arms and 3 closure rows does several times
 //! the work (measured with callgrind: the planar rigid step took 32 k instructions padded to
-//! 7 × 7, 25 k on the active blocks).
+//! 7 × 7, 25 k on the active blocks). Generic over the storage: the N-arm closure's Schur
+//! complement (6(N − 1) rows) is a dynamic matrix allocated once, at construction.
 
-use nalgebra::SMatrix;
+use nalgebra::{Dim, Matrix, Storage, StorageMut};
 
 /// In-place Cholesky `A = L Lᵀ` of the leading `n × n` block: `L` overwrites the lower
 /// triangle (the strict upper triangle is left as it was). False when the block is not
 /// positive definite (NaN included).
-pub fn cholesky<const N: usize>(a: &mut SMatrix<f64, N, N>, n: usize) -> bool {
+pub fn cholesky<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>, n: usize) -> bool {
     for j in 0..n {
         let mut d = a[(j, j)];
         for k in 0..j {
@@ -34,7 +35,7 @@ pub fn cholesky<const N: usize>(a: &mut SMatrix<f64, N, N>, n: usize) -> bool {
 }
 
 /// `b ← L⁻¹ b` on the first `n` entries, `L` from [`cholesky`].
-pub fn forward<const N: usize>(l: &SMatrix<f64, N, N>, n: usize, b: &mut [f64]) {
+pub fn forward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -45,7 +46,7 @@ pub fn forward<const N: usize>(l: &SMatrix<f64, N, N>, n: usize, b: &mut [f64]) 
 }
 
 /// `b ← L⁻ᵀ b` on the first `n` entries.
-pub fn backward<const N: usize>(l: &SMatrix<f64, N, N>, n: usize, b: &mut [f64]) {
+pub fn backward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
@@ -56,7 +57,7 @@ pub fn backward<const N: usize>(l: &SMatrix<f64, N, N>, n: usize, b: &mut [f64])
 }
 
 /// `b ← A⁻¹ b = L⁻ᵀ L⁻¹ b`.
-pub fn solve<const N: usize>(l: &SMatrix<f64, N, N>, n: usize, b: &mut [f64]) {
+pub fn solve<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     forward(l, n, b);
     backward(l, n, b);
 }

@@ -6,8 +6,10 @@
 //! (relative end-effector pose at its rest value) enters through Lagrange multipliers,
 //! `[[M, Aᵀ], [A, 0]] [q̈; λ] = [τ − b − τ_f; −Ȧ q̇]`, `A = ∂c/∂q = G J` — equivalent to
 //! `Vᵀ J q̇ = 0` of (2.58). Then `h = Gᵀ λ`: `λ` is the wrench end effector 2 exerts on the object
-//! and `h` is purely internal. A rigid object's mass rides on arm 1's last body (it moves rigidly
-//! with both end effectors); its inertial wrench is added back to `h_1`. Integration is
+//! and `h` is purely internal. N ≥ 3 arms close the chain with N − 1 closures, arm k to arm 1
+//! ([`closure`]), and hold a compliant object as the spring network of
+//! [`cooperative::n_arms`]. A rigid object's mass rides on arm 1's last body (it moves rigidly
+//! with every end effector); its inertial wrench is added back to `h_1`. Integration is
 //! semi-implicit Euler with, for the rigid object, projection of positions (Newton) and
 //! velocities (mass-weighted) onto the constraint after every step.
 
@@ -20,9 +22,11 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
 use robot::inertia::Inertia;
 use robot::{Frame, Model};
 
+use cooperative::n_arms::DynSpringNetwork;
+
 use crate::config::{ObjectModel, PlantConfig};
 use crate::error::PlantError;
-use crate::object::{HeldObject, closure_residual, stack};
+use crate::object::{HeldObject, centre, stack};
 use crate::{ArmKinematics, Plant, PlantCore, PlantState};
 
 use arm::{Arm, JointVector};
@@ -41,12 +45,33 @@ struct Payload {
 enum Object {
     None,
     Compliant(Box<dyn HeldObject>),
+    /// The compliant object of N ≥ 3 arms, with its scratch poses and twists.
+    Network(Box<Network>),
     /// The beam's segments, integrated with the arms in one implicit step.
     Beam(Box<BeamBody>),
     Rigid {
         closure: Box<Closure>,
         payload: Option<Payload>,
     },
+}
+
+/// The spring network between N ≥ 3 end effectors, and the end effectors' poses and twists of
+/// the current step (scratch: a step allocates nothing).
+struct Network {
+    springs: DynSpringNetwork,
+    x: Vec<Isometry3<f64>>,
+    v: Vec<Vector6<f64>>,
+}
+
+impl Network {
+    /// The wrenches at the arms' current kinematics, into `h`.
+    fn wrenches(&mut self, arms: &[Arm], h: &mut [Vector6<f64>]) {
+        for ((x, v), arm) in self.x.iter_mut().zip(self.v.iter_mut()).zip(arms) {
+            *x = arm.x;
+            *v = arm.twist();
+        }
+        self.springs.wrenches(&self.x, &self.v, h);
+    }
 }
 
 /// The reference integrator as a [`Plant`]. A step allocates nothing (the counting-allocator
@@ -66,7 +91,8 @@ fn pair(arms: &mut [Arm]) -> [&mut Arm; 2] {
 }
 
 impl ReferencePlant {
-    /// Arms of at most [`MAX_DOF`] free joints each; two of them when they hold an object.
+    /// Arms of at most [`MAX_DOF`] free joints each, holding an object as
+    /// [`PlantConfig::check_arm_count`] allows.
     pub fn new(config: &PlantConfig) -> Result<Self, PlantError> {
         config.check_arm_count()?;
         let mut arms = config
@@ -77,6 +103,14 @@ impl ReferencePlant {
         let x: Vec<Isometry3<f64>> = arms.iter().map(|a| a.x).collect();
         let object = match &config.object {
             ObjectModel::None => Object::None,
+            ObjectModel::Compliant { stiffness, damping } if arms.len() > 2 => {
+                Object::Network(Box::new(Network {
+                    springs: DynSpringNetwork::new(*stiffness, *damping, &x)
+                        .expect("two arms or more"),
+                    v: vec![Vector6::zeros(); x.len()],
+                    x: x.clone(),
+                }))
+            }
             ObjectModel::Compliant { .. } | ObjectModel::Deformable(_) => Object::Compliant(
                 config
                     .object
@@ -106,11 +140,11 @@ impl ReferencePlant {
             ObjectModel::Rigid { mass, inertia, .. } => {
                 let payload = (*mass > 0.0).then(|| {
                     let ee = arms[0].ee;
-                    let p = attach_payload(&mut arms[0].model, ee, &x[0], &x[1], *mass, inertia);
+                    let p = attach_payload(&mut arms[0].model, ee, &x, *mass, inertia);
                     arms[0].model_changed();
                     p
                 });
-                let closure = Box::new(Closure::new([&arms[0], &arms[1]]));
+                let closure = Box::new(Closure::new(&arms));
                 Object::Rigid { closure, payload }
             }
         };
@@ -154,22 +188,33 @@ impl ReferencePlant {
                     h,
                 )
             }
-            Object::Rigid { closure, payload } => {
-                let [a1, a2] = pair(&mut self.arms);
-                let (qdd, lambda) = closure.accelerations([a1, a2]);
-                let [a1, _] = pair(&mut self.arms);
-                let mut h = closure.wrenches(&lambda, &a1.x);
-                if let Some(p) = payload {
-                    h[0] += payload_wrench(a1, &qdd[0], p, &self.core.config.gravity);
+            Object::Network(net) => {
+                let h = &mut self.core.truth.wrench;
+                net.wrenches(&self.arms, h);
+                for (arm, h) in self.arms.iter_mut().zip(h.iter()) {
+                    let qdd = free_acceleration(arm, h);
+                    arm.integrate(&qdd, dt);
                 }
-                (qdd, h)
+                return;
+            }
+            Object::Rigid { closure, payload } => {
+                let h = &mut self.core.truth.wrench;
+                closure.accelerations(&self.arms);
+                closure.wrenches(&self.arms[0].x, h);
+                let qdd = closure.qdd();
+                if let Some(p) = payload {
+                    h[0] +=
+                        payload_wrench(&mut self.arms[0], &qdd[0], p, &self.core.config.gravity);
+                }
+                for (arm, a) in self.arms.iter_mut().zip(qdd) {
+                    arm.integrate(a, dt);
+                }
+                closure.project(&mut self.arms);
+                return;
             }
         };
         for (arm, a) in self.arms.iter_mut().zip(&qdd) {
             arm.integrate(a, dt);
-        }
-        if let Object::Rigid { closure, .. } = &self.object {
-            closure.project(pair(&mut self.arms));
         }
         self.core.truth.wrench.copy_from_slice(&wrench);
     }
@@ -187,9 +232,7 @@ impl ReferencePlant {
             *ee = arm.x;
         }
         self.core.truth.closure_residual = match &self.object {
-            Object::Rigid { closure, .. } => {
-                closure_residual(&closure.rest, &self.arms[0].x, &self.arms[1].x)
-            }
+            Object::Rigid { closure, .. } => closure.residual_norms(&self.arms),
             _ => (0.0, 0.0),
         };
         if let Object::Beam(body) = &self.object {
@@ -250,16 +293,16 @@ fn beam_step(mut arms: [&mut Arm; 2], body: &mut BeamBody, dt: f64) -> [Vector6<
 }
 
 /// Merges the object's mass into the end-effector body of `model` (arm 1's, end-effector
-/// frame `ee`) and adds a frame at its centre C.
+/// frame `ee`) and adds a frame at its centre C, the mean of the end-effector origins `x`.
 fn attach_payload(
     model: &mut Model,
     ee: usize,
-    x1: &Isometry3<f64>,
-    x2: &Isometry3<f64>,
+    x: &[Isometry3<f64>],
     mass: f64,
     inertia_w: &Matrix3<f64>,
 ) -> Payload {
-    let c = 0.5 * (x1.translation.vector + x2.translation.vector);
+    let x1 = &x[0];
+    let c = centre(x);
     let ee = &model.frames[ee];
     let body = ee.body.expect("the end-effector frame moves");
     // Object frame: at C with the end-effector's axes; its pose in the body frame.
@@ -363,7 +406,11 @@ impl PlantState for ReferencePlant {
         for arm in &mut self.arms {
             arm.jacobian();
         }
-        let h = match &self.object {
+        let h = match &mut self.object {
+            Object::Network(net) => {
+                net.wrenches(&self.arms, &mut self.core.truth.wrench);
+                return Ok(());
+            }
             Object::Compliant(spring) => {
                 let [a1, a2] = pair(&mut self.arms);
                 spring.wrenches(&a1.x, &a2.x, &a1.twist(), &a2.twist())
