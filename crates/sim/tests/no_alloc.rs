@@ -1,6 +1,6 @@
 //! The plants' steps allocate nothing, counted with a wrapping global allocator: the reference
 //! plant's `integrate` and its checked `advance_torques` (saturation, divergence, runaway),
-//! rigid and compliant, planar and spatial; and the sensor read. Rapier's pipeline allocates
+//! rigid and compliant, planar and spatial, two arms and three; and the sensor read. Rapier's pipeline allocates
 //! inside its own step (the multibodies' mass-matrix LU clones a matrix, the modified-body
 //! list regrows): there the count per step is printed and checked to stay constant (nothing
 //! accumulates over a run).
@@ -14,7 +14,7 @@ use nalgebra::DVector;
 use sim::rapier::RapierPlant;
 use sim::reference::ReferencePlant;
 use sim::{Plant, PlantConfig};
-use support::{compliant, planar, rigid, spatial};
+use support::{compliant, planar, rigid, spatial, three_arm};
 
 struct Counting;
 
@@ -45,16 +45,23 @@ fn cases() -> Vec<(&'static str, PlantConfig)> {
             "spatial compliant",
             spatial(compliant(3e4, 3e3, 100.0, 5.0), false),
         ),
+        ("three-arm rigid", three_arm(rigid(3.0)).0),
+        (
+            "three-arm compliant",
+            three_arm(compliant(3e4, 3e3, 100.0, 5.0)).0,
+        ),
     ]
 }
 
 /// Gravity torques at the start, held.
-fn torques(config: &PlantConfig) -> [DVector<f64>; 2] {
-    [0, 1].map(|k| support::ArmStatics::new(config, k).gravity(&config.arms[k].q0))
+fn torques(config: &PlantConfig) -> Vec<DVector<f64>> {
+    (0..config.arms.len())
+        .map(|k| support::ArmStatics::new(config, k).gravity(&config.arms[k].q0))
+        .collect()
 }
 
 /// Allocations over 200 steps (integrate, advance and sense) after 20 of warm-up.
-fn count(plant: &mut dyn Plant, tau: &[DVector<f64>; 2]) -> usize {
+fn count(plant: &mut dyn Plant, tau: &[DVector<f64>]) -> usize {
     let mut m = support::measurement(&plant.core().config);
     let dt = plant.core().config.timing.dt;
     for _ in 0..20 {

@@ -170,3 +170,44 @@ pub fn to_world(x: &Isometry3<f64>, w: &Vector6<f64>) -> Vector6<f64> {
     let m = x.rotation * w.fixed_rows::<3>(3).into_owned();
     Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
+
+/// Distance from arm 1's end effector to the centre of the three-arm cell, along its approach
+/// axis, m.
+pub const THREE_ARM_REACH: f64 = 0.1;
+
+/// Three 6-axis SMART-3 S arms (the cell's arm 1 model, models/smart3s_6ax.toml) at 120° about
+/// the vertical line through a centre `c`, their end effectors facing it: arm 1 as in the cell
+/// (base W) at its start joints `q_full[0]`, end effector `x_1`; `c = p_1 + ρ z_1` with `z_1` the
+/// approach axis of `x_1` and `ρ` = [`THREE_ARM_REACH`]; arm k's base is arm 1's rotated by
+/// 120°·(k − 1) about that line, `T(c) Rot_z T(−c)`; every arm has the same joints, so end
+/// effector k is `x_1` rotated the same way and its approach axis also points at `c`. Ideal
+/// F/T sensors, no collision geometry. Returns the configuration and `c`.
+pub fn three_arm(object: ObjectModel) -> (PlantConfig, nalgebra::Vector3<f64>) {
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+    let cell = cell();
+    let a = &cell.arms[0];
+    let q0 = DVector::from_row_slice(&cell.start_config.q_full[0]);
+    let arm = |k: usize, base: Isometry3<f64>| ArmPlant {
+        name: format!("arm{}", k + 1),
+        model: a.model.clone(),
+        base,
+        ee_frame: a.ee_frame,
+        q0: q0.clone(),
+        urdf: None,
+    };
+    let arm1 = arm(0, a.base);
+    let g = Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
+    let x1 = sim::ArmKinematics::new(&arm1, &g).pose(q0.as_slice());
+    let c = x1.translation.vector + THREE_ARM_REACH * (x1.rotation * Vector3::z());
+    let arms = (0..3).map(|k| {
+        let turn = UnitQuaternion::from_axis_angle(
+            &Vector3::z_axis(),
+            2.0 * std::f64::consts::PI * k as f64 / 3.0,
+        );
+        let about_c = Translation3::from(c) * turn * Translation3::from(-c);
+        arm(k, about_c * a.base)
+    });
+    let mut config = PlantConfig::new(arms.collect(), object);
+    config.ft_sensor = FtSensor::ideal();
+    (config, c)
+}
