@@ -559,7 +559,7 @@ fn a_singular_start_is_rejected_for_a_law_that_needs_the_inverse_jacobian() {
     let cell =
         scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
             .unwrap();
-    let arm = &cell.arms[0].planar_arm;
+    let arm = &cell.planar().unwrap().arms[0].arm;
     let det = |q3: f64| {
         let q = [-0.3, q3, -0.8];
         let h = 1e-6;
@@ -594,7 +594,7 @@ fn a_singular_start_is_rejected_for_a_law_that_needs_the_inverse_jacobian() {
     }
     let q_singular = [-0.3, 0.5 * (lo + hi), -0.8];
     let p1 = arm.forward(&q_singular);
-    let start = cell.start;
+    let start = cell.planar().unwrap().start;
     let p2 = (
         start.p_a + 0.5 * start.p_r,
         start.theta_a + 0.5 * start.theta_r,

@@ -46,7 +46,7 @@ fn measurement(q: [&[f64]; 2]) -> Measurement {
 fn per_tick(c: &mut Criterion) {
     let layout =
         cell::Cell::from_file(&models().join("../scenarios/cell.toml"), &models()).unwrap();
-    let start = layout.start;
+    let start = layout.planar().unwrap().start;
     let cell = PlanarCell::from_cell(&layout).unwrap();
     let q0 = cell.inverse_kinematics(&start, Elbow::Up).unwrap();
     let fl = InternalForceLoop::new(ThesisGains::kf(), Vector3::zeros()).unwrap();
@@ -69,7 +69,9 @@ fn per_tick(c: &mut Criterion) {
         let layout =
             cell::Cell::from_file(&models().join("../scenarios").join(file), &models()).unwrap();
         let cell = PlanarCell::from_cell(&layout).unwrap();
-        let q0 = cell.inverse_kinematics(&layout.start, Elbow::Up).unwrap();
+        let q0 = cell
+            .inverse_kinematics(&layout.planar().unwrap().start, Elbow::Up)
+            .unwrap();
         let m = measurement([q0[0].as_slice(), q0[1].as_slice()]);
         for (name, law) in [
             (
@@ -82,7 +84,7 @@ fn per_tick(c: &mut Criterion) {
             ),
         ] {
             let mut reg = PlanarRegulator::new(cell.clone(), law, &q0, 3.0).unwrap();
-            reg.set_reference(compress_5mm_reference(&layout.start));
+            reg.set_reference(compress_5mm_reference(&layout.planar().unwrap().start));
             let mut cmd = reg.new_command();
             c.bench_function(&format!("{name}{label}"), |b| {
                 b.iter(|| reg.update(black_box(&m), &mut cmd).unwrap())

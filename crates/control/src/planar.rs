@@ -181,17 +181,19 @@ impl PlanarKinematics {
 
 impl PlanarCell {
     /// The planar cell of `cell` (`scenarios/cell.toml`): its full models and base poses, its
-    /// braked joints, plane and end-effector axis; planar angles kept next to the start's.
+    /// braked joints, plane and end-effector axis; planar angles kept next to the start's. A
+    /// cell without a planar set-up is an error naming its file.
     pub fn from_cell(cell: &cell::Cell) -> Result<Self, ControlError> {
         let [a1, a2] = crate::error::two_arms(&cell.arms)?;
-        let t = &cell.start;
+        let planar = cell.planar().map_err(robot::RobotError::from)?;
+        let t = &planar.start;
         Self::new(
             [&a1.model, &a2.model],
             [a1.base, a2.base],
             [a1.braked.as_slice(), a2.braked.as_slice()],
             [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r],
-            cell.plane,
-            cell.ee_axis,
+            planar.plane,
+            planar.ee_axis,
             [a1.ee_frame, a2.ee_frame],
         )
     }

@@ -194,7 +194,7 @@ fn views() -> Views {
     }
     spatial.kinematics(&mut sws, &embed(&c, &q_start), &mut sk0);
     spatial.kinematics(&mut sws, &qs, &mut sk);
-    let wrench = h.map(|hi| spatial_wrench(&c.plane, &hi));
+    let wrench = h.map(|hi| spatial_wrench(&c.planar().unwrap().plane, &hi));
     let spatial_inputs = regulation_inputs(
         &sk,
         &qs,
@@ -295,7 +295,7 @@ fn restricted_to_the_plane_the_spatial_joint_space_law_is_the_planar_one() {
             )
             .unwrap();
             if loop_on {
-                (law3.force_loop, law6.force_loop) = force_loops(&c.plane);
+                (law3.force_loop, law6.force_loop) = force_loops(&c.planar().unwrap().plane);
             }
             let tau3 = law3.torque(&planar_inputs, &q_d).unwrap();
             let tau6 = law6.torque(&spatial_inputs, &qs_d).unwrap();
@@ -343,10 +343,11 @@ fn restricted_to_the_plane_the_spatial_operational_space_law_is_the_planar_one()
     // moved in its plane and turned about the normal).
     let goal = compress_5mm_reference(&compress_5mm_start());
     let (g1, g2) = cooperative::planar::planar_poses_from_cooperative(&goal);
-    let n = c.plane.normal();
+    let n = c.planar().unwrap().plane.normal();
     let target: [Isometry3<f64>; 2] = [0, 1].map(|i| {
         let (g, p0) = ([g1, g2][i], pk0.pose[i]);
-        let shift = c.plane.x_axis() * (g.x - p0.x) + c.plane.y_axis() * (g.y - p0.y);
+        let shift = c.planar().unwrap().plane.x_axis() * (g.x - p0.x)
+            + c.planar().unwrap().plane.y_axis() * (g.y - p0.y);
         let turn =
             UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(n), g.theta - p0.theta);
         Isometry3::from_parts(
@@ -374,7 +375,11 @@ fn restricted_to_the_plane_the_spatial_operational_space_law_is_the_planar_one()
     // The errors: (6.1)–(6.3) are the in-plane components of (5.12)–(5.15).
     for k in 0..2 {
         let (p, o) = (e6[k].fixed_rows::<3>(0), e6[k].fixed_rows::<3>(3));
-        let planar = Vector3::new(p.dot(c.plane.x_axis()), p.dot(c.plane.y_axis()), o.dot(&n));
+        let planar = Vector3::new(
+            p.dot(c.planar().unwrap().plane.x_axis()),
+            p.dot(c.planar().unwrap().plane.y_axis()),
+            o.dot(&n),
+        );
         assert!(
             (planar - e3[k]).amax() < 1e-12,
             "e[{k}]: {planar:?} vs {:?}",
@@ -387,7 +392,7 @@ fn restricted_to_the_plane_the_spatial_operational_space_law_is_the_planar_one()
         );
     }
     let kp3 = ThesisGains::task_kp();
-    let kp6 = [0, 1].map(|k| spatial_task_gain(&c.plane, &kp3[k], 1e4));
+    let kp6 = [0, 1].map(|k| spatial_task_gain(&c.planar().unwrap().plane, &kp3[k], 1e4));
     let kd6 = embed_gain(&maps, ThesisGains::joint_kd(), 40.0);
     for alpha in [1.0, 0.5, 0.0] {
         for loop_on in [false, true] {
@@ -400,7 +405,7 @@ fn restricted_to_the_plane_the_spatial_operational_space_law_is_the_planar_one()
             let mut law6 =
                 TaskSpaceFiltering::new(kp6, Damping::Joint(same_for_both(kd6)), alpha).unwrap();
             if loop_on {
-                (law3.force_loop, law6.force_loop) = force_loops(&c.plane);
+                (law3.force_loop, law6.force_loop) = force_loops(&c.planar().unwrap().plane);
             }
             let tau3 = law3.torque(&planar_inputs, &e3).unwrap();
             let tau6 = law6.torque(&spatial_inputs, &e6).unwrap();

@@ -117,6 +117,11 @@ pub enum LogError {
     /// itself stays for [`VariantLog::finish`]).
     #[error("{0}")]
     Stopped(String),
+    /// The log draws two arms' object and the run in the cell's plane (its frame, the planar
+    /// wrenches): a cell of another number of arms or without a planar set-up cannot be logged
+    /// yet.
+    #[error(transparent)]
+    Cell(#[from] scenario::InputError),
 }
 
 /// What a log records about its run besides the ticks.
@@ -138,6 +143,8 @@ pub struct Logbook {
     context: Arc<Context>,
     writer: Option<Writer>,
     cell: Arc<Cell>,
+    /// The cell's plane (of its planar set-up).
+    plane: cooperative::planar::PlanarFrame,
     /// The kind of run: which joints of the full models the plant arms move.
     kind: RunKind,
     robot: CombinedRobot,
@@ -232,13 +239,18 @@ impl Logbook {
         let variant = info.variant;
         let cell_file = &variant.cell_file;
         let cell = Arc::clone(&variant.cell);
+        // The log draws two arms' object and the run in the cell's plane: the count first, as
+        // the laws report it.
+        control::two_arms(&cell.arms)
+            .map_err(|e| scenario::InputError::new(cell_file, "arms", e.to_string()))?;
+        let plane = cell.planar()?.plane;
         let robot = combined_robot(&cell)?;
         let beam = segments::shapes(variant)?;
         let (context, writer) = setup::open_writer(path, count)?;
         let joint_names: Vec<Vec<String>> = (cell.arms.iter())
             .map(|a| a.model.joints.iter().map(|j| j.name.clone()).collect())
             .collect();
-        let cell_json = cell_json(&cell);
+        let cell_json = cell_json(&cell, &plane);
         // The variant as read, every field with its value (defaults filled in).
         let spec_json =
             serde_json::to_value(&variant.spec).expect("plain numbers and strings serialise");
@@ -285,6 +297,7 @@ impl Logbook {
             context,
             writer: Some(writer),
             cell,
+            plane,
             kind: variant.kind,
             robot,
             beam,
@@ -476,7 +489,7 @@ impl Logbook {
             t.translation = Some(fg_vec(&iso.translation.vector));
             t.rotation = Some(fg_quat(&iso.rotation));
         }
-        let plane = &self.cell.plane;
+        let plane = &self.plane;
         let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
             *plane.x_axis(),
             *plane.y_axis(),
@@ -603,7 +616,7 @@ impl Logbook {
             .copy_from(&tick.truth.wrench[1]);
         let ext = cooperative::grasp_matrix::external_wrench(&grasp, &stacked);
         let int = tick.internal_world;
-        let plane = &self.cell.plane;
+        let plane = &self.plane;
         let planar = |w: &[f64]| {
             let p = plane.wrench(
                 &Vector3::from_column_slice(&w[..3]),
@@ -742,7 +755,7 @@ fn log_json<T: Serialize>(ch: &RawChannel, buf: &mut Vec<u8>, msg: &T, ns: u64) 
     ch.log_with_meta(buf, PartialMetadata::with_log_time(ns));
 }
 
-fn cell_json(cell: &Cell) -> serde_json::Value {
+fn cell_json(cell: &Cell, p: &cooperative::planar::PlanarFrame) -> serde_json::Value {
     let arms: Vec<_> = cell
         .arms
         .iter()
@@ -766,7 +779,6 @@ fn cell_json(cell: &Cell) -> serde_json::Value {
             })
         })
         .collect();
-    let p = &cell.plane;
     serde_json::json!({
         "arms": arms,
         "planar": {

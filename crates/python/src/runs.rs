@@ -434,7 +434,9 @@ impl Scenario {
         let law = controller.map(PyLaw::new).transpose()?;
         let failure = law.as_ref().map(|l| l.failure.clone());
         let external = law.map(|l| Box::new(l) as Box<dyn scenario::run::ExternalLaw>);
-        let mut rec = Recorder::new(cell.plane, cell.arms.len());
+        // The recorded traces are planar: the cell's planar set-up is needed.
+        let plane = cell.planar().map_err(|e| input(e.to_string()))?.plane;
+        let mut rec = Recorder::new(plane, cell.arms.len());
         // The log's bound is checked against the free space and the log made before the first
         // step; one that cannot be written stops the run.
         if let Some(d) = &out_dir {

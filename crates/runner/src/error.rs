@@ -79,6 +79,8 @@ impl Error {
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Input(_) | Error::BadInput(_) | Error::NoSpace { .. } => 2,
+            // A cell the log cannot draw (no planar set-up) is bad input, not a write failure.
+            Error::Log(logbook::LogError::Cell(_)) => 2,
             Error::Run(RunError::Input(_) | RunError::Control { .. }) => 2,
             Error::Run(RunError::Diverged { .. }) | Error::Diverged(_) => 3,
             Error::Run(RunError::Analysis { .. } | RunError::Stopped { .. })

@@ -399,7 +399,9 @@ impl Controller for ClikTasked {
 /// A kinematic run in progress: its set-up and the figures gathered tick by tick.
 pub(crate) struct KinematicRun<'a> {
     spec: &'a RunSpec,
-    cell: &'a Cell,
+    /// The cell's planar start, which the log's `/reference` holds throughout (so a kinematic
+    /// run still needs the cell's planar set-up).
+    start: cooperative::planar::PlanarCooperative,
     setup: KinematicSetup,
     config: PlantConfig,
     window_start: usize,
@@ -414,6 +416,7 @@ impl<'a> KinematicRun<'a> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let setup = KinematicSetup::new(variant)?;
         let config = setup.plant_config(spec, cell);
+        let start = cell.planar()?.start;
         let ticks = (spec.duration / CONTROL_PERIOD).round() as usize;
         let (a0, r0) = (setup.task.absolute, setup.task.relative);
         let arms = setup.arms.len();
@@ -437,7 +440,7 @@ impl<'a> KinematicRun<'a> {
         };
         Ok(Self {
             spec,
-            cell,
+            start,
             setup,
             config,
             window_start: ticks
@@ -567,7 +570,7 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             measurement: m,
             telemetry: t,
             truth: lp.plant.truth(),
-            reference: &self.cell.start,
+            reference: &self.start,
             spatial_reference: Some(reference),
             command: cmd,
             internal_world: Vector6::zeros(),

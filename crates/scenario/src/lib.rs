@@ -20,7 +20,7 @@ pub mod whole_arm_gains;
 
 /// The cell lives in its own crate (the controllers' tests read it too).
 pub use ::cell;
-pub use cell::{ArmSetup, Cell, CellSpec, StartPose};
+pub use cell::{ArmSetup, Cell, CellSpec, PlanarArmSetup, PlanarSetup, StartPose};
 /// Errors name the file, the field and the reason, like the model files'.
 pub use robot::ModelError as InputError;
 pub use spec::{RunKind, RunSpec, Scenario};

@@ -7,7 +7,7 @@ use control::{
     predict_planar,
 };
 use cooperative::Grasp;
-use cooperative::planar::PlanarCooperative;
+use cooperative::planar::{PlanarCooperative, PlanarFrame};
 use nalgebra::{DVector, Vector6};
 use ports::{Command, Measurement};
 use sim::PlantConfig;
@@ -20,11 +20,11 @@ use crate::spec::{ObjectSpec, RunSpec};
 use crate::task::{PlanarPhase, PlanarTask};
 use crate::variant::{RunKind, Variant};
 
-/// Builds the plant configuration of a run.
-pub fn plant_config(spec: &RunSpec, cell: &Cell) -> PlantConfig {
+/// Builds the plant configuration of a run: the braked planar arms, so the cell's planar set-up.
+pub fn plant_config(spec: &RunSpec, cell: &Cell) -> Result<PlantConfig, InputError> {
     let start = &cell.start_config;
-    let arms = crate::spec::start_arms(cell, start, false);
-    spec.plant_config(arms, spec.object.model())
+    let arms = crate::spec::start_arms(cell, start, false)?;
+    Ok(spec.plant_config(arms, spec.object.model()))
 }
 
 /// The regulator of a planar run (its scheme from the resolved controller) and the true model
@@ -40,6 +40,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
         ));
     }
     let model = PlanarCell::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
+    let planar = cell.planar()?;
     let resolved = &variant.controller;
     let law = resolved
         .planar_scheme()
@@ -62,7 +63,7 @@ pub fn regulator(variant: &Variant) -> Result<(PlanarCell, Regulator), InputErro
     }
     let reg = PlanarRegulator::new(estimate, law, &q0, estimates.object_mass.unwrap_or(mass))
         .map_err(|e| bad("controller", e.to_string()))?
-        .with_elbow(cell.elbow)
+        .with_elbow(planar.elbow)
         .with_object_inertia(estimates.object_inertia.unwrap_or(inertia));
     Ok((model, reg))
 }
@@ -89,8 +90,9 @@ pub fn object_inertia(variant: &Variant) -> (f64, f64) {
     }
 }
 
-/// The planar task of a run: the cell's start and the file's phases, run `speed` times faster.
-pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
+/// The planar task of a run: the cell's planar start and the file's phases, run `speed` times
+/// faster.
+pub fn task(spec: &RunSpec, cell: &Cell) -> Result<PlanarTask, InputError> {
     let k = spec.speed;
     let phases = spec
         .phases
@@ -117,10 +119,10 @@ pub fn task(spec: &RunSpec, cell: &Cell) -> PlanarTask {
             },
         })
         .collect();
-    PlanarTask {
-        start: cell.start,
+    Ok(PlanarTask {
+        start: cell.planar()?.start,
         phases,
-    }
+    })
 }
 
 /// The regulator of a planar run, whatever its scheme.
@@ -261,7 +263,8 @@ pub(crate) fn predict(
     time: f64,
 ) -> Result<Steady, RunError> {
     let (spec, cell) = (&variant.spec, &*variant.cell);
-    let Some(object) = planar_object(variant) else {
+    let plane = &cell.planar()?.plane;
+    let Some(object) = planar_object(variant, plane) else {
         return Ok(Steady::default());
     };
     let q0 = planar_start(&cell.start_config.q_planar);
@@ -284,11 +287,7 @@ pub(crate) fn predict(
         s.joint_error[3 * k..3 * k + 3].copy_from_slice(ss.joint_error[k].as_slice());
     }
     // World form of the planar internal wrench: planar x, y forces and the moment about the normal.
-    let (x, y, nrm) = (
-        cell.plane.x_axis(),
-        cell.plane.y_axis(),
-        cell.plane.normal(),
-    );
+    let (x, y, nrm) = (plane.x_axis(), plane.y_axis(), plane.normal());
     let f = x * ss.internal_wrench[0] + y * ss.internal_wrench[1];
     let mu = nrm * ss.internal_wrench[2];
     s.internal_force_world = [f.x, f.y, f.z, mu.x, mu.y, mu.z];
@@ -304,11 +303,12 @@ pub fn predicted(variant: &Variant) -> Result<Steady, RunError> {
     }
     let (model, reg) = regulator(variant)?;
     let (spec, cell) = (&variant.spec, &*variant.cell);
-    predict(variant, &model, &reg, &task(spec, cell), 0.0)
+    predict(variant, &model, &reg, &task(spec, cell)?, 0.0)
 }
 
-/// The predictor's model of the run's object; `None` without an object.
-pub(crate) fn planar_object(variant: &Variant) -> Option<PlanarObject> {
+/// The predictor's model of the run's object, reduced to the cell's `plane`; `None` without an
+/// object.
+pub(crate) fn planar_object(variant: &Variant, plane: &PlanarFrame) -> Option<PlanarObject> {
     let (spec, cell) = (&variant.spec, &*variant.cell);
     Some(match &spec.object {
         ObjectSpec::None => return None,
@@ -322,7 +322,7 @@ pub(crate) fn planar_object(variant: &Variant) -> Option<PlanarObject> {
             let gravity = nalgebra::Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
             let condensed = beam::condensed::CondensedBeam::new(beam, x1, x2, gravity);
             let weight = condensed.weight_wrenches(x1).map(|h| {
-                cell.plane.wrench(
+                plane.wrench(
                     &h.fixed_rows::<3>(0).into_owned(),
                     &h.fixed_rows::<3>(3).into_owned(),
                 )
@@ -330,8 +330,7 @@ pub(crate) fn planar_object(variant: &Variant) -> Option<PlanarObject> {
             PlanarObject::Compliant {
                 mass: condensed.mass(),
                 stiffness: cooperative::held_object::HeldObject::planar_stiffness(
-                    &condensed,
-                    &cell.plane,
+                    &condensed, plane,
                 ),
                 weight: Some(weight),
             }
@@ -342,7 +341,7 @@ pub(crate) fn planar_object(variant: &Variant) -> Option<PlanarObject> {
             let object = deformable.model().held_object(&start.ee[0], &start.ee[1])?;
             PlanarObject::Compliant {
                 mass: 0.0,
-                stiffness: object.planar_stiffness(&cell.plane),
+                stiffness: object.planar_stiffness(plane),
                 weight: None,
             }
         }
@@ -376,7 +375,8 @@ fn steady_of(
 /// [`Steady`] figures themselves ([`Steady::flat`]), and the figures of the motion.
 pub(crate) struct Planar<'a> {
     variant: &'a Variant,
-    cell: &'a Cell,
+    /// The cell's plane (its planar set-up, checked when the run is set up).
+    plane: PlanarFrame,
     model: PlanarCell,
     config: PlantConfig,
     law: Option<PlanarTasked>,
@@ -468,7 +468,7 @@ impl<'a> Planar<'a> {
     ) -> Result<Self, RunError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let (model, regulator) = regulator(variant)?;
-        let task = task(spec, cell);
+        let task = task(spec, cell)?;
         let motion = MotionSums {
             until: task.motion_time().min(spec.duration),
             mass: object_inertia(variant).0,
@@ -485,9 +485,9 @@ impl<'a> Planar<'a> {
         }
         Ok(Self {
             variant,
-            cell,
+            plane: cell.planar()?.plane,
             model,
-            config: plant_config(spec, cell),
+            config: plant_config(spec, cell)?,
             law: Some(law),
             motion,
         })
@@ -515,7 +515,7 @@ impl Dimension for Planar<'_> {
     }
 
     fn sample(&self, world: &Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]) {
-        out.copy_from_slice(&steady_of(telemetry, world, &self.cell.plane).flat());
+        out.copy_from_slice(&steady_of(telemetry, world, &self.plane).flat());
     }
 
     fn reference(&self, law: &PlanarTasked) -> PlanarCooperative {
@@ -525,7 +525,7 @@ impl Dimension for Planar<'_> {
     fn observe(&mut self, tick: &Tick) {
         self.motion.observe(
             tick,
-            &self.cell.plane,
+            &self.plane,
             robot::model::STANDARD_GRAVITY,
             ports::CONTROL_PERIOD,
         );

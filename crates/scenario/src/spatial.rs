@@ -203,12 +203,26 @@ pub struct SpatialSetup<const N: usize = 6> {
     pub config: PlantConfig,
     /// The object's true mass, kg.
     pub object_mass: f64,
+    /// The cell's planar set-up's plane and start: the whole-arm figures project on the plane
+    /// and the log's `/reference` holds the start ([`whole_arm_planar`]).
+    pub plane: PlanarFrame,
+    pub start: PlanarCooperative,
+}
+
+/// The planar set-up the whole-arm scenarios still need (the internal wrench's projection on
+/// the cell's plane, the planar start as the log's reference), after the two-arm check of their
+/// laws, so that a cell of another number of arms hears about that first.
+pub fn whole_arm_planar(variant: &Variant) -> Result<&cell::PlanarSetup, InputError> {
+    let cell = &*variant.cell;
+    control::two_arms(&cell.arms).map_err(|e| variant.input_error("cell", e.to_string()))?;
+    cell.planar()
 }
 
 impl<const N: usize> SpatialSetup<N> {
     pub fn new(variant: &Variant) -> Result<Self, InputError> {
         let (spec, cell) = (&variant.spec, &*variant.cell);
         let bad = |field: &str, e: String| variant.input_error(field, e);
+        let planar = whole_arm_planar(variant)?;
         let truth = SpatialCell::<N>::from_cell(cell).map_err(|e| bad("cell", e.to_string()))?;
         let q0 = truth.from_full(&cell.start_config.q_full);
         let resolved = &variant.controller;
@@ -235,6 +249,8 @@ impl<const N: usize> SpatialSetup<N> {
             truth,
             q0,
             object_mass,
+            plane: planar.plane,
+            start: planar.start,
         })
     }
 
@@ -279,7 +295,7 @@ pub fn predict_steady(variant: &Variant) -> Result<Steady, RunError> {
 }
 
 fn predict_steady_on<const N: usize>(variant: &Variant) -> Result<Steady, RunError> {
-    let (spec, cell) = (&variant.spec, &*variant.cell);
+    let spec = &variant.spec;
     let setup = SpatialSetup::<N>::new(variant)?;
     let p = setup
         .predict(&setup.law)
@@ -289,8 +305,8 @@ fn predict_steady_on<const N: usize>(variant: &Variant) -> Result<Steady, RunErr
             error,
         })?;
     Ok(steady(
-        &sample(&p.state.internal, &p.telemetry, &cell.plane),
-        cell,
+        &sample(&p.state.internal, &p.telemetry, &setup.plane),
+        &setup.plane,
         &setup.truth,
     ))
 }
@@ -356,8 +372,7 @@ fn joint_errors(v: &[f64], n: usize) -> Vec<f64> {
 /// The common [`Steady`] figures of 6-D values: `h_int` in W and its planar projection, the
 /// task errors projected on the plane (`[x, y]` of the position errors, the normal component
 /// of the orientation errors: `sin(ϑ̃/2)` of a planar motion), the planar joints' errors.
-fn steady<const N: usize>(v: &[f64], cell: &Cell, truth: &SpatialCell<N>) -> Steady {
-    let plane = &cell.plane;
+fn steady<const N: usize>(v: &[f64], plane: &PlanarFrame, truth: &SpatialCell<N>) -> Steady {
     let three = |a: &[f64]| Vector3::new(a[0], a[1], a[2]);
     let mut s = Steady::default();
     s.internal_force_world.copy_from_slice(&v[..6]);
@@ -383,7 +398,6 @@ fn steady<const N: usize>(v: &[f64], cell: &Cell, truth: &SpatialCell<N>) -> Ste
 /// and the internal wrench's planar projection), and the six components over the motion.
 pub(crate) struct Spatial<'a, const N: usize = 6> {
     spec: &'a RunSpec,
-    cell: &'a Cell,
     setup: SpatialSetup<N>,
     law: Option<SpatialTasked<N>>,
     /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
@@ -393,7 +407,7 @@ pub(crate) struct Spatial<'a, const N: usize = 6> {
 
 impl<'a, const N: usize> Spatial<'a, N> {
     pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
-        let (spec, cell) = (&variant.spec, &*variant.cell);
+        let spec = &variant.spec;
         let setup = SpatialSetup::<N>::new(variant)?;
         Ok(Self {
             motion_until: setup.law.task().motion_time().min(spec.duration),
@@ -401,7 +415,6 @@ impl<'a, const N: usize> Spatial<'a, N> {
             law: Some(setup.law.clone()),
             setup,
             spec,
-            cell,
         })
     }
 }
@@ -427,12 +440,12 @@ impl<const N: usize> Dimension for Spatial<'_, N> {
     }
 
     fn sample(&self, world: &nalgebra::Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]) {
-        out.copy_from_slice(&sample(world, telemetry, &self.cell.plane));
+        out.copy_from_slice(&sample(world, telemetry, &self.setup.plane));
     }
 
     /// The cell's planar start, which the log's `/reference` then holds throughout.
     fn reference(&self, _law: &SpatialTasked<N>) -> PlanarCooperative {
-        self.cell.start
+        self.setup.start
     }
 
     fn observe(&mut self, tick: &Tick) {
@@ -468,7 +481,7 @@ impl<const N: usize> Dimension for Spatial<'_, N> {
                 error,
             })?;
         let p = &predicted.state;
-        let p_sample = sample(&p.internal, &predicted.telemetry, &self.cell.plane);
+        let p_sample = sample(&p.internal, &predicted.telemetry, &self.setup.plane);
         let mut figures = SpatialFigures {
             window_std,
             predictor_residual: p.residual,
@@ -483,13 +496,13 @@ impl<const N: usize> Dimension for Spatial<'_, N> {
             .copy_from_slice(&p_sample[6..18]);
         figures.predicted_joint_error = joint_errors(&p_sample, N);
         figures.predicted_q = p.q.iter().flat_map(|q| q.iter().copied()).collect();
-        let (cell, truth) = (self.cell, &self.setup.truth);
+        let (plane, truth) = (&self.setup.plane, &self.setup.truth);
         Ok(Figures::Spatial {
             regulation: header.regulation(
-                steady(&mean, cell, truth),
-                steady(&drift, cell, truth),
+                steady(&mean, plane, truth),
+                steady(&drift, plane, truth),
                 [spread[6], spread[7], spread[8]],
-                steady(&p_sample, cell, truth),
+                steady(&p_sample, plane, truth),
             ),
             spatial: Box::new(figures),
         })

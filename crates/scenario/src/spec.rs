@@ -580,21 +580,22 @@ impl SensorSpec {
 }
 
 /// The arms of `cell` at rest at its start pose `start`: the braked planar models at
-/// `q_planar`, or (`spatial`) the full ones at `q_full` ([`plant_arm`]).
+/// `q_planar` (which needs the cell's planar set-up), or (`spatial`) the full ones at `q_full`
+/// ([`plant_arm`]).
 pub fn start_arms(
     cell: &crate::Cell,
     start: &cell::StartPose,
     spatial: bool,
-) -> Vec<sim::ArmPlant> {
-    (cell.arms.iter().enumerate())
-        .map(|(k, a)| {
-            if spatial {
-                plant_arm(a, &a.model, &start.q_full[k])
-            } else {
-                plant_arm(a, &a.planar_model, &start.q_planar[k])
-            }
-        })
-        .collect()
+) -> Result<Vec<sim::ArmPlant>, InputError> {
+    if spatial {
+        return Ok((cell.arms.iter().enumerate())
+            .map(|(k, a)| plant_arm(a, &a.model, &start.q_full[k]))
+            .collect());
+    }
+    let planar = cell.planar()?;
+    Ok((cell.arms.iter().zip(&planar.arms).enumerate())
+        .map(|(k, (a, p))| plant_arm(a, &p.model, &start.q_planar[k]))
+        .collect())
 }
 
 /// An arm of the cell as a plant sees it: `model` (the full or the braked one) at rest at

@@ -157,12 +157,12 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
     if variant.kind == RunKind::SpatialRegulation {
         return spatial_spectrum(variant, period);
     }
-    let mut config = plant_config(spec, cell);
+    let mut config = plant_config(spec, cell)?;
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
     let plant = ReferencePlant::new(&config).map_err(|e| bad("plant", e.to_string()))?;
     let (model, regulator) = regulator(variant)?;
-    let task = task(spec, cell);
+    let task = task(spec, cell)?;
     let mut loop_ = SampledLoop::new(
         plant,
         PlanarTasked::new(regulator, task.clone()),
@@ -171,7 +171,7 @@ pub fn spectrum_of(variant: &Variant, period: f64) -> Result<Spectrum, RunError>
         &spec.name,
     );
     let dofs = loop_.dofs.clone();
-    let (x0, about) = match planar_object(variant) {
+    let (x0, about) = match planar_object(variant, &cell.planar()?.plane) {
         Some(object) => {
             loop_.lp.controller.hold(task.goal());
             let rest = [0, 1].map(|k| Vector3::from_column_slice(config.arms[k].q0.as_slice()));

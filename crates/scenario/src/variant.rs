@@ -136,6 +136,7 @@ fn whole_arm_gains_on<const N: usize>(
     variant: &Variant,
 ) -> Result<crate::controllers::WholeArmGains, InputError> {
     let bad = |field: &str, e: String| variant.input_error(field, e);
+    crate::spatial::whole_arm_planar(variant)?;
     let truth = control::SpatialCell::<N>::from_cell(&variant.cell)
         .map_err(|e| bad("cell", e.to_string()))?;
     let q0 = truth.from_full(&variant.cell.start_config.q_full);

@@ -155,7 +155,7 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
     let cell =
         scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
             .unwrap();
-    let normal = cell.plane.normal();
+    let normal = cell.planar().unwrap().plane.normal();
     let ring = |plant: &str, dt: Option<f64>| -> (f64, f64) {
         let mut sets = vec![
             format!("plant.kind=\"{plant}\""),

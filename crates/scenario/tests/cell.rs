@@ -20,10 +20,14 @@ fn compress_5mm_start_reproduces_eq_6_6() {
     let start = &cell.start_config;
     // Planar variables of the spatial end-effector poses (3-D forward kinematics of the full
     // models, braked joints included), angles unwrapped next to ϑ_a ∓ ϑ_r/2 = 0 and π.
-    let t = cell.start;
+    let t = cell.planar().unwrap().start;
     let refs = [t.theta_a - 0.5 * t.theta_r, t.theta_a + 0.5 * t.theta_r];
     let poses = [0, 1].map(|k| {
-        let mut p = planar_pose(&start.ee[k], &cell.plane, cell.ee_axis);
+        let mut p = planar_pose(
+            &start.ee[k],
+            &cell.planar().unwrap().plane,
+            cell.planar().unwrap().ee_axis,
+        );
         p.theta = unwrap_angle(p.theta, refs[k]);
         p
     });
@@ -43,7 +47,7 @@ fn compress_5mm_start_reproduces_eq_6_6() {
     assert!(residual < 1e-9);
     // Both end effectors move in one plane parallel to the planar frame (the wrist offset
     // d5 = −0.113 m puts it at x_W = 0.113 m for both arms).
-    let n = cell.plane.normal();
+    let n = cell.planar().unwrap().plane.normal();
     let offsets: Vec<f64> = start
         .ee
         .iter()
@@ -118,7 +122,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
         let d = (quintic(t + 1e-6).0 - quintic(t - 1e-6).0) / 2e-6;
         assert!((d - quintic(t).1).abs() < 1e-8);
     }
-    let start = cell().start;
+    let start = cell().planar().unwrap().start;
     let squeeze = PlanarPhase {
         start: None,
         duration: 1.0,
@@ -161,7 +165,7 @@ fn quintic_profile_starts_and_ends_at_rest_and_phases_chain() {
 #[test]
 fn relative_position_turns_with_the_absolute_rotation() {
     use scenario::task::{PlanarPhase, PlanarTask, Profile};
-    let start = cell().start;
+    let start = cell().planar().unwrap().start;
     let turn = PlanarPhase {
         start: None,
         duration: 1.0,
@@ -196,7 +200,7 @@ fn flat(c: &cooperative::planar::PlanarCooperative) -> [f64; 6] {
 #[test]
 fn every_profile_gives_rates_and_accelerations_that_are_the_derivatives_of_its_pose() {
     use scenario::task::{PlanarPhase, PlanarTask, Profile};
-    let start = cell().start;
+    let start = cell().planar().unwrap().start;
     let base = PlanarPhase {
         start: None,
         duration: 1.0,

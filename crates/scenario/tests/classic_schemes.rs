@@ -45,7 +45,7 @@ fn outcome(c: &Case) -> Outcome {
 fn model_and_goal(c: &Case) -> (PlanarCell, PlanarCooperative) {
     let compiled = scenario::Variant::compile(&c.spec, &c.file, &root().join("models")).unwrap();
     let (model, _) = scenario::planar::regulator(&compiled).unwrap();
-    let task = scenario::planar::task(&c.spec, &c.cell);
+    let task = scenario::planar::task(&c.spec, &c.cell).unwrap();
     (model, task.goal())
 }
 

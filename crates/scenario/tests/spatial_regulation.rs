@@ -172,10 +172,11 @@ fn spatial_goal(cell: &Cell, goal: &cooperative::planar::PlanarCooperative) -> [
     let (mut sws, mut s0) = (spatial.workspace(), SpatialKinematics::<6>::zeros());
     spatial.kinematics(&mut sws, &spatial_start(cell), &mut s0);
     let (g1, g2) = planar_poses_from_cooperative(goal);
-    let n = Unit::new_normalize(cell.plane.normal().into_owned());
+    let n = Unit::new_normalize(cell.planar().unwrap().plane.normal().into_owned());
     [0, 1].map(|i| {
         let (g, p0) = ([g1, g2][i], k0.pose[i]);
-        let shift = cell.plane.x_axis() * (g.x - p0.x) + cell.plane.y_axis() * (g.y - p0.y);
+        let shift = cell.planar().unwrap().plane.x_axis() * (g.x - p0.x)
+            + cell.planar().unwrap().plane.y_axis() * (g.y - p0.y);
         Isometry3::from_parts(
             Translation3::from(s0.pose[i].translation.vector + shift),
             UnitQuaternion::from_axis_angle(&n, g.theta - p0.theta) * s0.pose[i].rotation,
@@ -189,7 +190,7 @@ fn run(controller: Box<dyn Controller>, cell: &Cell, duration: f64) -> Vec<Pair<
     let file = root().join("scenarios/compress-5mm.toml");
     let s = Scenario::from_file(&file, &["plant.kind=\"reference\"".to_string()]).unwrap();
     let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
-    let config = scenario::planar::plant_config(&spec, cell);
+    let config = scenario::planar::plant_config(&spec, cell).unwrap();
     let plant = spec.plant.kind.build(&config).unwrap();
     let period = ports::CONTROL_PERIOD;
     let mut lp = ClosedLoop::new(
@@ -211,7 +212,7 @@ fn run(controller: Box<dyn Controller>, cell: &Cell, duration: f64) -> Vec<Pair<
 fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
     let cell = cell();
     let start = &cell.start_config;
-    let goal = compress_5mm_reference(&cell.start);
+    let goal = compress_5mm_reference(&cell.planar().unwrap().start);
     for (operational, alpha, force_loop) in [
         (false, 1.0, false),
         (false, 0.5, true),
@@ -222,7 +223,7 @@ fn restricted_to_the_plane_the_spatial_laws_run_the_planar_trajectories() {
         let q0 = [0, 1].map(|k| Vector3::from(start.q_planar[k]));
         let mut planar = PlanarRegulator::new(PlanarCell::from_cell(&cell).unwrap(), l3, &q0, 0.0)
             .unwrap()
-            .with_elbow(cell.elbow);
+            .with_elbow(cell.planar().unwrap().elbow);
         planar.set_reference(goal);
         let mut spatial = SpatialRegulator::new(
             SpatialCell::<6>::from_cell(&cell).unwrap(),

@@ -45,7 +45,10 @@ fn simulated_oscillation(variant: &str, plant: &str, from: f64, to: f64) -> (f64
         Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models")).unwrap();
     let mut series = Vec::new();
     run(&spec, &file(), &root().join("models"), &mut |t| {
-        let f = t.internal_world.fixed_rows::<3>(0).dot(cell.plane.x_axis());
+        let f = t
+            .internal_world
+            .fixed_rows::<3>(0)
+            .dot(cell.planar().unwrap().plane.x_axis());
         series.push((t.time, f));
     })
     .unwrap_or_else(|e| panic!("{e}"));

@@ -53,9 +53,13 @@ fn closed_loop(
 ) -> ClosedLoop<dyn sim::Plant, PlanarTasked> {
     let compiled = scenario::Variant::compile(spec, file, &models()).unwrap();
     let cell = &*compiled.cell;
-    let plant = spec.plant.kind.build(&plant_config(spec, cell)).unwrap();
+    let plant = spec
+        .plant
+        .kind
+        .build(&plant_config(spec, cell).unwrap())
+        .unwrap();
     let (_, reg) = regulator(&compiled).unwrap();
-    let mut tasked = PlanarTasked::new(reg, task(spec, cell));
+    let mut tasked = PlanarTasked::new(reg, task(spec, cell).unwrap());
     edit(&mut tasked);
     let sampling = Sampling::new(
         spec.controller.velocity,

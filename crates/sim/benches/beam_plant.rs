@@ -56,6 +56,7 @@ fn planar(object: ObjectModel) -> PlantConfig {
     let cell = Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).unwrap();
     let start = &cell.start_config;
     let arms = start_arms(&cell, start, false)
+        .unwrap()
         .into_iter()
         .map(|arm| ArmPlant { urdf: None, ..arm })
         .collect::<Vec<_>>();

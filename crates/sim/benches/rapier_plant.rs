@@ -19,6 +19,7 @@ fn config(spatial: bool, substeps: usize, collisions: bool) -> PlantConfig {
         Cell::from_file(&root.join("scenarios/cell.toml"), &root.join("models")).expect("the cell");
     let start = &cell.start_config;
     let arms = start_arms(&cell, start, spatial)
+        .unwrap()
         .into_iter()
         .map(|arm| ArmPlant {
             urdf: arm.urdf.filter(|_| collisions),

@@ -25,6 +25,7 @@ fn configs() -> [(&'static str, PlantConfig); 2] {
     };
     let arms = |spatial: bool| {
         start_arms(&cell, start, spatial)
+            .unwrap()
             .into_iter()
             .map(|arm| ArmPlant { urdf: None, ..arm })
             .collect::<Vec<_>>()

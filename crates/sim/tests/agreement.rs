@@ -17,7 +17,7 @@ use support::{PERIOD, compliant, rigid};
 fn squeeze_references() -> impl Fn(f64) -> [DVector<f64>; 2] {
     let cell = support::cell();
     let q0 = cell.start_config.q_planar.clone();
-    let mut target = cell.start;
+    let mut target = cell.planar().unwrap().start;
     target.p_r.x -= 0.005;
     let q1 = cell.start_pose(&target).unwrap().q_planar;
     move |t: f64| {

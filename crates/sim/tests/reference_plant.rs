@@ -120,7 +120,7 @@ fn compliant_object_deflects_by_wrench_over_stiffness() {
     // Squeeze: move each arm's reference by the joint step that brings its end effector 2.5 mm
     // toward the other (planar IK of the shifted pose).
     let cell = support::cell();
-    let mut target = cell.start;
+    let mut target = cell.planar().unwrap().start;
     target.p_r.x -= 0.005;
     let q1 = cell.start_pose(&target).unwrap().q_planar;
     let q_ref = [0, 1].map(|k| DVector::from_column_slice(&q1[k]));

@@ -181,7 +181,7 @@ pub fn case(
     };
     let start = &cell.start_config;
     // No collision geometry: the peer runs without contacts.
-    let arms = (start_arms(cell, start, spatial).into_iter())
+    let arms = (start_arms(cell, start, spatial)?.into_iter())
         .map(|arm| ArmPlant { urdf: None, ..arm })
         .collect();
     let object = if rigid {

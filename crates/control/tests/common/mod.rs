@@ -33,7 +33,7 @@ pub fn cell() -> PlanarCell {
 
 /// The compress-5mm start, eq. (6.6): the cell's start.
 pub fn compress_5mm_start() -> PlanarCooperative {
-    thesis_cell().start
+    thesis_cell().planar().unwrap().start
 }
 
 /// The compress-5mm start (6.6), elbow up on both arms.

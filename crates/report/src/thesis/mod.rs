@@ -212,7 +212,8 @@ fn run_variants(
     let out = variants
         .par_iter()
         .map(|variant| {
-            let plane = variant.cell.plane;
+            // The thesis' figures are drawn in the cell's plane.
+            let plane = variant.cell.planar()?.plane;
             let mut trace = Trace::default();
             let outcome = run_variant(variant, None, &mut |tick| {
                 if let Some(f) = record {

@@ -122,7 +122,7 @@ fn cell_config(object: ObjectModel, collisions: bool, planar: bool) -> PlantConf
         ArmPlant {
             name: a.name.clone(),
             model: if planar {
-                a.planar_model.clone()
+                cell.planar().unwrap().arms[k].model.clone()
             } else {
                 a.model.clone()
             },
