@@ -846,3 +846,62 @@ fn a_scenario_without_variants_is_one_variant_named_and_described_as_the_scenari
     assert_eq!(s["variants"][0]["name"], "one");
     assert_eq!(s["variants"][0]["description"], "a squeeze");
 }
+
+/// A scenario on a cell whose arms give `q0` (no planar set-up) is refused with exit code 2 and
+/// no panic: on three or four arms by the two-arm laws' count (or the per-arm start), on two arms (the thesis' start as
+/// `q0`) by the missing planar set-up, naming the cell file; for a planar law (compress-5mm), the
+/// kinematic CLIK (clik-redundant) and the whole arms (spatial-squeeze).
+#[test]
+fn a_scenario_on_a_q0_cell_is_refused_clearly() {
+    let dir = scratch("scenarios", "q0-cells");
+    // The thesis' cell with its start as q0 of both arms: `run-scenario cell cell`'s joints.
+    let thesis =
+        scenario::Cell::from_file(&root().join("scenarios/cell.toml"), &root().join("models"))
+            .unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/cell.toml")).unwrap();
+    let arms = &text[..text.find("# Regulation experiments").unwrap()];
+    let parts: Vec<&str> = arms.split("ee_frame = \"ee\"").collect();
+    let q = &thesis.start_config.q_full;
+    let two = dir.join("two-arm-q0-cell.toml");
+    std::fs::write(
+        &two,
+        format!(
+            "{}ee_frame = \"ee\"\nq0 = {:?}{}ee_frame = \"ee\"\nq0 = {:?}{}",
+            parts[0], q[0], parts[1], q[1], parts[2]
+        ),
+    )
+    .unwrap();
+    let three = root().join("scenarios/three-arm-cell.toml");
+    let four = root().join("scenarios/four-arm-cell.toml");
+    for scenario in ["compress-5mm", "clik-redundant", "spatial-squeeze"] {
+        let text =
+            std::fs::read_to_string(root().join(format!("scenarios/{scenario}.toml"))).unwrap();
+        for (cell, needles) in [
+            // The laws' "written for two arms; the cell has 3", or clik-redundant's start: "one
+            // joint list per arm: 2 given, the cell has 3 arms".
+            (&three, vec!["the cell has 3"]),
+            (&four, vec!["the cell has 4"]),
+            (&two, vec!["two-arm-q0-cell.toml", "planar", "missing"]),
+        ] {
+            let path = dir.join(format!("{scenario}.toml"));
+            let cell_line = format!("cell = {:?}", cell.to_str().unwrap());
+            std::fs::write(&path, text.replacen("cell = \"cell.toml\"", &cell_line, 1)).unwrap();
+            let out = dir.join("out");
+            let o = run(&[
+                path.to_str().unwrap(),
+                "--duration",
+                "0.1",
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            let err = stderr(&o);
+            let case = format!("{scenario} on {}", cell.display());
+            println!("{case}: {}", err.trim());
+            assert_eq!(o.status.code(), Some(2), "{case}: {err}");
+            assert!(!err.contains("panicked"), "{case}: {err}");
+            for n in &needles {
+                assert!(err.contains(n), "{case}: `{err}` should name `{n}`");
+            }
+        }
+    }
+}

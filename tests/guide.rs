@@ -259,6 +259,8 @@ fn the_cell_reference_lists_every_key_of_the_cell_files() {
         "scenarios/cell.toml",
         "scenarios/panda-cell.toml",
         "scenarios/mixed-cell.toml",
+        "scenarios/three-arm-cell.toml",
+        "scenarios/four-arm-cell.toml",
     ] {
         let cell: toml::Value =
             toml::from_str(&std::fs::read_to_string(root().join(file)).unwrap()).unwrap();
@@ -266,9 +268,15 @@ fn the_cell_reference_lists_every_key_of_the_cell_files() {
     }
     let keys: BTreeSet<String> = keys
         .into_keys()
-        .map(|k| match k.strip_prefix("planar.braked.") {
-            Some(_) => "planar.braked.<arm>.<joint>".to_string(),
-            None => k,
+        .map(|k| {
+            if k.starts_with("planar.braked.") {
+                "planar.braked.<arm>.<joint>".to_string()
+            } else if k.starts_with("arms[].q0.") {
+                // A q0 table: one key per joint of the model.
+                "arms[].q0".to_string()
+            } else {
+                k
+            }
         })
         .collect();
     assert_eq!(guide, keys, "{FIELDS}: the cell file's keys");
