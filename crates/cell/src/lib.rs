@@ -50,6 +50,11 @@ pub struct ArmSpec {
     /// table joint name → position naming every joint (radians, metres for a slide).
     #[serde(default)]
     pub q0: Option<toml::Value>,
+    /// The three revolute joints that take the planar laws' three joint gains on the whole arms
+    /// (the thesis' joints 2, 3, 5 of a SMART-3 S: shoulder, elbow, wrist pitch), the others'
+    /// then matched to them by inertia. A planar cell's are the joints its brakes leave free.
+    #[serde(default)]
+    pub gain_joints: Option<Vec<String>>,
 }
 
 /// `xyz` (m) and `rpy` (rad, URDF convention `Rz(yaw) Ry(pitch) Rx(roll)`).
@@ -99,6 +104,8 @@ pub struct ArmSetup {
     pub braked: Vec<(usize, f64)>,
     pub base: Isometry3<f64>,
     pub ee_frame: usize,
+    /// `gain_joints` (indices in `model`, ascending), if the cell gives them.
+    pub gain_joints: Option<[usize; 3]>,
 }
 
 /// One arm's part of the planar set-up.
@@ -350,6 +357,9 @@ fn load_arm(k: usize, a: &ArmSpec, file: &Path, models_dir: &Path) -> Result<Arm
         Translation3::from(Vector3::from(a.base.xyz)),
         UnitQuaternion::from_euler_angles(a.base.rpy[0], a.base.rpy[1], a.base.rpy[2]),
     );
+    let gain_joints = (a.gain_joints.as_ref())
+        .map(|names| gain_joints(names, &model).map_err(|why| err(at("gain_joints"), why)))
+        .transpose()?;
     Ok(ArmSetup {
         name: a.name.clone(),
         urdf,
@@ -357,7 +367,32 @@ fn load_arm(k: usize, a: &ArmSpec, file: &Path, models_dir: &Path) -> Result<Arm
         braked: Vec::new(),
         base,
         ee_frame,
+        gain_joints,
     })
+}
+
+/// The indices in `model` of the `gain_joints` `names`: three distinct revolute joints, in the
+/// chain's order; else why not.
+fn gain_joints(names: &[String], model: &Model) -> Result<[usize; 3], String> {
+    let mut found = Vec::with_capacity(names.len());
+    for name in names {
+        let j = (model.joints.iter().position(|j| &j.name == name))
+            .ok_or_else(|| format!("`{name}` is not a joint of `{}`", model.name))?;
+        if model.joints[j].kind != JointKind::Revolute {
+            return Err(format!("`{name}` is not a revolute joint"));
+        }
+        found.push(j);
+    }
+    let joints: [usize; 3] = found.try_into().map_err(|f: Vec<usize>| {
+        format!(
+            "{} joints given; three are needed (shoulder, elbow, wrist pitch)",
+            f.len()
+        )
+    })?;
+    if !joints.is_sorted() || joints[0] == joints[1] || joints[1] == joints[2] {
+        return Err("three distinct joints in the chain's order are needed".into());
+    }
+    Ok(joints)
 }
 
 /// `[planar]` and `[start]` of a two-arm cell: the plane, the axis of ϑ, the elbow branch, the

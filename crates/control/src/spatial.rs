@@ -55,9 +55,8 @@ pub struct SpatialCell<const N: usize = 6, const K: usize = 2> {
     pub gravity: Vector3<f64>,
     /// The full models' indices of each arm's `N` joints.
     pub joints: [[usize; N]; K],
-    /// Where the planar cell's free joints (the SMART-3 S' 2, 3, 5: not braked in the planar
-    /// set-up) sit among the `N`.
-    pub planar_joints: [[usize; 3]; K],
+    /// Where the joints of the planar gains sit among the `N` ([`Self::planar_joints`]).
+    gain_joints: [Option<[usize; 3]>; K],
 }
 
 /// The joints of `model` a spatial cell keeps, in chain order: every joint but the prismatic
@@ -115,7 +114,29 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
             arms.each_ref().map(|a| a.base),
             arms.each_ref().map(|a| a.braked.as_slice()),
             arms.each_ref().map(|a| a.ee_frame),
-        )
+        )?
+        .with_gain_joints(arms.each_ref().map(|a| a.gain_joints))
+    }
+
+    /// The cell with the joints of the planar gains of each arm that names them (`gain`:
+    /// indices in the full models, three revolute joints each) in place of those its brakes
+    /// leave free.
+    pub fn with_gain_joints(mut self, gain: [Option<[usize; 3]>; K]) -> Result<Self, ControlError> {
+        for (k, g) in gain.iter().enumerate() {
+            if let Some(g) = g {
+                let at = |j: usize| self.joints[k].iter().position(|&s| s == j);
+                self.gain_joints[k] = match g.map(at) {
+                    [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+                    _ => {
+                        return Err(ControlError::BadParameter {
+                            name: "gain joint that is not a kept revolute joint",
+                            value: k as f64,
+                        });
+                    }
+                };
+            }
+        }
+        Ok(self)
     }
 
     /// A spatial cell from `K` full models, their base poses in W, the braked joints (of which
@@ -129,7 +150,7 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
     ) -> Result<Self, ControlError> {
         let mut arms = Vec::with_capacity(K);
         let mut joints = [[0; N]; K];
-        let mut planar_joints = [[0; 3]; K];
+        let mut gain_joints = [None; K];
         for i in 0..K {
             let kept: Vec<usize> = revolute_joints(full[i]).collect();
             let free: Vec<usize> = (0..kept.len())
@@ -141,13 +162,7 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
                 got,
             };
             joints[i] = kept.clone().try_into().map_err(|_| dofs(kept.len()))?;
-            planar_joints[i] = free
-                .clone()
-                .try_into()
-                .map_err(|_| ControlError::BadParameter {
-                    name: "planar joints of a spatial arm",
-                    value: free.len() as f64,
-                })?;
+            gain_joints[i] = free.try_into().ok();
             let slides: Vec<(usize, f64)> = brakes[i]
                 .iter()
                 .copied()
@@ -177,7 +192,7 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
             arms: arms.try_into().expect("K arms"),
             gravity: GRAVITY_W,
             joints,
-            planar_joints,
+            gain_joints,
         })
     }
 
@@ -197,15 +212,33 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
         std::array::from_fn(|i| SVector::<f64, N>::from_fn(|s, _| q_full[i][self.joints[i][s]]))
     }
 
+    /// Where each arm's joints of the planar gains sit among its `N`: the planar cell's free
+    /// joints (the SMART-3 S' 2, 3, 5: not braked in the planar set-up), or the cell's
+    /// `gain_joints` ([`Self::with_gain_joints`]); an error for an arm with neither.
+    pub fn planar_joints(&self) -> Result<[[usize; 3]; K], ControlError> {
+        let mut out = [[0; 3]; K];
+        for (k, g) in self.gain_joints.iter().enumerate() {
+            out[k] = g.ok_or(ControlError::BadParameter {
+                name: "arm without planar joints or gain_joints (the cell names none)",
+                value: k as f64,
+            })?;
+        }
+        Ok(out)
+    }
+
     /// `q` with the planar joints set to `q_planar` (joints 2, 3, 5 of the planar cell).
-    pub fn with_planar(&self, q: &Arms<N, K>, q_planar: &Arms<3, K>) -> Arms<N, K> {
+    pub fn with_planar(
+        &self,
+        q: &Arms<N, K>,
+        q_planar: &Arms<3, K>,
+    ) -> Result<Arms<N, K>, ControlError> {
         let mut out = *q;
-        for i in 0..K {
-            for (p, &s) in self.planar_joints[i].iter().enumerate() {
+        for (i, maps) in self.planar_joints()?.iter().enumerate() {
+            for (p, &s) in maps.iter().enumerate() {
                 out[i][s] = q_planar[i][p];
             }
         }
-        out
+        Ok(out)
     }
 
     /// Scratch buffers for this cell.

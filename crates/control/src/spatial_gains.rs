@@ -15,6 +15,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use crate::ControlError;
 use crate::grasp::{Arms, BlockArms};
 use crate::spatial::SpatialCell;
 
@@ -33,15 +34,17 @@ fn mass_at<const N: usize, const K: usize>(
 /// `(K_p, K_d)` per arm for the `N` joints of `cell` at `q0` (rad): each arm's planar gains
 /// `kp[k]`, `kd[k]` (one per arm; joints 2, 3, 5; N·m/rad, N·m·s/rad) on the planar joints,
 /// and on the others those of their role scaled by `M_jj(q0) / M_role(q0)` (joint-space
-/// mass matrix, rotor inertia included).
+/// mass matrix, rotor inertia included). An error if an arm has no planar joints
+/// ([`SpatialCell::planar_joints`]).
 pub fn inertia_matched_gains<const N: usize, const K: usize>(
     cell: &SpatialCell<N, K>,
     q0: &Arms<N, K>,
     kp: &[[f64; 3]],
     kd: &[[f64; 3]],
-) -> (BlockArms<N, N, K>, BlockArms<N, N, K>) {
+) -> Result<(BlockArms<N, N, K>, BlockArms<N, N, K>), ControlError> {
+    let roles = cell.planar_joints()?;
     let per_arm = |k: usize, gains: &[f64; 3]| {
-        let maps = cell.planar_joints[k];
+        let maps = roles[k];
         let m = mass_at(cell, q0, k);
         let mut d = [0.0; N];
         for (p, &s) in maps.iter().enumerate() {
@@ -55,10 +58,10 @@ pub fn inertia_matched_gains<const N: usize, const K: usize>(
         }
         SMatrix::from_diagonal(&SVector::<f64, N>::from(d))
     };
-    (
+    Ok((
         std::array::from_fn(|k| per_arm(k, &kp[k])),
         std::array::from_fn(|k| per_arm(k, &kd[k])),
-    )
+    ))
 }
 
 /// The posture stiffness `K_n` of the operational law's null-space term on redundant arms:

@@ -24,14 +24,19 @@ use nalgebra::{Isometry3, Matrix3, Matrix6, SVector, Translation3, UnitQuaternio
 
 /// Where joints 2, 3, 5 sit among each arm's six.
 fn joint_maps(cell: &cell::Cell) -> [[usize; 3]; 2] {
-    SpatialCell::<6>::from_cell(cell).unwrap().planar_joints
+    SpatialCell::<6>::from_cell(cell)
+        .unwrap()
+        .planar_joints()
+        .unwrap()
 }
 
 /// The spatial joint positions of the start with the planar joints at `q_planar`.
 fn embed(cell: &cell::Cell, q_planar: &Pair<3>) -> Pair<6> {
     let spatial = SpatialCell::<6>::from_cell(cell).unwrap();
     let start = &cell.start_config;
-    spatial.with_planar(&spatial.from_full(&start.q_full), q_planar)
+    spatial
+        .with_planar(&spatial.from_full(&start.q_full), q_planar)
+        .unwrap()
 }
 
 /// The spatial cell, the cell's start pose and its spatial joint positions.

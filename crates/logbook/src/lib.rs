@@ -239,10 +239,19 @@ impl Logbook {
         let variant = info.variant;
         let cell_file = &variant.cell_file;
         let cell = Arc::clone(&variant.cell);
-        // The log draws two arms' object and the run in the cell's plane: the count first, as
-        // the laws report it.
-        control::two_arms(&cell.arms)
-            .map_err(|e| scenario::InputError::new(cell_file, "arms", e.to_string()))?;
+        // The log draws two arms' object and the run in the cell's plane: the count first.
+        if cell.arms.len() != 2 {
+            return Err(scenario::InputError::new(
+                cell_file,
+                "arms",
+                format!(
+                    "the logs are written for two arms (their object and plane); the cell has {}: \
+                     run with --no-logs (summary.json and the table are written)",
+                    cell.arms.len()
+                ),
+            )
+            .into());
+        }
         let plane = cell.planar()?.plane;
         let robot = combined_robot(&cell)?;
         let beam = segments::shapes(variant)?;
@@ -615,7 +624,7 @@ impl Logbook {
             .fixed_rows_mut::<6>(6)
             .copy_from(&tick.truth.wrench[1]);
         let ext = cooperative::grasp_matrix::external_wrench(&grasp, &stacked);
-        let int = tick.internal_world;
+        let int = tick.internal_world.pair();
         let plane = &self.plane;
         let planar = |w: &[f64]| {
             let p = plane.wrench(
@@ -724,7 +733,7 @@ impl Logbook {
             manipulability: tel.manipulability,
         };
         log_json(&self.controller, &mut self.buf, &msg, ns);
-        let r = tick.reference;
+        let Some(r) = tick.reference else { return };
         let msg = Reference {
             frame_id: "planar".into(),
             absolute: PlanarVariables {

@@ -143,10 +143,10 @@ impl Filler {
             measurement: &self.measurement,
             telemetry: &self.telemetry,
             truth: &self.truth,
-            reference: &self.reference,
+            reference: Some(&self.reference),
             spatial_reference: None,
             command: &self.command,
-            internal_world: Vector6::repeat(FILL),
+            internal_world: scenario::run::InternalComponents::of(&[FILL; 6]),
         }
     }
 }

@@ -239,8 +239,8 @@ impl Recorder {
             self.wrench_true[i].extend(k.truth.wrench[i].iter());
             self.joint_error[i].extend(&tel.joint_error[i][..tel.dofs[i]]);
         }
-        let w = &k.internal_world;
-        self.h_int_world.extend(w.iter());
+        self.h_int_world.extend(k.internal_world.iter());
+        let w = k.internal_world.pair();
         self.h_int_planar.extend(
             self.plane
                 .wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into())
@@ -249,8 +249,9 @@ impl Recorder {
         self.h_int_measured
             .extend(&tel.internal_wrench[..self.wrench_len]);
         self.task_error.extend(&tel.task_error[..self.task_len]);
-        self.reference
-            .extend(crate::planar::cooperative_array(k.reference));
+        if let Some(r) = k.reference {
+            self.reference.extend(crate::planar::cooperative_array(r));
+        }
         self.closure
             .extend([k.truth.closure_residual.0, k.truth.closure_residual.1]);
     }

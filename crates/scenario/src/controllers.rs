@@ -532,9 +532,10 @@ pub enum ResolvedController {
 /// axis, `K_f` with its torsion gain about the object's axis at the start.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WholeArmGains {
-    /// Each arm's six revolute joints (the slide braked).
+    /// Each arm's revolute joints (the slide braked).
     pub arms: Vec<ArmJointGains>,
-    /// The operational law's diagonal `K_p` of the absolute, then the relative variables,
+    /// The operational law's diagonal `K_p` of the absolute, then the relative variables (of
+    /// arm 2, …, arm `K`),
     /// `[x, y, z, rx, ry, rz]` in W (N/m, N·m/rad); empty for the joint law.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub k_p_task: Vec<[f64; 6]>,

@@ -46,6 +46,8 @@ pub struct SpatialPhase {
     pub p_r: Vector3<f64>,
     /// Rotation vector of the relative frame, frame-1 axes: `R_r,d¹ = Rot(s·rot_r) R_r,0¹`.
     pub rot_r: Vector3<f64>,
+    /// Each grasp's move toward the object's centre, m (three arms or more).
+    pub squeeze: f64,
     /// Redundancy resolution (3.8)–(3.9) during this phase.
     pub secondary_task: bool,
 }
@@ -58,6 +60,7 @@ impl From<&crate::spec::SpatialPhaseSpec> for SpatialPhase {
             rot_a: p.rot_a.into(),
             p_r: p.p_r.into(),
             rot_r: p.rot_r.into(),
+            squeeze: p.squeeze,
             secondary_task: p.secondary_task,
         }
     }
@@ -115,6 +118,25 @@ impl SpatialTask {
             },
             active,
         )
+    }
+
+    /// How far each grasp has moved toward the object's centre at `t`, m (the phases'
+    /// `squeeze` on the same quintic time law).
+    pub fn squeeze_at(&self, t: f64) -> f64 {
+        let mut t0 = 0.0;
+        let mut squeeze = 0.0;
+        for ph in &self.phases {
+            let s = if t >= t0 + ph.duration {
+                1.0
+            } else if t < t0 {
+                0.0
+            } else {
+                quintic((t - t0) / ph.duration).0
+            };
+            squeeze += ph.squeeze * s;
+            t0 += ph.duration;
+        }
+        squeeze
     }
 
     /// When the last phase ends, s.
@@ -570,10 +592,10 @@ impl crate::experiment::Experiment for KinematicRun<'_> {
             measurement: m,
             telemetry: t,
             truth: lp.plant.truth(),
-            reference: &self.start,
+            reference: Some(&self.start),
             spatial_reference: Some(reference),
             command: cmd,
-            internal_world: Vector6::zeros(),
+            internal_world: Default::default(),
         })
     }
 

@@ -7,7 +7,8 @@ use control::{ControlError, Telemetry};
 use cooperative::Grasp;
 use cooperative::internal_wrench::internal_wrench;
 use cooperative::planar::PlanarCooperative;
-use nalgebra::Vector6;
+use cooperative::virtual_stick::stick_wrench;
+use nalgebra::{Vector3, Vector6};
 use ports::Measurement;
 use serde::Serialize;
 use sim::{Divergence, Truth};
@@ -61,6 +62,13 @@ impl InternalComponents {
         };
         out.values[..values.len()].copy_from_slice(values);
         out
+    }
+}
+
+impl InternalComponents {
+    /// The first six: the internal wrench `h_int` of two arms (4.25), arm 2's excess of more.
+    pub fn pair(&self) -> Vector6<f64> {
+        Vector6::from_column_slice(&self.values[..6])
     }
 }
 
@@ -474,12 +482,14 @@ pub struct Tick<'a> {
     pub telemetry: &'a Telemetry,
     pub truth: &'a Truth,
     /// Planar runs: the planar reference. Kinematic and spatial runs hand the cell's planar
-    /// start, which the log's `/reference` then holds throughout.
-    pub reference: &'a PlanarCooperative,
+    /// start, which the log's `/reference` then holds throughout; `None` on a cell without a
+    /// planar set-up (three arms or more).
+    pub reference: Option<&'a PlanarCooperative>,
     /// Kinematic runs: the CLIK reference of this tick.
     pub spatial_reference: Option<&'a control::clik::ClikReference>,
     pub command: &'a ports::Command,
-    pub internal_world: Vector6<f64>,
+    /// The true internal wrench (W, [`internal_world`]): 6(K − 1) components.
+    pub internal_world: InternalComponents,
 }
 
 /// Figures of one phase (or of the final hold, `index = None`).
@@ -548,35 +558,52 @@ pub struct KinematicOutcome {
 /// entries are the projections of these on the thesis' plane). Means over the final window.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct SpatialFigures {
-    /// `[e_a; e_r]` of (5.12)–(5.15) (W; orientation parts the quaternion errors' vectors).
-    pub task_error: [f64; 12],
-    /// `q_d − q` of the `N` joints of arm 1, then arm 2 (rad; `2N` entries).
+    /// `[e_a; e_r]` of (5.12)–(5.15) (W; orientation parts the quaternion errors' vectors);
+    /// for `K` arms `[e_a; e_r,2; …; e_r,K]` (6K entries).
+    pub task_error: Vec<f64>,
+    /// `q_d − q` of the `N` joints of arm 1, then arm 2, … (rad; `KN` entries).
     pub joint_error: Vec<f64>,
-    /// Standard deviation of each of the six components of `h_int` (W) over the window.
-    pub window_std: [f64; 6],
-    /// The predictor's: joints (`2N`), internal wrench (W), task and joint errors, its
-    /// residual.
+    /// Standard deviation of each of the 6(K − 1) internal components (W) over the window.
+    pub window_std: Vec<f64>,
+    /// The predictor's: joints (`KN`), task and joint errors, its residual.
     pub predicted_q: Vec<f64>,
-    pub predicted_task_error: [f64; 12],
+    pub predicted_task_error: Vec<f64>,
     pub predicted_joint_error: Vec<f64>,
     pub predictor_residual: f64,
     pub predictor_iterations: usize,
     /// Root mean square and peak of each component of the true `h_int` (W) during the motion
     /// (the ticks after the first up to the end of the last phase): what the laws' tracking
     /// errors cost the object while it moves.
-    pub motion_internal: [RmsPeak; 6],
+    pub motion_internal: Vec<RmsPeak>,
 }
 
-/// `h_int = V† h` at the midpoint of the end effectors, W, from the plant's true wrenches (the
-/// sensors may saturate; their readings are what the controller sees).
-pub fn internal_world(truth: &Truth) -> Vector6<f64> {
-    let (p1, p2) = (
-        truth.ee[0].translation.vector,
-        truth.ee[1].translation.vector,
-    );
-    let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
-    let mut stacked = cooperative::Vector12::zeros();
-    stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
-    stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
-    internal_wrench(&grasp, &stacked)
+/// `h_int = V† h` at the centroid of the end effectors (the midpoint of two), W, from the
+/// plant's true wrenches (the sensors may saturate; their readings are what the controller
+/// sees): for two arms (4.25), for `K` arms each arm's excess `W_k h_k − (1/K) Σ_j W_j h_j`,
+/// arm 2's six components, then arm 3's, … ([`cooperative::n_arms`]).
+pub fn internal_world(truth: &Truth) -> InternalComponents {
+    if let [x1, x2] = truth.ee.as_slice() {
+        let (p1, p2) = (x1.translation.vector, x2.translation.vector);
+        let grasp = Grasp::from_positions(&p1, &p2, &(0.5 * (p1 + p2)));
+        let mut stacked = cooperative::Vector12::zeros();
+        stacked.fixed_rows_mut::<6>(0).copy_from(&truth.wrench[0]);
+        stacked.fixed_rows_mut::<6>(6).copy_from(&truth.wrench[1]);
+        return InternalComponents::of(internal_wrench(&grasp, &stacked).as_slice());
+    }
+    let k = truth.ee.len().min(MAX_ARMS);
+    let c = truth.ee[..k]
+        .iter()
+        .map(|x| x.translation.vector)
+        .sum::<Vector3<f64>>()
+        / k as f64;
+    let at_c: [Vector6<f64>; MAX_ARMS] = std::array::from_fn(|i| match i < k {
+        true => stick_wrench(&(truth.ee[i].translation.vector - c), &truth.wrench[i]),
+        false => Vector6::zeros(),
+    });
+    let share = at_c.iter().sum::<Vector6<f64>>() / k as f64;
+    let mut out = InternalComponents::of(&[0.0; 6 * (MAX_ARMS - 1)][..6 * (k - 1)]);
+    for (j, h) in at_c[1..k].iter().enumerate() {
+        out[6 * j..6 * j + 6].copy_from_slice((h - share).as_slice());
+    }
+    out
 }

@@ -419,7 +419,7 @@ impl MotionSums {
         self.errors[1].add(angle(e[2]));
         self.errors[2].add(e[3].hypot(e[4]));
         self.errors[3].add(angle(e[5]));
-        let w = &tick.internal_world;
+        let w = tick.internal_world.pair();
         let h = plane.wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into());
         self.internal_force.add(h.x.hypot(h.y));
         self.internal_moment.add(h.z);
@@ -516,12 +516,12 @@ impl Dimension for Planar<'_> {
         }
     }
 
-    fn sample(&self, world: &Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]) {
-        out.copy_from_slice(&steady_of(telemetry, world, &self.plane).flat());
+    fn sample(&self, world: &InternalComponents, telemetry: &Telemetry, out: &mut [f64]) {
+        out.copy_from_slice(&steady_of(telemetry, &world.pair(), &self.plane).flat());
     }
 
-    fn reference(&self, law: &PlanarTasked) -> PlanarCooperative {
-        *law.reference()
+    fn reference(&self, law: &PlanarTasked) -> Option<PlanarCooperative> {
+        Some(*law.reference())
     }
 
     fn observe(&mut self, tick: &Tick) {

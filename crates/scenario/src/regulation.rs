@@ -10,12 +10,12 @@ use std::ops::{ControlFlow, Range};
 
 use control::{Controller, Telemetry};
 use cooperative::planar::PlanarCooperative;
-use nalgebra::Vector6;
 use sim::{Plant, PlantConfig};
 
 use crate::closed_loop::ClosedLoop;
 use crate::experiment::Experiment;
-use crate::outcome::{Figures, Outcome, RunError, Tick, WindowSums, internal_world};
+use crate::outcome::internal_world;
+use crate::outcome::{Figures, InternalComponents, Outcome, RunError, Tick, WindowSums};
 use crate::outcome::{Regulation, regulation_settled};
 use crate::sampling::Sampling;
 use crate::spec::RunSpec;
@@ -52,9 +52,9 @@ pub(crate) trait Dimension {
     fn layout(&self) -> Layout;
     /// The figures of one tick, into `out` (`layout().len` entries), from the true internal
     /// wrench `world` (W) and the law's telemetry.
-    fn sample(&self, world: &Vector6<f64>, telemetry: &Telemetry, out: &mut [f64]);
-    /// The planar reference the tick hands the logs.
-    fn reference(&self, law: &Self::Law) -> PlanarCooperative;
+    fn sample(&self, world: &InternalComponents, telemetry: &Telemetry, out: &mut [f64]);
+    /// The planar reference the tick hands the logs (none without a planar set-up).
+    fn reference(&self, law: &Self::Law) -> Option<PlanarCooperative>;
     /// Sees every tick (the figures of the motion).
     fn observe(&mut self, tick: &Tick);
     /// The report of the run at time `time`, its law `law` and window `window`: the steady
@@ -164,7 +164,7 @@ impl<D: Dimension> Experiment for RegulationRun<'_, D> {
             measurement: m,
             telemetry: lp.controller.telemetry(),
             truth: lp.plant.truth(),
-            reference: &reference,
+            reference: reference.as_ref(),
             spatial_reference: None,
             command: &lp.command,
             internal_world: world,

@@ -12,8 +12,8 @@ use sim::Plant;
 
 pub use crate::outcome::internal_world;
 pub use crate::outcome::{
-    Figures, KinematicOutcome, MotionFigures, Outcome, PhaseFigures, Regulation, RmsPeak, RunError,
-    SpatialFigures, Steady, Tick,
+    Figures, InternalComponents, KinematicOutcome, MotionFigures, Outcome, PhaseFigures,
+    Regulation, RmsPeak, RunError, SpatialFigures, Steady, Tick,
 };
 pub use crate::planar::ExternalLaw;
 
@@ -39,11 +39,11 @@ pub(crate) fn step_error(variant: &str, e: StepError) -> RunError {
 }
 
 /// A spatial regulation run on arms of `N` joints.
-fn drive_whole_arms<const N: usize>(
+fn drive_whole_arms<const N: usize, const K: usize>(
     variant: &Variant,
     on_tick: &mut dyn FnMut(&Tick) -> ControlFlow<()>,
 ) -> Result<Outcome, RunError> {
-    let whole_arms = crate::spatial::Spatial::<N>::new(variant)?;
+    let whole_arms = crate::spatial::Spatial::<N, K>::new(variant)?;
     drive(RegulationRun::new(variant, whole_arms), variant, on_tick)
 }
 

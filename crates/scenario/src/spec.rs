@@ -539,9 +539,19 @@ pub struct SpatialPhaseSpec {
     pub p_r: [f64; 3],
     #[serde(default)]
     pub rot_r: [f64; 3],
+    /// Three arms or more (whole arms): how far each grasp moves toward the object's centre
+    /// (the centroid of the end effectors at the start), m — a squeeze along every line from a
+    /// grasp to the centre, with the arms' orientations in the absolute frame kept. Two arms
+    /// squeeze by `p_r` instead.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub squeeze: f64,
     /// Redundancy resolution (3.8)–(3.9): ascend the manipulability of the absolute position.
     #[serde(default)]
     pub secondary_task: bool,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// F/T sensor options (the ATI F/T 130/10 characteristics are the plant's).

@@ -295,7 +295,7 @@ fn spatial_spectrum(variant: &Variant, period: f64) -> Result<Spectrum, RunError
     crate::whole_arm_gains::on_whole_arm_joints!(variant, spatial_spectrum_on(variant, period))
 }
 
-fn spatial_spectrum_on<const N: usize>(
+fn spatial_spectrum_on<const N: usize, const K: usize>(
     variant: &Variant,
     period: f64,
 ) -> Result<Spectrum, RunError> {
@@ -305,7 +305,7 @@ fn spatial_spectrum_on<const N: usize>(
         time: 0.0,
         error,
     };
-    let setup = crate::spatial::SpatialSetup::<N>::new(variant)?;
+    let setup = crate::spatial::SpatialSetup::<N, K>::new(variant)?;
     let mut config = setup.config.clone();
     config.ft_sensor = FtSensor::ideal();
     config.resolver_quantum = None;
@@ -475,7 +475,7 @@ fn dominant_mode(
 /// The predicted joint positions `q` inside every joint's limits, or which one is not.
 fn check_limits<const N: usize>(
     arms: &[sim::ArmPlant],
-    q: &control::Pair<N>,
+    q: &[nalgebra::SVector<f64, N>],
 ) -> Result<(), String> {
     for (arm, q) in arms.iter().zip(q) {
         for (joint, &v) in arm.model.joints.iter().zip(q.iter()) {

@@ -132,12 +132,12 @@ impl Variant {
 }
 
 /// [`crate::whole_arm_gains::whole_arm_gains`] on arms of `N` joints.
-fn whole_arm_gains_on<const N: usize>(
+fn whole_arm_gains_on<const N: usize, const K: usize>(
     variant: &Variant,
 ) -> Result<crate::controllers::WholeArmGains, InputError> {
     let bad = |field: &str, e: String| variant.input_error(field, e);
-    crate::spatial::whole_arm_planar(variant)?;
-    let truth = control::SpatialCell::<N>::from_cell(&variant.cell)
+    crate::spatial::whole_arm_planar::<K>(variant)?;
+    let truth = control::SpatialCell::<N, K>::from_cell(&variant.cell)
         .map_err(|e| bad("cell", e.to_string()))?;
     let q0 = truth.from_full(&variant.cell.start_config.q_full);
     crate::whole_arm_gains::whole_arm_gains(&variant.controller, &variant.cell, &truth, &q0)

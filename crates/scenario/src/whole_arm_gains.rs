@@ -4,50 +4,63 @@
 //! axis at the start. [`crate::spatial::spatial_law`] builds the law from them, and the summary
 //! and the log print them.
 
+use control::grasp::Arms;
 use control::spatial::SpatialKinematics;
 use control::spatial_gains::{inertia_matched_gains, posture_gains};
-use control::{ControlError, Pair, SpatialCell};
+use control::{ControlError, SpatialCell};
 use nalgebra::{Matrix6, SMatrix, SVector, Vector3};
 
 use crate::cell::Cell;
 use crate::controllers::{ArmJointGains, ResolvedController, WholeArmGains};
 
-/// The joint counts the whole-arm runs are built for: six (a SMART-3 S, a UR5), seven (a Panda,
-/// an xArm7). Each is a build of the laws at that size (`crate::spatial::SpatialSetup`'s `N`),
-/// chosen by [`on_whole_arm_joints`].
-pub const WHOLE_ARM_JOINTS: &[usize] = &[6, 7];
+/// The builds of the whole-arm laws, `(joints per arm, arms)`: two arms of six revolute joints
+/// (a SMART-3 S, a UR5) or of seven (a Panda, an xArm7), three or four arms of six. Each is a
+/// build of the laws at that size (`crate::spatial::SpatialSetup`'s `N`, `K`), chosen by
+/// [`on_whole_arm_joints`].
+pub const WHOLE_ARM_BUILDS: &[(usize, usize)] = &[(6, 2), (7, 2), (6, 3), (6, 4)];
 
-/// The revolute joints of each arm of `cell` (its slides are braked on the whole arms): the
-/// same count for both, one of [`WHOLE_ARM_JOINTS`]; else why not.
-pub fn whole_arm_joints(cell: &Cell) -> Result<usize, String> {
+/// The revolute joints of each arm of `cell` (its slides are braked on the whole arms) and the
+/// number of arms: the same joint count for all, one of [`WHOLE_ARM_BUILDS`]; else why not.
+pub fn whole_arm_joints(cell: &Cell) -> Result<(usize, usize), String> {
     let counts: Vec<usize> = (cell.arms.iter())
         .map(|a| control::spatial::revolute_joints(&a.model).count())
         .collect();
-    match counts.as_slice() {
-        [a, b] if a == b && WHOLE_ARM_JOINTS.contains(a) => Ok(*a),
-        [a, b] if a == b => Err(format!(
-            "its arms have {a} revolute joints; the whole-arm laws are built for {WHOLE_ARM_JOINTS:?}"
-        )),
-        [a, b] => Err(format!(
-            "arm `{}` has {a} revolute joints, arm `{}` {b}: the whole-arm laws take two arms \
+    let arms = counts.len();
+    if arms < 2 {
+        return Err(ControlError::ArmCount { arms }.to_string());
+    }
+    if let Some(k) = (1..arms).find(|&k| counts[k] != counts[0]) {
+        return Err(format!(
+            "arm `{}` has {} revolute joints, arm `{}` {}: the whole-arm laws take arms \
              of the same count (a cell of different arms runs the planar laws)",
-            cell.arms[0].name, cell.arms[1].name
-        )),
-        _ => Err(ControlError::ArmCount { arms: counts.len() }.to_string()),
+            cell.arms[0].name, counts[0], cell.arms[k].name, counts[k]
+        ));
+    }
+    let build = (counts[0], arms);
+    if WHOLE_ARM_BUILDS.contains(&build) {
+        Ok(build)
+    } else {
+        Err(format!(
+            "its {arms} arms have {} revolute joints each; the whole-arm laws are built for \
+             (joints, arms) in {WHOLE_ARM_BUILDS:?}",
+            counts[0]
+        ))
     }
 }
 
-/// `$f::<N>($args…)` with `N` the whole-arm joint count of the variant `$variant`'s cell
-/// ([`whole_arm_joints`]; a cell it refuses is an input error at `cell`, returned by `?`): the
-/// one place that turns the count into a build of the laws.
+/// `$f::<N, K>($args…)` with `N` the whole-arm joint count and `K` the number of arms of the
+/// variant `$variant`'s cell ([`whole_arm_joints`]; a cell it refuses is an input error at
+/// `cell`, returned by `?`): the one place that turns the counts into a build of the laws.
 macro_rules! on_whole_arm_joints {
     ($variant:expr, $f:ident($($arg:expr),*)) => {{
         let variant: &$crate::Variant = $variant;
         match $crate::whole_arm_gains::whole_arm_joints(&variant.cell)
             .map_err(|e| variant.input_error("cell", e))?
         {
-            7 => $f::<7>($($arg),*),
-            _ => $f::<6>($($arg),*),
+            (7, 2) => $f::<7, 2>($($arg),*),
+            (6, 3) => $f::<6, 3>($($arg),*),
+            (6, 4) => $f::<6, 4>($($arg),*),
+            _ => $f::<6, 2>($($arg),*),
         }
     }};
 }
@@ -76,7 +89,8 @@ pub fn spatial_task_gain(planar: &[f64; 3]) -> Matrix6<f64> {
 
 /// `K_f` of the whole arms' loop (W): `k_f` on the forces and on the moments across `axis`,
 /// `k_f_torsion` (the resolved one; `k_f` without) on the moment about it:
-/// `blockdiag(k_f I, k_f I + (k_f,torsion − k_f) u uᵀ)`.
+/// `blockdiag(k_f I, k_f I + (k_f,torsion − k_f) u uᵀ)`. The same on each arm's excess of
+/// `K` arms; with `K > 2` arms there is no one object axis and `k_f` acts on every component.
 fn force_gain(k_f: f64, k_f_torsion: Option<f64>, axis: Vector3<f64>) -> Matrix6<f64> {
     let mut k = Matrix6::identity() * k_f;
     let torsion = (k_f_torsion.unwrap_or(k_f) - k_f) * axis * axis.transpose();
@@ -90,19 +104,21 @@ fn force_gain(k_f: f64, k_f_torsion: Option<f64>, axis: Vector3<f64>) -> Matrix6
 /// planar joints and their inertia-matched values on the others ([`inertia_matched_gains`]), the
 /// operational law's task gains ([`spatial_task_gain`]) and on redundant arms its posture
 /// stiffness ([`posture_gains`]), `K_f` of [`force_gain`] about the object's axis at `q0`.
-/// Worked out once, when the variant is compiled ([`crate::Variant::compile`]).
-pub fn whole_arm_gains<const N: usize>(
+/// Worked out once, when the variant is compiled ([`crate::Variant::compile`]). The
+/// operational law's task gains: the absolute variables', then each relative variable's (arm
+/// 2's, …, arm `K`'s), all the same carried planar relative gain.
+pub fn whole_arm_gains<const N: usize, const K: usize>(
     resolved: &ResolvedController,
     cell: &Cell,
-    truth: &SpatialCell<N>,
-    q0: &Pair<N>,
+    truth: &SpatialCell<N, K>,
+    q0: &Arms<N, K>,
 ) -> Result<WholeArmGains, (&'static str, ControlError)> {
-    let axis = {
+    let axis = (K == 2).then(|| {
         let mut ws = truth.workspace();
-        let mut kin = SpatialKinematics::<N>::zeros();
+        let mut kin = SpatialKinematics::<N, K>::zeros();
         truth.kinematics(&mut ws, q0, &mut kin);
         (kin.pose[1].translation.vector - kin.pose[0].translation.vector).normalize()
-    };
+    });
     let diagonal = |m: &Matrix6<f64>| -> [f64; 6] { std::array::from_fn(|i| m[(i, i)]) };
     let joints = |m: &SMatrix<f64, N, N>| -> Vec<f64> { (0..N).map(|i| m[(i, i)]).collect() };
     let arm = |k: usize,
@@ -122,7 +138,10 @@ pub fn whole_arm_gains<const N: usize>(
     };
     let k_f_matrix = |on: bool, k_f: f64, k_f_torsion: Option<f64>| {
         let k = if on {
-            force_gain(k_f, k_f_torsion, axis)
+            match axis {
+                Some(axis) => force_gain(k_f, k_f_torsion, axis),
+                None => Matrix6::identity() * k_f,
+            }
         } else {
             Matrix6::zeros()
         };
@@ -138,9 +157,10 @@ pub fn whole_arm_gains<const N: usize>(
             ..
         } => {
             let arms = truth.arms.len();
-            let (kp, kd) = inertia_matched_gains(truth, q0, &k_p.per_arm(arms), &k_d.per_arm(arms));
+            let (kp, kd) = inertia_matched_gains(truth, q0, &k_p.per_arm(arms), &k_d.per_arm(arms))
+                .map_err(|e| ("cell", e))?;
             WholeArmGains {
-                arms: (0..2).map(|k| arm(k, Some(&kp[k]), &kd[k], None)).collect(),
+                arms: (0..K).map(|k| arm(k, Some(&kp[k]), &kd[k], None)).collect(),
                 k_p_task: Vec::new(),
                 k_f_matrix: k_f_matrix(on, k_f, k_f_torsion),
             }
@@ -156,15 +176,16 @@ pub fn whole_arm_gains<const N: usize>(
         } => {
             let arms = truth.arms.len();
             let (_, kd) =
-                inertia_matched_gains(truth, q0, &vec![[1.0; 3]; arms], &k_d_joint.per_arm(arms));
+                inertia_matched_gains(truth, q0, &vec![[1.0; 3]; arms], &k_d_joint.per_arm(arms))
+                    .map_err(|e| ("cell", e))?;
             let kn = (N > 6).then(|| posture_gains(truth, q0, &kd));
             WholeArmGains {
-                arms: (0..2)
+                arms: (0..K)
                     .map(|k| arm(k, None, &kd[k], kn.as_ref().map(|kn| &kn[k])))
                     .collect(),
-                k_p_task: [k_p_absolute, k_p_relative]
-                    .iter()
-                    .map(|g| diagonal(&spatial_task_gain(g)))
+                k_p_task: (0..K)
+                    .map(|k| if k == 0 { k_p_absolute } else { k_p_relative })
+                    .map(|g| diagonal(&spatial_task_gain(&g)))
                     .collect(),
                 k_f_matrix: k_f_matrix(on, k_f, k_f_torsion),
             }

@@ -166,7 +166,10 @@ fn the_tapped_soft_beam_rings_at_its_first_mode_on_both_plants() {
         let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
         let mut mu = Vec::new();
         run(&spec, &file, &root().join("models"), &mut |t| {
-            mu.push((t.time, t.internal_world.fixed_rows::<3>(3).dot(&normal)));
+            mu.push((
+                t.time,
+                t.internal_world.pair().fixed_rows::<3>(3).dot(&normal),
+            ));
         })
         .unwrap();
         let after: Vec<(f64, f64)> = mu

@@ -58,7 +58,8 @@ fn law(v: &Variant, spatial: &SpatialCell<N>, q0: &Pair<N>, posture: bool) -> Sp
         ResolvedController::Joint {
             k_p, k_d, alpha, ..
         } => {
-            let (kp, kd) = inertia_matched_gains(spatial, q0, &k_p.per_arm(2), &k_d.per_arm(2));
+            let (kp, kd) =
+                inertia_matched_gains(spatial, q0, &k_p.per_arm(2), &k_d.per_arm(2)).unwrap();
             let law = KinetostaticFiltering::<6, N>::on_arms(kp, kd, *alpha).unwrap();
             SpatialLaw::JointSpace(if posture { law } else { law.without_posture() })
         }
@@ -69,7 +70,8 @@ fn law(v: &Variant, spatial: &SpatialCell<N>, q0: &Pair<N>, posture: bool) -> Sp
             alpha,
             ..
         } => {
-            let (_, kd) = inertia_matched_gains(spatial, q0, &[[1.0; 3]; 2], &k_d_joint.per_arm(2));
+            let (_, kd) =
+                inertia_matched_gains(spatial, q0, &[[1.0; 3]; 2], &k_d_joint.per_arm(2)).unwrap();
             let kp = [k_p_absolute, k_p_relative].map(scenario::whole_arm_gains::spatial_task_gain);
             let law = TaskSpaceFiltering::<6, N>::on_arms(kp, Damping::Joint(kd), *alpha).unwrap();
             SpatialLaw::TaskSpace(if posture {

@@ -32,7 +32,10 @@ fn cell() -> Cell {
 
 /// Where joints 2, 3, 5 sit among each arm's six.
 fn joint_maps(cell: &Cell) -> [[usize; 3]; 2] {
-    SpatialCell::<6>::from_cell(cell).unwrap().planar_joints
+    SpatialCell::<6>::from_cell(cell)
+        .unwrap()
+        .planar_joints()
+        .unwrap()
 }
 
 /// The six revolute joints of each arm at the start.
@@ -264,6 +267,7 @@ fn inertia_matched_gains(
         &[ThesisGains::JOINT_KP; 2],
         &[ThesisGains::JOINT_KD; 2],
     )
+    .unwrap()
 }
 
 /// A spatial squeeze from the start poses `x`: 5 mm of squeeze along the object's axis and

@@ -135,7 +135,13 @@ fn every_settled_spatial_variant_sits_on_the_6d_predictor_on_both_plants() {
     assert!(h[1] < -90.0 && h[4].abs() > 1.0, "{h:?}");
     let moving = &all[&("spatial-abs-move".to_string(), "reference".to_string())];
     for (variant, o) in moving {
-        let peak = o.spatial().unwrap().motion_internal.map(|m| m.peak);
+        let peak = o
+            .spatial()
+            .unwrap()
+            .motion_internal
+            .iter()
+            .map(|m| m.peak)
+            .collect::<Vec<_>>();
         assert!(
             peak[..3].iter().all(|&f| f > 1.0) && peak[3..].iter().all(|&m| m > 0.1),
             "{variant}: peaks during the motion {peak:?}"
@@ -447,7 +453,7 @@ fn a_whole_arm_summary_lists_the_gains_its_law_runs_with() {
             let mut ws = robot::Workspace::new(model);
             let m = robot::crba(model, &mut ws, &cell.start_config.q_full[k]).clone();
             let full = truth.joints[k];
-            let roles = truth.planar_joints[k];
+            let roles = truth.planar_joints().unwrap()[k];
             for (want, got) in [
                 (kp.clone(), listed("k_p")),
                 (Some(kd.clone()), listed("k_d")),

@@ -47,6 +47,7 @@ fn simulated_oscillation(variant: &str, plant: &str, from: f64, to: f64) -> (f64
     run(&spec, &file(), &root().join("models"), &mut |t| {
         let f = t
             .internal_world
+            .pair()
             .fixed_rows::<3>(0)
             .dot(cell.planar().unwrap().plane.x_axis());
         series.push((t.time, f));

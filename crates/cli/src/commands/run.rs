@@ -313,6 +313,17 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
         "steady state = mean over the last window; h_int = [f; μ] in W (N, N·m), compression negative; \
          second line: the 6-D predictor; worst = largest |measured − predicted| / max(1 % of it, 0.05 N or 0.005 N·m)\n"
     );
+    let arms = entries.iter().find_map(|e| match e {
+        VariantSummary::Finished { outcome, .. } => outcome
+            .regulation()
+            .map(|r| r.steady_state.internal_force_world.len() / 6 + 1),
+        VariantSummary::Diverged { .. } => None,
+    });
+    if let Some(arms @ 3..) = arms {
+        println!(
+            "{arms} arms: h_int = each arm's excess over its share (cooperative::n_arms), arm 2's on the variant's line, then arm 3's, …\n"
+        );
+    }
     let w = name_width(entries);
     println!(
         "{:<w$} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>6} {:>9} {:>9} {:>7} {:>5} {:>7} {:>6}",
@@ -346,9 +357,9 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
             &r.steady_state.internal_force_world,
             &r.predicted.internal_force_world,
         );
-        let worst = (0..6)
+        let worst = (0..s.len().min(p.len()))
             .map(|c| {
-                let floor = if c < 3 { 0.05 } else { 0.005 };
+                let floor = if c % 6 < 3 { 0.05 } else { 0.005 };
                 (s[c] - p[c]).abs() / (0.01 * p[c].abs()).max(floor)
             })
             .fold(0.0, f64::max);
@@ -376,7 +387,17 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
             o.wall_time_s,
             o.sim_time_s / o.wall_time_s.max(1e-9),
         );
+        // Three arms or more: arm 2's excess on the variant's line, then one line per arm.
+        let blocks = s.len() / 6;
+        for b in 1..blocks {
+            let label = format!("  arm {} excess", b + 2);
+            println!("{label:<w$} {}", six(&s[6 * b..]));
+        }
         println!("{:<w$} {}", "  predicted", six(p));
+        for b in 1..blocks {
+            let label = format!("  predicted, arm {}", b + 2);
+            println!("{label:<w$} {}", six(&p[6 * b..]));
+        }
     }
     println!("\nduring the motion: peak |h_int| component by component (W)");
     println!(
@@ -388,11 +409,17 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
             continue;
         };
         let Some(f) = o.spatial() else { continue };
-        let m = f.motion_internal.map(|m| m.peak);
-        println!(
-            "{:<w$} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
-            o.name, m[0], m[1], m[2], m[3], m[4], m[5]
-        );
+        let m: Vec<f64> = f.motion_internal.iter().map(|m| m.peak).collect();
+        for (b, m) in m.chunks_exact(6).enumerate() {
+            let label = match b {
+                0 => o.name.clone(),
+                _ => format!("  arm {} excess", b + 2),
+            };
+            println!(
+                "{label:<w$} {:>9.3} {:>9.3} {:>9.3} {:>8.4} {:>8.4} {:>8.4}",
+                m[0], m[1], m[2], m[3], m[4], m[5]
+            );
+        }
     }
 }
 

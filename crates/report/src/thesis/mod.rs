@@ -235,7 +235,7 @@ fn push_true_internal(
     tick: &scenario::run::Tick,
     plane: &robot::plane::PlanarFrame,
 ) {
-    let w = &tick.internal_world;
+    let w = tick.internal_world.pair();
     let planar = plane.wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into());
     trace.time.push(tick.time);
     for (name, value) in ["f_x", "f_y", "mu_z"].into_iter().zip(planar.iter()) {

@@ -157,7 +157,7 @@ pub(super) fn push_internal_magnitude(
     if tick.time <= 0.0 {
         return;
     }
-    let w = &tick.internal_world;
+    let w = tick.internal_world.pair();
     let h = plane.wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into());
     trace.time.push(tick.time);
     trace
