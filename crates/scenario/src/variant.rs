@@ -136,7 +136,11 @@ fn whole_arm_gains_on<const N: usize, const K: usize>(
     variant: &Variant,
 ) -> Result<crate::controllers::WholeArmGains, InputError> {
     let bad = |field: &str, e: String| variant.input_error(field, e);
-    crate::spatial::whole_arm_planar::<K>(variant)?;
+    // Two arms' whole-arm runs project on the cell's plane (`crate::spatial::whole_arm_planar`):
+    // a cell without one hears about it here, first.
+    if K == 2 {
+        variant.cell.planar()?;
+    }
     let truth = control::SpatialCell::<N, K>::from_cell(&variant.cell)
         .map_err(|e| bad("cell", e.to_string()))?;
     let q0 = truth.from_full(&variant.cell.start_config.q_full);
