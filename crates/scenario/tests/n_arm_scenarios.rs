@@ -1,7 +1,8 @@
-//! Three whole SMART-3 S on one object (`scenarios/three-arm-squeeze.toml`, issue 28): every
-//! variant on both plants against the N-arm predictor, the plants against each other, the
-//! thesis' findings (a), (b), (d) for three arms, and each tick's internal wrench against an
-//! independent computation from the true grasp wrenches.
+//! Three and four whole SMART-3 S on one object (`scenarios/three-arm-squeeze.toml`,
+//! `scenarios/four-arm-carry.toml`, issue 28): every variant on both plants against the N-arm
+//! predictor, the plants against each other, the thesis' findings (a), (b), (d) for three arms,
+//! and each tick's internal wrench against an independent computation from the true grasp
+//! wrenches.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,51 +14,63 @@ use scenario::outcome::Outcome;
 use scenario::{RunSpec, Scenario};
 
 const NAME: &str = "three-arm-squeeze";
+/// The scenarios and their number of arms.
+const SCENARIOS: [(&str, usize); 2] = [(NAME, 3), ("four-arm-carry", 4)];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn file() -> PathBuf {
-    root().join(format!("scenarios/{NAME}.toml"))
+fn file(name: &str) -> PathBuf {
+    root().join(format!("scenarios/{name}.toml"))
 }
 
-fn specs(sets: &[&str]) -> Vec<RunSpec> {
+fn specs(name: &str, sets: &[&str]) -> Vec<RunSpec> {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scenario::from_file(&file(), &sets).unwrap().runs
+    Scenario::from_file(&file(name), &sets).unwrap().runs
 }
 
-fn run_part(part: &[RunSpec]) -> Vec<Outcome> {
-    let (path, models) = (file(), root().join("models"));
+fn run_part(name: &str, part: &[RunSpec]) -> Vec<Outcome> {
+    let (path, models) = (file(name), root().join("models"));
     part.iter()
         .map(|spec| {
             scenario::run::run(spec, &path, &models, &mut |_| {})
-                .unwrap_or_else(|e| panic!("{NAME} {}: {e}", spec.name))
+                .unwrap_or_else(|e| panic!("{name} {}: {e}", spec.name))
         })
         .collect()
 }
 
-/// Every variant on both plants, once for the tests of this file: plant → variant → outcome.
-fn outcomes() -> &'static BTreeMap<String, BTreeMap<String, Outcome>> {
-    static CELL: OnceLock<BTreeMap<String, BTreeMap<String, Outcome>>> = OnceLock::new();
+type Outcomes = BTreeMap<(String, String), BTreeMap<String, Outcome>>;
+
+/// Every variant of both scenarios on both plants, once for the tests of this file:
+/// (scenario, plant) → variant → outcome.
+fn outcomes() -> &'static Outcomes {
+    static CELL: OnceLock<Outcomes> = OnceLock::new();
     CELL.get_or_init(|| {
         let mut all = BTreeMap::new();
-        for plant in ["reference", "rapier"] {
-            let specs = specs(&[&format!("plant.kind=\"{plant}\"")]);
-            let (a, b) = specs.split_at(specs.len().div_ceil(2));
-            let runs = std::thread::scope(|s| {
-                let hb = s.spawn(|| run_part(b));
-                let mut out = run_part(a);
-                out.extend(hb.join().unwrap());
-                out
-            });
-            all.insert(
-                plant.to_string(),
-                runs.into_iter().map(|o| (o.name.clone(), o)).collect(),
-            );
+        for (name, _) in SCENARIOS {
+            for plant in ["reference", "rapier"] {
+                let specs = specs(name, &[&format!("plant.kind=\"{plant}\"")]);
+                let (a, b) = specs.split_at(specs.len().div_ceil(2));
+                let runs = std::thread::scope(|s| {
+                    let hb = s.spawn(|| run_part(name, b));
+                    let mut out = run_part(name, a);
+                    out.extend(hb.join().unwrap());
+                    out
+                });
+                all.insert(
+                    (name.to_string(), plant.to_string()),
+                    runs.into_iter().map(|o| (o.name.clone(), o)).collect(),
+                );
+            }
         }
         all
     })
+}
+
+/// The outcomes of `name` on `plant`.
+fn runs(name: &str, plant: &str) -> &'static BTreeMap<String, Outcome> {
+    &outcomes()[&(name.to_string(), plant.to_string())]
 }
 
 /// `|got − want|` over the criterion's scale: 1 % (`rel`) of `want`, or 0.05 N for a force
@@ -86,43 +99,45 @@ fn squeeze(h: &[f64]) -> f64 {
 #[test]
 fn every_variant_settles_on_the_n_arm_predictor_on_both_plants() {
     let mut worst = 0.0_f64;
-    for (plant, runs) in outcomes() {
-        assert_eq!(runs.len(), 8, "{plant}");
+    for ((scenario, plant), runs) in outcomes() {
+        let arms = SCENARIOS.iter().find(|s| s.0 == scenario).unwrap().1;
+        let n = 6 * (arms - 1);
+        assert_eq!(runs.len(), 8, "{scenario} {plant}");
         for (name, o) in runs {
             let (s, p) = (steady(o), predicted(o));
-            // Twelve components: arm 2's excess, then arm 3's (summary.json's order).
-            assert_eq!((s.len(), p.len()), (12, 12), "{plant} {name}");
-            assert!(o.settled, "{plant} {name}: not settled");
-            let r = (0..12)
+            // 6(K − 1) components: arm 2's excess, then arm 3's, … (summary.json's order).
+            assert_eq!((s.len(), p.len()), (n, n), "{scenario} {plant} {name}");
+            assert!(o.settled, "{scenario} {plant} {name}: not settled");
+            let r = (0..n)
                 .map(|c| ratio(s[c], p[c], c, 0.01))
                 .fold(0.0, f64::max);
-            println!("{plant} {name}: worst {r:.3} of the criterion");
-            assert!(r <= 1.0, "{plant} {name}: {s:?} against {p:?}");
+            println!("{scenario} {plant} {name}: worst {r:.3} of the criterion");
+            assert!(r <= 1.0, "{scenario} {plant} {name}: {s:?} against {p:?}");
             worst = worst.max(r);
             // No plane: summary.json holds the components in W only.
             let json = serde_json::to_value(o).unwrap();
             let ss = &json["steady_state"];
-            assert_eq!(ss["internal_force_world"].as_array().unwrap().len(), 12);
+            assert_eq!(ss["internal_force_world"].as_array().unwrap().len(), n);
             assert!(ss.get("internal_force_planar").is_none(), "{ss}");
         }
     }
-    // Measured: 0.495 of the criterion at worst (joint-a05-loop, reference plant).
     println!("worst of all: {worst:.3}");
 }
 
 #[test]
 fn the_plants_agree_within_half_a_percent() {
-    let runs = outcomes();
     let mut worst = 0.0_f64;
-    for (name, reference) in &runs["reference"] {
-        let rapier = &runs["rapier"][name];
-        let (a, b) = (steady(reference), steady(rapier));
-        let r = (0..12)
-            .map(|c| ratio(b[c], a[c], c, 0.005))
-            .fold(0.0, f64::max);
-        println!("{name}: plants apart by {r:.3} of 0.5 % (0.05 N, 0.005 N·m)");
-        assert!(r <= 1.0, "{name}: {a:?} against {b:?}");
-        worst = worst.max(r);
+    for (scenario, _) in SCENARIOS {
+        for (name, reference) in runs(scenario, "reference") {
+            let rapier = &runs(scenario, "rapier")[name];
+            let (a, b) = (steady(reference), steady(rapier));
+            let r = (0..a.len())
+                .map(|c| ratio(b[c], a[c], c, 0.005))
+                .fold(0.0, f64::max);
+            println!("{scenario} {name}: plants apart by {r:.3} of 0.5 % (0.05 N, 0.005 N·m)");
+            assert!(r <= 1.0, "{scenario} {name}: {a:?} against {b:?}");
+            worst = worst.max(r);
+        }
     }
     println!("worst: {worst:.3}");
 }
@@ -133,7 +148,7 @@ fn the_plants_agree_within_half_a_percent() {
 /// loop has the largest relative errors.
 #[test]
 fn findings_a_b_d_hold_for_three_arms() {
-    let runs = &outcomes()["reference"];
+    let runs = runs(NAME, "reference");
     let force = |v: &str| squeeze(steady(&runs[v]));
     let norm = |x: &[f64]| x.iter().map(|e| e * e).sum::<f64>().sqrt();
     let joints = |v: &str| norm(&runs[v].spatial().unwrap().joint_error);
@@ -178,13 +193,13 @@ fn findings_a_b_d_hold_for_three_arms() {
 /// `I − W†W = V V†` and `V` has full column rank.
 #[test]
 fn each_ticks_internal_wrench_is_the_projection_of_the_true_wrenches_on_v() {
-    let mut spec = specs(&["plant.kind=\"reference\""])
+    let mut spec = specs(NAME, &["plant.kind=\"reference\""])
         .into_iter()
         .find(|s| s.name == "joint-a05-loop")
         .unwrap();
     spec.duration = 3.5;
     let (mut worst, mut ticks, mut w_v, mut w_w) = (0.0_f64, 0, 0.0_f64, 0.0_f64);
-    scenario::run::run(&spec, &file(), &root().join("models"), &mut |t| {
+    scenario::run::run(&spec, &file(NAME), &root().join("models"), &mut |t| {
         let p: [Vector3<f64>; 3] = std::array::from_fn(|i| t.truth.ee[i].translation.vector);
         let c = (p[0] + p[1] + p[2]) / 3.0;
         let g = Grasps::from_positions(&p, &c);
