@@ -651,3 +651,65 @@ fn keep_logs_that_would_not_fit_are_refused_before_a_point_runs() {
     let points = std::fs::read_dir(out.join("study/points")).unwrap().count();
     assert_eq!(points, 0, "no point ran");
 }
+
+/// A sweep over a cell of three arms (no plane): the planar columns empty, the third arm's
+/// torque saturations and the twelve internal components in W beside the predictor's, each the
+/// single run's number (`run-scenario three-arm-squeeze --no-logs --set …`).
+#[test]
+fn a_sweep_of_three_arms_writes_every_internal_component() {
+    let dir = scratch("sweep", "three-arms");
+    let scenario = root().join("scenarios/three-arm-squeeze.toml");
+    let path = dir.join("study.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"study\"\ndescription = \"three arms\"\nscenario = \"{}\"\n\
+             variants = [\"joint-a05-loop\"]\n[[axes]]\nkey = \"controller.alpha\"\n\
+             values = [0.5, 1.0]\n",
+            scenario.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = sweep(&[path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = table(&out);
+    let header: Vec<&str> = t.lines().next().unwrap().split(',').collect();
+    let extra = runner::sweep::n_arm_columns(3, 12);
+    assert_eq!(&header[header.len() - extra.len()..], extra.as_slice());
+    assert_eq!(t.lines().count(), 3, "{t}");
+    for (n, line) in t.lines().skip(1).enumerate() {
+        let row: Vec<&str> = line.split(',').collect();
+        let cell = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+        assert_eq!(cell("f_int_x"), "", "no plane: no planar figures");
+        let single = dir.join(format!("single-{n}"));
+        let alpha = format!("controller.alpha={}", cell("controller.alpha"));
+        let o = run(&[
+            "three-arm-squeeze",
+            "--variant",
+            "joint-a05-loop",
+            "--set",
+            &alpha,
+            "--no-logs",
+            "--out",
+            single.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(single.join("three-arm-squeeze/summary.json")).unwrap(),
+        )
+        .unwrap();
+        let v = &summary["variants"][0];
+        for c in 0..12 {
+            for (col, path) in [("h_int", "steady_state"), ("predicted_h_int", "predicted")] {
+                let want = v[path]["internal_force_world"][c].as_f64().unwrap();
+                let got: f64 = cell(&format!("{col}_{}", c + 1)).parse().unwrap();
+                assert_eq!(got, want, "point {n}, {col}_{}", c + 1);
+            }
+        }
+        assert_eq!(
+            cell("torque_saturations_3"),
+            v["torque_saturations"][2].to_string()
+        );
+    }
+}

@@ -102,6 +102,12 @@ struct Metrics {
     /// During the motion: RMS and peak of `|e_a|`, `|e_r|` (position), `|f_int|`, `|μ_int|`.
     #[serde(default)]
     motion: Option<[f64; 8]>,
+    /// A cell without a plane (three arms or more): the 6(K − 1) internal components in W and
+    /// the predictor's (the planar figures above are then not defined, and their cells empty).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    world: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    predicted_world: Vec<f64>,
 }
 
 impl Metrics {
@@ -110,7 +116,14 @@ impl Metrics {
     fn of(o: &Outcome) -> Option<Self> {
         let r = o.regulation()?;
         let s = &r.steady_state;
+        let no_plane = s.no_plane;
+        let world = |s: &scenario::outcome::Steady| match no_plane {
+            true => s.internal_force_world.to_vec(),
+            false => Vec::new(),
+        };
         Some(Self {
+            world: world(s),
+            predicted_world: world(&r.predicted),
             settled: o.settled,
             sensor_saturated: o.sensor_saturated,
             internal: s.internal_force_planar,
@@ -249,21 +262,46 @@ fn csv_cell(s: &str) -> String {
     }
 }
 
+/// The columns after [`METRIC_COLUMNS`] of a sweep over a cell of `arms` arms without a
+/// plane (three or more) with `components` = 6(K − 1) internal components: the other arms'
+/// torque saturations, then the components in W (`h_int_1` …, arm 2's six first) and the
+/// predictor's. None for two arms.
+pub fn n_arm_columns(arms: usize, components: usize) -> Vec<String> {
+    (3..=arms)
+        .map(|k| format!("torque_saturations_{k}"))
+        .chain((1..=components).map(|c| format!("h_int_{c}")))
+        .chain((1..=components).map(|c| format!("predicted_h_int_{c}")))
+        .collect()
+}
+
 /// `table.csv` of the done rows and the manifest.
 fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
     let rows = done_rows(dir)?;
     let mut out = String::new();
+    // Three arms or more (no plane): the rows that ran say how many components and arms.
+    let components = (rows.iter().filter_map(|r| r.metrics.as_ref()))
+        .map(|m| m.world.len())
+        .max()
+        .unwrap_or(0);
+    let arms = if components > 0 {
+        components / 6 + 1
+    } else {
+        2
+    };
     let header: Vec<String> = ["index", "variant"]
         .into_iter()
         .map(String::from)
         .chain(manifest.keys.iter().cloned())
         .chain(METRIC_COLUMNS.iter().map(|c| c.to_string()))
+        .chain(n_arm_columns(arms, components))
         .map(|c| csv_cell(&c))
         .collect();
     out.push_str(&header.join(","));
     out.push('\n');
     for r in &rows {
         let mut cells = vec![r.index.to_string(), csv_cell(&r.variant)];
+        // This row's cells of `n_arm_columns`.
+        let mut extra = Vec::new();
         cells.extend(r.values.iter().map(|v| csv_cell(v)));
         match &r.metrics {
             Some(m) => {
@@ -277,9 +315,17 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
                     m.drift,
                     m.window_std,
                 ] {
-                    cells.extend(v.iter().map(|x| x.to_string()));
+                    // Without a plane the planar figures are not defined: empty cells.
+                    cells.extend(v.iter().map(|x| match components {
+                        0 => x.to_string(),
+                        _ => String::new(),
+                    }));
                 }
-                cells.extend(m.torque_saturations.iter().map(|x| x.to_string()));
+                let saturations = m.torque_saturations.iter().map(|x| x.to_string());
+                cells.extend(saturations.clone().take(2));
+                extra.extend(saturations.skip(2));
+                extra.extend(m.world.iter().map(|x| x.to_string()));
+                extra.extend(m.predicted_world.iter().map(|x| x.to_string()));
             }
             None => cells.extend(std::iter::repeat_n(String::new(), 22)),
         }
@@ -290,6 +336,9 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
             Some(v) => cells.extend(v.iter().map(|x| x.to_string())),
             None => cells.extend(std::iter::repeat_n(String::new(), 8)),
         }
+        let n_arm = n_arm_columns(arms, components).len();
+        extra.resize(n_arm, String::new());
+        cells.extend(extra);
         out.push_str(&cells.join(","));
         out.push('\n');
     }
