@@ -177,6 +177,43 @@ fn controllers_do_not_allocate_per_tick() {
             "whole-Panda regulator allocated"
         );
     }
+    // The laws of dimension 6 on three whole SMART-3 S (K = 3: 12 internal components).
+    let three = cell::Cell::from_file(
+        &models_dir().join("../scenarios/three-arm-cell.toml"),
+        &models_dir(),
+    )
+    .unwrap();
+    let spatial = control::SpatialCell::<6, 3>::from_cell(&three).unwrap();
+    let q6 = spatial.from_full(&three.start_config.q_full);
+    let k6 = |g: f64| [nalgebra::SMatrix::<f64, 6, 6>::identity() * g; 3];
+    let loop3 = control::InternalForceLoop::on_arms(
+        nalgebra::Matrix6::identity() * 1.5,
+        [nalgebra::SVector::zeros(); 3],
+    )
+    .unwrap();
+    for law in [
+        control::SpatialLaw::JointSpace(
+            control::KinetostaticFiltering::<6, 6, 3>::on_arms(k6(5e3), k6(100.0), 0.5)
+                .unwrap()
+                .with_force_loop(loop3),
+        ),
+        control::SpatialLaw::TaskSpace(
+            control::TaskSpaceFiltering::<6, 6, 3>::on_arms(
+                [nalgebra::Matrix6::identity() * 5e4; 3],
+                control::Damping::Joint(k6(100.0)),
+                0.5,
+            )
+            .unwrap()
+            .with_force_loop(loop3),
+        ),
+    ] {
+        let mut reg = control::SpatialRegulator::new(spatial.clone(), law, &q6, 0.0).unwrap();
+        let q = [q6[0].map(|x| x + 0.01), q6[1], q6[2]];
+        let mut m = measurement([q[0].as_slice(), q[1].as_slice()]);
+        m.arms.push(m.arms[1].clone());
+        m.arms[2].q = DVector::from_column_slice(q[2].as_slice());
+        assert_eq!(count(&mut reg, &mut m), 0, "three-arm regulator allocated");
+    }
 }
 
 /// The spatial cell's kinematics and the law of dimension 6 (one test with the controllers': the
