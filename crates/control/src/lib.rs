@@ -42,6 +42,7 @@ pub mod grasp;
 pub mod kinetostatic_filtering;
 pub mod leader_follower;
 pub mod linalg;
+pub mod load_distribution;
 pub mod manipulability_gradient;
 pub mod master_slave;
 pub mod planar;
@@ -63,6 +64,7 @@ pub use gains::ThesisGains;
 pub use grasp::{GraspMaps, Pair};
 pub use kinetostatic_filtering::KinetostaticFiltering;
 pub use leader_follower::LeaderFollower;
+pub use load_distribution::{Distribution, LoadDistribution};
 pub use master_slave::MasterSlave;
 pub use planar::{PlanarCell, PlanarGrasp};
 pub use planar_regulator::{

@@ -20,6 +20,7 @@ use crate::controller::{Controller, Telemetry, TelemetrySpace, check_arm, write_
 use crate::error::ControlError;
 use crate::grasp::Arms;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
+use crate::load_distribution::LoadDistribution;
 use crate::regulation::{RegulationInputs, arm_sigma_min};
 use crate::spatial::{
     SpatialCell, SpatialCooperative, SpatialGrasp, SpatialKinematics, SpatialWorkspace,
@@ -36,6 +37,9 @@ pub enum SpatialLaw<const N: usize = 6, const K: usize = 2> {
     JointSpace(KinetostaticFiltering<6, N, K>),
     /// (5.20)/(5.46) on the task error (5.12)–(5.15).
     TaskSpace(TaskSpaceFiltering<6, N, K>),
+    /// A load-distribution baseline on the absolute error (5.12):
+    /// [`crate::load_distribution`].
+    LoadDistribution(LoadDistribution<N, K>),
 }
 
 /// The spatial regulator: a [`SpatialLaw`] on a controller's model of the cell. Its
@@ -196,6 +200,13 @@ impl<const N: usize, const K: usize> SpatialRegulator<N, K> {
                 let (tau, sigma) = law.torque_with_posture(&s, &e_t, &self.q_d)?;
                 let sigma = sigma.unwrap_or_else(|| s.jacobian.map(|j| arm_sigma_min(&j)));
                 (tau, sigma)
+            }
+            SpatialLaw::LoadDistribution(law) => {
+                let limits: Arms<N, K> = std::array::from_fn(|i| {
+                    SVector::from_fn(|j, _| self.cell.arms[i].model.joints[j].limits.effort)
+                });
+                let (tau, _) = law.torque(&s, &e_t[0], &limits)?;
+                (tau, s.jacobian.map(|j| arm_sigma_min(&j)))
             }
         };
         let t = &mut self.telemetry;

@@ -149,6 +149,23 @@ impl JointGains {
 /// The `[controller]` table as written; which fields a kind takes is checked on the table
 /// ([`check_fields`]) and the values are resolved once
 /// ([`ResolvedController`]).
+/// A load-distribution baseline of the whole arms (`controller.distribution`).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DistributionKind {
+    NonSqueezing,
+    TorqueLimited,
+}
+
+impl From<DistributionKind> for control::Distribution {
+    fn from(d: DistributionKind) -> Self {
+        match d {
+            DistributionKind::NonSqueezing => Self::NonSqueezing,
+            DistributionKind::TorqueLimited => Self::TorqueLimited,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
@@ -170,6 +187,12 @@ pub struct ControllerSpec {
     /// ([`SPATIAL_TORSION_KF`]); `k_f` on the five other components.
     #[serde(default)]
     pub k_f_torsion: Option<f64>,
+    /// The whole arms' operational law replaced by a load-distribution baseline
+    /// ([`control::load_distribution`]): the absolute gains `kp_absolute` make the object's
+    /// wrench, shared by `"non-squeezing"` (Walker's `W†`) or `"torque-limited"` (the QP);
+    /// no filtering, no loop.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distribution: Option<DistributionKind>,
     /// Joint-space `K_p` of the three free joints (both arms, or one list per arm; leader/follower:
     /// the follower's), N·m/rad; the thesis' when omitted.
     #[serde(default)]
@@ -281,6 +304,7 @@ pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
             "kp_absolute",
             "kp_relative",
             "kd",
+            "distribution",
         ],
         ControllerKind::Kinematic => &["k", "k_c", "damped", "epsilon", "lambda_max"],
         ControllerKind::MasterSlave => &["k_f", "kd", "h_int_d"],
@@ -475,6 +499,9 @@ pub enum ResolvedController {
         k_f_torsion: Option<f64>,
         #[serde(skip)]
         force_loop: bool,
+        /// A load-distribution baseline instead of the filtering law (whole arms).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        distribution: Option<DistributionKind>,
         estimates: Estimates,
         sampling: SamplingParams,
         /// On the whole arms: the joint damping, the task gains and `K_f` as the law is built.
@@ -647,6 +674,7 @@ impl ResolvedController {
                     k_f: loop_gain,
                     k_f_torsion,
                     force_loop,
+                    distribution: c.distribution,
                     estimates,
                     sampling,
                     whole_arms: None,

@@ -25,8 +25,8 @@ use control::spatial::{SpatialCooperative, SpatialKinematics};
 use control::spatial_steady_state::{SpatialObject, predict_spatial};
 use control::task_space_filtering::Damping;
 use control::{
-    ControlError, Controller, InternalForceLoop, KinetostaticFiltering, SpatialCell, SpatialLaw,
-    SpatialRegulator, TaskSpaceFiltering, Telemetry,
+    ControlError, Controller, InternalForceLoop, KinetostaticFiltering, LoadDistribution,
+    SpatialCell, SpatialLaw, SpatialRegulator, TaskSpaceFiltering, Telemetry,
 };
 use cooperative::n_arms::SpringNetwork;
 use cooperative::planar::{PlanarCooperative, PlanarFrame};
@@ -190,6 +190,15 @@ pub fn spatial_law<const N: usize, const K: usize>(
                 law = law.with_force_loop(force_loop()?);
             }
             SpatialLaw::JointSpace(law)
+        }
+        ResolvedController::Operational {
+            distribution: Some(d),
+            ..
+        } => {
+            let kp = Matrix6::from_diagonal(&SVector::<f64, 6>::from(gains.k_p_task[0]));
+            let law = LoadDistribution::on_arms(kp, per_arm(|a| &a.k_d), d.into())
+                .map_err(at("controller"))?;
+            SpatialLaw::LoadDistribution(law)
         }
         ResolvedController::Operational {
             alpha,

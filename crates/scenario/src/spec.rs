@@ -969,7 +969,8 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
             format!("must be finite and ≥ 0 kg·m², got {v}"),
         ));
     }
-    if c.kind.filters() {
+    // A load-distribution baseline neither filters nor loops (checked with the whole arms).
+    if c.kind.filters() && c.distribution.is_none() {
         for (field, given) in [
             ("alpha", c.alpha.is_some()),
             ("force_loop", c.force_loop.is_some()),
@@ -1292,6 +1293,19 @@ fn validate_whole_arms(run: &RunSpec) -> Result<(), (String, String)> {
     if let Some(k) = run.controller.k_f_torsion {
         non_negative("controller.k_f_torsion", k)?;
     }
+    if run.controller.distribution.is_some() {
+        for (field, given) in [
+            ("alpha", run.controller.alpha.is_some()),
+            ("force_loop", run.controller.force_loop.is_some()),
+        ] {
+            if given {
+                return Err((
+                    format!("controller.{field}"),
+                    "a load-distribution baseline has no filtering and no loop".into(),
+                ));
+            }
+        }
+    }
     validate_spatial_phases(&task.phases)
 }
 
@@ -1304,6 +1318,12 @@ fn validate_kinematic(run: &RunSpec) -> Result<(), (String, String)> {
         return Err((
             "controller.k_f_torsion".into(),
             "the planar laws have no torsion component: only with `arms = \"whole\"`".into(),
+        ));
+    }
+    if run.controller.distribution.is_some() {
+        return Err((
+            "controller.distribution".into(),
+            "a load-distribution baseline of the whole arms: only with `arms = \"whole\"`".into(),
         ));
     }
     let kin = match (kind, &run.spatial) {

@@ -102,7 +102,7 @@ fn every_variant_settles_on_the_n_arm_predictor_on_both_plants() {
     for ((scenario, plant), runs) in outcomes() {
         let arms = SCENARIOS.iter().find(|s| s.0 == scenario).unwrap().1;
         let n = 6 * (arms - 1);
-        assert_eq!(runs.len(), 8, "{scenario} {plant}");
+        assert_eq!(runs.len(), specs(scenario, &[]).len(), "{scenario} {plant}");
         for (name, o) in runs {
             let (s, p) = (steady(o), predicted(o));
             // 6(K − 1) components: arm 2's excess, then arm 3's, … (summary.json's order).
@@ -225,4 +225,34 @@ fn each_ticks_internal_wrench_is_the_projection_of_the_true_wrenches_on_v() {
     // Measured 1.2e-13 of max |h| (the SVD's round-off with V's moment arms of 0.1 m); asserted
     // at three times that.
     assert!(worst < 4e-13, "{worst:e}");
+}
+
+/// The load-distribution baselines on both plants: Walker's non-squeezing `W†` holds every
+/// internal component at zero (the settled rule's 0.05 N / 0.005 N·m); on a rigid 35 kg object
+/// carried 15 cm its equal shares ask more than some joints' torque limits (the plant saturates
+/// them), where the torque-limited QP keeps every joint within its limit.
+#[test]
+fn the_baselines_hold_no_internal_wrench_and_the_qp_keeps_the_torque_limits() {
+    for plant in ["reference", "rapier"] {
+        let runs = runs(NAME, plant);
+        for name in ["non-squeezing", "torque-limited"] {
+            let o = &runs[name];
+            assert!(o.settled, "{plant} {name}");
+            let worst = steady(o).iter().enumerate().fold(0.0_f64, |w, (c, x)| {
+                w.max(x.abs() / if c % 6 < 3 { 0.05 } else { 0.005 })
+            });
+            println!("{plant} {name}: internal components within {worst:.1e} of the floors");
+            assert!(worst < 1.0, "{plant} {name}: {:?}", steady(o));
+        }
+        let saturations = |v: &str| runs[v].torque_saturations.iter().sum::<u64>();
+        let (plain, limited) = (
+            saturations("non-squeezing-heavy"),
+            saturations("torque-limited-heavy"),
+        );
+        println!("{plant}: joint-ticks at a torque limit: W† {plain}, torque-limited {limited}");
+        // Measured 1510 (reference) and 1507 (Rapier) joint-ticks for W†, none for the QP.
+        assert!(plain > 100, "{plant}: W† should exceed the limits here");
+        assert_eq!(limited, 0, "{plant}");
+        assert!(runs["torque-limited-heavy"].settled, "{plant}");
+    }
 }

@@ -176,6 +176,7 @@ fn the_posture_term_changes_no_internal_wrench_at_equilibrium() {
             let stiffness = match reg.law() {
                 SpatialLaw::JointSpace(l) => l.kp[i],
                 SpatialLaw::TaskSpace(l) => l.posture.unwrap()[i],
+                SpatialLaw::LoadDistribution(_) => unreachable!("the scenario's laws filter"),
             };
             let tau_n = stiffness * (q_d[i] - with.q[i]);
             let posture = r.posture(&tau_n);

@@ -314,6 +314,7 @@ fn the_closed_forms_hold_in_6d_at_the_predicted_equilibria() {
                     let e_t = spatial_task_error(&actual, &desired);
                     task_space_steady_state(l, &s.grasp, &s.jacobian, &q, &e_t, &errors)
                 }
+                SpatialLaw::LoadDistribution(_) => unreachable!("the scenario's laws filter"),
             }
             .unwrap();
             let diff = (form.internal_wrench - p.state.internal()).amax();
