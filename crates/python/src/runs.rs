@@ -168,7 +168,8 @@ impl Scenario {
 
 /// The signals of a run, recorded at every control tick; per-arm signals one list per arm.
 struct Recorder {
-    plane: robot::plane::PlanarFrame,
+    /// The cell's plane; `None` for three arms or more (no planar signals).
+    plane: Option<robot::plane::PlanarFrame>,
     t: Vec<f64>,
     q: Vec<Vec<f64>>,
     qd: Vec<Vec<f64>>,
@@ -188,10 +189,11 @@ struct Recorder {
     dofs: Vec<usize>,
     task_len: usize,
     wrench_len: usize,
+    internal_len: usize,
 }
 
 impl Recorder {
-    fn new(plane: robot::plane::PlanarFrame, arms: usize) -> Self {
+    fn new(plane: Option<robot::plane::PlanarFrame>, arms: usize) -> Self {
         let e = || vec![Vec::new(); arms];
         Self {
             plane,
@@ -214,6 +216,7 @@ impl Recorder {
             dofs: vec![0; arms],
             task_len: 0,
             wrench_len: 0,
+            internal_len: 6,
         }
     }
 
@@ -221,8 +224,17 @@ impl Recorder {
         let tel = k.telemetry;
         let arms = self.dofs.len();
         self.dofs.copy_from_slice(&tel.dofs[..arms]);
-        self.task_len = tel.space.task_error_len();
-        self.wrench_len = tel.space.wrench_len();
+        // K arms in space: 6K task errors, 6(K − 1) internal components.
+        let spatial = tel.space == control::TelemetrySpace::Spatial;
+        self.task_len = match spatial {
+            true => 6 * arms,
+            false => tel.space.task_error_len(),
+        };
+        self.internal_len = k.internal_world.len();
+        self.wrench_len = match spatial {
+            true => self.internal_len,
+            false => tel.space.wrench_len(),
+        };
         self.t.push(k.time);
         for i in 0..arms {
             let m = &k.measurement.arms[i];
@@ -240,12 +252,14 @@ impl Recorder {
             self.joint_error[i].extend(&tel.joint_error[i][..tel.dofs[i]]);
         }
         self.h_int_world.extend(k.internal_world.iter());
-        let w = k.internal_world.pair();
-        self.h_int_planar.extend(
-            self.plane
-                .wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into())
-                .iter(),
-        );
+        if let Some(plane) = &self.plane {
+            let w = k.internal_world.pair();
+            self.h_int_planar.extend(
+                plane
+                    .wrench(&w.fixed_rows::<3>(0).into(), &w.fixed_rows::<3>(3).into())
+                    .iter(),
+            );
+        }
         self.h_int_measured
             .extend(&tel.internal_wrench[..self.wrench_len]);
         self.task_error.extend(&tel.task_error[..self.task_len]);
@@ -272,8 +286,10 @@ impl Recorder {
         d.set_item("tau_command", per_arm(self.tau_command, &self.dofs)?)?;
         d.set_item("wrench_sensed", per_arm(self.wrench_sensed, &wrench_cols)?)?;
         d.set_item("wrench_true", per_arm(self.wrench_true, &wrench_cols)?)?;
-        d.set_item("h_int_world", table(py, self.h_int_world, 6))?;
-        d.set_item("h_int_planar", table(py, self.h_int_planar, 3))?;
+        d.set_item("h_int_world", table(py, self.h_int_world, self.internal_len))?;
+        if self.plane.is_some() {
+            d.set_item("h_int_planar", table(py, self.h_int_planar, 3))?;
+        }
         d.set_item(
             "h_int_measured",
             table(py, self.h_int_measured, self.wrench_len.max(1)),
@@ -283,7 +299,9 @@ impl Recorder {
             table(py, self.task_error, self.task_len.max(1)),
         )?;
         d.set_item("joint_error", per_arm(self.joint_error, &self.dofs)?)?;
-        d.set_item("reference", table(py, self.reference, 6))?;
+        if self.plane.is_some() {
+            d.set_item("reference", table(py, self.reference, 6))?;
+        }
         d.set_item("closure_residual", table(py, self.closure, 2))?;
         Ok(d)
     }
@@ -435,8 +453,11 @@ impl Scenario {
         let law = controller.map(PyLaw::new).transpose()?;
         let failure = law.as_ref().map(|l| l.failure.clone());
         let external = law.map(|l| Box::new(l) as Box<dyn scenario::run::ExternalLaw>);
-        // The recorded traces are planar: the cell's planar set-up is needed.
-        let plane = cell.planar().map_err(|e| input(e.to_string()))?.plane;
+        // Two arms run in the cell's plane (the planar traces); three or more have none.
+        let plane = match cell.arms.len() {
+            2 => Some(cell.planar().map_err(|e| input(e.to_string()))?.plane),
+            _ => None,
+        };
         let mut rec = Recorder::new(plane, cell.arms.len());
         // The log's bound is checked against the free space and the log made before the first
         // step; one that cannot be written stops the run.

@@ -124,3 +124,24 @@ def test_set_takes_non_finite_floats_as_toml():
     assert "plant.runaway.energy_growth=inf" in off.overrides
     with pytest.raises(ct.InputError, match="NaN is outside"):
         sc.set({"controller.alpha": float("nan")}, variants=["joint-a1"])
+
+
+def test_three_arms_run_from_python_as_from_the_cli(cli, tmp_path):
+    # A cell of three arms (no plane): the summary the CLI writes, the 12 internal components
+    # per tick (arm 2's excess, then arm 3's), their window mean the summary's, no planar signals.
+    sc = ct.Scenario.load("three-arm-squeeze")
+    cli("three-arm-squeeze", "--variant", "joint-a05-loop", "--plant", "reference",
+        "--duration", 0.6, "--no-logs", "--out", tmp_path / "cli")
+    want = json.loads((tmp_path / "cli" / "three-arm-squeeze" / "summary.json").read_text())
+    r = sc.run("joint-a05-loop", plant="reference", duration=0.6)
+    assert without_wall(r.summary) == without_wall(want["variants"][0])
+    s = r.signals
+    assert s["h_int_world"].shape == (300, 12)
+    assert s["task_error"].shape == (300, 18)
+    assert len(s["q"]) == 3 and "h_int_planar" not in s and "reference" not in s
+    window = s["t"] >= 0.6 - 0.5 - 1e-9
+    np.testing.assert_allclose(s["h_int_world"][window].mean(axis=0),
+                               r.summary["steady_state"]["internal_force_world"],
+                               rtol=1e-12, atol=1e-9)
+    p = sc.predict("joint-a05-loop")
+    assert p["internal_force_world"] == r.summary["predicted"]["internal_force_world"]

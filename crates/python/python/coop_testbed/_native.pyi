@@ -223,7 +223,10 @@ class RunResult:
         of a position-commanded arm); ``wrench_sensed`` (sensor frames), ``wrench_true`` (W);
         ``h_int_world`` (T, 6) and ``h_int_planar`` (T, 3) from the true wrenches;
         ``h_int_measured`` (from the sensors, the law's space); ``task_error`` (T, 6 or 12);
-        ``joint_error`` (q_d − q); ``reference`` (T, 6); ``closure_residual`` (T, 2: m, rad)."""
+        ``joint_error`` (q_d − q); ``reference`` (T, 6); ``closure_residual`` (T, 2: m, rad).
+        A cell of K > 2 arms: per-arm signals are K-tuples, ``h_int_world`` and
+        ``h_int_measured`` (T, 6(K − 1)) (arm 2's excess, then arm 3's, …), ``task_error``
+        (T, 6K); no ``h_int_planar`` and no ``reference`` (no plane)."""
     @property
     def variant(self) -> str: ...
     @property
