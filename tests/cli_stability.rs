@@ -98,3 +98,38 @@ fn variants_it_cannot_analyse_are_named_or_refused() {
         }
     }
 }
+
+/// `stability` for N arms: every compliant variant of three-arm-squeeze and four-arm-carry is
+/// analysed about its N-arm predicted equilibrium and, at the gains the files state (k_f 1.5
+/// and 1.0), asymptotically stable; at the thesis' k_f = 3.5 three arms' joint loop is not
+/// (the reason the file gives). The rigid ones are named as not analysed.
+#[test]
+fn n_arm_loops_are_stable_at_the_stated_gains() {
+    for (scenario, compliant) in [("three-arm-squeeze", 8), ("four-arm-carry", 4)] {
+        let o = stability(&[scenario, "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let spectra: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let all = spectra.as_array().unwrap();
+        assert_eq!(all.len(), compliant, "{scenario}");
+        for s in all {
+            let rho = s["spectral_radius"].as_f64().unwrap();
+            println!("{scenario} {}: ρ = {rho:.4}", s["name"]);
+            assert!(rho < 1.0, "{scenario} {}: ρ = {rho}", s["name"]);
+        }
+        let table = stability(&[scenario]);
+        let text = stdout(&table) + &stderr(&table);
+        assert!(text.contains("not analysed: a rigid object"), "{text}");
+    }
+    let o = stability(&[
+        "three-arm-squeeze",
+        "--json",
+        "--variant",
+        "joint-a1-loop",
+        "--set",
+        "controller.k_f=3.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rho = radius(&serde_json::from_slice(&o.stdout).unwrap(), "joint-a1-loop");
+    // Measured 1.73.
+    assert!(rho > 1.5, "{rho}");
+}

@@ -286,7 +286,10 @@ impl Recorder {
         d.set_item("tau_command", per_arm(self.tau_command, &self.dofs)?)?;
         d.set_item("wrench_sensed", per_arm(self.wrench_sensed, &wrench_cols)?)?;
         d.set_item("wrench_true", per_arm(self.wrench_true, &wrench_cols)?)?;
-        d.set_item("h_int_world", table(py, self.h_int_world, self.internal_len))?;
+        d.set_item(
+            "h_int_world",
+            table(py, self.h_int_world, self.internal_len),
+        )?;
         if self.plane.is_some() {
             d.set_item("h_int_planar", table(py, self.h_int_planar, 3))?;
         }
