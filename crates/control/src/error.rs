@@ -41,6 +41,12 @@ pub enum ControlError {
     /// The two-arm laws of the thesis take a cell of two arms (N arms: "Any number").
     #[error("the cooperative laws are written for two arms; the cell has {arms}")]
     ArmCount { arms: usize },
+    /// The whole-arm gains need each arm's three joints of the planar gains.
+    #[error(
+        "arm {arm} has no joints for the planar gains: a planar cell's brakes leave three free, \
+         a `q0` cell names them in `gain_joints` (the thesis' joint2, joint3, joint5)"
+    )]
+    NoGainJoints { arm: usize },
     /// Non-finite numbers in a measurement.
     #[error("arm {arm}: non-finite measurement")]
     NonFinite { arm: usize },

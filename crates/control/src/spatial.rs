@@ -127,12 +127,7 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
                 let at = |j: usize| self.joints[k].iter().position(|&s| s == j);
                 self.gain_joints[k] = match g.map(at) {
                     [Some(a), Some(b), Some(c)] => Some([a, b, c]),
-                    _ => {
-                        return Err(ControlError::BadParameter {
-                            name: "gain joint that is not a kept revolute joint",
-                            value: k as f64,
-                        });
-                    }
+                    _ => return Err(ControlError::NoGainJoints { arm: k + 1 }),
                 };
             }
         }
@@ -218,10 +213,7 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
     pub fn planar_joints(&self) -> Result<[[usize; 3]; K], ControlError> {
         let mut out = [[0; 3]; K];
         for (k, g) in self.gain_joints.iter().enumerate() {
-            out[k] = g.ok_or(ControlError::BadParameter {
-                name: "arm without planar joints or gain_joints (the cell names none)",
-                value: k as f64,
-            })?;
+            out[k] = g.ok_or(ControlError::NoGainJoints { arm: k + 1 })?;
         }
         Ok(out)
     }
