@@ -31,18 +31,24 @@ from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
-TICK_TOPICS = {
-    "/tf": "foxglove.FrameTransforms",
-    "/scene": "foxglove.SceneUpdate",
-    "/arm1/joints": "testbed.ArmJoints.arm1",
-    "/arm2/joints": "testbed.ArmJoints.arm2",
-    "/arm1/wrench": "testbed.SensorWrench",
-    "/arm2/wrench": "testbed.SensorWrench",
-    "/object/wrench": "testbed.ObjectWrenches",
-    "/errors": "testbed.TrackingErrors",
-    "/controller": "testbed.ControllerOutputs",
-    "/reference": "testbed.Reference",
-}
+
+
+def tick_topics(arms: int) -> dict:
+    """The per-tick topics of a log of `arms` arms and their schema names: two arms' in their
+    plane (with /reference), more arms' with their own /object/wrench and /errors."""
+    topics = {"/tf": "foxglove.FrameTransforms", "/scene": "foxglove.SceneUpdate"}
+    topics.update({f"/arm{k}/joints": f"testbed.ArmJoints.arm{k}" for k in range(1, arms + 1)})
+    topics.update({f"/arm{k}/wrench": "testbed.SensorWrench" for k in range(1, arms + 1)})
+    two = arms == 2
+    topics["/object/wrench"] = "testbed.ObjectWrenches" if two else "testbed.ObjectExcesses"
+    topics["/errors"] = "testbed.TrackingErrors" if two else "testbed.CooperativeErrors"
+    topics["/controller"] = "testbed.ControllerOutputs"
+    if two:
+        topics["/reference"] = "testbed.Reference"
+    return topics
+
+
+TICK_TOPICS = tick_topics(2)
 ONCE_TOPICS = {
     "/robot_description": "std_msgs/msg/String",
     "/parameters": "testbed.RunParameters",
@@ -53,6 +59,11 @@ OPTIONAL_ONCE_TOPICS = {MESH_TOPIC: "foxglove.SceneUpdate"}
 MESH_TYPES = {"model/stl", "model/vnd.collada+xml", "model/obj", "model/gltf-binary",
               "model/gltf+json"}
 EXTRA_FRAMES = {"planar", "object"}
+
+
+def extra_frames(arms: int) -> set:
+    """The /tf frames that are no link: two arms' plane and object, more arms' object alone."""
+    return EXTRA_FRAMES if arms == 2 else {"object"}
 FORCE_ARROWS = "forces (3 mm per N)"
 
 
@@ -82,7 +93,7 @@ def stl_ok(data: bytes) -> bool:
     return len(data) >= 84 and len(data) == 84 + 50 * struct.unpack_from("<I", data, 80)[0]
 
 
-def parameters_problems(doc: dict) -> list[str]:
+def parameters_problems(doc: dict, arms: int) -> list[str]:
     """/parameters holds the compiled variant as JSON: the spec as read (its name the
     variant's), the resolved controller's gains and, on the whole arms, every joint's."""
     bad = []
@@ -92,9 +103,8 @@ def parameters_problems(doc: dict) -> list[str]:
         return bad
     gains = doc.get("parameters", {}).get("gains", {})
     if spec.get("arms") == "whole":
-        arms = gains.get("whole_arms", {}).get("arms", [])
-        if [len(a.get("k_d", [])) for a in arms] != [6, 6]:
-            bad.append("/parameters: a whole-arm run without the gains of its twelve joints")
+        if [len(a.get("k_d", [])) for a in gains.get("whole_arms", {}).get("arms", [])] != [6] * arms:
+            bad.append(f"/parameters: a whole-arm run without the gains of its {6 * arms} joints")
     return bad
 
 
@@ -108,9 +118,13 @@ def validate(path: Path, ticks: int) -> list[str]:
         summary = reader.get_summary()
         if summary is None or summary.statistics is None:
             return [f"{path}: no summary section"]
+        # The cell's arms, from the `run` metadata record: they set the topics.
+        run = {m.name: m.metadata for m in reader.iter_metadata()}.get("run", {})
+        arms = len(json.loads(run.get("cell", "{}")).get("arms", [])) or 2
+        per_tick = tick_topics(arms)
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             topic = channel.topic
-            want = (TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+            want = (per_tick.get(topic) or ONCE_TOPICS.get(topic)
                     or OPTIONAL_ONCE_TOPICS.get(topic))
             if want is None:
                 bad.append(f"{topic}: unexpected topic")
@@ -136,7 +150,7 @@ def validate(path: Path, ticks: int) -> list[str]:
                 if topic == "/robot_description":
                     urdf = doc["data"]
                 if topic == "/parameters":
-                    bad += parameters_problems(doc)
+                    bad += parameters_problems(doc, arms)
             elif channel.message_encoding == "protobuf":
                 decode = decoders.decoder_for(channel.message_encoding, schema)
                 msg = decode(message.data)
@@ -165,7 +179,7 @@ def validate(path: Path, ticks: int) -> list[str]:
         if "run" not in names:
             bad.append(f"metadata: {names}, no `run`")
         attachments = {a.name: a.data for a in reader.iter_attachments()}
-    for topic in TICK_TOPICS:
+    for topic in per_tick:
         if counts.get(topic, 0) != ticks:
             bad.append(f"{topic}: {counts.get(topic, 0)} messages, expected {ticks}")
     for topic in ONCE_TOPICS:
@@ -178,7 +192,7 @@ def validate(path: Path, ticks: int) -> list[str]:
     else:
         robot = ET.fromstring(urdf)
         links = {l.get("name") for l in robot.findall("link")}
-        frames = (tf_frames or set()) - EXTRA_FRAMES
+        frames = (tf_frames or set()) - extra_frames(arms)
         if links != frames:
             bad.append(f"URDF links only {links - frames}, /tf frames only {frames - links}")
         if mesh_frames - links:

@@ -460,3 +460,56 @@ fn logs_that_would_not_fit_are_refused_with_both_sizes_before_the_first_step() {
     }
     assert_eq!(bounds[1] - bounds[0], bounds[2] - bounds[1], "{bounds:?}");
 }
+
+/// A cell of three arms and one of four (the three-arm scenario on the four-arm cell) are
+/// logged like two: every variant's log complete and valid for its arms (no `/reference`, the
+/// K-arm `/object/wrench` and `/errors`), within the bound the run checked, and the run's last
+/// line names the cell's layout.
+#[test]
+fn runs_of_three_and_four_arms_write_valid_logs_within_their_bounds() {
+    let out = scratch("logs", "n-arms");
+    for (arms, cell, layout) in [
+        (3, "three-arm-cell.toml", "foxglove/three-arm-layout.json"),
+        (4, "four-arm-cell.toml", "foxglove/four-arm-layout.json"),
+    ] {
+        let dir = out.join(format!("arms{arms}"));
+        let cell = format!("cell={cell:?}");
+        let o = run(&[
+            "three-arm-squeeze",
+            "--variant",
+            "joint-a1",
+            "--variant",
+            "operational-a05-loop",
+            "--set",
+            &cell,
+            "--duration",
+            "0.2",
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{arms} arms: {}", stderr(&o));
+        assert!(
+            common::stdout(&o).contains(layout),
+            "{}",
+            common::stdout(&o)
+        );
+        let dir = dir.join("three-arm-squeeze");
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        let logs = summary["logs"].as_array().unwrap();
+        assert_eq!(logs.len(), 2);
+        for log in logs {
+            let file = dir.join(log["file"].as_str().unwrap());
+            let bytes = std::fs::read(&file).unwrap();
+            let bound = log["bytes_bound"].as_u64().unwrap();
+            assert_eq!(log["bytes"].as_u64().unwrap(), bytes.len() as u64);
+            assert!(
+                (bytes.len() as u64) < bound,
+                "{}: bound {bound}",
+                file.display()
+            );
+            let problems = check(&scan(&bytes), 100, arms);
+            assert!(problems.is_empty(), "{}: {problems:#?}", file.display());
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! that readers stream up to the last flush. Every message carries the simulated time; nothing
 //! in a log depends on the wall clock, so the same command gives byte-identical logs.
 //!
-//! Topics (one message per tick unless said otherwise):
+//! Topics (one message per tick unless said otherwise) of a cell of two arms:
 //!
 //! | topic | schema | what |
 //! |---|---|---|
@@ -20,6 +20,18 @@
 //! | `/errors` | `testbed.TrackingErrors` (JSON) | cooperative (absolute/relative) and joint errors (`joint_norm_armN`) |
 //! | `/controller` | `testbed.ControllerOutputs` (JSON) | σ_min, σ̂, λ, saturations per arm (`armN`), manipulability |
 //! | `/reference` | `testbed.Reference` (JSON) | the planar reference of the task |
+//!
+//! A cell of K = 3 or 4 arms has no common plane: its log has no `planar` frame and no
+//! `/reference`, and two topics of their own schemas (the two-arm ones unchanged):
+//!
+//! | topic | schema | what |
+//! |---|---|---|
+//! | `/tf` | `foxglove.FrameTransforms` | one transform per URDF joint, `object`: the centroid of the grasps, oriented by the geodesic mean of the grasp frames `R_k S_k` (`S_k = R_k(0)ᵀ R_1(0)`, the frames the spatial laws use) |
+//! | `/scene` | `foxglove.SceneUpdate` | the object as one bar from each grasp to the centroid, one force arrow per arm |
+//! | `/object/wrench` | `testbed.ObjectExcesses` (JSON) | in W about `object`: `external` (Σ W_k h_k) and every arm's excess `armN` (W_k h_k − h_ext/K; arms 2 … K's are the 6(K − 1) internal components, arm 1's minus their sum), true and as the controller measured them (`measured_…`) |
+//! | `/errors` | `testbed.CooperativeErrors` (JSON) | `absolute`, `relative_armN` (N from 2: arm N against arm 1) in W, `joint_norm_armN` |
+//!
+//! `/armN/joints`, `/armN/wrench` and `/controller` are written for every arm as for two.
 
 pub mod live;
 pub mod messages;
@@ -39,7 +51,7 @@ use foxglove::schemas::{
     SceneEntity, SceneUpdate, Timestamp, Vector3 as FgVector3,
 };
 use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel};
-use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3, Vector6};
 use ports::ArmCommand;
 use scenario::run::Tick;
 use scenario::{Cell, RunKind, Variant};
@@ -62,19 +74,36 @@ pub const FORCE_ARROW_LIFT: f64 = 0.15;
 /// The arrows' entity in `/scene`; its name says the scale.
 pub const FORCE_ARROWS: &str = "forces (3 mm per N)";
 
-/// The topics a log of `arms` arms writes once per tick, in the order their channels are made.
+/// The topics a log of `arms` arms writes once per tick, in the order their channels are made
+/// (`/reference`, the planar reference, with two arms only).
 pub fn tick_topics(arms: usize) -> Vec<String> {
     let per_arm = |what: &'static str| (1..=arms).map(move |k| format!("/arm{k}/{what}"));
     (["/tf", "/scene"].into_iter().map(String::from))
         .chain(per_arm("joints"))
         .chain(per_arm("wrench"))
         .chain(
-            ["/object/wrench", "/errors", "/controller", "/reference"]
+            ["/object/wrench", "/errors", "/controller"]
                 .into_iter()
+                .chain((arms == 2).then_some("/reference"))
                 .map(String::from),
         )
         .collect()
 }
+
+/// The most arms a log is written for (the controllers' telemetry holds as many).
+pub const MAX_ARMS: usize = control::controller::MAX_ARMS;
+
+/// The force arrows' colours, arm by arm: red and green (two arms' as they have always been),
+/// then amber and violet, apart from the object's blue.
+const ARROW_COLOURS: [(f64, f64, f64); MAX_ARMS] = [
+    (0.9, 0.2, 0.2),
+    (0.2, 0.8, 0.2),
+    (0.95, 0.65, 0.1),
+    (0.65, 0.3, 0.9),
+];
+
+/// Side of the square bars that draw the object of more than two arms, m.
+pub const BAR_WIDTH: f64 = 0.04;
 
 /// The topics written once, at the start.
 pub const ONCE_TOPICS: &[&str] = &["/robot_description", "/parameters"];
@@ -117,9 +146,8 @@ pub enum LogError {
     /// itself stays for [`VariantLog::finish`]).
     #[error("{0}")]
     Stopped(String),
-    /// The log draws two arms' object and the run in the cell's plane (its frame, the planar
-    /// wrenches): a cell of another number of arms or without a planar set-up cannot be logged
-    /// yet.
+    /// A cell of two arms is logged in its plane (its frame, the planar wrenches): one without
+    /// a planar set-up cannot be logged; nor one of more arms than [`MAX_ARMS`].
     #[error(transparent)]
     Cell(#[from] scenario::InputError),
 }
@@ -143,8 +171,11 @@ pub struct Logbook {
     context: Arc<Context>,
     writer: Option<Writer>,
     cell: Arc<Cell>,
-    /// The cell's plane (of its planar set-up).
-    plane: cooperative::planar::PlanarFrame,
+    /// The cell's plane (of its planar set-up): two arms. More have none.
+    plane: Option<cooperative::planar::PlanarFrame>,
+    /// More than two arms: `S_k = R_k(0)ᵀ R_1(0)` of the cell's start, which turn each end
+    /// effector's orientation into the object's (the `object` frame is their mean).
+    grasp_frames: Vec<UnitQuaternion<f64>>,
     /// The kind of run: which joints of the full models the plant arms move.
     kind: RunKind,
     robot: CombinedRobot,
@@ -158,7 +189,8 @@ pub struct Logbook {
     object: Arc<RawChannel>,
     errors: Arc<RawChannel>,
     controller: Arc<RawChannel>,
-    reference: Arc<RawChannel>,
+    /// Two arms only.
+    reference: Option<Arc<RawChannel>>,
     joint_names: Vec<Vec<String>>,
     sensor_frames: Vec<String>,
     // Scratch, reused every tick: nothing accumulates per tick.
@@ -239,27 +271,40 @@ impl Logbook {
         let variant = info.variant;
         let cell_file = &variant.cell_file;
         let cell = Arc::clone(&variant.cell);
-        // The log draws two arms' object and the run in the cell's plane: the count first.
-        if cell.arms.len() != 2 {
+        let arms = cell.arms.len();
+        if !(2..=MAX_ARMS).contains(&arms) {
             return Err(scenario::InputError::new(
                 cell_file,
                 "arms",
                 format!(
-                    "the logs are written for two arms (their object and plane); the cell has {}: \
-                     run with --no-logs (summary.json and the table are written)",
-                    cell.arms.len()
+                    "the logs are written for two to {MAX_ARMS} arms; the cell has {arms}: \
+                     run with --no-logs (summary.json and the table are written)"
                 ),
             )
             .into());
         }
-        let plane = cell.planar()?.plane;
+        // Two arms are logged in the cell's plane; more have none (their own messages).
+        let plane = (arms == 2)
+            .then(|| cell.planar())
+            .transpose()?
+            .map(|p| p.plane);
+        let start = &cell.start_config.ee;
+        let grasp_frames = match plane {
+            Some(_) => Vec::new(),
+            None => (start.iter())
+                .map(|x| x.rotation.inverse() * start[0].rotation)
+                .collect(),
+        };
         let robot = combined_robot(&cell)?;
-        let beam = segments::shapes(variant)?;
+        let beam = match plane {
+            Some(_) => segments::shapes(variant)?,
+            None => Vec::new(),
+        };
         let (context, writer) = setup::open_writer(path, count)?;
         let joint_names: Vec<Vec<String>> = (cell.arms.iter())
             .map(|a| a.model.joints.iter().map(|j| j.name.clone()).collect())
             .collect();
-        let cell_json = cell_json(&cell, &plane);
+        let cell_json = cell_json(&cell, plane.as_ref());
         // The variant as read, every field with its value (defaults filled in).
         let spec_json =
             serde_json::to_value(&variant.spec).expect("plain numbers and strings serialise");
@@ -291,7 +336,7 @@ impl Logbook {
         once.extend(setup::log_meshes(&context, &robot, path)?);
         setup::write_metadata(&writer, info, &cell_json, &spec_json, path)?;
         setup::attach_files(&writer, &robot, info, cell_file, path)?;
-        let tf_msg = setup::tf_message(&robot);
+        let tf_msg = setup::tf_message(&robot, verify::extra_frames(arms));
         let sensor_frames = (cell.arms.iter().enumerate())
             .map(|(k, a)| format!("{}{}", urdf::prefix(k), a.model.frames[a.ee_frame].name))
             .collect();
@@ -307,6 +352,7 @@ impl Logbook {
             writer: Some(writer),
             cell,
             plane,
+            grasp_frames,
             kind: variant.kind,
             robot,
             beam,
@@ -491,40 +537,50 @@ impl Logbook {
     fn log_tf(&mut self, tick: &Tick, ns: u64) {
         let ts = stamp(ns);
         let n = self.robot.joints.len();
+        let set = |t: &mut foxglove::schemas::FrameTransform, iso: Isometry3<f64>| {
+            t.timestamp = Some(ts);
+            t.translation = Some(fg_vec(&iso.translation.vector));
+            t.rotation = Some(fg_quat(&iso.rotation));
+        };
         for (j, t) in self.robot.joints.iter().zip(&mut self.tf_msg.transforms) {
             let q = j.source.map_or(0.0, |(k, i)| self.q_full[k][i]);
-            let iso = j.transform(q);
-            t.timestamp = Some(ts);
-            t.translation = Some(fg_vec(&iso.translation.vector));
-            t.rotation = Some(fg_quat(&iso.rotation));
+            set(t, j.transform(q));
         }
-        let plane = &self.plane;
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-            *plane.x_axis(),
-            *plane.y_axis(),
-            plane.normal(),
-        ]));
-        let planar = Isometry3::from_parts((*plane.origin()).into(), UnitQuaternion::from(r));
-        let object =
-            cooperative::absolute_pose::absolute_pose(&tick.truth.ee[0], &tick.truth.ee[1]);
-        for (t, iso) in self.tf_msg.transforms[n..].iter_mut().zip([planar, object]) {
-            t.timestamp = Some(ts);
-            t.translation = Some(fg_vec(&iso.translation.vector));
-            t.rotation = Some(fg_quat(&iso.rotation));
+        let ee = &tick.truth.ee;
+        if let Some(plane) = &self.plane {
+            let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+                *plane.x_axis(),
+                *plane.y_axis(),
+                plane.normal(),
+            ]));
+            let planar = Isometry3::from_parts((*plane.origin()).into(), UnitQuaternion::from(r));
+            let object = cooperative::absolute_pose::absolute_pose(&ee[0], &ee[1]);
+            for (t, iso) in self.tf_msg.transforms[n..].iter_mut().zip([planar, object]) {
+                set(t, iso);
+            }
+        } else {
+            let object = self.object_frame(ee);
+            set(&mut self.tf_msg.transforms[n], object);
         }
         self.tf.log_with_time(&self.tf_msg, ns);
     }
 
+    /// The `object` frame of more than two arms: the centroid of the grasps, oriented by the
+    /// geodesic mean of the grasp frames `R_k S_k` (all `R_1(0)` at the start; equal while the
+    /// grasps hold the object rigidly), as the spatial laws' absolute frame.
+    fn object_frame(&self, ee: &[Isometry3<f64>]) -> Isometry3<f64> {
+        use cooperative::n_arms::mean_orientation;
+        let r = |k: usize| ee[k].rotation * self.grasp_frames[k];
+        let rotation = match ee.len() {
+            3 => mean_orientation(&[r(0), r(1), r(2)]),
+            _ => mean_orientation(&[r(0), r(1), r(2), r(3)]),
+        };
+        Isometry3::from_parts(centroid(ee).into(), rotation)
+    }
+
     fn log_scene(&mut self, tick: &Tick, ns: u64) {
         let ts = stamp(ns);
-        let (p1, p2) = (
-            tick.truth.ee[0].translation.vector,
-            tick.truth.ee[1].translation.vector,
-        );
-        let d = p2 - p1;
-        let along = UnitQuaternion::rotation_between(&Vector3::z(), &d)
-            .unwrap_or_else(UnitQuaternion::identity);
-        let centre = 0.5 * (p1 + p2);
+        let ee = &tick.truth.ee;
         let entity = |id: &str| SceneEntity {
             timestamp: Some(ts),
             frame_id: "world".into(),
@@ -532,24 +588,47 @@ impl Logbook {
             ..SceneEntity::default()
         };
         let mut object = entity("object");
-        // A beam run draws its segments where the plant has them; any other object one box
-        // between the end effectors, as it always has (the goldens hold those logs' bytes).
-        if !segments::draw(&self.beam, &tick.truth.object_segments, &mut object) {
-            object.cubes.push(CubePrimitive {
-                pose: Some(fg_pose(&Isometry3::from_parts(centre.into(), along))),
+        let object_blue = Some(Color {
+            r: 0.2,
+            g: 0.5,
+            b: 0.9,
+            a: 0.7,
+        });
+        // A box from `a` to `b` (its `z` along), `width` square.
+        let bar = |a: Vector3<f64>, b: Vector3<f64>, width: f64| {
+            let d = b - a;
+            let along = UnitQuaternion::rotation_between(&Vector3::z(), &d)
+                .unwrap_or_else(UnitQuaternion::identity);
+            CubePrimitive {
+                pose: Some(fg_pose(&Isometry3::from_parts(
+                    (0.5 * (a + b)).into(),
+                    along,
+                ))),
                 size: Some(FgVector3 {
-                    x: 0.08,
-                    y: 0.08,
+                    x: width,
+                    y: width,
                     z: d.norm(),
                 }),
-                color: Some(Color {
-                    r: 0.2,
-                    g: 0.5,
-                    b: 0.9,
-                    a: 0.7,
-                }),
-            });
-        }
+                color: object_blue,
+            }
+        };
+        let centre = if let [x1, x2] = ee.as_slice() {
+            let (p1, p2) = (x1.translation.vector, x2.translation.vector);
+            // A beam run draws its segments where the plant has them; any other object one box
+            // between the end effectors, as it always has (the goldens hold those logs' bytes).
+            if !segments::draw(&self.beam, &tick.truth.object_segments, &mut object) {
+                object.cubes.push(bar(p1, p2, 0.08));
+            }
+            0.5 * (p1 + p2)
+        } else {
+            // More arms: one bar from each grasp to their centroid (the `object` frame's origin),
+            // whatever the object (a truss of springs between the grasps, or rigid).
+            let c = centroid(ee);
+            for x in ee {
+                object.cubes.push(bar(x.translation.vector, c, BAR_WIDTH));
+            }
+            c
+        };
         // Force arrows: what each end effector exerts on the object, at `FORCE_ARROW_SCALE`,
         // drawn `FORCE_ARROW_LIFT` above the end effector (the object, the sensors and the
         // wrists would hide them at its height): a push into the object ends above the end
@@ -559,7 +638,7 @@ impl Logbook {
             key: "scale".into(),
             value: format!("{} mm per N", 1000.0 * FORCE_ARROW_SCALE),
         });
-        for (k, rgb) in [(0, (0.9, 0.2, 0.2)), (1, (0.2, 0.8, 0.2))] {
+        for (k, rgb) in ARROW_COLOURS.iter().enumerate().take(ee.len()) {
             let f = tick.truth.wrench[k].fixed_rows::<3>(0).into_owned();
             let len = FORCE_ARROW_SCALE * f.norm();
             let dir = UnitQuaternion::rotation_between(&Vector3::x(), &f)
@@ -611,6 +690,15 @@ impl Logbook {
             };
             log_json(&self.wrench[k], &mut self.buf, &msg, ns);
         }
+        match self.plane {
+            Some(_) => self.log_object_pair(tick, ns),
+            None => self.log_object_excesses(tick, ns),
+        }
+    }
+
+    /// Two arms' `/object/wrench`: the internal and external wrenches, in W and in the plane.
+    fn log_object_pair(&mut self, tick: &Tick, ns: u64) {
+        let Some(plane) = &self.plane else { return };
         let (p1, p2) = (
             tick.truth.ee[0].translation.vector,
             tick.truth.ee[1].translation.vector,
@@ -625,7 +713,6 @@ impl Logbook {
             .copy_from(&tick.truth.wrench[1]);
         let ext = cooperative::grasp_matrix::external_wrench(&grasp, &stacked);
         let int = tick.internal_world.pair();
-        let plane = &self.plane;
         let planar = |w: &[f64]| {
             let p = plane.wrench(
                 &Vector3::from_column_slice(&w[..3]),
@@ -664,6 +751,44 @@ impl Logbook {
             internal_planar: planar(int.as_slice()),
             measured_internal_planar: measured(&tel.internal_wrench),
             measured_external_planar: measured(&tel.external_wrench),
+        };
+        log_json(&self.object, &mut self.buf, &msg, ns);
+    }
+
+    /// More arms' `/object/wrench`: every arm's excess at the centroid of the grasps (W), true
+    /// (the tick's internal components) and as the controller measured it, and the resultant.
+    fn log_object_excesses(&mut self, tick: &Tick, ns: u64) {
+        let truth = tick.truth;
+        let c = centroid(&truth.ee);
+        let external = (truth.ee.iter().zip(&truth.wrench)).fold(Vector6::zeros(), |s, (x, h)| {
+            s + cooperative::virtual_stick::stick_wrench(&(x.translation.vector - c), h)
+        });
+        let wrench = |w: &Vector6<f64>| {
+            Wrench::new(
+                w.fixed_rows::<3>(0).into_owned(),
+                w.fixed_rows::<3>(3).into_owned(),
+            )
+        };
+        let arms = truth.ee.len();
+        // Arms 1 … K's excesses of the internal components `int` (arm 2's six, then arm 3's, …).
+        let excesses = |int: &[f64]| {
+            let of = |k: usize| {
+                (int.get(6 * (k - 2)..6 * (k - 1)))
+                    .map_or_else(Vector6::zeros, Vector6::from_column_slice)
+            };
+            let first = -(2..=arms).map(of).sum::<Vector6<f64>>();
+            (std::iter::once(first).chain((2..=arms).map(of)))
+                .map(|w| wrench(&w))
+                .collect()
+        };
+        let tel = tick.telemetry;
+        let msg = ObjectExcesses {
+            frame_id: "world".into(),
+            point: "object".into(),
+            external: wrench(&external),
+            measured_external: wrench(&Vector6::from_column_slice(&tel.external_wrench)),
+            excess: PerArm::new("", excesses(&tick.internal_world)),
+            measured_excess: PerArm::new("measured_", excesses(&tel.internal_wrench)),
         };
         log_json(&self.object, &mut self.buf, &msg, ns);
     }
@@ -708,16 +833,35 @@ impl Logbook {
                 .sqrt()
         };
         let arms = tick.truth.q.len();
-        let msg = TrackingErrors {
-            frame_id: frame.into(),
-            absolute,
-            relative,
-            joint_norm: PerArm {
-                prefix: "joint_norm_",
-                values: (0..arms).map(joint_norm).collect(),
-            },
-        };
-        log_json(&self.errors, &mut self.buf, &msg, ns);
+        let joint_norm = PerArm::new("joint_norm_", (0..arms).map(joint_norm).collect());
+        if self.plane.is_some() {
+            let msg = TrackingErrors {
+                frame_id: frame.into(),
+                absolute,
+                relative,
+                joint_norm,
+            };
+            log_json(&self.errors, &mut self.buf, &msg, ns);
+        } else {
+            // `[e_a, e_r,2, …, e_r,K]` of the spatial laws, W.
+            let six = |k: usize| {
+                pose_error(
+                    Vec3::from_slice(&e[6 * k..6 * k + 3]),
+                    Vec3::from_slice(&e[6 * k + 3..6 * k + 6]),
+                )
+            };
+            let msg = CooperativeErrors {
+                frame_id: "world".into(),
+                absolute: six(0),
+                relative: PerArm {
+                    prefix: "relative_",
+                    first: 2,
+                    values: (1..arms).map(six).collect(),
+                },
+                joint_norm,
+            };
+            log_json(&self.errors, &mut self.buf, &msg, ns);
+        }
         let arm = |k: usize| ArmController {
             sigma_min: tel.sigma_min[k],
             sigma_estimate_min: tel.sigma_estimate[k][0],
@@ -726,14 +870,13 @@ impl Logbook {
             torque_saturations: tick.truth.torque_saturations[k],
         };
         let msg = ControllerOutputs {
-            arms: PerArm {
-                prefix: "",
-                values: (0..arms).map(arm).collect(),
-            },
+            arms: PerArm::new("", (0..arms).map(arm).collect()),
             manipulability: tel.manipulability,
         };
         log_json(&self.controller, &mut self.buf, &msg, ns);
-        let Some(r) = tick.reference else { return };
+        let (Some(r), Some(channel)) = (tick.reference, &self.reference) else {
+            return;
+        };
         let msg = Reference {
             frame_id: "planar".into(),
             absolute: PlanarVariables {
@@ -747,8 +890,16 @@ impl Logbook {
                 theta: r.theta_r,
             },
         };
-        log_json(&self.reference, &mut self.buf, &msg, ns);
+        log_json(channel, &mut self.buf, &msg, ns);
     }
+}
+
+/// The centroid of the end-effector origins (W).
+fn centroid(ee: &[Isometry3<f64>]) -> Vector3<f64> {
+    ee.iter()
+        .map(|x| x.translation.vector)
+        .sum::<Vector3<f64>>()
+        / ee.len() as f64
 }
 
 impl Drop for Logbook {
@@ -764,7 +915,7 @@ fn log_json<T: Serialize>(ch: &RawChannel, buf: &mut Vec<u8>, msg: &T, ns: u64) 
     ch.log_with_meta(buf, PartialMetadata::with_log_time(ns));
 }
 
-fn cell_json(cell: &Cell, p: &cooperative::planar::PlanarFrame) -> serde_json::Value {
+fn cell_json(cell: &Cell, plane: Option<&cooperative::planar::PlanarFrame>) -> serde_json::Value {
     let arms: Vec<_> = cell
         .arms
         .iter()
@@ -788,14 +939,17 @@ fn cell_json(cell: &Cell, p: &cooperative::planar::PlanarFrame) -> serde_json::V
             })
         })
         .collect();
-    serde_json::json!({
-        "arms": arms,
-        "planar": {
-            "origin": [p.origin().x, p.origin().y, p.origin().z],
-            "x": [p.x_axis().x, p.x_axis().y, p.x_axis().z],
-            "y": [p.y_axis().x, p.y_axis().y, p.y_axis().z],
-        },
-    })
+    match plane {
+        Some(p) => serde_json::json!({
+            "arms": arms,
+            "planar": {
+                "origin": [p.origin().x, p.origin().y, p.origin().z],
+                "x": [p.x_axis().x, p.x_axis().y, p.x_axis().z],
+                "y": [p.y_axis().x, p.y_axis().y, p.y_axis().z],
+            },
+        }),
+        None => serde_json::json!({ "arms": arms }),
+    }
 }
 
 /// A variant's log as the command line drives it: opened before the run, fed from the tick

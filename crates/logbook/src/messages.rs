@@ -16,23 +16,37 @@ pub fn schema_of<T: JsonSchema>() -> Value {
 
 /// One value per arm, written into its message as the fields `{prefix}arm1`, `{prefix}arm2`, …
 /// (arms numbered from 1, as the `/armN/…` topics are), so that a plot path names the arm. Its
-/// schema depends on the number of arms: [`schema_with_arms`].
+/// schema depends on the number of arms: [`schema_with_arms`], [`add_arm_fields`].
 #[derive(Debug, Clone)]
 pub struct PerArm<T> {
     pub prefix: &'static str,
+    /// The number of the arm of `values[0]`: 1, or 2 for what only arms 2 … K have (their
+    /// relative errors).
+    pub first: usize,
     pub values: Vec<T>,
 }
 
-/// The name of arm `index`'s field (from 0): `{prefix}arm{index + 1}`, written without a
+impl<T> PerArm<T> {
+    /// `values` of arms 1, 2, …
+    pub fn new(prefix: &'static str, values: Vec<T>) -> Self {
+        Self {
+            prefix,
+            first: 1,
+            values,
+        }
+    }
+}
+
+/// The name of arm `number`'s field (from 1): `{prefix}arm{number}`, written without a
 /// `String` (a message's keys are serialised every tick).
 struct ArmField<'a> {
     prefix: &'a str,
-    index: usize,
+    number: usize,
 }
 
 impl std::fmt::Display for ArmField<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}arm{}", self.prefix, self.index + 1)
+        write!(f, "{}arm{}", self.prefix, self.number)
     }
 }
 
@@ -48,7 +62,7 @@ impl<T: Serialize> Serialize for PerArm<T> {
         for (index, v) in self.values.iter().enumerate() {
             let key = ArmField {
                 prefix: self.prefix,
-                index,
+                number: self.first + index,
             };
             map.serialize_entry(&key, v)?;
         }
@@ -66,16 +80,29 @@ pub fn schema_with_arms<T: JsonSchema>(
     describe: impl Fn(usize) -> String,
 ) -> Value {
     let mut schema = schema_of::<T>();
-    for index in 0..arms {
-        let name = ArmField { prefix, index }.to_string();
+    add_arm_fields(&mut schema, 1..=arms, prefix, &item, describe);
+    schema
+}
+
+/// Adds to `schema` (a message's) the required per-arm fields `{prefix}armN` for the arm numbers
+/// `numbers`, each of schema `item` described by `describe(N)`: a second [`PerArm`] field of
+/// one message, or one from arm 2 on.
+pub fn add_arm_fields(
+    schema: &mut Value,
+    numbers: impl IntoIterator<Item = usize>,
+    prefix: &str,
+    item: &Value,
+    describe: impl Fn(usize) -> String,
+) {
+    for number in numbers {
+        let name = ArmField { prefix, number }.to_string();
         let mut field = item.clone();
-        field["description"] = json!(describe(index + 1));
+        field["description"] = json!(describe(number));
         schema["properties"][&name] = field;
         if let Some(required) = schema["required"].as_array_mut() {
             required.push(json!(name));
         }
     }
-    schema
 }
 
 /// The schema of `T` as a field of another message (no `$schema`, no title).
@@ -181,6 +208,51 @@ pub struct ObjectWrenches {
     pub measured_external_planar: PlanarWrench,
 }
 
+/// `/object/wrench` of a cell of K > 2 arms (`testbed.ObjectExcesses`): each arm's excess over
+/// its equal share of the resultant, `h_int,k = W_k h_k − (1/K) Σ_j W_j h_j` at the centroid of
+/// the grasps (W), and that resultant. Arms 2 … K's excesses are the 6(K − 1) internal
+/// components (`V† h`); arm 1's is minus their sum (the excesses sum to zero).
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct ObjectExcesses {
+    /// Frame of every wrench (a `/tf` frame id: `world`).
+    pub frame_id: String,
+    /// The point the moments are taken about, a `/tf` frame id (its origin): `object`, the
+    /// centroid of the grasps.
+    pub point: String,
+    /// True `h_ext = Σ W_k h_k`.
+    pub external: Wrench,
+    /// External wrench the controller computed from the sensors.
+    pub measured_external: Wrench,
+    /// `armN`: arm N's true excess (a squeeze toward the centre points its force there).
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub excess: PerArm<Wrench>,
+    /// `measured_armN`: arm N's excess as the controller computed it from the sensors.
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub measured_excess: PerArm<Wrench>,
+}
+
+/// The schema of [`ObjectExcesses`] for `arms` arms.
+pub fn object_excesses_schema(arms: usize) -> Value {
+    let mut schema = schema_of::<ObjectExcesses>();
+    let wrench = field_schema::<Wrench>();
+    add_arm_fields(&mut schema, 1..=arms, "", &wrench, |k| {
+        format!(
+            "Arm {k}'s true excess W_k h_k − h_ext/K at the centroid (W){}.",
+            if k == 1 {
+                ": minus the others' sum"
+            } else {
+                ""
+            }
+        )
+    });
+    add_arm_fields(&mut schema, 1..=arms, "measured_", &wrench, |k| {
+        format!("Arm {k}'s excess as the controller computed it from the sensors.")
+    });
+    schema
+}
+
 /// Position and orientation error of one cooperative variable.
 #[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
 pub struct PoseError {
@@ -205,6 +277,49 @@ pub struct TrackingErrors {
     #[serde(flatten)]
     #[schemars(skip)]
     pub joint_norm: PerArm<f64>,
+}
+
+/// `/errors` of a cell of K > 2 arms (`testbed.CooperativeErrors`): the absolute variables'
+/// error and each arm's relative one, `[e_a, e_r,2, …, e_r,K]` of the spatial laws (W), and the
+/// joint errors.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct CooperativeErrors {
+    /// Frame of the cooperative errors (a `/tf` frame id: `world`).
+    pub frame_id: String,
+    /// Absolute variables `p_a, R_a` (reference minus actual): the centroid and mean orientation.
+    pub absolute: PoseError,
+    /// `relative_armN` (N from 2): arm N's relative variables `p_N − p_1`, `R_1ᵀ R_N`.
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub relative: PerArm<PoseError>,
+    /// `joint_norm_armN`: |q_d − q| of arm N's free joints.
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub joint_norm: PerArm<f64>,
+}
+
+/// The schema of [`CooperativeErrors`] for `arms` arms.
+pub fn cooperative_errors_schema(arms: usize) -> Value {
+    let mut schema = schema_of::<CooperativeErrors>();
+    add_arm_fields(
+        &mut schema,
+        2..=arms,
+        "relative_",
+        &field_schema::<PoseError>(),
+        |k| {
+            format!(
+                "Arm {k}'s relative variables p_{k} − p_1, R_1ᵀ R_{k} (reference minus actual)."
+            )
+        },
+    );
+    add_arm_fields(
+        &mut schema,
+        1..=arms,
+        "joint_norm_",
+        &json!({ "type": "number" }),
+        |k| format!("|q_d − q| of arm {k}'s free joints."),
+    );
+    schema
 }
 
 /// One arm's controller outputs.

@@ -99,7 +99,8 @@ pub(crate) struct Channels {
     pub object: Arc<RawChannel>,
     pub errors: Arc<RawChannel>,
     pub controller: Arc<RawChannel>,
-    pub reference: Arc<RawChannel>,
+    /// Two arms only (the planar reference).
+    pub reference: Option<Arc<RawChannel>>,
     pub description: Arc<RawChannel>,
     pub parameters: Arc<RawChannel>,
 }
@@ -127,7 +128,10 @@ fn json_channel(
 
 /// The channels on `context`, one `/armN/…` pair per arm, the `/armN/joints` schemas keyed
 /// by `joint_names` (per arm). Channel ids follow the order made here: every arm's joints,
-/// every arm's wrench, then the object's and the controller's topics.
+/// every arm's wrench, then the object's and the controller's topics. Two arms get the
+/// messages in their plane (`/object/wrench` with planar fields, `/errors` of one relative
+/// variable, `/reference`); more arms their own `/object/wrench` and `/errors` schemas
+/// (every arm's excess, each arm's relative error) and no `/reference`.
 pub(crate) fn channels(
     context: &Arc<Context>,
     joint_names: &[Vec<String>],
@@ -158,21 +162,36 @@ pub(crate) fn channels(
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let object = json(
-        "/object/wrench",
-        "testbed.ObjectWrenches",
-        &schema_of::<ObjectWrenches>(),
-    )?;
-    let errors = json(
-        "/errors",
-        "testbed.TrackingErrors",
-        &schema_with_arms::<TrackingErrors>(
-            arms,
-            "joint_norm_",
-            json!({ "type": "number" }),
-            |k| format!("|q_d − q| of arm {k}'s free joints."),
-        ),
-    )?;
+    let (object, errors) = if arms == 2 {
+        let object = json(
+            "/object/wrench",
+            "testbed.ObjectWrenches",
+            &schema_of::<ObjectWrenches>(),
+        )?;
+        let errors = json(
+            "/errors",
+            "testbed.TrackingErrors",
+            &schema_with_arms::<TrackingErrors>(
+                arms,
+                "joint_norm_",
+                json!({ "type": "number" }),
+                |k| format!("|q_d − q| of arm {k}'s free joints."),
+            ),
+        )?;
+        (object, errors)
+    } else {
+        let object = json(
+            "/object/wrench",
+            "testbed.ObjectExcesses",
+            &object_excesses_schema(arms),
+        )?;
+        let errors = json(
+            "/errors",
+            "testbed.CooperativeErrors",
+            &cooperative_errors_schema(arms),
+        )?;
+        (object, errors)
+    };
     let controller = json(
         "/controller",
         "testbed.ControllerOutputs",
@@ -180,7 +199,9 @@ pub(crate) fn channels(
             format!("Arm {k}'s controller outputs.")
         }),
     )?;
-    let reference = json("/reference", "testbed.Reference", &schema_of::<Reference>())?;
+    let reference = (arms == 2)
+        .then(|| json("/reference", "testbed.Reference", &schema_of::<Reference>()))
+        .transpose()?;
     let description = json(
         "/robot_description",
         "std_msgs/msg/String",
@@ -394,18 +415,16 @@ pub(crate) fn attach_files(
     Ok(())
 }
 
-/// The `/tf` message reused every tick: one transform per URDF joint, then `planar` and
-/// `object` in the world, all at the identity until the first tick.
-pub(crate) fn tf_message(robot: &CombinedRobot) -> FrameTransforms {
+/// The `/tf` message reused every tick: one transform per URDF joint, then `extra` (`planar`
+/// and `object`, or `object` alone: [`crate::verify::extra_frames`]) in the world, all at the
+/// identity until the first tick.
+pub(crate) fn tf_message(robot: &CombinedRobot, extra: &[&str]) -> FrameTransforms {
     FrameTransforms {
         transforms: robot
             .joints
             .iter()
             .map(|j| (j.parent.clone(), j.child.clone()))
-            .chain([
-                ("world".to_string(), "planar".to_string()),
-                ("world".to_string(), "object".to_string()),
-            ])
+            .chain(extra.iter().map(|f| ("world".to_string(), f.to_string())))
             .map(|(parent, child)| FrameTransform {
                 timestamp: None,
                 parent_frame_id: parent,

@@ -69,8 +69,10 @@ struct Filler {
     measurement: Measurement,
     telemetry: Telemetry,
     truth: Truth,
-    reference: PlanarCooperative,
+    /// Two arms: their planar reference (more have none).
+    reference: Option<PlanarCooperative>,
     command: Command,
+    internal: Vec<f64>,
 }
 
 impl Filler {
@@ -91,10 +93,11 @@ impl Filler {
             manipulability: FILL,
             ..Telemetry::default()
         };
-        // The two-arm entries the logs write.
-        telemetry.task_error[..12].fill(FILL);
-        telemetry.internal_wrench[..6].fill(FILL);
-        for (k, &n) in dofs.iter().enumerate().take(2) {
+        // The entries the logs write: `K` arms' (two arms: the planar ones within them).
+        let arms = dofs.len();
+        telemetry.task_error[..6 * arms].fill(FILL);
+        telemetry.internal_wrench[..6 * (arms - 1)].fill(FILL);
+        for (k, &n) in dofs.iter().enumerate() {
             telemetry.dofs[k] = n;
             telemetry.joint_error[k].fill(FILL);
             telemetry.sigma_min[k] = FILL;
@@ -118,22 +121,37 @@ impl Filler {
                 time: FILL,
                 q: dofs.iter().map(|&n| v(n)).collect(),
                 qd: dofs.iter().map(|&n| v(n)).collect(),
-                ee: vec![pose; dofs.len()],
+                // More than two arms apart (their object's bars from each grasp to the centroid
+                // have a length and a direction); two on one pose, as they always were.
+                ee: (0..arms)
+                    .map(|k| match arms {
+                        2 => pose,
+                        _ => Isometry3::from_parts(
+                            Translation3::new(
+                                FILL * (1.0 + 0.1 * k as f64),
+                                FILL * (1.0 - 0.1 * k as f64),
+                                FILL,
+                            ),
+                            pose.rotation,
+                        ),
+                    })
+                    .collect(),
                 wrench: vec![Vector6::repeat(FILL); dofs.len()],
                 torque: dofs.iter().map(|&n| v(n)).collect(),
                 torque_saturations: vec![u64::MAX; dofs.len()],
                 closure_residual: (FILL, FILL),
                 object_segments: vec![pose; segments],
             },
-            reference: PlanarCooperative {
+            reference: (arms == 2).then_some(PlanarCooperative {
                 p_a: Vector2::repeat(FILL),
                 theta_a: FILL,
                 p_r: Vector2::repeat(FILL),
                 theta_r: FILL,
-            },
+            }),
             command: Command {
                 arms: dofs.iter().map(|&n| ArmCommand::Torque(v(n))).collect(),
             },
+            internal: vec![FILL; 6 * (arms - 1)],
         }
     }
 
@@ -143,10 +161,10 @@ impl Filler {
             measurement: &self.measurement,
             telemetry: &self.telemetry,
             truth: &self.truth,
-            reference: Some(&self.reference),
+            reference: self.reference.as_ref(),
             spatial_reference: None,
             command: &self.command,
-            internal_world: scenario::run::InternalComponents::of(&[FILL; 6]),
+            internal_world: scenario::run::InternalComponents::of(&self.internal),
         }
     }
 }

@@ -1,9 +1,9 @@
 //! The combined URDF of the cell (design notes §5) and the joint chain that turns joint positions
 //! into `/tf` transforms.
 //!
-//! The combined robot has a `world` link, fixed joints `world → arm1_base_link` and
-//! `world → arm2_base_link` at the cell's base poses, and every link, joint and material of each
-//! arm's URDF prefixed with `arm1_` / `arm2_`. Transmissions (actuator data for the plant) are not
+//! The combined robot has a `world` link, fixed joints `world → arm1_base_link`,
+//! `world → arm2_base_link`, … (one per arm of the cell, two to four) at the cell's base poses,
+//! and every link, joint and material of arm N's URDF prefixed with `armN_`. Transmissions (actuator data for the plant) are not
 //! part of it: the combined URDF is for viewers.
 
 use std::path::Path;
@@ -30,7 +30,7 @@ pub struct ChainJoint {
     pub child: String,
     pub origin: Isometry3<f64>,
     pub motion: Motion,
-    /// Arm (0 or 1) and index in that arm's full model, for moving joints.
+    /// Arm (from 0) and index in that arm's full model, for moving joints.
     pub source: Option<(usize, usize)>,
 }
 

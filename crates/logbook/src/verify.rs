@@ -152,28 +152,33 @@ pub fn scan(bytes: &[u8]) -> Scan {
     s
 }
 
-/// `N` of `/armN/{what}` (N ≥ 1), if `topic` is one.
-fn arm_topic<'a>(topic: &'a str, what: &str) -> Option<&'a str> {
+/// `N` of `/armN/{what}` (1 ≤ N ≤ `arms`), if `topic` is one.
+fn arm_topic<'a>(topic: &'a str, what: &str, arms: usize) -> Option<&'a str> {
     topic
         .strip_prefix("/arm")?
         .strip_suffix(what)?
         .strip_suffix('/')
-        .filter(|n| n.parse::<usize>().is_ok_and(|n| n >= 1))
+        .filter(|n| n.parse::<usize>().is_ok_and(|n| (1..=arms).contains(&n)))
 }
 
-/// Expected schema of each topic: (name, schema encoding, message encoding).
-pub fn expected_schema(topic: &str) -> Option<(String, &'static str, &'static str)> {
-    if let Some(arm) = arm_topic(topic, "joints") {
+/// Expected schema of each topic of a log of `arms` arms: (name, schema encoding, message
+/// encoding). More than two arms have their own `/object/wrench` and `/errors` and no
+/// `/reference`.
+pub fn expected_schema(topic: &str, arms: usize) -> Option<(String, &'static str, &'static str)> {
+    if let Some(arm) = arm_topic(topic, "joints", arms) {
         return Some((format!("testbed.ArmJoints.arm{arm}"), "jsonschema", "json"));
     }
+    let two = arms == 2;
     let name = match topic {
-        _ if arm_topic(topic, "wrench").is_some() => "testbed.SensorWrench",
+        _ if arm_topic(topic, "wrench", arms).is_some() => "testbed.SensorWrench",
         "/robot_description" => "std_msgs/msg/String",
         "/parameters" => "testbed.RunParameters",
-        "/object/wrench" => "testbed.ObjectWrenches",
-        "/errors" => "testbed.TrackingErrors",
+        "/object/wrench" if two => "testbed.ObjectWrenches",
+        "/object/wrench" => "testbed.ObjectExcesses",
+        "/errors" if two => "testbed.TrackingErrors",
+        "/errors" => "testbed.CooperativeErrors",
         "/controller" => "testbed.ControllerOutputs",
-        "/reference" => "testbed.Reference",
+        "/reference" if two => "testbed.Reference",
         "/tf" => return Some(("foxglove.FrameTransforms".into(), "protobuf", "protobuf")),
         "/scene" => return Some(("foxglove.SceneUpdate".into(), "protobuf", "protobuf")),
         _ => return None,
@@ -181,8 +186,14 @@ pub fn expected_schema(topic: &str) -> Option<(String, &'static str, &'static st
     Some((name.into(), "jsonschema", "json"))
 }
 
-/// Frames on `/tf` that are not links of the robot.
+/// Frames on `/tf` that are not links of the robot, with two arms (in the order written).
 pub const EXTRA_FRAMES: &[&str] = &["planar", "object"];
+
+/// Frames on `/tf` that are not links of the robot of `arms` arms, in the order written: two
+/// arms' [`EXTRA_FRAMES`], more arms' `object` alone (they have no plane).
+pub fn extra_frames(arms: usize) -> &'static [&'static str] {
+    if arms == 2 { EXTRA_FRAMES } else { &["object"] }
+}
 
 /// What is wrong with a finished log of `ticks` control ticks of a cell of `arms` arms
 /// (empty: nothing).
@@ -205,7 +216,7 @@ pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
         if !t.strictly_increasing {
             bad.push(format!("{topic}: log times not increasing"));
         }
-        if let Some((name, enc, msg)) = expected_schema(topic)
+        if let Some((name, enc, msg)) = expected_schema(topic, arms)
             && (
                 t.schema_name.as_str(),
                 t.schema_encoding.as_str(),
@@ -226,7 +237,7 @@ pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
         }
     }
     for topic in s.topics.keys() {
-        if expected_schema(topic).is_none() {
+        if expected_schema(topic, arms).is_none() {
             bad.push(format!("{topic}: unexpected topic"));
         }
     }
@@ -259,7 +270,7 @@ pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
                 let frames: BTreeSet<String> = s
                     .tf_frames
                     .iter()
-                    .filter(|f| !EXTRA_FRAMES.contains(&f.as_str()))
+                    .filter(|f| !extra_frames(arms).contains(&f.as_str()))
                     .cloned()
                     .collect();
                 if links != frames {
@@ -269,7 +280,7 @@ pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
                         frames.difference(&links).collect::<Vec<_>>()
                     ));
                 }
-                if s.tf_transforms != robot.joints.len() + EXTRA_FRAMES.len() {
+                if s.tf_transforms != robot.joints.len() + extra_frames(arms).len() {
                     bad.push(format!(
                         "/tf: {} transforms for {} URDF joints",
                         s.tf_transforms,

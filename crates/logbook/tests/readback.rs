@@ -42,11 +42,27 @@ fn log_scenario(
     path: &Path,
     on_tick: &mut dyn FnMut(&Tick),
 ) -> u64 {
+    log_scenario_with(scenario, variant, duration, &[], path, on_tick).0
+}
+
+/// [`log_scenario`] with the settings `sets` (`--set`'s) too; the ticks and the log's size bound
+/// for them (`logbook::log_size`, what the runner checks the free space against).
+fn log_scenario_with(
+    scenario: &str,
+    variant: &str,
+    duration: f64,
+    sets: &[&str],
+    path: &Path,
+    on_tick: &mut dyn FnMut(&Tick),
+) -> (u64, u64) {
     let file = root().join(format!("scenarios/{scenario}.toml"));
-    let sets = [
+    let sets: Vec<String> = [
         format!("duration={duration}"),
         format!("steady_state_window={duration}"),
-    ];
+    ]
+    .into_iter()
+    .chain(sets.iter().map(|s| s.to_string()))
+    .collect();
     let scenario = Scenario::from_file(&file, &sets).unwrap();
     let spec = scenario.runs.iter().find(|r| r.name == variant).unwrap();
     let compiled = scenario::Variant::compile(spec, &file, &root().join("models")).unwrap();
@@ -63,7 +79,7 @@ fn log_scenario(
     .unwrap();
     let ticks = log.ticks();
     log.finish().unwrap();
-    ticks
+    (ticks, logbook::log_size(&info).unwrap().bound(ticks))
 }
 
 #[test]
@@ -341,14 +357,17 @@ fn a_cut_log_streams_up_to_the_cut() {
 /// panel shows is in that log: `foxglove/layout.json` on the thesis' cell (whose URDFs have no
 /// meshes: `/robot_meshes`, which only cells with meshes write, is the one topic it may miss),
 /// `foxglove/panda-layout.json` on the Pandas', `foxglove/mixed-layout.json` on the Panda and the
-/// UR5.
+/// UR5, `foxglove/three-arm-layout.json` and `foxglove/four-arm-layout.json` on the cells of
+/// three and four SMART-3 S (no meshes either).
 #[test]
 fn the_shipped_layouts_plot_fields_that_their_logs_have() {
-    for (layout, scenario, variant, optional) in [
+    let four = ["cell=\"four-arm-cell.toml\""];
+    for (layout, scenario, variant, sets, optional) in [
         (
             "foxglove/layout.json",
             "compress-5mm",
             "joint-a1-loop",
+            &[][..],
             &["/robot_meshes"][..],
         ),
         (
@@ -356,19 +375,36 @@ fn the_shipped_layouts_plot_fields_that_their_logs_have() {
             "panda-squeeze",
             "joint-a05-loop",
             &[][..],
+            &[][..],
         ),
         (
             "foxglove/mixed-layout.json",
             "mixed-squeeze",
             "joint-a05-loop",
             &[][..],
+            &[][..],
+        ),
+        (
+            "foxglove/three-arm-layout.json",
+            "three-arm-squeeze",
+            "joint-a05-loop",
+            &[][..],
+            &["/robot_meshes"][..],
+        ),
+        (
+            "foxglove/four-arm-layout.json",
+            "three-arm-squeeze",
+            "joint-a05-loop",
+            &four[..],
+            &["/robot_meshes"][..],
         ),
     ] {
+        let name = Path::new(layout).file_stem().unwrap().to_string_lossy();
         let layout: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(root().join(layout)).unwrap()).unwrap();
-        let dir = scratch(&format!("layout-{scenario}"));
+        let dir = scratch(&format!("layout-{name}"));
         let path = dir.join(format!("{variant}.mcap"));
-        log_scenario(scenario, variant, 0.1, &path, &mut |_| {});
+        log_scenario_with(scenario, variant, 0.1, sets, &path, &mut |_| {});
         let bytes = std::fs::read(&path).unwrap();
         let mut first = std::collections::BTreeMap::new();
         for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -413,5 +449,165 @@ fn the_shipped_layouts_plot_fields_that_their_logs_have() {
             optional.is_empty(),
             "{scenario}"
         );
+    }
+}
+
+/// The messages of `topic` in the log `bytes`, in order, as JSON.
+fn json_messages(bytes: &[u8], topic: &str) -> Vec<serde_json::Value> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|m| m.channel.topic == topic)
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect()
+}
+
+/// `[f; μ]` of a logged `Wrench`.
+fn six(w: &serde_json::Value) -> [f64; 6] {
+    let v = |part: &str, axis: &str| w[part][axis].as_f64().unwrap();
+    [
+        v("force", "x"),
+        v("force", "y"),
+        v("force", "z"),
+        v("torque", "x"),
+        v("torque", "y"),
+        v("torque", "z"),
+    ]
+}
+
+/// A short run of three arms, and of four (the three-arm scenario on the four-arm cell), writes
+/// a complete, valid log: the topics of `tick_topics(K)` (no `/reference`: no plane) and the
+/// once-only ones, every arm's joints and wrench, every arm's links on `/tf` with `object` at
+/// the centroid of the grasps, one bar per grasp and one arrow per arm on `/scene`; the
+/// `/object/wrench` excesses of arms 2 … K at every tick equal to the tick's internal
+/// components, arm 1's minus their sum; and the size bound holds.
+#[test]
+fn logs_of_three_and_four_arms_hold_every_arm_and_every_internal_component() {
+    let dir = scratch("n-arms");
+    let four = ["cell=\"four-arm-cell.toml\""];
+    for (arms, sets) in [(3, &[][..]), (4, &four[..])] {
+        let path = dir.join(format!("arms{arms}.mcap"));
+        let mut internal = Vec::new();
+        let mut ee = Vec::new();
+        let (ticks, bound) = log_scenario_with(
+            "three-arm-squeeze",
+            "joint-a05-loop",
+            0.2,
+            sets,
+            &path,
+            &mut |t| {
+                internal.push(t.internal_world.to_vec());
+                ee.clone_from(&t.truth.ee);
+            },
+        );
+        assert_eq!(ticks, 100);
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(
+            bytes.len() as u64 <= bound,
+            "{arms} arms: {} > {bound}",
+            bytes.len()
+        );
+        let s = scan(&bytes);
+        let problems = check(&s, ticks, arms);
+        assert!(problems.is_empty(), "{arms} arms: {problems:#?}");
+        let want: std::collections::BTreeSet<String> = (logbook::tick_topics(arms).into_iter())
+            .chain(logbook::ONCE_TOPICS.iter().map(|t| t.to_string()))
+            .collect();
+        let got: std::collections::BTreeSet<String> = s.topics.keys().cloned().collect();
+        assert_eq!(got, want, "{arms} arms");
+        assert!(!got.contains("/reference"));
+        assert_eq!(
+            s.topics["/object/wrench"].schema_name,
+            "testbed.ObjectExcesses"
+        );
+        assert_eq!(s.topics["/errors"].schema_name, "testbed.CooperativeErrors");
+        // Every arm drawn (its links on /tf) and its six joints logged, every tick.
+        for k in 1..=arms {
+            assert!(s.tf_frames.contains(&format!("arm{k}_ee")), "arm{k}");
+            assert_eq!(s.topics[&format!("/arm{k}/joints")].count, ticks);
+            assert_eq!(s.topics[&format!("/arm{k}/wrench")].count, ticks);
+            let joints = json_messages(&bytes, &format!("/arm{k}/joints"));
+            let names: Vec<&String> = joints[0].as_object().unwrap().keys().collect();
+            assert_eq!(names.len(), 6, "arm{k}: {names:?}");
+        }
+        assert!(!s.tf_frames.contains("planar"));
+        // The excesses, tick by tick: arms 2 … K's are the internal components, arm 1's minus
+        // their sum; every arm's errors and joint norms are there.
+        let object = json_messages(&bytes, "/object/wrench");
+        assert_eq!(object.len(), internal.len());
+        let mut largest = 0.0_f64;
+        for (msg, int) in object.iter().zip(&internal) {
+            assert_eq!(int.len(), 6 * (arms - 1));
+            assert_eq!(
+                (&msg["frame_id"], &msg["point"]),
+                (&"world".into(), &"object".into())
+            );
+            let mut sum = [0.0; 6];
+            for k in 2..=arms {
+                let got = six(&msg[format!("arm{k}")]);
+                assert_eq!(got[..], int[6 * (k - 2)..6 * (k - 1)], "arm{k}");
+                for (s, g) in sum.iter_mut().zip(got) {
+                    *s += g;
+                }
+                six(&msg[format!("measured_arm{k}")]);
+            }
+            let first = six(&msg["arm1"]);
+            for (f, s) in first.iter().zip(sum) {
+                assert!(
+                    (f + s).abs() <= 1e-12 * s.abs().max(1.0),
+                    "arm1 {first:?}, sum {sum:?}"
+                );
+            }
+            largest = largest.max(int.iter().fold(0.0, |m, x| m.max(x.abs())));
+        }
+        assert!(
+            largest > 0.1,
+            "{arms} arms: the squeeze loads the object ({largest} N)"
+        );
+        let errors = json_messages(&bytes, "/errors");
+        let last = errors.last().unwrap();
+        assert!(last["relative_arm1"].is_null());
+        for k in 1..=arms {
+            assert!(last[format!("joint_norm_arm{k}")].is_number(), "arm{k}");
+            if k > 1 {
+                assert!(last[format!("relative_arm{k}")]["position_norm"].is_number());
+            }
+        }
+        // The object frame at the centroid of the last tick's grasps; one bar per grasp from it
+        // and one arrow per arm on /scene.
+        let last_tf = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(Result::unwrap)
+            .filter(|m| m.channel.topic == "/tf")
+            .last()
+            .unwrap();
+        let tf = FrameTransforms::decode(&last_tf.data[..]).unwrap();
+        let c = pose_in_world(&tf, "object").translation.vector;
+        let centroid = ee
+            .iter()
+            .map(|x| x.translation.vector)
+            .sum::<Vector3<f64>>()
+            / arms as f64;
+        assert!((c - centroid).norm() < 1e-12);
+        for (k, x) in ee.iter().enumerate() {
+            let got = pose_in_world(&tf, &format!("arm{}_ee", k + 1));
+            assert!((got.translation.vector - x.translation.vector).norm() < 1e-9);
+        }
+        let scene = scenes(&path).pop().unwrap();
+        let bars = &object_entity(&scene).cubes;
+        assert_eq!(bars.len(), arms);
+        for (bar, x) in bars.iter().zip(&ee) {
+            let p = x.translation.vector;
+            let got = isometry(&bar.pose.unwrap());
+            assert!((got.translation.vector - 0.5 * (p + centroid)).norm() < 1e-12);
+            assert!((got.rotation * Vector3::z() - (centroid - p).normalize()).norm() < 1e-12);
+            assert_eq!(size(bar.size)[2], (centroid - p).norm());
+        }
+        let arrows = scene
+            .entities
+            .iter()
+            .find(|e| e.id == logbook::FORCE_ARROWS)
+            .unwrap();
+        assert_eq!(arrows.arrows.len(), arms);
     }
 }
