@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 13] = [
+const SCENARIOS: [&str; 15] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -42,6 +42,8 @@ const SCENARIOS: [&str; 13] = [
     "panda-squeeze",
     "mixed-squeeze",
     "panda-whole-squeeze",
+    "three-arm-squeeze",
+    "four-arm-carry",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
 const STABILITY: [&str; 6] = [
