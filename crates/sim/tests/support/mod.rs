@@ -183,6 +183,11 @@ pub const THREE_ARM_REACH: f64 = 0.1;
 /// effector k is `x_1` rotated the same way and its approach axis also points at `c`. Ideal
 /// F/T sensors, no collision geometry. Returns the configuration and `c`.
 pub fn three_arm(object: ObjectModel) -> (PlantConfig, nalgebra::Vector3<f64>) {
+    k_arms(3, object)
+}
+
+/// [`three_arm`]'s construction for `arms` arms, 360°/`arms` apart (the cost benches' cell).
+pub fn k_arms(arms: usize, object: ObjectModel) -> (PlantConfig, nalgebra::Vector3<f64>) {
     use nalgebra::{Translation3, UnitQuaternion, Vector3};
     let cell = cell();
     let a = &cell.arms[0];
@@ -199,15 +204,15 @@ pub fn three_arm(object: ObjectModel) -> (PlantConfig, nalgebra::Vector3<f64>) {
     let g = Vector3::new(0.0, 0.0, -robot::model::STANDARD_GRAVITY);
     let x1 = sim::ArmKinematics::new(&arm1, &g).pose(q0.as_slice());
     let c = x1.translation.vector + THREE_ARM_REACH * (x1.rotation * Vector3::z());
-    let arms = (0..3).map(|k| {
+    let turned = (0..arms).map(|k| {
         let turn = UnitQuaternion::from_axis_angle(
             &Vector3::z_axis(),
-            2.0 * std::f64::consts::PI * k as f64 / 3.0,
+            2.0 * std::f64::consts::PI * k as f64 / arms as f64,
         );
         let about_c = Translation3::from(c) * turn * Translation3::from(-c);
         arm(k, about_c * a.base)
     });
-    let mut config = PlantConfig::new(arms.collect(), object);
+    let mut config = PlantConfig::new(turned.collect(), object);
     config.ft_sensor = FtSensor::ideal();
     (config, c)
 }
