@@ -1,15 +1,16 @@
 //! Cost of one 2 ms control tick (`Controller::update` of [`control::SpatialRegulator`])
 //! against the number of arms K = 2, 3, 4 (issue 28), in one run: K 6-axis SMART-3 S (the
 //! thesis cell's arm 1) turned by 360°/K about the vertical line through a centre ρ = 0.1 m
-//! ahead of arm 1's end effector at the cell's start (the construction of `tests/n_arms.rs`,
-//! `three_arms`, for K arms), each at arm 1's start joints, at rest near the start (q̇ = 0.01
+//! ahead of arm 1's end effector at the cell's start (`tests/common::k_arms`), each at arm 1's start joints, at rest near the start (q̇ = 0.01
 //! rad/s, a constant measured wrench). The joint-space law (4.26) and the operational-space law
 //! (5.46), both α = 0.5 with the internal-force loop (on all 6(K − 1) internal components), the
 //! whole-arm gains of `per_tick` on every arm.
 //! `cargo bench -p sim -p control --bench n_arms` (the plant steps are sim's `n_arms`).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::hint::black_box;
-use std::path::PathBuf;
 
 use control::grasp::{Arms, BlockArms};
 use control::task_space_filtering::position_orientation_block;
@@ -18,44 +19,13 @@ use control::{
     SpatialRegulator, TaskSpaceFiltering, ThesisGains,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{
-    DVector, Isometry3, Matrix6, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
-};
+use nalgebra::{DVector, Matrix6, SVector, Vector6};
 use ports::{ArmMeasurement, Measurement};
 
-/// Distance from arm 1's end effector to the centre, along its approach axis, m.
-const RHO: f64 = 0.1;
-
-fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models")
-}
-
-/// `K` SMART-3 S at 360°/`K` about the vertical line through the centre, and their start.
+/// `K` SMART-3 S at 360°/`K` about the vertical line through the centre, and their start
+/// (`tests/common::k_arms`).
 fn k_arms<const K: usize>() -> (SpatialCell<6, K>, Arms<6, K>) {
-    let cell = cell::Cell::from_file(&models().join("../scenarios/cell.toml"), &models()).unwrap();
-    let arm = &cell.arms[0];
-    let one =
-        SpatialCell::<6, 1>::new([&arm.model], [arm.base], [&arm.braked], [arm.ee_frame]).unwrap();
-    let q1 = one.from_full(&cell.start_config.q_full[..1])[0];
-    let x1 = cell.start_config.ee[0];
-    let c = x1.translation.vector + x1.rotation * Vector3::z() * RHO;
-    let turn = |k: usize| {
-        let about_c = Translation3::from(c)
-            * UnitQuaternion::from_axis_angle(
-                &Vector3::z_axis(),
-                2.0 * std::f64::consts::PI * k as f64 / K as f64,
-            )
-            * Translation3::from(-c);
-        Isometry3::from(about_c) * arm.base
-    };
-    let cell_k = SpatialCell::<6, K>::new(
-        [&arm.model; K],
-        std::array::from_fn(turn),
-        [arm.braked.as_slice(); K],
-        [arm.ee_frame; K],
-    )
-    .unwrap();
-    (cell_k, [q1; K])
+    common::k_arms::<K>()
 }
 
 fn measurement<const K: usize>(q: &Arms<6, K>) -> Measurement {

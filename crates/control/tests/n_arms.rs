@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{Lcg, thesis_cell};
+use common::Lcg;
 use control::grasp::{Arms, GraspMaps, ee_to_task, task_to_ee};
 use control::regulation::RegulationInputs;
 use control::spatial::SpatialKinematics;
@@ -185,36 +185,11 @@ fn the_internal_force_loop_of_three_arms_sets_each_internal_component() {
 }
 
 /// Radius of the three arms' grasp circle, m.
-const RHO: f64 = 0.1;
+const RHO: f64 = common::K_ARM_RHO;
 
-/// Three SMART-3 S (the thesis cell's arm 1, six joints) at 120° about the vertical line
-/// through `c`, their end effectors facing it at `RHO` (c is `RHO` along arm 1's approach axis
-/// from its end effector at the cell's start), each at arm 1's start joints.
+/// Three SMART-3 S at 120° facing a centre ([`common::k_arms`]).
 fn three_arms() -> (SpatialCell<6, 3>, Arms<6, 3>) {
-    let cell = thesis_cell();
-    let arm = &cell.arms[0];
-    let one =
-        SpatialCell::<6, 1>::new([&arm.model], [arm.base], [&arm.braked], [arm.ee_frame]).unwrap();
-    let q1 = one.from_full(&cell.start_config.q_full[..1])[0];
-    let x1 = cell.start_config.ee[0];
-    let c = x1.translation.vector + x1.rotation * Vector3::z() * RHO;
-    let turn = |k: usize| {
-        let about_c = Translation3::from(c)
-            * UnitQuaternion::from_axis_angle(
-                &Vector3::z_axis(),
-                2.0 * std::f64::consts::PI * k as f64 / 3.0,
-            )
-            * Translation3::from(-c);
-        Isometry3::from(about_c) * arm.base
-    };
-    let cell3 = SpatialCell::<6, 3>::new(
-        [&arm.model; 3],
-        [turn(0), turn(1), turn(2)],
-        [arm.braked.as_slice(); 3],
-        [arm.ee_frame; 3],
-    )
-    .unwrap();
-    (cell3, [q1; 3])
+    common::k_arms::<3>()
 }
 
 #[test]

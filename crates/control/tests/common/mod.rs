@@ -102,3 +102,39 @@ pub fn compress_regulator(
 pub fn max_abs(v: &Vector3<f64>) -> f64 {
     v.amax()
 }
+
+/// Radius of the K arms' grasp circle, m.
+pub const K_ARM_RHO: f64 = 0.1;
+
+/// `K` SMART-3 S (the thesis cell's arm 1, six joints) at 360°/`K` about the vertical line
+/// through `c`, their end effectors facing it at [`K_ARM_RHO`] (`c` is that far along arm 1's
+/// approach axis from its end effector at the cell's start), each at arm 1's start joints: the
+/// cell of the N-arm tests and of the cost benches.
+pub fn k_arms<const K: usize>() -> (control::SpatialCell<6, K>, control::grasp::Arms<6, K>) {
+    use control::SpatialCell;
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    let cell = thesis_cell();
+    let arm = &cell.arms[0];
+    let one =
+        SpatialCell::<6, 1>::new([&arm.model], [arm.base], [&arm.braked], [arm.ee_frame]).unwrap();
+    let q1 = one.from_full(&cell.start_config.q_full[..1])[0];
+    let x1 = cell.start_config.ee[0];
+    let c = x1.translation.vector + x1.rotation * Vector3::z() * K_ARM_RHO;
+    let turn = |k: usize| {
+        let about_c = Translation3::from(c)
+            * UnitQuaternion::from_axis_angle(
+                &Vector3::z_axis(),
+                2.0 * std::f64::consts::PI * k as f64 / K as f64,
+            )
+            * Translation3::from(-c);
+        Isometry3::from(about_c) * arm.base
+    };
+    let cell_k = SpatialCell::<6, K>::new(
+        [&arm.model; K],
+        std::array::from_fn(turn),
+        [arm.braked.as_slice(); K],
+        [arm.ee_frame; K],
+    )
+    .unwrap();
+    (cell_k, [q1; K])
+}
