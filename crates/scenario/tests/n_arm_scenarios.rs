@@ -5,40 +5,19 @@
 //! wrenches.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use cooperative::n_arms::Grasps;
 use nalgebra::{DMatrix, DVector, Vector3};
 use scenario::outcome::Outcome;
-use scenario::{RunSpec, Scenario};
 
 const NAME: &str = "three-arm-squeeze";
 /// The scenarios and their number of arms.
 const SCENARIOS: [(&str, usize); 2] = [(NAME, 3), ("four-arm-carry", 4)];
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
 
-fn file(name: &str) -> PathBuf {
-    root().join(format!("scenarios/{name}.toml"))
-}
-
-fn specs(name: &str, sets: &[&str]) -> Vec<RunSpec> {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scenario::from_file(&file(name), &sets).unwrap().runs
-}
-
-fn run_part(name: &str, part: &[RunSpec]) -> Vec<Outcome> {
-    let (path, models) = (file(name), root().join("models"));
-    part.iter()
-        .map(|spec| {
-            scenario::run::run(spec, &path, &models, &mut |_| {})
-                .unwrap_or_else(|e| panic!("{name} {}: {e}", spec.name))
-        })
-        .collect()
-}
+use common::{file, root, run_all, specs};
 
 type Outcomes = BTreeMap<(String, String), BTreeMap<String, Outcome>>;
 
@@ -50,14 +29,7 @@ fn outcomes() -> &'static Outcomes {
         let mut all = BTreeMap::new();
         for (name, _) in SCENARIOS {
             for plant in ["reference", "rapier"] {
-                let specs = specs(name, &[&format!("plant.kind=\"{plant}\"")]);
-                let (a, b) = specs.split_at(specs.len().div_ceil(2));
-                let runs = std::thread::scope(|s| {
-                    let hb = s.spawn(|| run_part(name, b));
-                    let mut out = run_part(name, a);
-                    out.extend(hb.join().unwrap());
-                    out
-                });
+                let runs = run_all(name, specs(name, &[&format!("plant.kind=\"{plant}\"")]));
                 all.insert(
                     (name.to_string(), plant.to_string()),
                     runs.into_iter().map(|o| (o.name.clone(), o)).collect(),

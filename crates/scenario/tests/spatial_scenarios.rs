@@ -5,7 +5,6 @@
 #![allow(clippy::needless_range_loop)]
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use control::SpatialLaw;
@@ -16,39 +15,9 @@ use scenario::outcome::Outcome;
 use scenario::spatial::SpatialSetup;
 use scenario::{RunSpec, Scenario};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
 
-fn file(name: &str) -> PathBuf {
-    root().join(format!("scenarios/{name}.toml"))
-}
-
-fn specs(name: &str, sets: &[&str]) -> Vec<RunSpec> {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scenario::from_file(&file(name), &sets).unwrap().runs
-}
-
-fn run_part(name: &str, part: &[RunSpec]) -> Vec<Outcome> {
-    let (path, models) = (file(name), root().join("models"));
-    part.iter()
-        .map(|spec| {
-            scenario::run::run(spec, &path, &models, &mut |_| {})
-                .unwrap_or_else(|e| panic!("{name} {}: {e}", spec.name))
-        })
-        .collect()
-}
-
-/// Runs `specs` on two threads; a diverged run is a failure here.
-fn run_all(name: &str, specs: Vec<RunSpec>) -> Vec<Outcome> {
-    let (a, b) = specs.split_at(specs.len().div_ceil(2));
-    std::thread::scope(|s| {
-        let hb = s.spawn(|| run_part(name, b));
-        let mut out = run_part(name, a);
-        out.extend(hb.join().unwrap());
-        out
-    })
-}
+use common::{file, root, run_all, specs};
 
 /// Both scenarios on both plants, run once for the tests of this file: `(scenario, plant)` →
 /// outcomes by variant.
