@@ -141,6 +141,7 @@ impl Filler {
                 torque_saturations: vec![u64::MAX; dofs.len()],
                 closure_residual: (FILL, FILL),
                 object_segments: vec![pose; segments],
+                contact: None,
             },
             reference: (arms == 2).then_some(PlanarCooperative {
                 p_a: Vector2::repeat(FILL),

@@ -8,6 +8,7 @@ use robot::Model;
 
 use beam::dynamics::BeamBody;
 
+use crate::contact::ContactObject;
 use crate::error::PlantError;
 use crate::ft_sensor::FtSensor;
 use crate::object::{HeldObject, Spring};
@@ -52,6 +53,9 @@ pub enum ObjectModel {
         stiffness: Matrix6<f64>,
         damping: Matrix6<f64>,
     },
+    /// A free rigid object held by friction between pads on the end effectors (or on the world):
+    /// [`crate::contact`].
+    Contact(Box<ContactObject>),
     /// Any other deformable object: built at rest in the initial end-effector poses.
     Deformable(ObjectFactory),
     /// An elastic beam between the end-effector frames ([`beam`]), its segments moving with
@@ -88,6 +92,7 @@ impl ObjectModel {
             ObjectModel::Compliant { .. } => "a compliant object",
             ObjectModel::Deformable(_) => "a deformable object",
             ObjectModel::Beam { .. } => "a beam",
+            ObjectModel::Contact(_) => "a contact grasp",
         }
     }
 
@@ -99,7 +104,10 @@ impl ObjectModel {
         x2: &Isometry3<f64>,
     ) -> Option<Box<dyn HeldObject>> {
         match self {
-            ObjectModel::None | ObjectModel::Rigid { .. } | ObjectModel::Beam { .. } => None,
+            ObjectModel::None
+            | ObjectModel::Rigid { .. }
+            | ObjectModel::Beam { .. }
+            | ObjectModel::Contact(_) => None,
             ObjectModel::Compliant { stiffness, damping } => {
                 Some(Box::new(Spring::new(*stiffness, *damping, x1, x2)))
             }
@@ -204,11 +212,13 @@ impl PlantConfig {
     /// Refuses an object the cell's arm count cannot hold (no object: any number of free arms).
     /// A compliant object (the spring network of [`cooperative::n_arms`]) and a rigid one with
     /// rigid grasps (N − 1 closures to arm 1) take two arms or more; a beam, any other
-    /// deformable object and spherical grasps join exactly two. Both plants check it first.
+    /// deformable object and spherical grasps join exactly two; a contact grasp any number (its
+    /// pads are checked, [`ContactObject::check`]). Both plants check it first.
     pub fn check_arm_count(&self) -> Result<(), PlantError> {
         let arms = self.arms.len();
         match &self.object {
             ObjectModel::None => Ok(()),
+            ObjectModel::Contact(object) => Ok(object.check(arms)?),
             ObjectModel::Compliant { .. }
             | ObjectModel::Rigid {
                 spherical_grasps: false,

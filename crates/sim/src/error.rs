@@ -7,6 +7,10 @@ use std::path::PathBuf;
 /// configuration or a state.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
+    #[error(transparent)]
+    Contact(#[from] crate::contact::ContactError),
+    #[error("the {plant} plant does not hold a contact grasp yet")]
+    ContactUnsupported { plant: &'static str },
     #[error("timing: dt = {dt} s with {substeps} substeps is not a valid physics step")]
     InvalidTiming { dt: f64, substeps: usize },
     #[error("{arm}: the model has no free joint")]

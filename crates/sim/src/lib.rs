@@ -19,6 +19,8 @@
 pub mod actuation;
 pub mod arm_kinematics;
 pub mod config;
+pub mod contact;
+mod convert;
 pub mod divergence;
 pub mod drives;
 mod error;
@@ -59,6 +61,8 @@ pub struct Truth {
     pub closure_residual: (f64, f64),
     /// A beam object: its segments' centre-of-mass frames (W, beam axes); empty otherwise.
     pub object_segments: Vec<Isometry3<f64>>,
+    /// A contact grasp: the object's state and its contacts; `None` otherwise.
+    pub contact: Option<contact::ContactTruth>,
 }
 
 impl Truth {
@@ -76,6 +80,10 @@ impl Truth {
             torque_saturations: vec![0; n],
             closure_residual: (0.0, 0.0),
             object_segments: Vec::new(),
+            contact: match &config.object {
+                ObjectModel::Contact(object) => Some(contact::ContactTruth::at_rest(object)),
+                _ => None,
+            },
         }
     }
 }

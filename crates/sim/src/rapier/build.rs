@@ -14,8 +14,8 @@ use rapier3d_f64::math::{Matrix, Pose};
 use rapier3d_f64::prelude::*;
 use robot::{JointKind, Workspace, forward_kinematics};
 
-use super::convert::{na_pose, pose, vec, x_onto};
 use crate::config::ArmPlant;
+use crate::convert::{na_pose, pose, vec, x_onto};
 use crate::error::PlantError;
 
 /// One arm in the Rapier world.

@@ -36,7 +36,6 @@
 //! bit-identical runs.
 
 mod build;
-mod convert;
 mod setup;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
@@ -44,9 +43,9 @@ use rapier3d_f64::prelude::*;
 use robot::JointKind;
 
 use self::build::ArmRig;
-use self::convert::{na_pose, na_rot, na_vec, vec};
 use crate::arm_kinematics::ArmKinematics as Kinematics;
 use crate::config::{ObjectModel, PlantConfig};
+use crate::convert::{na_pose, na_rot, na_vec, vec};
 use crate::error::PlantError;
 use crate::object::{HeldObject, closure_residual, stack, worst};
 use crate::{Plant, PlantCore};

@@ -8,9 +8,9 @@ use rapier3d_f64::prelude::*;
 use robot::inertia::Inertia;
 
 use super::build::{ArmRig, build_arm};
-use super::convert::{na_pose, pose, vec};
 use super::{Closure, Network, Object, Payload};
 use crate::config::{ArmPlant, ObjectModel, PlantConfig, Timing};
+use crate::convert::{na_pose, pose, vec};
 use crate::error::PlantError;
 use crate::object::centre;
 use cooperative::n_arms::DynSpringNetwork;
@@ -37,6 +37,7 @@ pub(super) fn object(
 ) -> Result<Object, PlantError> {
     let (mass, inertia, spherical_grasps) = match &config.object {
         ObjectModel::None => return Ok(Object::None),
+        ObjectModel::Contact(_) => return Err(PlantError::ContactUnsupported { plant: "Rapier" }),
         ObjectModel::Beam {
             condensed: true, ..
         } => {

@@ -103,6 +103,9 @@ impl ReferencePlant {
         let x: Vec<Isometry3<f64>> = arms.iter().map(|a| a.x).collect();
         let object = match &config.object {
             ObjectModel::None => Object::None,
+            ObjectModel::Contact(_) => {
+                return Err(PlantError::ContactUnsupported { plant: "reference" });
+            }
             ObjectModel::Compliant { stiffness, damping } if arms.len() > 2 => {
                 Object::Network(Box::new(Network {
                     springs: DynSpringNetwork::new(*stiffness, *damping, &x)

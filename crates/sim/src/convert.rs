@@ -1,5 +1,5 @@
-//! Conversions between nalgebra (the project's types) and glam (Rapier 0.36's math types), at
-//! the plant boundary only.
+//! Conversions between nalgebra (the project's types) and glam (the math types of Rapier 0.36
+//! and parry3d 0.31), at the plant boundary only.
 
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};

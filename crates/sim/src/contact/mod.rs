@@ -1,0 +1,369 @@
+//! Contact grasps: a free rigid object held between flat pads by friction (issue 29), the same
+//! description for both plants.
+//!
+//! The object is a convex shape given by its dimensions ([`ObjectShape`]); its mass, centre of
+//! mass and inertia come from the geometry and a density (parry3d's mass properties). Each
+//! [`Pad`] is a cuboid fixed to an end effector (its pose in the end-effector frame) or to the
+//! world (a fixture: a table, a tilted plane), with a friction coefficient μ against the object.
+//! Only pads touch the object: the arms' own links do not collide with it.
+//!
+//! The two plants resolve the contacts differently, on purpose:
+//! - the reference plant finds them with parry3d's contact manifolds and applies the compliant
+//!   law of [`ContactLaw`] at every manifold point (`crate::reference`, where what is exact and
+//!   what is a model is stated);
+//! - the Rapier plant gives the same shapes to Rapier as colliders and lets its contact solver
+//!   (Coulomb friction, soft non-penetration) hold the object; [`ContactLaw`] is not used there.
+//!
+//! Frames and signs: everything in W; a pad's [`PadReading::wrench`] and every
+//! [`ContactPoint`] force is what the pad exerts **on the object** (the sign of the grasp
+//! wrenches of [`crate::Truth::wrench`], which sums the pads of each arm with the moment moved
+//! to that end-effector origin). A contact normal points from the pad into the object.
+
+use nalgebra::{Isometry3, Matrix3, Vector3, Vector6};
+use parry3d_f64::shape::{Cuboid, Cylinder, SharedShape};
+
+use crate::convert::{na_rot, na_vec, vec};
+
+/// The object's geometry in its own frame O (centred at O).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObjectShape {
+    /// A box of the given half extents along O's axes, m.
+    Box { half_extents: Vector3<f64> },
+    /// A cylinder along O's `z` axis, m.
+    Cylinder { radius: f64, half_height: f64 },
+}
+
+impl ObjectShape {
+    /// The parry3d shape in O. parry's cylinder runs along its `y` axis: it is turned onto `z`
+    /// by [`Self::local_pose`].
+    pub fn parry(&self) -> SharedShape {
+        match *self {
+            ObjectShape::Box { half_extents } => SharedShape::new(Cuboid::new(vec(&half_extents))),
+            ObjectShape::Cylinder {
+                radius,
+                half_height,
+            } => SharedShape::new(Cylinder::new(half_height, radius)),
+        }
+    }
+
+    /// Pose of the parry shape in O.
+    pub fn local_pose(&self) -> Isometry3<f64> {
+        match self {
+            ObjectShape::Box { .. } => Isometry3::identity(),
+            ObjectShape::Cylinder { .. } => {
+                Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+            }
+        }
+    }
+
+    /// Positive, finite dimensions.
+    fn dimensions(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            ObjectShape::Box { half_extents: h } => {
+                vec![
+                    ("half_extents.x", h.x),
+                    ("half_extents.y", h.y),
+                    ("half_extents.z", h.z),
+                ]
+            }
+            ObjectShape::Cylinder {
+                radius,
+                half_height,
+            } => vec![("radius", radius), ("half_height", half_height)],
+        }
+    }
+}
+
+/// Where a pad is fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PadMount {
+    /// On end effector `k` (the cell's arm order), posed in its end-effector frame.
+    Arm(usize),
+    /// On the world, posed in W.
+    World,
+}
+
+/// A flat pad: a cuboid of `half_extents` centred at `pose` (in the mount's frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pad {
+    pub mount: PadMount,
+    pub pose: Isometry3<f64>,
+    pub half_extents: Vector3<f64>,
+    /// Coulomb friction coefficient μ between this pad and the object.
+    pub friction: f64,
+}
+
+/// The reference plant's compliant contact, per manifold point (a face-on-face contact of two
+/// cuboids has four): normal spring–damper on the penetration, tangential spring–damper at the
+/// stick point saturated on the Coulomb cone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    /// N/m per contact point.
+    pub normal_stiffness: f64,
+    /// N·s/m per contact point.
+    pub normal_damping: f64,
+    /// N/m per contact point.
+    pub tangential_stiffness: f64,
+    /// N·s/m per contact point.
+    pub tangential_damping: f64,
+}
+
+impl Default for ContactLaw {
+    /// Stiff enough that a few kilograms sag by tens of micrometres, soft enough for the
+    /// reference plant's explicit 1 ms step on a 1 kg object between two pads of four points
+    /// each (`ω dt = √(8 k / m) dt ≈ 0.6` tangentially, damped near ζ = 0.5).
+    fn default() -> Self {
+        Self {
+            normal_stiffness: 1e5,
+            normal_damping: 150.0,
+            tangential_stiffness: 5e4,
+            tangential_damping: 100.0,
+        }
+    }
+}
+
+/// A free rigid object held by friction between pads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactObject {
+    pub shape: ObjectShape,
+    /// kg/m³.
+    pub density: f64,
+    /// The object frame O in W at the start (the object starts at rest).
+    pub pose: Isometry3<f64>,
+    pub pads: Vec<Pad>,
+    pub law: ContactLaw,
+}
+
+/// Mass, centre of mass (in O) and inertia about it (O's axes) of the object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassProperties {
+    pub mass: f64,
+    pub com: Vector3<f64>,
+    pub inertia: Matrix3<f64>,
+}
+
+/// A contact object that cannot be built: the field and the reason.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContactError {
+    #[error("contact object: {field} = {value} must be positive and finite")]
+    NotPositive { field: String, value: f64 },
+    #[error("contact object: pad {pad} friction = {value} must be finite and ≥ 0")]
+    Friction { pad: usize, value: f64 },
+    #[error("contact object: pad {pad} is on arm {arm} but the cell has {arms} arms")]
+    PadArm { pad: usize, arm: usize, arms: usize },
+    #[error("contact object: {field} = {value} must be finite and ≥ 0")]
+    Negative { field: &'static str, value: f64 },
+    #[error("contact object: no pads")]
+    NoPads,
+}
+
+impl ContactObject {
+    /// Refuses what no plant can build, naming the field.
+    pub fn check(&self, arms: usize) -> Result<(), ContactError> {
+        let positive = |field: String, value: f64| {
+            if value > 0.0 && value.is_finite() {
+                Ok(())
+            } else {
+                Err(ContactError::NotPositive { field, value })
+            }
+        };
+        for (field, value) in self.shape.dimensions() {
+            positive(format!("shape.{field}"), value)?;
+        }
+        positive("density".into(), self.density)?;
+        if self.pads.is_empty() {
+            return Err(ContactError::NoPads);
+        }
+        for (i, pad) in self.pads.iter().enumerate() {
+            for (axis, v) in ["x", "y", "z"].iter().zip(pad.half_extents.iter()) {
+                positive(format!("pads[{i}].half_extents.{axis}"), *v)?;
+            }
+            if !(pad.friction >= 0.0 && pad.friction.is_finite()) {
+                return Err(ContactError::Friction {
+                    pad: i,
+                    value: pad.friction,
+                });
+            }
+            if let PadMount::Arm(arm) = pad.mount
+                && arm >= arms
+            {
+                return Err(ContactError::PadArm { pad: i, arm, arms });
+            }
+        }
+        let l = &self.law;
+        for (field, value) in [
+            ("law.normal_stiffness", l.normal_stiffness),
+            ("law.normal_damping", l.normal_damping),
+            ("law.tangential_stiffness", l.tangential_stiffness),
+            ("law.tangential_damping", l.tangential_damping),
+        ] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return Err(ContactError::Negative { field, value });
+            }
+        }
+        Ok(())
+    }
+
+    /// Mass properties from the shape and the density (parry3d).
+    pub fn mass_properties(&self) -> MassProperties {
+        let mp = self.shape.parry().mass_properties(self.density);
+        let local = self.shape.local_pose();
+        let frame = na_rot(mp.principal_inertia_local_frame);
+        let principal = Matrix3::from_diagonal(&na_vec(mp.principal_inertia()));
+        let r = (local.rotation * frame).to_rotation_matrix();
+        MassProperties {
+            mass: mp.mass(),
+            com: local.transform_point(&na_vec(mp.local_com).into()).coords,
+            inertia: r.matrix() * principal * r.matrix().transpose(),
+        }
+    }
+
+    /// A pad's pose in W, given the end-effector poses `ee` (the cell's arm order).
+    pub fn pad_pose(&self, pad: usize, ee: &[Isometry3<f64>]) -> Isometry3<f64> {
+        let p = &self.pads[pad];
+        match p.mount {
+            PadMount::Arm(k) => ee[k] * p.pose,
+            PadMount::World => p.pose,
+        }
+    }
+}
+
+/// One contact point of the last step (W).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactPoint {
+    pub pad: usize,
+    pub point: Vector3<f64>,
+    /// Unit normal from the pad into the object.
+    pub normal: Vector3<f64>,
+    /// Normal force on the object, N (≥ 0).
+    pub normal_force: f64,
+    /// Tangential (friction) force on the object, N.
+    pub tangential_force: Vector3<f64>,
+}
+
+/// What one pad does to the object (W).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PadReading {
+    /// Touching the object in the last step.
+    pub in_contact: bool,
+    /// Contact centre: the mean of the pad's contact points (W; zero without contact).
+    pub centre: Vector3<f64>,
+    /// Mean contact normal, pad into object (unit; zero without contact).
+    pub normal: Vector3<f64>,
+    /// Wrench the pad exerts on the object, moment about the object's centre of mass.
+    pub wrench: Vector6<f64>,
+    /// Sum of the normal forces, N.
+    pub normal_force: f64,
+    /// Norm of the summed tangential force, N.
+    pub tangential_force: f64,
+    /// Friction use `‖f_t‖ / (μ f_n)` of the pad's summed force (0 without contact; 1 on the
+    /// cone, i.e. sliding).
+    pub friction_use: f64,
+    /// Distance the object has slid on the pad since the start, m: the path length of the
+    /// tangential relative velocity at the pad's contact centre, while in contact.
+    pub slip: f64,
+}
+
+/// The contact object's state and contacts, in the truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactTruth {
+    /// The object frame O in W.
+    pub pose: Isometry3<f64>,
+    /// Velocity of the centre of mass and angular velocity, W.
+    pub twist: Vector6<f64>,
+    pub points: Vec<ContactPoint>,
+    pub pads: Vec<PadReading>,
+}
+
+impl ContactTruth {
+    /// At rest at the object's start pose, no contact yet.
+    pub fn at_rest(object: &ContactObject) -> Self {
+        Self {
+            pose: object.pose,
+            twist: Vector6::zeros(),
+            points: Vec::new(),
+            pads: vec![PadReading::default(); object.pads.len()],
+        }
+    }
+
+    /// Sums the points of each pad into its reading (contact, forces, use); `com` is the
+    /// object's centre of mass (W). Slip is left to [`PadReading::slide`].
+    pub(crate) fn sum_pads(&mut self, object: &ContactObject, com: &Vector3<f64>) {
+        for (i, r) in self.pads.iter_mut().enumerate() {
+            let mut f_n = 0.0;
+            let mut f = Vector3::zeros();
+            let mut m = Vector3::zeros();
+            let mut f_t = Vector3::zeros();
+            let (mut centre, mut normal, mut n) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+            for c in self
+                .points
+                .iter()
+                .filter(|c| c.pad == i && c.normal_force > 0.0)
+            {
+                centre += c.point;
+                normal += c.normal;
+                n += 1.0;
+                let force = c.normal * c.normal_force + c.tangential_force;
+                f += force;
+                m += (c.point - com).cross(&force);
+                f_n += c.normal_force;
+                f_t += c.tangential_force;
+            }
+            r.in_contact = f_n > 0.0;
+            r.centre = if n > 0.0 { centre / n } else { centre };
+            r.normal = normal.try_normalize(1e-12).unwrap_or_default();
+            r.wrench = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+            r.normal_force = f_n;
+            r.tangential_force = f_t.norm();
+            let mu = object.pads[i].friction;
+            r.friction_use = if f_n > 0.0 && mu > 0.0 {
+                f_t.norm() / (mu * f_n)
+            } else if f_n > 0.0 && f_t.norm() > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// Each arm's grasp wrench (moment about its end-effector origin `ee[k]`) from its pads'
+    /// readings, into `h`; `com` the object's centre of mass (W).
+    pub(crate) fn grasp_wrenches(
+        &self,
+        object: &ContactObject,
+        ee: &[Isometry3<f64>],
+        com: &Vector3<f64>,
+        h: &mut [Vector6<f64>],
+    ) {
+        h.fill(Vector6::zeros());
+        for (pad, r) in object.pads.iter().zip(&self.pads) {
+            if let PadMount::Arm(k) = pad.mount {
+                let f = r.wrench.fixed_rows::<3>(0).into_owned();
+                let lever = com - ee[k].translation.vector;
+                let m = r.wrench.fixed_rows::<3>(3) + lever.cross(&f);
+                h[k] += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+            }
+        }
+    }
+}
+
+impl PadReading {
+    /// Adds `dt` of sliding: the tangential part of the object's velocity relative to the pad
+    /// at the pad's contact centre, while in contact.
+    pub(crate) fn slide(&mut self, relative_velocity: &Vector3<f64>, dt: f64) {
+        if self.in_contact {
+            let n = self.normal;
+            let v_t = relative_velocity - n * n.dot(relative_velocity);
+            self.slip += v_t.norm() * dt;
+        }
+    }
+}
+
+/// Velocity (W) at point `p` of a body with twist `v` (linear velocity at `origin`, angular).
+pub(crate) fn point_velocity(
+    v: &Vector6<f64>,
+    origin: &Vector3<f64>,
+    p: &Vector3<f64>,
+) -> Vector3<f64> {
+    v.fixed_rows::<3>(0) + v.fixed_rows::<3>(3).cross(&(p - origin))
+}
