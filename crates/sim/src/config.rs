@@ -170,7 +170,8 @@ impl ObjectModel {
 pub struct Timing {
     /// Physics step, s.
     pub dt: f64,
-    /// Solver substeps per physics step (Rapier); the reference integrator ignores it.
+    /// Solver substeps per physics step (Rapier); the reference integrator uses it only for a
+    /// contact grasp's object ([`crate::contact`]), which it substeps.
     pub substeps: usize,
 }
 

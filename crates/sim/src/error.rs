@@ -9,6 +9,10 @@ use std::path::PathBuf;
 pub enum PlantError {
     #[error(transparent)]
     Contact(#[from] crate::contact::ContactError),
+    #[error(
+        "a contact grasp's state holds the free object's pose and twist, not only the joints: it cannot be set"
+    )]
+    ContactStateNotSettable,
     #[error("the {plant} plant does not hold a contact grasp yet")]
     ContactUnsupported { plant: &'static str },
     #[error("timing: dt = {dt} s with {substeps} substeps is not a valid physics step")]

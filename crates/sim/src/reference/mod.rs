@@ -9,12 +9,14 @@
 //! and `h` is purely internal. N ≥ 3 arms close the chain with N − 1 closures, arm k to arm 1
 //! ([`closure`]), and hold a compliant object as the spring network of
 //! [`cooperative::n_arms`]. A rigid object's mass rides on arm 1's last body (it moves rigidly
-//! with every end effector); its inertial wrench is added back to `h_1`. Integration is
-//! semi-implicit Euler with, for the rigid object, projection of positions (Newton) and
-//! velocities (mass-weighted) onto the constraint after every step.
+//! with every end effector); its inertial wrench is added back to `h_1`. A contact grasp's
+//! object is a free body of its own, held by the pads' compliant contacts ([`contact`]).
+//! Integration is semi-implicit Euler with, for the rigid object, projection of positions
+//! (Newton) and velocities (mass-weighted) onto the constraint after every step.
 
 mod arm;
 mod closure;
+mod contact;
 mod dense;
 
 use beam::dynamics::{BeamBody, End};
@@ -31,6 +33,7 @@ use crate::{ArmKinematics, Plant, PlantCore, PlantState};
 
 use arm::{Arm, JointVector};
 use closure::Closure;
+use contact::ContactGrasp;
 
 pub use arm::MAX_DOF;
 
@@ -52,6 +55,12 @@ enum Object {
     Rigid {
         closure: Box<Closure>,
         payload: Option<Payload>,
+    },
+    /// A free object held by friction, with the end effectors' poses and twists (scratch).
+    Contact {
+        grasp: Box<ContactGrasp>,
+        x: Vec<Isometry3<f64>>,
+        v: Vec<Vector6<f64>>,
     },
 }
 
@@ -103,9 +112,11 @@ impl ReferencePlant {
         let x: Vec<Isometry3<f64>> = arms.iter().map(|a| a.x).collect();
         let object = match &config.object {
             ObjectModel::None => Object::None,
-            ObjectModel::Contact(_) => {
-                return Err(PlantError::ContactUnsupported { plant: "reference" });
-            }
+            ObjectModel::Contact(object) => Object::Contact {
+                grasp: Box::new(ContactGrasp::new(object)),
+                x: x.clone(),
+                v: vec![Vector6::zeros(); x.len()],
+            },
             ObjectModel::Compliant { stiffness, damping } if arms.len() > 2 => {
                 Object::Network(Box::new(Network {
                     springs: DynSpringNetwork::new(*stiffness, *damping, &x)
@@ -200,6 +211,20 @@ impl ReferencePlant {
                 }
                 return;
             }
+            Object::Contact { grasp, x, v } => {
+                for ((x, v), arm) in x.iter_mut().zip(v.iter_mut()).zip(&self.arms) {
+                    *x = arm.x;
+                    *v = arm.twist();
+                }
+                let h = &mut self.core.truth.wrench;
+                let config = &self.core.config;
+                grasp.step(x, v, &config.gravity, dt, config.timing.substeps, h);
+                for (arm, h) in self.arms.iter_mut().zip(h.iter()) {
+                    let qdd = free_acceleration(arm, h);
+                    arm.integrate(&qdd, dt);
+                }
+                return;
+            }
             Object::Rigid { closure, payload } => {
                 let h = &mut self.core.truth.wrench;
                 closure.accelerations(&self.arms);
@@ -240,6 +265,11 @@ impl ReferencePlant {
         };
         if let Object::Beam(body) = &self.object {
             self.core.truth.object_segments.clone_from(&body.poses);
+        }
+        if let (Object::Contact { grasp, .. }, Some(truth)) =
+            (&self.object, &mut self.core.truth.contact)
+        {
+            truth.clone_from(&grasp.truth);
         }
     }
 }
@@ -379,6 +409,9 @@ impl PlantState for ReferencePlant {
         if matches!(self.object, Object::Rigid { .. }) {
             return Err(PlantError::RigidStateNotSettable);
         }
+        if matches!(self.object, Object::Contact { .. }) {
+            return Err(PlantError::ContactStateNotSettable);
+        }
         let joints: usize = self.arms.iter().map(|a| a.n).sum();
         let beam = match &self.object {
             Object::Beam(body) => body.state_len(),
@@ -479,6 +512,7 @@ impl Plant for ReferencePlant {
             self.core.steps += 1;
             let beam_finite = match &self.object {
                 Object::Beam(body) => body.is_finite(),
+                Object::Contact { grasp, .. } => grasp.is_finite(),
                 _ => true,
             };
             if !self.arms.iter().all(Arm::is_finite) || !beam_finite {
