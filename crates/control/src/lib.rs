@@ -25,6 +25,8 @@
 //! * [`redundancy`]: (4.5) and (5.20) for arms of more than six joints (the dynamically
 //!   consistent inverse, the posture term); the whole-arm modules take the joint count `N`.
 //! * [`steady_state`], [`closed_forms`]: the predictor and (4.8)…(5.50).
+//! * [`friction_grasp`]: friction grasps — the cone check, their predictor and the internal-force
+//!   set points from the friction cones.
 //! * [`clik`], [`damped_least_squares`], [`singular_values`], [`manipulability_gradient`],
 //!   kinematic control of ch. 3 (spatial, 13 DOF); the C3G axis loops are the plant's
 //!   (`sim::drives`).
@@ -37,6 +39,7 @@ pub mod closed_forms;
 pub mod controller;
 pub mod damped_least_squares;
 pub mod error;
+pub mod friction_grasp;
 pub mod gains;
 pub mod grasp;
 pub mod kinetostatic_filtering;
