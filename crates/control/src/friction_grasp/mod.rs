@@ -22,6 +22,8 @@
 //!   cones, with its minimum squeeze ([`FrictionPrediction`]).
 //! * [`FrictionGrasp::parallel_squeeze`]: the closed form of two parallel pads,
 //!   `f_n,min = max_k ‖t_k‖/μ − σ_k·n_k` (`parallel`), with its set point.
+//! * [`FrictionGrasp::cone_set_point`]: the set point of general pads, a second-order-cone
+//!   program (`socp`), keeping the margin of [`SetPointSpec`].
 
 mod cone_check;
 mod contact;
@@ -29,6 +31,7 @@ mod error;
 mod parallel;
 mod predictor;
 mod ray;
+mod socp;
 mod spec;
 
 pub use cone_check::{ConeCheck, PadCone};
@@ -37,4 +40,5 @@ pub use error::FrictionGraspError;
 pub use parallel::ParallelSqueeze;
 pub use predictor::FrictionPrediction;
 pub use ray::SqueezeRange;
+pub use socp::{ConeSetPoint, SOLVER_TOLERANCE};
 pub use spec::SetPointSpec;
