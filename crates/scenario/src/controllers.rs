@@ -178,6 +178,11 @@ pub struct ControllerSpec {
     /// Internal-force loop (4.26)/(5.46) (joint, operational).
     #[serde(default)]
     pub force_loop: Option<bool>,
+    /// The internal-force loop's set point `h_int,d` of a contact grasp (joint, operational
+    /// with the loop on the whole arms): from the friction cones ([`SetPoint`]); none, the
+    /// loop drives the internal wrench to zero, when omitted.
+    #[serde(default)]
+    pub set_point: Option<SetPoint>,
     /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`: 3.5, the thesis',
     /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
     #[serde(default)]
@@ -264,6 +269,29 @@ pub struct ControllerSpec {
     pub delay: usize,
 }
 
+/// An internal-force set point from the friction cones of a contact grasp (issue 29,
+/// [`control::friction_grasp`]): `{ kind = "friction_cones", margin = 0.2 }` keeps each pad's
+/// friction use at `1 − margin` under the object's weight (`load = "static"`, the default) or
+/// under its weight and the task's largest acceleration (`load = "motion"`).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SetPoint {
+    FrictionCones {
+        margin: f64,
+        #[serde(default)]
+        load: SetPointLoad,
+    },
+}
+
+/// The load a friction-cone set point is sized for.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SetPointLoad {
+    #[default]
+    Static,
+    Motion,
+}
+
 /// How a tracking law's feedback becomes torques ([`control::Feedback`]).
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -295,10 +323,19 @@ const INERTIA_GAINS: &[&str] = &["bandwidth", "damping_ratio"];
 /// The fields of `[controller]` a kind takes beyond [`SHARED`].
 pub fn fields(kind: ControllerKind) -> &'static [&'static str] {
     match kind {
-        ControllerKind::Joint => &["alpha", "force_loop", "k_f", "k_f_torsion", "kp", "kd"],
+        ControllerKind::Joint => &[
+            "alpha",
+            "force_loop",
+            "set_point",
+            "k_f",
+            "k_f_torsion",
+            "kp",
+            "kd",
+        ],
         ControllerKind::Operational => &[
             "alpha",
             "force_loop",
+            "set_point",
             "k_f",
             "k_f_torsion",
             "kp_absolute",

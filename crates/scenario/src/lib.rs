@@ -4,6 +4,7 @@
 pub mod closed_loop;
 pub mod controllers;
 pub mod experiment;
+pub mod grasp;
 pub mod kinematic;
 pub mod outcome;
 pub mod planar;

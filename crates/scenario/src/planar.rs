@@ -26,7 +26,7 @@ use crate::variant::{RunKind, Variant};
 pub fn plant_config(spec: &RunSpec, cell: &Cell) -> Result<PlantConfig, InputError> {
     let start = &cell.start_config;
     let arms = crate::spec::start_arms(cell, start, false)?;
-    Ok(spec.plant_config(arms, spec.object.model()))
+    Ok(spec.plant_config(arms, spec.object.model(&start.ee)))
 }
 
 /// The regulator of a planar run (its scheme from the resolved controller) and the true model
@@ -340,7 +340,9 @@ pub(crate) fn planar_object(variant: &Variant, plane: &PlanarFrame) -> Option<Pl
         deformable => {
             // The plants' object at its rest poses, reduced to the plane (massless, as there).
             let start = &cell.start_config;
-            let object = deformable.model().held_object(&start.ee[0], &start.ee[1])?;
+            let object = deformable
+                .model(&start.ee)
+                .held_object(&start.ee[0], &start.ee[1])?;
             PlanarObject::Compliant {
                 mass: 0.0,
                 stiffness: object.planar_stiffness(plane),

@@ -32,6 +32,8 @@ use cooperative::n_arms::SpringNetwork;
 use cooperative::planar::{PlanarCooperative, PlanarFrame};
 use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
+use sim::contact::ContactEquivalent;
+use sim::object::HeldObject;
 use sim::{ObjectModel, PlantConfig};
 
 use crate::InputError;
@@ -261,6 +263,9 @@ pub struct SpatialSetup<const N: usize = 6, const K: usize = 2> {
     /// three arms or more.
     pub plane: Option<PlanarFrame>,
     pub start: Option<PlanarCooperative>,
+    /// A contact grasp: the predictor's model of it, linearised at the start
+    /// ([`sim::contact::ContactObject::equivalent`]).
+    pub contact: Option<ContactEquivalent>,
 }
 
 /// The planar set-up the whole-arm scenarios of two arms still need (the internal wrench's
@@ -319,9 +324,21 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
             .estimates()
             .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
         let law = spatial_law(resolved).map_err(|(f, e)| bad(f, e.to_string()))?;
-        let object_mass = match spec.object {
-            ObjectSpec::Rigid { mass, .. } => mass,
+        let contact = (spec.object)
+            .contact_object(&cell.start_config.ee)
+            .map_err(|(f, e)| bad(&f, e))?;
+        let object_mass = match (&spec.object, &contact) {
+            (ObjectSpec::Rigid { mass, .. }, _) => *mass,
+            (_, Some(object)) => object.mass_properties().mass,
             _ => 0.0,
+        };
+        let contact = match (&contact, &cell.start_config.ee[..]) {
+            (Some(object), [x1, x2]) => Some(
+                object
+                    .equivalent(x1, x2, &truth.gravity)
+                    .map_err(|e| bad("object", e.to_string()))?,
+            ),
+            _ => None,
         };
         let model = truth.with_scaled_dynamics(&estimates.arm_mass);
         let reg = SpatialRegulator::new(
@@ -333,13 +350,17 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         .map_err(|e| bad("controller", e.to_string()))?;
         let task = spatial_task(spec, &reg);
         Ok(Self {
-            config: spec.plant_config(whole_arm_plants(cell, &q0), spec.object.model()),
+            config: spec.plant_config(
+                whole_arm_plants(cell, &q0),
+                spec.object.model(&cell.start_config.ee),
+            ),
             law: SpatialTasked::new(reg, task),
             truth,
             q0,
             object_mass,
             plane: planar.map(|p| p.plane),
             start: planar.map(|p| p.start),
+            contact,
         })
     }
 
@@ -357,7 +378,11 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         };
         let guess = *reg.joint_references();
         let ss = if K == 2 {
-            let held = (self.config.object).held_object(&kin.pose[0], &kin.pose[1]);
+            let (x1, x2) = (&kin.pose[0], &kin.pose[1]);
+            let held = match &self.contact {
+                Some(c) => Some(Box::new(c.clone()) as Box<dyn HeldObject>),
+                None => self.config.object.held_object(x1, x2),
+            };
             let object = match &held {
                 Some(h) => SpatialObject::Held(h.as_ref()),
                 None => rigid,

@@ -9,6 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
+use nalgebra::{Isometry3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::InputError;
@@ -183,7 +184,7 @@ fn yes() -> bool {
     true
 }
 
-/// The object: `kind = "none" | "rigid" | "compliant" | "beam"`.
+/// The object: `kind = "none" | "rigid" | "compliant" | "beam" | "contact"`.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectSpec {
@@ -222,7 +223,98 @@ pub enum ObjectSpec {
         #[serde(default)]
         condensed: bool,
     },
+    /// A free object held between two flat pads by friction ([`sim::contact`]): a box or a
+    /// cylinder whose length along the grasp axis fills the gap between the pads' faces at the
+    /// start (each pad in front of its end effector along the end effector's `z` axis, which
+    /// must point at the other end effector), optionally resting on a table at the start.
+    Contact {
+        /// Across the grasp axis, m (the object frame: end effector 1's axes at the start).
+        shape: ContactShapeSpec,
+        /// kg; or `density`, kg/m³ (one of the two).
+        #[serde(default)]
+        mass: Option<f64>,
+        #[serde(default)]
+        density: Option<f64>,
+        /// Coulomb friction μ between the pads and the object.
+        friction: f64,
+        #[serde(default)]
+        pad: PadSpec,
+        /// A horizontal table under the object at the start, its top touching the object.
+        #[serde(default)]
+        table: Option<TableSpec>,
+        /// The reference plant's contact law (per contact point), defaults of
+        /// [`sim::contact::ContactLaw`].
+        #[serde(default)]
+        law: ContactLawSpec,
+    },
 }
+
+/// The cross-section of a contact object: `{ kind = "box", width, height }` (along end
+/// effector 1's `x`, `y`) or `{ kind = "cylinder", diameter }` (its axis the grasp axis), m.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ContactShapeSpec {
+    Box { width: f64, height: f64 },
+    Cylinder { diameter: f64 },
+}
+
+/// Each end effector's pad: `width` × `height` across (its `x`, `y`), `thickness` along its `z`,
+/// m; its back face at the end-effector origin.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PadSpec {
+    pub width: f64,
+    pub height: f64,
+    pub thickness: f64,
+}
+
+impl Default for PadSpec {
+    fn default() -> Self {
+        Self {
+            width: 0.06,
+            height: 0.06,
+            thickness: 0.01,
+        }
+    }
+}
+
+/// The table a contact object rests on at the start: its friction against the object.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    pub friction: f64,
+}
+
+/// The reference plant's contact law, each field defaulting to [`sim::contact::ContactLaw`]'s.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactLawSpec {
+    pub normal_stiffness: Option<f64>,
+    pub normal_damping: Option<f64>,
+    pub tangential_stiffness: Option<f64>,
+    pub tangential_damping: Option<f64>,
+    pub substeps: Option<usize>,
+}
+
+impl ContactLawSpec {
+    pub fn law(&self) -> sim::contact::ContactLaw {
+        let d = sim::contact::ContactLaw::default();
+        sim::contact::ContactLaw {
+            substeps: self.substeps.unwrap_or(d.substeps),
+            normal_stiffness: self.normal_stiffness.unwrap_or(d.normal_stiffness),
+            normal_damping: self.normal_damping.unwrap_or(d.normal_damping),
+            tangential_stiffness: self.tangential_stiffness.unwrap_or(d.tangential_stiffness),
+            tangential_damping: self.tangential_damping.unwrap_or(d.tangential_damping),
+        }
+    }
+}
+
+/// The table's half extents, m: wide and thin under any object of the cell.
+const TABLE_HALF_EXTENTS: [f64; 3] = [0.3, 0.3, 0.01];
+
+/// The most one end effector's `z` axis may turn away from the other end effector for a
+/// contact grasp, rad.
+const FACING_TOLERANCE: f64 = 0.05;
 
 /// The most segments a beam may have (N = 30, the default, is within 6e-4 of N = 120 on the
 /// thesis' object's condensed stiffness).
@@ -324,6 +416,7 @@ pub enum ObjectKind {
     Rigid,
     Compliant,
     Beam,
+    Contact,
 }
 
 impl std::fmt::Display for ObjectKind {
@@ -333,6 +426,7 @@ impl std::fmt::Display for ObjectKind {
             ObjectKind::Rigid => "rigid",
             ObjectKind::Compliant => "compliant",
             ObjectKind::Beam => "beam",
+            ObjectKind::Contact => "contact",
         })
     }
 }
@@ -344,7 +438,125 @@ impl ObjectSpec {
             ObjectSpec::Rigid { .. } => ObjectKind::Rigid,
             ObjectSpec::Compliant { .. } => ObjectKind::Compliant,
             ObjectSpec::Beam { .. } => ObjectKind::Beam,
+            ObjectSpec::Contact { .. } => ObjectKind::Contact,
         }
+    }
+
+    /// A contact object between the end effectors at `ee` (the cell's start): refused when the
+    /// cell does not have two end effectors facing each other along their `z` axes with room
+    /// for the pads, naming the field.
+    pub fn contact_object(
+        &self,
+        ee: &[Isometry3<f64>],
+    ) -> Result<Option<sim::contact::ContactObject>, (String, String)> {
+        use sim::contact::{ContactObject, ObjectShape, Pad, PadMount};
+        let ObjectSpec::Contact {
+            shape,
+            mass,
+            density,
+            friction,
+            pad,
+            table,
+            law,
+        } = self
+        else {
+            return Ok(None);
+        };
+        let [x1, x2] = ee else {
+            return Err((
+                "object.kind".into(),
+                format!(
+                    "a contact grasp is held by two arms; the cell has {}",
+                    ee.len()
+                ),
+            ));
+        };
+        let axis = x2.translation.vector - x1.translation.vector;
+        for (k, (x, toward)) in [(x1, axis), (x2, -axis)].into_iter().enumerate() {
+            let z = x.rotation * Vector3::z();
+            let angle = z.angle(&toward);
+            if angle.is_nan() || angle > FACING_TOLERANCE {
+                return Err((
+                    "object.kind".into(),
+                    format!(
+                        "a contact grasp needs each end effector's z axis to point at the other;                          end effector {}'s is {:.3} rad off",
+                        k + 1,
+                        angle
+                    ),
+                ));
+            }
+        }
+        let gap = axis.norm() - 2.0 * pad.thickness;
+        if gap.is_nan() || gap <= 0.0 {
+            return Err((
+                "object.pad.thickness".into(),
+                format!(
+                    "two pads of {} m leave no room between end effectors {:.4} m apart",
+                    pad.thickness,
+                    axis.norm()
+                ),
+            ));
+        }
+        let shape = match *shape {
+            ContactShapeSpec::Box { width, height } => ObjectShape::Box {
+                half_extents: Vector3::new(width, height, gap) * 0.5,
+            },
+            ContactShapeSpec::Cylinder { diameter } => ObjectShape::Cylinder {
+                radius: 0.5 * diameter,
+                half_height: 0.5 * gap,
+            },
+        };
+        let volume = match shape {
+            ObjectShape::Box { half_extents: h } => 8.0 * h.x * h.y * h.z,
+            ObjectShape::Cylinder {
+                radius,
+                half_height,
+            } => std::f64::consts::PI * radius * radius * 2.0 * half_height,
+        };
+        let density = match (mass, density) {
+            (Some(m), None) => m / volume,
+            (None, Some(d)) => *d,
+            _ => {
+                return Err((
+                    "object.mass".into(),
+                    "give the contact object's mass or its density, one of the two".into(),
+                ));
+            }
+        };
+        let centre = (x1.translation.vector + x2.translation.vector) * 0.5;
+        let pose = Isometry3::from_parts(Translation3::from(centre), x1.rotation);
+        let half = Vector3::new(pad.width, pad.height, pad.thickness) * 0.5;
+        let mut pads: Vec<Pad> = (0..2)
+            .map(|k| Pad {
+                mount: PadMount::Arm(k),
+                pose: Isometry3::translation(0.0, 0.0, half.z),
+                half_extents: half,
+                friction: *friction,
+            })
+            .collect();
+        let mut object = ContactObject {
+            shape,
+            density,
+            pose,
+            pads: Vec::new(),
+            law: law.law(),
+        };
+        if let Some(table) = table {
+            // Under the object's lowest point: its top face touching it.
+            let low = object.lowest_point();
+            let t = Vector3::from(TABLE_HALF_EXTENTS);
+            pads.push(Pad {
+                mount: PadMount::World,
+                pose: Isometry3::translation(centre.x, centre.y, low - t.z),
+                half_extents: t,
+                friction: table.friction,
+            });
+        }
+        object.pads = pads;
+        object
+            .check(2)
+            .map_err(|e| ("object".to_string(), e.to_string()))?;
+        Ok(Some(object))
     }
 
     /// A beam's design (pieces, segments, damping); `None` for the other objects.
@@ -368,9 +580,11 @@ impl ObjectSpec {
         })
     }
 
-    /// The object as the plants and the predictor model it: a rigid closure, or the compliant
-    /// object (a [`sim::object::Spring`] with these diagonal gains in the rest absolute frame).
-    pub fn model(&self) -> sim::ObjectModel {
+    /// The object as the plants and the predictor model it: a rigid closure, the compliant
+    /// object (a [`sim::object::Spring`] with these diagonal gains in the rest absolute frame),
+    /// or a contact grasp between the end effectors at `ee` (the cell's start;
+    /// [`Self::contact_object`] has checked it, else there is no object).
+    pub fn model(&self, ee: &[Isometry3<f64>]) -> sim::ObjectModel {
         let diag6 = |v: &[f64; 6]| {
             nalgebra::Matrix6::from_diagonal(&nalgebra::Vector6::from_column_slice(v))
         };
@@ -391,6 +605,10 @@ impl ObjectSpec {
                 design: self.beam_design().expect("a beam"),
                 theta: *theta,
                 condensed: *condensed,
+            },
+            ObjectSpec::Contact { .. } => match self.contact_object(ee) {
+                Ok(Some(object)) => sim::ObjectModel::Contact(Box::new(object)),
+                _ => sim::ObjectModel::None,
             },
         }
     }
@@ -438,6 +656,33 @@ impl ObjectSpec {
                 "damping_ratio": damping_ratio,
                 "theta": theta,
             }),
+            ObjectSpec::Contact {
+                shape,
+                mass,
+                density,
+                friction,
+                pad,
+                table,
+                law,
+            } => {
+                let law = law.law();
+                serde_json::json!({
+                    "kind": "contact",
+                    "shape": shape,
+                    "mass": mass,
+                    "density": density,
+                    "friction": friction,
+                    "pad": pad,
+                    "table": table,
+                    "law": {
+                        "normal_stiffness": law.normal_stiffness,
+                        "normal_damping": law.normal_damping,
+                        "tangential_stiffness": law.tangential_stiffness,
+                        "tangential_damping": law.tangential_damping,
+                        "substeps": law.substeps,
+                    },
+                })
+            }
         }
     }
 }
@@ -1080,6 +1325,61 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
     }
     match &run.object {
         ObjectSpec::None => {}
+        ObjectSpec::Contact {
+            shape,
+            mass,
+            density,
+            friction,
+            pad,
+            table,
+            law,
+        } => {
+            if run.arms != ArmsSpec::Whole {
+                return Err((
+                    "object.kind".into(),
+                    "a contact grasp runs on the whole arms (`arms = \"whole\"`)".into(),
+                ));
+            }
+            match *shape {
+                ContactShapeSpec::Box { width, height } => {
+                    positive("object.shape.width", width)?;
+                    positive("object.shape.height", height)?;
+                }
+                ContactShapeSpec::Cylinder { diameter } => {
+                    positive("object.shape.diameter", diameter)?
+                }
+            }
+            match (mass, density) {
+                (Some(m), None) => positive("object.mass", *m)?,
+                (None, Some(d)) => positive("object.density", *d)?,
+                _ => {
+                    return Err((
+                        "object.mass".into(),
+                        "give the contact object's mass or its density, one of the two".into(),
+                    ));
+                }
+            }
+            non_negative("object.friction", *friction)?;
+            positive("object.pad.width", pad.width)?;
+            positive("object.pad.height", pad.height)?;
+            positive("object.pad.thickness", pad.thickness)?;
+            if let Some(t) = table {
+                non_negative("object.table.friction", t.friction)?;
+            }
+            for (field, v) in [
+                ("object.law.normal_stiffness", law.normal_stiffness),
+                ("object.law.normal_damping", law.normal_damping),
+                ("object.law.tangential_stiffness", law.tangential_stiffness),
+                ("object.law.tangential_damping", law.tangential_damping),
+            ] {
+                if let Some(v) = v {
+                    non_negative(field, v)?;
+                }
+            }
+            if law.substeps == Some(0) {
+                return Err(("object.law.substeps".into(), "must be ≥ 1".into()));
+            }
+        }
         ObjectSpec::Rigid { mass, inertia } => {
             non_negative("object.mass", *mass)?;
             if inertia.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
@@ -1280,18 +1580,43 @@ fn validate_whole_arms(run: &RunSpec) -> Result<(), (String, String)> {
     }
     if !matches!(
         run.object,
-        ObjectSpec::Compliant { .. } | ObjectSpec::Rigid { .. }
+        ObjectSpec::Compliant { .. } | ObjectSpec::Rigid { .. } | ObjectSpec::Contact { .. }
     ) {
         return Err((
             "object.kind".into(),
             format!(
-                "the spatial runs hold a compliant or a rigid object (their predictor's), not `{}`",
+                "the spatial runs hold a compliant, a rigid or a contact object (their predictor's), not `{}`",
                 run.object.kind()
             ),
         ));
     }
     if let Some(k) = run.controller.k_f_torsion {
         non_negative("controller.k_f_torsion", k)?;
+    }
+    if let Some(crate::controllers::SetPoint::FrictionCones { margin, .. }) =
+        run.controller.set_point
+    {
+        if !matches!(run.object, ObjectSpec::Contact { .. }) {
+            return Err((
+                "controller.set_point".into(),
+                format!(
+                    "a friction-cone set point is a contact grasp's; the object is `{}`",
+                    run.object.kind()
+                ),
+            ));
+        }
+        if run.controller.force_loop != Some(true) {
+            return Err((
+                "controller.set_point".into(),
+                "the set point is the internal-force loop's: set `force_loop = true`".into(),
+            ));
+        }
+        if !(0.0..1.0).contains(&margin) {
+            return Err((
+                "controller.set_point.margin".into(),
+                format!("must be in [0, 1) (the fraction of μ kept in reserve), got {margin}"),
+            ));
+        }
     }
     if run.controller.distribution.is_some() {
         for (field, given) in [

@@ -170,8 +170,7 @@ impl ObjectModel {
 pub struct Timing {
     /// Physics step, s.
     pub dt: f64,
-    /// Solver substeps per physics step (Rapier); the reference integrator uses it only for a
-    /// contact grasp's object ([`crate::contact`]), which it substeps.
+    /// Solver substeps per physics step (Rapier); the reference integrator ignores it.
     pub substeps: usize,
 }
 

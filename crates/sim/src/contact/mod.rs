@@ -19,7 +19,8 @@
 //! wrenches of [`crate::Truth::wrench`], which sums the pads of each arm with the moment moved
 //! to that end-effector origin). A contact normal points from the pad into the object.
 
-use nalgebra::{Isometry3, Matrix3, Vector3, Vector6};
+use cooperative::held_object::{HeldObject, Spring};
+use nalgebra::{Isometry3, Matrix3, Matrix6, Vector3, Vector6};
 use parry3d_f64::shape::{Cuboid, Cylinder, SharedShape};
 
 use crate::convert::{na_rot, na_vec, vec};
@@ -95,9 +96,12 @@ pub struct Pad {
 
 /// The reference plant's compliant contact, per manifold point (a face-on-face contact of two
 /// cuboids has four): normal spring–damper on the penetration, tangential spring–damper at the
-/// stick point saturated on the Coulomb cone.
+/// stick point saturated on the Coulomb cone; and the substeps the reference plant takes the
+/// object in, per physics step (its stiffness sets them: `ω dt / substeps` well below 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactLaw {
+    /// Object substeps per physics step (reference plant), ≥ 1.
+    pub substeps: usize,
     /// N/m per contact point.
     pub normal_stiffness: f64,
     /// N·s/m per contact point.
@@ -114,6 +118,7 @@ impl Default for ContactLaw {
     /// each (`ω dt = √(8 k / m) dt ≈ 0.6` tangentially, damped near ζ = 0.5).
     fn default() -> Self {
         Self {
+            substeps: 4,
             normal_stiffness: 1e5,
             normal_damping: 150.0,
             tangential_stiffness: 5e4,
@@ -151,8 +156,12 @@ pub enum ContactError {
     Friction { pad: usize, value: f64 },
     #[error("contact object: pad {pad} is on arm {arm} but the cell has {arms} arms")]
     PadArm { pad: usize, arm: usize, arms: usize },
-    #[error("contact object: {field} = {value} must be finite and ≥ 0")]
+    #[error("contact object: {field} = {value} must be finite and ≥ 0 (substeps ≥ 1)")]
     Negative { field: &'static str, value: f64 },
+    #[error(
+        "contact object: the predictor's linearised grasp takes two arms with one pad each, got pads on arms {arms:?}"
+    )]
+    NotTwoPads { arms: Vec<usize> },
     #[error("contact object: no pads")]
     NoPads,
 }
@@ -191,6 +200,12 @@ impl ContactObject {
             }
         }
         let l = &self.law;
+        if l.substeps == 0 {
+            return Err(ContactError::Negative {
+                field: "law.substeps",
+                value: 0.0,
+            });
+        }
         for (field, value) in [
             ("law.normal_stiffness", l.normal_stiffness),
             ("law.normal_damping", l.normal_damping),
@@ -218,6 +233,24 @@ impl ContactObject {
         }
     }
 
+    /// The height of the object's lowest point at its start pose, m (W's `z`).
+    pub fn lowest_point(&self) -> f64 {
+        let (c, r) = (self.pose.translation.vector, self.pose.rotation);
+        match self.shape {
+            ObjectShape::Box { half_extents: h } => {
+                let down = r.inverse() * Vector3::z();
+                c.z - h.x * down.x.abs() - h.y * down.y.abs() - h.z * down.z.abs()
+            }
+            ObjectShape::Cylinder {
+                radius,
+                half_height,
+            } => {
+                let a_z = (r * Vector3::z()).z;
+                c.z - half_height * a_z.abs() - radius * (1.0 - a_z * a_z).max(0.0).sqrt()
+            }
+        }
+    }
+
     /// A pad's pose in W, given the end-effector poses `ee` (the cell's arm order).
     pub fn pad_pose(&self, pad: usize, ee: &[Isometry3<f64>]) -> Isometry3<f64> {
         let p = &self.pads[pad];
@@ -225,6 +258,116 @@ impl ContactObject {
             PadMount::Arm(k) => ee[k] * p.pose,
             PadMount::World => p.pose,
         }
+    }
+}
+
+impl ContactObject {
+    /// The grasp as the predictor sees it (two arms, one pad on each, the end effectors at
+    /// `x1`, `x2` where the pads just touch the object): the pads' contacts linearised about
+    /// that rest, in series through the rigid object, as one 6-DOF spring between the end
+    /// effectors ([`ContactEquivalent`]), carrying the object's weight.
+    ///
+    /// Each pad's face lies within the object's and touches it at its four corners (the points
+    /// of parry's face–face manifold), so pad `k` is, at its face centre `c_k` and in its axes
+    /// (`x`, `y` across, `z` its normal), the stiffness `diag(4k_t, 4k_t, 4k_n, 4k_n b², 4k_n a²,
+    /// 4k_t (a² + b²))` for half sides `a`, `b`: exact for the reference plant's law while every
+    /// point is compressed and stuck. In series, the compliance at end effector 2's origin is
+    /// `Σ_k T(p_2 − c_k)ᵀ C_k T(p_2 − c_k)`, `T(r)` moving a wrench's moment from `p_2` to `c_k`.
+    pub fn equivalent(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+        gravity: &Vector3<f64>,
+    ) -> Result<ContactEquivalent, ContactError> {
+        let on_arms: Vec<(usize, &Pad)> = (self.pads.iter())
+            .filter_map(|p| match p.mount {
+                PadMount::Arm(k) => Some((k, p)),
+                PadMount::World => None,
+            })
+            .collect();
+        let arms: Vec<usize> = on_arms.iter().map(|(k, _)| *k).collect();
+        if arms != [0, 1] {
+            return Err(ContactError::NotTwoPads { arms });
+        }
+        let l = &self.law;
+        let p2 = x2.translation.vector;
+        let mut compliance = Matrix6::zeros();
+        for ((_, pad), x) in on_arms.iter().zip([x1, x2]) {
+            let (a, b) = (pad.half_extents.x, pad.half_extents.y);
+            let (kn, kt) = (4.0 * l.normal_stiffness, 4.0 * l.tangential_stiffness);
+            let local = Vector6::new(kt, kt, kn, kn * b * b, kn * a * a, kt * (a * a + b * b));
+            let frame = x * pad.pose;
+            let face = frame * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z);
+            let r = frame.rotation.to_rotation_matrix();
+            let mut rot6 = Matrix6::zeros();
+            rot6.fixed_view_mut::<3, 3>(0, 0).copy_from(r.matrix());
+            rot6.fixed_view_mut::<3, 3>(3, 3).copy_from(r.matrix());
+            let c_local = Matrix6::from_diagonal(&local.map(|k| 1.0 / k));
+            let c_w = rot6 * c_local * rot6.transpose();
+            let mut t = Matrix6::identity();
+            t.fixed_view_mut::<3, 3>(3, 0)
+                .copy_from(&(p2 - face.coords).cross_matrix());
+            compliance += t.transpose() * c_w * t;
+        }
+        let stiffness_w = compliance
+            .try_inverse()
+            .expect("a sum of positive-definite compliances");
+        let absolute = cooperative::absolute_pose::absolute_pose(x1, x2).rotation;
+        let ra = absolute.to_rotation_matrix();
+        let mut rot6 = Matrix6::zeros();
+        rot6.fixed_view_mut::<3, 3>(0, 0).copy_from(ra.matrix());
+        rot6.fixed_view_mut::<3, 3>(3, 3).copy_from(ra.matrix());
+        let stiffness = rot6.transpose() * stiffness_w * rot6;
+        Ok(ContactEquivalent {
+            spring: Spring::new(stiffness, Matrix6::zeros(), x1, x2),
+            weight: gravity * self.mass_properties().mass,
+        })
+    }
+}
+
+/// The predictor's model of a two-arm contact grasp ([`ContactObject::equivalent`]): the
+/// linearised pads as a massless [`Spring`], plus the object's weight shared by the end
+/// effectors as `W†` shares it (each lifts half at the object centre, the midpoint of the end
+/// effectors: `h_k += [−m g / 2; (C − p_k) × (−m g / 2)]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactEquivalent {
+    pub spring: Spring,
+    /// `m g`, W.
+    pub weight: Vector3<f64>,
+}
+
+impl HeldObject for ContactEquivalent {
+    fn wrenches(
+        &self,
+        x1: &Isometry3<f64>,
+        x2: &Isometry3<f64>,
+        v1: &Vector6<f64>,
+        v2: &Vector6<f64>,
+    ) -> [Vector6<f64>; 2] {
+        let mut h = self.spring.wrenches(x1, x2, v1, v2);
+        let c = (x1.translation.vector + x2.translation.vector) * 0.5;
+        let f = -self.weight * 0.5;
+        for (h, x) in h.iter_mut().zip([x1, x2]) {
+            let m = (c - x.translation.vector).cross(&f);
+            *h += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+        }
+        h
+    }
+
+    fn energy(&self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> f64 {
+        self.spring.energy(x1, x2)
+    }
+
+    fn deflection(&self, x1: &Isometry3<f64>, x2: &Isometry3<f64>) -> Vector6<f64> {
+        self.spring.deflection(x1, x2)
+    }
+
+    fn stiffness(&self) -> Matrix6<f64> {
+        self.spring.stiffness
+    }
+
+    fn planar_stiffness(&self, plane: &cooperative::planar::PlanarFrame) -> Matrix3<f64> {
+        self.spring.planar_stiffness(plane)
     }
 }
 

@@ -14,7 +14,7 @@
 //! `z`: the object does not creep (a velocity-regularised law would). The stick state `z` rides
 //! in parry's tracked contact data (pad frame), matched from step to step by feature ids.
 //!
-//! Integration, multirate: within each physics step of `dt` the object takes `timing.substeps`
+//! Integration, multirate: within each physics step of `dt` the object takes `law.substeps`
 //! substeps of its own (semi-implicit Euler, rotation by the exponential map) against pads that
 //! move with the end effectors' twists of the step's start; the arms then take the step
 //! (`M q̈ = τ − b − Jᵀ h`) under the pads' wrench `h` averaged over the substeps. The object is
@@ -136,10 +136,9 @@ impl ContactGrasp {
         ee_twist: &[Vector6<f64>],
         gravity: &Vector3<f64>,
         dt: f64,
-        substeps: usize,
         h: &mut [Vector6<f64>],
     ) {
-        let n = substeps.max(1);
+        let n = self.object.law.substeps.max(1);
         let sub = dt / n as f64;
         let mut ee_now = std::mem::take(&mut self.ee);
         let mut h_sub = std::mem::take(&mut self.h);

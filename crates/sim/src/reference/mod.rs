@@ -217,8 +217,7 @@ impl ReferencePlant {
                     *v = arm.twist();
                 }
                 let h = &mut self.core.truth.wrench;
-                let config = &self.core.config;
-                grasp.step(x, v, &config.gravity, dt, config.timing.substeps, h);
+                grasp.step(x, v, &self.core.config.gravity, dt, h);
                 for (arm, h) in self.arms.iter_mut().zip(h.iter()) {
                     let qdd = free_acceleration(arm, h);
                     arm.integrate(&qdd, dt);

@@ -1,0 +1,243 @@
+//! Contact grasps in a run (issue 29): the friction grasp the pads make at the cell's start
+//! ([`control::friction_grasp::FrictionGrasp`]), the internal-force set point from its cones, the
+//! predicted hold or slip at the predictor's equilibrium, and what the plant's pads did — the
+//! object held, slipped or dropped, with the time. A dropped object is a result, not an error.
+
+use control::friction_grasp::{
+    FrictionGrasp, FrictionGraspError, FrictionPrediction, PadContact, SetPointSpec,
+};
+use control::grasp::Arms;
+use nalgebra::{Isometry3, Unit, Vector3, Vector6};
+use serde::Serialize;
+use sim::Truth;
+use sim::contact::{ContactObject, PadMount};
+
+use crate::controllers::{SetPoint, SetPointLoad};
+
+/// Slip beyond this (m, on any pad, since the start) is a slip: the elastic stick of the
+/// reference plant's law and the object's settling on the pads stay far below it (≈ 0.3 mm in
+/// lift-box's held variants).
+pub const SLIP_LIMIT: f64 = 1e-3;
+
+/// The pads on arms 1 and 2 as a friction grasp at the end-effector poses `ee`: each pad's
+/// face centre, its normal (the pad's `z`, into the object) and μ; `C` the midpoint of the end
+/// effectors (the regulators' object centre).
+pub fn friction_grasp(
+    object: &ContactObject,
+    ee: &[Isometry3<f64>; 2],
+) -> Result<FrictionGrasp<2>, FrictionGraspError> {
+    let pads = (object.pads.iter())
+        .filter_map(|pad| match pad.mount {
+            PadMount::Arm(k) => {
+                let frame = ee[k] * pad.pose;
+                let centre = frame * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z);
+                Some(PadContact {
+                    arm: k,
+                    centre: centre.coords,
+                    normal: Unit::new_normalize(frame.rotation * Vector3::z()),
+                    mu: pad.friction,
+                })
+            }
+            PadMount::World => None,
+        })
+        .collect();
+    let origins = ee.map(|x| x.translation.vector);
+    FrictionGrasp::new(origins, (origins[0] + origins[1]) * 0.5, pads)
+}
+
+/// What the arms supply in sum to an object of `mass` at `C` accelerating at `a` (2.52):
+/// `[m (a − g); 0]` (no rotation).
+pub fn load(mass: f64, gravity: &Vector3<f64>, a: &Vector3<f64>) -> Vector6<f64> {
+    let f = (a - gravity) * mass;
+    Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)
+}
+
+/// The set point `h_int,d` of `set_point` as each arm's excess: the closed form of two
+/// parallel pads under the object's weight, and with `load = "motion"` the task's largest
+/// acceleration `peak` (W) on top, in its worst direction for the cones (up or down along it).
+pub fn set_point(
+    grasp: &FrictionGrasp<2>,
+    mass: f64,
+    gravity: &Vector3<f64>,
+    set_point: &SetPoint,
+    peak: &Vector3<f64>,
+) -> Result<Arms<6, 2>, FrictionGraspError> {
+    let SetPoint::FrictionCones { margin, load: kind } = *set_point;
+    let spec = SetPointSpec::margin(margin);
+    let loads: Vec<Vector3<f64>> = match kind {
+        SetPointLoad::Static => vec![Vector3::zeros()],
+        SetPointLoad::Motion => vec![*peak, -peak],
+    };
+    let mut best: Option<control::friction_grasp::ParallelSqueeze<2>> = None;
+    for a in &loads {
+        let s = grasp.parallel_squeeze(&load(mass, gravity, a), &spec)?;
+        if best
+            .as_ref()
+            .is_none_or(|b| s.normal_force > b.normal_force)
+        {
+            best = Some(s);
+        }
+    }
+    Ok(best.expect("one load at least").excess)
+}
+
+/// Hold, slip or drop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GraspOutcome {
+    Held,
+    Slipped,
+    Dropped,
+}
+
+/// One pad's figures: means over the steady-state window, slip since the start.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PadFigures {
+    /// N.
+    pub normal_force: f64,
+    /// N.
+    pub tangential_force: f64,
+    /// `‖f_t‖ / (μ f_n)`.
+    pub friction_use: f64,
+    /// m.
+    pub slip: f64,
+}
+
+/// The predictor's side: the regulator's steady wrenches against the cones.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PredictedGrasp {
+    /// `held` or `slipped`.
+    pub outcome: GraspOutcome,
+    pub pads: Vec<PadFigures>,
+    /// `μ f_n − ‖f_t‖` of the pad nearest to slipping, N (negative: it slips).
+    pub margin: f64,
+    /// The least normal force each pad needs to hold the predicted load (2 μ f_n = m g for a
+    /// static object between vertical pads), N.
+    pub min_normal_force: f64,
+}
+
+/// A contact grasp's figures in `summary.json` (`spatial.grasp`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GraspFigures {
+    pub outcome: GraspOutcome,
+    /// When the object slipped beyond [`SLIP_LIMIT`] or left the pads, s; `None` if held.
+    pub time: Option<f64>,
+    /// Largest slip over the pads, m.
+    pub slip: f64,
+    pub pads: Vec<PadFigures>,
+    pub predicted: PredictedGrasp,
+}
+
+impl PredictedGrasp {
+    /// The prediction at the regulator's steady excesses `excess` under `h_ext`.
+    pub fn of(
+        grasp: &FrictionGrasp<2>,
+        h_ext: &Vector6<f64>,
+        excess: &Arms<6, 2>,
+    ) -> Result<Self, FrictionGraspError> {
+        let FrictionPrediction { cones, .. } = grasp.predict(h_ext, excess);
+        let least = grasp.parallel_squeeze(h_ext, &SetPointSpec::margin(0.0))?;
+        Ok(Self {
+            outcome: if cones.holds {
+                GraspOutcome::Held
+            } else {
+                GraspOutcome::Slipped
+            },
+            margin: cones
+                .pads
+                .iter()
+                .map(|p| p.margin)
+                .fold(f64::INFINITY, f64::min),
+            pads: (cones.pads.iter())
+                .map(|p| PadFigures {
+                    normal_force: p.normal_force,
+                    tangential_force: p.tangential.norm(),
+                    friction_use: p.friction_use,
+                    slip: 0.0,
+                })
+                .collect(),
+            min_normal_force: least.min_normal_force,
+        })
+    }
+}
+
+/// Watches the plant's pads tick by tick.
+#[derive(Debug, Clone)]
+pub struct GraspMonitor {
+    /// The steady-state window's start, s.
+    window: f64,
+    /// Per arm pad: sums of normal force, tangential force, use over the window, and ticks.
+    sums: Vec<[f64; 3]>,
+    ticks: usize,
+    slip: Vec<f64>,
+    slipped_at: Option<f64>,
+    touched: bool,
+    left_at: Option<f64>,
+}
+
+impl GraspMonitor {
+    pub fn new(pads: usize, window_start: f64) -> Self {
+        Self {
+            window: window_start,
+            sums: vec![[0.0; 3]; pads],
+            ticks: 0,
+            slip: vec![0.0; pads],
+            slipped_at: None,
+            touched: false,
+            left_at: None,
+        }
+    }
+
+    pub fn observe(&mut self, time: f64, truth: &Truth, object: &ContactObject) {
+        let Some(c) = &truth.contact else { return };
+        let on_arms = || {
+            (object.pads.iter().zip(&c.pads))
+                .filter(|(p, _)| matches!(p.mount, PadMount::Arm(_)))
+                .map(|(_, r)| r)
+        };
+        let touching = on_arms().any(|r| r.in_contact);
+        if touching {
+            self.touched = true;
+            self.left_at = None;
+        } else if self.touched && self.left_at.is_none() {
+            self.left_at = Some(time);
+        }
+        for ((slip, r), sums) in self.slip.iter_mut().zip(on_arms()).zip(&mut self.sums) {
+            *slip = r.slip;
+            if time >= self.window - 1e-9 {
+                sums[0] += r.normal_force;
+                sums[1] += r.tangential_force;
+                sums[2] += r.friction_use;
+            }
+        }
+        if time >= self.window - 1e-9 {
+            self.ticks += 1;
+        }
+        if self.slipped_at.is_none() && self.slip.iter().any(|s| *s > SLIP_LIMIT) {
+            self.slipped_at = Some(time);
+        }
+    }
+
+    pub fn figures(&self, predicted: PredictedGrasp) -> GraspFigures {
+        let n = self.ticks.max(1) as f64;
+        let (outcome, time) = match (self.left_at, self.slipped_at) {
+            (Some(t), _) => (GraspOutcome::Dropped, Some(t)),
+            (None, Some(t)) => (GraspOutcome::Slipped, Some(t)),
+            (None, None) => (GraspOutcome::Held, None),
+        };
+        GraspFigures {
+            outcome,
+            time,
+            slip: self.slip.iter().copied().fold(0.0, f64::max),
+            pads: (self.sums.iter().zip(&self.slip))
+                .map(|(s, slip)| PadFigures {
+                    normal_force: s[0] / n,
+                    tangential_force: s[1] / n,
+                    friction_use: s[2] / n,
+                    slip: *slip,
+                })
+                .collect(),
+            predicted,
+        }
+    }
+}
