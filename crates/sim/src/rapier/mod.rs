@@ -36,6 +36,7 @@
 //! bit-identical runs.
 
 mod build;
+mod contact;
 mod setup;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
@@ -88,6 +89,8 @@ enum Object {
         body: Box<beam::dynamics::BeamBody>,
         wrench: [Vector6<f64>; 2],
     },
+    /// A contact grasp: the object's body, its collider and the pads' ([`contact`]).
+    Contact(Box<contact::ContactRig>),
     Rigid {
         /// `X_1⁻¹ X_k` at rest, k = 2 … N.
         rest: Vec<Isometry3<f64>>,
@@ -206,6 +209,25 @@ fn direct_wrenches<'a>(
     }
 }
 
+/// Joint positions and velocities of the arm `rig` from its multibody, into `q`, `qd`.
+fn read_joints(
+    rig: &ArmRig,
+    multibody_joints: &MultibodyJointSet,
+    q: &mut DVector<f64>,
+    qd: &mut DVector<f64>,
+) {
+    let mb = &multibody_joints[rig.multibody];
+    let v = mb.generalized_velocity();
+    for (i, &id) in rig.link_ids.iter().enumerate() {
+        let c = mb.link(id).expect("a link").joint().coords();
+        q[i] = match rig.kinds[i] {
+            JointKind::Revolute => c[3],
+            JointKind::Prismatic => c[0],
+        };
+        qd[i] = v[rig.dofs[i]];
+    }
+}
+
 /// The Rapier plant. Build it with [`RapierPlant::new`]; drive it through [`Plant`].
 pub struct RapierPlant {
     core: PlantCore,
@@ -262,9 +284,18 @@ impl RapierPlant {
             .zip(&config.arms)
             .map(|(k, a)| k.update(a.q0.as_slice()))
             .collect();
-        let object = setup::object(config, &arms, &x, &mut bodies, &mut impulse_joints)?;
+        let object = setup::object(
+            config,
+            &arms,
+            &x,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+            &mut impulse_joints,
+        )?;
         let rigid = matches!(config.object, ObjectModel::Rigid { .. });
-        let (rapier_steps, params) = setup::integration(t, rigid);
+        let contact = matches!(config.object, ObjectModel::Contact(_));
+        let (rapier_steps, params) = setup::integration(t, rigid, contact);
         let zeros = || {
             config
                 .arms
@@ -366,17 +397,7 @@ impl RapierPlant {
 
     /// Joint positions and velocities of arm `k` from the multibody, into `q`, `qd`.
     fn read_joints(&self, k: usize, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
-        let rig = &self.arms[k];
-        let mb = &self.multibody_joints[rig.multibody];
-        let v = mb.generalized_velocity();
-        for (i, &id) in rig.link_ids.iter().enumerate() {
-            let c = mb.link(id).expect("a link").joint().coords();
-            q[i] = match rig.kinds[i] {
-                JointKind::Revolute => c[3],
-                JointKind::Prismatic => c[0],
-            };
-            qd[i] = v[rig.dofs[i]];
-        }
+        read_joints(&self.arms[k], &self.multibody_joints, q, qd);
     }
 
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
@@ -551,6 +572,12 @@ impl RapierPlant {
                 self.core.truth.wrench.fill(Vector6::zeros());
                 self.core.truth.closure_residual = (0.0, 0.0);
             }
+            Object::Contact(rig) => {
+                let truth = &mut self.core.truth;
+                let contact = truth.contact.as_mut().expect("a contact grasp's truth");
+                rig.truth(&self.bodies, &truth.ee, contact, &mut truth.wrench);
+                truth.closure_residual = (0.0, 0.0);
+            }
             Object::Beam { wrench, body } => {
                 self.core.truth.wrench.copy_from_slice(wrench);
                 self.core.truth.closure_residual = (0.0, 0.0);
@@ -652,6 +679,35 @@ impl RapierPlant {
         }
     }
 
+    /// After a Rapier step with a contact grasp: the padded end effectors' motion, then the
+    /// contact points, the pads' readings and their slip ([`contact::ContactRig::step`]).
+    fn contact_step(&mut self) {
+        let Object::Contact(rig) = &mut self.object else {
+            return;
+        };
+        for k in 0..self.arms.len() {
+            if !rig.padded[k] {
+                continue;
+            }
+            let (mut q, mut qd) = (
+                std::mem::take(&mut self.scratch_q[k]),
+                std::mem::take(&mut self.scratch_qd[k]),
+            );
+            read_joints(&self.arms[k], &self.multibody_joints, &mut q, &mut qd);
+            let x = self.kin[k].update(q.as_slice());
+            rig.ee_motion[k] = (self.kin[k].twist(qd.as_slice()), x.translation.vector);
+            (self.scratch_q[k], self.scratch_qd[k]) = (q, qd);
+        }
+        let truth = self
+            .core
+            .truth
+            .contact
+            .as_mut()
+            .expect("a contact grasp's truth");
+        let h = self.params.dt;
+        rig.step(&self.bodies, &self.colliders, &self.narrow_phase, h, truth);
+    }
+
     /// Velocity of the object centre and angular velocity of end effector 1 (W), when the
     /// object's mass rides on it.
     fn payload_twist(&mut self) -> Option<CentreMotion> {
@@ -673,8 +729,8 @@ impl RapierPlant {
         Some(centre_twist(&v, &x, &c_in_ee))
     }
 
-    /// Number of collider pairs in contact (self-collisions inside an arm; the two arms never
-    /// collide with each other).
+    /// Number of collider pairs in contact (self-collisions inside an arm, and a contact grasp's
+    /// pad–object pairs; the two arms never collide with each other).
     pub fn active_contacts(&self) -> usize {
         self.narrow_phase
             .contact_pairs()
@@ -688,7 +744,14 @@ impl RapierPlant {
     pub fn contact_pairs(&self) -> Vec<(String, String, f64)> {
         let name = |h: ColliderHandle, subshape: u32| {
             let c = &self.colliders[h];
-            let arm = c.collision_groups().memberships.bits().trailing_zeros() as usize;
+            let groups = c.collision_groups().memberships;
+            if groups == contact::PAD_GROUP {
+                return format!("pad {}", c.user_data);
+            }
+            if groups == contact::OBJECT_GROUP {
+                return "object".to_string();
+            }
+            let arm = groups.bits().trailing_zeros() as usize;
             let part = self.arms[arm]
                 .colliders
                 .get(c.user_data as usize)
@@ -714,6 +777,30 @@ impl RapierPlant {
                             gap,
                         )
                     })
+            })
+            .collect()
+    }
+
+    /// A contact grasp's object body as Rapier holds it: mass, centre of mass (in O) and
+    /// inertia about it (O's axes), from its collider's shape and density.
+    pub fn contact_mass_properties(&self) -> Option<crate::contact::MassProperties> {
+        match &self.object {
+            Object::Contact(rig) => Some(rig.body_mass(&self.bodies)),
+            _ => None,
+        }
+    }
+
+    /// A contact grasp's pad–object pairs in contact: `(pad, friction, restitution)`, the
+    /// coefficients Rapier combined for the pair's manifolds.
+    pub fn pad_coefficients(&self) -> Vec<(usize, f64, f64)> {
+        let Object::Contact(rig) = &self.object else {
+            return Vec::new();
+        };
+        (rig.pads.iter().enumerate())
+            .filter_map(|(i, &pad)| Some((i, self.narrow_phase.contact_pair(pad, rig.collider)?)))
+            .flat_map(|(i, pair)| {
+                (pair.solver_manifolds().iter())
+                    .map(move |m| (i, m.data.friction, m.data.restitution))
             })
             .collect()
     }
@@ -776,6 +863,7 @@ impl Plant for RapierPlant {
                 }
                 self.load(applied);
                 self.pipeline_step(&params);
+                self.contact_step();
             }
             self.core.steps += 1;
             for rig in &self.arms {

@@ -33,11 +33,16 @@ pub(super) fn object(
     arms: &[ArmRig],
     x: &[Isometry3<f64>],
     bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    multibody_joints: &mut MultibodyJointSet,
     impulse_joints: &mut ImpulseJointSet,
 ) -> Result<Object, PlantError> {
     let (mass, inertia, spherical_grasps) = match &config.object {
         ObjectModel::None => return Ok(Object::None),
-        ObjectModel::Contact(_) => return Err(PlantError::ContactUnsupported { plant: "Rapier" }),
+        ObjectModel::Contact(object) => {
+            let rig = super::contact::build(object, arms, bodies, colliders, multibody_joints);
+            return Ok(Object::Contact(Box::new(rig)));
+        }
         ObjectModel::Beam {
             condensed: true, ..
         } => {
@@ -250,8 +255,21 @@ fn fixed_joints(
 /// step of `dt` with `substeps` solver substeps (the closure drift is set by `dt / substeps`);
 /// a compliant object or none runs `substeps` Rapier steps of one solver substep each, the
 /// spring–damper wrench re-evaluated before each.
-pub(super) fn integration(t: Timing, rigid: bool) -> (usize, IntegrationParameters) {
+///
+/// A contact grasp runs the compliant object's `substeps` Rapier steps of `h = dt / substeps`,
+/// one solver substep each: the narrow phase then finds the contacts again at every `h` (Rapier
+/// detects them once per step; its substeps only track the separation along frozen lever
+/// arms), the joint torques are re-applied at the same rate as for the other objects, and the
+/// impulses read after the last step are that step's, so force = impulse / `h` exactly. On top
+/// of that, for contact grasps only (the other objects' goldens stay as they are): Coulomb
+/// friction per point (not the simplified per-manifold model), no contact recycling (a pair is
+/// recomputed every step instead of keeping stale points and frozen lever arms while it moves
+/// less than 5 cm: a sliding box would otherwise be pushed along anchors left behind), and no
+/// clustering of manifolds (each pad–object pair has one manifold, whose points hold the
+/// impulses).
+pub(super) fn integration(t: Timing, rigid: bool, contact: bool) -> (usize, IntegrationParameters) {
     let rapier_steps = if rigid { 1 } else { t.substeps };
+    let defaults = IntegrationParameters::default();
     let params = IntegrationParameters {
         dt: if rigid {
             t.dt
@@ -260,7 +278,14 @@ pub(super) fn integration(t: Timing, rigid: bool) -> (usize, IntegrationParamete
         },
         num_solver_iterations: if rigid { t.substeps } else { 1 },
         max_ccd_substeps: 0,
-        ..IntegrationParameters::default()
+        friction_model: if contact {
+            FrictionModel::Coulomb
+        } else {
+            defaults.friction_model
+        },
+        contact_recycling: defaults.contact_recycling && !contact,
+        contact_clustering: defaults.contact_clustering && !contact,
+        ..defaults
     };
     (rapier_steps, params)
 }
