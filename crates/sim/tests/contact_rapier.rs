@@ -8,7 +8,10 @@
 //! Plus what the plant reads: the object's mass properties and the pads' friction as Rapier
 //! uses them, the pads' normal forces and the grasp wrenches, and bit-identical reruns.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::path::Path;
+use std::time::Instant;
+
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use sim::contact::{ContactLaw, ContactObject, ObjectShape, Pad, PadMount};
 use sim::rapier::RapierPlant;
 use sim::{ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig, Truth};
@@ -147,6 +150,190 @@ fn a_box_on_a_tilted_pad_stays_below_atan_mu_and_slides_with_g_sin_minus_mu_cos_
             above.to_degrees(),
             err
         );
-        assert!(err.abs() < 0.02, "relative error {err}");
+        // Measured: −3.2e-5 (μ = 0.3), −5.2e-5 (μ = 0.6).
+        assert!(err.abs() < 2e-4, "relative error {err}");
     }
+}
+
+// ---------------------------------------------------------------- the squeeze
+
+/// A 1-DOF pusher: a world link, a prismatic joint along `x`, a 0.2 kg pad link (its frame the
+/// end effector).
+const PUSHER: &str = r#"<robot name="pusher">
+  <link name="world"/>
+  <link name="pusher">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.2"/>
+      <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+  <joint name="slide" type="prismatic">
+    <parent link="world"/>
+    <child link="pusher"/>
+    <origin xyz="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-0.1" upper="0.1" effort="1000" velocity="10"/>
+  </joint>
+</robot>"#;
+
+const SQUEEZE_BOX: Vector3<f64> = Vector3::new(0.05, 0.05, 0.05);
+const SQUEEZE_PAD: Vector3<f64> = Vector3::new(0.005, 0.04, 0.04);
+/// Distance of each pusher's base from the box centre, m.
+const REACH: f64 = 0.2;
+/// Pushing force of each pusher, N, and the pads' μ.
+const PUSH: f64 = 20.0;
+const SQUEEZE_MU: f64 = 0.5;
+
+/// Two pushers on `x` facing each other across a box of mass `mass` at the origin, their pads
+/// touching its faces `x = ±0.05` (no gap) at `q = 0`.
+fn squeeze(mass: f64) -> PlantConfig {
+    let model = robot::Model::from_urdf_str(PUSHER, Path::new("pusher.urdf")).expect("a pusher");
+    let ee_frame = model.frame_index("pusher").expect("the pusher frame");
+    let arms = [(0.0, "left"), (std::f64::consts::PI, "right")].map(|(yaw, name)| {
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        ArmPlant {
+            name: name.into(),
+            model: model.clone(),
+            base: Isometry3::from_parts((turn * Vector3::new(-REACH, 0.0, 0.0)).into(), turn),
+            ee_frame,
+            q0: DVector::zeros(1),
+            urdf: None,
+        }
+    });
+    let at = Isometry3::translation(REACH - SQUEEZE_BOX.x - SQUEEZE_PAD.x, 0.0, 0.0);
+    let pads = (0..2)
+        .map(|k| Pad {
+            mount: PadMount::Arm(k),
+            pose: at,
+            half_extents: SQUEEZE_PAD,
+            friction: SQUEEZE_MU,
+        })
+        .collect();
+    config(
+        arms.into(),
+        box_object(SQUEEZE_BOX, mass, Isometry3::identity(), pads),
+    )
+}
+
+/// Squeezes the box for `settle + hold` s: how far it falls over the `hold` s after `settle`,
+/// the plant, and the wall time per physics step over the whole run, µs.
+fn squeezed(mass: f64, settle: f64, hold: f64) -> (f64, RapierPlant, f64) {
+    let mut plant = RapierPlant::new(&squeeze(mass)).expect("the plant builds");
+    let push = [
+        DVector::from_element(1, PUSH),
+        DVector::from_element(1, PUSH),
+    ];
+    let height = |p: &RapierPlant| contact(p.truth()).pose.translation.z;
+    let started = Instant::now();
+    plant.advance_torques(&push, settle).expect("no divergence");
+    let z0 = height(&plant);
+    plant.advance_torques(&push, hold).expect("no divergence");
+    let us = started.elapsed().as_secs_f64() * 1e6 / ((settle + hold) / DT);
+    (z0 - height(&plant), plant, us)
+}
+
+#[test]
+fn a_squeezed_box_holds_iff_two_mu_f_exceeds_its_weight() {
+    let formula = 2.0 * SQUEEZE_MU * PUSH / G;
+    let held = |m: f64| squeezed(m, 0.25, 1.0).0 < 1e-3;
+    let (mut lo, mut hi) = (0.5 * formula, 1.5 * formula);
+    assert!(held(lo) && !held(hi), "the bracket [{lo}, {hi}] kg");
+    while hi - lo > 1e-3 * formula {
+        let mid = 0.5 * (lo + hi);
+        if held(mid) { lo = mid } else { hi = mid }
+    }
+    let threshold = 0.5 * (lo + hi);
+    let err = (threshold - formula) / formula;
+    println!(
+        "squeeze: f = {PUSH} N per pad, μ = {SQUEEZE_MU}: holds up to m = {threshold:.4} kg \
+         (bisection), 2 μ f / g = {formula:.4} kg: error {err:+.3e}"
+    );
+    // Measured: −2.4e-3 (the bisection's resolution is 1e-3).
+    assert!(err.abs() < 7.5e-3, "threshold error {err}");
+}
+
+#[test]
+fn the_pads_press_with_the_pushers_force_and_the_grasp_wrenches_carry_the_weight() {
+    let mass = 1.0;
+    let (fall, plant, us) = squeezed(mass, 0.25, 1.0);
+    let t = plant.truth();
+    let c = contact(t);
+    println!("held 1 kg: fell {fall:.3e} m in 1 s; {us:.1} µs per physics step (4 Rapier steps)");
+    let com = c.pose.translation.vector;
+    for (k, pad) in c.pads.iter().enumerate() {
+        // The pad's force along the pusher's axis balances the pusher's force; its normal
+        // force (along the contact normal) differs by the box's tilt under unequal friction.
+        let f = t.wrench[k].fixed_rows::<3>(0).into_owned();
+        let inward = t.ee[k].rotation * Vector3::x();
+        let axial = (f.dot(&inward) - PUSH) / PUSH;
+        let normal = (pad.normal_force - PUSH) / PUSH;
+        println!(
+            "pad {k}: along the pusher {:.9} N (f = {PUSH}: {axial:+.3e}), normal force {:.6} N \
+             ({normal:+.3e}), tangential {:.6} N (m g / 2 = {:.6}), friction use {:.4}, \
+             slip {:.3e} m, normal {:?}",
+            f.dot(&inward),
+            pad.normal_force,
+            pad.tangential_force,
+            mass * G / 2.0,
+            pad.friction_use,
+            pad.slip,
+            pad.normal.transpose()
+        );
+        assert!(
+            axial.abs() < 1e-6,
+            "pad {k} pushes with {} N",
+            f.dot(&inward)
+        );
+        assert!(
+            normal.abs() < 1e-2,
+            "pad {k} presses with {} N",
+            pad.normal_force
+        );
+        // The grasp wrench is the pad's force, its moment moved to the end-effector origin.
+        assert!((f - pad.wrench.fixed_rows::<3>(0)).norm() < 1e-12);
+        let lever = com - t.ee[k].translation.vector;
+        let m = pad.wrench.fixed_rows::<3>(3) + lever.cross(&f);
+        assert!((t.wrench[k].fixed_rows::<3>(3) - m).norm() < 1e-12);
+    }
+    assert!(fall.abs() < 1e-4, "the 1 kg box sags {fall} m");
+    // Together the pads carry the weight, with no net moment about the centre of mass.
+    let mut total = nalgebra::Vector6::zeros();
+    for k in 0..2 {
+        let w = t.wrench[k];
+        let f = w.fixed_rows::<3>(0).into_owned();
+        let m = w.fixed_rows::<3>(3) + (t.ee[k].translation.vector - com).cross(&f);
+        total += nalgebra::Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+    }
+    println!(
+        "sum of the grasp wrenches about the centre of mass: {:?}",
+        total.transpose()
+    );
+    let weight = nalgebra::Vector6::new(0.0, 0.0, mass * G, 0.0, 0.0, 0.0);
+    assert!((total - weight).fixed_rows::<3>(0).norm() < 1e-3 * mass * G);
+    assert!(total.fixed_rows::<3>(3).norm() < 1e-3);
+    // Rapier's drift figure: 9 s more of the same hold.
+    let mut plant = plant;
+    let z = |p: &RapierPlant| contact(p.truth()).pose.translation.z;
+    let z1 = z(&plant);
+    let push = [
+        DVector::from_element(1, PUSH),
+        DVector::from_element(1, PUSH),
+    ];
+    plant.advance_torques(&push, 9.0).expect("no divergence");
+    let sag = z1 - z(&plant) + fall;
+    println!("held 1 kg over 10 s (after 0.25 s): sagged {sag:.3e} m");
+    assert!(sag.abs() < 1e-3, "the 1 kg box sags {sag} m in 10 s");
+}
+
+#[test]
+fn two_identical_runs_give_bit_identical_truth() {
+    let run = || {
+        let (_, plant, _) = squeezed(1.5, 0.1, 0.2);
+        let t = plant.truth().clone();
+        format!("{:?} {:?} {:?} {:?}", t.q, t.qd, t.wrench, t.contact)
+    };
+    assert_eq!(run(), run());
+    let slide_run = || format!("{:?}", slide(&tilted(0.3, 0.5), 0.3).0);
+    assert_eq!(slide_run(), slide_run());
 }

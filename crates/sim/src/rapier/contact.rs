@@ -8,22 +8,25 @@
 //! What Rapier's contact is (0.36, as configured in [`super::setup::integration`]):
 //! - **Normal**: a soft non-penetration constraint per manifold point (a face on a face: four
 //!   points), solved by PGS on velocities with a spring-like regularisation of natural frequency
-//!   30 Hz, damping ratio 10 (`contact_softness`; 60 Hz against a fixed body or a parentless
-//!   collider, `static_contact_softness`). The stiffness scales with the constraint's
-//!   projected mass: `k ≈ m_eff (2π f)²`, so a 1 kg box on a world pad sinks by
-//!   `g / (2π·60)² ≈ 70 µm`, and a pad on a light link presses into the object until its
-//!   constraint carries the load (the penetration is not a force law the user sets, and
-//!   [`crate::contact::ContactLaw`] is not used here). Restitution 0.
-//! - **Friction**: Coulomb with a circular cone per point (`FrictionModel::Coulomb`, the model
-//!   Rapier always uses for multibody links; the rigid–rigid default "simplified" one — one
-//!   friction constraint per manifold plus a twist — is switched off for contact grasps so that
-//!   world pads and arm pads are solved alike): the 2-D tangential impulse of each point is the
-//!   exact solution of its 2 × 2 block, then clamped to the disc `‖λ_t‖ ≤ μ λ_n` of that
-//!   point's current normal impulse. There is no separate static coefficient: μ is both. Sticking
-//!   is a velocity constraint (no stick spring), so a held object creeps by what one solver
-//!   iteration leaves of its tangential velocity; sliding gets exactly `μ Σ λ_n` when every
-//!   point slides the same way. The effective μ of a pad–object pair is the pad's: the object
-//!   collider has friction 0, both have the combine rule `Max`.
+//!   30 Hz, damping ratio 10 (`contact_softness`; Rapier's stiffer 60 Hz against fixed bodies
+//!   does not apply: the world pads' fixture is a multibody link, see [`fixture`]). The
+//!   stiffness scales with the constraint's projected mass, `k ≈ m_eff (2π f)²`, so a 1 kg box
+//!   on a world pad sinks by about `g / (2π·30)² ≈ 0.3 mm`, and a pad on a light link presses
+//!   into the object until its constraint carries the load: the penetration is not a force law
+//!   the user sets ([`crate::contact::ContactLaw`] is not used here). Restitution 0.
+//! - **Friction**: Coulomb with a circular cone per point. Every pad contact involves a
+//!   multibody link (an arm's, or the world pads' [`fixture`]), so Rapier solves it with its
+//!   multibody ("generic") kernel: each point's two tangential rows are stepped with their own
+//!   inverse effective masses, then the 2-D impulse is clamped to the disc `‖λ_t‖ ≤ μ λ_n` of
+//!   that point's current normal impulse (`FrictionModel::Coulomb` is also set, for any
+//!   rigid–rigid pair). There is no separate static coefficient: μ is both. Sticking is a
+//!   velocity constraint (no stick spring), so a held object creeps by what one solver
+//!   iteration leaves of its tangential velocity; sliding gets `μ Σ λ_n` when every point slides
+//!   the same way. How a statically indeterminate load (a box squeezed between two pads) is
+//!   shared is what Gauss–Seidel in Rapier's order gives: the first pad solved may take most of
+//!   the weight (in the squeeze test 94 % of its cone against 6 % for the other). The effective
+//!   μ of a pad–object pair is the pad's: the object collider has friction 0, both have the
+//!   combine rule `Max`.
 //! - **Readings**: after each Rapier step of length `h` the solver's impulses of that step
 //!   (warm start included) are on the narrow phase's manifold points; force = impulse / `h`.
 //!   The manifold normal `n` points from collider 1 to collider 2; the normal impulse `λ_n`

@@ -1,5 +1,7 @@
 //! The Rapier multibody plant (`rapier3d-f64` 0.36): one reduced-coordinate multibody per arm,
-//! the object as impulse joints (rigid) or an explicit spring–damper wrench (compliant).
+//! the object as impulse joints (rigid), an explicit spring–damper wrench (compliant), or a free
+//! body held by Rapier's own contact solver between pad colliders (a contact grasp,
+//! [`crate::contact`]).
 //!
 //! Per physics step of `dt` (design notes §3):
 //! - every user force is reset, then each joint torque `τ` (saturated command plus, with
@@ -15,6 +17,17 @@
 //!   solver substep each, re-evaluating the spring–damper wrench (N ≥ 3 arms: the spring network
 //!   of [`cooperative::n_arms`]) and the friction before each
 //!   (an explicit force held over several solver substeps pumps energy);
+//! - a contact grasp runs the same Rapier steps (contacts found again at each, Coulomb friction
+//!   per point, no contact recycling; `setup::integration`) and after each one reads the
+//!   contact impulses of that step into the truth: the points, the pads' readings, their slip,
+//!   and the grasp wrenches. Rapier's contact is soft (30 Hz, ζ = 10, its stiffness
+//!   proportional to the constraint's projected mass), its friction a circular cone per point
+//!   with one μ (no static/kinetic split), sticking a velocity constraint; measured on the
+//!   closed forms (`tests/contact_rapier.rs`): sliding on a tilted pad within 6e-5 of
+//!   `g (sin θ − μ cos θ)`, the squeeze threshold `2 μ f = m g` within 0.3 %, a held box still
+//!   to 20 µm over 10 s. How the squeeze's weight is shared between two
+//!   pads is the solver's (statically indeterminate, Gauss–Seidel order): one pad may carry
+//!   most of it;
 //! - a beam runs the same Rapier steps, and before each one the beam's own implicit step
 //!   ([`beam::dynamics::BeamBody::step`]) with each arm joining the chain's end through its
 //!   joint-space model (`M`, `b` from the `robot` crate, the step's torques): the step gives the
