@@ -1,5 +1,7 @@
 //! The Rapier multibody plant (`rapier3d-f64` 0.36): one reduced-coordinate multibody per arm,
-//! the object as impulse joints (rigid) or an explicit spring–damper wrench (compliant).
+//! the object as impulse joints (rigid), an explicit spring–damper wrench (compliant), or a free
+//! body held by Rapier's own contact solver between pad colliders (a contact grasp,
+//! [`crate::contact`]).
 //!
 //! Per physics step of `dt` (design notes §3):
 //! - every user force is reset, then each joint torque `τ` (saturated command plus, with
@@ -15,6 +17,17 @@
 //!   solver substep each, re-evaluating the spring–damper wrench (N ≥ 3 arms: the spring network
 //!   of [`cooperative::n_arms`]) and the friction before each
 //!   (an explicit force held over several solver substeps pumps energy);
+//! - a contact grasp runs the same Rapier steps (contacts found again at each, Coulomb friction
+//!   per point, no contact recycling; `setup::integration`) and after each one reads the
+//!   contact impulses of that step into the truth: the points, the pads' readings, their slip,
+//!   and the grasp wrenches. Rapier's contact is soft (30 Hz, ζ = 10, its stiffness
+//!   proportional to the constraint's projected mass), its friction a circular cone per point
+//!   with one μ (no static/kinetic split), sticking a velocity constraint; measured on the
+//!   closed forms (`tests/contact_rapier.rs`): sliding on a tilted pad within 6e-5 of
+//!   `g (sin θ − μ cos θ)`, the squeeze threshold `2 μ f = m g` within 0.3 %, a held box still
+//!   to 20 µm over 10 s. How the squeeze's weight is shared between two
+//!   pads is the solver's (statically indeterminate, Gauss–Seidel order): one pad may carry
+//!   most of it;
 //! - a beam runs the same Rapier steps, and before each one the beam's own implicit step
 //!   ([`beam::dynamics::BeamBody::step`]) with each arm joining the chain's end through its
 //!   joint-space model (`M`, `b` from the `robot` crate, the step's torques): the step gives the
@@ -36,6 +49,7 @@
 //! bit-identical runs.
 
 mod build;
+mod contact;
 mod setup;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
@@ -88,6 +102,8 @@ enum Object {
         body: Box<beam::dynamics::BeamBody>,
         wrench: [Vector6<f64>; 2],
     },
+    /// A contact grasp: the object's body, its collider and the pads' ([`contact`]).
+    Contact(Box<contact::ContactRig>),
     Rigid {
         /// `X_1⁻¹ X_k` at rest, k = 2 … N.
         rest: Vec<Isometry3<f64>>,
@@ -206,6 +222,25 @@ fn direct_wrenches<'a>(
     }
 }
 
+/// Joint positions and velocities of the arm `rig` from its multibody, into `q`, `qd`.
+fn read_joints(
+    rig: &ArmRig,
+    multibody_joints: &MultibodyJointSet,
+    q: &mut DVector<f64>,
+    qd: &mut DVector<f64>,
+) {
+    let mb = &multibody_joints[rig.multibody];
+    let v = mb.generalized_velocity();
+    for (i, &id) in rig.link_ids.iter().enumerate() {
+        let c = mb.link(id).expect("a link").joint().coords();
+        q[i] = match rig.kinds[i] {
+            JointKind::Revolute => c[3],
+            JointKind::Prismatic => c[0],
+        };
+        qd[i] = v[rig.dofs[i]];
+    }
+}
+
 /// The Rapier plant. Build it with [`RapierPlant::new`]; drive it through [`Plant`].
 pub struct RapierPlant {
     core: PlantCore,
@@ -262,9 +297,18 @@ impl RapierPlant {
             .zip(&config.arms)
             .map(|(k, a)| k.update(a.q0.as_slice()))
             .collect();
-        let object = setup::object(config, &arms, &x, &mut bodies, &mut impulse_joints)?;
+        let object = setup::object(
+            config,
+            &arms,
+            &x,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+            &mut impulse_joints,
+        )?;
         let rigid = matches!(config.object, ObjectModel::Rigid { .. });
-        let (rapier_steps, params) = setup::integration(t, rigid);
+        let contact = matches!(config.object, ObjectModel::Contact(_));
+        let (rapier_steps, params) = setup::integration(t, rigid, contact);
         let zeros = || {
             config
                 .arms
@@ -366,17 +410,7 @@ impl RapierPlant {
 
     /// Joint positions and velocities of arm `k` from the multibody, into `q`, `qd`.
     fn read_joints(&self, k: usize, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
-        let rig = &self.arms[k];
-        let mb = &self.multibody_joints[rig.multibody];
-        let v = mb.generalized_velocity();
-        for (i, &id) in rig.link_ids.iter().enumerate() {
-            let c = mb.link(id).expect("a link").joint().coords();
-            q[i] = match rig.kinds[i] {
-                JointKind::Revolute => c[3],
-                JointKind::Prismatic => c[0],
-            };
-            qd[i] = v[rig.dofs[i]];
-        }
+        read_joints(&self.arms[k], &self.multibody_joints, q, qd);
     }
 
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
@@ -551,6 +585,12 @@ impl RapierPlant {
                 self.core.truth.wrench.fill(Vector6::zeros());
                 self.core.truth.closure_residual = (0.0, 0.0);
             }
+            Object::Contact(rig) => {
+                let truth = &mut self.core.truth;
+                let contact = truth.contact.as_mut().expect("a contact grasp's truth");
+                rig.truth(&self.bodies, &truth.ee, contact, &mut truth.wrench);
+                truth.closure_residual = (0.0, 0.0);
+            }
             Object::Beam { wrench, body } => {
                 self.core.truth.wrench.copy_from_slice(wrench);
                 self.core.truth.closure_residual = (0.0, 0.0);
@@ -652,6 +692,35 @@ impl RapierPlant {
         }
     }
 
+    /// After a Rapier step with a contact grasp: the padded end effectors' motion, then the
+    /// contact points, the pads' readings and their slip ([`contact::ContactRig::step`]).
+    fn contact_step(&mut self) {
+        let Object::Contact(rig) = &mut self.object else {
+            return;
+        };
+        for k in 0..self.arms.len() {
+            if !rig.padded[k] {
+                continue;
+            }
+            let (mut q, mut qd) = (
+                std::mem::take(&mut self.scratch_q[k]),
+                std::mem::take(&mut self.scratch_qd[k]),
+            );
+            read_joints(&self.arms[k], &self.multibody_joints, &mut q, &mut qd);
+            let x = self.kin[k].update(q.as_slice());
+            rig.ee_motion[k] = (self.kin[k].twist(qd.as_slice()), x.translation.vector);
+            (self.scratch_q[k], self.scratch_qd[k]) = (q, qd);
+        }
+        let truth = self
+            .core
+            .truth
+            .contact
+            .as_mut()
+            .expect("a contact grasp's truth");
+        let h = self.params.dt;
+        rig.step(&self.bodies, &self.colliders, &self.narrow_phase, h, truth);
+    }
+
     /// Velocity of the object centre and angular velocity of end effector 1 (W), when the
     /// object's mass rides on it.
     fn payload_twist(&mut self) -> Option<CentreMotion> {
@@ -673,8 +742,8 @@ impl RapierPlant {
         Some(centre_twist(&v, &x, &c_in_ee))
     }
 
-    /// Number of collider pairs in contact (self-collisions inside an arm; the two arms never
-    /// collide with each other).
+    /// Number of collider pairs in contact (self-collisions inside an arm, and a contact grasp's
+    /// pad–object pairs; the two arms never collide with each other).
     pub fn active_contacts(&self) -> usize {
         self.narrow_phase
             .contact_pairs()
@@ -688,7 +757,14 @@ impl RapierPlant {
     pub fn contact_pairs(&self) -> Vec<(String, String, f64)> {
         let name = |h: ColliderHandle, subshape: u32| {
             let c = &self.colliders[h];
-            let arm = c.collision_groups().memberships.bits().trailing_zeros() as usize;
+            let groups = c.collision_groups().memberships;
+            if groups == contact::PAD_GROUP {
+                return format!("pad {}", c.user_data);
+            }
+            if groups == contact::OBJECT_GROUP {
+                return "object".to_string();
+            }
+            let arm = groups.bits().trailing_zeros() as usize;
             let part = self.arms[arm]
                 .colliders
                 .get(c.user_data as usize)
@@ -714,6 +790,30 @@ impl RapierPlant {
                             gap,
                         )
                     })
+            })
+            .collect()
+    }
+
+    /// A contact grasp's object body as Rapier holds it: mass, centre of mass (in O) and
+    /// inertia about it (O's axes), from its collider's shape and density.
+    pub fn contact_mass_properties(&self) -> Option<crate::contact::MassProperties> {
+        match &self.object {
+            Object::Contact(rig) => Some(rig.body_mass(&self.bodies)),
+            _ => None,
+        }
+    }
+
+    /// A contact grasp's pad–object pairs in contact: `(pad, friction, restitution)`, the
+    /// coefficients Rapier combined for the pair's manifolds.
+    pub fn pad_coefficients(&self) -> Vec<(usize, f64, f64)> {
+        let Object::Contact(rig) = &self.object else {
+            return Vec::new();
+        };
+        (rig.pads.iter().enumerate())
+            .filter_map(|(i, &pad)| Some((i, self.narrow_phase.contact_pair(pad, rig.collider)?)))
+            .flat_map(|(i, pair)| {
+                (pair.solver_manifolds().iter())
+                    .map(move |m| (i, m.data.friction, m.data.restitution))
             })
             .collect()
     }
@@ -776,6 +876,7 @@ impl Plant for RapierPlant {
                 }
                 self.load(applied);
                 self.pipeline_step(&params);
+                self.contact_step();
             }
             self.core.steps += 1;
             for rig in &self.arms {
