@@ -185,6 +185,12 @@ impl<const M: usize, const K: usize> InternalForceLoop<M, K> {
 /// The end-effector wrenches both filtered laws command before damping and gravity: the
 /// kinetostatic filter of the proportional wrenches `y`, `(W†W + α V V†) y`, the external share
 /// of the object's estimated weight `W† ĝ_e`, and the internal-force loop when there is one.
+///
+/// A loop with a set point `h_int,d ≠ 0` (a friction grasp's, issue 29) supplies `V h_int,d`
+/// itself, so the filter acts only on the squeeze beyond it: `(W†W + α V V†)(y − V h_int,d)`,
+/// which is `(W†W + α V V†) y − α V h_int,d` (`V h_int,d` is internal). At rest on a stiff
+/// object `h_int = h_int,d + α (y_int − h_int,d) / (1 + K_f)`. With `h_int,d = 0` (every thesis
+/// law) the term is not formed: the wrenches are the thesis' to the bit.
 pub(crate) fn filtered_wrenches<const M: usize, const N: usize, const K: usize>(
     s: &RegulationInputs<M, N, K>,
     alpha: f64,
@@ -192,6 +198,14 @@ pub(crate) fn filtered_wrenches<const M: usize, const N: usize, const K: usize>(
     force_loop: Option<&InternalForceLoop<M, K>>,
 ) -> Arms<M, K> {
     let mut x = s.grasp.filter(alpha, y);
+    if let Some(fl) = force_loop
+        && fl.h_int_d[1..].iter().any(|h| h.iter().any(|v| *v != 0.0))
+    {
+        let set = s.grasp.spread_excess(&fl.h_int_d);
+        for (x, set) in x.iter_mut().zip(&set) {
+            *x -= set * alpha;
+        }
+    }
     let share = s.grasp.share_external(&s.object_gravity);
     for (x, share) in x.iter_mut().zip(&share) {
         *x += share;

@@ -114,6 +114,15 @@ impl<const N: usize, const K: usize> SpatialRegulator<N, K> {
 
     /// New desired end-effector poses (W); the joint references follow by inverse kinematics
     /// from the last ones. On an error the reference is left as it was.
+    /// The internal-force loop, for a law that has one (to move its set point `h_int,d`).
+    pub fn force_loop_mut(&mut self) -> Option<&mut crate::InternalForceLoop<6, K>> {
+        match &mut self.law {
+            SpatialLaw::JointSpace(l) => l.force_loop.as_mut(),
+            SpatialLaw::TaskSpace(l) => l.force_loop.as_mut(),
+            SpatialLaw::LoadDistribution(_) => None,
+        }
+    }
+
     pub fn set_reference(&mut self, target: [Isometry3<f64>; K]) -> Result<(), ControlError> {
         self.q_d = self
             .cell

@@ -35,6 +35,12 @@ const ITERATIONS: usize = 60;
 /// Converged when the largest torque residual is below this, N·m.
 const TOLERANCE: f64 = 1e-9;
 
+/// Where no Newton step lowers the residual any more, a residual below this is the rounding of
+/// the torques, N·m: a stiff object (a contact grasp's pads, 16 MN/m each) turns the 1e-16 m
+/// of the end-effector positions' rounding into ≈ 4e-9 N·m. The thesis' objects converge below
+/// [`TOLERANCE`] before they stall.
+const ROUNDING_FLOOR: f64 = 1e-7;
+
 /// The closure's residual (m, rad) enters Newton's residual, and its line search, weighted by
 /// this (N·m per m or rad: of the order of the arms' stiffness at the end effector, so that a
 /// step that closes the chain is not refused for the torques it leaves); converged, it is below
@@ -165,8 +171,9 @@ pub fn predict_spatial<const N: usize, const K: usize>(
         x.rows_mut(N * k, N).copy_from(g);
     }
     let (mut r, mut h) = residual(reg, truth, object, &x)?;
+    let mut stalled = false;
     for iteration in 0..ITERATIONS {
-        if r.amax() < TOLERANCE {
+        if r.amax() < TOLERANCE || stalled {
             let q = split(&x);
             let excess = reg
                 .inputs_at(&q, &[SVector::zeros(); K], &h)
@@ -200,8 +207,17 @@ pub fn predict_spatial<const N: usize, const K: usize>(
         loop {
             let trial = &x + &dx * scale;
             let (rt, ht) = residual(reg, truth, object, &trial)?;
-            if rt.amax() < r.amax() || scale < 1e-3 {
+            if rt.amax() < r.amax() {
                 (x, r, h) = (trial, rt, ht);
+                break;
+            }
+            if scale < 1e-3 {
+                // No step lowers the residual: below `ROUNDING_FLOOR` it is rounding, not
+                // an equilibrium missed, and `x` is the answer.
+                stalled = r.amax() < ROUNDING_FLOOR;
+                if !stalled {
+                    (x, r, h) = (trial, rt, ht);
+                }
                 break;
             }
             scale *= 0.5;

@@ -81,6 +81,20 @@ pub fn set_point(
     Ok(best.expect("one load at least").excess)
 }
 
+/// The largest acceleration of the object centre over the phases (W): each phase's quintic
+/// `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` peaks at `|s''| = 10/√3` (τ = ½ ∓ √3/6), so at
+/// `Δp_a · 10 / (√3 T²)`; phases run one after the other, so the largest of them.
+pub fn peak_acceleration(phases: &[crate::kinematic::SpatialPhase]) -> Vector3<f64> {
+    let peak = 10.0 / 3f64.sqrt();
+    phases
+        .iter()
+        .map(|ph| ph.p_a * (peak / (ph.duration * ph.duration)))
+        .fold(
+            Vector3::zeros(),
+            |a, b| if b.norm() > a.norm() { b } else { a },
+        )
+}
+
 /// Hold, slip or drop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -575,6 +575,9 @@ pub struct SpatialFigures {
     /// (the ticks after the first up to the end of the last phase): what the laws' tracking
     /// errors cost the object while it moves.
     pub motion_internal: Vec<RmsPeak>,
+    /// A contact grasp: held, slipped or dropped, the pads' figures and the prediction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grasp: Option<crate::grasp::GraspFigures>,
 }
 
 /// `h_int = V† h` at the centroid of the end effectors (the midpoint of two), W, from the

@@ -32,13 +32,14 @@ use cooperative::n_arms::SpringNetwork;
 use cooperative::planar::{PlanarCooperative, PlanarFrame};
 use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
-use sim::contact::ContactEquivalent;
+use sim::contact::{ContactEquivalent, ContactObject};
 use sim::object::HeldObject;
 use sim::{ObjectModel, PlantConfig};
 
 use crate::InputError;
 use crate::cell::Cell;
 use crate::controllers::{ArmJointGains, ResolvedController};
+use crate::grasp::GraspMonitor;
 use crate::kinematic::{SpatialPhase, SpatialTask};
 use crate::outcome::{
     Figures, InternalComponents, RmsPeakSum, RunError, SpatialFigures, Steady, Tick,
@@ -98,6 +99,10 @@ pub struct SpatialTasked<const N: usize = 6, const K: usize = 2> {
     /// The end-effector poses at the start (the `K > 2` arms' task moves them).
     start: [Isometry3<f64>; K],
     held: bool,
+    /// The force loop's set point (each arm's excess) and the time it rises over, s: it rises
+    /// with the quintic of the task's first phase, as the squeeze of a grasp does (a step would
+    /// kick the pads along the object).
+    set_point: Option<(Arms<6, K>, f64)>,
 }
 
 impl<const N: usize, const K: usize> SpatialTasked<N, K> {
@@ -107,7 +112,14 @@ impl<const N: usize, const K: usize> SpatialTasked<N, K> {
             law,
             task,
             held: false,
+            set_point: None,
         }
+    }
+
+    /// The force loop's set point `h_int_d` (the law's, in full) rising over `ramp` s.
+    pub fn with_set_point_ramp(mut self, h_int_d: Arms<6, K>, ramp: f64) -> Self {
+        self.set_point = Some((h_int_d, ramp));
+        self
     }
 
     /// The end-effector poses the task asks at `t`.
@@ -151,6 +163,12 @@ impl<const N: usize, const K: usize> Controller for SpatialTasked<N, K> {
             if target != *self.law.reference() {
                 self.law.set_reference(target)?;
             }
+            if let (Some((h, ramp)), Some(fl)) = (&self.set_point, self.law.force_loop_mut()) {
+                let s = crate::task::quintic((m.time / ramp).min(1.0)).0;
+                for (d, h) in fl.h_int_d.iter_mut().zip(h) {
+                    *d = h * s;
+                }
+            }
         }
         self.law.update(m, cmd)
     }
@@ -163,9 +181,10 @@ impl<const N: usize, const K: usize> Controller for SpatialTasked<N, K> {
 /// The 6-D law of a resolved joint or operational controller on `K` arms of `N` joints from
 /// the gains it was compiled with ([`whole_arm_gains`], [`ResolvedController::whole_arms`]);
 /// on redundant arms the operational law with its posture stiffness `K_n`. The force loop's
-/// set point: no internal wrench (every arm's excess zero).
+/// set point `h_int_d`, each arm's desired excess (zero: no internal wrench).
 pub fn spatial_law<const N: usize, const K: usize>(
     resolved: &ResolvedController,
+    h_int_d: Arms<6, K>,
 ) -> Result<SpatialLaw<N, K>, (&'static str, ControlError)> {
     let at = |field: &'static str| move |e: ControlError| (field, e);
     let gains = resolved
@@ -177,7 +196,7 @@ pub fn spatial_law<const N: usize, const K: usize>(
     };
     let force_loop = || {
         let k_f = Matrix6::from_fn(|i, j| gains.k_f_matrix[i][j]);
-        InternalForceLoop::on_arms(k_f, [SVector::zeros(); K]).map_err(at("controller.k_f"))
+        InternalForceLoop::on_arms(k_f, h_int_d).map_err(at("controller.k_f"))
     };
     Ok(match *resolved {
         ResolvedController::Joint {
@@ -264,8 +283,16 @@ pub struct SpatialSetup<const N: usize = 6, const K: usize = 2> {
     pub plane: Option<PlanarFrame>,
     pub start: Option<PlanarCooperative>,
     /// A contact grasp: the predictor's model of it, linearised at the start
-    /// ([`sim::contact::ContactObject::equivalent`]).
+    /// ([`sim::contact::ContactObject::equivalent`]), and the object the plants hold.
     pub contact: Option<ContactEquivalent>,
+    pub contact_object: Option<ContactObject>,
+}
+
+fn contact_object_of(model: &ObjectModel) -> Option<ContactObject> {
+    match model {
+        ObjectModel::Contact(object) => Some((**object).clone()),
+        _ => None,
+    }
 }
 
 /// The planar set-up the whole-arm scenarios of two arms still need (the internal wrench's
@@ -323,10 +350,32 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         let estimates = resolved
             .estimates()
             .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
-        let law = spatial_law(resolved).map_err(|(f, e)| bad(f, e.to_string()))?;
         let contact = (spec.object)
             .contact_object(&cell.start_config.ee)
             .map_err(|(f, e)| bad(&f, e))?;
+        let grasp = match (&contact, &cell.start_config.ee[..]) {
+            (Some(object), [x1, x2]) => Some(
+                crate::grasp::friction_grasp(object, &[*x1, *x2])
+                    .map_err(|e| bad("object", e.to_string()))?,
+            ),
+            _ => None,
+        };
+        let mut h_int_d = [SVector::<f64, 6>::zeros(); K];
+        if let (Some(sp), Some(grasp), Some(object)) =
+            (&spec.controller.set_point, &grasp, &contact)
+        {
+            let phases: Vec<SpatialPhase> = (spec.spatial.iter())
+                .flat_map(|s| s.phases.iter().map(SpatialPhase::from))
+                .collect();
+            let peak = crate::grasp::peak_acceleration(&phases);
+            let mass = object.mass_properties().mass;
+            let set = crate::grasp::set_point(grasp, mass, &truth.gravity, sp, &peak)
+                .map_err(|e| bad("controller.set_point", e.to_string()))?;
+            for (d, s) in h_int_d.iter_mut().zip(&set) {
+                *d = *s;
+            }
+        }
+        let law = spatial_law(resolved, h_int_d).map_err(|(f, e)| bad(f, e.to_string()))?;
         let object_mass = match (&spec.object, &contact) {
             (ObjectSpec::Rigid { mass, .. }, _) => *mass,
             (_, Some(object)) => object.mass_properties().mass,
@@ -349,18 +398,26 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         )
         .map_err(|e| bad("controller", e.to_string()))?;
         let task = spatial_task(spec, &reg);
+        let ramp = task.phases.first().map_or(0.0, |ph| ph.duration);
+        let law = match spec.controller.set_point {
+            Some(_) if ramp > 0.0 => {
+                SpatialTasked::new(reg, task).with_set_point_ramp(h_int_d, ramp)
+            }
+            _ => SpatialTasked::new(reg, task),
+        };
         Ok(Self {
             config: spec.plant_config(
                 whole_arm_plants(cell, &q0),
                 spec.object.model(&cell.start_config.ee),
             ),
-            law: SpatialTasked::new(reg, task),
+            law,
             truth,
             q0,
             object_mass,
             plane: planar.map(|p| p.plane),
             start: planar.map(|p| p.start),
             contact,
+            contact_object: contact_object_of(&spec.object.model(&cell.start_config.ee)),
         })
     }
 
@@ -407,6 +464,27 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
             state: ss,
             telemetry: *reg.telemetry(),
         })
+    }
+}
+
+impl<const N: usize, const K: usize> SpatialSetup<N, K> {
+    /// The predicted hold or slip of a contact grasp at the predictor's equilibrium `p`: its
+    /// end-effector poses, the regulator's steady excesses and the object's weight.
+    pub fn predicted_grasp(
+        &self,
+        object: &ContactObject,
+        p: &control::spatial_steady_state::SpatialSteadyState<N, K>,
+    ) -> Result<crate::grasp::PredictedGrasp, control::friction_grasp::FrictionGraspError> {
+        let mut kin = SpatialKinematics::<N, K>::zeros();
+        (self.truth).kinematics(&mut self.truth.workspace(), &p.q, &mut kin);
+        let [x1, x2] = kin.pose[..] else {
+            return Err(control::friction_grasp::FrictionGraspError::TooFewPads { pads: K });
+        };
+        let grasp = crate::grasp::friction_grasp(object, &[x1, x2])?;
+        let mass = object.mass_properties().mass;
+        let h_ext = crate::grasp::load(mass, &self.truth.gravity, &Vector3::zeros());
+        let excess = [p.excess[0], p.excess[1]];
+        crate::grasp::PredictedGrasp::of(&grasp, &h_ext, &excess)
     }
 }
 
@@ -599,15 +677,19 @@ pub(crate) struct Spatial<'a, const N: usize = 6, const K: usize = 2> {
     /// End of the motion, s, and the sums of [`SpatialFigures::motion_internal`].
     motion_until: f64,
     motion: Vec<RmsPeakSum>,
+    /// A contact grasp's pads, watched tick by tick.
+    grasp: Option<GraspMonitor>,
 }
 
 impl<'a, const N: usize, const K: usize> Spatial<'a, N, K> {
     pub(crate) fn new(variant: &'a Variant) -> Result<Self, RunError> {
         let spec = &variant.spec;
         let setup = SpatialSetup::<N, K>::new(variant)?;
+        let window = spec.duration - spec.steady_state_window;
         Ok(Self {
             motion_until: setup.law.task().motion_time().min(spec.duration),
             motion: vec![RmsPeakSum::default(); Sums::<K>::FORCE],
+            grasp: (setup.contact_object.as_ref()).map(|_| GraspMonitor::new(K, window)),
             law: Some(setup.law.clone()),
             setup,
             spec,
@@ -645,6 +727,9 @@ impl<const N: usize, const K: usize> Dimension for Spatial<'_, N, K> {
     }
 
     fn observe(&mut self, tick: &Tick) {
+        if let (Some(monitor), Some(object)) = (&mut self.grasp, &self.setup.contact_object) {
+            monitor.observe(tick.time, tick.truth, object);
+        }
         // From the first tick after a step (at t = 0 the plants' wrenches are their guesses).
         if tick.time > 0.0 && tick.time <= self.motion_until + 1e-9 {
             for (sum, x) in self.motion.iter_mut().zip(tick.internal_world.iter()) {
@@ -691,6 +776,17 @@ impl<const N: usize, const K: usize> Dimension for Spatial<'_, N, K> {
             predicted_task_error: p_sample[errors].to_vec(),
             predicted_joint_error: joint_errors::<K>(&p_sample, N),
             predicted_q: p.q.iter().flat_map(|q| q.iter().copied()).collect(),
+            grasp: match (&self.grasp, &self.setup.contact_object) {
+                (Some(monitor), Some(object)) => Some(
+                    monitor.figures(self.setup.predicted_grasp(object, p).map_err(|e| {
+                        RunError::Analysis {
+                            variant: self.spec.name.clone(),
+                            reason: format!("the friction grasp's prediction: {e}"),
+                        }
+                    })?),
+                ),
+                _ => None,
+            },
         };
         // The planar components' spread (two arms; zero without a plane).
         let planar_std = match plane {

@@ -106,7 +106,11 @@ fn goal(x: &[Isometry3<f64>; 2]) -> [Isometry3<f64>; 2] {
 /// The compliant spring panda-squeeze holds, at rest in the start poses.
 fn spring(v: &Variant) -> Spring {
     let arms = scenario::spatial::whole_arm_plants(&v.cell, &spatial(&v.cell).1);
-    match v.spec.plant_config(arms, v.spec.object.model()).object {
+    match v
+        .spec
+        .plant_config(arms, v.spec.object.model(&v.cell.start_config.ee))
+        .object
+    {
         sim::ObjectModel::Compliant { stiffness, damping } => {
             let start = &v.cell.start_config;
             Spring::new(stiffness, damping, &start.ee[0], &start.ee[1])
@@ -295,7 +299,9 @@ fn the_redundant_laws_settle_on_their_predictor_and_keep_the_elbows_from_their_l
             let mut kin = SpatialKinematics::<N>::zeros();
             spatial.kinematics(&mut spatial.workspace(), &q0, &mut kin);
             let arms = scenario::spatial::whole_arm_plants(&v.cell, &q0);
-            let config = v.spec.plant_config(arms, v.spec.object.model());
+            let config = v
+                .spec
+                .plant_config(arms, v.spec.object.model(&v.cell.start_config.ee));
             let period = ports::CONTROL_PERIOD;
             let controller = Ramped {
                 goal: *reg.reference(),

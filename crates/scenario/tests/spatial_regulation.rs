@@ -395,7 +395,7 @@ fn whole_arms(
     let s = Scenario::from_file(&file, &[format!("plant.kind=\"{plant}\"")]).unwrap();
     let spec = s.runs.into_iter().find(|r| r.name == "joint-a1").unwrap();
     let arms = scenario::spatial::whole_arm_plants(cell, &q0);
-    let config = spec.plant_config(arms, spec.object.model());
+    let config = spec.plant_config(arms, spec.object.model(&cell.start_config.ee));
     let object = match &config.object {
         sim::ObjectModel::Compliant { stiffness, damping } => {
             let start = &cell.start_config;

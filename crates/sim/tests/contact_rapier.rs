@@ -137,7 +137,8 @@ fn a_box_on_a_tilted_pad_stays_below_atan_mu_and_slides_with_g_sin_minus_mu_cos_
             c.pads[0].friction_use,
             below.tan() / mu
         );
-        assert!(moved.abs() < 1e-4, "the box creeps {moved} m in 1 s");
+        // Measured: 1.1e-13 m at the 300 Hz contact (the solver's stick leaves no creep).
+        assert!(moved.abs() < 1e-9, "the box creeps {moved} m in 1 s");
 
         let above = critical + 8f64.to_radians();
         let (s, _) = slide(&tilted(mu, above), 1.0);
@@ -150,8 +151,8 @@ fn a_box_on_a_tilted_pad_stays_below_atan_mu_and_slides_with_g_sin_minus_mu_cos_
             above.to_degrees(),
             err
         );
-        // Measured: −3.2e-5 (μ = 0.3), −5.2e-5 (μ = 0.6).
-        assert!(err.abs() < 2e-4, "relative error {err}");
+        // Measured at the 300 Hz contact: +1.3e-7 (μ = 0.3), +1.1e-7 (μ = 0.6); the issue asks 2 %.
+        assert!(err.abs() < 5e-7, "relative error {err}");
     }
 }
 
@@ -249,8 +250,8 @@ fn a_squeezed_box_holds_iff_two_mu_f_exceeds_its_weight() {
         "squeeze: f = {PUSH} N per pad, μ = {SQUEEZE_MU}: holds up to m = {threshold:.4} kg \
          (bisection), 2 μ f / g = {formula:.4} kg: error {err:+.3e}"
     );
-    // Measured: −2.4e-3 (the bisection's resolution is 1e-3).
-    assert!(err.abs() < 7.5e-3, "threshold error {err}");
+    // Measured: −4.9e-4, within the bisection's resolution (1e-3); the issue asks 2 %.
+    assert!(err.abs() <= 1e-3, "threshold error {err}");
 }
 
 #[test]
@@ -285,8 +286,9 @@ fn the_pads_press_with_the_pushers_force_and_the_grasp_wrenches_carry_the_weight
             "pad {k} pushes with {} N",
             f.dot(&inward)
         );
+        // Measured −2.1e-5 and +1.2e-6 at the 300 Hz contact.
         assert!(
-            normal.abs() < 1e-2,
+            normal.abs() < 1e-4,
             "pad {k} presses with {} N",
             pad.normal_force
         );
@@ -296,7 +298,8 @@ fn the_pads_press_with_the_pushers_force_and_the_grasp_wrenches_carry_the_weight
         let m = pad.wrench.fixed_rows::<3>(3) + lever.cross(&f);
         assert!((t.wrench[k].fixed_rows::<3>(3) - m).norm() < 1e-12);
     }
-    assert!(fall.abs() < 1e-4, "the 1 kg box sags {fall} m");
+    // Measured 4.7e-17 m: the solver's stick holds it exactly.
+    assert!(fall.abs() < 1e-9, "the 1 kg box sags {fall} m");
     // Together the pads carry the weight, with no net moment about the centre of mass.
     let mut total = nalgebra::Vector6::zeros();
     for k in 0..2 {
@@ -323,7 +326,8 @@ fn the_pads_press_with_the_pushers_force_and_the_grasp_wrenches_carry_the_weight
     plant.advance_torques(&push, 9.0).expect("no divergence");
     let sag = z1 - z(&plant) + fall;
     println!("held 1 kg over 10 s (after 0.25 s): sagged {sag:.3e} m");
-    assert!(sag.abs() < 1e-3, "the 1 kg box sags {sag} m in 10 s");
+    // Measured 4.7e-17 m over 10 s (the issue asks < 0.1 mm of the reference plant).
+    assert!(sag.abs() < 1e-9, "the 1 kg box sags {sag} m in 10 s");
 }
 
 #[test]

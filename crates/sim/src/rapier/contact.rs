@@ -8,10 +8,11 @@
 //! What Rapier's contact is (0.36, as configured in [`super::setup::integration`]):
 //! - **Normal**: a soft non-penetration constraint per manifold point (a face on a face: four
 //!   points), solved by PGS on velocities with a spring-like regularisation of natural frequency
-//!   30 Hz, damping ratio 10 (`contact_softness`; Rapier's stiffer 60 Hz against fixed bodies
-//!   does not apply: the world pads' fixture is a multibody link, see [`fixture`]). The
+//!   300 Hz here (Rapier's default 30 Hz is too soft for a squeeze, `setup::CONTACT_FREQUENCY`),
+//!   damping ratio 10 (`contact_softness`; Rapier's stiffer static softness against fixed
+//!   bodies does not apply: the world pads' fixture is a multibody link, see [`fixture`]). The
 //!   stiffness scales with the constraint's projected mass, `k ≈ m_eff (2π f)²`, so a 1 kg box
-//!   on a world pad sinks by about `g / (2π·30)² ≈ 0.3 mm`, and a pad on a light link presses
+//!   on a world pad sinks by about `g / (2π·300)² ≈ 3 µm`, and a pad on a light link presses
 //!   into the object until its constraint carries the load: the penetration is not a force law
 //!   the user sets ([`crate::contact::ContactLaw`] is not used here). Restitution 0.
 //! - **Friction**: Coulomb with a circular cone per point. Every pad contact involves a

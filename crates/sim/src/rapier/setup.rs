@@ -266,7 +266,15 @@ fn fixed_joints(
 /// recomputed every step instead of keeping stale points and frozen lever arms while it moves
 /// less than 5 cm: a sliding box would otherwise be pushed along anchors left behind), and no
 /// clustering of manifolds (each pad–object pair has one manifold, whose points hold the
-/// impulses).
+/// impulses), and stiffer contacts ([`CONTACT_FREQUENCY`]).
+/// The natural frequency of Rapier's contact softness for contact grasps, Hz (Rapier's default
+/// 30 Hz, its damping ratio kept). At 30 Hz the pads sink ≈ 0.5 mm into a box squeezed with
+/// 40 N: a contact softer than the operational law's 70 kN/m relative stiffness, so lift-box's
+/// squeeze came out 45 % below the rigid-contact value and every variant dropped its box; at
+/// 300 Hz (`ω h` = 0.47 at 4 substeps of 1 ms) the steady squeeze is within 7e-4 of the
+/// reference plant's stiff pads (16 MN/m).
+const CONTACT_FREQUENCY: f64 = 300.0;
+
 pub(super) fn integration(t: Timing, rigid: bool, contact: bool) -> (usize, IntegrationParameters) {
     let rapier_steps = if rigid { 1 } else { t.substeps };
     let defaults = IntegrationParameters::default();
@@ -285,6 +293,11 @@ pub(super) fn integration(t: Timing, rigid: bool, contact: bool) -> (usize, Inte
         },
         contact_recycling: defaults.contact_recycling && !contact,
         contact_clustering: defaults.contact_clustering && !contact,
+        contact_softness: if contact {
+            SpringCoefficients::new(CONTACT_FREQUENCY, defaults.contact_softness.damping_ratio)
+        } else {
+            defaults.contact_softness
+        },
         ..defaults
     };
     (rapier_steps, params)
