@@ -114,6 +114,14 @@ object = { kind = "rigid" }
 spatial = { phases = [{ duration = 1.0 }] }
 
 [[variants]]
+name = "contact"
+arms = "whole"
+phases = []
+object = { kind = "contact", shape = { kind = "cylinder", diameter = 0.08 }, mass = 1.0, friction = 0.5 }
+controller = { kind = "operational", alpha = 1.0, force_loop = true, set_point = { kind = "friction_cones", margin = 0.2 } }
+spatial = { phases = [{ duration = 1.0 }] }
+
+[[variants]]
 name = "kinematic"
 controller = { kind = "kinematic" }
 phases = []

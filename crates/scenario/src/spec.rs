@@ -286,25 +286,37 @@ pub struct TableSpec {
 }
 
 /// The reference plant's contact law, each field defaulting to [`sim::contact::ContactLaw`]'s.
-#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
 pub struct ContactLawSpec {
-    pub normal_stiffness: Option<f64>,
-    pub normal_damping: Option<f64>,
-    pub tangential_stiffness: Option<f64>,
-    pub tangential_damping: Option<f64>,
-    pub substeps: Option<usize>,
+    pub normal_stiffness: f64,
+    pub normal_damping: f64,
+    pub tangential_stiffness: f64,
+    pub tangential_damping: f64,
+    pub substeps: usize,
+}
+
+impl Default for ContactLawSpec {
+    fn default() -> Self {
+        let d = sim::contact::ContactLaw::default();
+        Self {
+            normal_stiffness: d.normal_stiffness,
+            normal_damping: d.normal_damping,
+            tangential_stiffness: d.tangential_stiffness,
+            tangential_damping: d.tangential_damping,
+            substeps: d.substeps,
+        }
+    }
 }
 
 impl ContactLawSpec {
     pub fn law(&self) -> sim::contact::ContactLaw {
-        let d = sim::contact::ContactLaw::default();
         sim::contact::ContactLaw {
-            substeps: self.substeps.unwrap_or(d.substeps),
-            normal_stiffness: self.normal_stiffness.unwrap_or(d.normal_stiffness),
-            normal_damping: self.normal_damping.unwrap_or(d.normal_damping),
-            tangential_stiffness: self.tangential_stiffness.unwrap_or(d.tangential_stiffness),
-            tangential_damping: self.tangential_damping.unwrap_or(d.tangential_damping),
+            substeps: self.substeps,
+            normal_stiffness: self.normal_stiffness,
+            normal_damping: self.normal_damping,
+            tangential_stiffness: self.tangential_stiffness,
+            tangential_damping: self.tangential_damping,
         }
     }
 }
@@ -1372,11 +1384,9 @@ fn validate(run: &RunSpec) -> Result<(), (String, String)> {
                 ("object.law.tangential_stiffness", law.tangential_stiffness),
                 ("object.law.tangential_damping", law.tangential_damping),
             ] {
-                if let Some(v) = v {
-                    non_negative(field, v)?;
-                }
+                non_negative(field, v)?;
             }
-            if law.substeps == Some(0) {
+            if law.substeps == 0 {
                 return Err(("object.law.substeps".into(), "must be ≥ 1".into()));
             }
         }

@@ -74,6 +74,14 @@ pub const CASES: [&str; 4] = [
     "spatial-rigid",
     "spatial-compliant",
 ];
+
+/// Cases run only when asked by `--case` (no MuJoCo peer): `spatial-contact`, lift-box's box
+/// held between the pads by friction (scenarios/lift-box.toml's object, squeezed by
+/// [`CONTACT_SQUEEZE`] and its weight shared as the rigid cases share theirs).
+pub const EXTRA_CASES: [&str; 1] = ["spatial-contact"];
+
+/// The contact case's squeeze, N (lift-box's α = 1 steady squeeze, ≈ 69 N, rounded).
+pub const CONTACT_SQUEEZE: f64 = 70.0;
 pub const DT: f64 = 0.001;
 
 /// One arm of a case as a peer must rebuild it.
@@ -172,10 +180,12 @@ pub fn case(
         "planar-compliant" => (false, false),
         "spatial-rigid" => (true, true),
         "spatial-compliant" => (true, false),
+        "spatial-contact" => return contact_case(cell),
         other => {
             return Err(Error::BadInput(format!(
-                "--case: unknown case '{other}' (one of {})",
-                CASES.join(", ")
+                "--case: unknown case '{other}' (one of {}, {})",
+                CASES.join(", "),
+                EXTRA_CASES.join(", ")
             )));
         }
     };
@@ -203,18 +213,50 @@ pub fn case(
     Ok((config, tau))
 }
 
+/// The spatial-contact case: lift-box's contact object between the whole arms at the start.
+fn contact_case(cell: &Cell) -> Result<(PlantConfig, Vec<DVector<f64>>), Error> {
+    let file = scenarios_dir().join("lift-box.toml");
+    let scenario = scenario::Scenario::from_file(&file, &[])?;
+    let spec = scenario
+        .runs
+        .first()
+        .ok_or_else(|| Error::BadInput(format!("{}: no variant", file.display())))?;
+    let start = &cell.start_config;
+    let object = spec.object.model(&start.ee);
+    let ObjectModel::Contact(contact) = &object else {
+        return Err(Error::BadInput(format!(
+            "{}: lift-box's object is not a contact grasp on this cell",
+            file.display()
+        )));
+    };
+    let mass = contact.mass_properties().mass;
+    let arms = (start_arms(cell, start, true)?.into_iter())
+        .map(|arm| ArmPlant { urdf: None, ..arm })
+        .collect();
+    let mut config = PlantConfig::new(arms, object);
+    config.ft_sensor = FtSensor::ideal();
+    config.timing.dt = DT;
+    let tau = held_torques(&config, -0.5 * mass * config.gravity, CONTACT_SQUEEZE);
+    Ok((config, tau))
+}
+
 /// `τ_i = g_i(q0) + J_iᵀ h_i` with the wrenches of the module's doc.
 fn static_torques(config: &PlantConfig, rigid: bool, squeeze: f64) -> Vec<DVector<f64>> {
-    let mut kin: Vec<ArmKinematics> = (config.arms.iter())
-        .map(|a| ArmKinematics::new(a, &config.gravity))
-        .collect();
-    let x = [0, 1].map(|k| kin[k].update(config.arms[k].q0.as_slice()));
-    let u = (x[1].translation.vector - x[0].translation.vector).normalize();
     let (weight, squeeze) = if rigid {
         (-0.5 * OBJECT_MASS * config.gravity, squeeze)
     } else {
         (Vector3::zeros(), 0.0)
     };
+    held_torques(config, weight, squeeze)
+}
+
+/// `τ_i = g_i(q0) + J_iᵀ h_i`, `h_{1,2} = [weight ± squeeze u; 0]`.
+fn held_torques(config: &PlantConfig, weight: Vector3<f64>, squeeze: f64) -> Vec<DVector<f64>> {
+    let mut kin: Vec<ArmKinematics> = (config.arms.iter())
+        .map(|a| ArmKinematics::new(a, &config.gravity))
+        .collect();
+    let x = [0, 1].map(|k| kin[k].update(config.arms[k].q0.as_slice()));
+    let u = (x[1].translation.vector - x[0].translation.vector).normalize();
     let f = [weight + squeeze * u, weight - squeeze * u];
     (0..2)
         .map(|k| {
