@@ -134,7 +134,8 @@ pub struct PredictedGrasp {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GraspFigures {
     pub outcome: GraspOutcome,
-    /// When the object slipped beyond [`SLIP_LIMIT`] or left the pads, s; `None` if held.
+    /// When the object slipped beyond [`SLIP_LIMIT`] or left the pads, s (0 if the pads never
+    /// touched it); `None` if held.
     pub time: Option<f64>,
     /// Largest slip over the pads, m.
     pub slip: f64,
@@ -150,7 +151,7 @@ impl PredictedGrasp {
         excess: &Arms<6, 2>,
     ) -> Result<Self, FrictionGraspError> {
         let FrictionPrediction { cones, .. } = grasp.predict(h_ext, excess);
-        let least = grasp.parallel_squeeze(h_ext, &SetPointSpec::margin(0.0))?;
+        let least = least_normal_force(grasp, h_ext);
         Ok(Self {
             outcome: if cones.holds {
                 GraspOutcome::Held
@@ -170,9 +171,24 @@ impl PredictedGrasp {
                     slip: 0.0,
                 })
                 .collect(),
-            min_normal_force: least.min_normal_force,
+            min_normal_force: least,
         })
     }
+}
+
+/// The least normal force each pad needs under `h_ext`: `max_k ‖t_k‖ / μ − σ_k · n_k`, `σ_k`
+/// pad `k`'s share of the load (`W† h_ext`) and `t_k` its part across the pad — the closed form
+/// of two parallel pads, taken at the pads as they are (an arm's sag at the equilibrium turns
+/// them by a fraction of a milliradian, which the strict closed form refuses).
+fn least_normal_force(grasp: &FrictionGrasp<2>, h_ext: &Vector6<f64>) -> f64 {
+    let share = grasp.maps().share_external(h_ext);
+    (grasp.pads().iter())
+        .map(|p| {
+            let f = share[p.arm].fixed_rows::<3>(0).into_owned();
+            let along = f.dot(&p.normal);
+            (f - p.normal.into_inner() * along).norm() / p.mu - along
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Watches the plant's pads tick by tick.
@@ -234,10 +250,12 @@ impl GraspMonitor {
 
     pub fn figures(&self, predicted: PredictedGrasp) -> GraspFigures {
         let n = self.ticks.max(1) as f64;
-        let (outcome, time) = match (self.left_at, self.slipped_at) {
-            (Some(t), _) => (GraspOutcome::Dropped, Some(t)),
-            (None, Some(t)) => (GraspOutcome::Slipped, Some(t)),
-            (None, None) => (GraspOutcome::Held, None),
+        let (outcome, time) = match (self.touched, self.left_at, self.slipped_at) {
+            // The pads never reached the object: it was never held.
+            (false, _, _) => (GraspOutcome::Dropped, Some(0.0)),
+            (true, Some(t), _) => (GraspOutcome::Dropped, Some(t)),
+            (true, None, Some(t)) => (GraspOutcome::Slipped, Some(t)),
+            (true, None, None) => (GraspOutcome::Held, None),
         };
         GraspFigures {
             outcome,
