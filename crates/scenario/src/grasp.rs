@@ -95,6 +95,57 @@ pub fn peak_acceleration(phases: &[crate::kinematic::SpatialPhase]) -> Vector3<f
         )
 }
 
+/// A run's contact grasp, set up once: the object the plants hold, the friction grasp of its
+/// pads at the start, the predictor's linearised model of it and the force loop's set point
+/// (each arm's excess; `None` without `controller.set_point`).
+#[derive(Debug, Clone)]
+pub struct ContactGrasp {
+    pub object: ContactObject,
+    pub grasp: FrictionGrasp<2>,
+    pub equivalent: sim::contact::ContactEquivalent,
+    pub set_point: Option<Arms<6, 2>>,
+}
+
+impl ContactGrasp {
+    /// The contact grasp of `spec` between the end effectors at `ee` (the cell's start), under
+    /// `gravity`; `None` unless the object is a contact object. Errors name the field.
+    pub fn of(
+        spec: &crate::spec::RunSpec,
+        ee: &[Isometry3<f64>],
+        gravity: &Vector3<f64>,
+    ) -> Result<Option<Self>, (String, String)> {
+        let Some(object) = spec.object.contact_object(ee)? else {
+            return Ok(None);
+        };
+        let [x1, x2] = ee else {
+            unreachable!("a contact object is built between two end effectors")
+        };
+        let at =
+            |field: &'static str| move |e: FrictionGraspError| (field.to_string(), e.to_string());
+        let grasp = friction_grasp(&object, &[*x1, *x2]).map_err(at("object"))?;
+        let equivalent = (object.equivalent(x1, x2, gravity))
+            .map_err(|e| ("object".to_string(), e.to_string()))?;
+        let set_point = match &spec.controller.set_point {
+            Some(sp) => {
+                let phases: Vec<crate::kinematic::SpatialPhase> = (spec.spatial.iter())
+                    .flat_map(|s| s.phases.iter().map(crate::kinematic::SpatialPhase::from))
+                    .collect();
+                let peak = peak_acceleration(&phases);
+                let mass = object.mass_properties().mass;
+                let set = set_point(&grasp, mass, gravity, sp, &peak);
+                Some(set.map_err(at("controller.set_point"))?)
+            }
+            None => None,
+        };
+        Ok(Some(Self {
+            object,
+            grasp,
+            equivalent,
+            set_point,
+        }))
+    }
+}
+
 /// Hold, slip or drop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -32,7 +32,7 @@ use cooperative::n_arms::SpringNetwork;
 use cooperative::planar::{PlanarCooperative, PlanarFrame};
 use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use ports::{Command, Measurement};
-use sim::contact::{ContactEquivalent, ContactObject};
+use sim::contact::ContactObject;
 use sim::object::HeldObject;
 use sim::{ObjectModel, PlantConfig};
 
@@ -282,17 +282,8 @@ pub struct SpatialSetup<const N: usize = 6, const K: usize = 2> {
     /// three arms or more.
     pub plane: Option<PlanarFrame>,
     pub start: Option<PlanarCooperative>,
-    /// A contact grasp: the predictor's model of it, linearised at the start
-    /// ([`sim::contact::ContactObject::equivalent`]), and the object the plants hold.
-    pub contact: Option<ContactEquivalent>,
-    pub contact_object: Option<ContactObject>,
-}
-
-fn contact_object_of(model: &ObjectModel) -> Option<ContactObject> {
-    match model {
-        ObjectModel::Contact(object) => Some((**object).clone()),
-        _ => None,
-    }
+    /// A contact grasp: its object, friction grasp, linearised model and set point.
+    pub contact: Option<crate::grasp::ContactGrasp>,
 }
 
 /// The planar set-up the whole-arm scenarios of two arms still need (the internal wrench's
@@ -350,27 +341,10 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         let estimates = resolved
             .estimates()
             .ok_or_else(|| bad("controller.kind", "not a regulation law".into()))?;
-        let contact = (spec.object)
-            .contact_object(&cell.start_config.ee)
+        let contact = crate::grasp::ContactGrasp::of(spec, &cell.start_config.ee, &truth.gravity)
             .map_err(|(f, e)| bad(&f, e))?;
-        let grasp = match (&contact, &cell.start_config.ee[..]) {
-            (Some(object), [x1, x2]) => Some(
-                crate::grasp::friction_grasp(object, &[*x1, *x2])
-                    .map_err(|e| bad("object", e.to_string()))?,
-            ),
-            _ => None,
-        };
         let mut h_int_d = [SVector::<f64, 6>::zeros(); K];
-        if let (Some(sp), Some(grasp), Some(object)) =
-            (&spec.controller.set_point, &grasp, &contact)
-        {
-            let phases: Vec<SpatialPhase> = (spec.spatial.iter())
-                .flat_map(|s| s.phases.iter().map(SpatialPhase::from))
-                .collect();
-            let peak = crate::grasp::peak_acceleration(&phases);
-            let mass = object.mass_properties().mass;
-            let set = crate::grasp::set_point(grasp, mass, &truth.gravity, sp, &peak)
-                .map_err(|e| bad("controller.set_point", e.to_string()))?;
+        if let Some(set) = contact.as_ref().and_then(|c| c.set_point) {
             for (d, s) in h_int_d.iter_mut().zip(&set) {
                 *d = *s;
             }
@@ -378,16 +352,8 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         let law = spatial_law(resolved, h_int_d).map_err(|(f, e)| bad(f, e.to_string()))?;
         let object_mass = match (&spec.object, &contact) {
             (ObjectSpec::Rigid { mass, .. }, _) => *mass,
-            (_, Some(object)) => object.mass_properties().mass,
+            (_, Some(c)) => c.object.mass_properties().mass,
             _ => 0.0,
-        };
-        let contact = match (&contact, &cell.start_config.ee[..]) {
-            (Some(object), [x1, x2]) => Some(
-                object
-                    .equivalent(x1, x2, &truth.gravity)
-                    .map_err(|e| bad("object", e.to_string()))?,
-            ),
-            _ => None,
         };
         let model = truth.with_scaled_dynamics(&estimates.arm_mass);
         let reg = SpatialRegulator::new(
@@ -408,7 +374,10 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         Ok(Self {
             config: spec.plant_config(
                 whole_arm_plants(cell, &q0),
-                spec.object.model(&cell.start_config.ee),
+                match &contact {
+                    Some(c) => ObjectModel::Contact(Box::new(c.object.clone())),
+                    None => spec.object.model(&cell.start_config.ee),
+                },
             ),
             law,
             truth,
@@ -417,7 +386,6 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
             plane: planar.map(|p| p.plane),
             start: planar.map(|p| p.start),
             contact,
-            contact_object: contact_object_of(&spec.object.model(&cell.start_config.ee)),
         })
     }
 
@@ -437,7 +405,7 @@ impl<const N: usize, const K: usize> SpatialSetup<N, K> {
         let ss = if K == 2 {
             let (x1, x2) = (&kin.pose[0], &kin.pose[1]);
             let held = match &self.contact {
-                Some(c) => Some(Box::new(c.clone()) as Box<dyn HeldObject>),
+                Some(c) => Some(Box::new(c.equivalent.clone()) as Box<dyn HeldObject>),
                 None => self.config.object.held_object(x1, x2),
             };
             let object = match &held {
@@ -689,7 +657,7 @@ impl<'a, const N: usize, const K: usize> Spatial<'a, N, K> {
         Ok(Self {
             motion_until: setup.law.task().motion_time().min(spec.duration),
             motion: vec![RmsPeakSum::default(); Sums::<K>::FORCE],
-            grasp: (setup.contact_object.as_ref()).map(|_| GraspMonitor::new(K, window)),
+            grasp: (setup.contact.as_ref()).map(|_| GraspMonitor::new(K, window)),
             law: Some(setup.law.clone()),
             setup,
             spec,
@@ -727,8 +695,8 @@ impl<const N: usize, const K: usize> Dimension for Spatial<'_, N, K> {
     }
 
     fn observe(&mut self, tick: &Tick) {
-        if let (Some(monitor), Some(object)) = (&mut self.grasp, &self.setup.contact_object) {
-            monitor.observe(tick.time, tick.truth, object);
+        if let (Some(monitor), Some(c)) = (&mut self.grasp, &self.setup.contact) {
+            monitor.observe(tick.time, tick.truth, &c.object);
         }
         // From the first tick after a step (at t = 0 the plants' wrenches are their guesses).
         if tick.time > 0.0 && tick.time <= self.motion_until + 1e-9 {
@@ -776,9 +744,9 @@ impl<const N: usize, const K: usize> Dimension for Spatial<'_, N, K> {
             predicted_task_error: p_sample[errors].to_vec(),
             predicted_joint_error: joint_errors::<K>(&p_sample, N),
             predicted_q: p.q.iter().flat_map(|q| q.iter().copied()).collect(),
-            grasp: match (&self.grasp, &self.setup.contact_object) {
-                (Some(monitor), Some(object)) => Some(
-                    monitor.figures(self.setup.predicted_grasp(object, p).map_err(|e| {
+            grasp: match (&self.grasp, &self.setup.contact) {
+                (Some(monitor), Some(c)) => Some(
+                    monitor.figures(self.setup.predicted_grasp(&c.object, p).map_err(|e| {
                         RunError::Analysis {
                             variant: self.spec.name.clone(),
                             reason: format!("the friction grasp's prediction: {e}"),
