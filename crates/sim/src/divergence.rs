@@ -42,6 +42,8 @@ pub enum DivergenceCause {
         growth: f64,
         window: f64,
     },
+    /// A contact grasp's object with a non-finite pose, twist or contact force.
+    NonFiniteObject,
 }
 
 /// A diverged simulation: when and why.
@@ -92,6 +94,7 @@ fn describe(c: &DivergenceCause) -> String {
         } => format!(
             "runaway: the arms' kinetic energy rose by {growth:.1} J within {window} s (now {energy:.1} J)"
         ),
+        DivergenceCause::NonFiniteObject => "non-finite state of the contact object".into(),
     }
 }
 
@@ -125,6 +128,16 @@ pub fn check(config: &PlantConfig, truth: &Truth) -> Result<(), Divergence> {
                     upper: j.limits.upper,
                 });
             }
+        }
+    }
+    if let Some(c) = &truth.contact {
+        let finite = (c.pose.translation.vector.iter())
+            .chain(c.pose.rotation.coords.iter())
+            .chain(c.twist.iter())
+            .chain(c.pads.iter().flat_map(|p| p.wrench.iter()))
+            .all(|v| v.is_finite());
+        if !finite {
+            return fail(DivergenceCause::NonFiniteObject);
         }
     }
     let (p, a) = truth.closure_residual;

@@ -168,3 +168,37 @@ fn a_held_box_reads_its_normal_forces_and_does_not_creep() {
     );
     assert!(sag < 1e-7, "{sag}");
 }
+
+#[test]
+fn a_contact_object_gone_non_finite_is_reported_as_a_divergence() {
+    // A box of 1e-300 kg/m³ under the contact force of a 1 kg one: accelerations of 1e300 m/s².
+    let mut c = tilted_pad(0.1, 0.5);
+    if let sim::ObjectModel::Contact(object) = &mut c.object {
+        object.density = 1e-300;
+    }
+    let mut plant = reference(&c);
+    let err = (0..100)
+        .find_map(|_| plant.advance_torques(&[], PERIOD).err())
+        .expect("the object's state overflows");
+    println!("{err}");
+    assert_eq!(err.cause, sim::DivergenceCause::NonFiniteObject);
+}
+
+#[test]
+fn a_contact_object_too_light_to_invert_is_refused_naming_it() {
+    let mut c = tilted_pad(0.1, 0.5);
+    if let sim::ObjectModel::Contact(object) = &mut c.object {
+        object.density = 1e-320;
+    }
+    let err = ReferencePlant::new(&c).err().expect("refused");
+    println!("{err}");
+    assert!(matches!(
+        err,
+        sim::PlantError::Contact(sim::contact::ContactError::Degenerate { .. })
+    ));
+    let err = sim::rapier::RapierPlant::new(&c).err().expect("refused");
+    assert!(matches!(
+        err,
+        sim::PlantError::Contact(sim::contact::ContactError::Degenerate { .. })
+    ));
+}

@@ -139,12 +139,14 @@ pub struct ContactObject {
     pub law: ContactLaw,
 }
 
-/// Mass, centre of mass (in O) and inertia about it (O's axes) of the object.
+/// Mass, centre of mass (in O) and inertia about it (O's axes) of the object, and the
+/// inertia's inverse (from the principal moments' inverses: no determinant to underflow).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassProperties {
     pub mass: f64,
     pub com: Vector3<f64>,
     pub inertia: Matrix3<f64>,
+    pub inertia_inv: Matrix3<f64>,
 }
 
 /// A contact object that cannot be built: the field and the reason.
@@ -164,6 +166,10 @@ pub enum ContactError {
     NotTwoPads { arms: Vec<usize> },
     #[error("contact object: no pads")]
     NoPads,
+    #[error(
+        "contact object: density = {density} kg/m³ gives a mass of {mass:e} kg whose inverse (or its inertia's) is not a finite number"
+    )]
+    Degenerate { density: f64, mass: f64 },
 }
 
 impl ContactObject {
@@ -180,6 +186,18 @@ impl ContactObject {
             positive(format!("shape.{field}"), value)?;
         }
         positive("density".into(), self.density)?;
+        // A mass or principal moment so small that its inverse overflows (or parry reads it as
+        // zero: an immovable body) is no free object.
+        let mp = self.shape.parry().mass_properties(self.density);
+        let moments = na_vec(mp.principal_inertia());
+        let inverses = na_vec(mp.inv_principal_inertia);
+        let normal = |x: f64, inv: f64| x > 0.0 && inv > 0.0 && x.is_finite() && inv.is_finite();
+        if !(normal(mp.mass(), mp.inv_mass) && (0..3).all(|i| normal(moments[i], inverses[i]))) {
+            return Err(ContactError::Degenerate {
+                density: self.density,
+                mass: mp.mass(),
+            });
+        }
         if self.pads.is_empty() {
             return Err(ContactError::NoPads);
         }
@@ -225,11 +243,13 @@ impl ContactObject {
         let local = self.shape.local_pose();
         let frame = na_rot(mp.principal_inertia_local_frame);
         let principal = Matrix3::from_diagonal(&na_vec(mp.principal_inertia()));
+        let principal_inv = Matrix3::from_diagonal(&na_vec(mp.inv_principal_inertia));
         let r = (local.rotation * frame).to_rotation_matrix();
         MassProperties {
             mass: mp.mass(),
             com: local.transform_point(&na_vec(mp.local_com).into()).coords,
             inertia: r.matrix() * principal * r.matrix().transpose(),
+            inertia_inv: r.matrix() * principal_inv * r.matrix().transpose(),
         }
     }
 

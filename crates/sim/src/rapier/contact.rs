@@ -264,10 +264,12 @@ impl ContactRig {
         let mp = &bodies[self.body].mass_properties().local_mprops;
         let r = na_rot(mp.principal_inertia_local_frame).to_rotation_matrix();
         let principal = Matrix3::from_diagonal(&na_vec(mp.principal_inertia()));
+        let principal_inv = Matrix3::from_diagonal(&na_vec(mp.inv_principal_inertia));
         ObjectMass {
             mass: mp.mass(),
             com: na_vec(mp.local_com),
             inertia: r.matrix() * principal * r.matrix().transpose(),
+            inertia_inv: r.matrix() * principal_inv * r.matrix().transpose(),
         }
     }
 }

@@ -112,10 +112,7 @@ impl ContactGrasp {
                 mass: mp.mass,
                 com: mp.com,
                 inertia: mp.inertia,
-                inertia_inv: mp
-                    .inertia
-                    .try_inverse()
-                    .expect("a solid's inertia is positive"),
+                inertia_inv: mp.inertia_inv,
             },
             truth: ContactTruth::at_rest(object),
             pad_pose: vec![Isometry3::identity(); object.pads.len()],
