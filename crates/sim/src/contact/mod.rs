@@ -167,7 +167,7 @@ pub enum ContactError {
     #[error("contact object: no pads")]
     NoPads,
     #[error(
-        "contact object: density = {density} kg/m³ gives a mass of {mass:e} kg whose inverse (or its inertia's) is not a finite number"
+        "contact object: density = {density:e} kg/m³ gives a mass of {mass:e} kg whose inverse (or its inertia's) is not a finite number"
     )]
     Degenerate { density: f64, mass: f64 },
 }
