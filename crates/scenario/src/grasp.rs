@@ -68,17 +68,27 @@ pub fn set_point(
         SetPointLoad::Static => vec![Vector3::zeros()],
         SetPointLoad::Motion => vec![*peak, -peak],
     };
-    let mut best: Option<control::friction_grasp::ParallelSqueeze<2>> = None;
+    // The loads' set points, the one pressing hardest kept: the closed form of two parallel
+    // pads, or the cone program where the pads are not quite parallel.
+    let mut best: Option<(f64, Arms<6, 2>)> = None;
     for a in &loads {
-        let s = grasp.parallel_squeeze(&load(mass, gravity, a), &spec)?;
-        if best
-            .as_ref()
-            .is_none_or(|b| s.normal_force > b.normal_force)
-        {
-            best = Some(s);
+        let h_ext = load(mass, gravity, a);
+        let (press, excess) = match grasp.parallel_squeeze(&h_ext, &spec) {
+            Ok(p) => (p.normal_force, p.excess),
+            Err(FrictionGraspError::NotParallelPads { .. }) => {
+                let s = grasp.cone_set_point(&h_ext, &spec)?;
+                let press = (grasp.pads().iter())
+                    .map(|p| s.wrenches[p.arm].fixed_rows::<3>(0).dot(&p.normal))
+                    .fold(0.0, f64::max);
+                (press, s.excess)
+            }
+            Err(e) => return Err(e),
+        };
+        if best.is_none_or(|(b, _)| press > b) {
+            best = Some((press, excess));
         }
     }
-    Ok(best.expect("one load at least").excess)
+    Ok(best.expect("one load at least").1)
 }
 
 /// The largest acceleration of the object centre over the phases (W): each phase's quintic
@@ -322,5 +332,60 @@ impl GraspMonitor {
                 .collect(),
             predicted,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    /// Two pads facing each other 0.1 m apart along W's y, the second turned by `tilt` about
+    /// W's x (not parallel: the cone program's case).
+    fn grasp(tilt: f64, mu: f64) -> FrictionGrasp<2> {
+        let p = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 0.1, 0.0)];
+        let n2 = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt) * -Vector3::y();
+        let pads = vec![
+            PadContact {
+                arm: 0,
+                centre: p[0] + Vector3::y() * 0.01,
+                normal: Vector3::y_axis(),
+                mu,
+            },
+            PadContact {
+                arm: 1,
+                centre: p[1] - Vector3::y() * 0.01,
+                normal: Unit::new_normalize(n2),
+                mu,
+            },
+        ];
+        FrictionGrasp::new(p, (p[0] + p[1]) * 0.5, pads).expect("a grasp")
+    }
+
+    #[test]
+    fn the_set_point_of_pads_not_quite_parallel_comes_from_the_cone_program() {
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let sp = SetPoint::FrictionCones {
+            margin: 0.2,
+            load: SetPointLoad::Static,
+        };
+        let parallel = set_point(&grasp(0.0, 0.5), 2.0, &g, &sp, &Vector3::zeros()).unwrap();
+        let tilted = grasp(0.01, 0.5);
+        let excess = set_point(&tilted, 2.0, &g, &sp, &Vector3::zeros()).unwrap();
+        // Every pad inside its cone with the margin: friction use 1 − margin at most.
+        let h_ext = load(2.0, &g, &Vector3::zeros());
+        let cones = tilted.predict(&h_ext, &excess).cones;
+        let worst = cones.worst_use;
+        let (a, b) = (
+            parallel[1].fixed_rows::<3>(0).norm(),
+            excess[1].fixed_rows::<3>(0).norm(),
+        );
+        println!("parallel: f_n,d = {a:.6} N; tilted 0.01 rad: {b:.6} N, worst use {worst:.9}");
+        assert!(cones.holds && worst <= 0.8 + 1e-8, "{worst}");
+        // m g / (2 μ (1 − margin)) = 24.525 N; a hundredth of a radian changes it by little.
+        assert!(
+            (a - 24.525).abs() < 1e-9 && (b - a).abs() < 0.05 * a,
+            "{a} {b}"
+        );
     }
 }
