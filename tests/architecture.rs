@@ -286,6 +286,16 @@ fn names_arm_one_or_two(code: &str) -> bool {
 /// their N-arm forms.
 const PAIRS_THAT_STAY: &[(&str, &str, &str)] = &[
     (
+        "scenario/src/grasp.rs",
+        "ee: &[Isometry3<f64>; 2],",
+        "a contact grasp is two pads on two end effectors (ContactObject::equivalent, FrictionGrasp<2>)",
+    ),
+    (
+        "sim/src/contact/mod.rs",
+        ") -> [Vector6<f64>; 2] {",
+        "HeldObject::wrenches of the contact grasp's linearised model: the trait's object joins two end effectors",
+    ),
+    (
         "cell/src/lib.rs",
         "pub p_a: [f64; 2]",
         "a point of the plane",

@@ -94,11 +94,11 @@ pub fn set_point(
 /// The largest acceleration of the object centre over the phases (W): each phase's quintic
 /// `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` peaks at `|s''| = 10/√3` (τ = ½ ∓ √3/6), so at
 /// `Δp_a · 10 / (√3 T²)`; phases run one after the other, so the largest of them.
-pub fn peak_acceleration(phases: &[crate::kinematic::SpatialPhase]) -> Vector3<f64> {
+pub fn peak_acceleration(phases: &[crate::spec::SpatialPhaseSpec]) -> Vector3<f64> {
     let peak = 10.0 / 3f64.sqrt();
     phases
         .iter()
-        .map(|ph| ph.p_a * (peak / (ph.duration * ph.duration)))
+        .map(|ph| Vector3::from(ph.p_a) * (peak / (ph.duration * ph.duration)))
         .fold(
             Vector3::zeros(),
             |a, b| if b.norm() > a.norm() { b } else { a },
@@ -137,10 +137,8 @@ impl ContactGrasp {
             .map_err(|e| ("object".to_string(), e.to_string()))?;
         let set_point = match &spec.controller.set_point {
             Some(sp) => {
-                let phases: Vec<crate::kinematic::SpatialPhase> = (spec.spatial.iter())
-                    .flat_map(|s| s.phases.iter().map(crate::kinematic::SpatialPhase::from))
-                    .collect();
-                let peak = peak_acceleration(&phases);
+                let phases = spec.spatial.as_ref().map_or(&[][..], |s| &s.phases[..]);
+                let peak = peak_acceleration(phases);
                 let mass = object.mass_properties().mass;
                 let set = set_point(&grasp, mass, gravity, sp, &peak);
                 Some(set.map_err(at("controller.set_point"))?)
