@@ -108,6 +108,62 @@ struct Metrics {
     world: Vec<f64>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     predicted_world: Vec<f64>,
+    /// A contact grasp (object kind `contact`): what the pads did beside the prediction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    grasp: Option<GraspRow>,
+}
+
+/// A contact run's grasp figures ([`scenario::grasp::GraspFigures`]) as the table writes them.
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+struct GraspRow {
+    /// `held`, `slipped` or `dropped`.
+    outcome: String,
+    /// When it slipped or dropped, s.
+    time: Option<f64>,
+    /// Largest slip over the pads, m.
+    slip: f64,
+    /// `held` or `slipped`.
+    predicted_outcome: String,
+    predicted_margin: f64,
+    min_normal_force: f64,
+    /// Each arm pad's mean normal force over the window, N, and the predictor's.
+    normal_force: Vec<f64>,
+    predicted_normal_force: Vec<f64>,
+}
+
+impl GraspRow {
+    fn of(g: &scenario::grasp::GraspFigures) -> Self {
+        Self {
+            outcome: g.outcome.as_str().to_string(),
+            time: g.time,
+            slip: g.slip,
+            predicted_outcome: g.predicted.outcome.as_str().to_string(),
+            predicted_margin: g.predicted.margin,
+            min_normal_force: g.predicted.min_normal_force,
+            normal_force: g.pads.iter().map(|p| p.normal_force).collect(),
+            predicted_normal_force: g.predicted.pads.iter().map(|p| p.normal_force).collect(),
+        }
+    }
+
+    /// The cells of [`grasp_columns`]`(pads)`.
+    fn cells(&self, pads: usize) -> Vec<String> {
+        let forces = |v: &[f64]| {
+            (0..pads)
+                .map(|k| v.get(k).map_or(String::new(), |x| x.to_string()))
+                .collect::<Vec<_>>()
+        };
+        let mut cells = vec![
+            self.outcome.clone(),
+            self.time.map_or(String::new(), |t| t.to_string()),
+            self.slip.to_string(),
+            self.predicted_outcome.clone(),
+            self.predicted_margin.to_string(),
+            self.min_normal_force.to_string(),
+        ];
+        cells.extend(forces(&self.normal_force));
+        cells.extend(forces(&self.predicted_normal_force));
+        cells
+    }
 }
 
 impl Metrics {
@@ -133,6 +189,7 @@ impl Metrics {
             drift: r.drift.internal_force_planar,
             window_std: r.window_std,
             torque_saturations: o.torque_saturations.clone(),
+            grasp: o.spatial().and_then(|s| s.grasp.as_ref()).map(GraspRow::of),
             motion: o.motion().map(|m| {
                 let figures = [
                     m.absolute_position_error,
@@ -274,6 +331,27 @@ pub fn n_arm_columns(arms: usize, components: usize) -> Vec<String> {
         .collect()
 }
 
+/// The columns after [`n_arm_columns`] of a sweep of contact grasps with `pads` pads on the
+/// arms (none without a contact object, so that other sweeps' tables stay as they were): the
+/// outcome (`held`, `slipped`, `dropped`), when (s) and the largest slip (m), the predictor's
+/// outcome, its margin `μ f_n − ‖f_t‖` of the pad nearest to slipping (N) and the least normal
+/// force that holds (N), then each pad's normal force (N), simulated and predicted.
+pub fn grasp_columns(pads: usize) -> Vec<String> {
+    [
+        "grasp_outcome",
+        "grasp_time",
+        "grasp_slip",
+        "predicted_grasp_outcome",
+        "predicted_margin",
+        "min_normal_force",
+    ]
+    .into_iter()
+    .map(String::from)
+    .chain((1..=pads).map(|k| format!("normal_force_{k}")))
+    .chain((1..=pads).map(|k| format!("predicted_normal_force_{k}")))
+    .collect()
+}
+
 /// `table.csv` of the done rows and the manifest.
 fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
     let rows = done_rows(dir)?;
@@ -288,12 +366,20 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
     } else {
         2
     };
+    // Contact grasps: the most pads any row reports (`None`: no grasp columns at all).
+    let pads = (rows
+        .iter()
+        .filter_map(|r| r.metrics.as_ref()?.grasp.as_ref()))
+    .map(|g| g.normal_force.len().max(g.predicted_normal_force.len()))
+    .max();
+    let grasp = pads.map_or(Vec::new(), grasp_columns);
     let header: Vec<String> = ["index", "variant"]
         .into_iter()
         .map(String::from)
         .chain(manifest.keys.iter().cloned())
         .chain(METRIC_COLUMNS.iter().map(|c| c.to_string()))
         .chain(n_arm_columns(arms, components))
+        .chain(grasp.iter().cloned())
         .map(|c| csv_cell(&c))
         .collect();
     out.push_str(&header.join(","));
@@ -339,6 +425,12 @@ fn write_outputs(dir: &Path, mut manifest: Manifest) -> Result<usize, Error> {
         let n_arm = n_arm_columns(arms, components).len();
         extra.resize(n_arm, String::new());
         cells.extend(extra);
+        if let Some(pads) = pads {
+            match r.metrics.as_ref().and_then(|m| m.grasp.as_ref()) {
+                Some(g) => cells.extend(g.cells(pads).iter().map(|c| csv_cell(c))),
+                None => cells.extend(std::iter::repeat_n(String::new(), grasp.len())),
+            }
+        }
         out.push_str(&cells.join(","));
         out.push('\n');
     }

@@ -165,6 +165,17 @@ pub enum GraspOutcome {
     Dropped,
 }
 
+impl GraspOutcome {
+    /// The name `summary.json` writes (`held`, `slipped`, `dropped`), for tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Held => "held",
+            Self::Slipped => "slipped",
+            Self::Dropped => "dropped",
+        }
+    }
+}
+
 /// One pad's figures: means over the steady-state window, slip since the start.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct PadFigures {
