@@ -507,6 +507,11 @@ fn a_sweep_records_the_spectral_radius_of_the_stability_command() {
     assert!(rho > 1.0, "the flutter of finding (e): ρ = {rho}");
 }
 
+/// `sweep plot <folder> --x X --y Y --metric M`: a map over two axes.
+fn plot_map(folder: &str, [x, y, metric]: [&str; 3]) -> std::process::Output {
+    sweep(&["plot", folder, "--x", x, "--y", y, "--metric", metric])
+}
+
 #[test]
 fn sweep_plot_draws_a_metric_against_an_axis_and_names_what_it_cannot() {
     let dir = scratch("sweep", "plot");
@@ -522,19 +527,15 @@ fn sweep_plot_draws_a_metric_against_an_axis_and_names_what_it_cannot() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(folder.join("f_int_x_vs_controller_k_f.svg").exists());
     // Two axes: a heat map.
-    let o = sweep(&[
-        "plot",
-        f,
-        "--x",
-        "controller.k_f",
-        "--y",
-        "controller.alpha",
-        "--metric",
-        "f_int_x",
-    ]);
+    let o = plot_map(f, ["controller.k_f", "controller.alpha", "f_int_x"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let map = folder.join("f_int_x_over_controller_k_f_and_controller_alpha.png");
     assert_eq!(&std::fs::read(&map).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
+    // No contact object: no grasp columns, and no grasp map.
+    assert!(!table(&out).lines().next().unwrap().contains("grasp"));
+    let o = plot_map(f, ["controller.k_f", "controller.alpha", "grasp_outcome"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no grasp columns"), "{}", stderr(&o));
     for (args, needle) in [
         (vec!["--x", "controller.kd", "--metric", "f_int_x"], "--x"),
         (
@@ -712,4 +713,70 @@ fn a_sweep_of_three_arms_writes_every_internal_component() {
             v["torque_saturations"][2].to_string()
         );
     }
+}
+
+#[test]
+fn a_sweep_of_a_contact_grasp_writes_the_grasp_columns_and_maps_them() {
+    let dir = scratch("sweep", "grasp");
+    let scenario = root().join("scenarios/lift-box.toml");
+    let file = dir.join("grasp.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"grasp\"\ndescription = \"a contact sweep\"\nscenario = \"{}\"\nvariants = [\"a1-mu03\"]\n[[axes]]\nkey = \"controller.alpha\"\nvalues = [0.25, 1.0]\n[[axes]]\nkey = \"object.friction\"\nvalues = [0.2, 0.8]\n",
+            scenario.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = sweep(&[
+        file.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut rows = csv_rows(&std::fs::read_to_string(out.join("grasp/table.csv")).unwrap());
+    let header = rows.remove(0);
+    let extra = runner::sweep::grasp_columns(2);
+    assert_eq!(&header[header.len() - extra.len()..], extra.as_slice());
+    let cell =
+        |r: &Vec<String>, name: &str| r[header.iter().position(|h| h == name).unwrap()].clone();
+    // α = 0.25 squeezes ≈ 17 N per pad: short of the 24.5 N that holds 2.5 kg at μ = 0.2, more
+    // than the 6.1 N at 0.8; α = 1 squeezes ≈ 69 N, enough at both.
+    let outcomes: Vec<(String, String)> = (rows.iter())
+        .map(|r| (cell(r, "grasp_outcome"), cell(r, "predicted_grasp_outcome")))
+        .collect();
+    assert_eq!(outcomes[0].1, "slipped", "{outcomes:?}");
+    assert_ne!(outcomes[0].0, "held", "{outcomes:?}");
+    for (sim, pred) in &outcomes[1..] {
+        assert_eq!(
+            (sim.as_str(), pred.as_str()),
+            ("held", "held"),
+            "{outcomes:?}"
+        );
+    }
+    assert!(cell(&rows[0], "grasp_time").parse::<f64>().is_ok());
+    assert_eq!(cell(&rows[3], "grasp_time"), "");
+    let f: f64 = cell(&rows[3], "normal_force_1").parse().unwrap();
+    let p: f64 = cell(&rows[3], "predicted_normal_force_1").parse().unwrap();
+    assert!((f - p).abs() < 1e-2 * p, "{f} against {p}");
+    let folder = out.join("grasp");
+    let f = folder.to_str().unwrap();
+    let o = sweep(&[
+        "plot",
+        f,
+        "--x",
+        "controller.alpha",
+        "--metric",
+        "grasp_outcome",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--y"), "{}", stderr(&o));
+    let o = plot_map(f, ["controller.alpha", "object.friction", "grasp_outcome"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let map = folder.join("grasp_outcome_over_controller_alpha_and_object_friction.png");
+    assert_eq!(&std::fs::read(&map).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(map.with_extension("svg").exists());
 }

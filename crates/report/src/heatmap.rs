@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// One map: the values on the grid `x_ticks × y_ticks`, `values[j][i]` at `(x_i, y_j)`.
@@ -52,12 +53,78 @@ fn short(v: f64) -> String {
     }
 }
 
+/// The tick of the cell whose centre is at `v` (cell `k` spans `[k, k + 1]`), none elsewhere:
+/// the axes label the cells, not the coordinates.
+pub(crate) fn cell_tick(ticks: &[String], v: f64) -> String {
+    let k = v - 0.5;
+    if (k - k.round()).abs() < 1e-6 && k >= 0.0 {
+        ticks.get(k.round() as usize).cloned().unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
+
+/// The sizes of a map's axes, px.
+pub(crate) struct CellStyle {
+    pub x_label_area: u32,
+    pub y_label_area: u32,
+    pub label_size: u32,
+}
+
+/// The axes a map's panel draws its unit cells on (cell `(i, j)` spans `[i, i + 1] × [j, j + 1]`),
+/// the captioned chart on `area` with the axes labelled by `map`'s names and ticks.
+pub(crate) fn cell_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    (caption, caption_size): (String, u32),
+    style: CellStyle,
+    map: &impl CellAxes,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let [xt, yt] = map.ticks();
+    let [xl, yl] = map.labels();
+    let (nx, ny) = (xt.len(), yt.len());
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", caption_size))
+        .margin(12)
+        .x_label_area_size(style.x_label_area)
+        .y_label_area_size(style.y_label_area)
+        .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(xl)
+        .y_desc(yl)
+        .x_labels(nx * 2 + 1)
+        .y_labels(ny * 2 + 1)
+        .x_label_formatter(&|x| cell_tick(xt, *x))
+        .y_label_formatter(&|y| cell_tick(yt, *y))
+        .label_style(("sans-serif", style.label_size))
+        .draw()
+        .map_err(e)?;
+    Ok(chart)
+}
+
+/// A map's axes: their names and the ticks of their cells.
+pub(crate) trait CellAxes {
+    fn labels(&self) -> [&str; 2];
+    fn ticks(&self) -> [&[String]; 2];
+}
+
+impl CellAxes for HeatMap {
+    fn labels(&self) -> [&str; 2] {
+        [&self.x_label, &self.y_label]
+    }
+    fn ticks(&self) -> [&[String]; 2] {
+        [&self.x_ticks, &self.y_ticks]
+    }
+}
+
 fn render<DB: DrawingBackend>(map: &HeatMap, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
     let root = root.titled(&map.caption, ("sans-serif", 20)).map_err(e)?;
     let areas = root.split_evenly((map.panels.len(), 1));
-    let (nx, ny) = (map.x_ticks.len(), map.y_ticks.len());
     for (panel, area) in map.panels.iter().zip(areas) {
         let finite = panel
             .values
@@ -70,43 +137,19 @@ fn render<DB: DrawingBackend>(map: &HeatMap, root: &DrawingArea<DB, Shift>) -> R
             (a.min(v), b.max(v))
         });
         let span = if hi > lo { hi - lo } else { 1.0 };
-        let mut chart = ChartBuilder::on(&area)
-            .caption(
+        let mut chart = cell_chart(
+            &area,
+            (
                 format!("{} (from {} to {})", panel.title, short(lo), short(hi)),
-                ("sans-serif", 15),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(110)
-            .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
-            .map_err(e)?;
-        let (xt, yt) = (map.x_ticks.clone(), map.y_ticks.clone());
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(map.x_label.as_str())
-            .y_desc(map.y_label.as_str())
-            .x_labels(nx * 2 + 1)
-            .y_labels(ny * 2 + 1)
-            .x_label_formatter(&|x| {
-                let i = x - 0.5;
-                if (i - i.round()).abs() < 1e-6 && i >= 0.0 {
-                    xt.get(i.round() as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .y_label_formatter(&|y| {
-                let j = y - 0.5;
-                if (j - j.round()).abs() < 1e-6 && j >= 0.0 {
-                    yt.get(j.round() as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .label_style(("sans-serif", 12))
-            .draw()
-            .map_err(e)?;
+                15,
+            ),
+            CellStyle {
+                x_label_area: 40,
+                y_label_area: 110,
+                label_size: 12,
+            },
+            map,
+        )?;
         for (j, row) in panel.values.iter().enumerate() {
             for (i, v) in row.iter().enumerate() {
                 let (x, y) = (i as f64, j as f64);
@@ -153,16 +196,31 @@ pub fn draw_heatmap(map: &HeatMap, stem: &Path) -> Result<(), String> {
         140 + 130 * map.x_ticks.len().max(3) as u32,
         60 + (80 + 45 * map.y_ticks.len().max(2) as u32) * map.panels.len() as u32,
     );
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
+    draw_both(
+        stem,
+        size,
+        |root| render(map, root),
+        |root| render(map, root),
+    )
+}
+
+/// `<stem>.png` and `<stem>.svg` of `size` px, drawn by `png` and `svg` (one renderer, generic
+/// over the backend, given twice: a closure cannot be generic).
+pub(crate) fn draw_both(
+    stem: &Path,
+    size: (u32, u32),
+    png: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,
+    svg: impl Fn(&DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
+) -> Result<(), String> {
+    let (png_file, svg_file) = (stem.with_extension("png"), stem.with_extension("svg"));
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        render(map, &root).map_err(|e| format!("{}: {e}", png.display()))?;
+        let root = BitMapBackend::new(&png_file, size).into_drawing_area();
+        png(&root).map_err(|e| format!("{}: {e}", png_file.display()))?;
         root.present()
-            .map_err(|e| format!("{}: {e}", png.display()))?;
+            .map_err(|e| format!("{}: {e}", png_file.display()))?;
     }
-    let root = SVGBackend::new(&svg, size).into_drawing_area();
-    render(map, &root).map_err(|e| format!("{}: {e}", svg.display()))?;
+    let root = SVGBackend::new(&svg_file, size).into_drawing_area();
+    svg(&root).map_err(|e| format!("{}: {e}", svg_file.display()))?;
     root.present()
-        .map_err(|e| format!("{}: {e}", svg.display()))
+        .map_err(|e| format!("{}: {e}", svg_file.display()))
 }

@@ -5,12 +5,14 @@
 pub mod figure;
 pub mod heatmap;
 pub mod log_plot;
+pub mod outcome_map;
 pub mod record;
 pub mod sweep_plot;
 pub mod thesis;
 
 pub use figure::{Dash, Figure, Panel, Series, draw};
 pub use heatmap::{HeatMap, HeatPanel, draw_heatmap};
+pub use outcome_map::{OutcomeMap, OutcomePanel, draw_outcome_map};
 
 /// `x` for printing with `decimals` decimals: 0 when it rounds to zero, so that a component
 /// computed as ±1e-15 prints as `0.000` whichever sign its last bits have (reports and tables

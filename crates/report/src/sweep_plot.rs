@@ -48,6 +48,17 @@ pub fn plot(
                 manifest.keys.join(", ")
             ))
         })?;
+    if metric == "grasp_outcome" {
+        let Some(yi) = y.and_then(|y| col(y).filter(|_| manifest.keys.contains(y) && y != x))
+        else {
+            return Err(Error::BadInput(format!(
+                "--metric grasp_outcome: a map over two axes: give --y, another axis of the sweep ({})",
+                manifest.keys.join(", ")
+            )));
+        };
+        let y = y.expect("checked");
+        return outcome_map(dir, &manifest, &header, &rows, [xi, yi], [x, y]);
+    }
     let mi = col(metric)
         .filter(|_| METRIC_COLUMNS.contains(&metric.as_str()))
         .ok_or_else(|| {
@@ -250,4 +261,153 @@ fn heat_map(
     ));
     crate::draw_heatmap(&map, &stem).map_err(Error::Figure)?;
     Ok(format!("wrote {}.png and .svg", stem.display()))
+}
+
+/// A number of a cell, `None` when empty or not a number.
+fn number(r: &[String], i: Option<usize>) -> Option<f64> {
+    r.get(i?)?.parse().ok()
+}
+
+/// `sweep plot … --y KEY --metric grasp_outcome`: the contact grasp's held / slipped / dropped
+/// over the two axes with the predictor's boundary drawn over it, a panel per variant and value
+/// of the other axes (the slip map's masses side by side); each cell says the outcome (and
+/// when), the predictor's, and the pads' mean normal force beside the least that holds.
+fn outcome_map(
+    dir: &Path,
+    manifest: &Manifest,
+    header: &[String],
+    rows: &[Vec<String>],
+    [xi, yi]: [usize; 2],
+    [x, y]: [&String; 2],
+) -> Result<String, Error> {
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (Some(oi), Some(pi)) = (col("grasp_outcome"), col("predicted_grasp_outcome")) else {
+        return Err(Error::BadInput(format!(
+            "--metric grasp_outcome: {}: no grasp columns (a sweep of a contact object writes them)",
+            dir.join("table.csv").display()
+        )));
+    };
+    let (ti, mi) = (col("grasp_time"), col("min_normal_force"));
+    let forces: Vec<usize> = (1..)
+        .map_while(|k| col(&format!("normal_force_{k}")))
+        .collect();
+    let vi = col("variant").expect("a variant column");
+    let distinct = |key: &dyn Fn(&Vec<String>) -> String| {
+        let mut v: Vec<String> = Vec::new();
+        for r in rows {
+            let k = key(r);
+            if !v.contains(&k) {
+                v.push(k);
+            }
+        }
+        v
+    };
+    let others: Vec<usize> = (manifest.keys.iter())
+        .filter(|k| *k != x && *k != y)
+        .filter_map(|k| col(k))
+        .collect();
+    let variants = distinct(&|r| r[vi].clone());
+    // A facet per variant (when there are several) and value of the other axes.
+    let facet = |r: &Vec<String>| {
+        let mut parts: Vec<String> = Vec::new();
+        if variants.len() > 1 {
+            parts.push(r[vi].clone());
+        }
+        parts.extend(others.iter().map(|&i| format!("{} = {}", header[i], r[i])));
+        parts.join(", ")
+    };
+    let (xs, ys) = (distinct(&|r| r[xi].clone()), distinct(&|r| r[yi].clone()));
+    let panels = distinct(&facet)
+        .into_iter()
+        .map(|f| {
+            let at = |xv: &String, yv: &String| {
+                rows.iter()
+                    .find(|r| facet(r) == f && &r[xi] == xv && &r[yi] == yv)
+            };
+            let grid = |c: usize| -> Vec<Vec<Option<String>>> {
+                (ys.iter())
+                    .map(|yv| {
+                        (xs.iter())
+                            .map(|xv| at(xv, yv).map(|r| r[c].clone()).filter(|s| !s.is_empty()))
+                            .collect()
+                    })
+                    .collect()
+            };
+            let text = (ys.iter())
+                .map(|yv| {
+                    (xs.iter())
+                        .map(|xv| {
+                            at(xv, yv)
+                                .map_or_else(Vec::new, |r| cell_text(r, [oi, pi], ti, mi, &forces))
+                        })
+                        .collect()
+                })
+                .collect();
+            crate::OutcomePanel {
+                title: f.clone(),
+                outcome: grid(oi),
+                predicted: grid(pi),
+                text,
+            }
+        })
+        .collect();
+    let map = crate::OutcomeMap {
+        caption: format!(
+            "{}{}: the grasp over {x} × {y}",
+            manifest.name,
+            match variants.as_slice() {
+                [v] => format!(" ({v})"),
+                _ => String::new(),
+            }
+        ),
+        x_label: x.clone(),
+        y_label: y.clone(),
+        x_ticks: xs.iter().map(|t| tick(t)).collect(),
+        y_ticks: ys.iter().map(|t| tick(t)).collect(),
+        panels,
+        note: "each cell: the plant's outcome (when), the predictor's (≠: not the plant's), the pads' mean normal force against the least that holds".into(),
+    };
+    let stem = dir.join(format!(
+        "grasp_outcome_over_{}_and_{}",
+        x.replace(['.', '/'], "_"),
+        y.replace(['.', '/'], "_")
+    ));
+    crate::draw_outcome_map(&map, &stem).map_err(Error::Figure)?;
+    Ok(format!("wrote {}.png and .svg", stem.display()))
+}
+
+/// A cell's lines: the outcome (and when), the predictor's, the pads' mean normal force and the
+/// least that holds.
+fn cell_text(
+    r: &[String],
+    [oi, pi]: [usize; 2],
+    ti: Option<usize>,
+    mi: Option<usize>,
+    forces: &[usize],
+) -> Vec<String> {
+    if r[oi].is_empty() {
+        return vec!["did not run".into()];
+    }
+    let mut lines = vec![match number(r, ti) {
+        Some(t) => format!("{} {t:.2} s", r[oi]),
+        None => r[oi].clone(),
+    }];
+    // `≠`: the plant and the predictor disagree (slipped and dropped are both not held).
+    let held = |o: &str| o == "held";
+    let mark = if held(&r[oi]) == held(&r[pi]) {
+        ""
+    } else {
+        "≠ "
+    };
+    lines.push(format!("{mark}pred. {}", r[pi]));
+    let f: Vec<f64> = forces.iter().filter_map(|&i| number(r, Some(i))).collect();
+    if !f.is_empty() {
+        let mean = f.iter().sum::<f64>() / f.len() as f64;
+        lines.push(match number(r, mi) {
+            Some(m) if mean >= m => format!("f_n {mean:.1} ≥ {m:.1} N"),
+            Some(m) => format!("f_n {mean:.1} < {m:.1} N"),
+            None => format!("f_n {mean:.1} N"),
+        });
+    }
+    lines
 }

@@ -54,7 +54,9 @@ pub struct Args {
     #[arg(long)]
     pub y: Option<String>,
     /// With `plot`: the column to plot (e.g. f_int_x, spectral_radius); its predictor's column,
-    /// when there is one, is drawn dashed beside it.
+    /// when there is one, is drawn dashed beside it. `grasp_outcome` (with --y): a contact
+    /// sweep's held / slipped / dropped, a map per value of the other axes, with the predicted
+    /// boundary drawn over it.
     #[arg(long)]
     pub metric: Option<String>,
 }
