@@ -49,6 +49,11 @@ def tick_topics(arms: int) -> dict:
 
 
 TICK_TOPICS = tick_topics(2)
+# A contact grasp's logs (an object held by friction between pads) have one more per-tick topic
+# and more entities on /scene.
+GRASP_TOPIC = "/grasp/pads"
+OPTIONAL_TICK_TOPICS = {GRASP_TOPIC: "testbed.GraspPads"}
+GRASP_ENTITIES = ["pads", "contact points", "contact forces (1 cm per 10 N)", "friction cones"]
 ONCE_TOPICS = {
     "/robot_description": "std_msgs/msg/String",
     "/parameters": "testbed.RunParameters",
@@ -122,6 +127,9 @@ def validate(path: Path, ticks: int) -> list[str]:
         run = {m.name: m.metadata for m in reader.iter_metadata()}.get("run", {})
         arms = len(json.loads(run.get("cell", "{}")).get("arms", [])) or 2
         per_tick = tick_topics(arms)
+        contact = any(c.topic == GRASP_TOPIC for c in summary.channels.values())
+        if contact:
+            per_tick.update(OPTIONAL_TICK_TOPICS)
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             topic = channel.topic
             want = (per_tick.get(topic) or ONCE_TOPICS.get(topic)
@@ -168,7 +176,7 @@ def validate(path: Path, ticks: int) -> list[str]:
                                 bad.append(f"{MESH_TOPIC}: {e.id}: not a binary STL")
                 if topic == "/scene" and counts[topic] == 1:
                     ids = sorted(e.id for e in msg.entities)
-                    if ids != sorted([FORCE_ARROWS, "object"]):
+                    if ids != sorted([FORCE_ARROWS, "object"] + (GRASP_ENTITIES if contact else [])):
                         bad.append(f"/scene: entities {ids}")
             else:
                 bad.append(f"{topic}: message encoding {channel.message_encoding}")
@@ -232,7 +240,8 @@ def validate_cut(path: Path) -> list[str]:
             elif isinstance(r, Message):
                 channel = channels[r.channel_id]
                 topic, schema = channel.topic, schemas.get(channel.schema_id)
-                want = TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+                want = (TICK_TOPICS.get(topic) or ONCE_TOPICS.get(topic)
+                        or OPTIONAL_TICK_TOPICS.get(topic))
                 if want is None or schema is None or schema.name != want:
                     bad.append(f"{topic}: schema {schema and schema.name}, expected {want}")
                     continue
@@ -249,7 +258,7 @@ def validate_cut(path: Path) -> list[str]:
     tf = counts.get("/tf", 0)
     if tf == 0:
         bad.append("no tick before the cut")
-    for topic in TICK_TOPICS:
+    for topic in list(TICK_TOPICS) + [t for t in OPTIONAL_TICK_TOPICS if t in counts]:
         n = counts.get(topic, 0)
         if not tf - 1 <= n <= tf:
             bad.append(f"{topic}: {n} messages for {tf} on /tf")

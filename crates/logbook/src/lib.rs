@@ -32,7 +32,16 @@
 //! | `/errors` | `testbed.CooperativeErrors` (JSON) | `absolute`, `relative_armN` (N from 2: arm N against arm 1) in W, `joint_norm_armN` |
 //!
 //! `/armN/joints`, `/armN/wrench` and `/controller` are written for every arm as for two.
+//!
+//! A contact grasp (an object held by friction between pads, issue 29) draws its object as
+//! itself and adds ([`contact`]; no other run has any of it):
+//!
+//! | topic | schema | what |
+//! |---|---|---|
+//! | `/scene` | `foxglove.SceneUpdate` | `object`: the box or cylinder at the plant's pose, of its dimensions; `pads` (cuboids, the table if any), `contact points` (spheres), `contact forces (1 cm per 10 N)` (each point's force on the object, from the point), `friction cones` (half-angle atan μ about each touching pad's normal, apex at its contact centre) |
+//! | `/grasp/pads` | `testbed.GraspPads` (JSON) | the object's pose and velocity; `padN` (N from 1, the object's pad order): in contact, normal and tangential force, friction use ‖f_t‖/(μ f_n), slip, contact centre and normal |
 
+pub mod contact;
 pub mod live;
 pub mod messages;
 mod segments;
@@ -181,6 +190,8 @@ pub struct Logbook {
     robot: CombinedRobot,
     /// A beam object's segments as `/scene` draws them; empty for the other objects.
     beam: Vec<segments::SegmentShape>,
+    /// A contact grasp's object and `/grasp/pads`; `None` for the other objects.
+    contact: Option<contact::ContactLog>,
     tf: Channel<FrameTransforms>,
     scene: Channel<SceneUpdate>,
     /// `/armN/joints` and `/armN/wrench`, per arm.
@@ -334,6 +345,8 @@ impl Logbook {
             &spec_json,
         );
         once.extend(setup::log_meshes(&context, &robot, path)?);
+        // Made last: the other channels keep their ids (and the other objects' logs their bytes).
+        let contact = contact::ContactLog::new(&context, variant, path)?;
         setup::write_metadata(&writer, info, &cell_json, &spec_json, path)?;
         setup::attach_files(&writer, &robot, info, cell_file, path)?;
         let tf_msg = setup::tf_message(&robot, verify::extra_frames(arms));
@@ -356,6 +369,7 @@ impl Logbook {
             kind: variant.kind,
             robot,
             beam,
+            contact,
             tf,
             scene,
             joints,
@@ -428,6 +442,9 @@ impl Logbook {
         }
         self.log_wrenches(tick, ns);
         self.log_errors(tick, ns);
+        if let (Some(c), Some(truth)) = (&self.contact, &tick.truth.contact) {
+            c.log(truth, &mut self.buf, ns);
+        }
         self.ticks += 1;
         if self.ticks.is_multiple_of(FLUSH_TICKS) {
             self.flush()?;
@@ -614,9 +631,12 @@ impl Logbook {
         };
         let centre = if let [x1, x2] = ee.as_slice() {
             let (p1, p2) = (x1.translation.vector, x2.translation.vector);
-            // A beam run draws its segments where the plant has them; any other object one box
-            // between the end effectors, as it always has (the goldens hold those logs' bytes).
-            if !segments::draw(&self.beam, &tick.truth.object_segments, &mut object) {
+            // A beam run draws its segments where the plant has them, a contact grasp its object
+            // as itself; any other object one box between the end effectors, as it always has
+            // (the goldens hold those logs' bytes).
+            if let (Some(c), Some(truth)) = (&self.contact, &tick.truth.contact) {
+                c.draw_object(truth, &mut object);
+            } else if !segments::draw(&self.beam, &tick.truth.object_segments, &mut object) {
                 object.cubes.push(bar(p1, p2, 0.08));
             }
             0.5 * (p1 + p2)
@@ -668,6 +688,9 @@ impl Logbook {
         self.scene_msg.entities.clear();
         self.scene_msg.entities.push(object);
         self.scene_msg.entities.push(arrows);
+        if let (Some(c), Some(truth)) = (&self.contact, &tick.truth.contact) {
+            c.entities(truth, ee, ts, &mut self.scene_msg.entities);
+        }
         self.scene.log_with_time(&self.scene_msg, ns);
     }
 

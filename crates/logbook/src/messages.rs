@@ -37,16 +37,18 @@ impl<T> PerArm<T> {
     }
 }
 
-/// The name of arm `number`'s field (from 1): `{prefix}arm{number}`, written without a
-/// `String` (a message's keys are serialised every tick).
+/// The name of arm `number`'s field (from 1): `{prefix}arm{number}` (or `pad{number}`: a
+/// contact grasp's pads, [`PerPad`]), written without a `String` (a message's keys are
+/// serialised every tick).
 struct ArmField<'a> {
     prefix: &'a str,
+    noun: &'static str,
     number: usize,
 }
 
 impl std::fmt::Display for ArmField<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}arm{}", self.prefix, self.number)
+        write!(f, "{}{}{}", self.prefix, self.noun, self.number)
     }
 }
 
@@ -62,6 +64,7 @@ impl<T: Serialize> Serialize for PerArm<T> {
         for (index, v) in self.values.iter().enumerate() {
             let key = ArmField {
                 prefix: self.prefix,
+                noun: "arm",
                 number: self.first + index,
             };
             map.serialize_entry(&key, v)?;
@@ -94,8 +97,25 @@ pub fn add_arm_fields(
     item: &Value,
     describe: impl Fn(usize) -> String,
 ) {
+    add_numbered_fields(schema, "arm", numbers, prefix, item, describe);
+}
+
+/// [`add_arm_fields`] of fields named `{prefix}{noun}N`.
+fn add_numbered_fields(
+    schema: &mut Value,
+    noun: &'static str,
+    numbers: impl IntoIterator<Item = usize>,
+    prefix: &str,
+    item: &Value,
+    describe: impl Fn(usize) -> String,
+) {
     for number in numbers {
-        let name = ArmField { prefix, number }.to_string();
+        let name = ArmField {
+            prefix,
+            noun,
+            number,
+        }
+        .to_string();
         let mut field = item.clone();
         field["description"] = json!(describe(number));
         schema["properties"][&name] = field;
@@ -478,4 +498,94 @@ pub fn value_schema(v: &Value) -> Option<Value> {
             json!({ "type": "object", "properties": props })
         }
     })
+}
+
+/// One value per pad of a contact grasp, written as the fields `pad1`, `pad2`, … (the object's
+/// pad order, from 1) so that a plot path names the pad: `/grasp/pads.pad1.normal_force`.
+#[derive(Debug, Clone)]
+pub struct PerPad<T>(pub Vec<T>);
+
+impl<T: Serialize> Serialize for PerPad<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (index, v) in self.0.iter().enumerate() {
+            let key = ArmField {
+                prefix: "",
+                noun: "pad",
+                number: index + 1,
+            };
+            map.serialize_entry(&key, v)?;
+        }
+        map.end()
+    }
+}
+
+/// A unit quaternion `x, y, z, w`.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct Quat {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+/// The contact object's state (W): its frame O and the velocity of its centre of mass.
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct ContactObjectState {
+    /// O's origin, m (`z` shows a lift, a sag or a drop).
+    pub position: Vec3,
+    pub orientation: Quat,
+    /// Of the centre of mass, m/s.
+    pub velocity: Vec3,
+    /// rad/s.
+    pub angular_velocity: Vec3,
+}
+
+/// One pad of `/grasp/pads`: what it does to the object in the last step (the plant's
+/// `sim::contact::PadReading`).
+#[derive(Debug, Clone, Copy, Default, Serialize, JsonSchema)]
+pub struct PadSample {
+    /// Touching the object (some contact point pushes).
+    pub in_contact: bool,
+    /// Sum of the contact points' normal forces, N.
+    pub normal_force: f64,
+    /// Norm of the summed tangential (friction) force, N.
+    pub tangential_force: f64,
+    /// `‖f_t‖ / (μ f_n)` of the summed force: 1 on the cone (sliding), 0 without contact;
+    /// `null` for a tangential force on a pad of μ = 0.
+    pub friction_use: Option<f64>,
+    /// Distance the object has slid on the pad since the start, m.
+    pub slip: f64,
+    /// Mean of the contact points (zero without contact), m.
+    pub centre: Vec3,
+    /// Mean contact normal, pad into object (zero without contact).
+    pub normal: Vec3,
+}
+
+/// `/grasp/pads` (`testbed.GraspPads`), a contact grasp's runs only: the object's state and
+/// every pad's forces, friction use and slip, all in W.
+#[derive(Debug, Clone, Serialize, JsonSchema)]
+pub struct GraspPads {
+    /// Frame of every vector (a `/tf` frame id: `world`).
+    pub frame_id: String,
+    pub object: ContactObjectState,
+    /// `padN`: pad N's figures (the object's pad order).
+    #[serde(flatten)]
+    #[schemars(skip)]
+    pub pads: PerPad<PadSample>,
+}
+
+/// The schema of [`GraspPads`] for pads described by `mounts` (one line per pad: where it is
+/// fixed and its μ).
+pub fn grasp_pads_schema(mounts: &[String]) -> Value {
+    let mut schema = schema_of::<GraspPads>();
+    add_numbered_fields(
+        &mut schema,
+        "pad",
+        1..=mounts.len(),
+        "",
+        &field_schema::<PadSample>(),
+        |k| format!("Pad {k}: {}.", mounts[k - 1]),
+    );
+    schema
 }

@@ -105,7 +105,7 @@ pub(crate) struct Channels {
     pub parameters: Arc<RawChannel>,
 }
 
-fn json_channel(
+pub(crate) fn json_channel(
     ctx: &Arc<Context>,
     topic: &str,
     schema_name: &str,

@@ -9,6 +9,9 @@
 //! file itself is zstd-compressed in chunks, so it is smaller than this bound: over every log
 //! of the golden runs (ten scenarios on both plants, `tests/golden.rs` prints the range) the
 //! bound is 4.1–14.8 times the written file.
+//! A contact grasp's ticks are filled the same way: every pad touching with
+//! [`MAX_DRAWN_POINTS`] points (its cone drawn), and one byte more per pad, for `/grasp/pads`'
+//! `in_contact`: the filler's `true` draws the cone, a real `false` is one character longer.
 //! Attachments are never compressed, and zstd cannot grow a chunk by more than its frame
 //! overhead (a few bytes per chunk of 1 MiB), so the bound holds for the file too.
 
@@ -22,7 +25,9 @@ use ports::{ArmCommand, ArmMeasurement, Command, Measurement};
 use scenario::RunKind;
 use scenario::run::Tick;
 use sim::Truth;
+use sim::contact::{ContactPoint, ContactTruth, PadReading};
 
+use crate::contact::MAX_DRAWN_POINTS;
 use crate::{FLUSH_TICKS, LogError, LogInfo, Logbook};
 
 /// A number whose shortest round-trip JSON form is as long as a finite `f64`'s can be (sign,
@@ -55,12 +60,14 @@ pub fn log_size(info: &LogInfo) -> Result<LogSize, LogError> {
     let dofs: Vec<usize> = (0..log.cell.arms.len())
         .map(|k| log.free_joints(k).count())
         .collect();
-    let filler = Filler::new(&dofs, log.beam.len(), log.kind);
+    let pads = log.contact.as_ref().map(|c| c.object.pads.len());
+    let filler = Filler::new(&dofs, log.beam.len(), log.kind, pads);
     for _ in 0..FLUSH_TICKS {
         log.tick(&filler.tick())?;
     }
     log.flush()?;
-    let per_tick = (count.load(Ordering::Relaxed) - header).div_ceil(FLUSH_TICKS);
+    let per_tick =
+        (count.load(Ordering::Relaxed) - header).div_ceil(FLUSH_TICKS) + pads.unwrap_or(0) as u64;
     Ok(LogSize { header, per_tick })
 }
 
@@ -76,7 +83,8 @@ struct Filler {
 }
 
 impl Filler {
-    fn new(dofs: &[usize], segments: usize, kind: RunKind) -> Self {
+    /// `pads`: a contact grasp's number of pads.
+    fn new(dofs: &[usize], segments: usize, kind: RunKind, pads: Option<usize>) -> Self {
         let v = |n: usize| DVector::from_element(n, FILL);
         // A pose with no zero component: a zero would be left out of the protobuf of `/tf`.
         let pose = Isometry3::from_parts(
@@ -141,7 +149,7 @@ impl Filler {
                 torque_saturations: vec![u64::MAX; dofs.len()],
                 closure_residual: (FILL, FILL),
                 object_segments: vec![pose; segments],
-                contact: None,
+                contact: pads.map(|n| contact_filler(n, &pose)),
             },
             reference: (arms == 2).then_some(PlanarCooperative {
                 p_a: Vector2::repeat(FILL),
@@ -167,5 +175,41 @@ impl Filler {
             command: &self.command,
             internal_world: scenario::run::InternalComponents::of(&self.internal),
         }
+    }
+}
+
+/// A contact grasp of `pads` pads, every one touching at [`MAX_DRAWN_POINTS`] points, every
+/// value at its longest; the normals unit vectors with no zero component (a zero would be left
+/// out of `/scene`'s protobuf).
+fn contact_filler(pads: usize, pose: &Isometry3<f64>) -> ContactTruth {
+    let fill = Vector3::repeat(FILL);
+    let normal = Vector3::new(0.6, 0.48, 0.64);
+    ContactTruth {
+        pose: *pose,
+        twist: Vector6::repeat(FILL),
+        points: (0..pads)
+            .flat_map(|pad| {
+                (0..MAX_DRAWN_POINTS).map(move |_| ContactPoint {
+                    pad,
+                    point: fill,
+                    normal,
+                    normal_force: FILL,
+                    tangential_force: fill,
+                })
+            })
+            .collect(),
+        pads: vec![
+            PadReading {
+                in_contact: true,
+                centre: fill,
+                normal,
+                wrench: Vector6::repeat(FILL),
+                normal_force: FILL,
+                tangential_force: FILL,
+                friction_use: FILL,
+                slip: FILL,
+            };
+            pads
+        ],
     }
 }

@@ -179,6 +179,7 @@ pub fn expected_schema(topic: &str, arms: usize) -> Option<(String, &'static str
         "/errors" => "testbed.CooperativeErrors",
         "/controller" => "testbed.ControllerOutputs",
         "/reference" if two => "testbed.Reference",
+        crate::contact::GRASP_TOPIC => "testbed.GraspPads",
         "/tf" => return Some(("foxglove.FrameTransforms".into(), "protobuf", "protobuf")),
         "/scene" => return Some(("foxglove.SceneUpdate".into(), "protobuf", "protobuf")),
         _ => return None,
@@ -196,13 +197,17 @@ pub fn extra_frames(arms: usize) -> &'static [&'static str] {
 }
 
 /// What is wrong with a finished log of `ticks` control ticks of a cell of `arms` arms
-/// (empty: nothing).
+/// (empty: nothing). A log with `/grasp/pads` (a contact grasp's) must have it every tick.
 pub fn check(s: &Scan, ticks: u64, arms: usize) -> Vec<String> {
     let mut bad = Vec::new();
     if let Some(e) = &s.stream_error {
         bad.push(format!("stream: {e}"));
     }
-    let per_tick = tick_topics(arms);
+    let mut per_tick = tick_topics(arms);
+    let grasp = crate::contact::GRASP_TOPIC;
+    if s.topics.contains_key(grasp) {
+        per_tick.push(grasp.to_string());
+    }
     let once: Vec<String> = ONCE_TOPICS.iter().map(|t| t.to_string()).collect();
     for topic in per_tick.iter().chain(&once) {
         let want = if per_tick.contains(topic) { ticks } else { 1 };

@@ -303,7 +303,12 @@ fn other_objects_keep_their_one_box_between_the_end_effectors() {
     });
     let scenes = scenes(&path);
     assert_eq!(scenes.len(), ees.len());
+    // Nothing of a contact grasp's: no `/grasp/pads`, no pads, points or cones.
+    let s = scan(&std::fs::read(&path).unwrap());
+    assert!(!s.topics.contains_key(logbook::contact::GRASP_TOPIC));
     for (scene, ee) in scenes.iter().zip(&ees) {
+        let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, ["object", logbook::FORCE_ARROWS]);
         let object = object_entity(scene);
         assert!(object.cylinders.is_empty() && object.cubes.len() == 1);
         let cube = &object.cubes[0];
@@ -610,4 +615,131 @@ fn logs_of_three_and_four_arms_hold_every_arm_and_every_internal_component() {
             .unwrap();
         assert_eq!(arrows.arrows.len(), arms);
     }
+}
+
+/// A contact grasp's log (lift-box, the box squeezed on its table): `/scene` draws the box of
+/// its dimensions at the plant's pose, the pads where the plant has them, a sphere and an arrow
+/// of 1 cm per 10 N per contact point, and a cone of half-angle atan μ at each touching pad's
+/// centre about its normal; `/grasp/pads` holds the plant's pad readings every tick; the log is
+/// valid and within its bound. A welded object's log has none of it (`other_objects_…` above
+/// checks its one box).
+#[test]
+fn a_contact_grasp_draws_its_box_pads_points_forces_and_cones() {
+    let dir = scratch("contact");
+    let path = dir.join("a1-mu03.mcap");
+    let mut truths = Vec::new();
+    let mut ees = Vec::new();
+    let (ticks, bound) = log_scenario_with("lift-box", "a1-mu03", 0.2, &[], &path, &mut |t| {
+        truths.push(t.truth.contact.clone().unwrap());
+        ees.push(t.truth.ee.clone());
+    });
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(
+        (bytes.len() as u64) < bound,
+        "{} ≥ bound {bound}",
+        bytes.len()
+    );
+    let s = scan(&bytes);
+    let problems = check(&s, ticks, 2);
+    assert!(problems.is_empty(), "{problems:#?}");
+    assert_eq!(s.topics["/grasp/pads"].schema_name, "testbed.GraspPads");
+    // The object as the plants build it: pads 1 and 2 on the end effectors, 3 the table.
+    let file = root().join("scenarios/lift-box.toml");
+    let scenario = Scenario::from_file(&file, &[]).unwrap();
+    let spec = scenario.runs.iter().find(|r| r.name == "a1-mu03").unwrap();
+    let compiled = scenario::Variant::compile(spec, &file, &root().join("models")).unwrap();
+    let object = (spec.object)
+        .contact_object(&compiled.cell.start_config.ee)
+        .unwrap()
+        .unwrap();
+    let sim::contact::ObjectShape::Box { half_extents } = object.shape else {
+        panic!("lift-box holds a box")
+    };
+    let mu: Vec<f64> = object.pads.iter().map(|p| p.friction).collect();
+    assert_eq!(mu, [0.3, 0.3, 0.5]);
+    let pads = json_messages(&bytes, "/grasp/pads");
+    let scenes = scenes(&path);
+    assert_eq!((scenes.len(), pads.len()), (truths.len(), truths.len()));
+    let mut cones_seen = 0;
+    for ((scene, msg), (truth, ee)) in scenes.iter().zip(&pads).zip(truths.iter().zip(&ees)) {
+        let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(
+            ids,
+            [
+                "object",
+                logbook::FORCE_ARROWS,
+                "pads",
+                "contact points",
+                logbook::contact::CONTACT_FORCES,
+                "friction cones"
+            ]
+        );
+        let entity = |id: &str| scene.entities.iter().find(|e| e.id == id).unwrap();
+        let cube = &entity("object").cubes[0];
+        assert!(isometry(&cube.pose.unwrap()).translation.vector == truth.pose.translation.vector);
+        assert_eq!(size(cube.size), <[f64; 3]>::from(half_extents * 2.0));
+        let cubes = &entity("pads").cubes;
+        assert_eq!(cubes.len(), 3);
+        for (i, c) in cubes.iter().enumerate() {
+            let want = object.pad_pose(i, ee);
+            assert!(
+                (isometry(&c.pose.unwrap()).translation.vector - want.translation.vector).norm()
+                    < 1e-12
+            );
+            assert_eq!(
+                size(c.size),
+                <[f64; 3]>::from(object.pads[i].half_extents * 2.0)
+            );
+        }
+        let (spheres, arrows) = (
+            &entity("contact points").spheres,
+            &entity(logbook::contact::CONTACT_FORCES).arrows,
+        );
+        assert_eq!(
+            (spheres.len(), arrows.len()),
+            (truth.points.len(), truth.points.len())
+        );
+        for (a, c) in arrows.iter().zip(&truth.points) {
+            let f = (c.normal * c.normal_force + c.tangential_force).norm();
+            assert!((a.shaft_length + a.head_length - 0.001 * f).abs() < 1e-12);
+            let tail = isometry(&a.pose.unwrap());
+            assert!((tail.translation.vector - c.point).norm() < 1e-12);
+            // Along the force on the object: into it, from the pad.
+            assert!((tail.rotation * Vector3::x()).dot(&c.normal) > 0.0);
+        }
+        let cones = &entity("friction cones").cylinders;
+        let touching: Vec<usize> = (0..3).filter(|&i| truth.pads[i].in_contact).collect();
+        assert_eq!(cones.len(), touching.len());
+        for (cone, &i) in cones.iter().zip(&touching) {
+            let [d, _, h] = size(cone.size);
+            assert!(
+                ((0.5 * d / h).atan() - mu[i].atan()).abs() < 1e-12,
+                "pad {i}"
+            );
+            assert_eq!((cone.bottom_scale, cone.top_scale), (0.0, 1.0));
+            let axis = isometry(&cone.pose.unwrap()).rotation * Vector3::z();
+            assert!((axis - truth.pads[i].normal).norm() < 1e-12);
+            cones_seen += 1;
+        }
+        for (i, r) in truth.pads.iter().enumerate() {
+            let p = &msg[format!("pad{}", i + 1)];
+            assert_eq!(p["in_contact"], r.in_contact);
+            assert_eq!(p["normal_force"].as_f64().unwrap(), r.normal_force);
+            assert_eq!(p["tangential_force"].as_f64().unwrap(), r.tangential_force);
+            assert_eq!(p["slip"].as_f64().unwrap(), r.slip);
+        }
+        assert_eq!(
+            msg["object"]["position"]["z"].as_f64().unwrap(),
+            truth.pose.translation.z
+        );
+    }
+    // The squeeze (a quintic over 1 s) presses both pads on the box by 0.2 s.
+    let last = truths.last().unwrap();
+    assert!(last.pads[0].in_contact && last.pads[1].in_contact);
+    assert!(
+        last.pads[0].normal_force > 1.0,
+        "{}",
+        last.pads[0].normal_force
+    );
+    assert!(cones_seen > ticks as usize);
 }

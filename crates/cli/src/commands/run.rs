@@ -13,6 +13,7 @@ use runner::summary::{
 };
 use runner::{Error, FileAction};
 use scenario::Scenario;
+use scenario::grasp::GraspOutcome;
 use scenario::run::{Outcome, RunError, run_variant_until};
 use scenario::spec::{ControllerKind, PlantKind};
 
@@ -208,8 +209,16 @@ pub fn run_scenario(args: &Args) -> Result<(), Error> {
         println!("logs: none (--no-logs)");
     } else if let Some(plan) = &plan {
         let written: u64 = plan.logs.iter().filter_map(|l| l.bytes).sum();
-        let layout = (runs.first().and_then(|v| v.cell.layout.clone()))
-            .unwrap_or_else(|| "foxglove/layout.json".into());
+        // A contact grasp's logs have their own panels (the pads' forces, friction use, slip).
+        let contact = (runs.first())
+            .is_some_and(|v| v.spec.object.kind() == scenario::spec::ObjectKind::Contact);
+        let layout = (runs.first().and_then(|v| v.cell.layout.clone())).unwrap_or_else(|| {
+            if contact {
+                "foxglove/grasp-layout.json".into()
+            } else {
+                "foxglove/layout.json".into()
+            }
+        });
         println!(
             "logs: {}/<variant>.mcap, one per variant ({} in all; bound {}); open one in Foxglove and import {}",
             out_dir.display(),
@@ -420,6 +429,74 @@ fn print_spatial_table(scenario: &Scenario, entries: &[VariantSummary]) {
                 m[0], m[1], m[2], m[3], m[4], m[5]
             );
         }
+    }
+    print_grasp_table(entries, w);
+}
+
+/// A contact grasp's outcome (held, or slipped / dropped with the time) beside the predictor's
+/// hold or slip, and the two pads' normal forces and friction use beside the predicted ones;
+/// nothing for the other objects (their printouts stay as they were).
+fn print_grasp_table(entries: &[VariantSummary], w: usize) {
+    let grasps: Vec<_> = (entries.iter())
+        .filter_map(|e| match e {
+            VariantSummary::Finished { outcome, .. } => {
+                Some((&outcome.name, outcome.spatial()?.grasp.as_ref()?))
+            }
+            VariantSummary::Diverged { .. } => None,
+        })
+        .collect();
+    if grasps.is_empty() {
+        return;
+    }
+    println!(
+        "\ngrasp: the object held, slipped (beyond {} mm on a pad) or dropped, at t s, beside the predictor's; \
+         per pad the normal force f_n and the friction use ‖f_t‖/(μ f_n), means over the last window, and the slip since the start",
+        1000.0 * scenario::grasp::SLIP_LIMIT
+    );
+    println!(
+        "{:<w$} {:>16} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6} {:>6} {:>6} {:>6} {:>8}",
+        "variant",
+        "outcome",
+        "predicted",
+        "f_n,1 N",
+        "pred",
+        "f_n,2 N",
+        "pred",
+        "use 1",
+        "pred",
+        "use 2",
+        "pred",
+        "slip mm",
+    );
+    let outcome = |o: GraspOutcome| match o {
+        GraspOutcome::Held => "held",
+        GraspOutcome::Slipped => "slipped",
+        GraspOutcome::Dropped => "dropped",
+    };
+    for (name, g) in grasps {
+        let happened = match g.time {
+            Some(t) => format!("{} at {t:.3}", outcome(g.outcome)),
+            None => outcome(g.outcome).to_string(),
+        };
+        let pad = |pads: &[scenario::grasp::PadFigures], k: usize| {
+            pads.get(k)
+                .map_or((f64::NAN, f64::NAN), |p| (p.normal_force, p.friction_use))
+        };
+        let (s1, s2) = (pad(&g.pads, 0), pad(&g.pads, 1));
+        let (p1, p2) = (pad(&g.predicted.pads, 0), pad(&g.predicted.pads, 1));
+        println!(
+            "{name:<w$} {happened:>16} {:>9} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>6.3} {:>6.3} {:>6.3} {:>6.3} {:>8.3}",
+            outcome(g.predicted.outcome),
+            s1.0,
+            p1.0,
+            s2.0,
+            p2.0,
+            s1.1,
+            p1.1,
+            s2.1,
+            p2.1,
+            1000.0 * g.slip,
+        );
     }
 }
 
