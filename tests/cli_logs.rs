@@ -513,3 +513,120 @@ fn runs_of_three_and_four_arms_write_valid_logs_within_their_bounds() {
         }
     }
 }
+
+/// [`run_into`]'s printout.
+fn printout(out: &Path, args: &[&str]) -> String {
+    let out = out.to_str().expect("a UTF-8 temporary path");
+    let o = run(&[args, &["--out", out]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    common::stdout(&o)
+}
+
+/// The pads' figures of `/grasp/pads` averaged over the ticks of summary.json's window (from
+/// `duration − steady_state_window`, as `scenario::grasp::GraspMonitor` takes them): pad `k`'s
+/// (normal force, tangential force, friction use).
+fn window_means(bytes: &[u8], pad: usize, from: f64) -> [f64; 3] {
+    let mut sums = [0.0; 3];
+    let mut n = 0.0;
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic != "/grasp/pads" || (m.log_time as f64) * 1e-9 < from - 1e-9 {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let p = &v[format!("pad{pad}")];
+        for (s, f) in sums
+            .iter_mut()
+            .zip(["normal_force", "tangential_force", "friction_use"])
+        {
+            *s += p[f].as_f64().unwrap();
+        }
+        n += 1.0;
+    }
+    assert!(n > 0.0);
+    sums.map(|s| s / n)
+}
+
+/// A contact grasp's run (lift-box: one variant that holds, one that drops the box): each log
+/// is valid with `/grasp/pads` on every tick and within its bound, each arm pad's normal force,
+/// tangential force and friction use averaged over the window are summary.json's
+/// `spatial.grasp.pads` (to float error: the same ticks), and the table gives the outcome beside
+/// the predicted one; a welded object's run prints no grasp table and its log has no
+/// `/grasp/pads`.
+#[test]
+fn a_contact_run_logs_the_pads_figures_that_summary_json_averages() {
+    let out = scratch("logs", "contact");
+    let text = printout(
+        &out,
+        &["lift-box", "--variant", "a1-mu03", "--variant", "a05-mu03"],
+    );
+    assert!(text.contains("foxglove/grasp-layout.json"), "{text}");
+    let grasp = text.split("\ngrasp: ").nth(1).expect("a grasp table");
+    let row = |name: &str| {
+        let line = grasp.lines().find(|l| l.starts_with(name)).unwrap();
+        line.split_whitespace().collect::<Vec<_>>()
+    };
+    assert_eq!(row("a1-mu03")[1..3], ["held", "held"]);
+    // Dropped at t, beside the predictor's slip.
+    let dropped = row("a05-mu03");
+    assert_eq!(
+        (dropped[1], dropped[2], dropped[4]),
+        ("dropped", "at", "slipped")
+    );
+    let dir = out.join("lift-box");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    for (v, log) in
+        (summary["variants"].as_array().unwrap().iter()).zip(summary["logs"].as_array().unwrap())
+    {
+        let name = v["name"].as_str().unwrap();
+        let file = dir.join(log["file"].as_str().unwrap());
+        let bytes = std::fs::read(&file).unwrap();
+        assert!(
+            (bytes.len() as u64) < log["bytes_bound"].as_u64().unwrap(),
+            "{name}"
+        );
+        let ticks = (v["sim_time_s"].as_f64().unwrap() / 0.002).round() as u64;
+        let s = scan(&bytes);
+        let problems = check(&s, ticks, 2);
+        assert!(problems.is_empty(), "{name}: {problems:#?}");
+        assert_eq!(s.topics["/grasp/pads"].count, ticks, "{name}");
+        let g = &v["spatial"]["grasp"];
+        // lift-box's steady_state_window: 0.5 s.
+        let from = v["sim_time_s"].as_f64().unwrap() - 0.5;
+        for k in 0..2 {
+            let logged = window_means(&bytes, k + 1, from);
+            let p = &g["pads"][k];
+            for (got, field) in
+                logged
+                    .iter()
+                    .zip(["normal_force", "tangential_force", "friction_use"])
+            {
+                let want = p[field].as_f64().unwrap();
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "{name} pad {}: {field} {got} in the log, {want} in summary.json",
+                    k + 1
+                );
+            }
+        }
+        if name == "a1-mu03" {
+            // The held box's squeeze, 2 μ f_n ≥ m g with room to spare.
+            assert!(g["pads"][0]["normal_force"].as_f64().unwrap() > 60.0, "{g}");
+        }
+    }
+    // A welded object: none of it.
+    let other = scratch("logs", "welded");
+    let text = printout(
+        &other,
+        &["compress-5mm", "--variant", "joint-a1", "--duration", "0.1"],
+    );
+    assert!(
+        !text.contains("\ngrasp: ") && text.contains("foxglove/layout.json"),
+        "{text}"
+    );
+    let bytes = std::fs::read(other.join("compress-5mm/joint-a1.mcap")).unwrap();
+    let s = scan(&bytes);
+    assert!(!s.topics.contains_key("/grasp/pads"));
+    assert!(check(&s, 50, 2).is_empty());
+}

@@ -44,11 +44,11 @@ const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Option<Color> {
 
 /// The contact box: more transparent than the welded objects' bar, for the cones and the
 /// arrows inside it to show.
-const OBJECT_COLOUR: Option<Color> = rgba(0.2, 0.5, 0.9, 0.35);
+const OBJECT_COLOUR: Option<Color> = rgba(0.2, 0.5, 0.9, 0.25);
 const PAD_COLOUR: Option<Color> = rgba(0.25, 0.25, 0.28, 1.0);
 const TABLE_COLOUR: Option<Color> = rgba(0.55, 0.45, 0.35, 1.0);
 const POINT_COLOUR: Option<Color> = rgba(1.0, 0.85, 0.1, 1.0);
-const CONE_COLOUR: Option<Color> = rgba(1.0, 0.85, 0.1, 0.3);
+const CONE_COLOUR: Option<Color> = rgba(1.0, 0.55, 0.0, 0.55);
 /// The force arrows of a world pad (an end effector's pad takes its arm's arrow colour).
 const WORLD_FORCE_COLOUR: (f64, f64, f64) = (0.1, 0.8, 0.9);
 
@@ -224,7 +224,7 @@ impl ContactLog {
                         in_contact: r.in_contact,
                         normal_force: r.normal_force,
                         tangential_force: r.tangential_force,
-                        friction_use: r.friction_use.is_finite().then_some(r.friction_use),
+                        friction_use: r.friction_use.min(f64::MAX),
                         slip: r.slip,
                         centre: r.centre.into(),
                         normal: r.normal.into(),

@@ -551,9 +551,10 @@ pub struct PadSample {
     pub normal_force: f64,
     /// Norm of the summed tangential (friction) force, N.
     pub tangential_force: f64,
-    /// `‖f_t‖ / (μ f_n)` of the summed force: 1 on the cone (sliding), 0 without contact;
-    /// `null` for a tangential force on a pad of μ = 0.
-    pub friction_use: Option<f64>,
+    /// `‖f_t‖ / (μ f_n)` of the summed force: 1 on the cone (sliding), 0 without contact; the
+    /// largest `f64` for a tangential force on a pad of μ = 0 (JSON has no infinity, and both
+    /// viewers refuse a schema of number or null).
+    pub friction_use: f64,
     /// Distance the object has slid on the pad since the start, m.
     pub slip: f64,
     /// Mean of the contact points (zero without contact), m.

@@ -363,7 +363,7 @@ fn a_cut_log_streams_up_to_the_cut() {
 /// meshes: `/robot_meshes`, which only cells with meshes write, is the one topic it may miss),
 /// `foxglove/panda-layout.json` on the Pandas', `foxglove/mixed-layout.json` on the Panda and the
 /// UR5, `foxglove/three-arm-layout.json` and `foxglove/four-arm-layout.json` on the cells of
-/// three and four SMART-3 S (no meshes either).
+/// three and four SMART-3 S (no meshes either), `foxglove/grasp-layout.json` on lift-box.
 #[test]
 fn the_shipped_layouts_plot_fields_that_their_logs_have() {
     let four = ["cell=\"four-arm-cell.toml\""];
@@ -401,6 +401,13 @@ fn the_shipped_layouts_plot_fields_that_their_logs_have() {
             "three-arm-squeeze",
             "joint-a05-loop",
             &four[..],
+            &["/robot_meshes"][..],
+        ),
+        (
+            "foxglove/grasp-layout.json",
+            "lift-box",
+            "a1-mu03",
+            &[][..],
             &["/robot_meshes"][..],
         ),
     ] {
