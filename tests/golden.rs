@@ -28,7 +28,7 @@ use common::{root, run, scratch, stderr, stdout};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-const SCENARIOS: [&str; 15] = [
+const SCENARIOS: [&str; 16] = [
     "compress-5mm",
     "compress-5mm-beam",
     "abs-move",
@@ -44,6 +44,7 @@ const SCENARIOS: [&str; 15] = [
     "panda-whole-squeeze",
     "three-arm-squeeze",
     "four-arm-carry",
+    "lift-box",
 ];
 const PLANTS: [&str; 2] = ["rapier", "reference"];
 const STABILITY: [&str; 6] = [

@@ -180,8 +180,9 @@ pub struct ControllerSpec {
     pub force_loop: Option<bool>,
     /// The internal-force loop's set point `h_int,d` of a contact grasp (joint, operational
     /// with the loop on the whole arms): from the friction cones ([`SetPoint`]); none, the
-    /// loop drives the internal wrench to zero, when omitted.
-    #[serde(default)]
+    /// loop drives the internal wrench to zero, when omitted (and then not written: the logs'
+    /// and summaries' copies of the spec stay as they were).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub set_point: Option<SetPoint>,
     /// Gain of the internal-force loop (diagonal, planar), `K_f = k_f I3`: 3.5, the thesis',
     /// when omitted; master/slave: the slave's force feedback, 0.5 when omitted.
