@@ -134,6 +134,10 @@ pub struct InternalForceLoop<const M: usize, const K: usize = 2> {
     /// Desired internal wrench `h_int,d` as each arm's desired excess (compression negative;
     /// they sum to zero): for two arms `[−h_int,d, h_int,d]`.
     pub h_int_d: Arms<M, K>,
+    /// The kinetostatic filter acts only on the proportional squeeze beyond `h_int,d`
+    /// ([`filtered_wrenches`]): a friction grasp's set point (issue 29). Off in the thesis'
+    /// laws (4.26)/(5.46), whose filter acts on the whole proportional wrench.
+    pub filter_beyond_set_point: bool,
 }
 
 impl<const M: usize> InternalForceLoop<M> {
@@ -162,7 +166,11 @@ impl<const M: usize, const K: usize> InternalForceLoop<M, K> {
         if K > 2 {
             h_int_d[0] = -h_int_d[1..].iter().fold(SVector::zeros(), |s, h| s + h);
         }
-        Ok(Self { kf, h_int_d })
+        Ok(Self {
+            kf,
+            h_int_d,
+            filter_beyond_set_point: false,
+        })
     }
 
     /// The desired internal wrench of two arms, `h_int,d`.
@@ -186,11 +194,11 @@ impl<const M: usize, const K: usize> InternalForceLoop<M, K> {
 /// kinetostatic filter of the proportional wrenches `y`, `(W†W + α V V†) y`, the external share
 /// of the object's estimated weight `W† ĝ_e`, and the internal-force loop when there is one.
 ///
-/// A loop with a set point `h_int,d ≠ 0` (a friction grasp's, issue 29) supplies `V h_int,d`
-/// itself, so the filter acts only on the squeeze beyond it: `(W†W + α V V†)(y − V h_int,d)`,
-/// which is `(W†W + α V V†) y − α V h_int,d` (`V h_int,d` is internal). At rest on a stiff
-/// object `h_int = h_int,d + α (y_int − h_int,d) / (1 + K_f)`. With `h_int,d = 0` (every thesis
-/// law) the term is not formed: the wrenches are the thesis' to the bit.
+/// A loop whose set point is a friction grasp's ([`InternalForceLoop::filter_beyond_set_point`],
+/// issue 29) supplies `V h_int,d` itself, so the filter acts only on the squeeze beyond it:
+/// `(W†W + α V V†)(y − V h_int,d)`, which is `(W†W + α V V†) y − α V h_int,d` (`V h_int,d` is
+/// internal). At rest on a stiff object `h_int = h_int,d + α (y_int − h_int,d) / (1 + K_f)`.
+/// The thesis' laws do not form the term: their wrenches are (4.26)/(5.46) to the bit.
 pub(crate) fn filtered_wrenches<const M: usize, const N: usize, const K: usize>(
     s: &RegulationInputs<M, N, K>,
     alpha: f64,
@@ -199,7 +207,7 @@ pub(crate) fn filtered_wrenches<const M: usize, const N: usize, const K: usize>(
 ) -> Arms<M, K> {
     let mut x = s.grasp.filter(alpha, y);
     if let Some(fl) = force_loop
-        && fl.h_int_d[1..].iter().any(|h| h.iter().any(|v| *v != 0.0))
+        && fl.filter_beyond_set_point
     {
         let set = s.grasp.spread_excess(&fl.h_int_d);
         for (x, set) in x.iter_mut().zip(&set) {

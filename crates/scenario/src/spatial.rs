@@ -196,7 +196,10 @@ pub fn spatial_law<const N: usize, const K: usize>(
     };
     let force_loop = || {
         let k_f = Matrix6::from_fn(|i, j| gains.k_f_matrix[i][j]);
-        InternalForceLoop::on_arms(k_f, h_int_d).map_err(at("controller.k_f"))
+        let mut fl = InternalForceLoop::on_arms(k_f, h_int_d).map_err(at("controller.k_f"))?;
+        // A friction grasp's set point: the filter acts only on the squeeze beyond it.
+        fl.filter_beyond_set_point = h_int_d[1..].iter().any(|h| h.iter().any(|v| *v != 0.0));
+        Ok(fl)
     };
     Ok(match *resolved {
         ResolvedController::Joint {

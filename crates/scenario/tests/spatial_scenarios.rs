@@ -360,7 +360,7 @@ fn bad_spatial_variants_are_refused_naming_the_field() {
         (
             "object={kind=\"none\"}",
             "object.kind",
-            "compliant or a rigid",
+            "a compliant, a rigid or a contact object",
         ),
         (
             "controller.k_f_torsion=-1.0",
