@@ -84,7 +84,8 @@ impl Network {
 }
 
 /// The reference integrator as a [`Plant`]. A step allocates nothing (the counting-allocator
-/// test of the plants checks it).
+/// test of the plants checks it), but with a beam or a contact grasp (parry3d's manifold
+/// updates allocate).
 pub struct ReferencePlant {
     core: PlantCore,
     arms: Vec<Arm>,
