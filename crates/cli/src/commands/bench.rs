@@ -222,18 +222,19 @@ fn contact_case(cell: &Cell) -> Result<(PlantConfig, Vec<DVector<f64>>), Error> 
         .first()
         .ok_or_else(|| Error::BadInput(format!("{}: no variant", file.display())))?;
     let start = &cell.start_config;
-    let object = spec.object.model(&start.ee);
-    let ObjectModel::Contact(contact) = &object else {
-        return Err(Error::BadInput(format!(
-            "{}: lift-box's object is not a contact grasp on this cell",
-            file.display()
-        )));
-    };
+    let contact = (spec.object.contact_object(&start.ee))
+        .map_err(|(field, why)| Error::BadInput(format!("{}: {field}: {why}", file.display())))?
+        .ok_or_else(|| {
+            Error::BadInput(format!(
+                "{}: the object is not a contact grasp",
+                file.display()
+            ))
+        })?;
     let mass = contact.mass_properties().mass;
     let arms = (start_arms(cell, start, true)?.into_iter())
         .map(|arm| ArmPlant { urdf: None, ..arm })
         .collect();
-    let mut config = PlantConfig::new(arms, object);
+    let mut config = PlantConfig::new(arms, ObjectModel::Contact(Box::new(contact)));
     config.ft_sensor = FtSensor::ideal();
     config.timing.dt = DT;
     let tau = held_torques(&config, -0.5 * mass * config.gravity, CONTACT_SQUEEZE);
