@@ -246,18 +246,16 @@ impl PredictedGrasp {
     }
 }
 
-/// The least normal force each pad needs under `h_ext`: `max_k ‖t_k‖ / μ − σ_k · n_k`, `σ_k`
-/// pad `k`'s share of the load (`W† h_ext`) and `t_k` its part across the pad — the closed form
-/// of two parallel pads, taken at the pads as they are (an arm's sag at the equilibrium turns
-/// them by a fraction of a milliradian, which the strict closed form refuses).
+/// The least normal force each pad needs under `h_ext`: the largest pad's
+/// [`SetPointSpec::needed_squeeze`] at no margin, `‖t_k‖ / μ − σ_k · n_k` of its share `σ_k` of
+/// `W† h_ext` — the closed form of two parallel pads, taken at the pads as they are (an arm's
+/// sag at the equilibrium turns them by a fraction of a milliradian, which the strict closed
+/// form refuses).
 fn least_normal_force(grasp: &FrictionGrasp<2>, h_ext: &Vector6<f64>) -> f64 {
     let share = grasp.maps().share_external(h_ext);
+    let spec = SetPointSpec::margin(0.0);
     (grasp.pads().iter())
-        .map(|p| {
-            let f = share[p.arm].fixed_rows::<3>(0).into_owned();
-            let along = f.dot(&p.normal);
-            (f - p.normal.into_inner() * along).norm() / p.mu - along
-        })
+        .map(|p| spec.needed_squeeze(p, &share[p.arm].fixed_rows::<3>(0).into_owned()))
         .fold(0.0, f64::max)
 }
 

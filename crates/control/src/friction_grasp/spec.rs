@@ -54,7 +54,7 @@ impl SetPointSpec {
 
     /// The normal force a pad needs beyond what its share `σ` (the force part of its arm's
     /// `W† h_ext`) already presses: `max(‖σ_t‖ / μ_eff, floor) − σ · n`.
-    pub(super) fn needed_squeeze(&self, pad: &PadContact, share: &Vector3<f64>) -> f64 {
+    pub fn needed_squeeze(&self, pad: &PadContact, share: &Vector3<f64>) -> f64 {
         let n = pad.normal.into_inner();
         let s_n = share.dot(&n);
         let t = (share - n * s_n).norm();

@@ -318,10 +318,7 @@ impl ContactObject {
             let local = Vector6::new(kt, kt, kn, kn * b * b, kn * a * a, kt * (a * a + b * b));
             let frame = x * pad.pose;
             let face = frame * nalgebra::Point3::new(0.0, 0.0, pad.half_extents.z);
-            let r = frame.rotation.to_rotation_matrix();
-            let mut rot6 = Matrix6::zeros();
-            rot6.fixed_view_mut::<3, 3>(0, 0).copy_from(r.matrix());
-            rot6.fixed_view_mut::<3, 3>(3, 3).copy_from(r.matrix());
+            let rot6 = blockdiag(&frame.rotation);
             let c_local = Matrix6::from_diagonal(&local.map(|k| 1.0 / k));
             let c_w = rot6 * c_local * rot6.transpose();
             let mut t = Matrix6::identity();
@@ -333,16 +330,22 @@ impl ContactObject {
             .try_inverse()
             .expect("a sum of positive-definite compliances");
         let absolute = cooperative::absolute_pose::absolute_pose(x1, x2).rotation;
-        let ra = absolute.to_rotation_matrix();
-        let mut rot6 = Matrix6::zeros();
-        rot6.fixed_view_mut::<3, 3>(0, 0).copy_from(ra.matrix());
-        rot6.fixed_view_mut::<3, 3>(3, 3).copy_from(ra.matrix());
+        let rot6 = blockdiag(&absolute);
         let stiffness = rot6.transpose() * stiffness_w * rot6;
         Ok(ContactEquivalent {
             spring: Spring::new(stiffness, Matrix6::zeros(), x1, x2),
             weight: gravity * self.mass_properties().mass,
         })
     }
+}
+
+/// `blockdiag(R, R)`: a rotation acting on a wrench's or a twist's two halves.
+fn blockdiag(r: &nalgebra::UnitQuaternion<f64>) -> Matrix6<f64> {
+    let r = r.to_rotation_matrix();
+    let mut b = Matrix6::zeros();
+    b.fixed_view_mut::<3, 3>(0, 0).copy_from(r.matrix());
+    b.fixed_view_mut::<3, 3>(3, 3).copy_from(r.matrix());
+    b
 }
 
 /// The predictor's model of a two-arm contact grasp ([`ContactObject::equivalent`]): the
@@ -365,11 +368,12 @@ impl HeldObject for ContactEquivalent {
         v2: &Vector6<f64>,
     ) -> [Vector6<f64>; 2] {
         let mut h = self.spring.wrenches(x1, x2, v1, v2);
-        let c = (x1.translation.vector + x2.translation.vector) * 0.5;
-        let f = -self.weight * 0.5;
-        for (h, x) in h.iter_mut().zip([x1, x2]) {
-            let m = (c - x.translation.vector).cross(&f);
-            *h += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+        let p = [x1.translation.vector, x2.translation.vector];
+        let grasp = cooperative::n_arms::Grasps::from_positions(&p, &((p[0] + p[1]) * 0.5));
+        let lift = -self.weight;
+        let h_ext = Vector6::new(lift.x, lift.y, lift.z, 0.0, 0.0, 0.0);
+        for (h, share) in h.iter_mut().zip(grasp.share_external(&h_ext)) {
+            *h += share;
         }
         h
     }
