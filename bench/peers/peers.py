@@ -446,6 +446,8 @@ def check_pinocchio(setup: dict) -> dict:
 EULER = mujoco.mjtIntegrator.mjINT_EULER
 IMPLICITFAST = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 FUSED = " (fused)"
+# The key's tail of the row that steps the primary model one mj_step call at a time from Python.
+FROM_PYTHON = ", one mj_step call per step from Python"
 
 
 def add_weld(spec: mujoco.MjSpec, setup: dict, p_rel, q_rel, solref, solimp):
@@ -755,21 +757,32 @@ def episodes(steps: int, episode: int) -> list[int]:
     return [episode] * (steps // episode) + ([steps % episode] if steps % episode else [])
 
 
-def time_mujoco(cell: Cell, steps: int, episode: int) -> tuple[float, np.ndarray]:
+def time_mujoco(
+    cell: Cell, steps: int, episode: int, from_python: bool = False
+) -> tuple[float, np.ndarray]:
     """Warm-up of steps/10, then `steps` timed steps, µs/step. With `episode` > 0 every
     episode (warm-up ones too) starts at rest at q0; the reset is not timed. With 0, one run
-    continues from the warm-up, as ours do."""
+    continues from the warm-up, as ours do. An episode is one `mj_step(m, d, nstep=n)`
+    (MuJoCo's own C loop) or, `from_python`, n calls of `mj_step(m, d)` from a Python loop."""
     m = cell.m
     d = cell.data()
+
+    def run(n: int) -> None:
+        if from_python:
+            for _ in range(n):
+                mujoco.mj_step(m, d)
+        else:
+            mujoco.mj_step(m, d, nstep=n)
+
     for n in episodes(max(steps // 10, 1), episode):
         cell.reset(d)
-        mujoco.mj_step(m, d, nstep=n)
+        run(n)
     total = 0.0
     for n in episodes(steps, episode):
         if episode > 0:
             cell.reset(d)
         t0 = time.perf_counter()
-        mujoco.mj_step(m, d, nstep=n)
+        run(n)
         total += time.perf_counter() - t0
     return total * 1e6 / steps, d.qpos.copy()
 
@@ -867,11 +880,35 @@ def fmt_e(x):
     return f"{x:.1e}"
 
 
-def table(rounds: list, cases: list, primary: dict, setups: dict) -> str:
+def times(rounds: list, case: str, key: str) -> list:
+    """µs/step of the rounds of row `key` of `case` that did not fail."""
+    return [
+        r["us_per_step"] for r in rounds
+        if r["case"] == case and r["key"] == key and "error" not in r
+    ]
+
+
+def ratios(rounds: list, cases: list, base: dict) -> dict:
+    """Per case, each row's µs/step over that of the row `base[case]`: median over median and
+    minimum over minimum (rows that failed in every round have none)."""
+    out = {}
+    for case in cases:
+        bmin, bmed, _ = stats(times(rounds, case, base[case]))
+        rows = {}
+        for key in dict.fromkeys(r["key"] for r in rounds if r["case"] == case):
+            v = times(rounds, case, key)
+            if v:
+                lo, med, _ = stats(v)
+                rows[key] = {"median": med / bmed, "min": lo / bmin}
+        out[case] = {"base": base[case], "rows": rows}
+    return out
+
+
+def table(rounds: list, cases: list, primary: dict, ratio: dict, setups: dict) -> str:
     lines = [
-        "| case | plant | µs/step min / median / max | ÷ MuJoCo (median) | ÷ MuJoCo (min) "
-        "| closure m | closure rad | h_int N | max \\|q − q0\\| |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| case | plant | µs/step min / median / max | ÷ fused (median) | ÷ fused (min) "
+        "| ÷ unfused (min) | closure m | closure rad | h_int N | max \\|q − q0\\| |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     notes: list[str] = []
 
@@ -883,21 +920,16 @@ def table(rounds: list, cases: list, primary: dict, setups: dict) -> str:
     for case in cases:
         rigid = setups[case]["object"] == "rigid"
         rs = [r for r in rounds if r["case"] == case]
-        keys = []
-        for r in rs:
-            if r["key"] not in keys:
-                keys.append(r["key"])
-        base = [r["us_per_step"] for r in rs if r["key"] == primary[case]]
-        bmin, bmed, _ = stats(base)
-        for key in keys:
+        umin = min(times(rounds, case, primary[case]))
+        for key in dict.fromkeys(r["key"] for r in rs):
             allr = [r for r in rs if r["key"] == key]
             sel = [r for r in allr if "error" not in r]
             failed = [r["error"] for r in allr if "error" in r]
-            name = key + (" ←" if key == primary[case] else "")
+            name = key + (" ←" if key == ratio[case]["base"] else "")
             if not sel:
                 lines.append(
                     f"| {case} | {name} | failed in all {len(failed)} rounds "
-                    f"{note(f'{case}, {key}: {failed[-1]}')} | | | | | | |"
+                    f"{note(f'{case}, {key}: {failed[-1]}')} | | | | | | | |"
                 )
                 continue
             if failed:
@@ -918,17 +950,46 @@ def table(rounds: list, cases: list, primary: dict, setups: dict) -> str:
                 cm = cr = "—"
             f = sel[-1]["internal_force_n"]
             drift = fmt_e(max(r["drift_q"] for r in sel)) if "drift_q" in sel[0] else "—"
+            x = ratio[case]["rows"][key]
             lines.append(
-                f"| {case} | {name} | {lo:.2f} / {med:.2f} / {hi:.2f} | {med / bmed:.2f} "
-                f"| {lo / bmin:.2f} | {cm} | {cr} | {f:.1f} | {drift} |"
+                f"| {case} | {name} | {lo:.2f} / {med:.2f} / {hi:.2f} | {x['median']:.2f} "
+                f"| {x['min']:.2f} | {lo / umin:.2f} | {cm} | {cr} | {f:.1f} | {drift} |"
             )
     if notes:
         lines.append("")
         lines += [f"[{i + 1}] {t}" for i, t in enumerate(notes)]
+    lines.append("")
+    for case in cases:
+        over = "fused" if ratio[case]["base"] != primary[case] else ratio[case]["base"]
+        x = ratio[case]["rows"].get("ours: reference")
+        if x:
+            lines.append(
+                f"{case}: ours: reference ÷ {over} = {x['min']:.2f} (min over min; median over "
+                f"median {x['median']:.2f}) (goal ≤ 0.5)"
+            )
+        else:
+            lines.append(f"{case}: ours: reference failed in every round")
     return "\n".join(lines)
 
 
+def named(keys: dict) -> str:
+    """{case: row key} as "row key (case, case); …"."""
+    by: dict = {}
+    for case, key in keys.items():
+        by.setdefault(key, []).append(case)
+    return "; ".join(f"{key} ({', '.join(cs)})" for key, cs in by.items())
+
+
 # ------------------------------------------------------------------------------------------------
+
+
+def cpu_model() -> str | None:
+    """/proc/cpuinfo's "model name" (None where there is none)."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return None
+    return next((ln.split(":", 1)[1].strip() for ln in lines if ln.startswith("model name")), None)
 
 
 def shown(p: Path) -> str:
@@ -1006,12 +1067,17 @@ def main(argv=None) -> int:
         print(f"run-scenario bench failed on the set-up run: {e}", file=sys.stderr)
         return 3
     setups = {s["case"]: s for s in first["setups"]}
-    built, checks, primary = {}, {}, {}
+    built, checks, primary, base = {}, {}, {}, {}
     for c in cases:
         built[c], checks[c] = build_case(setups[c], plugin_ok)
+        keys = {f"MuJoCo {s[0]}, {integrator_name(s[3])}" for s in built[c]["settings"]}
         for s in built[c]["settings"]:
             if s[4]:
                 primary[c] = f"MuJoCo {s[0]}, {integrator_name(s[3])}"
+                # the ratios' base: the same setting fused (the soft weld, without the plugin, has
+                # no fused twin and is its own base)
+                fused = f"MuJoCo {s[0]}{FUSED}, {integrator_name(s[3])}"
+                base[c] = fused if fused in keys else primary[c]
         print(f"checked {c}: {check_summary(checks[c])}", file=sys.stderr)
 
     rounds, replays = [], {}
@@ -1036,26 +1102,36 @@ def main(argv=None) -> int:
                         print(f"warning: {c} {key}: replay differs from the timed run",
                               file=sys.stderr)
                 rp = replays[(c, key)]
-                rounds.append(
-                    {
-                        "round": rnd,
-                        "case": c,
-                        "key": key,
-                        "plant": "mujoco",
-                        "setting": s[0],
-                        "integrator": integrator_name(s[3]),
-                        "solref": list(cell.m.eq_solref[0]) if cell.m.neq else None,
-                        "solimp": list(cell.m.eq_solimp[0]) if cell.m.neq else None,
-                        "us_per_step": us,
-                        "closure_m": rp["closure_m"],
-                        "closure_rad": rp["closure_rad"],
-                        "internal_force_n": rp["internal_force_n"],
-                        "drift_q": rp["drift_q"],
-                        "solver_iter_mean": rp["solver_iter_mean"],
-                        "episode": args.episode,
-                        "steps": args.steps,
-                    }
-                )
+                row = {
+                    "round": rnd,
+                    "case": c,
+                    "key": key,
+                    "plant": "mujoco",
+                    "setting": s[0],
+                    "integrator": integrator_name(s[3]),
+                    "solref": list(cell.m.eq_solref[0]) if cell.m.neq else None,
+                    "solimp": list(cell.m.eq_solimp[0]) if cell.m.neq else None,
+                    "us_per_step": us,
+                    "from_python": False,
+                    "closure_m": rp["closure_m"],
+                    "closure_rad": rp["closure_rad"],
+                    "internal_force_n": rp["internal_force_n"],
+                    "drift_q": rp["drift_q"],
+                    "solver_iter_mean": rp["solver_iter_mean"],
+                    "episode": args.episode,
+                    "steps": args.steps,
+                }
+                rounds.append(row)
+                if s[4]:
+                    # the same model and episodes, one mj_step call per step from Python: the
+                    # same steps, so the C loop's replay stands for it
+                    us, qpos_py = time_mujoco(cell, args.steps, args.episode, from_python=True)
+                    if not np.array_equal(qpos_py, qpos):
+                        print(f"warning: {c} {key}: the Python loop ends elsewhere than the C "
+                              "loop", file=sys.stderr)
+                    rounds.append(
+                        dict(row, key=key + FROM_PYTHON, us_per_step=us, from_python=True)
+                    )
         print(f"round {rnd + 1}/{args.rounds} done", file=sys.stderr)
     load_end = os.getloadavg()
 
@@ -1070,8 +1146,14 @@ def main(argv=None) -> int:
         f"{load_end[0]:.2f} / {load_end[1]:.2f} / {load_end[2]:.2f}",
         f"MuJoCo {mujoco.__version__} (Python {platform.python_version()}), "
         f"run-scenario {bin_id}",
-        "÷ MuJoCo: this row's µs/step over the MuJoCo row marked ← "
-        "(median over median, min over min)",
+        "MuJoCo is timed as mj_step(m, d, nstep=n) per episode (MuJoCo's own C loop, no Python "
+        "between steps), except the rows '…" + FROM_PYTHON + "': the unfused primary model, the "
+        "same episodes and warm-up, mj_step(m, d) called once per step from a Python for loop",
+        "÷ fused: this row's µs/step over that of the row marked ←, MuJoCo's primary setting "
+        "compiled with fusestatic on where there is one (its fastest honest form of the cell), "
+        f"median over median, min over min: {named(base)}",
+        "÷ unfused (min): this row's minimum µs/step over that of the primary setting with "
+        f"fusestatic off, stepped in C: {named(primary)}",
         "closure: largest |X1⁻¹X2 vs rest| over the timed steps (MuJoCo: every step, replayed); "
         "compliant cases, MuJoCo in brackets: the same measure, i.e. the spring's deflection "
         "(ours do not measure it there: —); h_int: ½‖f1 − f2‖ at the end; "
@@ -1083,13 +1165,17 @@ def main(argv=None) -> int:
             else "MuJoCo runs continuously, as ours (--episode 0)"
         ),
     ]
-    text = "\n".join(head) + "\n\n" + table(rounds, cases, primary, setups)
+    ratio = ratios(rounds, cases, base)
+    text = "\n".join(head) + "\n\n" + table(rounds, cases, primary, ratio, setups)
     print(text)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(
         json.dumps(
             {
                 "machine": machine,
+                "cpu_model": cpu_model(),
+                "logical_cores": os.cpu_count(),
+                "kernel": platform.release(),
                 "cell": args.cell,
                 "squeeze_n": args.squeeze,
                 "mujoco": mujoco.__version__,
@@ -1099,6 +1185,7 @@ def main(argv=None) -> int:
                 "load_start": load_start,
                 "load_end": load_end,
                 "primary": primary,
+                "ratios": ratio,
                 "checks": checks,
                 "replays": {f"{c} | {k}": v for (c, k), v in replays.items()},
                 "rounds": rounds,

@@ -30,7 +30,20 @@ if [ ! -f "$SO" ] || [ "$SRC" -nt "$SO" ] || [ "$MJ/$LIB" -nt "$SO" ]; then
     -L"$MJ" -l:"$LIB" -Wl,-rpath,"$MJ"
 fi
 
-if [ ! -x target/release/run-scenario ]; then
+# The binary the run will use: --bin's (relative to the repository root, as the Python takes it),
+# else target/release/run-scenario, built with cargo if it is missing.
+BIN=target/release/run-scenario
+prev=
+for a in "$@"; do
+  case $prev in --bin) BIN=$a ;; esac
+  case $a in --bin=*) BIN=${a#--bin=} ;; esac
+  prev=$a
+done
+if [ ! -x "$BIN" ]; then
+  if [ "$BIN" != target/release/run-scenario ]; then
+    echo "peers: --bin $BIN: no such executable" >&2
+    exit 2
+  fi
   echo "peers: building run-scenario" >&2
   cargo build --release --bin run-scenario
 fi
