@@ -24,6 +24,7 @@ pub fn forward_kinematics_bodies(model: &Model, ws: &mut Workspace, q: &[f64]) {
 }
 
 /// Updates `ws.frame_placements[frame]` from the body placements in `ws` and returns it.
+#[inline]
 pub fn update_frame_placement(model: &Model, ws: &mut Workspace, frame: usize) -> Isometry3<f64> {
     let f = &model.frames[frame];
     ws.frame_placements[frame] = match f.body {

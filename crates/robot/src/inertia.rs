@@ -51,6 +51,7 @@ impl Inertia {
 }
 
 /// Steiner term: inertia of a point mass `m` at offset `d`, `m (|d|² I − d dᵀ)`.
+#[inline]
 pub fn parallel_axis(m: f64, d: &Vector3<f64>) -> Matrix3<f64> {
     m * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
 }

@@ -49,6 +49,7 @@ pub use urdf_load::{Chain, DRAKE_NS, TESTBED_NS};
 pub use workspace::Workspace;
 
 /// Unit motion of a joint in its own frame (the motion subspace `S`).
+#[inline]
 pub(crate) fn joint_motion_subspace(joint: &Joint) -> spatial::Motion {
     let z = joint.axis.into_inner();
     match joint.kind {

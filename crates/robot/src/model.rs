@@ -43,6 +43,7 @@ impl Friction {
 
     /// Friction torque opposing the motion at speed `qd`, eq. (6.4). It is continuous at the
     /// threshold and zero at rest.
+    #[inline]
     pub fn torque(&self, qd: f64) -> f64 {
         if qd.abs() >= self.velocity_threshold {
             self.viscous * qd + self.coulomb * qd.signum()
@@ -71,11 +72,27 @@ pub struct Joint {
 
 impl Joint {
     /// Pose of the body frame in the parent body frame at position `q`.
+    /// `placement · motion(q)`, composed without the products by the motion's zero translation
+    /// or identity rotation (the same numbers: those products are exact).
+    #[inline]
     pub fn local_placement(&self, q: f64) -> Isometry3<f64> {
-        self.placement * self.motion(q)
+        let p = &self.placement;
+        match self.kind {
+            JointKind::Revolute => Isometry3::from_parts(
+                p.translation,
+                p.rotation * UnitQuaternion::from_axis_angle(&self.axis, q),
+            ),
+            JointKind::Prismatic => Isometry3::from_parts(
+                Translation3::from(
+                    p.translation.vector + p.rotation * (self.axis.into_inner() * q),
+                ),
+                p.rotation,
+            ),
+        }
     }
 
     /// The joint's own motion at position `q`, in the joint frame.
+    #[inline]
     pub fn motion(&self, q: f64) -> Isometry3<f64> {
         match self.kind {
             JointKind::Revolute => Isometry3::from_parts(
@@ -117,6 +134,7 @@ pub const STANDARD_GRAVITY: f64 = 9.81;
 
 impl Model {
     /// Number of degrees of freedom.
+    #[inline]
     pub fn dof(&self) -> usize {
         self.joints.len()
     }

@@ -22,18 +22,21 @@ pub struct Force {
 }
 
 impl Motion {
+    #[inline]
     pub fn zero() -> Self {
         Self {
             lin: Vector3::zeros(),
             ang: Vector3::zeros(),
         }
     }
+    #[inline]
     pub fn scaled(&self, k: f64) -> Self {
         Self {
             lin: self.lin * k,
             ang: self.ang * k,
         }
     }
+    #[inline]
     pub fn add(&self, o: &Self) -> Self {
         Self {
             lin: self.lin + o.lin,
@@ -41,6 +44,7 @@ impl Motion {
         }
     }
     /// Spatial cross product `self × m` (derivative of a motion vector fixed in a moving frame).
+    #[inline]
     pub fn cross_motion(&self, m: &Motion) -> Motion {
         Motion {
             lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
@@ -48,6 +52,7 @@ impl Motion {
         }
     }
     /// Dual cross product `self ×* f`.
+    #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
         Force {
             lin: self.ang.cross(&f.lin),
@@ -55,18 +60,21 @@ impl Motion {
         }
     }
     /// Power `self · f`.
+    #[inline]
     pub fn dot(&self, f: &Force) -> f64 {
         self.lin.dot(&f.lin) + self.ang.dot(&f.ang)
     }
 }
 
 impl Force {
+    #[inline]
     pub fn zero() -> Self {
         Self {
             lin: Vector3::zeros(),
             ang: Vector3::zeros(),
         }
     }
+    #[inline]
     pub fn add(&self, o: &Self) -> Self {
         Self {
             lin: self.lin + o.lin,
@@ -77,6 +85,7 @@ impl Force {
 
 /// A motion in child coordinates, expressed in the parent frame; `m` is the child's pose in
 /// the parent.
+#[inline]
 pub fn act_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
     let ang = m.rotation * x.ang;
     Motion {
@@ -86,6 +95,7 @@ pub fn act_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
 }
 
 /// A motion in parent coordinates, expressed in the child frame (inverse of [`act_motion`]).
+#[inline]
 pub fn act_inv_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
     let inv = m.rotation.inverse();
     Motion {
@@ -95,6 +105,7 @@ pub fn act_inv_motion(m: &Isometry3<f64>, x: &Motion) -> Motion {
 }
 
 /// A force in child coordinates, expressed in the parent frame.
+#[inline]
 pub fn act_force(m: &Isometry3<f64>, f: &Force) -> Force {
     let lin = m.rotation * f.lin;
     Force {
@@ -104,6 +115,7 @@ pub fn act_force(m: &Isometry3<f64>, f: &Force) -> Force {
 }
 
 /// Momentum `I v` of a body with inertia `i` (expressed in the same frame as `v`).
+#[inline]
 pub fn inertia_times(i: &Inertia, v: &Motion) -> Force {
     let lin = (v.lin + v.ang.cross(&i.com)) * i.mass;
     Force {
@@ -122,6 +134,7 @@ pub struct BaseInertia {
 }
 
 impl BaseInertia {
+    #[inline]
     pub fn zero() -> Self {
         Self {
             mass: 0.0,
@@ -131,6 +144,7 @@ impl BaseInertia {
     }
 
     /// Body `i` (inertia `body` in its own frame) at `placement` in the base.
+    #[inline]
     pub fn of(body: &Inertia, placement: &Isometry3<f64>) -> Self {
         let r = *placement.rotation.to_rotation_matrix().matrix();
         let c = r * body.com + placement.translation.vector;
@@ -142,6 +156,7 @@ impl BaseInertia {
         }
     }
 
+    #[inline]
     pub fn add(&mut self, o: &Self) {
         self.mass += o.mass;
         self.first_moment += o.first_moment;
@@ -150,6 +165,7 @@ impl BaseInertia {
 
     /// Momentum `I v` of a motion `v` (both about the base origin): `p = m v + ω × h`,
     /// `L_O = I_O ω + h × v`.
+    #[inline]
     pub fn times(&self, v: &Motion) -> Force {
         Force {
             lin: v.lin * self.mass + v.ang.cross(&self.first_moment),

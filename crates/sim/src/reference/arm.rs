@@ -98,14 +98,17 @@ impl Arm {
         self.kinematics();
     }
 
+    #[inline]
     pub fn placements_current(&self) -> bool {
         self.placements_current
     }
 
+    #[inline]
     pub fn q(&self) -> &[f64] {
         &self.q.as_slice()[..self.n]
     }
 
+    #[inline]
     pub fn qd(&self) -> &[f64] {
         &self.qd.as_slice()[..self.n]
     }
@@ -140,6 +143,7 @@ impl Arm {
     }
 
     /// End-effector twist `[ṗ; ω]` (W) from the current Jacobian.
+    #[inline]
     pub fn twist(&self) -> Vector6<f64> {
         self.jac * self.qd
     }
@@ -163,22 +167,34 @@ impl Arm {
         let (lin, ang) = frame_drift(&self.model, &self.ws, self.ee);
         let r = self.base.rotation;
         self.drift = stack(&(r * lin), &(r * ang));
-        self.factor
-            .view_mut((0, 0), (n, n))
-            .copy_from(&self.ws.mass_matrix);
+        // The lower triangle, column by column (contiguous slices: the factorisation reads no
+        // more).
+        let m = self.ws.mass_matrix.as_slice();
+        let factor = self.factor.as_mut_slice();
+        for j in 0..n {
+            factor[j * MAX_DOF + j..j * MAX_DOF + n].copy_from_slice(&m[j * n + j..(j + 1) * n]);
+        }
         self.singular = !dense::cholesky(&mut self.factor, n);
-        for i in 0..n {
-            let joint = &self.model.joints[i];
+        let joints = &self.model.joints[..n];
+        let (rhs, qd) = (&mut self.rhs.as_mut_slice()[..n], &self.qd.as_slice()[..n]);
+        for ((((r, joint), t), b), v) in rhs
+            .iter_mut()
+            .zip(joints)
+            .zip(&tau.as_slice()[..n])
+            .zip(&self.ws.tau.as_slice()[..n])
+            .zip(qd)
+        {
             let f = if friction {
-                joint.friction.torque(self.qd[i])
+                joint.friction.torque(*v)
             } else {
                 0.0
             };
-            self.rhs[i] = tau[i] - self.ws.tau[i] - f;
+            *r = t - b - f;
         }
     }
 
     /// `b ← M⁻¹ b` with the factor of the last [`Arm::terms`] (NaN without one).
+    #[inline]
     pub fn solve(&self, b: &mut JointVector) {
         if self.singular {
             b.fill(f64::NAN);
@@ -188,6 +204,7 @@ impl Arm {
     }
 
     /// `b ← L⁻¹ b`, `M = L Lᵀ`, on the first `n` entries of `b`.
+    #[inline]
     pub fn forward(&self, b: &mut [f64]) {
         if self.singular {
             b.fill(f64::NAN);
@@ -197,6 +214,7 @@ impl Arm {
     }
 
     /// `b ← L⁻ᵀ b`.
+    #[inline]
     pub fn backward(&self, b: &mut JointVector) {
         if self.singular {
             b.fill(f64::NAN);
@@ -206,6 +224,7 @@ impl Arm {
     }
 
     /// One semi-implicit Euler step: `q̇ += dt q̈`, then `q += dt q̇`.
+    #[inline]
     pub fn integrate(&mut self, qdd: &JointVector, dt: f64) {
         self.qd.axpy(dt, qdd, 1.0);
         self.q.axpy(dt, &self.qd, 1.0);
@@ -213,6 +232,7 @@ impl Arm {
     }
 
     /// `q` or `q̇` changed: the kinematics and placements are stale.
+    #[inline]
     pub fn moved(&mut self) {
         self.kinematics_current = false;
         self.placements_current = false;

@@ -18,8 +18,8 @@
 //! its block (k, l) is `Z_k,1ᵀ Z_l,1`, plus `Z_k,kᵀ Z_k,k` on the diagonal. The blocks are
 //! 6 × 7 per arm: rows beyond a closure's rank r_k and columns beyond an arm's joints are zero;
 //! the Schur complement is packed (closure k's leading r_k rows at its offset) into a matrix of
-//! Σ r_k rows allocated once, and factored there. For two arms the packing is the leading r × r
-//! block of the one 6 × 6 complement: the same numbers, operation for operation.
+//! Σ r_k rows allocated once, and factored there. Two arms factor the leading r × r block of
+//! their one 6 × 6 complement in place: the packed numbers, operation for operation.
 //!
 //! `λ_k` (W, after the selector) is the wrench end effector k exerts on the object, moment about
 //! its origin; end effector 1 exerts `−Σ_k [f_k; μ_k + d_k × f_k]`, so the grasp wrenches balance
@@ -141,6 +141,10 @@ pub(crate) struct Closure {
     lambda_r: Vec<Vector6<f64>>,
     schur: DMatrix<f64>,
     packed: DVector<f64>,
+    /// The Schur complement of one closure (two arms), unpacked: its leading `rank × rank`
+    /// block is the packed matrix, factored and solved in place with the same operations and
+    /// without the copies (fixed-size indexing).
+    single: Matrix6<f64>,
     qdd: Vec<JointVector>,
 }
 
@@ -182,6 +186,8 @@ impl Closure {
             })
             .collect();
         let m = links.len();
+        // Two arms factor their one complement in `single`.
+        let offset = if m > 1 { offset } else { 0 };
         Self {
             links,
             a: vec![[Jacobian::zeros(); 2]; m],
@@ -189,6 +195,7 @@ impl Closure {
             lambda_r: vec![Vector6::zeros(); m],
             schur: DMatrix::zeros(offset, offset),
             packed: DVector::zeros(offset),
+            single: Matrix6::zeros(),
             qdd: vec![JointVector::zeros(); arms.len()],
         }
     }
@@ -216,6 +223,11 @@ impl Closure {
 
     /// Packs `Σ Zᵀ Z` (the closures' Schur complement, lower blocks) from `self.z`.
     fn pack_schur(&mut self) {
+        if let [_] = self.links[..] {
+            let z = &self.z[0];
+            self.single = z[0].tr_mul(&z[0]) + z[1].tr_mul(&z[1]);
+            return;
+        }
         for (l, link) in self.links.iter().enumerate() {
             let z = &self.z[l];
             let diagonal = z[0].tr_mul(&z[0]) + z[1].tr_mul(&z[1]);
@@ -228,6 +240,11 @@ impl Closure {
 
     /// `Σ A Aᵀ` of the position projection, packed like the Schur complement, from `self.a`.
     fn pack_gram(&mut self) {
+        if let [_] = self.links[..] {
+            let a = &self.a[0];
+            self.single = a[0] * a[0].transpose() + a[1] * a[1].transpose();
+            return;
+        }
         for (l, link) in self.links.iter().enumerate() {
             let a = &self.a[l];
             let diagonal = a[0] * a[0].transpose() + a[1] * a[1].transpose();
@@ -247,6 +264,13 @@ impl Closure {
     /// place), on each closure's leading `rank` entries (the others keep their values); false
     /// when it is not positive definite.
     fn solve_packed(&mut self) -> bool {
+        if let [link] = &self.links[..] {
+            if !dense::cholesky(&mut self.single, link.rank) {
+                return false;
+            }
+            dense::solve(&self.single, link.rank, self.lambda_r[0].as_mut_slice());
+            return true;
+        }
         let rows = self.packed.len();
         if !dense::cholesky(&mut self.schur, rows) {
             return false;

@@ -12,6 +12,7 @@ use nalgebra::{Dim, Matrix, Storage, StorageMut};
 /// In-place Cholesky `A = L Lᵀ` of the leading `n × n` block: `L` overwrites the lower
 /// triangle (the strict upper triangle is left as it was). False when the block is not
 /// positive definite (NaN included).
+#[inline]
 pub fn cholesky<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>, n: usize) -> bool {
     for j in 0..n {
         let mut d = a[(j, j)];
@@ -35,6 +36,7 @@ pub fn cholesky<D: Dim, S: StorageMut<f64, D, D>>(a: &mut Matrix<f64, D, D, S>, 
 }
 
 /// `b ← L⁻¹ b` on the first `n` entries, `L` from [`cholesky`].
+#[inline]
 pub fn forward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
@@ -46,6 +48,7 @@ pub fn forward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize
 }
 
 /// `b ← L⁻ᵀ b` on the first `n` entries.
+#[inline]
 pub fn backward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     for i in (0..n).rev() {
         let mut s = b[i];
@@ -57,6 +60,7 @@ pub fn backward<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usiz
 }
 
 /// `b ← A⁻¹ b = L⁻ᵀ L⁻¹ b`.
+#[inline]
 pub fn solve<D: Dim, S: Storage<f64, D, D>>(l: &Matrix<f64, D, D, S>, n: usize, b: &mut [f64]) {
     forward(l, n, b);
     backward(l, n, b);
