@@ -4,10 +4,11 @@
 //! The [`Model`] holds constant data loaded from a URDF; a [`Workspace`] holds scratch buffers.
 //! Each algorithm is a plain function in its own module, Pinocchio style:
 //! [`forward_kinematics`], [`frame_jacobian`], [`all_terms`] (one pass: poses, `M`, `b`, `J̇q̇`), [`rnea`], [`gravity`], [`bias`], [`crba`],
-//! [`coriolis_matrix`], [`frame_acceleration`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
+//! [`aba`] (forward dynamics), [`coriolis_matrix`], [`frame_acceleration`], [`manipulability`]; [`lock_joints`] brakes joints into a sub-model and
 //! [`planar::PlanarArm`] solves the planar 3R inverse kinematics. `spec` and `urdf_gen` turn
 //! the TOML description of `models/` into URDF.
 
+mod aba;
 mod all_terms;
 pub mod arm_file;
 mod coriolis;
@@ -30,6 +31,7 @@ mod urdf_gen;
 mod urdf_load;
 mod workspace;
 
+pub use aba::aba;
 pub use all_terms::{all_terms, all_terms_at_placements, frame_drift};
 pub use arm_file::{ArmFile, LoadedModel, model_file};
 pub use coriolis::coriolis_matrix;

@@ -3,6 +3,7 @@
 
 use nalgebra::{DMatrix, DVector, Isometry3};
 
+use crate::aba::AbaBody;
 use crate::model::Model;
 use crate::spatial::{BaseInertia, Force, Motion};
 
@@ -14,6 +15,8 @@ pub struct Workspace {
     pub frame_placements: Vec<Isometry3<f64>>,
     /// Joint torques of the last [`crate::rnea`] / [`crate::gravity`] call.
     pub tau: DVector<f64>,
+    /// Joint accelerations of the last [`crate::aba`] call.
+    pub qdd: DVector<f64>,
     /// Mass matrix of the last [`crate::crba`] call (both triangles filled).
     pub mass_matrix: DMatrix<f64>,
     /// Coriolis matrix of the last [`crate::coriolis_matrix`] call.
@@ -26,6 +29,7 @@ pub struct Workspace {
     pub(crate) v_world: Vec<Motion>,
     pub(crate) a_world: Vec<Motion>,
     pub(crate) inertia_world: Vec<BaseInertia>,
+    pub(crate) aba: Vec<AbaBody>,
 }
 
 impl Workspace {
@@ -35,6 +39,7 @@ impl Workspace {
             body_placements: vec![Isometry3::identity(); n],
             frame_placements: vec![Isometry3::identity(); model.frames.len()],
             tau: DVector::zeros(n),
+            qdd: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             local: vec![Isometry3::identity(); n],
@@ -45,6 +50,7 @@ impl Workspace {
             v_world: vec![Motion::zero(); n],
             a_world: vec![Motion::zero(); n],
             inertia_world: vec![BaseInertia::zero(); n],
+            aba: vec![AbaBody::zero(); n],
         }
     }
 }
