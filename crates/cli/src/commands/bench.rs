@@ -13,6 +13,13 @@
 //! `advance_torques(τ, dt)` (the same plus saturation, divergence and runaway checks, as a run
 //! calls it), in episodes of `--episode` steps from rest (see [`time`]). `bench/peers/` runs
 //! the same cases in MuJoCo, interleaved with these rounds.
+//!
+//! Beside each Rapier row the round times the bare-Rapier peer, plant `rapier-bare` (see
+//! [`time_bare`]): the world `RapierPlant::new` built, its loads set once as the first step
+//! sets them, then nothing but Rapier's `PhysicsPipeline::step` in a loop, the same Rapier
+//! steps per 1 ms step as the plant; the plant's overhead over Rapier is `plant ÷ bare − 1`.
+//! Its rows go to the JSON's `bare` list, not to `rounds` (whose rows `bench/peers/` reads as
+//! plants of their own).
 
 use std::time::Instant;
 
@@ -20,6 +27,7 @@ use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
 use scenario::Cell;
 use scenario::spec::{PlantKind, start_arms};
 use serde::Serialize;
+use sim::rapier::RapierPlant;
 use sim::{ArmKinematics, ArmPlant, FtSensor, ObjectModel, Plant, PlantConfig};
 
 use runner::Error;
@@ -50,7 +58,8 @@ pub struct Args {
     /// Only this case (repeatable): planar-rigid, planar-compliant, spatial-rigid, spatial-compliant.
     #[arg(long)]
     pub case: Vec<String>,
-    /// Only this plant (repeatable): reference, rapier.
+    /// Only this plant (repeatable): reference, rapier, rapier-bare (Rapier's own step alone,
+    /// on the Rapier plant's world: the peer of its overhead).
     #[arg(long)]
     pub plant: Vec<String>,
     /// Rapier substeps per 1 ms step (repeatable; default 1 and 4).
@@ -146,11 +155,33 @@ pub struct Timing {
     pub internal_force_n: f64,
 }
 
+/// The bare-Rapier peer's name in `--plant`, the table and the JSON.
+pub const BARE: &str = "rapier-bare";
+
+/// One round of the bare-Rapier peer ([`time_bare`]) on one case and substep count.
+#[derive(Debug, Serialize, Clone)]
+pub struct BareTiming {
+    pub case: String,
+    /// Always [`BARE`].
+    pub plant: String,
+    pub substeps: usize,
+    pub round: usize,
+    pub steps: u64,
+    /// One physics step of `PhysicsPipeline::step` alone (the plant's Rapier steps), µs.
+    pub us_per_step: f64,
+    /// The Rapier plant's `us_per_step` in the same round (when it was timed), µs.
+    pub plant_us_per_step: Option<f64>,
+    /// `plant_us_per_step ÷ us_per_step − 1`.
+    pub overhead: Option<f64>,
+}
+
 #[derive(Debug, Serialize)]
 struct Report {
     machine: String,
     setups: Vec<CaseSetup>,
     rounds: Vec<Timing>,
+    /// The bare-Rapier peer's rounds (not in `rounds`: not a plant).
+    bare: Vec<BareTiming>,
 }
 
 fn cell(name: &str) -> Result<Cell, Error> {
@@ -398,6 +429,42 @@ pub fn time<P: Plant>(
     })
 }
 
+/// One round of the bare-Rapier peer: as [`time`]'s first pass (one untimed warm-up episode,
+/// then `steps` steps in episodes of `episode` from a plant built fresh at rest), but each
+/// episode sets the loads once ([`RapierPlant::bare_load`], untimed) and times only
+/// [`RapierPlant::bare_pipeline_steps`] for one step at a time. The world is read back and
+/// checked after each episode, untimed. Returns µs per step.
+pub fn time_bare(
+    make: impl Fn() -> Result<RapierPlant, Error>,
+    tau: &[DVector<f64>],
+    steps: u64,
+    episode: u64,
+) -> Result<f64, Error> {
+    let mut warm = make()?;
+    warm.bare_load(tau);
+    for _ in 0..episode.min(steps) {
+        warm.bare_pipeline_steps(1);
+    }
+    let mut total = 0.0;
+    let mut left = steps;
+    while left > 0 {
+        let n = left.min(episode);
+        left -= n;
+        let mut plant = make()?;
+        plant.bare_load(tau);
+        let t0 = Instant::now();
+        for _ in 0..n {
+            plant.bare_pipeline_steps(1);
+        }
+        total += t0.elapsed().as_secs_f64();
+        // Zero steps: the truth read from the world, nothing stepped.
+        plant.integrate(tau, 0);
+        plant.core_mut().truth.time = n as f64 * DT;
+        divergence_check(&plant)?;
+    }
+    Ok(total * 1e6 / steps as f64)
+}
+
 /// The bare steps are checked afterwards, so that a timing of a run gone wrong is refused.
 fn divergence_check<P: Plant>(plant: &P) -> Result<(), Error> {
     let core = plant.core();
@@ -422,11 +489,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         ));
     }
     for p in &args.plant {
-        if !PlantKind::ALL.iter().any(|k| k.name() == p) {
+        if p != BARE && !PlantKind::ALL.iter().any(|k| k.name() == p) {
             let names: Vec<&str> = PlantKind::ALL.iter().map(|k| k.name()).collect();
             return Err(Error::BadInput(format!(
-                "--plant: unknown plant '{p}' ({})",
-                names.join(" or ")
+                "--plant: unknown plant '{p}' ({} or {BARE})",
+                names.join(", ")
             )));
         }
     }
@@ -449,6 +516,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     };
     let mut setups = Vec::new();
     let mut rounds = Vec::new();
+    let mut bare = Vec::new();
     let built: Vec<_> = cases
         .iter()
         .map(|&c| case(&cell, c, args.squeeze).map(|(config, tau)| (c, config, tau)))
@@ -471,7 +539,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 closure_rad: r.closure.1,
                 internal_force_n: r.internal_force,
             };
-            for &plant in PlantKind::ALL.iter().filter(|p| wants(p.name())) {
+            for &plant in PlantKind::ALL {
+                let peer = plant == PlantKind::Rapier && wants(BARE);
+                if !wants(plant.name()) && !peer {
+                    continue;
+                }
                 let steps = if plant.has_substeps() {
                     &substeps[..]
                 } else {
@@ -480,12 +552,27 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 for &s in steps {
                     let mut c = config.clone();
                     c.timing.substeps = s;
-                    let make = || plant.build(&c).map_err(plant_error);
-                    rounds.push(row(
-                        plant.name(),
-                        s,
-                        time(make, tau, args.steps, args.episode)?,
-                    ));
+                    let mut timed = None;
+                    if wants(plant.name()) {
+                        let make = || plant.build(&c).map_err(plant_error);
+                        let r = time(make, tau, args.steps, args.episode)?;
+                        timed = Some(r.step);
+                        rounds.push(row(plant.name(), s, r));
+                    }
+                    if peer {
+                        let make = || RapierPlant::new(&c).map_err(plant_error);
+                        let us = time_bare(make, tau, args.steps, args.episode)?;
+                        bare.push(BareTiming {
+                            case: name.to_string(),
+                            plant: BARE.into(),
+                            substeps: s,
+                            round,
+                            steps: args.steps,
+                            us_per_step: us,
+                            plant_us_per_step: timed,
+                            overhead: timed.map(|p| p / us - 1.0),
+                        });
+                    }
                 }
             }
         }
@@ -495,6 +582,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             machine: machine(),
             setups,
             rounds,
+            bare,
         });
         return Ok(());
     }
@@ -550,7 +638,67 @@ pub fn run(args: &Args) -> Result<(), Error> {
             last.internal_force_n
         );
     }
+    print_bare(&rounds, &bare);
     Ok(())
+}
+
+/// The bare-Rapier peer's rows and the plant's overhead over it, `plant ÷ bare − 1`, on the
+/// medians and on the minima of the rounds.
+fn print_bare(rounds: &[Timing], bare: &[BareTiming]) {
+    if bare.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "{BARE}: PhysicsPipeline::step alone on the Rapier plant's world (loads set once), and \
+         the plant's overhead over it"
+    );
+    println!(
+        "{:<18} {:>4}  {:>24}  {:>15}  {:>17}  {:>14}",
+        "case",
+        "sub",
+        "bare µs min/median/max",
+        "plant µs median",
+        "overhead median",
+        "overhead min"
+    );
+    let mut keys: Vec<(String, usize)> = Vec::new();
+    for b in bare {
+        let k = (b.case.clone(), b.substeps);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    for (case, sub) in keys {
+        let mut us: Vec<f64> = (bare.iter())
+            .filter(|b| b.case == case && b.substeps == sub)
+            .map(|b| b.us_per_step)
+            .collect();
+        let med = median(&mut us);
+        let mut plant: Vec<f64> = (rounds.iter())
+            .filter(|r| r.case == case && r.plant == "rapier" && r.substeps == sub)
+            .map(|r| r.us_per_step)
+            .collect();
+        let (plant_med, over_med, over_min) = if plant.is_empty() {
+            ("—".to_string(), "—".to_string(), "—".to_string())
+        } else {
+            let p = median(&mut plant);
+            (
+                format!("{p:.2}"),
+                format!("{:+.1} %", (p / med - 1.0) * 100.0),
+                format!("{:+.1} %", (plant[0] / us[0] - 1.0) * 100.0),
+            )
+        };
+        println!(
+            "{:<18} {:>4}  {:>24}  {:>15}  {:>17}  {:>14}",
+            case,
+            sub,
+            format!("{:.2}/{:.2}/{:.2}", us[0], med, us[us.len() - 1]),
+            plant_med,
+            over_med,
+            over_min
+        );
+    }
 }
 
 /// The CPU model and core count, from `/proc/cpuinfo` where there is one.

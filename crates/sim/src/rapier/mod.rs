@@ -836,6 +836,31 @@ impl RapierPlant {
         )
     }
 
+    /// The bare-Rapier peer of `run-scenario bench` (this plant's overhead over Rapier's own
+    /// step), first half: sets the user forces exactly as the first Rapier step of
+    /// [`Plant::integrate`] would (the torques `applied` less friction at the current joint
+    /// velocities; a compliant object's spring–damper wrench at the current poses), once. Rapier
+    /// keeps user forces until they are reset, so [`RapierPlant::bare_pipeline_steps`] then steps
+    /// the world under these loads held constant. Not a way to drive the plant: the truth is not
+    /// read back.
+    #[doc(hidden)]
+    pub fn bare_load(&mut self, applied: &[DVector<f64>]) {
+        self.load(applied);
+    }
+
+    /// The bare-Rapier peer's loop: `steps` physics steps of nothing but Rapier's
+    /// `PhysicsPipeline::step` on this plant's world, with this plant's integration parameters
+    /// and as many Rapier steps per physics step as [`Plant::integrate`] runs
+    /// ([`RapierPlant::stepping`]); no loads refreshed, no contact or truth read, no check.
+    #[doc(hidden)]
+    #[inline(never)]
+    pub fn bare_pipeline_steps(&mut self, steps: u64) {
+        let params = self.params;
+        for _ in 0..steps * self.rapier_steps as u64 {
+            self.pipeline_step(&params);
+        }
+    }
+
     /// The compliant object, when there is one.
     pub fn spring(&self) -> Option<&dyn HeldObject> {
         match &self.object {
