@@ -222,6 +222,72 @@ fn direct_wrenches<'a>(
     }
 }
 
+/// Every arm's end-effector pose and twist at one joint state, and the compliant object's
+/// wrenches on the end effectors there ([`RapierPlant::refresh_truth`] fills it).
+struct EeAtTruth {
+    /// Whether the rest holds a state (only a compliant object's truth fills it).
+    valid: bool,
+    q: Vec<DVector<f64>>,
+    qd: Vec<DVector<f64>>,
+    x: Vec<Isometry3<f64>>,
+    /// The object's wrench on each end effector (W, moment about its origin).
+    wrench: Vec<Vector6<f64>>,
+}
+
+impl EeAtTruth {
+    fn new(arms: &[crate::config::ArmPlant]) -> Self {
+        Self {
+            valid: false,
+            q: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
+            qd: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
+            x: vec![Isometry3::identity(); arms.len()],
+            wrench: vec![Vector6::zeros(); arms.len()],
+        }
+    }
+
+    /// Keeps the state `q`, `qd` (every arm), the poses `x` there and the object's wrenches.
+    fn keep(
+        &mut self,
+        q: &[DVector<f64>],
+        qd: &[DVector<f64>],
+        x: &[Isometry3<f64>],
+        wrench: &[Vector6<f64>],
+    ) {
+        for k in 0..q.len() {
+            self.q[k].copy_from(&q[k]);
+            self.qd[k].copy_from(&qd[k]);
+        }
+        self.x.copy_from_slice(x);
+        self.wrench.copy_from_slice(wrench);
+        self.valid = true;
+    }
+
+    /// Whether `q`, `qd` are the kept state, bit for bit: then the poses and wrenches kept are
+    /// exactly what the same functions give there.
+    fn holds(&self, q: &[DVector<f64>], qd: &[DVector<f64>]) -> bool {
+        let same = |a: &[DVector<f64>], b: &[DVector<f64>]| {
+            (a.iter().zip(b)).all(|(a, b)| {
+                a.iter()
+                    .zip(b.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            })
+        };
+        self.valid && same(q, &self.q) && same(qd, &self.qd)
+    }
+}
+
+/// Adds a user force and torque to body `h` (W, torque about its centre of mass) as
+/// `add_force` and `add_torque` would, without touching a body they leave alone (a fixed one:
+/// Rapier's change tracking would count it as modified).
+fn add_load(bodies: &mut RigidBodySet, h: RigidBodyHandle, f: &Vector3<f64>, m: &Vector3<f64>) {
+    if !bodies[h].is_dynamic() {
+        return;
+    }
+    let rb = &mut bodies[h];
+    rb.add_force(vec(f), false);
+    rb.add_torque(vec(m), false);
+}
+
 /// Joint positions and velocities of the arm `rig` from its multibody, into `q`, `qd`.
 fn read_joints(
     rig: &ArmRig,
@@ -263,8 +329,15 @@ pub struct RapierPlant {
     object: Object,
     /// Scratch: the joint torques of the current Rapier step (command − friction), per arm.
     tau: Vec<DVector<f64>>,
-    /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
-    loads: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
+    /// The bodies [`RapierPlant::load`] sets forces on (every arm's links, in the order they
+    /// were built): only these are reset before each Rapier step, so that Rapier's change
+    /// tracking sees no other body touched.
+    loaded: Vec<RigidBodyHandle>,
+    /// Each arm's end-effector pose and twist at the joint state the truth was last read at
+    /// (the state the next call's first Rapier step starts from), with the compliant object's
+    /// wrenches there: the first [`RapierPlant::load`] of a call takes them instead of
+    /// recomputing the same numbers.
+    at_truth: EeAtTruth,
     /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
     scratch_q: Vec<DVector<f64>>,
     scratch_qd: Vec<DVector<f64>>,
@@ -335,10 +408,14 @@ impl RapierPlant {
             kin,
             object,
             tau: zeros(),
-            loads: Vec::new(),
+            loaded: Vec::new(),
+            at_truth: EeAtTruth::new(&config.arms),
             scratch_q: zeros(),
             scratch_qd: zeros(),
         };
+        plant.loaded = (plant.arms.iter())
+            .flat_map(|rig| rig.links.iter().copied())
+            .collect();
         plant.first_step()?;
         Ok(plant)
     }
@@ -416,7 +493,13 @@ impl RapierPlant {
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
     /// the compliant object's wrench. Returns nothing; state is read from the world.
     fn load(&mut self, commands: &[DVector<f64>]) {
-        self.loads.clear();
+        // Every load below goes to one of these bodies (the fixed roots take none: a force on
+        // a fixed body is nothing), added in the order the loads are computed.
+        for &h in &self.loaded {
+            let rb = &mut self.bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
         let mut q = std::mem::take(&mut self.scratch_q);
         let mut qd = std::mem::take(&mut self.scratch_qd);
         for k in 0..self.arms.len() {
@@ -472,28 +555,36 @@ impl RapierPlant {
                 let parent_h = if i == 0 { rig.root } else { rig.links[i - 1] };
                 let axis = na_rot(child.position().rotation) * rig.axes[i];
                 let t = self.tau[k][i];
+                let zero = Vector3::zeros();
                 match rig.kinds[i] {
                     JointKind::Revolute => {
-                        self.loads.push((rig.links[i], Vector3::zeros(), axis * t));
-                        self.loads.push((parent_h, Vector3::zeros(), -axis * t));
+                        add_load(&mut self.bodies, rig.links[i], &zero, &(axis * t));
+                        add_load(&mut self.bodies, parent_h, &zero, &(-axis * t));
                     }
                     JointKind::Prismatic => {
                         // Equal and opposite forces at one point (the child's centre of mass).
                         let c = na_vec(child.center_of_mass());
                         let cp = na_vec(self.bodies[parent_h].center_of_mass());
                         let f = axis * t;
-                        self.loads.push((rig.links[i], f, Vector3::zeros()));
-                        self.loads.push((parent_h, -f, (c - cp).cross(&-f)));
+                        add_load(&mut self.bodies, rig.links[i], &f, &zero);
+                        add_load(&mut self.bodies, parent_h, &-f, &(c - cp).cross(&-f));
                     }
                 }
             }
         }
+        // A call's first step starts where the truth was read: the same poses and wrenches.
+        let at_truth = self.at_truth.holds(&q, &qd);
         if let Object::Network(net) = &mut self.object {
-            for k in 0..self.arms.len() {
-                net.x[k] = self.kin[k].update(q[k].as_slice());
-                net.v[k] = self.kin[k].twist(qd[k].as_slice());
+            if at_truth {
+                net.x.copy_from_slice(&self.at_truth.x);
+                net.h.copy_from_slice(&self.at_truth.wrench);
+            } else {
+                for k in 0..self.arms.len() {
+                    net.x[k] = self.kin[k].update(q[k].as_slice());
+                    net.v[k] = self.kin[k].twist(qd[k].as_slice());
+                }
+                net.springs.wrenches(&net.x, &net.v, &mut net.h);
             }
-            net.springs.wrenches(&net.x, &net.v, &mut net.h);
             for (k, h) in net.h.iter().enumerate() {
                 // As for two arms: −h_k on end effector k at its origin.
                 let b = self.arms[k].ee_body;
@@ -501,19 +592,24 @@ impl RapierPlant {
                 let p = net.x[k].translation.vector;
                 let f = -h.fixed_rows::<3>(0).into_owned();
                 let m = -h.fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
-                self.loads.push((b, f, m));
+                add_load(&mut self.bodies, b, &f, &m);
             }
         }
         if let Object::Compliant(spring) = &self.object {
-            let x = [
-                self.kin[0].update(q[0].as_slice()),
-                self.kin[1].update(q[1].as_slice()),
-            ];
-            let v = [
-                self.kin[0].twist(qd[0].as_slice()),
-                self.kin[1].twist(qd[1].as_slice()),
-            ];
-            let h = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+            let (x, h) = if at_truth {
+                let t = &self.at_truth;
+                ([t.x[0], t.x[1]], [t.wrench[0], t.wrench[1]])
+            } else {
+                let x = [
+                    self.kin[0].update(q[0].as_slice()),
+                    self.kin[1].update(q[1].as_slice()),
+                ];
+                let v = [
+                    self.kin[0].twist(qd[0].as_slice()),
+                    self.kin[1].twist(qd[1].as_slice()),
+                ];
+                (x, spring.wrenches(&x[0], &x[1], &v[0], &v[1]))
+            };
             for k in 0..2 {
                 // The object pushes back on end effector k with −h_k at the end-effector origin.
                 let b = self.arms[k].ee_body;
@@ -521,17 +617,8 @@ impl RapierPlant {
                 let p = x[k].translation.vector;
                 let f = -h[k].fixed_rows::<3>(0).into_owned();
                 let m = -h[k].fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
-                self.loads.push((b, f, m));
+                add_load(&mut self.bodies, b, &f, &m);
             }
-        }
-        for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-        }
-        for (h, f, m) in &self.loads {
-            let rb = &mut self.bodies[*h];
-            rb.add_force(vec(f), false);
-            rb.add_torque(vec(m), false);
         }
         self.scratch_q = q;
         self.scratch_qd = qd;
@@ -539,6 +626,7 @@ impl RapierPlant {
 
     /// Truth from the world: joints, end-effector poses, wrenches, closure residual.
     fn refresh_truth(&mut self) {
+        self.at_truth.valid = false;
         for k in 0..self.arms.len() {
             let (mut q, mut qd) = (
                 std::mem::take(&mut self.core.truth.q[k]),
@@ -602,15 +690,20 @@ impl RapierPlant {
                     self.kin[1].twist(self.core.truth.qd[1].as_slice()),
                 ];
                 let w = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
-                self.core.truth.wrench.copy_from_slice(&w);
-                self.core.truth.closure_residual = (0.0, 0.0);
+                let truth = &mut self.core.truth;
+                truth.wrench.copy_from_slice(&w);
+                truth.closure_residual = (0.0, 0.0);
+                self.at_truth.keep(&truth.q, &truth.qd, &truth.ee, &w);
             }
             Object::Network(net) => {
                 for k in 0..self.arms.len() {
                     net.v[k] = self.kin[k].twist(self.core.truth.qd[k].as_slice());
                 }
                 net.springs.wrenches(x, &net.v, &mut self.core.truth.wrench);
-                self.core.truth.closure_residual = (0.0, 0.0);
+                let truth = &mut self.core.truth;
+                truth.closure_residual = (0.0, 0.0);
+                self.at_truth
+                    .keep(&truth.q, &truth.qd, &truth.ee, &truth.wrench);
             }
             Object::Rigid {
                 rest,
