@@ -222,11 +222,14 @@ fn direct_wrenches<'a>(
     }
 }
 
-/// Every arm's end-effector pose and twist at one joint state, and the compliant object's
-/// wrenches on the end effectors there ([`RapierPlant::refresh_truth`] fills it).
-struct EeAtTruth {
-    /// Whether the rest holds a state (only a compliant object's truth fills it).
-    valid: bool,
+/// The joint state the truth was last read at, and what was computed there that a Rapier
+/// step's loads need again ([`RapierPlant::refresh_truth`] fills it): the next call's first
+/// Rapier step starts from that state.
+struct AtTruth {
+    /// Whether the world is still at that state (no Rapier step since).
+    current: bool,
+    /// Whether `x` and `wrench` hold the compliant object's poses and wrenches there.
+    object: bool,
     q: Vec<DVector<f64>>,
     qd: Vec<DVector<f64>>,
     x: Vec<Isometry3<f64>>,
@@ -234,10 +237,11 @@ struct EeAtTruth {
     wrench: Vec<Vector6<f64>>,
 }
 
-impl EeAtTruth {
+impl AtTruth {
     fn new(arms: &[crate::config::ArmPlant]) -> Self {
         Self {
-            valid: false,
+            current: false,
+            object: false,
             q: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
             qd: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
             x: vec![Isometry3::identity(); arms.len()],
@@ -245,34 +249,21 @@ impl EeAtTruth {
         }
     }
 
-    /// Keeps the state `q`, `qd` (every arm), the poses `x` there and the object's wrenches.
-    fn keep(
-        &mut self,
-        q: &[DVector<f64>],
-        qd: &[DVector<f64>],
-        x: &[Isometry3<f64>],
-        wrench: &[Vector6<f64>],
-    ) {
+    /// Keeps the joint state `q`, `qd` (every arm) just read from the world.
+    fn keep_state(&mut self, q: &[DVector<f64>], qd: &[DVector<f64>]) {
         for k in 0..q.len() {
             self.q[k].copy_from(&q[k]);
             self.qd[k].copy_from(&qd[k]);
         }
-        self.x.copy_from_slice(x);
-        self.wrench.copy_from_slice(wrench);
-        self.valid = true;
+        self.current = true;
+        self.object = false;
     }
 
-    /// Whether `q`, `qd` are the kept state, bit for bit: then the poses and wrenches kept are
-    /// exactly what the same functions give there.
-    fn holds(&self, q: &[DVector<f64>], qd: &[DVector<f64>]) -> bool {
-        let same = |a: &[DVector<f64>], b: &[DVector<f64>]| {
-            (a.iter().zip(b)).all(|(a, b)| {
-                a.iter()
-                    .zip(b.iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits())
-            })
-        };
-        self.valid && same(q, &self.q) && same(qd, &self.qd)
+    /// Keeps the end-effector poses `x` at that state and the object's wrenches there.
+    fn keep_object(&mut self, x: &[Isometry3<f64>], wrench: &[Vector6<f64>]) {
+        self.x.copy_from_slice(x);
+        self.wrench.copy_from_slice(wrench);
+        self.object = true;
     }
 }
 
@@ -283,6 +274,16 @@ fn add_load(bodies: &mut RigidBodySet, h: RigidBodyHandle, f: &Vector3<f64>, m: 
     if !bodies[h].is_dynamic() {
         return;
     }
+    add_dynamic_load(bodies, h, f, m);
+}
+
+/// [`add_load`] on a body known to be dynamic (an arm's link).
+fn add_dynamic_load(
+    bodies: &mut RigidBodySet,
+    h: RigidBodyHandle,
+    f: &Vector3<f64>,
+    m: &Vector3<f64>,
+) {
     let rb = &mut bodies[h];
     rb.add_force(vec(f), false);
     rb.add_torque(vec(m), false);
@@ -337,7 +338,7 @@ pub struct RapierPlant {
     /// (the state the next call's first Rapier step starts from), with the compliant object's
     /// wrenches there: the first [`RapierPlant::load`] of a call takes them instead of
     /// recomputing the same numbers.
-    at_truth: EeAtTruth,
+    at_truth: AtTruth,
     /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
     scratch_q: Vec<DVector<f64>>,
     scratch_qd: Vec<DVector<f64>>,
@@ -409,7 +410,7 @@ impl RapierPlant {
             object,
             tau: zeros(),
             loaded: Vec::new(),
-            at_truth: EeAtTruth::new(&config.arms),
+            at_truth: AtTruth::new(&config.arms),
             scratch_q: zeros(),
             scratch_qd: zeros(),
         };
@@ -436,6 +437,7 @@ impl RapierPlant {
     }
 
     fn pipeline_step(&mut self, params: &IntegrationParameters) {
+        self.at_truth.current = false;
         let g = vec(&self.gravity);
         self.pipeline.step(
             g,
@@ -502,9 +504,17 @@ impl RapierPlant {
         }
         let mut q = std::mem::take(&mut self.scratch_q);
         let mut qd = std::mem::take(&mut self.scratch_qd);
+        // A call's first step starts where the truth was read: the same joint state, and (a
+        // compliant object) the same poses and wrenches.
+        let at_truth = self.at_truth.current;
         for k in 0..self.arms.len() {
             let (qk, qdk) = (&mut q[k], &mut qd[k]);
-            self.read_joints(k, qk, qdk);
+            if at_truth {
+                qk.copy_from(&self.at_truth.q[k]);
+                qdk.copy_from(&self.at_truth.qd[k]);
+            } else {
+                self.read_joints(k, qk, qdk);
+            }
             self.tau[k].copy_from(&commands[k]);
             if self.core.config.friction {
                 for (i, joint) in self.core.config.arms[k].model.joints.iter().enumerate() {
@@ -558,22 +568,26 @@ impl RapierPlant {
                 let zero = Vector3::zeros();
                 match rig.kinds[i] {
                     JointKind::Revolute => {
-                        add_load(&mut self.bodies, rig.links[i], &zero, &(axis * t));
-                        add_load(&mut self.bodies, parent_h, &zero, &(-axis * t));
+                        add_dynamic_load(&mut self.bodies, rig.links[i], &zero, &(axis * t));
+                        if i > 0 {
+                            add_dynamic_load(&mut self.bodies, parent_h, &zero, &(-axis * t));
+                        }
                     }
                     JointKind::Prismatic => {
                         // Equal and opposite forces at one point (the child's centre of mass).
                         let c = na_vec(child.center_of_mass());
                         let cp = na_vec(self.bodies[parent_h].center_of_mass());
                         let f = axis * t;
-                        add_load(&mut self.bodies, rig.links[i], &f, &zero);
-                        add_load(&mut self.bodies, parent_h, &-f, &(c - cp).cross(&-f));
+                        add_dynamic_load(&mut self.bodies, rig.links[i], &f, &zero);
+                        if i > 0 {
+                            let m = (c - cp).cross(&-f);
+                            add_dynamic_load(&mut self.bodies, parent_h, &-f, &m);
+                        }
                     }
                 }
             }
         }
-        // A call's first step starts where the truth was read: the same poses and wrenches.
-        let at_truth = self.at_truth.holds(&q, &qd);
+        let at_truth = at_truth && self.at_truth.object;
         if let Object::Network(net) = &mut self.object {
             if at_truth {
                 net.x.copy_from_slice(&self.at_truth.x);
@@ -626,7 +640,6 @@ impl RapierPlant {
 
     /// Truth from the world: joints, end-effector poses, wrenches, closure residual.
     fn refresh_truth(&mut self) {
-        self.at_truth.valid = false;
         for k in 0..self.arms.len() {
             let (mut q, mut qd) = (
                 std::mem::take(&mut self.core.truth.q[k]),
@@ -636,6 +649,7 @@ impl RapierPlant {
             self.core.truth.q[k] = q;
             self.core.truth.qd[k] = qd;
         }
+        (self.at_truth).keep_state(&self.core.truth.q, &self.core.truth.qd);
         // The Jacobians only where a twist is read: the compliant object's, the payload's.
         // (End effector 1's for both, any other arm's for the compliant object.)
         let twist = |k: usize, object: &Object| match object {
@@ -655,11 +669,14 @@ impl RapierPlant {
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest), from the twist at the
         // new truth state (end effector 1's kinematics were just updated there).
+        // End effector 1's twist (W), the payload's.
+        let mut v1 = Vector6::zeros();
         if let Object::Rigid {
             payload: Some(pl), ..
         } = &mut self.object
         {
-            let v = self.kin[0].twist(self.core.truth.qd[0].as_slice());
+            v1 = self.kin[0].twist(self.core.truth.qd[0].as_slice());
+            let v = v1;
             let now = centre_twist(&v, &x[0], &pl.centre_in_ee);
             if let Some(before) = pl.before.take() {
                 let dt = self.params.dt;
@@ -693,7 +710,7 @@ impl RapierPlant {
                 let truth = &mut self.core.truth;
                 truth.wrench.copy_from_slice(&w);
                 truth.closure_residual = (0.0, 0.0);
-                self.at_truth.keep(&truth.q, &truth.qd, &truth.ee, &w);
+                self.at_truth.keep_object(&truth.ee, &w);
             }
             Object::Network(net) => {
                 for k in 0..self.arms.len() {
@@ -702,8 +719,7 @@ impl RapierPlant {
                 net.springs.wrenches(x, &net.v, &mut self.core.truth.wrench);
                 let truth = &mut self.core.truth;
                 truth.closure_residual = (0.0, 0.0);
-                self.at_truth
-                    .keep(&truth.q, &truth.qd, &truth.ee, &truth.wrench);
+                self.at_truth.keep_object(&truth.ee, &truth.wrench);
             }
             Object::Rigid {
                 rest,
@@ -731,10 +747,7 @@ impl RapierPlant {
                         Closure::Direct(joints) if joints.len() > 1 => {
                             let w = &mut self.core.truth.wrench;
                             let object = payload.as_deref().map(|pl| {
-                                let omega = self.kin[0]
-                                    .twist(self.core.truth.qd[0].as_slice())
-                                    .fixed_rows::<3>(3)
-                                    .into_owned();
+                                let omega = v1.fixed_rows::<3>(3).into_owned();
                                 object_wrench(pl, &x[0], &omega, &self.gravity)
                             });
                             let joints = joints
@@ -760,10 +773,7 @@ impl RapierPlant {
                             let h1 = match payload {
                                 None => -w,
                                 Some(pl) => {
-                                    let omega = self.kin[0]
-                                        .twist(self.core.truth.qd[0].as_slice())
-                                        .fixed_rows::<3>(3)
-                                        .into_owned();
+                                    let omega = v1.fixed_rows::<3>(3).into_owned();
                                     let (h_c, c) = object_wrench(pl, &x[0], &omega, &self.gravity);
                                     shift(&h_c, &c, &a) - w
                                 }
