@@ -334,10 +334,10 @@ pub struct RapierPlant {
     /// were built): only these are reset before each Rapier step, so that Rapier's change
     /// tracking sees no other body touched.
     loaded: Vec<RigidBodyHandle>,
-    /// Each arm's end-effector pose and twist at the joint state the truth was last read at
-    /// (the state the next call's first Rapier step starts from), with the compliant object's
-    /// wrenches there: the first [`RapierPlant::load`] of a call takes them instead of
-    /// recomputing the same numbers.
+    /// The joint state the truth was last read at (the state the next call's first Rapier step
+    /// starts from), with the compliant object's end-effector poses and wrenches there: the
+    /// first [`RapierPlant::load`] of a call takes them instead of reading and computing the
+    /// same numbers again.
     at_truth: AtTruth,
     /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
     scratch_q: Vec<DVector<f64>>,
@@ -668,16 +668,15 @@ impl RapierPlant {
         let x = &self.core.truth.ee;
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest), from the twist at the
-        // new truth state (end effector 1's kinematics were just updated there).
-        // End effector 1's twist (W), the payload's.
+        // new truth state (end effector 1's kinematics were just updated there); `v1`, end
+        // effector 1's twist (W), serves the payload's wrench below too.
         let mut v1 = Vector6::zeros();
         if let Object::Rigid {
             payload: Some(pl), ..
         } = &mut self.object
         {
             v1 = self.kin[0].twist(self.core.truth.qd[0].as_slice());
-            let v = v1;
-            let now = centre_twist(&v, &x[0], &pl.centre_in_ee);
+            let now = centre_twist(&v1, &x[0], &pl.centre_in_ee);
             if let Some(before) = pl.before.take() {
                 let dt = self.params.dt;
                 pl.acceleration = ((now.0 - before.0) / dt, (now.1 - before.1) / dt);
