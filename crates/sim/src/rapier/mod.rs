@@ -222,6 +222,73 @@ fn direct_wrenches<'a>(
     }
 }
 
+/// The joint state the truth was last read at, and what was computed there that a Rapier
+/// step's loads need again ([`RapierPlant::refresh_truth`] fills it): the next call's first
+/// Rapier step starts from that state.
+struct AtTruth {
+    /// Whether the world is still at that state (no Rapier step since).
+    current: bool,
+    /// Whether `x` and `wrench` hold the compliant object's poses and wrenches there.
+    object: bool,
+    q: Vec<DVector<f64>>,
+    qd: Vec<DVector<f64>>,
+    x: Vec<Isometry3<f64>>,
+    /// The object's wrench on each end effector (W, moment about its origin).
+    wrench: Vec<Vector6<f64>>,
+}
+
+impl AtTruth {
+    fn new(arms: &[crate::config::ArmPlant]) -> Self {
+        Self {
+            current: false,
+            object: false,
+            q: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
+            qd: arms.iter().map(|a| DVector::zeros(a.model.dof())).collect(),
+            x: vec![Isometry3::identity(); arms.len()],
+            wrench: vec![Vector6::zeros(); arms.len()],
+        }
+    }
+
+    /// Keeps the joint state `q`, `qd` (every arm) just read from the world.
+    fn keep_state(&mut self, q: &[DVector<f64>], qd: &[DVector<f64>]) {
+        for k in 0..q.len() {
+            self.q[k].copy_from(&q[k]);
+            self.qd[k].copy_from(&qd[k]);
+        }
+        self.current = true;
+        self.object = false;
+    }
+
+    /// Keeps the end-effector poses `x` at that state and the object's wrenches there.
+    fn keep_object(&mut self, x: &[Isometry3<f64>], wrench: &[Vector6<f64>]) {
+        self.x.copy_from_slice(x);
+        self.wrench.copy_from_slice(wrench);
+        self.object = true;
+    }
+}
+
+/// Adds a user force and torque to body `h` (W, torque about its centre of mass) as
+/// `add_force` and `add_torque` would, without touching a body they leave alone (a fixed one:
+/// Rapier's change tracking would count it as modified).
+fn add_load(bodies: &mut RigidBodySet, h: RigidBodyHandle, f: &Vector3<f64>, m: &Vector3<f64>) {
+    if !bodies[h].is_dynamic() {
+        return;
+    }
+    add_dynamic_load(bodies, h, f, m);
+}
+
+/// [`add_load`] on a body known to be dynamic (an arm's link).
+fn add_dynamic_load(
+    bodies: &mut RigidBodySet,
+    h: RigidBodyHandle,
+    f: &Vector3<f64>,
+    m: &Vector3<f64>,
+) {
+    let rb = &mut bodies[h];
+    rb.add_force(vec(f), false);
+    rb.add_torque(vec(m), false);
+}
+
 /// Joint positions and velocities of the arm `rig` from its multibody, into `q`, `qd`.
 fn read_joints(
     rig: &ArmRig,
@@ -263,8 +330,15 @@ pub struct RapierPlant {
     object: Object,
     /// Scratch: the joint torques of the current Rapier step (command − friction), per arm.
     tau: Vec<DVector<f64>>,
-    /// Scratch: per-body user force and torque (W, torque about the body's centre of mass).
-    loads: Vec<(RigidBodyHandle, Vector3<f64>, Vector3<f64>)>,
+    /// The bodies [`RapierPlant::load`] sets forces on (every arm's links, in the order they
+    /// were built): only these are reset before each Rapier step, so that Rapier's change
+    /// tracking sees no other body touched.
+    loaded: Vec<RigidBodyHandle>,
+    /// The joint state the truth was last read at (the state the next call's first Rapier step
+    /// starts from), with the compliant object's end-effector poses and wrenches there: the
+    /// first [`RapierPlant::load`] of a call takes them instead of reading and computing the
+    /// same numbers again.
+    at_truth: AtTruth,
     /// Scratch: joint positions and velocities read in [`RapierPlant::load`].
     scratch_q: Vec<DVector<f64>>,
     scratch_qd: Vec<DVector<f64>>,
@@ -335,10 +409,14 @@ impl RapierPlant {
             kin,
             object,
             tau: zeros(),
-            loads: Vec::new(),
+            loaded: Vec::new(),
+            at_truth: AtTruth::new(&config.arms),
             scratch_q: zeros(),
             scratch_qd: zeros(),
         };
+        plant.loaded = (plant.arms.iter())
+            .flat_map(|rig| rig.links.iter().copied())
+            .collect();
         plant.first_step()?;
         Ok(plant)
     }
@@ -359,6 +437,7 @@ impl RapierPlant {
     }
 
     fn pipeline_step(&mut self, params: &IntegrationParameters) {
+        self.at_truth.current = false;
         let g = vec(&self.gravity);
         self.pipeline.step(
             g,
@@ -416,12 +495,26 @@ impl RapierPlant {
     /// Sets the user forces of one Rapier step: joint torques (`commands`, minus friction) and
     /// the compliant object's wrench. Returns nothing; state is read from the world.
     fn load(&mut self, commands: &[DVector<f64>]) {
-        self.loads.clear();
+        // Every load below goes to one of these bodies (the fixed roots take none: a force on
+        // a fixed body is nothing), added in the order the loads are computed.
+        for &h in &self.loaded {
+            let rb = &mut self.bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
         let mut q = std::mem::take(&mut self.scratch_q);
         let mut qd = std::mem::take(&mut self.scratch_qd);
+        // A call's first step starts where the truth was read: the same joint state, and (a
+        // compliant object) the same poses and wrenches.
+        let at_truth = self.at_truth.current;
         for k in 0..self.arms.len() {
             let (qk, qdk) = (&mut q[k], &mut qd[k]);
-            self.read_joints(k, qk, qdk);
+            if at_truth {
+                qk.copy_from(&self.at_truth.q[k]);
+                qdk.copy_from(&self.at_truth.qd[k]);
+            } else {
+                self.read_joints(k, qk, qdk);
+            }
             self.tau[k].copy_from(&commands[k]);
             if self.core.config.friction {
                 for (i, joint) in self.core.config.arms[k].model.joints.iter().enumerate() {
@@ -472,28 +565,40 @@ impl RapierPlant {
                 let parent_h = if i == 0 { rig.root } else { rig.links[i - 1] };
                 let axis = na_rot(child.position().rotation) * rig.axes[i];
                 let t = self.tau[k][i];
+                let zero = Vector3::zeros();
                 match rig.kinds[i] {
                     JointKind::Revolute => {
-                        self.loads.push((rig.links[i], Vector3::zeros(), axis * t));
-                        self.loads.push((parent_h, Vector3::zeros(), -axis * t));
+                        add_dynamic_load(&mut self.bodies, rig.links[i], &zero, &(axis * t));
+                        if i > 0 {
+                            add_dynamic_load(&mut self.bodies, parent_h, &zero, &(-axis * t));
+                        }
                     }
                     JointKind::Prismatic => {
                         // Equal and opposite forces at one point (the child's centre of mass).
                         let c = na_vec(child.center_of_mass());
                         let cp = na_vec(self.bodies[parent_h].center_of_mass());
                         let f = axis * t;
-                        self.loads.push((rig.links[i], f, Vector3::zeros()));
-                        self.loads.push((parent_h, -f, (c - cp).cross(&-f)));
+                        add_dynamic_load(&mut self.bodies, rig.links[i], &f, &zero);
+                        if i > 0 {
+                            let m = (c - cp).cross(&-f);
+                            add_dynamic_load(&mut self.bodies, parent_h, &-f, &m);
+                        }
                     }
                 }
             }
         }
+        let at_truth = at_truth && self.at_truth.object;
         if let Object::Network(net) = &mut self.object {
-            for k in 0..self.arms.len() {
-                net.x[k] = self.kin[k].update(q[k].as_slice());
-                net.v[k] = self.kin[k].twist(qd[k].as_slice());
+            if at_truth {
+                net.x.copy_from_slice(&self.at_truth.x);
+                net.h.copy_from_slice(&self.at_truth.wrench);
+            } else {
+                for k in 0..self.arms.len() {
+                    net.x[k] = self.kin[k].update(q[k].as_slice());
+                    net.v[k] = self.kin[k].twist(qd[k].as_slice());
+                }
+                net.springs.wrenches(&net.x, &net.v, &mut net.h);
             }
-            net.springs.wrenches(&net.x, &net.v, &mut net.h);
             for (k, h) in net.h.iter().enumerate() {
                 // As for two arms: −h_k on end effector k at its origin.
                 let b = self.arms[k].ee_body;
@@ -501,19 +606,24 @@ impl RapierPlant {
                 let p = net.x[k].translation.vector;
                 let f = -h.fixed_rows::<3>(0).into_owned();
                 let m = -h.fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
-                self.loads.push((b, f, m));
+                add_load(&mut self.bodies, b, &f, &m);
             }
         }
         if let Object::Compliant(spring) = &self.object {
-            let x = [
-                self.kin[0].update(q[0].as_slice()),
-                self.kin[1].update(q[1].as_slice()),
-            ];
-            let v = [
-                self.kin[0].twist(qd[0].as_slice()),
-                self.kin[1].twist(qd[1].as_slice()),
-            ];
-            let h = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
+            let (x, h) = if at_truth {
+                let t = &self.at_truth;
+                ([t.x[0], t.x[1]], [t.wrench[0], t.wrench[1]])
+            } else {
+                let x = [
+                    self.kin[0].update(q[0].as_slice()),
+                    self.kin[1].update(q[1].as_slice()),
+                ];
+                let v = [
+                    self.kin[0].twist(qd[0].as_slice()),
+                    self.kin[1].twist(qd[1].as_slice()),
+                ];
+                (x, spring.wrenches(&x[0], &x[1], &v[0], &v[1]))
+            };
             for k in 0..2 {
                 // The object pushes back on end effector k with −h_k at the end-effector origin.
                 let b = self.arms[k].ee_body;
@@ -521,17 +631,8 @@ impl RapierPlant {
                 let p = x[k].translation.vector;
                 let f = -h[k].fixed_rows::<3>(0).into_owned();
                 let m = -h[k].fixed_rows::<3>(3).into_owned() + (p - c).cross(&f);
-                self.loads.push((b, f, m));
+                add_load(&mut self.bodies, b, &f, &m);
             }
-        }
-        for rb in self.bodies.iter_mut().map(|(_, rb)| rb) {
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-        }
-        for (h, f, m) in &self.loads {
-            let rb = &mut self.bodies[*h];
-            rb.add_force(vec(f), false);
-            rb.add_torque(vec(m), false);
         }
         self.scratch_q = q;
         self.scratch_qd = qd;
@@ -548,6 +649,7 @@ impl RapierPlant {
             self.core.truth.q[k] = q;
             self.core.truth.qd[k] = qd;
         }
+        (self.at_truth).keep_state(&self.core.truth.q, &self.core.truth.qd);
         // The Jacobians only where a twist is read: the compliant object's, the payload's.
         // (End effector 1's for both, any other arm's for the compliant object.)
         let twist = |k: usize, object: &Object| match object {
@@ -566,13 +668,15 @@ impl RapierPlant {
         let x = &self.core.truth.ee;
         // The object's acceleration over the last Rapier step, for end effector 1's share of
         // its inertial wrench (first order in the step; exact at rest), from the twist at the
-        // new truth state (end effector 1's kinematics were just updated there).
+        // new truth state (end effector 1's kinematics were just updated there); `v1`, end
+        // effector 1's twist (W), serves the payload's wrench below too.
+        let mut v1 = Vector6::zeros();
         if let Object::Rigid {
             payload: Some(pl), ..
         } = &mut self.object
         {
-            let v = self.kin[0].twist(self.core.truth.qd[0].as_slice());
-            let now = centre_twist(&v, &x[0], &pl.centre_in_ee);
+            v1 = self.kin[0].twist(self.core.truth.qd[0].as_slice());
+            let now = centre_twist(&v1, &x[0], &pl.centre_in_ee);
             if let Some(before) = pl.before.take() {
                 let dt = self.params.dt;
                 pl.acceleration = ((now.0 - before.0) / dt, (now.1 - before.1) / dt);
@@ -602,15 +706,19 @@ impl RapierPlant {
                     self.kin[1].twist(self.core.truth.qd[1].as_slice()),
                 ];
                 let w = spring.wrenches(&x[0], &x[1], &v[0], &v[1]);
-                self.core.truth.wrench.copy_from_slice(&w);
-                self.core.truth.closure_residual = (0.0, 0.0);
+                let truth = &mut self.core.truth;
+                truth.wrench.copy_from_slice(&w);
+                truth.closure_residual = (0.0, 0.0);
+                self.at_truth.keep_object(&truth.ee, &w);
             }
             Object::Network(net) => {
                 for k in 0..self.arms.len() {
                     net.v[k] = self.kin[k].twist(self.core.truth.qd[k].as_slice());
                 }
                 net.springs.wrenches(x, &net.v, &mut self.core.truth.wrench);
-                self.core.truth.closure_residual = (0.0, 0.0);
+                let truth = &mut self.core.truth;
+                truth.closure_residual = (0.0, 0.0);
+                self.at_truth.keep_object(&truth.ee, &truth.wrench);
             }
             Object::Rigid {
                 rest,
@@ -638,10 +746,7 @@ impl RapierPlant {
                         Closure::Direct(joints) if joints.len() > 1 => {
                             let w = &mut self.core.truth.wrench;
                             let object = payload.as_deref().map(|pl| {
-                                let omega = self.kin[0]
-                                    .twist(self.core.truth.qd[0].as_slice())
-                                    .fixed_rows::<3>(3)
-                                    .into_owned();
+                                let omega = v1.fixed_rows::<3>(3).into_owned();
                                 object_wrench(pl, &x[0], &omega, &self.gravity)
                             });
                             let joints = joints
@@ -667,10 +772,7 @@ impl RapierPlant {
                             let h1 = match payload {
                                 None => -w,
                                 Some(pl) => {
-                                    let omega = self.kin[0]
-                                        .twist(self.core.truth.qd[0].as_slice())
-                                        .fixed_rows::<3>(3)
-                                        .into_owned();
+                                    let omega = v1.fixed_rows::<3>(3).into_owned();
                                     let (h_c, c) = object_wrench(pl, &x[0], &omega, &self.gravity);
                                     shift(&h_c, &c, &a) - w
                                 }
@@ -834,6 +936,31 @@ impl RapierPlant {
             self.rapier_steps,
             self.params.num_solver_iterations,
         )
+    }
+
+    /// The bare-Rapier peer of `run-scenario bench` (this plant's overhead over Rapier's own
+    /// step), first half: sets the user forces exactly as the first Rapier step of
+    /// [`Plant::integrate`] would (the torques `applied` less friction at the current joint
+    /// velocities; a compliant object's spring–damper wrench at the current poses), once. Rapier
+    /// keeps user forces until they are reset, so [`RapierPlant::bare_pipeline_steps`] then steps
+    /// the world under these loads held constant. Not a way to drive the plant: the truth is not
+    /// read back.
+    #[doc(hidden)]
+    pub fn bare_load(&mut self, applied: &[DVector<f64>]) {
+        self.load(applied);
+    }
+
+    /// The bare-Rapier peer's loop: `steps` physics steps of nothing but Rapier's
+    /// `PhysicsPipeline::step` on this plant's world, with this plant's integration parameters
+    /// and as many Rapier steps per physics step as [`Plant::integrate`] runs
+    /// ([`RapierPlant::stepping`]); no loads refreshed, no contact or truth read, no check.
+    #[doc(hidden)]
+    #[inline(never)]
+    pub fn bare_pipeline_steps(&mut self, steps: u64) {
+        let params = self.params;
+        for _ in 0..steps * self.rapier_steps as u64 {
+            self.pipeline_step(&params);
+        }
     }
 
     /// The compliant object, when there is one.
