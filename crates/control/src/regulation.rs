@@ -58,7 +58,8 @@ impl<const M: usize, const N: usize, const K: usize> RegulationInputs<M, N, K> {
     }
 }
 
-/// Smallest singular value of a square Jacobian (exact SVD; fixed size, no allocation).
+/// Smallest singular value of a square Jacobian, `√λ_min(JᵀJ)` to rounding
+/// ([`crate::linalg::smallest_eigenvalue`]; fixed size, no allocation).
 pub fn sigma_min<const M: usize>(j: &SMatrix<f64, M, M>) -> f64 {
     crate::linalg::sigma_min(j)
 }
@@ -254,10 +255,7 @@ pub fn arm_sigma_min<const M: usize, const N: usize>(j: &SMatrix<f64, M, N>) -> 
     if N == M {
         sigma_min(&square(j))
     } else {
-        crate::linalg::symmetric_eigenvalues(&(j * j.transpose()))
-            .min()
-            .max(0.0)
-            .sqrt()
+        crate::linalg::smallest_eigenvalue(&(j * j.transpose())).sqrt()
     }
 }
 
