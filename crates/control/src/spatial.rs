@@ -20,9 +20,12 @@
 
 use cooperative::absolute_pose::absolute_orientation;
 use cooperative::orientation_error::quaternion_error_shortest;
-use nalgebra::{Isometry3, Matrix6xX, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
 use robot::model::JointKind;
-use robot::{Model, Workspace, crba, forward_kinematics, frame_jacobian, gravity, lock_joints};
+use robot::{
+    Model, Workspace, all_terms_at_placements, forward_kinematics_bodies, frame_jacobian, gravity,
+    lock_joints, update_frame_placement,
+};
 
 use crate::error::ControlError;
 use crate::grasp::{Arms, BlockArms, GraspMaps};
@@ -69,7 +72,6 @@ pub fn revolute_joints(model: &Model) -> impl Iterator<Item = usize> + '_ {
 #[derive(Debug, Clone)]
 pub struct SpatialWorkspace {
     ws: Vec<Workspace>,
-    j: Vec<Matrix6xX<f64>>,
 }
 
 /// Kinematics and gravity of the `K` arms at one configuration.
@@ -237,12 +239,13 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
     pub fn workspace(&self) -> SpatialWorkspace {
         SpatialWorkspace {
             ws: self.arms.iter().map(|a| Workspace::new(&a.model)).collect(),
-            j: vec![Matrix6xX::zeros(N); K],
         }
     }
 
     /// Poses, Jacobians and gravity torques (and for `N > 6` the mass matrices) at `q`
-    /// (allocation-free).
+    /// (allocation-free). The body placements are computed once per arm: the end-effector
+    /// frame alone is placed on them (no other frame is read), and `M(q)` is the CRBA's on
+    /// them ([`all_terms_at_placements`], whose bias at rest is not read: `g(q)` is RNEA's).
     pub fn kinematics(
         &self,
         ws: &mut SpatialWorkspace,
@@ -253,21 +256,23 @@ impl<const N: usize, const K: usize> SpatialCell<N, K> {
         for i in 0..K {
             let arm = &self.arms[i];
             let qi = q[i].as_slice();
-            forward_kinematics(&arm.model, &mut ws.ws[i], qi);
-            frame_jacobian(&arm.model, &ws.ws[i], arm.ee, &mut ws.j[i]);
-            out.pose[i] = arm.base * ws.ws[i].frame_placements[arm.ee];
+            let w = &mut ws.ws[i];
+            forward_kinematics_bodies(&arm.model, w, qi);
+            out.pose[i] = arm.base * update_frame_placement(&arm.model, w, arm.ee);
+            let j = &mut out.jacobian[i];
+            frame_jacobian(&arm.model, w, arm.ee, j);
             let r = arm.base.rotation.to_rotation_matrix();
             for k in 0..N {
-                let lin = r * ws.j[i].fixed_view::<3, 1>(0, k);
-                let ang = r * ws.j[i].fixed_view::<3, 1>(3, k);
-                out.jacobian[i].fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
-                out.jacobian[i].fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
+                let lin = r * j.fixed_view::<3, 1>(0, k);
+                let ang = r * j.fixed_view::<3, 1>(3, k);
+                j.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
+                j.fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
             }
-            let g = gravity(&arm.model, &mut ws.ws[i], qi);
+            let g = gravity(&arm.model, w, qi);
             out.gravity[i] = SVector::<f64, N>::from_column_slice(g.as_slice());
             if N > 6 {
-                let m = crba(&arm.model, &mut ws.ws[i], qi);
-                mass[i] = SMatrix::from_fn(|r, c| m[(r, c)]);
+                all_terms_at_placements(&arm.model, w, &[0.0; N]);
+                mass[i] = SMatrix::from_fn(|r, c| w.mass_matrix[(r, c)]);
             }
         }
         out.mass = (N > 6).then_some(mass);
