@@ -17,8 +17,8 @@ use crate::gains::check_filtered_pd;
 use crate::grasp::{Arms, BlockArms, BlockPair};
 use crate::redundancy::Redundancy;
 use crate::regulation::{
-    InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, resize,
-    solve_transpose_sigma, square,
+    Conditioning, InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints, resize,
+    solve_transpose_conditioned, square,
 };
 
 /// Kinetostatic filtering, eq. (4.5) (with the loop of (4.26) when `force_loop` is set), in a
@@ -41,11 +41,11 @@ pub struct KinetostaticFiltering<const M: usize, const N: usize = M, const K: us
 }
 
 /// What the proportional action gives at one configuration: the end-effector wrenches
-/// `J⁻ᵀ K_p q̃` (or `J̄ᵀ K_p q̃`), the `σ_min(J_i)` checked, and for `N > M` the posture torques
-/// `Nᵀ K_p q̃`.
+/// `J⁻ᵀ K_p q̃` (or `J̄ᵀ K_p q̃`), the conditioning of the `J_i` checked, and for `N > M` the
+/// posture torques `Nᵀ K_p q̃`.
 struct Proportional<const M: usize, const N: usize, const K: usize> {
     wrench: Arms<M, K>,
-    sigma: [f64; K],
+    conditioning: [Conditioning; K],
     posture: Option<Arms<N, K>>,
 }
 
@@ -104,13 +104,16 @@ impl<const M: usize, const N: usize, const K: usize> KinetostaticFiltering<M, N,
     ) -> Result<Proportional<M, N, K>, ControlError> {
         let mut out = Proportional {
             wrench: [nalgebra::SVector::zeros(); K],
-            sigma: [0.0; K],
+            conditioning: [Conditioning {
+                sigma_min: 0.0,
+                manipulability: 0.0,
+            }; K],
             posture: None,
         };
         if N == M {
             for i in 0..K {
                 let kq = self.kp[i] * (q_d[i] - s.q[i]);
-                (out.wrench[i], out.sigma[i]) = solve_transpose_sigma(
+                (out.wrench[i], out.conditioning[i]) = solve_transpose_conditioned(
                     i,
                     &square(&s.jacobian[i]),
                     &resize(&s.q[i]),
@@ -124,7 +127,7 @@ impl<const M: usize, const N: usize, const K: usize> KinetostaticFiltering<M, N,
         for (i, r) in maps.iter().enumerate() {
             let kq = self.kp[i] * (q_d[i] - s.q[i]);
             out.wrench[i] = r.wrench(&kq);
-            out.sigma[i] = r.sigma_min;
+            out.conditioning[i] = r.conditioning;
             posture[i] = r.posture(&kq);
         }
         out.posture = self.posture.then_some(posture);
@@ -138,15 +141,16 @@ impl<const M: usize, const N: usize, const K: usize> KinetostaticFiltering<M, N,
         s: &RegulationInputs<M, N, K>,
         q_d: &Arms<N, K>,
     ) -> Result<Arms<N, K>, ControlError> {
-        self.torque_sigma(s, q_d).map(|(tau, _)| tau)
+        self.torque_conditioned(s, q_d).map(|(tau, _)| tau)
     }
 
-    /// [`Self::torque`] and the `σ_min(J_i)` the law checked on the way (for a telemetry).
-    pub fn torque_sigma(
+    /// [`Self::torque`] and the [`Conditioning`] of the `J_i` the law checked on the way (for a
+    /// telemetry).
+    pub fn torque_conditioned(
         &self,
         s: &RegulationInputs<M, N, K>,
         q_d: &Arms<N, K>,
-    ) -> Result<(Arms<N, K>, [f64; K]), ControlError> {
+    ) -> Result<(Arms<N, K>, [Conditioning; K]), ControlError> {
         let p = self.proportional(s, q_d)?;
         let x = filtered_wrenches(s, self.alpha, &p.wrench, self.force_loop.as_ref());
         let mut extra: Arms<N, K> = std::array::from_fn(|i| s.gravity[i] - self.kd[i] * s.qd[i]);
@@ -155,7 +159,7 @@ impl<const M: usize, const N: usize, const K: usize> KinetostaticFiltering<M, N,
                 *e += p;
             }
         }
-        Ok((map_to_joints(&s.jacobian, &x, &extra), p.sigma))
+        Ok((map_to_joints(&s.jacobian, &x, &extra), p.conditioning))
     }
 }
 

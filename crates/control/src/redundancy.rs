@@ -34,7 +34,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::error::ControlError;
-use crate::regulation::{RegulationInputs, full_rank, singular};
+use crate::regulation::{Conditioning, RegulationInputs, full_rank, singular};
 
 /// The maps of one redundant (or square) arm at one configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,8 +43,8 @@ pub struct Redundancy<const M: usize, const N: usize> {
     pub jbar_t: SMatrix<f64, M, N>,
     /// `Nᵀ = I − Jᵀ J̄ᵀ` (N×N): the part of a torque in the arm's self-motion.
     pub null_t: SMatrix<f64, N, N>,
-    /// `σ_min(J) = √λ_min(J Jᵀ)`, which the rank check read.
-    pub sigma_min: f64,
+    /// `σ_min(J) = √λ_min(J Jᵀ)`, which the rank check read, and the manipulability.
+    pub conditioning: Conditioning,
 }
 
 impl<const M: usize, const N: usize> Redundancy<M, N> {
@@ -59,8 +59,8 @@ impl<const M: usize, const N: usize> Redundancy<M, N> {
         j: &SMatrix<f64, M, N>,
         m: &SMatrix<f64, N, N>,
     ) -> Result<Self, ControlError> {
-        let sigma_min = full_rank(arm, q, j)?;
-        let singular = || singular(arm, q, sigma_min);
+        let conditioning = full_rank(arm, q, j)?;
+        let singular = || singular(arm, q, conditioning.sigma_min);
         let mass = m
             .cholesky()
             .ok_or_else(|| ControlError::MassNotPositiveDefinite {
@@ -77,7 +77,7 @@ impl<const M: usize, const N: usize> Redundancy<M, N> {
         Ok(Self {
             jbar_t,
             null_t,
-            sigma_min,
+            conditioning,
         })
     }
 
@@ -93,7 +93,10 @@ impl<const M: usize, const N: usize> Redundancy<M, N> {
         let mut out = [Self {
             jbar_t: SMatrix::zeros(),
             null_t: SMatrix::zeros(),
-            sigma_min: 0.0,
+            conditioning: Conditioning {
+                sigma_min: 0.0,
+                manipulability: 0.0,
+            },
         }; K];
         for (i, o) in out.iter_mut().enumerate() {
             *o = Self::at(i, &s.q[i], &s.jacobian[i], &mass[i])?;

@@ -74,14 +74,14 @@ pub fn solve_transpose<const M: usize>(
     solve_checked(arm, j, &j.transpose(), q, x).map(|(v, _)| v)
 }
 
-/// [`solve_transpose`] and the `σ_min(J_i)` it checked (so that a caller's telemetry need not
-/// compute it again).
-pub fn solve_transpose_sigma<const M: usize>(
+/// [`solve_transpose`] and the [`Conditioning`] of `J_i` it checked (so that a caller's
+/// telemetry need not compute it again).
+pub fn solve_transpose_conditioned<const M: usize>(
     arm: usize,
     j: &SMatrix<f64, M, M>,
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
-) -> Result<(SVector<f64, M>, f64), ControlError> {
+) -> Result<(SVector<f64, M>, Conditioning), ControlError> {
     solve_checked(arm, j, &j.transpose(), q, x)
 }
 
@@ -96,27 +96,19 @@ pub fn solve_jacobian<const M: usize>(
     solve_checked(arm, j, j, q, x).map(|(v, _)| v)
 }
 
-/// `a x = b` for `a` = `J` or `Jᵀ`, refused when `J` is singular; with `σ_min(J)`.
+/// `a x = b` for `a` = `J` or `Jᵀ`, refused when `J` is singular ([`full_rank`]); with the
+/// [`Conditioning`] of `J`.
 fn solve_checked<const M: usize>(
     arm: usize,
     j: &SMatrix<f64, M, M>,
     a: &SMatrix<f64, M, M>,
     q: &SVector<f64, M>,
     x: &SVector<f64, M>,
-) -> Result<(SVector<f64, M>, f64), ControlError> {
-    let s = sigma_min(j);
-    let singular = || ControlError::SingularJacobian {
-        arm,
-        q: q.iter().copied().collect(),
-        sigma_min: s,
-        tolerance: SINGULAR_TOLERANCE,
-    };
-    if s.is_nan() || s < SINGULAR_TOLERANCE {
-        return Err(singular());
-    }
+) -> Result<(SVector<f64, M>, Conditioning), ControlError> {
+    let c = full_rank(arm, q, j)?;
     crate::linalg::solve(a, x)
-        .map(|v| (v, s))
-        .ok_or_else(singular)
+        .map(|v| (v, c))
+        .ok_or_else(|| singular(arm, q, c.sigma_min))
 }
 
 /// The internal-force loop of eqs. (4.26) and (5.46): the wrench term
@@ -249,13 +241,30 @@ pub(crate) fn resize<const N: usize, const M: usize>(v: &SVector<f64, N>) -> SVe
     SVector::from_fn(|r, _| v[r])
 }
 
-/// `σ_min(J_i)` of an M×N Jacobian: of the square matrix as [`sigma_min`] for `N = M`,
-/// `√λ_min(J Jᵀ)` for a redundant arm.
-pub fn arm_sigma_min<const M: usize, const N: usize>(j: &SMatrix<f64, M, N>) -> f64 {
-    if N == M {
-        sigma_min(&square(j))
-    } else {
-        crate::linalg::smallest_eigenvalue(&(j * j.transpose())).sqrt()
+/// What the rank check and a telemetry read of a Jacobian `J_i` (M×N) at one configuration,
+/// from one reduction of `JᵀJ` (`N = M`) or `J Jᵀ` (`N > M`)
+/// ([`crate::linalg::smallest_eigenvalue_and_determinant`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditioning {
+    /// `σ_min(J_i)`: of the square matrix as [`sigma_min`] for `N = M`, `√λ_min(J Jᵀ)` for a
+    /// redundant arm.
+    pub sigma_min: f64,
+    /// Yoshikawa's manipulability `√det(J Jᵀ)`: `|det J|` for a square `J`.
+    pub manipulability: f64,
+}
+
+impl Conditioning {
+    /// Of the Jacobian `j`.
+    pub fn of<const M: usize, const N: usize>(j: &SMatrix<f64, M, N>) -> Self {
+        let (lambda_min, det) = if N == M {
+            crate::linalg::smallest_eigenvalue_and_determinant(&j.tr_mul(j))
+        } else {
+            crate::linalg::smallest_eigenvalue_and_determinant(&(j * j.transpose()))
+        };
+        Self {
+            sigma_min: lambda_min.sqrt(),
+            manipulability: det.max(0.0).sqrt(),
+        }
     }
 }
 
@@ -273,16 +282,16 @@ pub(crate) fn singular<const N: usize>(
     }
 }
 
-/// `σ_min(J_i)` ([`arm_sigma_min`]), or the error of [`singular`] where it is below
+/// The [`Conditioning`] of `J_i`, or the error of [`singular`] where its `σ_min` is below
 /// [`SINGULAR_TOLERANCE`]: the rank check of every law that inverts `J` or `J Jᵀ`.
 pub(crate) fn full_rank<const M: usize, const N: usize>(
     arm: usize,
     q: &SVector<f64, N>,
     j: &SMatrix<f64, M, N>,
-) -> Result<f64, ControlError> {
-    let s = arm_sigma_min(j);
-    if s.is_nan() || s < SINGULAR_TOLERANCE {
-        return Err(singular(arm, q, s));
+) -> Result<Conditioning, ControlError> {
+    let c = Conditioning::of(j);
+    if c.sigma_min.is_nan() || c.sigma_min < SINGULAR_TOLERANCE {
+        return Err(singular(arm, q, c.sigma_min));
     }
-    Ok(s)
+    Ok(c)
 }

@@ -348,7 +348,7 @@ fn newton_step<const N: usize>(
             self_motion: 0.0,
         });
     }
-    let sigma_min = full_rank(arm, q, j)?;
+    let sigma_min = full_rank(arm, q, j)?.sigma_min;
     let jjt = j * j.transpose();
     let pinv = |v: &Vector6<f64>| {
         crate::linalg::solve(&jjt, v)

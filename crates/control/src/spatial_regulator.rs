@@ -13,7 +13,7 @@
 //! ([`crate::spatial`]). The reference is the pair of desired end-effector poses, from which
 //! the desired cooperative variables follow through the grasp frames.
 
-use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
+use nalgebra::{Isometry3, SVector, Vector3};
 use ports::{Command, Measurement};
 
 use crate::controller::{Controller, Telemetry, TelemetrySpace, check_arm, write_torque};
@@ -21,7 +21,7 @@ use crate::error::ControlError;
 use crate::grasp::Arms;
 use crate::kinetostatic_filtering::KinetostaticFiltering;
 use crate::load_distribution::LoadDistribution;
-use crate::regulation::{RegulationInputs, arm_sigma_min};
+use crate::regulation::{Conditioning, RegulationInputs};
 use crate::spatial::{
     SpatialCell, SpatialCooperative, SpatialGrasp, SpatialKinematics, SpatialWorkspace,
     regulation_inputs, spatial_task_error,
@@ -202,20 +202,23 @@ impl<const N: usize, const K: usize> SpatialRegulator<N, K> {
             &self.desired,
         );
         // The joint law checks σ_min(J_i) before its J⁻ᵀ solves, and the operational law's
-        // posture term before its J̄ᵀ: the telemetry takes those.
-        let (tau, sigma) = match &self.law {
-            SpatialLaw::JointSpace(law) => law.torque_sigma(&s, &self.q_d)?,
+        // posture term before its J̄ᵀ: the telemetry takes their conditioning (σ_min and the
+        // manipulability of one reduction of each J_i).
+        let (tau, conditioning) = match &self.law {
+            SpatialLaw::JointSpace(law) => law.torque_conditioned(&s, &self.q_d)?,
             SpatialLaw::TaskSpace(law) => {
-                let (tau, sigma) = law.torque_with_posture(&s, &e_t, &self.q_d)?;
-                let sigma = sigma.unwrap_or_else(|| s.jacobian.map(|j| arm_sigma_min(&j)));
-                (tau, sigma)
+                let (tau, c) = law.torque_with_posture(&s, &e_t, &self.q_d)?;
+                (
+                    tau,
+                    c.unwrap_or_else(|| s.jacobian.map(|j| Conditioning::of(&j))),
+                )
             }
             SpatialLaw::LoadDistribution(law) => {
                 let limits: Arms<N, K> = std::array::from_fn(|i| {
                     SVector::from_fn(|j, _| self.cell.arms[i].model.joints[j].limits.effort)
                 });
                 let (tau, _) = law.torque(&s, &e_t[0], &limits)?;
-                (tau, s.jacobian.map(|j| arm_sigma_min(&j)))
+                (tau, s.jacobian.map(|j| Conditioning::of(&j)))
             }
         };
         let t = &mut self.telemetry;
@@ -224,29 +227,16 @@ impl<const N: usize, const K: usize> SpatialRegulator<N, K> {
             t.task_error[6 * i..6 * i + 6].copy_from_slice(e_t[i].as_slice());
             let e = self.q_d[i] - q[i];
             t.joint_error[i][..N].copy_from_slice(e.as_slice());
-            t.sigma_min[i] = sigma[i];
+            t.sigma_min[i] = conditioning[i].sigma_min;
             if i > 0 {
                 t.internal_wrench[6 * (i - 1)..6 * i].copy_from_slice(excess[i].as_slice());
             }
         }
         t.external_wrench
             .copy_from_slice(s.grasp.external(h).as_slice());
-        let mut product = manipulability(&s.jacobian[0]);
-        for j in &s.jacobian[1..] {
-            product *= manipulability(j);
-        }
-        t.manipulability = product.abs();
+        // The product of the arms' manipulabilities (|det J_i| of square arms).
+        t.manipulability = conditioning.iter().map(|c| c.manipulability).product();
         Ok(tau)
-    }
-}
-
-/// `det J` of a square Jacobian (signed: the product of both arms' is taken, then its size),
-/// Yoshikawa's `√det(J Jᵀ)` of a redundant one.
-fn manipulability<const N: usize>(j: &SMatrix<f64, 6, N>) -> f64 {
-    if N == 6 {
-        crate::regulation::square(j).determinant()
-    } else {
-        (j * j.transpose()).determinant().max(0.0).sqrt()
     }
 }
 

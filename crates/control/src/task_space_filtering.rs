@@ -25,7 +25,9 @@ use crate::error::ControlError;
 use crate::gains::{check_alpha, check_positive_definite};
 use crate::grasp::{Arms, BlockArms, BlockPair, ee_to_task, task_to_ee};
 use crate::redundancy::Redundancy;
-use crate::regulation::{InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints};
+use crate::regulation::{
+    Conditioning, InternalForceLoop, RegulationInputs, filtered_wrenches, map_to_joints,
+};
 
 /// The damping term of the operational-space laws (`K` arms of `N` joints).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,13 +127,14 @@ impl<const M: usize, const N: usize, const K: usize> TaskSpaceFiltering<M, N, K>
 
     /// [`Self::torque`] with the posture term toward the posture `q_n` when the law has one
     /// and the arms more than `M` joints (then `s` must carry the mass matrices); with the
-    /// `σ_min(J_i)` the term's generalised inverses checked, when it ran (for a telemetry).
+    /// [`Conditioning`] of the `J_i` the term's generalised inverses checked, when it ran (for
+    /// a telemetry).
     pub fn torque_with_posture(
         &self,
         s: &RegulationInputs<M, N, K>,
         e_t: &Arms<M, K>,
         q_n: &Arms<N, K>,
-    ) -> Result<(Arms<N, K>, Option<[f64; K]>), ControlError> {
+    ) -> Result<(Arms<N, K>, Option<[Conditioning; K]>), ControlError> {
         self.torque_posture(s, e_t, Some(q_n))
     }
 
@@ -140,7 +143,7 @@ impl<const M: usize, const N: usize, const K: usize> TaskSpaceFiltering<M, N, K>
         s: &RegulationInputs<M, N, K>,
         e_t: &Arms<M, K>,
         q_n: Option<&Arms<N, K>>,
-    ) -> Result<(Arms<N, K>, Option<[f64; K]>), ControlError> {
+    ) -> Result<(Arms<N, K>, Option<[Conditioning; K]>), ControlError> {
         let y = self.proportional_wrench(e_t);
         let mut x = filtered_wrenches(s, self.alpha, &y, self.force_loop.as_ref());
         let mut extra = s.gravity;
@@ -159,15 +162,15 @@ impl<const M: usize, const N: usize, const K: usize> TaskSpaceFiltering<M, N, K>
                 }
             }
         }
-        let mut sigma = None;
+        let mut conditioning = None;
         if let (Some(k_n), Some(q_n), true) = (&self.posture, q_n, N > M) {
             let maps = Redundancy::of_arms(s)?;
             for (i, r) in maps.iter().enumerate() {
                 extra[i] += r.posture(&(k_n[i] * (q_n[i] - s.q[i])));
             }
-            sigma = Some(maps.map(|r| r.sigma_min));
+            conditioning = Some(maps.map(|r| r.conditioning));
         }
-        Ok((map_to_joints(&s.jacobian, &x, &extra), sigma))
+        Ok((map_to_joints(&s.jacobian, &x, &extra), conditioning))
     }
 }
 
